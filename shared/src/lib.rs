@@ -1,0 +1,24 @@
+//! The contracts between trainer, runtime, kinematics and simulator. `no_std` and free
+//! of heap allocation (the `std` feature adds only conveniences for the offline side).
+//!
+//! - [`concept`] and [`attribute`]: the vocabulary of relations and object attributes.
+//! - [`instruction`]: the `[target relations referent]` sentence grammar.
+//! - [`spec`]: the model's fixed shapes.
+//! - [`artifact`]: the versioned, checksummed model file.
+//! - [`messages`]: the IPC messages, fixed-size and `#[repr(C)]`.
+#![no_std]
+
+#[cfg(feature = "std")]
+extern crate std;
+
+pub mod artifact;
+pub mod attribute;
+pub mod concept;
+pub mod instruction;
+pub mod messages;
+pub mod spec;
+mod vocab_enum;
+
+pub use attribute::{Attribute, Attributes, Colour, Material, Shape, Size};
+pub use concept::{BLOCKSWORLD_GROUPS, ConceptGroup, ROBOT_GROUPS, Relation, RelationSet};
+pub use instruction::{Instruction, Mood, ParseError, ParseErrorKind, Verb};

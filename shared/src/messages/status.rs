@@ -1,0 +1,133 @@
+//! The runtime's status: what it is doing, how many cycles ran and overran, and the
+//! faults it has counted.
+
+use super::{Message, MessageError, Stamp};
+use crate::vocab_enum::vocab_enum;
+
+vocab_enum! {
+    /// What the runtime is doing.
+    pub enum RuntimeMode {
+        /// Loaded, waiting for frames.
+        Idle = "idle",
+        /// Explaining what the camera sees.
+        Explaining = "explaining",
+        /// Repeating a task on the arm.
+        Repeating = "repeating",
+        /// Holding the arm at rest (after a fault or at a goal).
+        Holding = "holding",
+        /// Stopped on a fault that needs a restart.
+        Fault = "fault",
+    }
+}
+
+vocab_enum! {
+    /// The last fault seen.
+    pub enum FaultCode {
+        /// None since start.
+        None = "none",
+        /// No valid frame within the timeout.
+        FrameTimeout = "frame-timeout",
+        /// A frame failed validation.
+        BadFrame = "bad-frame",
+        /// Joint state stale or invalid.
+        BadJointState = "bad-joint-state",
+        /// The goal pose cannot be reached.
+        Unreachable = "unreachable",
+        /// The trajectory generator refused the target.
+        Trajectory = "trajectory",
+        /// A task request did not parse or names objects not in view.
+        BadTask = "bad-task",
+    }
+}
+
+/// Fault counters since start.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+#[repr(C)]
+pub struct FaultCounters {
+    /// Frame timeouts.
+    pub frame_timeouts: u64,
+    /// Frames rejected by validation.
+    pub rejected_frames: u64,
+    /// Joint states rejected or missed.
+    pub bad_joint_states: u64,
+    /// Goals found unreachable.
+    pub unreachable_goals: u64,
+    /// Trajectory errors.
+    pub trajectory_errors: u64,
+    /// Task requests refused.
+    pub rejected_tasks: u64,
+}
+
+/// Published by the runtime at a fixed rate.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[repr(C)]
+pub struct RuntimeStatus {
+    /// Sequence and publish time.
+    pub stamp: Stamp,
+    /// A `RuntimeMode` code.
+    pub mode: u8,
+    /// A `FaultCode` code.
+    pub last_fault: u8,
+    _reserved: [u8; 6],
+    /// Perception cycles run.
+    pub perception_cycles: u64,
+    /// Perception cycles that overran their period.
+    pub perception_overruns: u64,
+    /// Control cycles run.
+    pub control_cycles: u64,
+    /// Control cycles that overran their period.
+    pub control_overruns: u64,
+    /// Fault counters.
+    pub faults: FaultCounters,
+}
+
+impl Default for RuntimeStatus {
+    fn default() -> Self {
+        RuntimeStatus {
+            stamp: Stamp::default(),
+            mode: RuntimeMode::Idle.code(),
+            last_fault: FaultCode::None.code(),
+            _reserved: [0; 6],
+            perception_cycles: 0,
+            perception_overruns: 0,
+            control_cycles: 0,
+            control_overruns: 0,
+            faults: FaultCounters::default(),
+        }
+    }
+}
+
+impl RuntimeStatus {
+    /// The mode, if the code is valid.
+    pub fn mode(&self) -> Option<RuntimeMode> {
+        RuntimeMode::from_code(self.mode)
+    }
+
+    /// The last fault, if the code is valid.
+    pub fn last_fault(&self) -> Option<FaultCode> {
+        FaultCode::from_code(self.last_fault)
+    }
+}
+
+impl Message for RuntimeStatus {
+    fn stamp(&self) -> Stamp {
+        self.stamp
+    }
+
+    fn validate(&self, previous: Option<Stamp>) -> Result<(), MessageError> {
+        self.stamp.check_after(previous)?;
+        if self.mode().is_none() {
+            return Err(MessageError::OutOfRange { field: "mode", index: 0 });
+        }
+        if self.last_fault().is_none() {
+            return Err(MessageError::OutOfRange { field: "last_fault", index: 0 });
+        }
+        if self.perception_overruns > self.perception_cycles {
+            return Err(MessageError::Inconsistent { field: "perception_overruns", index: 0 });
+        }
+        if self.control_overruns > self.control_cycles {
+            return Err(MessageError::Inconsistent { field: "control_overruns", index: 0 });
+        }
+        Ok(())
+    }
+}
