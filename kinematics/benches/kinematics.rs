@@ -1,0 +1,101 @@
+//! `cargo bench -p kinematics`: FK, Jacobian and one IK step (median and p99), with a
+//! textbook 4x4-matrix FK as the baseline measured in the same run, and the heap
+//! allocations each call makes (counted by a wrapping global allocator).
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::hint::black_box;
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::time::Instant;
+
+use kinematics::{Arm, IkSettings, IkSolver, JointVector, pr2};
+use nalgebra::Matrix4;
+
+struct Counting;
+
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call to the system allocator unchanged; the counter is a
+// relaxed atomic and has no effect on the memory handed out.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        // SAFETY: same contract as the caller's.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        ALLOCS.fetch_add(1, Ordering::Relaxed);
+        // SAFETY: same contract as the caller's.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+/// Per-call nanoseconds: `batches` samples, each the mean of `per_batch` calls.
+fn sample(batches: usize, per_batch: usize, mut f: impl FnMut(usize)) -> (f64, f64, f64) {
+    let mut ns = Vec::with_capacity(batches);
+    let before = ALLOCS.load(Ordering::Relaxed);
+    for b in 0..batches {
+        let t = Instant::now();
+        for i in 0..per_batch {
+            f(b * per_batch + i);
+        }
+        ns.push(t.elapsed().as_nanos() as f64 / per_batch as f64);
+    }
+    let allocs = (ALLOCS.load(Ordering::Relaxed) - before) as f64 / (batches * per_batch) as f64;
+    ns.sort_by(f64::total_cmp);
+    (ns[ns.len() / 2], ns[(ns.len() * 99) / 100], allocs)
+}
+
+/// The textbook way: 4x4 homogeneous matrices, rebuilt and multiplied per joint.
+fn fk_matrix4(arm: &Arm<7>, q: &JointVector<7>) -> Matrix4<f64> {
+    let mut t = Matrix4::<f64>::identity();
+    for (j, &qi) in arm.joints().iter().zip(q.iter()) {
+        t = t * j.origin.to_homogeneous() * j.motion(qi).to_homogeneous();
+    }
+    let tip: Matrix4<f64> = arm.tip_offset().to_homogeneous();
+    t * tip
+}
+
+fn main() {
+    let arm = pr2::right_arm(pr2::DEFAULT_TORSO).unwrap();
+    let qs: Vec<JointVector<7>> =
+        (0..1024).map(|k| JointVector::<7>::from_fn(|i, _| ((k * 7 + i) as f64 * 0.618).sin() * 0.8 - 0.4)).collect();
+    for q in &qs {
+        let d = (fk_matrix4(&arm, q) - arm.fk(q).to_homogeneous()).amax();
+        assert!(d < 1e-12, "the baseline computes the same pose ({d:e})");
+    }
+
+    println!("kinematics benchmark (one thread; per call; {} CPU)", std::env::consts::ARCH);
+    println!("{:<28} {:>12} {:>12} {:>14}", "", "median ns", "p99 ns", "allocs/call");
+    let base = sample(2000, 200, |i| {
+        black_box(fk_matrix4(&arm, black_box(&qs[i % 1024])));
+    });
+    let fk = sample(2000, 200, |i| {
+        black_box(arm.fk(black_box(&qs[i % 1024])));
+    });
+    let jac = sample(2000, 200, |i| {
+        black_box(arm.fk_jacobian(black_box(&qs[i % 1024])));
+    });
+    let mut ik = IkSolver::new(&arm, IkSettings { dt: 0.001, ..Default::default() });
+    let targets: Vec<_> = qs.iter().map(|q| arm.fk(&(q * 0.9))).collect();
+    let step = sample(10_000, 1, |i| {
+        black_box(ik.step(&arm, black_box(&qs[i % 1024]), &targets[(i + 1) % 1024]));
+    });
+    for (name, (med, p99, allocs)) in
+        [("FK, 4x4 matrices (baseline)", base), ("FK", fk), ("FK + Jacobian", jac), ("IK step (clarabel QP)", step)]
+    {
+        println!("{name:<28} {med:>12.0} {p99:>12.0} {allocs:>14.2}");
+    }
+    println!("FK speed-up over the 4x4 baseline, same run: {:.2}x (median)", base.0 / fk.0);
+    println!(
+        "IK step allocations: {:.2} per call (clarabel 0.11 solve() resets its timer map each call; \
+         the closed loop decides how the runtime deals with it)",
+        step.2
+    );
+}
