@@ -22,21 +22,6 @@ pub struct Options {
     pub out: PathBuf,
 }
 
-impl Options {
-    /// Parses `[--out DIR]`.
-    pub fn parse(args: &[String]) -> Result<Options, String> {
-        let mut out = PathBuf::from("out/demo");
-        let mut it = args.iter();
-        while let Some(a) = it.next() {
-            match a.as_str() {
-                "--out" => out = it.next().ok_or("--out needs a directory")?.into(),
-                other => return Err(format!("unknown option {other:?} for demo (expected --out DIR)")),
-            }
-        }
-        Ok(Options { out })
-    }
-}
-
 /// Runs the demo.
 pub fn run(o: &Options) -> Result<(), String> {
     println!("explain-n-repeat demo (partial: the closed loop is not built yet)");

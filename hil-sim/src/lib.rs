@@ -1,4 +1,24 @@
-//! The simulated table-top world and robot (issues "Simulated table-top world" and
-//! "Closed loop"). For now it holds only the entry point of the main job, [`demo`].
+//! The simulated table-top world and robot.
+//!
+//! - [`scene`], [`shapes`], [`camera`], [`renderer`]: objects, exact ray casting, the
+//!   RGB-D + instance renderer.
+//! - [`placement`]: BlocksWorld scene generation; [`random`]: seeded streams.
+//! - [`labeller`], [`description`]: relation labels and the sentences for them.
+//! - [`dataset`]: the BlocksWorld dataset format; [`demos`]: scripted demonstrations.
+//! - [`demo`]: the main job.
 
+pub mod camera;
+pub mod dataset;
 pub mod demo;
+pub mod demos;
+pub mod description;
+pub mod frames;
+pub mod image_io;
+pub mod inspect;
+pub mod labeller;
+pub mod placement;
+pub mod random;
+pub mod renderer;
+pub mod scene;
+pub mod script;
+pub mod shapes;

@@ -1,28 +1,138 @@
-//! `hil-sim`: the simulator's command line. `demo` is the project's main job.
+//! `hil-sim`: the simulator's command line.
 //!
-//! Until the closed-loop issue lands, `demo` runs the most complete chain that exists
-//! and says so: it parses the robot tasks' instructions with `shared`'s grammar,
-//! writes and re-reads a model artifact (random weights, correct shapes, clearly marked
-//! as untrained), and reports what is not built yet.
+//! - `demo`: the main job (explain-n-repeat; partial until the closed loop lands);
+//! - `dataset blocksworld`: the BlocksWorld training set;
+//! - `demos repetitive|chained|robot`: demonstration sets with ground truth;
+//! - `inspect PATH`: what a dataset or demo set holds;
+//! - `render-demo`: a PNG strip of one demo.
 
+use std::path::PathBuf;
 use std::process::ExitCode;
 
-fn main() -> ExitCode {
-    let args: Vec<String> = std::env::args().skip(1).collect();
-    match args.first().map(String::as_str) {
-        Some("demo") => match hil_sim::demo::Options::parse(&args[1..]).and_then(|o| hil_sim::demo::run(&o)) {
-            Ok(()) => ExitCode::SUCCESS,
-            Err(e) => {
-                eprintln!("error: {e}");
-                ExitCode::FAILURE
+use clap::{Parser, Subcommand};
+use hil_sim::labeller::LabelConfig;
+
+#[derive(Parser)]
+#[command(name = "hil-sim", about = "The simulated table-top world and robot")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// The main job: explain-n-repeat in the simulator.
+    Demo {
+        /// Where plots and report.json go.
+        #[arg(long, default_value = "out/demo")]
+        out: PathBuf,
+    },
+    /// Write a dataset.
+    Dataset {
+        /// Which dataset (only "blocksworld").
+        which: String,
+        /// Scenes.
+        #[arg(long, default_value_t = 1000)]
+        scenes: usize,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Image side in pixels (128 is the paper's).
+        #[arg(long, default_value_t = 128)]
+        side: usize,
+        /// Labeller thresholds (TOML; default: the shipped config/labels.toml).
+        #[arg(long)]
+        labels: Option<PathBuf>,
+    },
+    /// Write a demonstration set.
+    Demos {
+        /// repetitive, chained or robot.
+        kind: String,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Output directory.
+        #[arg(long)]
+        out: PathBuf,
+        /// Image side in pixels.
+        #[arg(long, default_value_t = 64)]
+        side: usize,
+        /// Labeller thresholds (TOML).
+        #[arg(long)]
+        labels: Option<PathBuf>,
+    },
+    /// Print what a dataset or demo set holds.
+    Inspect {
+        /// A dataset or demo set directory (or its frames.bin).
+        path: PathBuf,
+    },
+    /// Write a PNG strip of one demo (moving frames outlined).
+    RenderDemo {
+        /// The demo set directory.
+        set: PathBuf,
+        /// Demo name (see inspect) or index.
+        #[arg(long, default_value = "0")]
+        demo: String,
+        /// Every n-th frame.
+        #[arg(long, default_value_t = 4)]
+        stride: usize,
+        /// Output PNG.
+        #[arg(long, default_value = "out/demo-strip.png")]
+        out: PathBuf,
+    },
+}
+
+fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, String> {
+    match path {
+        Some(p) => LabelConfig::load(p),
+        None => Ok(LabelConfig::default()),
+    }
+}
+
+fn run(cli: Cli) -> Result<(), String> {
+    match cli.command {
+        Command::Demo { out } => hil_sim::demo::run(&hil_sim::demo::Options { out }),
+        Command::Dataset { which, scenes, seed, out, side, labels: l } => {
+            if which != "blocksworld" {
+                return Err(format!("unknown dataset {which:?} (expected blocksworld)"));
             }
-        },
-        Some("--help" | "-h") | None => {
-            println!("usage: hil-sim demo [--out DIR]   (default out/demo)");
-            ExitCode::SUCCESS
+            let t = std::time::Instant::now();
+            let summary = hil_sim::dataset::write_blocksworld(&out, scenes, seed, side, &labels(&l)?, true)?;
+            print!("{}", summary.table());
+            println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
+            Ok(())
         }
-        Some(other) => {
-            eprintln!("error: unknown command {other:?}; try `hil-sim --help`");
+        Command::Demos { kind, seed, out, side, labels: l } => {
+            let k = hil_sim::demos::SetKind::from_name(&kind)
+                .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
+            let index = hil_sim::demos::write_set(&out, k, seed, side, &labels(&l)?, true)?;
+            let frames: usize = index.demos.iter().map(|d| d.frames).sum();
+            println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
+            Ok(())
+        }
+        Command::Inspect { path } => {
+            print!("{}", hil_sim::inspect::inspect(&path)?);
+            Ok(())
+        }
+        Command::RenderDemo { set, demo, stride, out } => {
+            if let Some(dir) = out.parent() {
+                std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+            }
+            hil_sim::inspect::render_demo(&set, &demo, &out, stride)?;
+            println!("wrote {}", out.display());
+            Ok(())
+        }
+    }
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {e}");
             ExitCode::FAILURE
         }
     }

@@ -1,0 +1,95 @@
+//! The pinhole camera: pose, intrinsics, ray generation and projection. Rays are not
+//! normalised: `dir = forward + x right + y down`, so a hit's ray parameter `t` is its
+//! depth along the optical axis directly.
+
+use nalgebra::Vector3;
+use shared::messages::Intrinsics;
+
+use crate::scene::Domain;
+
+/// A 3-vector of the renderer.
+pub type V3 = Vector3<f32>;
+
+/// A pinhole camera looking from `eye`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    /// Centre of projection.
+    pub eye: V3,
+    /// Optical axis (unit).
+    pub forward: V3,
+    /// Image +x (unit).
+    pub right: V3,
+    /// Image +y (unit).
+    pub down: V3,
+    /// Intrinsics in pixels.
+    pub intrinsics: Intrinsics,
+    /// Image width.
+    pub width: usize,
+    /// Image height.
+    pub height: usize,
+}
+
+impl Camera {
+    /// A camera at `eye` looking at `target`, z up, with a horizontal field of view.
+    pub fn look_at(eye: V3, target: V3, fov_deg: f32, width: usize, height: usize) -> Camera {
+        let forward = (target - eye).normalize();
+        let right = forward.cross(&V3::z()).normalize();
+        let down = forward.cross(&right);
+        let fx = (width as f32 / 2.0) / (fov_deg.to_radians() / 2.0).tan();
+        Camera {
+            eye,
+            forward,
+            right,
+            down,
+            intrinsics: Intrinsics { fx, fy: fx, cx: width as f32 / 2.0, cy: height as f32 / 2.0 },
+            width,
+            height,
+        }
+    }
+
+    /// The camera of a domain at a resolution. BlocksWorld: METHOD.md's camera at about
+    /// (0.17, -6.08, 5.83) looking at the origin through a 35 mm lens on a 32 mm sensor
+    /// (49.1 degrees). Robot: the PR2's head camera above the torso looking down at the
+    /// work area, narrowed to 26 degrees so 4 cm objects cover enough pixels.
+    pub fn for_domain(domain: Domain, width: usize, height: usize) -> Camera {
+        match domain {
+            Domain::BlocksWorld => {
+                let fov = 2.0 * (16.0f32 / 35.0).atan().to_degrees();
+                Camera::look_at(V3::new(0.17, -6.08, 5.83), V3::zeros(), fov, width, height)
+            }
+            Domain::Robot => {
+                Camera::look_at(V3::new(0.05, -0.1, 1.45), V3::new(0.58, -0.18, 0.72), 26.0, width, height)
+            }
+        }
+    }
+
+    /// The ray direction through the centre of pixel (u, v).
+    pub fn ray(&self, u: usize, v: usize) -> V3 {
+        let k = &self.intrinsics;
+        let x = (u as f32 + 0.5 - k.cx) / k.fx;
+        let y = (v as f32 + 0.5 - k.cy) / k.fy;
+        self.forward + self.right * x + self.down * y
+    }
+
+    /// Pixel coordinates and depth of a world point, if it is in front of the camera.
+    pub fn project(&self, p: &V3) -> Option<(f32, f32, f32)> {
+        let d = p - self.eye;
+        let z = d.dot(&self.forward);
+        if z <= 1e-6 {
+            return None;
+        }
+        let k = &self.intrinsics;
+        Some((k.cx + k.fx * d.dot(&self.right) / z, k.cy + k.fy * d.dot(&self.down) / z, z))
+    }
+
+    /// The horizontal unit direction of image-right on the table: "right of" points
+    /// this way, "left of" the other.
+    pub fn right_on_table(&self) -> V3 {
+        V3::new(self.right.x, self.right.y, 0.0).normalize()
+    }
+
+    /// The horizontal unit direction away from the camera: "behind" points this way.
+    pub fn behind_on_table(&self) -> V3 {
+        V3::new(self.forward.x, self.forward.y, 0.0).normalize()
+    }
+}

@@ -1,0 +1,618 @@
+//! Scripted demonstrations (METHOD.md sections 4 and 6) with their ground truth.
+//!
+//! - repetitive: six behaviours, 5 demos each: a large referent at the origin, three
+//!   objects moving one after the other along one group;
+//! - chained: C-shape, off-on-off, jump over, 8 demos each, two objects, each step held
+//!   for several frames; three of every eight add a two-object stack in front of the
+//!   path, so the mover is hidden for a moment;
+//! - robot: the three PR2 tasks, 20 training and 10 test demos each, in `base_link`
+//!   metres on a table within the right arm's reach; the held object moves along a
+//!   minimum-jerk Cartesian path with hand tremor; the gripper pose is recorded every
+//!   frame; the first and last 2 s are labelled, the middle is not.
+//!
+//! A set is `frames.bin` (every frame of every demo, see [`crate::frames`]) and
+//! `demos.json`: per demo its frames, target, referent, split and the plan Y (the
+//! changes of label of each moving object, in order). Per frame, `frames.bin` holds S
+//! (which objects move to the next frame) and the symbolic state of every pair.
+
+use std::path::Path;
+
+use serde::{Deserialize, Serialize};
+use shared::{BLOCKSWORLD_GROUPS, Colour, ConceptGroup, Material, ROBOT_GROUPS, Relation, Shape, Size};
+
+use crate::camera::{Camera, V3};
+use crate::dataset::{frame_of, progress};
+use crate::frames::{self, Frame, Kind};
+use crate::labeller::{LabelConfig, Labeller};
+use crate::random::Rng;
+use crate::renderer::{Image, Renderer};
+use crate::scene::{Domain, Scene, SceneObject};
+use crate::script::{Motion, Step, moving_mask, play};
+
+/// Which demo set.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SetKind {
+    /// Six single-group behaviours.
+    Repetitive,
+    /// Three multi-step behaviours.
+    Chained,
+    /// The three robot tasks.
+    Robot,
+}
+
+impl SetKind {
+    /// Parses the CLI name.
+    pub fn from_name(s: &str) -> Option<SetKind> {
+        match s {
+            "repetitive" => Some(SetKind::Repetitive),
+            "chained" => Some(SetKind::Chained),
+            "robot" => Some(SetKind::Robot),
+            _ => None,
+        }
+    }
+
+    /// The world the set lives in.
+    pub fn domain(self) -> Domain {
+        if self == SetKind::Robot { Domain::Robot } else { Domain::BlocksWorld }
+    }
+
+    /// The concept groups its plans are written in.
+    pub fn groups(self) -> &'static [ConceptGroup] {
+        if self == SetKind::Robot { &ROBOT_GROUPS } else { &BLOCKSWORLD_GROUPS }
+    }
+}
+
+/// One plan step: at `frame` (within the demo), `target` went from `from` to `to` in
+/// `group` with respect to `referent`.
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PlanStep {
+    /// Frame index within the demo.
+    pub frame: usize,
+    /// Target id.
+    pub target: u8,
+    /// Referent id.
+    pub referent: u8,
+    /// Group name.
+    pub group: String,
+    /// Previous label name, `None` if unknown.
+    pub from: Option<String>,
+    /// New label name.
+    pub to: String,
+}
+
+/// One demo in `demos.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DemoInfo {
+    /// Unique name.
+    pub name: String,
+    /// Behaviour or task key ("left-right", "c-shape", "on").
+    pub behaviour: String,
+    /// "train" or "test".
+    pub split: String,
+    /// Index of its first frame in `frames.bin`.
+    pub start: usize,
+    /// Number of frames.
+    pub frames: usize,
+    /// The demo's main target id (the object that moves; the first mover).
+    pub target: u8,
+    /// The demo's referent id.
+    pub referent: u8,
+    /// Whether an occluder hides the mover for a moment.
+    pub occluded: bool,
+    /// The instruction a user would give for the task.
+    pub instruction: String,
+    /// The plan Y.
+    pub plan: Vec<PlanStep>,
+}
+
+/// `demos.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct DemoIndex {
+    /// Which set.
+    pub kind: SetKind,
+    /// Seed.
+    pub seed: u64,
+    /// Image side.
+    pub side: usize,
+    /// Frames per second of the recording.
+    pub fps: u32,
+    /// The concept groups of the plans.
+    pub groups: Vec<String>,
+    /// The demos.
+    pub demos: Vec<DemoInfo>,
+}
+
+/// Frames per second of every demo.
+pub const FPS: u32 = 10;
+
+struct Script {
+    behaviour: String,
+    split: &'static str,
+    scene: Scene,
+    steps: Vec<Step>,
+    target: u8,
+    referent: u8,
+    occluded: bool,
+    instruction: String,
+    noise: f32,
+    /// Robot demos: frames at the start and end that carry labels (the rest do not);
+    /// `None` labels every frame.
+    labelled_ends: Option<usize>,
+    /// Robot demos: the held object's index, whose pose the gripper follows.
+    held: Option<usize>,
+}
+
+fn bw(id: u8, shape: Shape, colour: Colour, size: Size, material: Material, x: f32, y: f32) -> SceneObject {
+    SceneObject::new(Domain::BlocksWorld, id, shape, colour, size, material, x, y)
+}
+
+const COLOURS: [Colour; 4] = [Colour::Red, Colour::Blue, Colour::Green, Colour::Yellow];
+
+fn random_block(rng: &mut Rng, id: u8, size: Size, x: f32, y: f32) -> SceneObject {
+    let shape = rng.pick(&[Shape::Cube, Shape::Cylinder, Shape::Sphere]);
+    bw(id, shape, rng.pick(&COLOURS), size, rng.pick(&[Material::Rubber, Material::Metal]), x, y)
+}
+
+fn at(o: &SceneObject, dx: f32, dy: f32, dz: f32) -> V3 {
+    V3::new(o.centre[0] + dx, o.centre[1] + dy, o.centre[2] + dz)
+}
+
+/// Resting centre of `o` on top of `base`, offset horizontally.
+fn on_top(o: &SceneObject, base: &SceneObject, dx: f32, dy: f32) -> V3 {
+    let d = Domain::BlocksWorld;
+    V3::new(base.centre[0] + dx, base.centre[1] + dy, base.centre[2] + base.top_above_centre(d) + o.below_centre(d))
+}
+
+fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
+    let mut rng = Rng::new(seed, 1000 + k as u64);
+    let move_frames = 12;
+    let hold = 3;
+    let j = |rng: &mut Rng| rng.range(-0.15, 0.15);
+    let referent = if behaviour == "out-in" {
+        bw(1, Shape::Tray, Colour::Gray, Size::Large, Material::Rubber, 0.0, 0.0)
+    } else {
+        let mut r = random_block(&mut rng, 1, Size::Large, 0.0, 0.0);
+        if behaviour == "off-on" {
+            r.shape = Shape::Cube;
+        }
+        r
+    };
+    let mut objects = vec![referent];
+    let mut steps = vec![Step::Hold(hold)];
+    for m in 0..3u8 {
+        let id = m + 2;
+        let lane = [-1.4f32, 1.4, 2.6][usize::from(m)];
+        let (o, motion) = match behaviour {
+            "left-right" => {
+                let o = {
+                    let (x, y) = (-2.0 + j(&mut rng), lane + j(&mut rng));
+                    random_block(&mut rng, id, Size::Small, x, y)
+                };
+                let to = at(&o, 4.0, 0.0, 0.0);
+                (o, Motion::Line(to))
+            }
+            "front-behind" => {
+                let o = {
+                    let (x, y) = (lane - 1.0 + j(&mut rng), -3.0 + j(&mut rng));
+                    random_block(&mut rng, id, Size::Small, x, y)
+                };
+                let to = at(&o, 0.0, 5.0, 0.0);
+                (o, Motion::Line(to))
+            }
+            "below-above" => {
+                let a = [0.0f32, 2.1, 4.2][usize::from(m)];
+                let o = random_block(&mut rng, id, Size::Small, 1.3 * a.cos(), 1.3 * a.sin());
+                let to = at(&o, 0.0, 0.0, 2.0);
+                (o, Motion::Line(to))
+            }
+            "far-close" => {
+                let a = [0.3f32, 2.4, 4.4][usize::from(m)] + j(&mut rng);
+                let r0 = 3.2 + j(&mut rng).abs();
+                let o = random_block(&mut rng, id, Size::Small, r0 * a.cos(), r0 * a.sin());
+                let r1 = 1.05 + j(&mut rng).abs();
+                (o, Motion::Line(V3::new(r1 * a.cos(), r1 * a.sin(), 0.3)))
+            }
+            "off-on" => {
+                // A tower: each mover lands on the previous top.
+                let a = [0.5f32, 2.6, 4.6][usize::from(m)];
+                let mut o = random_block(&mut rng, id, Size::Small, 2.0 * a.cos(), 2.0 * a.sin());
+                o.shape = if m < 2 { Shape::Cube } else { rng.pick(&[Shape::Cube, Shape::Sphere]) };
+                o.centre[2] = Domain::BlocksWorld.table_z() + o.below_centre(Domain::BlocksWorld);
+                let base = objects.last().expect("referent first").clone();
+                let base_top = if m == 0 { base.clone() } else { final_position(&objects, &steps, objects.len() - 1) };
+                let to = on_top(&o, &base_top, j(&mut rng) * 0.5, j(&mut rng) * 0.5);
+                (o, Motion::Arc(to, 1.0))
+            }
+            _ => {
+                // out-in: small objects into the tray at separate spots.
+                let a = [0.0f32, 2.1, 4.2][usize::from(m)];
+                let o = random_block(&mut rng, id, Size::Small, 2.4 * a.cos(), 2.4 * a.sin());
+                let spot = [(-0.35f32, -0.3f32), (0.35, -0.3), (0.0, 0.35)][usize::from(m)];
+                let tray = &objects[0];
+                let floor = tray.centre[2] + tray.top_above_centre(Domain::BlocksWorld);
+                let to = V3::new(spot.0, spot.1, floor + o.below_centre(Domain::BlocksWorld));
+                (o, Motion::Arc(to, 1.0))
+            }
+        };
+        objects.push(o);
+        steps.push(Step::Move(usize::from(m) + 1, motion, move_frames));
+        steps.push(Step::Hold(hold));
+    }
+    let first = &objects[1];
+    let instruction = format!("move the {} {} relative to the {}", first.colour, first.shape, objects[0].shape);
+    Script {
+        behaviour: behaviour.into(),
+        split: "test",
+        scene: Scene { domain: Domain::BlocksWorld, objects },
+        steps,
+        target: 2,
+        referent: 1,
+        occluded: false,
+        instruction,
+        noise: 0.0,
+        labelled_ends: None,
+        held: None,
+    }
+}
+
+/// Where object `k` ends up after the steps so far (its last move's target).
+fn final_position(objects: &[SceneObject], steps: &[Step], k: usize) -> SceneObject {
+    let mut o = objects[k].clone();
+    for s in steps {
+        if let Step::Move(i, Motion::Line(to) | Motion::Arc(to, _) | Motion::Turn(to, _), _) = *s
+            && i == k
+        {
+            o.centre = [to.x, to.y, to.z];
+        }
+    }
+    o
+}
+
+fn chained(behaviour: &str, k: usize, seed: u64) -> Script {
+    let mut rng = Rng::new(seed, 2000 + k as u64);
+    let move_frames = 12;
+    let hold = 5;
+    let j = |rng: &mut Rng| rng.range(-0.2, 0.2);
+    let mut referent = random_block(&mut rng, 1, Size::Large, 0.0, 0.0);
+    referent.shape = Shape::Cube;
+    let (mover, waypoints): (SceneObject, Vec<Motion>) = match behaviour {
+        "c-shape" => {
+            let x = 1.6 + j(&mut rng);
+            let o = {
+                let (x, y) = (-x, -2.0 + j(&mut rng));
+                random_block(&mut rng, 2, Size::Small, x, y)
+            };
+            let z = o.centre[2];
+            let back = 2.0 + j(&mut rng);
+            (
+                o,
+                vec![
+                    Motion::Line(V3::new(-x, back, z)),
+                    Motion::Line(V3::new(x, back, z)),
+                    Motion::Line(V3::new(x, -2.0, z)),
+                ],
+            )
+        }
+        "off-on-off" => {
+            let mut o = {
+                let (x, y) = (-2.0 + j(&mut rng), -0.8 + j(&mut rng));
+                random_block(&mut rng, 2, Size::Small, x, y)
+            };
+            o.shape = Shape::Cube;
+            let top = on_top(&o, &referent, j(&mut rng) * 0.5, j(&mut rng) * 0.5);
+            let away = V3::new(2.0 + j(&mut rng), 0.8 + j(&mut rng), o.centre[2]);
+            (o, vec![Motion::Arc(top, 1.0), Motion::Arc(away, 1.0)])
+        }
+        _ => {
+            // jump over: up, across, down.
+            let o = {
+                let (x, y) = (-2.0 + j(&mut rng), j(&mut rng));
+                random_block(&mut rng, 2, Size::Small, x, y)
+            };
+            let h = 2.4 + j(&mut rng);
+            let path = vec![
+                Motion::Line(at(&o, 0.0, 0.0, h)),
+                Motion::Line(at(&o, 4.0, 0.0, h)),
+                Motion::Line(at(&o, 4.0, 0.0, 0.0)),
+            ];
+            (o, path)
+        }
+    };
+    let occluded = k >= 5;
+    let mut objects = vec![referent, mover];
+    if occluded {
+        // A two-object stack between the camera (at -y) and a point of the path.
+        let p = match behaviour {
+            "c-shape" => V3::new(objects[1].centre[0].abs(), -2.0, 0.0),
+            _ => V3::from(objects[1].centre),
+        };
+        let base = bw(3, Shape::Cube, Colour::Gray, Size::Large, Material::Rubber, p.x, p.y - 1.25);
+        let mut top = bw(4, Shape::Cylinder, rng.pick(&COLOURS), Size::Large, Material::Rubber, p.x, p.y - 1.25);
+        top.centre[2] =
+            base.centre[2] + base.top_above_centre(Domain::BlocksWorld) + top.below_centre(Domain::BlocksWorld);
+        objects.push(base);
+        objects.push(top);
+    }
+    let mut steps = vec![Step::Hold(hold)];
+    for w in waypoints {
+        steps.push(Step::Move(1, w, move_frames));
+        steps.push(Step::Hold(hold));
+    }
+    let instruction = match behaviour {
+        "c-shape" => "move the object in front of, then behind, then right of, then in front of the cube",
+        "off-on-off" => "put the cube on the cube, then take it off",
+        _ => "move the object above, across and down the other side of the cube",
+    };
+    Script {
+        behaviour: behaviour.into(),
+        split: "test",
+        scene: Scene { domain: Domain::BlocksWorld, objects },
+        steps,
+        target: 2,
+        referent: 1,
+        occluded,
+        instruction: instruction.into(),
+        noise: 0.0,
+        labelled_ends: None,
+        held: None,
+    }
+}
+
+fn robot_object(id: u8, shape: Shape, colour: Colour, x: f32, y: f32) -> SceneObject {
+    SceneObject::new(Domain::Robot, id, shape, colour, Size::Large, Material::Rubber, x, y)
+}
+
+/// A cup lying on its side with its opening toward a horizontal direction.
+fn lying_cup(id: u8, colour: Colour, x: f32, y: f32, facing: V3) -> SceneObject {
+    let mut c = robot_object(id, Shape::Cup, colour, x, y);
+    let f = V3::new(facing.x, facing.y, 0.0).normalize();
+    c.facing = [f.x, f.y, 0.0];
+    c.centre[2] = Domain::Robot.table_z() + c.below_centre(Domain::Robot);
+    c
+}
+
+fn robot(task: &str, k: usize, seed: u64) -> Script {
+    let mut rng = Rng::new(seed, 3000 + k as u64);
+    let fps = FPS as usize;
+    let ends = 2 * fps;
+    let motion_frames = 3 * fps + rng.below(fps);
+    let d = Domain::Robot;
+    let j = |rng: &mut Rng, s: f32| rng.range(-s, s);
+    let (objects, held, motion, instruction): (Vec<SceneObject>, usize, Motion, &str) = match task {
+        "on" => {
+            let cube = robot_object(1, Shape::Cube, Colour::Red, 0.50 + j(&mut rng, 0.04), -0.09 + j(&mut rng, 0.04));
+            let cup = robot_object(2, Shape::Cup, Colour::Purple, 0.64 + j(&mut rng, 0.04), -0.27 + j(&mut rng, 0.05));
+            let to = V3::new(
+                cup.centre[0] + j(&mut rng, 0.01),
+                cup.centre[1] + j(&mut rng, 0.01),
+                cup.centre[2] + cup.top_above_centre(d) + cube.below_centre(d),
+            );
+            (vec![cube, cup], 0, Motion::Arc(to, 0.12), "put the red cube on the purple cup")
+        }
+        "facing" => {
+            let other = V3::new(0.64 + j(&mut rng, 0.04), -0.28 + j(&mut rng, 0.04), 0.0);
+            let start = V3::new(0.52 + j(&mut rng, 0.04), -0.10 + j(&mut rng, 0.04), 0.0);
+            let toward = other - start;
+            // The held cup starts turned away (90 to 180 degrees off).
+            let off =
+                rng.range(std::f32::consts::FRAC_PI_2, std::f32::consts::PI) * if rng.chance(0.5) { 1.0 } else { -1.0 };
+            let (c, s) = (off.cos(), off.sin());
+            let away = V3::new(toward.x * c - toward.y * s, toward.x * s + toward.y * c, 0.0);
+            let blue = lying_cup(1, Colour::Blue, start.x, start.y, away);
+            let purple = lying_cup(2, Colour::Purple, other.x, other.y, -toward);
+            let to = V3::new(start.x + 0.3 * toward.x, start.y + 0.3 * toward.y, blue.centre[2]);
+            (vec![blue, purple], 0, Motion::Turn(to, toward.normalize()), "turn the blue cup to face the purple cup")
+        }
+        _ => {
+            let cube =
+                robot_object(1, Shape::Cube, Colour::Yellow, 0.50 + j(&mut rng, 0.04), -0.09 + j(&mut rng, 0.04));
+            let bowl =
+                robot_object(2, Shape::Bowl, Colour::Purple, 0.64 + j(&mut rng, 0.04), -0.27 + j(&mut rng, 0.05));
+            // The cube's corners touch the bowl's shell a little above its lowest point.
+            let half_diag = cube.radius * 2f32.sqrt();
+            let bottom = bowl.centre[2] - (bowl.radius * bowl.radius - half_diag * half_diag).sqrt();
+            let to = V3::new(bowl.centre[0], bowl.centre[1], bottom + cube.below_centre(d));
+            (vec![cube, bowl], 0, Motion::Arc(to, 0.12), "put the yellow cube in the purple bowl")
+        }
+    };
+    Script {
+        behaviour: task.into(),
+        split: if k < 20 { "train" } else { "test" },
+        scene: Scene { domain: d, objects },
+        steps: vec![Step::Hold(ends), Step::Move(held, motion, motion_frames), Step::Hold(ends)],
+        target: 1,
+        referent: 2,
+        occluded: false,
+        instruction: instruction.into(),
+        noise: 0.002,
+        labelled_ends: Some(ends),
+        held: Some(held),
+    }
+}
+
+/// The scripts of a set.
+fn scripts(kind: SetKind, seed: u64) -> Vec<Script> {
+    let mut out = Vec::new();
+    match kind {
+        SetKind::Repetitive => {
+            for b in ["left-right", "front-behind", "below-above", "far-close", "off-on", "out-in"] {
+                for k in 0..5 {
+                    out.push(repetitive(b, out.len(), seed));
+                    let _ = k;
+                }
+            }
+        }
+        SetKind::Chained => {
+            for (bi, b) in ["c-shape", "off-on-off", "jump-over"].iter().enumerate() {
+                for k in 0..8 {
+                    let _ = bi;
+                    out.push(chained(b, k, seed));
+                }
+            }
+        }
+        SetKind::Robot => {
+            for t in ["on", "facing", "in"] {
+                for k in 0..30 {
+                    out.push(robot(t, k, seed));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// The gripper pose holding an object: the tool frame at the object's centre, pointing
+/// down (pitch pi/2), yawed with a cup's opening.
+fn gripper_pose(o: &SceneObject) -> [f32; 6] {
+    let yaw = if o.shape == Shape::Cup { o.facing[1].atan2(o.facing[0]) } else { o.yaw };
+    [o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw]
+}
+
+/// The plan of a demo: every change to a known label, in the set's groups, of a pair
+/// (moving target, the demo's referent), in frame order.
+pub fn plan_of(frames: &[Frame], groups: &[ConceptGroup], referent: u8) -> Vec<PlanStep> {
+    let mut plan = Vec::new();
+    for t in 1..frames.len() {
+        let (prev, cur) = (&frames[t - 1], &frames[t]);
+        for (k, o) in cur.objects.iter().enumerate() {
+            if prev.moving & (1 << k) == 0 {
+                continue;
+            }
+            for ((tid, rid, now), (_, _, before)) in cur.pairs.iter().zip(&prev.pairs) {
+                if *tid != o.id || *rid != referent {
+                    continue;
+                }
+                for &g in groups {
+                    if let Some(to) = now.get(g)
+                        && before.get(g) != Some(to)
+                    {
+                        plan.push(PlanStep {
+                            frame: t,
+                            target: *tid,
+                            referent: *rid,
+                            group: g.word().into(),
+                            from: before.get(g).map(|r: Relation| r.name().into()),
+                            to: to.name().into(),
+                        });
+                    }
+                }
+            }
+        }
+    }
+    plan
+}
+
+/// Writes a demo set to `out`; returns its index.
+pub fn write_set(
+    out: &Path,
+    kind: SetKind,
+    seed: u64,
+    side: usize,
+    config: &LabelConfig,
+    show_progress: bool,
+) -> Result<DemoIndex, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let domain = kind.domain();
+    let labeller = Labeller::new(config, domain);
+    let camera = Camera::for_domain(domain, side, side);
+    let mut renderer = Renderer::default();
+    let scripts = scripts(kind, seed);
+    let bar = if show_progress { progress(scripts.len() as u64, "demos") } else { indicatif::ProgressBar::hidden() };
+    let mut all = Vec::new();
+    let mut demos = Vec::new();
+    for (n, s) in scripts.iter().enumerate() {
+        let mut rng = Rng::new(seed, 9000 + n as u64);
+        let scenes = play(&s.scene, &s.steps, s.noise, &mut rng);
+        let mut frames: Vec<Frame> = Vec::with_capacity(scenes.len());
+        for (t, scene) in scenes.iter().enumerate() {
+            let mut image = Image::new(side, side);
+            renderer.render(scene, &camera, &mut image);
+            let mut f = frame_of(scene, &labeller, image);
+            f.moving = scenes.get(t + 1).map_or(0, |next| moving_mask(scene, next));
+            if let Some(ends) = s.labelled_ends {
+                f.labelled = t < ends || t + ends >= scenes.len();
+                if !f.labelled {
+                    for p in f.pairs.iter_mut() {
+                        p.2 = shared::RelationSet::EMPTY;
+                    }
+                    f.descriptions.iter_mut().for_each(String::clear);
+                }
+            }
+            if let Some(h) = s.held {
+                f.pose = gripper_pose(&scene.objects[h]);
+            }
+            frames.push(f);
+        }
+        // The plan is read from the true relations of every frame, labelled or not.
+        let truth: Vec<Frame> = if s.labelled_ends.is_some() {
+            scenes
+                .iter()
+                .zip(&frames)
+                .map(|(scene, f)| Frame { pairs: labeller.label_scene(scene), ..f.clone() })
+                .collect()
+        } else {
+            frames.clone()
+        };
+        demos.push(DemoInfo {
+            name: format!(
+                "{}-{}",
+                s.behaviour,
+                demos.iter().filter(|d: &&DemoInfo| d.behaviour == s.behaviour).count()
+            ),
+            behaviour: s.behaviour.clone(),
+            split: s.split.into(),
+            start: all.len(),
+            frames: frames.len(),
+            target: s.target,
+            referent: s.referent,
+            occluded: s.occluded,
+            instruction: s.instruction.clone(),
+            plan: plan_of(&truth, kind.groups(), s.referent),
+        });
+        all.extend(frames);
+        bar.inc(1);
+    }
+    bar.finish();
+    frames::write(&out.join("frames.bin"), side, Kind::Demos, seed, &all).map_err(|e| e.to_string())?;
+    let index = DemoIndex {
+        kind,
+        seed,
+        side,
+        fps: FPS,
+        groups: kind.groups().iter().map(|g| g.word().to_string()).collect(),
+        demos,
+    };
+    let json = serde_json::to_string_pretty(&index).map_err(|e| e.to_string())?;
+    std::fs::write(out.join("demos.json"), json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
+    Ok(index)
+}
+
+/// A demo set read back: its index and frames.
+pub struct DemoSet {
+    /// `demos.json`.
+    pub index: DemoIndex,
+    /// `frames.bin`.
+    pub frames: frames::Frames,
+}
+
+impl DemoSet {
+    /// Reads and checks a set.
+    pub fn open(dir: &Path) -> Result<DemoSet, String> {
+        let path = dir.join("demos.json");
+        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
+        let index: DemoIndex = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
+        let frames = frames::Frames::open(&dir.join("frames.bin")).map_err(|e| e.to_string())?;
+        let total: usize = index.demos.iter().map(|d| d.frames).sum();
+        if total != frames.len() || frames.side != index.side {
+            return Err(format!(
+                "{}: index lists {total} frames at side {}, frames.bin holds {} at side {}",
+                path.display(),
+                index.side,
+                frames.len(),
+                frames.side
+            ));
+        }
+        Ok(DemoSet { index, frames })
+    }
+}

@@ -1,0 +1,90 @@
+//! Scripted motion: a demonstration is an initial scene and a list of steps (hold, or
+//! move one object along a line, an arc through a high point, or a turn), played out
+//! frame by frame with minimum-jerk timing and optional hand-like noise.
+
+use crate::camera::V3;
+use crate::random::Rng;
+use crate::scene::Scene;
+
+/// How an object moves in one step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Motion {
+    /// Straight to a centre.
+    Line(V3),
+    /// To a centre over a quadratic Bezier whose control point is `lift` above the
+    /// higher end (METHOD.md: arc moves for on and in).
+    Arc(V3, f32),
+    /// To a centre while turning a cup's opening to a direction.
+    Turn(V3, V3),
+}
+
+/// One step of a script.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Step {
+    /// Nothing moves for this many frames.
+    Hold(usize),
+    /// Object (index into the scene's objects) moves over this many frames.
+    Move(usize, Motion, usize),
+}
+
+/// Minimum-jerk timing: 0 -> 1 with zero velocity and acceleration at both ends.
+pub fn min_jerk(t: f32) -> f32 {
+    let t = t.clamp(0.0, 1.0);
+    t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
+}
+
+/// The scenes of a script, one per frame: the initial scene, then every step's frames.
+/// `noise` is the standard deviation of hand tremor added to a moving object (0 for
+/// none); it fades in and out with the motion so start and end poses are exact.
+pub fn play(initial: &Scene, steps: &[Step], noise: f32, rng: &mut Rng) -> Vec<Scene> {
+    let mut frames = vec![initial.clone()];
+    let mut current = initial.clone();
+    for step in steps {
+        match *step {
+            Step::Hold(n) => {
+                for _ in 0..n {
+                    frames.push(current.clone());
+                }
+            }
+            Step::Move(k, motion, n) => {
+                let start = V3::from(current.objects[k].centre);
+                let start_facing = V3::from(current.objects[k].facing);
+                for f in 1..=n {
+                    let tau = f as f32 / n as f32;
+                    let s = min_jerk(tau);
+                    let o = &mut current.objects[k];
+                    let mut p = match motion {
+                        Motion::Line(to) | Motion::Turn(to, _) => start + (to - start) * s,
+                        Motion::Arc(to, lift) => {
+                            let top = start.z.max(to.z) + lift;
+                            let c = V3::new((start.x + to.x) / 2.0, (start.y + to.y) / 2.0, top);
+                            start * (1.0 - s) * (1.0 - s) + c * 2.0 * s * (1.0 - s) + to * s * s
+                        }
+                    };
+                    if let Motion::Turn(_, facing) = motion {
+                        let a = (start_facing * (1.0 - s) + facing * s).normalize();
+                        o.facing = [a.x, a.y, a.z];
+                    }
+                    if noise > 0.0 && f < n {
+                        let fade = (std::f32::consts::PI * tau).sin();
+                        p += V3::new(rng.normal(), rng.normal(), rng.normal()) * (noise * fade);
+                    }
+                    o.centre = [p.x, p.y, p.z];
+                    frames.push(current.clone());
+                }
+            }
+        }
+    }
+    frames
+}
+
+/// Bit k set when object k's pose differs between two consecutive scenes.
+pub fn moving_mask(a: &Scene, b: &Scene) -> u8 {
+    let mut mask = 0u8;
+    for (k, (x, y)) in a.objects.iter().zip(&b.objects).enumerate() {
+        if x.centre != y.centre || x.facing != y.facing || x.yaw != y.yaw {
+            mask |= 1 << k;
+        }
+    }
+    mask
+}

@@ -1,0 +1,152 @@
+//! The BlocksWorld dataset: determinism, the unknown fractions against the paper's,
+//! descriptions that parse back to their labels, and readers that refuse damaged files.
+
+use std::path::{Path, PathBuf};
+
+use hil_sim::dataset::{PAPER_UNKNOWN, write_blocksworld};
+use hil_sim::frames::{Frames, FramesError};
+use hil_sim::labeller::LabelConfig;
+use shared::Instruction;
+
+fn tmp(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("xnr-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    d
+}
+
+fn write(dir: &Path, scenes: usize, seed: u64, side: usize) -> hil_sim::dataset::Summary {
+    write_blocksworld(dir, scenes, seed, side, &LabelConfig::default(), false).unwrap()
+}
+
+#[test]
+fn same_seed_same_bytes_other_seed_other_bytes() {
+    let (a, b, c) = (tmp("det-a"), tmp("det-b"), tmp("det-c"));
+    write(&a, 12, 7, 64);
+    write(&b, 12, 7, 64);
+    write(&c, 12, 8, 64);
+    for f in ["frames.bin", "summary.json", "preview.png"] {
+        assert_eq!(std::fs::read(a.join(f)).unwrap(), std::fs::read(b.join(f)).unwrap(), "{f}");
+    }
+    assert_ne!(std::fs::read(a.join("frames.bin")).unwrap(), std::fs::read(c.join("frames.bin")).unwrap());
+    for d in [a, b, c] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
+
+#[test]
+fn unknown_fractions_stay_near_the_papers() {
+    let dir = tmp("fractions");
+    let s = write(&dir, 200, 0, 32);
+    println!("{}", s.table());
+    assert_eq!(s.ordered_pairs, 200 * 12);
+    assert_eq!(s.relationships, 200 * 12 * 6);
+    for ((g, ours, paper), want) in s.unknown_percent.iter().zip(PAPER_UNKNOWN) {
+        assert_eq!(*paper, want);
+        assert!(
+            (ours - paper).abs() <= 12.0,
+            "{g}: {ours:.1}% unknown, the paper {paper}% (more than 12 points apart)"
+        );
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn every_description_parses_back_to_its_labels() {
+    let dir = tmp("descriptions");
+    write(&dir, 60, 5, 32);
+    let frames = Frames::open(&dir.join("frames.bin")).unwrap();
+    let mut checked = 0;
+    for i in 0..frames.len() {
+        let f = frames.frame(i);
+        assert_eq!(f.objects.len(), 4);
+        assert_eq!(f.pairs.len(), 12);
+        for ((t, r, labels), text) in f.pairs.iter().zip(&f.descriptions) {
+            let mut blocksworld = *labels;
+            blocksworld.set(shared::ConceptGroup::Facing, None);
+            if labels.is_empty() {
+                assert!(text.is_empty());
+                continue;
+            }
+            let parsed = Instruction::parse(text).unwrap_or_else(|e| panic!("{text:?}: {e}"));
+            assert_eq!(parsed.relations, *labels, "{text:?}");
+            let target = f.objects.iter().find(|o| o.id == *t).unwrap();
+            let referent = f.objects.iter().find(|o| o.id == *r).unwrap();
+            assert!(parsed.target.matches(&target.attributes()), "{text:?}");
+            assert!(parsed.referent.matches(&referent.attributes()), "{text:?}");
+            assert_eq!(blocksworld, *labels, "BlocksWorld pairs carry no facing label");
+            checked += 1;
+        }
+    }
+    assert!(checked > 600, "checked {checked}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn every_object_has_at_least_100_pixels_at_128() {
+    let dir = tmp("pixels");
+    write(&dir, 30, 2, 128);
+    let frames = Frames::open(&dir.join("frames.bin")).unwrap();
+    for i in 0..frames.len() {
+        let f = frames.frame(i);
+        let counts = f.image.pixel_counts();
+        for o in &f.objects {
+            assert!(counts[usize::from(o.id)] >= 100, "scene {i} object {} has {} px", o.id, counts[usize::from(o.id)]);
+        }
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn readers_refuse_truncated_and_corrupted_files_naming_them() {
+    let dir = tmp("damaged");
+    write(&dir, 4, 1, 32);
+    let path = dir.join("frames.bin");
+    let good = std::fs::read(&path).unwrap();
+    let bad = dir.join("bad.bin");
+
+    std::fs::write(&bad, &good[..good.len() - 10]).unwrap();
+    let e = Frames::open(&bad).unwrap_err();
+    assert!(matches!(e, FramesError::Truncated { .. }), "{e}");
+    assert!(e.to_string().contains("bad.bin"), "{e}");
+
+    let mut c = good.clone();
+    c[64 + 100] ^= 0x40;
+    std::fs::write(&bad, &c).unwrap();
+    assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::CorruptRecord { path: bad.clone(), index: 0 });
+
+    let mut c = good.clone();
+    let last = c.len() - 1;
+    c[last] ^= 1;
+    std::fs::write(&bad, &c).unwrap();
+    assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::CorruptRecord { path: bad.clone(), index: 3 });
+
+    let mut c = good.clone();
+    c[17] ^= 1;
+    std::fs::write(&bad, &c).unwrap();
+    assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::BadHeader { path: bad.clone() });
+
+    let mut c = good.clone();
+    c[0] = b'Y';
+    std::fs::write(&bad, &c).unwrap();
+    assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::BadMagic { path: bad.clone() });
+
+    std::fs::write(&bad, &good[..20]).unwrap();
+    assert!(matches!(Frames::open(&bad).unwrap_err(), FramesError::Truncated { .. }));
+
+    let missing = dir.join("missing.bin");
+    let e = Frames::open(&missing).unwrap_err();
+    assert!(matches!(&e, FramesError::Io { path, .. } if path == &missing), "{e}");
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn records_round_trip() {
+    let dir = tmp("roundtrip");
+    write(&dir, 3, 4, 32);
+    let frames = Frames::open(&dir.join("frames.bin")).unwrap();
+    let again = hil_sim::placement::Placement::default().scene(4, 1);
+    assert_eq!(frames.frame(1).objects, again.objects, "stored objects are the generated scene");
+    let image = hil_sim::renderer::render_scene(&again, 32);
+    assert_eq!(frames.frame(1).image, image);
+    std::fs::remove_dir_all(dir).ok();
+}

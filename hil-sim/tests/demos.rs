@@ -1,0 +1,182 @@
+//! Demonstration sets: their shape (behaviours, counts, splits), the ground truth (S,
+//! symbols, plan Y) against what the scripts do, labelling of robot demos, the gripper
+//! pose, occlusion, and determinism.
+
+use std::path::PathBuf;
+
+use hil_sim::demos::{DemoSet, SetKind, write_set};
+use hil_sim::labeller::LabelConfig;
+use shared::{ConceptGroup, Relation};
+
+fn set(kind: SetKind, seed: u64, name: &str) -> (PathBuf, DemoSet) {
+    set_at(kind, seed, name, 32)
+}
+
+fn set_at(kind: SetKind, seed: u64, name: &str, side: usize) -> (PathBuf, DemoSet) {
+    let dir = std::env::temp_dir().join(format!("xnr-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    write_set(&dir, kind, seed, side, &LabelConfig::default(), false).unwrap();
+    let s = DemoSet::open(&dir).unwrap();
+    (dir, s)
+}
+
+#[test]
+fn repetitive_behaviours_move_one_object_at_a_time_along_their_group() {
+    let (dir, s) = set(SetKind::Repetitive, 0, "rep");
+    assert_eq!(s.index.demos.len(), 30);
+    let expect = [
+        ("left-right", "left-right", "right"),
+        ("front-behind", "front-behind", "behind"),
+        ("below-above", "below-above", "above"),
+        ("far-close", "far-close", "close"),
+        ("off-on", "off-on", "on"),
+        ("out-in", "out-in", "in"),
+    ];
+    for (behaviour, group, to) in expect {
+        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour == behaviour).collect();
+        assert_eq!(demos.len(), 5, "{behaviour}");
+        for d in demos {
+            let mut movers = std::collections::BTreeSet::new();
+            for t in 0..d.frames {
+                let f = s.frames.frame(d.start + t);
+                assert!(f.moving.count_ones() <= 1, "{}: frame {t} moves {:#b}", d.name, f.moving);
+                if f.moving != 0 {
+                    movers.insert(f.moving);
+                }
+            }
+            assert_eq!(movers.len(), 3, "{}: three objects move in turn", d.name);
+            let reached: Vec<_> = d.plan.iter().filter(|p| p.group == group && p.to == to).collect();
+            // Each of the three movers reaches the behaviour's label with respect to the
+            // referent (the tower of off-on: only the first lands on the referent itself).
+            let want = if behaviour == "off-on" { 1 } else { 3 };
+            assert_eq!(reached.len(), want, "{}: plan {:?}", d.name, d.plan);
+            assert!(d.plan.windows(2).all(|w| w[0].frame <= w[1].frame));
+        }
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn chained_plans_and_occlusion() {
+    let (dir, s) = set_at(SetKind::Chained, 0, "chained", 64);
+    assert_eq!(s.index.demos.len(), 24);
+    for d in &s.index.demos {
+        let steps: Vec<(&str, &str)> = d.plan.iter().map(|p| (p.group.as_str(), p.to.as_str())).collect();
+        let has = |g: &str, to: &str| steps.iter().position(|&(a, b)| a == g && b == to);
+        match d.behaviour.as_str() {
+            "c-shape" => {
+                let (b, r, f) =
+                    (has("front-behind", "behind"), has("left-right", "right"), has("front-behind", "front"));
+                assert!(b < r && r < f && b.is_some(), "{}: {steps:?}", d.name);
+            }
+            "off-on-off" => {
+                let (on, off) = (has("off-on", "on"), has("off-on", "off"));
+                assert!(on.is_some() && on < off, "{}: {steps:?}", d.name);
+            }
+            _ => {
+                let (up, across, down) =
+                    (has("below-above", "above"), has("left-right", "right"), has("below-above", "below"));
+                assert!(up.is_some() && up < across && across < down, "{}: {steps:?}", d.name);
+            }
+        }
+    }
+    // Three of every eight are occluded: there the mover is all but hidden for a moment
+    // (under 15 % of its most pixels); unoccluded, it never drops that far (passing
+    // behind the referent hides part of it, not all).
+    for b in ["c-shape", "off-on-off", "jump-over"] {
+        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour == b).collect();
+        assert_eq!(demos.iter().filter(|d| d.occluded).count(), 3, "{b}");
+        for d in demos {
+            let px: Vec<u32> = (0..d.frames).map(|t| s.frames.frame(d.start + t).image.pixel_counts()[2]).collect();
+            let ratio = *px.iter().min().unwrap() as f64 / *px.iter().max().unwrap() as f64;
+            assert_eq!(ratio < 0.15, d.occluded, "{}: fewest/most pixels {ratio:.2}", d.name);
+        }
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn robot_demos_label_their_ends_and_record_the_gripper() {
+    let (dir, s) = set(SetKind::Robot, 0, "robot");
+    assert_eq!(s.index.groups, vec!["off-on", "facing", "out-in"]);
+    let ends = 2 * s.index.fps as usize;
+    for (task, group, from, to) in [
+        ("on", ConceptGroup::OffOn, Relation::Off, Relation::On),
+        ("facing", ConceptGroup::Facing, Relation::NotFacing, Relation::Facing),
+        ("in", ConceptGroup::OutIn, Relation::Out, Relation::In),
+    ] {
+        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour == task).collect();
+        assert_eq!(demos.iter().filter(|d| d.split == "train").count(), 20, "{task}");
+        assert_eq!(demos.iter().filter(|d| d.split == "test").count(), 10, "{task}");
+        for d in demos {
+            let first = s.frames.frame(d.start);
+            let last = s.frames.frame(d.start + d.frames - 1);
+            let mid = s.frames.frame(d.start + d.frames / 2);
+            assert!(first.labelled && last.labelled && !mid.labelled, "{}", d.name);
+            assert!(s.frames.frame(d.start + ends - 1).labelled && !s.frames.frame(d.start + ends).labelled);
+            let label = |f: &hil_sim::frames::Frame| {
+                f.pairs.iter().find(|p| p.0 == d.target && p.1 == d.referent).unwrap().2.get(group)
+            };
+            assert_eq!(label(&first), Some(from), "{} starts {from:?}", d.name);
+            assert_eq!(label(&last), Some(to), "{} ends {to:?}", d.name);
+            assert!(mid.pairs.iter().all(|p| p.2.is_empty()), "the middle is unlabelled");
+            assert!(d.plan.iter().any(|p| p.to == to.name()), "{}: {:?}", d.name, d.plan);
+            // The gripper holds the target: the recorded pose is its centre.
+            for t in [0, d.frames / 2, d.frames - 1] {
+                let f = s.frames.frame(d.start + t);
+                let held = f.objects.iter().find(|o| o.id == d.target).unwrap();
+                assert_eq!(&f.pose[..3], &held.centre[..], "{} frame {t}", d.name);
+                assert!((f.pose[4] - std::f32::consts::FRAC_PI_2).abs() < 1e-6);
+            }
+            // Only the held object moves, and only in the middle.
+            for t in 0..d.frames {
+                let m = s.frames.frame(d.start + t).moving;
+                assert!(m & !1 == 0, "{} frame {t}: {m:#b}", d.name);
+                if t < ends - 1 || t + ends > d.frames {
+                    assert_eq!(m, 0, "{} frame {t} moves during a labelled hold", d.name);
+                }
+            }
+        }
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn robot_goals_are_within_the_right_arms_reach() {
+    use kinematics::{IkSettings, IkSolver, JointVector, ReachSettings, ReachStatus, pr2};
+    use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+    let (dir, s) = set(SetKind::Robot, 1, "reach");
+    let arm = pr2::right_arm(pr2::DEFAULT_TORSO).unwrap();
+    let mut ik = IkSolver::new(&arm, IkSettings::default());
+    let q0 = JointVector::<7>::from_column_slice(&[-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0]);
+    for d in s.index.demos.iter().step_by(7) {
+        for t in [0, d.frames - 1] {
+            let p = s.frames.frame(d.start + t).pose;
+            let goal = Isometry3::from_parts(
+                Translation3::new(p[0] as f64, p[1] as f64, p[2] as f64),
+                UnitQuaternion::from_euler_angles(p[3] as f64, p[4] as f64, p[5] as f64),
+            );
+            let r = ik.reach(&arm, &q0, &goal, &ReachSettings::default());
+            assert_eq!(r.status, ReachStatus::Reached, "{} frame {t}: {:?}", d.name, p);
+        }
+    }
+    std::fs::remove_dir_all(dir).ok();
+}
+
+#[test]
+fn demo_sets_are_deterministic() {
+    let (a, sa) = set(SetKind::Chained, 3, "det-a");
+    let (b, _) = set(SetKind::Chained, 3, "det-b");
+    let (c, _) = set(SetKind::Chained, 4, "det-c");
+    assert_eq!(std::fs::read(a.join("frames.bin")).unwrap(), std::fs::read(b.join("frames.bin")).unwrap());
+    assert_eq!(std::fs::read(a.join("demos.json")).unwrap(), std::fs::read(b.join("demos.json")).unwrap());
+    assert_ne!(std::fs::read(a.join("frames.bin")).unwrap(), std::fs::read(c.join("frames.bin")).unwrap());
+    assert_eq!(sa.index.seed, 3);
+    // A broken index is refused with the file named.
+    std::fs::write(a.join("demos.json"), "{").unwrap();
+    let e = DemoSet::open(&a).err().unwrap();
+    assert!(e.contains("demos.json"), "{e}");
+    for d in [a, b, c] {
+        std::fs::remove_dir_all(d).ok();
+    }
+}
