@@ -245,7 +245,7 @@ impl Renderer {
                         let p = camera.eye + dir * hit.t;
                         let s = &self.surfaces[i];
                         let albedo = if hit.interior { s.albedo * 0.35 } else { s.albedo };
-                        let c = self.shade(&p, &hit.normal, &dir, albedo, s.metal);
+                        let c = self.shade(i, &p, &hit.normal, &dir, albedo, s.metal);
                         (self.encode(&c), hit.t, self.prepared[i].id)
                     }
                     _ if table_t.is_finite() => {
@@ -327,31 +327,20 @@ impl Renderer {
         (!self.cull || o.may_hit(origin, l, f32::INFINITY)) && o.intersect(origin, l, f32::INFINITY).is_some()
     }
 
-    /// Whether `p` (on the table when `on_table`) is hidden from the light.
-    fn in_shadow(&self, p: &V3, n: &V3, on_table: bool) -> bool {
+    /// Whether point `p` of object `own` is hidden from the light. A convex object
+    /// cannot shadow its own lit side, so it is not tested against itself.
+    fn in_shadow(&self, own: usize, p: &V3, n: &V3) -> bool {
         // Offset along the normal so a surface does not shadow itself; a tray's walls
         // and a bowl's rim still shadow their own insides.
         let origin = p + n * 1e-3;
-        let l = self.light.toward;
-        self.prepared.iter().zip(&self.shadow_rects).any(|(o, r)| {
-            if self.cull {
-                // A table point outside an object's shadow footprint cannot be in its
-                // shadow; elsewhere the bounding sphere decides before the shape.
-                if on_table && (p.x < r[0] || p.x > r[1] || p.y < r[2] || p.y > r[3]) {
-                    return false;
-                }
-                if !o.may_hit(&origin, &l, f32::INFINITY) {
-                    return false;
-                }
-            }
-            o.intersect(&origin, &l, f32::INFINITY).is_some()
-        })
+        (0..self.prepared.len())
+            .any(|k| !(self.cull && k == own && self.prepared[k].is_convex()) && self.blocks_light(k, &origin))
     }
 
-    fn shade(&self, p: &V3, n: &V3, dir: &V3, albedo: V3, metal: bool) -> V3 {
+    fn shade(&self, own: usize, p: &V3, n: &V3, dir: &V3, albedo: V3, metal: bool) -> V3 {
         let l = self.light.toward;
         let ndl = n.dot(&l);
-        let lit = ndl > 0.0 && !self.in_shadow(p, n, false);
+        let lit = ndl > 0.0 && !self.in_shadow(own, p, n);
         let diffuse = if lit { ndl } else { 0.0 };
         let mut c = albedo * (self.light.ambient + (1.0 - self.light.ambient) * diffuse);
         if lit {

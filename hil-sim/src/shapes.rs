@@ -99,6 +99,11 @@ impl Prepared {
         Prepared { id: o.id, centre, bound: o.bounding_radius(domain), axes, box_offset, box_half, parts }
     }
 
+    /// True for convex shapes, which cannot shadow their own lit side.
+    pub fn is_convex(&self) -> bool {
+        !matches!(self.parts, Parts::Boxes(_) | Parts::Bowl(_))
+    }
+
     /// The eight corners of the object's oriented bounding box, in world coordinates.
     pub fn corners(&self) -> [V3; 8] {
         let c = self.centre
