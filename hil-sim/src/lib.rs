@@ -13,6 +13,7 @@ pub mod demo;
 pub mod demos;
 pub mod description;
 pub mod frames;
+pub mod hull;
 pub mod image_io;
 pub mod inspect;
 pub mod labeller;

@@ -9,6 +9,7 @@
 use shared::{Colour, Material, Shape};
 
 use crate::camera::{Camera, V3};
+use crate::hull::Hull;
 use crate::scene::{Domain, Scene};
 use crate::shapes::{Hit, Origin, Prepared};
 
@@ -123,6 +124,12 @@ pub struct Renderer {
     shadow_rects: Vec<[f32; 4]>,
     /// Each shadow footprint's screen rectangle, for a per-row preselection.
     shadow_screen: Vec<[i32; 4]>,
+    /// Per object, the objects that may shadow a point of it (bit j for object j).
+    casters: Vec<u64>,
+    /// Each object's projected bounding box, when every corner is in front of the camera.
+    hulls: Vec<Option<Hull>>,
+    /// Each object's shadow on the table as seen in the image, when it can be mapped.
+    shadow_hulls: Vec<Option<Hull>>,
     /// The camera's position relative to each object.
     eye_origins: Vec<Origin>,
     cull: bool,
@@ -181,6 +188,9 @@ impl Renderer {
             rects: Vec::new(),
             shadow_rects: Vec::new(),
             shadow_screen: Vec::new(),
+            hulls: Vec::new(),
+            shadow_hulls: Vec::new(),
+            casters: Vec::new(),
             eye_origins: Vec::new(),
             cull: true,
             rays: RayCache::default(),
@@ -212,52 +222,87 @@ impl Renderer {
         let table_dark = self.encode(&dark);
         let sky = self.encode(&linear(SKY_RGB));
         self.rays.update(camera, table_z);
-        let mut row_objects: Vec<usize> = Vec::with_capacity(self.rects.len());
-        let mut row_shadows: Vec<usize> = Vec::with_capacity(self.rects.len());
+        // Per row, the pixel span each object (and each shadow) can cover: from its
+        // hull when there is one, else its rectangle. Outside it no ray test runs.
+        let mut row_objects: Vec<(usize, i32, i32)> = Vec::with_capacity(self.rects.len());
+        let mut row_shadows: Vec<(usize, i32, i32)> = Vec::with_capacity(self.rects.len());
+        let mut covered: Vec<(i32, i32)> = Vec::with_capacity(2 * self.rects.len());
         for v in 0..h {
             let vi = v as i32;
-            row_objects.clear();
-            row_objects.extend((0..self.rects.len()).filter(|&i| vi >= self.rects[i][1] && vi <= self.rects[i][3]));
-            row_shadows.clear();
-            row_shadows.extend(
-                (0..self.shadow_screen.len())
-                    .filter(|&i| vi >= self.shadow_screen[i][1] && vi <= self.shadow_screen[i][3]),
+            let y = v as f32 + 0.5;
+            row_spans(&self.rects, &self.hulls, vi, y, self.cull, &mut row_objects);
+            row_spans(&self.shadow_screen, &self.shadow_hulls, vi, y, self.cull, &mut row_shadows);
+            // Pixels outside every span see the lit table (or the sky): fill them in a
+            // tight loop; only the merged covered runs take the per-pixel path.
+            covered.clear();
+            covered.extend(
+                row_objects
+                    .iter()
+                    .chain(row_shadows.iter())
+                    .map(|&(_, a, b)| (a.max(0), b.min(w as i32 - 1)))
+                    .filter(|&(a, b)| a <= b),
             );
-            for u in 0..w {
-                let idx = v * w + u;
-                let dir = self.rays.dirs[idx];
-                let ui = u as i32;
-                // Nearest object among those whose screen rectangle holds the pixel.
-                let mut best: Option<(usize, Hit)> = None;
-                for &i in &row_objects {
-                    let r = &self.rects[i];
-                    if ui < r[0] || ui > r[2] {
-                        continue;
-                    }
-                    let limit = best.map_or(f32::INFINITY, |b| b.1.t);
-                    if let Some(hit) = self.prepared[i].intersect_from(&self.eye_origins[i], &dir, limit) {
-                        best = Some((i, hit));
-                    }
+            covered.sort_unstable();
+            let mut u = 0usize;
+            let mut next = 0usize;
+            while u < w {
+                let start = covered.get(next).map_or(w, |&(a, _)| (a as usize).max(u));
+                for x in u..start {
+                    let idx = v * w + x;
+                    let t = self.rays.table_t[idx];
+                    let finite = t.is_finite();
+                    out.rgb[idx] = if finite { table_lit } else { sky };
+                    out.depth[idx] = if finite { t } else { FAR_DEPTH };
+                    out.instance[idx] = 0;
                 }
-                let table_t = self.rays.table_t[idx];
-                let (rgb, depth, id) = match best {
-                    Some((i, hit)) if hit.t < table_t => {
-                        let p = camera.eye + dir * hit.t;
-                        let s = &self.surfaces[i];
-                        let albedo = if hit.interior { s.albedo * 0.35 } else { s.albedo };
-                        let c = self.shade(i, &p, &hit.normal, &dir, albedo, s.metal);
-                        (self.encode(&c), hit.t, self.prepared[i].id)
+                if start >= w {
+                    break;
+                }
+                let mut end = covered[next].1 as usize;
+                next += 1;
+                while let Some(&(a, b)) = covered.get(next) {
+                    if a as usize > end + 1 {
+                        break;
                     }
-                    _ if table_t.is_finite() => {
-                        let [px, py] = self.rays.table_xy[idx];
-                        let shadowed = l.toward.z <= 0.0 || self.table_in_shadow(&row_shadows, ui, px, py, table_z);
-                        (if shadowed { table_dark } else { table_lit }, table_t, 0)
+                    end = end.max(b as usize);
+                    next += 1;
+                }
+                for u in start..=end {
+                    let idx = v * w + u;
+                    let dir = self.rays.dirs[idx];
+                    let ui = u as i32;
+                    // Nearest object among those whose span holds the pixel.
+                    let mut best: Option<(usize, Hit)> = None;
+                    for &(i, u0, u1) in &row_objects {
+                        if ui < u0 || ui > u1 {
+                            continue;
+                        }
+                        let limit = best.map_or(f32::INFINITY, |b| b.1.t);
+                        if let Some(hit) = self.prepared[i].intersect_from(&self.eye_origins[i], &dir, limit) {
+                            best = Some((i, hit));
+                        }
                     }
-                    _ => (sky, FAR_DEPTH, 0),
-                };
-                out.rgb[idx] = rgb;
-                out.depth[idx] = depth;
-                out.instance[idx] = id;
+                    let table_t = self.rays.table_t[idx];
+                    let (rgb, depth, id) = match best {
+                        Some((i, hit)) if hit.t < table_t => {
+                            let p = camera.eye + dir * hit.t;
+                            let s = &self.surfaces[i];
+                            let albedo = if hit.interior { s.albedo * 0.35 } else { s.albedo };
+                            let c = self.shade(i, &p, &hit.normal, &dir, albedo, s.metal);
+                            (self.encode(&c), hit.t, self.prepared[i].id)
+                        }
+                        _ if table_t.is_finite() => {
+                            let [px, py] = self.rays.table_xy[idx];
+                            let shadowed = l.toward.z <= 0.0 || self.table_in_shadow(&row_shadows, ui, px, py, table_z);
+                            (if shadowed { table_dark } else { table_lit }, table_t, 0)
+                        }
+                        _ => (sky, FAR_DEPTH, 0),
+                    };
+                    out.rgb[idx] = rgb;
+                    out.depth[idx] = depth;
+                    out.instance[idx] = id;
+                }
+                u = end + 1;
             }
         }
     }
@@ -273,6 +318,8 @@ impl Renderer {
         self.rects.clear();
         self.shadow_rects.clear();
         self.shadow_screen.clear();
+        self.hulls.clear();
+        self.shadow_hulls.clear();
         self.eye_origins.clear();
         for o in &scene.objects {
             let p = Prepared::new(o, scene.domain);
@@ -290,6 +337,22 @@ impl Renderer {
             let all_finite = sr.iter().all(|v| v.is_finite());
             self.shadow_screen.push(if self.cull && all_finite { screen_rect(camera, &quad) } else { full });
             self.shadow_rects.push(sr);
+            let mut outline = [V3::zeros(); 16];
+            let n = p.outline(Some(&camera.eye), &self.light.toward, &mut outline);
+            self.hulls.push(image_hull(camera, &outline[..n]));
+            // Cast along the light onto the table, the box's corners bound its shadow
+            // (an affine projection of a convex box is the hull of its corners'); the
+            // camera maps that table region to a convex image region.
+            let l = self.light.toward;
+            let n = p.outline(None, &l, &mut outline);
+            let shadow = (l.z > 1e-6)
+                .then(|| {
+                    for c in outline[..n].iter_mut() {
+                        *c -= l * ((c.z - tz) / l.z);
+                    }
+                })
+                .and_then(|()| image_hull(camera, &outline[..n]));
+            self.shadow_hulls.push(shadow);
             self.prepared.push(p);
             let mut albedo = linear(base_rgb(o.colour));
             let metal = o.material == Material::Metal;
@@ -301,15 +364,38 @@ impl Renderer {
             }
             self.surfaces.push(Surface { albedo, metal });
         }
+        // Which objects can shadow which: j can shadow a point of k only if j's bounding
+        // sphere meets the cylinder swept from k's bounding sphere toward the light, and
+        // on the light's side of it; a convex object never shadows its own lit side.
+        // Beyond 64 objects every object counts as a caster (bit 63 stands for the rest).
+        let l = self.light.toward;
+        let n = self.prepared.len();
+        self.casters.clear();
+        for k in 0..n {
+            let pk = &self.prepared[k];
+            let mut mask = 0u64;
+            for j in 0..n {
+                let pj = &self.prepared[j];
+                let d = pj.centre - pk.centre;
+                let along = d.dot(&l);
+                let across = (d - l * along).norm();
+                let reach = pj.bound + pk.bound;
+                let may = if j == k { !pk.is_convex() } else { along > -reach && across < reach };
+                if may || n > 64 {
+                    mask |= 1 << j.min(63);
+                }
+            }
+            self.casters.push(mask);
+        }
     }
 
     /// Whether the table point (x, y, z) is hidden from the light. Scalars first: most
     /// table points lie outside every shadow footprint and need no vector at all.
     #[inline]
-    fn table_in_shadow(&self, candidates: &[usize], u: i32, x: f32, y: f32, z: f32) -> bool {
-        for &k in candidates {
-            let (r, q) = (&self.shadow_rects[k], &self.shadow_screen[k]);
-            if self.cull && (u < q[0] || u > q[2] || x < r[0] || x > r[1] || y < r[2] || y > r[3]) {
+    fn table_in_shadow(&self, candidates: &[(usize, i32, i32)], u: i32, x: f32, y: f32, z: f32) -> bool {
+        for &(k, u0, u1) in candidates {
+            let r = &self.shadow_rects[k];
+            if self.cull && (u < u0 || u > u1 || x < r[0] || x > r[1] || y < r[2] || y > r[3]) {
                 continue;
             }
             if self.blocks_light(k, &V3::new(x, y, z + 1e-3)) {
@@ -333,8 +419,8 @@ impl Renderer {
         // Offset along the normal so a surface does not shadow itself; a tray's walls
         // and a bowl's rim still shadow their own insides.
         let origin = p + n * 1e-3;
-        (0..self.prepared.len())
-            .any(|k| !(self.cull && k == own && self.prepared[k].is_convex()) && self.blocks_light(k, &origin))
+        let casters = if self.cull { self.casters[own] } else { u64::MAX };
+        (0..self.prepared.len()).any(|k| casters & (1 << k.min(63)) != 0 && self.blocks_light(k, &origin))
     }
 
     fn shade(&self, own: usize, p: &V3, n: &V3, dir: &V3, albedo: V3, metal: bool) -> V3 {
@@ -344,7 +430,7 @@ impl Renderer {
         let diffuse = if lit { ndl } else { 0.0 };
         let mut c = albedo * (self.light.ambient + (1.0 - self.light.ambient) * diffuse);
         if lit {
-            let view = -dir.normalize();
+            let view = -dir / dir.norm();
             let half = (l + view).normalize();
             let spec = n.dot(&half).max(0.0);
             let s = if metal { 0.8 * spec.powi(32) } else { 0.06 * spec.powi(8) };
@@ -373,6 +459,37 @@ fn screen_rect(camera: &Camera, corners: &[V3]) -> [i32; 4] {
         (u1.ceil() as i32 + 1).min(full[2]),
         (v1.ceil() as i32 + 1).min(full[3]),
     ]
+}
+
+/// The image hull of world points, if every point is in front of the camera.
+fn image_hull(camera: &Camera, points: &[V3]) -> Option<Hull> {
+    let mut img = [(0.0f32, 0.0f32); 16];
+    let img = &mut img[..points.len()];
+    for (o, p) in img.iter_mut().zip(points) {
+        let (u, v, _) = camera.project(p)?;
+        *o = (u, v);
+    }
+    Some(Hull::of(img))
+}
+
+/// The pixel spans of the objects on row `v` (pixel centres at `y`): from each hull,
+/// widened by a pixel either side, else from its rectangle.
+fn row_spans(rects: &[[i32; 4]], hulls: &[Option<Hull>], v: i32, y: f32, cull: bool, out: &mut Vec<(usize, i32, i32)>) {
+    out.clear();
+    for (i, r) in rects.iter().enumerate() {
+        if v < r[1] || v > r[3] {
+            continue;
+        }
+        match hulls[i].filter(|_| cull) {
+            Some(h) => {
+                if let Some((x0, x1)) = h.span(y) {
+                    let (u0, u1) = ((x0 - 1.5).floor() as i32, (x1 + 0.5).ceil() as i32);
+                    out.push((i, u0.max(r[0]), u1.min(r[2])));
+                }
+            }
+            None => out.push((i, r[0], r[2])),
+        }
+    }
 }
 
 /// The table-plane box [x0, x1, y0, y1] that holds the shadow of an object's bounding

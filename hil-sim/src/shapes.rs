@@ -104,6 +104,55 @@ impl Prepared {
         !matches!(self.parts, Parts::Boxes(_) | Parts::Bowl(_))
     }
 
+    /// Points whose convex hull, seen from `eye` (`Some`) or cast along a direction
+    /// (`None` eye: a directional light), contains the object's silhouette: a
+    /// circumscribed octagon of a sphere's horizon circle, a circumscribed octagonal
+    /// prism of a cylinder, else the bounding box's corners. Returns the count used.
+    pub fn outline(&self, eye: Option<&V3>, light: &V3, out: &mut [V3; 16]) -> usize {
+        // An octagon circumscribing a circle of radius rho reaches rho / cos(22.5 deg).
+        let k = 1.0 / (std::f32::consts::PI / 8.0).cos();
+        let octagon = |centre: V3, a: V3, b: V3, rho: f32, out: &mut [V3]| {
+            for (i, o) in out.iter_mut().enumerate().take(8) {
+                let t = i as f32 * std::f32::consts::FRAC_PI_4;
+                *o = centre + (a * t.cos() + b * t.sin()) * (rho * k);
+            }
+        };
+        match self.parts {
+            Parts::Sphere(r) => {
+                // The horizon seen from the eye, or the terminator under the light.
+                let (axis, centre, rho) = match eye {
+                    Some(e) => {
+                        let d = e - self.centre;
+                        let dist = d.norm();
+                        if dist <= r * 1.0001 {
+                            return self.corners_into(out);
+                        }
+                        let axis = d / dist;
+                        (axis, self.centre + axis * (r * r / dist), r * (1.0 - (r / dist).powi(2)).sqrt())
+                    }
+                    None => (*light, self.centre, r),
+                };
+                let helper = if axis.z.abs() < 0.9 { V3::z() } else { V3::x() };
+                let a = helper.cross(&axis).normalize();
+                let b = axis.cross(&a);
+                octagon(centre, a, b, rho, &mut out[..8]);
+                8
+            }
+            Parts::Cylinder(r, h, _) => {
+                let (a, b, z) = (self.axes[0], self.axes[1], self.axes[2]);
+                octagon(self.centre + z * h, a, b, r, &mut out[..8]);
+                octagon(self.centre - z * h, a, b, r, &mut out[8..16]);
+                16
+            }
+            _ => self.corners_into(out),
+        }
+    }
+
+    fn corners_into(&self, out: &mut [V3; 16]) -> usize {
+        out[..8].copy_from_slice(&self.corners());
+        8
+    }
+
     /// The eight corners of the object's oriented bounding box, in world coordinates.
     pub fn corners(&self) -> [V3; 8] {
         let c = self.centre
@@ -159,20 +208,21 @@ impl Prepared {
                 let local = match &self.parts {
                     Parts::Box(h) => aabb(&o, &d, &inverse(&d), h, t_max).map(|(t, n)| (t, n, false)),
                     Parts::Boxes(boxes) => {
-                        // One test against the whole tray's box first: most rays in its
-                        // screen rectangle miss it.
                         let inv = inverse(&d);
-                        if aabb(&o, &d, &inv, &self.box_half, t_max).is_none() && !inside(&o, &self.box_half) {
-                            return None;
-                        }
-                        let mut best: Option<(f32, V3, bool)> = None;
-                        for (c, h) in boxes {
-                            let limit = best.map_or(t_max, |b| b.0);
-                            if let Some((t, n)) = aabb(&(o - c), &d, &inv, h, limit) {
-                                best = Some((t, n, false));
+                        if !inside(&o, &self.box_half) {
+                            tray_from_outside(&o, &d, &inv, &self.box_half, boxes, t_max)
+                        } else {
+                            // From inside the tray's box (a shadow ray from its floor):
+                            // the nearest of its five parts.
+                            let mut best: Option<(f32, V3, bool)> = None;
+                            for (c, h) in boxes {
+                                let limit = best.map_or(t_max, |b| b.0);
+                                if let Some((t, n)) = aabb(&(o - c), &d, &inv, h, limit) {
+                                    best = Some((t, n, false));
+                                }
                             }
+                            best
                         }
-                        best
                     }
                     Parts::Cylinder(r, h, open) => cylinder(&o, &d, *r, *h, *open, t_max),
                     Parts::Sphere(_) | Parts::Bowl(_) => None,
@@ -221,6 +271,42 @@ fn bowl(oc: &V3, dir: &V3, r: f32, t_max: f32) -> Option<Hit> {
     None
 }
 
+/// A tray hit from outside its box, exactly, with two slab tests instead of five: the
+/// outer box's entry is the hit unless it is the open top inside the rim, in which case
+/// the ray hits where it leaves the hollow (floor or inner wall). `boxes` are the tray's
+/// parts: floor first, then the walls.
+fn tray_from_outside(
+    o: &V3,
+    d: &V3,
+    inv: &V3,
+    outer: &V3,
+    boxes: &[(V3, V3); 5],
+    t_max: f32,
+) -> Option<(f32, V3, bool)> {
+    let (t0, n0) = aabb(o, d, inv, outer, t_max)?;
+    if n0.z <= 0.5 {
+        return Some((t0, n0, false));
+    }
+    let p = o + d * t0;
+    let inner = outer.x - 2.0 * boxes[1].1.x;
+    if p.x.abs() > inner || p.y.abs() > inner {
+        return Some((t0, n0, false));
+    }
+    let floor_top = boxes[0].0.z + boxes[0].1.z;
+    let far = |o: f32, d: f32, inv: f32, lo: f32, hi: f32| if d > 0.0 { (hi - o) * inv } else { (lo - o) * inv };
+    let tx = if d.x.abs() > 1e-12 { far(o.x, d.x, inv.x, -inner, inner) } else { f32::INFINITY };
+    let ty = if d.y.abs() > 1e-12 { far(o.y, d.y, inv.y, -inner, inner) } else { f32::INFINITY };
+    let tz = if d.z < -1e-12 { (floor_top - o.z) * inv.z } else { f32::INFINITY };
+    let (t, n) = if tz <= tx && tz <= ty {
+        (tz, V3::z())
+    } else if tx <= ty {
+        (tx, V3::new(-d.x.signum(), 0.0, 0.0))
+    } else {
+        (ty, V3::new(0.0, -d.y.signum(), 0.0))
+    };
+    (t > EPS && t < t_max).then_some((t, n, false))
+}
+
 fn inverse(d: &V3) -> V3 {
     V3::new(1.0 / d.x, 1.0 / d.y, 1.0 / d.z)
 }
@@ -232,38 +318,48 @@ fn inside(o: &V3, h: &V3) -> bool {
 /// Slab test against an axis-aligned box of half extents `h` centred at the origin;
 /// `inv` is `1 / d` per axis.
 fn aabb(o: &V3, d: &V3, inv: &V3, h: &V3, t_max: f32) -> Option<(f32, V3)> {
-    let mut t0 = f32::NEG_INFINITY;
-    let mut t1 = t_max;
-    let mut normal = V3::zeros();
+    // Branch-free slabs: a zero direction component gives an infinite `inv`, so its
+    // slab is (-inf, inf) from inside and empty from outside, as it should be.
+    let mut near = [0.0f32; 3];
+    let mut far = [0.0f32; 3];
     for i in 0..3 {
-        if d[i].abs() < 1e-12 {
-            if o[i].abs() > h[i] {
-                return None;
-            }
-            continue;
-        }
-        let (mut near, mut far) = ((-h[i] - o[i]) * inv[i], (h[i] - o[i]) * inv[i]);
-        let mut sign = -1.0;
-        if near > far {
-            std::mem::swap(&mut near, &mut far);
-            sign = 1.0;
-        }
-        if near > t0 {
-            t0 = near;
-            normal = V3::zeros();
-            normal[i] = sign;
-        }
-        t1 = t1.min(far);
-        if t0 > t1 {
+        if d[i] == 0.0 && o[i].abs() > h[i] {
             return None;
         }
+        let (a, b) = ((-h[i] - o[i]) * inv[i], (h[i] - o[i]) * inv[i]);
+        near[i] = if a < b { a } else { b };
+        far[i] = if a < b { b } else { a };
     }
-    (t0 > EPS && t0 < t_max).then_some((t0, normal))
+    let axis = if near[0] >= near[1] && near[0] >= near[2] {
+        0
+    } else if near[1] >= near[2] {
+        1
+    } else {
+        2
+    };
+    let t0 = near[axis];
+    let t1 = far[0].min(far[1]).min(far[2]).min(t_max);
+    if t0 > t1 || t0 <= EPS || t0 >= t_max {
+        return None;
+    }
+    let mut normal = V3::zeros();
+    normal[axis] = -d[axis].signum();
+    Some((t0, normal))
 }
 
 /// A capped cylinder along z: radius `r`, half-length `h`; with `open`, the +z cap is
 /// the opening and shows the dark interior.
 fn cylinder(o: &V3, d: &V3, r: f32, h: f32, open: bool, t_max: f32) -> Option<(f32, V3, bool)> {
+    // From outside the cap slab, a ray that meets the facing cap's disc enters there:
+    // that is the nearest hit, and the side need not be tested.
+    if o.z.abs() > h && d.z.abs() > 1e-12 {
+        let (zc, nz) = if o.z > 0.0 { (h, 1.0) } else { (-h, -1.0) };
+        let t = (zc - o.z) / d.z;
+        let (x, y) = (o.x + t * d.x, o.y + t * d.y);
+        if t > EPS && x * x + y * y <= r * r {
+            return (t < t_max).then_some((t, V3::new(0.0, 0.0, nz), open && nz > 0.0));
+        }
+    }
     let mut best: Option<(f32, V3, bool)> = None;
     let a = d.x * d.x + d.y * d.y;
     if a > 1e-12 {

@@ -94,3 +94,54 @@ fn depth_is_finite_and_positive_everywhere() {
         assert!(image.depth.iter().all(|d| d.is_finite() && *d > 0.0));
     }
 }
+
+#[test]
+fn the_trays_fast_path_equals_its_five_boxes() {
+    // The same tray hit from outside, rendered through the analytic path, against a
+    // brute-force union of its five boxes (the tray's parts as five cubes would differ
+    // in shape, so compare ray by ray instead).
+    use hil_sim::shapes::Prepared;
+    let tray = object(1, Shape::Tray, Size::Large, 0.3, -0.2);
+    let p = Prepared::new(&tray, Domain::BlocksWorld);
+    let camera = Camera::for_domain(Domain::BlocksWorld, 128, 128);
+    let d = Domain::BlocksWorld.dims();
+    let (r, h, w, f) = (tray.radius, d.tray_height / 2.0, d.tray_wall / 2.0, d.tray_floor / 2.0);
+    let c = V3::from(tray.centre);
+    let parts = [
+        (V3::new(0.0, 0.0, -h + f), V3::new(r, r, f)),
+        (V3::new(r - w, 0.0, 0.0), V3::new(w, r, h)),
+        (V3::new(-r + w, 0.0, 0.0), V3::new(w, r, h)),
+        (V3::new(0.0, r - w, 0.0), V3::new(r, w, h)),
+        (V3::new(0.0, -r + w, 0.0), V3::new(r, w, h)),
+    ];
+    let mut hits = 0;
+    for v in 0..128 {
+        for u in 0..128 {
+            let dir = camera.ray(u, v);
+            let fast = p.intersect(&camera.eye, &dir, f32::INFINITY).map(|h| h.t);
+            // Brute force: nearest entry into any part (slab test in world axes; yaw 0).
+            let mut best: Option<f32> = None;
+            for (pc, ph) in &parts {
+                let o = camera.eye - (c + pc);
+                let (mut t0, mut t1) = (f32::NEG_INFINITY, f32::INFINITY);
+                for i in 0..3 {
+                    let (a, b) = ((-ph[i] - o[i]) / dir[i], (ph[i] - o[i]) / dir[i]);
+                    t0 = t0.max(a.min(b));
+                    t1 = t1.min(a.max(b));
+                }
+                if t0 <= t1 && t0 > 0.0 {
+                    best = Some(best.map_or(t0, |b: f32| b.min(t0)));
+                }
+            }
+            match (fast, best) {
+                (Some(a), Some(b)) => {
+                    assert!((a - b).abs() < 1e-4, "pixel ({u}, {v}): {a} vs {b}");
+                    hits += 1;
+                }
+                (None, None) => {}
+                other => panic!("pixel ({u}, {v}): {other:?}"),
+            }
+        }
+    }
+    assert!(hits > 500, "{hits}");
+}
