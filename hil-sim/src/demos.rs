@@ -143,6 +143,26 @@ struct Script {
     held: Option<usize>,
 }
 
+impl Script {
+    /// A BlocksWorld script: test split, unlabelled ends, no tremor, nothing held; its
+    /// instruction is written from its plan once the plan is known.
+    fn blocksworld(behaviour: &str, objects: Vec<SceneObject>, steps: Vec<Step>, occluded: bool) -> Script {
+        Script {
+            behaviour: behaviour.into(),
+            split: "test",
+            scene: Scene { domain: Domain::BlocksWorld, objects },
+            steps,
+            target: 2,
+            referent: 1,
+            occluded,
+            instruction: String::new(),
+            noise: 0.0,
+            labelled_ends: None,
+            held: None,
+        }
+    }
+}
+
 fn bw(id: u8, shape: Shape, colour: Colour, size: Size, material: Material, x: f32, y: f32) -> SceneObject {
     SceneObject::new(Domain::BlocksWorld, id, shape, colour, size, material, x, y)
 }
@@ -239,21 +259,7 @@ fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
         steps.push(Step::Move(usize::from(m) + 1, motion, move_frames));
         steps.push(Step::Hold(hold));
     }
-    let first = &objects[1];
-    let instruction = format!("move the {} {} relative to the {}", first.colour, first.shape, objects[0].shape);
-    Script {
-        behaviour: behaviour.into(),
-        split: "test",
-        scene: Scene { domain: Domain::BlocksWorld, objects },
-        steps,
-        target: 2,
-        referent: 1,
-        occluded: false,
-        instruction,
-        noise: 0.0,
-        labelled_ends: None,
-        held: None,
-    }
+    Script::blocksworld(behaviour, objects, steps, false)
 }
 
 /// Where object `k` ends up after the steps so far (its last move's target).
@@ -269,8 +275,9 @@ fn final_position(objects: &[SceneObject], steps: &[Step], k: usize) -> SceneObj
     o
 }
 
-fn chained(behaviour: &str, k: usize, seed: u64) -> Script {
-    let mut rng = Rng::new(seed, 2000 + k as u64);
+/// Chained demo `k` of a behaviour; `stream` picks its random stream.
+fn chained(behaviour: &str, k: usize, stream: u64, seed: u64) -> Script {
+    let mut rng = Rng::new(seed, stream);
     let move_frames = 12;
     let hold = 5;
     let j = |rng: &mut Rng| rng.range(-0.2, 0.2);
@@ -339,24 +346,7 @@ fn chained(behaviour: &str, k: usize, seed: u64) -> Script {
         steps.push(Step::Move(1, w, move_frames));
         steps.push(Step::Hold(hold));
     }
-    let instruction = match behaviour {
-        "c-shape" => "move the object in front of, then behind, then right of, then in front of the cube",
-        "off-on-off" => "put the cube on the cube, then take it off",
-        _ => "move the object above, across and down the other side of the cube",
-    };
-    Script {
-        behaviour: behaviour.into(),
-        split: "test",
-        scene: Scene { domain: Domain::BlocksWorld, objects },
-        steps,
-        target: 2,
-        referent: 1,
-        occluded,
-        instruction: instruction.into(),
-        noise: 0.0,
-        labelled_ends: None,
-        held: None,
-    }
+    Script::blocksworld(behaviour, objects, steps, occluded)
 }
 
 fn robot_object(id: u8, shape: Shape, colour: Colour, x: f32, y: f32) -> SceneObject {
@@ -372,8 +362,9 @@ fn lying_cup(id: u8, colour: Colour, x: f32, y: f32, facing: V3) -> SceneObject 
     c
 }
 
-fn robot(task: &str, k: usize, seed: u64) -> Script {
-    let mut rng = Rng::new(seed, 3000 + k as u64);
+/// Robot demo `k` of a task (20 and up are test demos); `stream` picks its random stream.
+fn robot(task: &str, k: usize, stream: u64, seed: u64) -> Script {
+    let mut rng = Rng::new(seed, stream);
     let fps = FPS as usize;
     let ends = 2 * fps;
     let motion_frames = 3 * fps + rng.below(fps);
@@ -446,15 +437,14 @@ fn scripts(kind: SetKind, seed: u64) -> Vec<Script> {
         SetKind::Chained => {
             for (bi, b) in ["c-shape", "off-on-off", "jump-over"].iter().enumerate() {
                 for k in 0..8 {
-                    let _ = bi;
-                    out.push(chained(b, k, seed));
+                    out.push(chained(b, k, 2000 + 100 * bi as u64 + k as u64, seed));
                 }
             }
         }
         SetKind::Robot => {
-            for t in ["on", "facing", "in"] {
+            for (ti, t) in ["on", "facing", "in"].into_iter().enumerate() {
                 for k in 0..30 {
-                    out.push(robot(t, k, seed));
+                    out.push(robot(t, k, 3000 + 100 * ti as u64 + k as u64, seed));
                 }
             }
         }
@@ -501,6 +491,23 @@ pub fn plan_of(frames: &[Frame], groups: &[ConceptGroup], referent: u8) -> Vec<P
         }
     }
     plan
+}
+
+/// "move the small red cube right of the large blue cube": the last plan step of the
+/// first mover, as a command the `shared` grammar parses.
+fn instruction_from(plan: &[PlanStep], scene: &Scene) -> String {
+    let Some(step) = plan.iter().rev().find(|p| p.target == 2).or(plan.last()) else { return String::new() };
+    let (Some(t), Some(r)) = (scene.object(step.target), scene.object(step.referent)) else { return String::new() };
+    let Some(to) = Relation::ALL.into_iter().find(|x| x.name() == step.to) else { return String::new() };
+    let mut relations = shared::RelationSet::EMPTY;
+    relations.set(to.group(), Some(to));
+    let i = shared::Instruction {
+        mood: shared::Mood::Command(shared::Verb::Move),
+        target: crate::description::naming(t),
+        relations,
+        referent: crate::description::naming(r),
+    };
+    i.to_string()
 }
 
 /// Writes a demo set to `out`; returns its index.
@@ -554,6 +561,9 @@ pub fn write_set(
         } else {
             frames.clone()
         };
+        let plan = plan_of(&truth, kind.groups(), s.referent);
+        let instruction =
+            if s.instruction.is_empty() { instruction_from(&plan, &s.scene) } else { s.instruction.clone() };
         demos.push(DemoInfo {
             name: format!(
                 "{}-{}",
@@ -567,8 +577,8 @@ pub fn write_set(
             target: s.target,
             referent: s.referent,
             occluded: s.occluded,
-            instruction: s.instruction.clone(),
-            plan: plan_of(&truth, kind.groups(), s.referent),
+            instruction,
+            plan,
         });
         all.extend(frames);
         bar.inc(1);

@@ -237,27 +237,22 @@ impl Prepared {
     }
 }
 
-fn sphere(oc: &V3, dir: &V3, r: f32, t_max: f32) -> Option<(f32, V3)> {
+/// The ray-sphere quadratic: (a, b, sqrt of the discriminant) with roots (-b -+ sq) / a.
+fn sphere_roots(oc: &V3, dir: &V3, r: f32) -> Option<(f32, f32, f32)> {
     let a = dir.norm_squared();
     let b = oc.dot(dir);
-    let c = oc.norm_squared() - r * r;
-    let disc = b * b - a * c;
-    if disc < 0.0 {
-        return None;
-    }
-    let t = (-b - disc.sqrt()) / a;
+    let disc = b * b - a * (oc.norm_squared() - r * r);
+    (disc >= 0.0).then(|| (a, b, disc.sqrt()))
+}
+
+fn sphere(oc: &V3, dir: &V3, r: f32, t_max: f32) -> Option<(f32, V3)> {
+    let (a, b, sq) = sphere_roots(oc, dir, r)?;
+    let t = (-b - sq) / a;
     (t > EPS && t < t_max).then(|| (t, (oc + dir * t) / r))
 }
 
 fn bowl(oc: &V3, dir: &V3, r: f32, t_max: f32) -> Option<Hit> {
-    let a = dir.norm_squared();
-    let b = oc.dot(dir);
-    let c = oc.norm_squared() - r * r;
-    let disc = b * b - a * c;
-    if disc < 0.0 {
-        return None;
-    }
-    let sq = disc.sqrt();
+    let (a, b, sq) = sphere_roots(oc, dir, r)?;
     // The outer surface below the rim, else the inner surface seen through the opening.
     for (t, interior) in [((-b - sq) / a, false), ((-b + sq) / a, true)] {
         if t > EPS && t < t_max {

@@ -164,6 +164,21 @@ fn robot_goals_are_within_the_right_arms_reach() {
 }
 
 #[test]
+fn every_demo_instruction_parses_and_names_its_objects() {
+    for (kind, name) in [(SetKind::Repetitive, "ins-r"), (SetKind::Chained, "ins-c"), (SetKind::Robot, "ins-b")] {
+        let (dir, s) = set(kind, 0, name);
+        for d in &s.index.demos {
+            let i = shared::Instruction::parse(&d.instruction)
+                .unwrap_or_else(|e| panic!("{}: {:?}: {e}", d.name, d.instruction));
+            let f = s.frames.frame(d.start);
+            let t = f.objects.iter().find(|o| i.target.matches(&o.attributes())).map(|o| o.id);
+            assert!(t.is_some(), "{}: {:?} names an object in view", d.name, d.instruction);
+        }
+        std::fs::remove_dir_all(dir).ok();
+    }
+}
+
+#[test]
 fn demo_sets_are_deterministic() {
     let (a, sa) = set(SetKind::Chained, 3, "det-a");
     let (b, _) = set(SetKind::Chained, 3, "det-b");
