@@ -35,7 +35,10 @@ pub struct IkSettings<const N: usize> {
     pub margin: f64,
     /// Step period (s): the velocity limits times this bound each step.
     pub dt: f64,
-    /// Posture term: rest posture and its weight `mu` (0 disables it).
+    /// Posture term: rest posture and its weight `mu` (0 disables it). It is a penalty in
+    /// the same QP, not a null-space projection, so it biases the pose reached by roughly
+    /// `mu |q_rest - q|` over the smallest squared singular value of `J`: about 1e-5
+    /// keeps 1 mm accuracy on the PR2 (tested), 1e-3 does not.
     pub posture: Option<(JointVector<N>, f64)>,
 }
 

@@ -99,3 +99,20 @@ fn steps_respect_velocity_limits_and_pull_back_from_outside_the_limits() {
         assert!(s.dq[i].abs() <= j.limits.velocity * settings.dt + 1e-15);
     }
 }
+
+#[test]
+fn posture_term_pulls_the_redundant_joint_toward_rest() {
+    // The arm has 7 joints for a 6-D task: with a posture term, the solution found from
+    // the same start ends nearer the rest posture, and still reaches the target.
+    let arm = pr2::right_arm(0.1).unwrap();
+    let rest = JointVector::<7>::from_column_slice(&[-0.5, 0.3, -1.5, -1.2, 0.0, -1.0, 0.0]);
+    let goal = arm.fk(&JointVector::<7>::from_column_slice(&[-0.2, 0.1, -2.4, -0.9, 0.6, -0.7, 0.3]));
+    let q0 = JointVector::<7>::from_column_slice(&[0.2, 0.6, -0.4, -1.6, -0.5, -0.4, -0.6]);
+    let plain = IkSolver::new(&arm, IkSettings::default()).reach(&arm, &q0, &goal, &ReachSettings::default());
+    let settings = IkSettings { posture: Some((rest, 1e-5)), ..IkSettings::default() };
+    let held = IkSolver::new(&arm, settings).reach(&arm, &q0, &goal, &ReachSettings::default());
+    assert_eq!(plain.status, ReachStatus::Reached);
+    assert_eq!(held.status, ReachStatus::Reached);
+    let d = |q: &JointVector<7>| (q - rest).norm();
+    assert!(d(&held.q) < d(&plain.q), "posture {:.3} vs plain {:.3}", d(&held.q), d(&plain.q));
+}
