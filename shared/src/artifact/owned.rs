@@ -37,11 +37,12 @@ impl OwnedLayer {
         }
     }
 
-    /// A layer with `weight_len` uniform weights in +-1/sqrt(fan_in) and small biases.
+    /// A layer with `weight_len` He-uniform weights (+-sqrt(6 / fan_in), which keeps
+    /// activations alive through ReLU stacks) and small biases.
     fn random(rng: &mut SplitMix, inputs: usize, outputs: usize, weight_len: usize, fan_in: usize) -> OwnedLayer {
-        let bound = 1.0 / (fan_in as f32).sqrt();
+        let bound = (6.0 / fan_in as f32).sqrt();
         let w: Vec<f32> = (0..weight_len).map(|_| rng.uniform(-bound, bound)).collect();
-        let b: Vec<f32> = (0..outputs).map(|_| rng.uniform(-0.1, 0.1)).collect();
+        let b: Vec<f32> = (0..outputs).map(|_| rng.uniform(-0.01, 0.01)).collect();
         OwnedLayer::new(inputs, outputs, &w, &b)
     }
 

@@ -1,0 +1,307 @@
+//! The trained model's forward pass at compile-time shapes `Spec<SIDE, G>`: encoder
+//! (mean of `z`, as at run time), relational operators (mean of `c`), the label heads
+//! and the pose regressor. Weights are copied once from an artifact into buffers sized
+//! by the spec (reordered for the kernels); every forward call then works in those
+//! buffers and allocates nothing.
+
+use shared::artifact::{Artifact, ArtifactError, Dense, F32s, Normal};
+use shared::spec::{
+    CHANNELS, ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, OPERATOR_HIDDEN, POSE_HIDDEN, POSE_OUT, Spec, Z_DIM,
+    side_after,
+};
+use shared::{Attribute, ConceptGroup, Relation};
+
+use crate::kernels::{Isa, conv3x3_s2_relu, dense};
+
+/// Why an artifact cannot run in this build.
+#[derive(Clone, Debug, PartialEq)]
+pub enum LoadError {
+    /// The artifact is invalid or for other shapes.
+    Artifact(ArtifactError),
+    /// It has no pose regressor (run `trainer train-pose`).
+    NoPoseRegressor,
+}
+
+impl std::fmt::Display for LoadError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            LoadError::Artifact(e) => write!(f, "{e}"),
+            LoadError::NoPoseRegressor => f.write_str("artifact has no pose regressor (run `trainer train-pose`)"),
+        }
+    }
+}
+
+impl std::error::Error for LoadError {}
+
+impl From<ArtifactError> for LoadError {
+    fn from(e: ArtifactError) -> Self {
+        LoadError::Artifact(e)
+    }
+}
+
+/// A dense layer's weights, owned.
+#[derive(Clone, Debug)]
+struct Layer {
+    weight: Box<[f32]>,
+    bias: Box<[f32]>,
+}
+
+fn owned(f: F32s<'_>) -> Box<[f32]> {
+    f.iter().collect()
+}
+
+impl Layer {
+    fn from(d: &Dense<'_>) -> Layer {
+        Layer { weight: owned(d.weight), bias: owned(d.bias) }
+    }
+
+    fn run(&self, isa: Isa, x: &[f32], relu: bool, y: &mut [f32]) {
+        dense(isa, &self.weight, &self.bias, x, relu, y);
+    }
+}
+
+/// K for one group: the label normals, then the unknown components.
+#[derive(Clone, Debug)]
+struct GroupK {
+    labels: [Normal; 2],
+    unknown: heapless::Vec<Normal, 4>,
+}
+
+fn log_normal(x: f32, n: &Normal) -> f32 {
+    let z = (x - n.mean) / n.std;
+    -0.5 * z * z - n.std.ln()
+}
+
+/// The model of `Spec<SIDE, G>`, ready to run.
+pub struct Model<const SIDE: usize, const G: usize> {
+    isa: Isa,
+    groups: [ConceptGroup; G],
+    convs: Vec<Layer>,
+    fc: Layer,
+    mu: Layer,
+    ops: Vec<(Layer, Layer)>,
+    group_heads: Vec<Layer>,
+    object_heads: Vec<(Attribute, Layer)>,
+    pose: Option<([Layer; 3], [f32; POSE_OUT], [f32; POSE_OUT])>,
+    k: Vec<GroupK>,
+    s_stat: [f32; G],
+    s_mov: [f32; G],
+    ping: Box<[f32]>,
+    pong: Box<[f32]>,
+}
+
+impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
+    /// Floats of one object's input (HWC: R, G, B, depth, mask per pixel).
+    pub const INPUT_LEN: usize = Spec::<SIDE, G>::INPUT_LEN;
+
+    /// Loads an artifact (validated again by `decode`) for this build's shapes.
+    pub fn load(artifact: &Artifact<'_>, isa: Isa) -> Result<Self, LoadError> {
+        artifact.check_spec::<SIDE, G>()?;
+        let groups = std::array::from_fn(|g| artifact.vocabulary.groups[g]);
+        let e = &artifact.encoder;
+        let convs = e
+            .convs
+            .iter()
+            .enumerate()
+            .map(|(i, c)| {
+                let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
+                // [co][ci][ky][kx] -> [ky][kx][ci][co]
+                let mut w = vec![0.0f32; 9 * ci * co];
+                for o in 0..co {
+                    for c_in in 0..ci {
+                        for k in 0..9 {
+                            w[(k * ci + c_in) * co + o] = c.weight.get((o * ci + c_in) * 9 + k).unwrap_or(0.0);
+                        }
+                    }
+                }
+                Layer { weight: w.into(), bias: owned(c.bias) }
+            })
+            .collect();
+        // The artifact flattens channel-major (C, H, W); the kernels keep H, W, C.
+        let s = side_after(SIDE, ENCODER_CONVS);
+        let ch = ENCODER_CHANNELS[ENCODER_CONVS];
+        let flat = ch * s * s;
+        let mut fcw = vec![0.0f32; flat * ENCODER_FC];
+        for o in 0..ENCODER_FC {
+            for c in 0..ch {
+                for p in 0..s * s {
+                    fcw[o * flat + p * ch + c] = e.fc.weight.get(o * flat + c * s * s + p).unwrap_or(0.0);
+                }
+            }
+        }
+        let fc = Layer { weight: fcw.into(), bias: owned(e.fc.bias) };
+        let ops = artifact.operators.iter().map(|o| (Layer::from(&o.hidden), Layer::from(&o.mu))).collect();
+        let group_heads = artifact.group_heads.iter().map(Layer::from).collect();
+        let object_heads = artifact
+            .vocabulary
+            .object_heads
+            .iter()
+            .zip(&artifact.object_heads)
+            .map(|(a, d)| (*a, Layer::from(d)))
+            .collect();
+        let pose =
+            artifact.pose.as_ref().map(|p| (std::array::from_fn(|i| Layer::from(&p.layers[i])), p.out_mean, p.out_std));
+        let k = artifact
+            .gaussians
+            .iter()
+            .map(|g| GroupK { labels: g.labels, unknown: g.unknown.iter().copied().collect() })
+            .collect();
+        let s_stat = std::array::from_fn(|g| artifact.movement.stationary[g]);
+        let s_mov = std::array::from_fn(|g| artifact.movement.moving[g]);
+        let largest =
+            (0..ENCODER_CONVS).map(|i| side_after(SIDE, i + 1).pow(2) * ENCODER_CHANNELS[i + 1]).max().unwrap_or(0);
+        Ok(Model {
+            isa,
+            groups,
+            convs,
+            fc,
+            mu: Layer::from(&e.mu),
+            ops,
+            group_heads,
+            object_heads,
+            pose,
+            k,
+            s_stat,
+            s_mov,
+            ping: vec![0.0; largest.max(ENCODER_FC)].into(),
+            pong: vec![0.0; largest.max(ENCODER_FC)].into(),
+        })
+    }
+
+    /// The instruction set in use.
+    pub fn isa(&self) -> Isa {
+        self.isa
+    }
+
+    /// The concept group of each `c` dimension.
+    pub fn groups(&self) -> &[ConceptGroup; G] {
+        &self.groups
+    }
+
+    /// The mean of `z` for one object's input (`INPUT_LEN` floats, HWC).
+    pub fn encode(&mut self, input: &[f32]) -> [f32; Z_DIM] {
+        let mut side = SIDE;
+        for (i, layer) in self.convs.iter().enumerate() {
+            let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
+            let os = side.div_ceil(2);
+            let n_out = os * os * co;
+            let src: &[f32] = if i == 0 { input } else { &self.ping[..side * side * ci] };
+            conv3x3_s2_relu(self.isa, src, side, ci, &layer.weight, &layer.bias, &mut self.pong[..n_out]);
+            std::mem::swap(&mut self.ping, &mut self.pong);
+            side = os;
+        }
+        let flat = side * side * ENCODER_CHANNELS[ENCODER_CONVS];
+        let mut hidden = [0.0f32; ENCODER_FC];
+        self.fc.run(self.isa, &self.ping[..flat], true, &mut hidden);
+        let mut z = [0.0f32; Z_DIM];
+        self.mu.run(self.isa, &hidden, false, &mut z);
+        z
+    }
+
+    /// The mean of `c` for (target, referent).
+    pub fn relate(&self, target: &[f32; Z_DIM], referent: &[f32; Z_DIM]) -> [f32; G] {
+        let mut x = [0.0f32; 2 * Z_DIM];
+        x[..Z_DIM].copy_from_slice(target);
+        x[Z_DIM..].copy_from_slice(referent);
+        let mut c = [0.0f32; G];
+        let mut hidden = [0.0f32; OPERATOR_HIDDEN];
+        for (g, (h, mu)) in self.ops.iter().enumerate() {
+            h.run(self.isa, &x, true, &mut hidden);
+            let mut out = [0.0f32; 1];
+            mu.run(self.isa, &hidden, false, &mut out);
+            c[g] = out[0];
+        }
+        c
+    }
+
+    /// Group `g`'s label probabilities from `c[g]` (softmax of its `Linear(1, 2)` head).
+    pub fn group_probs(&self, g: usize, c: f32) -> [f32; 2] {
+        let mut logits = [0.0f32; 2];
+        self.group_heads[g].run(self.isa, &[c], false, &mut logits);
+        softmax2(logits)
+    }
+
+    /// Object head `k`'s label probabilities from its dimension of `z` into `out`
+    /// (one per label of its attribute); returns the attribute.
+    pub fn object_probs(&self, k: usize, z: &[f32; Z_DIM], out: &mut [f32]) -> Attribute {
+        let (attr, head) = &self.object_heads[k];
+        head.run(self.isa, &[z[shared::spec::attribute_dim(*attr)]], false, out);
+        let m = out.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+        let mut sum = 0.0;
+        for v in out.iter_mut() {
+            *v = (*v - m).exp();
+            sum += *v;
+        }
+        for v in out.iter_mut() {
+            *v /= sum;
+        }
+        *attr
+    }
+
+    /// The symbol K gives `c[g]`: the label whose normal is most likely, `None` when an
+    /// unknown component is.
+    pub fn symbol(&self, g: usize, c: f32) -> Option<Relation> {
+        let k = &self.k[g];
+        let (mut best, mut label) = (f32::NEG_INFINITY, None);
+        for (i, n) in k.labels.iter().enumerate() {
+            let l = log_normal(c, n);
+            if l > best {
+                best = l;
+                label = Some(self.groups[g].labels()[i]);
+            }
+        }
+        for n in &k.unknown {
+            if log_normal(c, n) > best {
+                return None;
+            }
+        }
+        label
+    }
+
+    /// K's mean for a label of group `g`.
+    pub fn label_mean(&self, g: usize, label: Relation) -> f32 {
+        self.k[g].labels[label.index()].mean
+    }
+
+    /// The movement test: is `N(c1 | c0, S_mov)` more likely than `N(c1 | c0, S_stat)`?
+    pub fn moving(&self, c0: &[f32; G], c1: &[f32; G]) -> bool {
+        let mut ll_mov = 0.0;
+        let mut ll_stat = 0.0;
+        for g in 0..G {
+            let d2 = (c1[g] - c0[g]) * (c1[g] - c0[g]);
+            ll_mov += -0.5 * (d2 / self.s_mov[g] + self.s_mov[g].ln());
+            ll_stat += -0.5 * (d2 / self.s_stat[g] + self.s_stat[g].ln());
+        }
+        ll_mov > ll_stat
+    }
+
+    /// Whether the artifact carries a pose regressor.
+    pub fn has_pose(&self) -> bool {
+        self.pose.is_some()
+    }
+
+    /// The 6-DoF end-effector pose (x, y, z, roll, pitch, yaw) for target `z` and
+    /// relational latent `c`.
+    pub fn pose(&self, z: &[f32; Z_DIM], c: &[f32; G]) -> Result<[f32; POSE_OUT], LoadError> {
+        let (layers, mean, std) = self.pose.as_ref().ok_or(LoadError::NoPoseRegressor)?;
+        let mut x = [0.0f32; Z_DIM + shared::spec::MAX_GROUPS];
+        x[..Z_DIM].copy_from_slice(z);
+        x[Z_DIM..Z_DIM + G].copy_from_slice(c);
+        let mut h1 = [0.0f32; POSE_HIDDEN[0]];
+        let mut h2 = [0.0f32; POSE_HIDDEN[1]];
+        let mut y = [0.0f32; POSE_OUT];
+        layers[0].run(self.isa, &x[..Z_DIM + G], true, &mut h1);
+        layers[1].run(self.isa, &h1, true, &mut h2);
+        layers[2].run(self.isa, &h2, false, &mut y);
+        Ok(std::array::from_fn(|i| mean[i] + std[i] * y[i]))
+    }
+}
+
+fn softmax2(l: [f32; 2]) -> [f32; 2] {
+    let m = l[0].max(l[1]);
+    let (a, b) = ((l[0] - m).exp(), (l[1] - m).exp());
+    [a / (a + b), b / (a + b)]
+}
+
+/// Channels per input pixel (R, G, B, depth, mask).
+pub const INPUT_CHANNELS: usize = CHANNELS;

@@ -1,0 +1,160 @@
+//! One perception cycle: validate the frame, build every object's masked input in its
+//! preallocated buffer, encode each object once, relate the pairs asked for, and update
+//! the explanation; and the pose for a requested relation. Everything is sized at
+//! start-up; a cycle allocates nothing.
+
+use shared::messages::{CameraFrame, Message, MessageError, Stamp};
+use shared::spec::{POSE_OUT, Z_DIM};
+use shared::{Relation, spec::group_dim};
+
+use crate::explain::{CapacityError, Explainer, PairState};
+use crate::input::{fill_input, max_depth};
+use crate::model::{LoadError, Model};
+
+/// Why a cycle did not run (the frame is dropped and counted, never encoded).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum CycleError {
+    /// The frame failed validation.
+    BadFrame(MessageError),
+    /// More objects than the cycle has buffers for.
+    TooManyObjects(usize),
+    /// A pair names an object not in the frame.
+    UnknownObject(u8),
+    /// A bounded capacity was exceeded.
+    Capacity(CapacityError),
+}
+
+impl std::fmt::Display for CycleError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            CycleError::BadFrame(e) => write!(f, "frame rejected: {e}"),
+            CycleError::TooManyObjects(n) => write!(f, "frame lists more than {n} objects"),
+            CycleError::UnknownObject(id) => write!(f, "object {id} is not in the frame"),
+            CycleError::Capacity(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for CycleError {}
+
+/// The perception side of the runtime for `OBJ` objects, `P` pairs and `S` plan steps.
+pub struct Perception<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const S: usize> {
+    model: Model<SIDE, G>,
+    inputs: Vec<Box<[f32]>>,
+    ids: [u8; OBJ],
+    z: [[f32; Z_DIM]; OBJ],
+    count: usize,
+    explainer: Explainer<P, S, G>,
+    last: Option<Stamp>,
+    rejected: u64,
+}
+
+impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const S: usize>
+    Perception<SIDE, G, OBJ, P, S>
+{
+    /// Start-up: every buffer is allocated here.
+    pub fn new(model: Model<SIDE, G>) -> Self {
+        Perception {
+            model,
+            inputs: (0..OBJ).map(|_| vec![0.0f32; Model::<SIDE, G>::INPUT_LEN].into_boxed_slice()).collect(),
+            ids: [0; OBJ],
+            z: [[0.0; Z_DIM]; OBJ],
+            count: 0,
+            explainer: Explainer::default(),
+            last: None,
+            rejected: 0,
+        }
+    }
+
+    /// The model.
+    pub fn model(&self) -> &Model<SIDE, G> {
+        &self.model
+    }
+
+    /// The explanation so far.
+    pub fn explainer(&self) -> &Explainer<P, S, G> {
+        &self.explainer
+    }
+
+    /// Starts a new demonstration.
+    pub fn reset(&mut self) {
+        self.explainer.reset();
+    }
+
+    /// Frames rejected so far.
+    pub fn rejected(&self) -> u64 {
+        self.rejected
+    }
+
+    /// `z` of an object in the last frame.
+    pub fn z(&self, id: u8) -> Option<&[f32; Z_DIM]> {
+        self.ids[..self.count].iter().position(|&i| i == id).map(|k| &self.z[k])
+    }
+
+    /// One cycle on `frame` for the ordered `pairs`.
+    pub fn cycle(&mut self, frame: &CameraFrame<SIDE, SIDE>, pairs: &[(u8, u8)]) -> Result<(), CycleError> {
+        if let Err(e) = frame.validate(self.last) {
+            self.rejected += 1;
+            return Err(CycleError::BadFrame(e));
+        }
+        let objects = frame.objects.as_slice();
+        if objects.len() > OBJ {
+            self.rejected += 1;
+            return Err(CycleError::TooManyObjects(OBJ));
+        }
+        self.last = Some(frame.stamp);
+        let md = max_depth(frame);
+        self.count = objects.len();
+        for (k, o) in objects.iter().enumerate() {
+            self.ids[k] = o.id;
+            fill_input(frame, o.id, md, &mut self.inputs[k]);
+            self.z[k] = self.model.encode(&self.inputs[k]);
+        }
+        for &(t, r) in pairs {
+            let zt = *self.z(t).ok_or(CycleError::UnknownObject(t))?;
+            let zr = *self.z(r).ok_or(CycleError::UnknownObject(r))?;
+            let c = self.model.relate(&zt, &zr);
+            self.explainer.update(&self.model, frame.stamp.sequence, t, r, c).map_err(CycleError::Capacity)?;
+        }
+        Ok(())
+    }
+
+    /// The end-effector pose that puts `target` in relation `y` to `referent`: `c` of the
+    /// pair now, with `y`'s group set to K's mean for `y` (paper: c drawn from K).
+    pub fn goal_pose(&self, target: u8, referent: u8, y: Relation) -> Result<[f32; POSE_OUT], GoalError> {
+        let zt = self.z(target).ok_or(GoalError::UnknownObject(target))?;
+        let zr = self.z(referent).ok_or(GoalError::UnknownObject(referent))?;
+        let g = group_dim(self.model.groups(), y.group()).ok_or(GoalError::NotInModel(y))?;
+        let mut c = self.model.relate(zt, zr);
+        c[g] = self.model.label_mean(g, y);
+        self.model.pose(zt, &c).map_err(GoalError::Model)
+    }
+
+    /// The last state of each pair.
+    pub fn pairs(&self) -> &[PairState<G>] {
+        self.explainer.pairs()
+    }
+}
+
+/// Why no goal pose could be computed.
+#[derive(Clone, Debug, PartialEq)]
+pub enum GoalError {
+    /// The object is not in the last frame.
+    UnknownObject(u8),
+    /// The model has no group for this relation.
+    NotInModel(Relation),
+    /// The model has no pose regressor.
+    Model(LoadError),
+}
+
+impl std::fmt::Display for GoalError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GoalError::UnknownObject(id) => write!(f, "object {id} is not in the last frame"),
+            GoalError::NotInModel(r) => write!(f, "the model has no concept group for \"{r}\""),
+            GoalError::Model(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for GoalError {}

@@ -1,0 +1,97 @@
+//! The kernels against a naive f64 reference (CHW, textbook loops), on every
+//! instruction set this processor has; the portable one always runs.
+
+// The references are written as the textbook index formulas on purpose.
+#![allow(clippy::needless_range_loop)]
+
+use runtime::kernels::{Isa, conv_out_side, conv3x3_s2_relu, dense};
+
+fn rand_vec(n: usize, seed: u64) -> Vec<f32> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+        })
+        .collect()
+}
+
+fn isas() -> Vec<Isa> {
+    [Isa::Portable, Isa::Avx2, Isa::Avx512].into_iter().filter(|i| i.available()).collect()
+}
+
+#[test]
+fn conv_matches_the_reference() {
+    for (side, ci, co) in [(8usize, 5usize, 32usize), (7, 3, 8), (16, 32, 64)] {
+        let input_hwc = rand_vec(side * side * ci, 1);
+        // The artifact's layout [co][ci][ky][kx], reordered as the model does.
+        let w_art = rand_vec(co * ci * 9, 2);
+        let bias = rand_vec(co, 3);
+        let mut w = vec![0.0f32; 9 * ci * co];
+        for o in 0..co {
+            for c in 0..ci {
+                for k in 0..9 {
+                    w[(k * ci + c) * co + o] = w_art[(o * ci + c) * 9 + k];
+                }
+            }
+        }
+        let os = conv_out_side(side);
+        let mut want = vec![0.0f64; os * os * co];
+        for o in 0..co {
+            for oy in 0..os {
+                for ox in 0..os {
+                    let mut acc = bias[o] as f64;
+                    for c in 0..ci {
+                        for ky in 0..3 {
+                            for kx in 0..3 {
+                                let (iy, ix) = ((2 * oy + ky) as isize - 1, (2 * ox + kx) as isize - 1);
+                                if iy < 0 || ix < 0 || iy >= side as isize || ix >= side as isize {
+                                    continue;
+                                }
+                                let v = input_hwc[(iy as usize * side + ix as usize) * ci + c] as f64;
+                                acc += v * w_art[(o * ci + c) * 9 + ky * 3 + kx] as f64;
+                            }
+                        }
+                    }
+                    want[(oy * os + ox) * co + o] = acc.max(0.0);
+                }
+            }
+        }
+        for isa in isas() {
+            let mut out = vec![0.0f32; os * os * co];
+            conv3x3_s2_relu(isa, &input_hwc, side, ci, &w, &bias, &mut out);
+            for (k, (a, b)) in out.iter().zip(&want).enumerate() {
+                assert!((*a as f64 - b).abs() < 1e-4, "{isa:?} side {side} ci {ci}: {k}: {a} vs {b}");
+            }
+        }
+    }
+}
+
+#[test]
+fn dense_matches_the_reference() {
+    for (n, m) in [(1024usize, 256usize), (16, 256), (256, 1), (11, 7), (1, 2)] {
+        let w = rand_vec(n * m, 4);
+        let b = rand_vec(m, 5);
+        let x = rand_vec(n, 6);
+        for relu in [false, true] {
+            for isa in isas() {
+                let mut y = vec![0.0f32; m];
+                dense(isa, &w, &b, &x, relu, &mut y);
+                for o in 0..m {
+                    let mut s = b[o] as f64;
+                    for i in 0..n {
+                        s += w[o * n + i] as f64 * x[i] as f64;
+                    }
+                    let want = if relu { s.max(0.0) } else { s };
+                    assert!((y[o] as f64 - want).abs() < 1e-4, "{isa:?} {n}x{m} row {o}: {} vs {want}", y[o]);
+                }
+            }
+        }
+    }
+}
+
+#[test]
+fn detect_picks_an_available_set() {
+    assert!(Isa::detect().available());
+    assert!(Isa::Portable.available());
+}

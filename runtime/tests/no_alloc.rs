@@ -1,0 +1,111 @@
+//! No allocation after start-up, proved: a counting global allocator sees zero
+//! allocations and zero frees over 10,000 perception cycles (4 objects, 12 ordered
+//! pairs, explanation and a goal pose every cycle) after warm-up.
+
+use std::alloc::{GlobalAlloc, Layout, System};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+use runtime::kernels::Isa;
+use runtime::model::Model;
+use runtime::perception::Perception;
+use shared::artifact::{Artifact, OwnedArtifact};
+use shared::messages::{CameraFrame, Intrinsics, ObjectEntry, Stamp};
+use shared::{Attributes, ROBOT_GROUPS, Relation};
+
+struct Counting;
+
+static COUNTING: AtomicBool = AtomicBool::new(false);
+static ALLOCS: AtomicUsize = AtomicUsize::new(0);
+static FREES: AtomicUsize = AtomicUsize::new(0);
+
+// SAFETY: forwards every call to the system allocator unchanged; the counters are
+// relaxed atomics and change nothing about the memory handed out.
+unsafe impl GlobalAlloc for Counting {
+    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: the caller's contract is passed on.
+        unsafe { System.alloc(layout) }
+    }
+    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
+        if COUNTING.load(Ordering::Relaxed) {
+            FREES.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: the caller's contract is passed on.
+        unsafe { System.dealloc(ptr, layout) }
+    }
+    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
+        if COUNTING.load(Ordering::Relaxed) {
+            ALLOCS.fetch_add(1, Ordering::Relaxed);
+        }
+        // SAFETY: the caller's contract is passed on.
+        unsafe { System.realloc(ptr, layout, new_size) }
+    }
+}
+
+#[global_allocator]
+static GLOBAL: Counting = Counting;
+
+const S: usize = 32;
+
+/// Four objects as squares; `shift` moves object 1 so the pairs' latents change.
+fn frame(shift: usize) -> Box<CameraFrame<S, S>> {
+    let mut f = Box::new(CameraFrame::<S, S>::zeroed());
+    f.intrinsics = Intrinsics { fx: 40.0, fy: 40.0, cx: 16.0, cy: 16.0 };
+    for row in f.depth.iter_mut() {
+        row.fill(6.0);
+    }
+    for (k, (x0, y0)) in [(2 + shift, 2), (18, 3), (4, 20), (20, 20)].into_iter().enumerate() {
+        let id = k as u8 + 1;
+        f.objects.push(ObjectEntry::new(id, &Attributes::default())).unwrap();
+        for y in y0..y0 + 8 {
+            for x in x0..x0 + 8 {
+                f.instance[y][x] = id;
+                f.rgb[y][x] = [200, 40 * id, 30];
+                f.depth[y][x] = 5.0 - 0.1 * id as f32;
+            }
+        }
+    }
+    f
+}
+
+#[test]
+fn ten_thousand_cycles_allocate_nothing() {
+    let mut owned = OwnedArtifact::random(S, &ROBOT_GROUPS, true, 5);
+    // Random weights move c only a little when an object moves: tight covariances make
+    // the movement test fire, so the explanation's every path runs.
+    owned.movement.stationary.iter_mut().for_each(|v| *v = 1e-8);
+    owned.movement.moving.iter_mut().for_each(|v| *v = 1e-4);
+    let bytes = owned.view().encode_to_vec().unwrap();
+    let model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
+    let mut p: Perception<S, 3, 4, 12, 32> = Perception::new(model);
+    let frames = [frame(0), frame(6)];
+    let pairs: Vec<(u8, u8)> =
+        (1..=4u8).flat_map(|t| (1..=4u8).filter(move |&r| r != t).map(move |r| (t, r))).collect();
+    assert_eq!(pairs.len(), 12);
+    let mut f = [frames[0].clone(), frames[1].clone()];
+    let mut run = |p: &mut Perception<S, 3, 4, 12, 32>, n: u64, from: u64| {
+        let mut poses = 0.0f32;
+        let mut moved = 0usize;
+        for i in from..from + n {
+            let fr = &mut f[(i / 3 % 2) as usize];
+            fr.stamp = Stamp::new(i + 1, (i + 1) * 33_000_000);
+            if i % 40 == 0 {
+                p.reset();
+            }
+            p.cycle(fr, &pairs).unwrap();
+            poses += p.goal_pose(1, 2, Relation::On).unwrap()[0];
+            moved += p.pairs().iter().filter(|s| s.moving).count();
+        }
+        (poses, moved)
+    };
+    run(&mut p, 20, 0);
+    COUNTING.store(true, Ordering::Relaxed);
+    let (sum, moved) = run(&mut p, 10_000, 20);
+    COUNTING.store(false, Ordering::Relaxed);
+    assert!(sum.is_finite());
+    assert_eq!(p.pairs().len(), 12);
+    assert!(moved > 1000, "the movement test fired {moved} times: the explanation ran");
+    assert_eq!((ALLOCS.load(Ordering::Relaxed), FREES.load(Ordering::Relaxed)), (0, 0));
+}
