@@ -510,32 +510,38 @@ fn instruction_from(plan: &[PlanStep], scene: &Scene) -> String {
     i.to_string()
 }
 
-/// Writes a demo set to `out`; returns its index.
-pub fn write_set(
-    out: &Path,
+/// What renders a set's demos: the labeller, camera and renderer of its domain.
+struct Recorder {
     kind: SetKind,
     seed: u64,
     side: usize,
-    config: &LabelConfig,
-    show_progress: bool,
-) -> Result<DemoIndex, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let domain = kind.domain();
-    let labeller = Labeller::new(config, domain);
-    let camera = Camera::for_domain(domain, side, side);
-    let mut renderer = Renderer::default();
-    let scripts = scripts(kind, seed);
-    let bar = if show_progress { progress(scripts.len() as u64, "demos") } else { indicatif::ProgressBar::hidden() };
-    let mut all = Vec::new();
-    let mut demos = Vec::new();
-    for (n, s) in scripts.iter().enumerate() {
-        let mut rng = Rng::new(seed, 9000 + n as u64);
+    labeller: Labeller,
+    camera: Camera,
+    renderer: Renderer,
+}
+
+impl Recorder {
+    fn new(kind: SetKind, seed: u64, side: usize, config: &LabelConfig) -> Recorder {
+        let domain = kind.domain();
+        Recorder {
+            kind,
+            seed,
+            side,
+            labeller: Labeller::new(config, domain),
+            camera: Camera::for_domain(domain, side, side),
+            renderer: Renderer::default(),
+        }
+    }
+
+    /// Plays and renders script `n`; its `DemoInfo` has `start` 0 and the name given.
+    fn record(&mut self, n: usize, s: &Script, name: String) -> (Vec<Frame>, DemoInfo) {
+        let mut rng = Rng::new(self.seed, 9000 + n as u64);
         let scenes = play(&s.scene, &s.steps, s.noise, &mut rng);
         let mut frames: Vec<Frame> = Vec::with_capacity(scenes.len());
         for (t, scene) in scenes.iter().enumerate() {
-            let mut image = Image::new(side, side);
-            renderer.render(scene, &camera, &mut image);
-            let mut f = frame_of(scene, &labeller, image);
+            let mut image = Image::new(self.side, self.side);
+            self.renderer.render(scene, &self.camera, &mut image);
+            let mut f = frame_of(scene, &self.labeller, image);
             f.moving = scenes.get(t + 1).map_or(0, |next| moving_mask(scene, next));
             if let Some(ends) = s.labelled_ends {
                 f.labelled = t < ends || t + ends >= scenes.len();
@@ -556,30 +562,65 @@ pub fn write_set(
             scenes
                 .iter()
                 .zip(&frames)
-                .map(|(scene, f)| Frame { pairs: labeller.label_scene(scene), ..f.clone() })
+                .map(|(scene, f)| Frame { pairs: self.labeller.label_scene(scene), ..f.clone() })
                 .collect()
         } else {
             frames.clone()
         };
-        let plan = plan_of(&truth, kind.groups(), s.referent);
+        let plan = plan_of(&truth, self.kind.groups(), s.referent);
         let instruction =
             if s.instruction.is_empty() { instruction_from(&plan, &s.scene) } else { s.instruction.clone() };
-        demos.push(DemoInfo {
-            name: format!(
-                "{}-{}",
-                s.behaviour,
-                demos.iter().filter(|d: &&DemoInfo| d.behaviour == s.behaviour).count()
-            ),
+        let info = DemoInfo {
+            name,
             behaviour: s.behaviour.clone(),
             split: s.split.into(),
-            start: all.len(),
+            start: 0,
             frames: frames.len(),
             target: s.target,
             referent: s.referent,
             occluded: s.occluded,
             instruction,
             plan,
-        });
+        };
+        (frames, info)
+    }
+}
+
+/// One demo of a set, by index (as `write_set` would number it), rendered in memory.
+pub fn record_one(
+    kind: SetKind,
+    index: usize,
+    seed: u64,
+    side: usize,
+    config: &LabelConfig,
+) -> Result<(Vec<Frame>, DemoInfo), String> {
+    let scripts = scripts(kind, seed);
+    let s = scripts.get(index).ok_or_else(|| format!("{kind:?} has {} demos, not {}", scripts.len(), index + 1))?;
+    let k = scripts[..index].iter().filter(|x| x.behaviour == s.behaviour).count();
+    let mut rec = Recorder::new(kind, seed, side, config);
+    Ok(rec.record(index, s, format!("{}-{k}", s.behaviour)))
+}
+
+/// Writes a demo set to `out`; returns its index.
+pub fn write_set(
+    out: &Path,
+    kind: SetKind,
+    seed: u64,
+    side: usize,
+    config: &LabelConfig,
+    show_progress: bool,
+) -> Result<DemoIndex, String> {
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    let mut rec = Recorder::new(kind, seed, side, config);
+    let scripts = scripts(kind, seed);
+    let bar = if show_progress { progress(scripts.len() as u64, "demos") } else { indicatif::ProgressBar::hidden() };
+    let mut all = Vec::new();
+    let mut demos: Vec<DemoInfo> = Vec::new();
+    for (n, s) in scripts.iter().enumerate() {
+        let name = format!("{}-{}", s.behaviour, demos.iter().filter(|d| d.behaviour == s.behaviour).count());
+        let (frames, mut info) = rec.record(n, s, name);
+        info.start = all.len();
+        demos.push(info);
         all.extend(frames);
         bar.inc(1);
     }

@@ -10,9 +10,14 @@ fn demo_runs_and_writes_its_report() {
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
     assert!(stdout.contains("partial"), "the demo says what it is: {stdout}");
-    let report = std::fs::read_to_string(out.join("report.json")).unwrap();
-    assert!(report.contains("\"complete\": false"));
-    assert!(report.contains("\"reached\": 9"), "{report}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    assert_eq!(report["complete"], false);
+    for task in ["on", "facing", "in"] {
+        assert_eq!(report["tasks"][task]["relation_holds_at_end"], true, "{task}: {report}");
+        assert_eq!(report["tasks"][task]["final_pose_reached"], true, "{task}: {report}");
+        assert!(out.join(format!("{task}-demo.png")).is_file());
+    }
     std::fs::remove_dir_all(&out).ok();
 }
 
