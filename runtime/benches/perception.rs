@@ -1,0 +1,75 @@
+//! `cargo bench -p runtime --bench perception`: the whole perception cycle (validate the
+//! frame, four objects' masked inputs, four encodings, twelve pairs' relations, the
+//! explanation and a goal pose) at 128 x 128 and 64 x 64, median and p99 over 300
+//! cycles, with the detected instruction set and the portable kernels in the same run.
+
+use std::time::Instant;
+
+use runtime::kernels::Isa;
+use runtime::model::Model;
+use runtime::perception::Perception;
+use shared::artifact::{Artifact, OwnedArtifact};
+use shared::messages::{CameraFrame, Intrinsics, ObjectEntry, Stamp};
+use shared::{Attributes, ROBOT_GROUPS, Relation};
+
+fn frame<const S: usize>(shift: usize) -> Box<CameraFrame<S, S>> {
+    let mut f = Box::new(CameraFrame::<S, S>::zeroed());
+    f.intrinsics = Intrinsics { fx: S as f32, fy: S as f32, cx: S as f32 / 2.0, cy: S as f32 / 2.0 };
+    for row in f.depth.iter_mut() {
+        row.fill(6.0);
+    }
+    let q = S / 4;
+    for (k, (x0, y0)) in
+        [(q / 4 + shift, q / 4), (2 * q, q / 4), (q / 4, 2 * q), (2 * q, 2 * q)].into_iter().enumerate()
+    {
+        let id = k as u8 + 1;
+        f.objects.push(ObjectEntry::new(id, &Attributes::default())).unwrap();
+        for y in y0..y0 + q {
+            for x in x0..x0 + q {
+                f.instance[y][x] = id;
+                f.rgb[y][x] = [200, 40 * id, 30];
+                f.depth[y][x] = 5.0;
+            }
+        }
+    }
+    f
+}
+
+fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
+    let bytes = OwnedArtifact::random(S, &ROBOT_GROUPS, true, 5).view().encode_to_vec().unwrap();
+    let model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), isa).unwrap();
+    let mut p: Perception<S, 3, 4, 12, 64> = Perception::new(model);
+    let mut frames = [frame::<S>(0), frame::<S>(2)];
+    let pairs: Vec<(u8, u8)> =
+        (1..=4u8).flat_map(|t| (1..=4u8).filter(move |&r| r != t).map(move |r| (t, r))).collect();
+    let mut times = Vec::with_capacity(300);
+    for i in 0..320u64 {
+        let f = &mut frames[(i % 2) as usize];
+        f.stamp = Stamp::new(i + 1, (i + 1) * 33_000_000);
+        if i % 30 == 0 {
+            p.reset();
+        }
+        let t = Instant::now();
+        p.cycle(f, &pairs).unwrap();
+        std::hint::black_box(p.goal_pose(1, 2, Relation::On).unwrap());
+        if i >= 20 {
+            times.push(t.elapsed().as_secs_f64() * 1e3);
+        }
+    }
+    times.sort_by(f64::total_cmp);
+    (times[times.len() / 2], times[times.len() * 99 / 100])
+}
+
+fn main() {
+    let isa = Isa::detect();
+    println!("perception cycle (4 objects, 12 pairs, explanation, goal pose), one thread");
+    for (name, (med, p99)) in [
+        (format!("128x128, {isa:?}"), cycle::<128>(isa)),
+        ("128x128, portable (baseline)".to_string(), cycle::<128>(Isa::Portable)),
+        (format!("64x64, {isa:?}"), cycle::<64>(isa)),
+        ("64x64, portable (baseline)".to_string(), cycle::<64>(Isa::Portable)),
+    ] {
+        println!("  {name:<32} median {med:7.3} ms   p99 {p99:7.3} ms");
+    }
+    println!("  budget at the 30 Hz camera rate: 33.3 ms");
+}
