@@ -22,7 +22,7 @@ fn isas() -> Vec<Isa> {
 
 #[test]
 fn conv_matches_the_reference() {
-    for (side, ci, co) in [(8usize, 5usize, 32usize), (7, 3, 8), (16, 32, 64)] {
+    for (side, ci, co) in [(8usize, 5usize, 32usize), (7, 3, 32), (9, 64, 64), (16, 32, 64)] {
         let input_hwc = rand_vec(side * side * ci, 1);
         // The artifact's layout [co][ci][ky][kx], reordered as the model does.
         let w_art = rand_vec(co * ci * 9, 2);

@@ -65,50 +65,7 @@ fn dispatch<const FMA: bool>(
 ) {
     match co {
         32 => body_fixed::<FMA, 32>(input, side, ci, weight, bias, out),
-        64 => body_fixed::<FMA, 64>(input, side, ci, weight, bias, out),
-        _ => body::<FMA>(input, side, ci, weight, bias, co, out),
-    }
-}
-
-#[inline(always)]
-fn body<const FMA: bool>(
-    input: &[f32],
-    side: usize,
-    ci: usize,
-    weight: &[f32],
-    bias: &[f32],
-    co: usize,
-    out: &mut [f32],
-) {
-    let os = conv_out_side(side);
-    for oy in 0..os {
-        for ox in 0..os {
-            let acc = &mut out[(oy * os + ox) * co..(oy * os + ox + 1) * co];
-            acc.copy_from_slice(bias);
-            for ky in 0..3 {
-                let iy = (2 * oy + ky) as isize - 1;
-                if iy < 0 || iy >= side as isize {
-                    continue;
-                }
-                for kx in 0..3 {
-                    let ix = (2 * ox + kx) as isize - 1;
-                    if ix < 0 || ix >= side as isize {
-                        continue;
-                    }
-                    let px = &input[(iy as usize * side + ix as usize) * ci..][..ci];
-                    let wk = &weight[(ky * 3 + kx) * ci * co..][..ci * co];
-                    for (c, &v) in px.iter().enumerate() {
-                        let w = &wk[c * co..(c + 1) * co];
-                        for (a, &wv) in acc.iter_mut().zip(w) {
-                            *a = madd::<FMA>(v, wv, *a);
-                        }
-                    }
-                }
-            }
-            for a in acc.iter_mut() {
-                *a = a.max(0.0);
-            }
-        }
+        _ => body_fixed::<FMA, 64>(input, side, ci, weight, bias, out),
     }
 }
 
@@ -125,12 +82,14 @@ fn body_avx512(input: &[f32], side: usize, ci: usize, weight: &[f32], bias: &[f3
 }
 
 /// `out = relu(conv(input))`. `input` is `side x side x ci` (HWC), `weight` is
-/// `[3][3][ci][co]`, `bias` is `[co]`, `out` is `ceil(side/2)^2 x co`.
+/// `[3][3][ci][co]`, `bias` is `[co]` with `co` 32 or 64 (the encoder's widths, so the
+/// accumulators have a fixed size), `out` is `ceil(side/2)^2 x co`.
 ///
 /// # Panics
 /// If a slice has the wrong length (a caller bug: the model sizes every buffer at load).
 pub fn conv3x3_s2_relu(isa: Isa, input: &[f32], side: usize, ci: usize, weight: &[f32], bias: &[f32], out: &mut [f32]) {
     let co = bias.len();
+    assert!(co == 32 || co == 64, "the convolution is built for the encoder's 32 or 64 output channels, not {co}");
     assert_eq!(input.len(), side * side * ci, "conv input");
     assert_eq!(weight.len(), 9 * ci * co, "conv weight");
     assert_eq!(out.len(), conv_out_side(side).pow(2) * co, "conv output");
