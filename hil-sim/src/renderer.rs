@@ -10,7 +10,7 @@ use shared::{Colour, Material, Shape};
 
 use crate::camera::{Camera, V3};
 use crate::hull::Hull;
-use crate::scene::{Domain, Scene};
+use crate::scene::Scene;
 use crate::shapes::{Hit, Origin, Prepared};
 
 /// Depth written where a ray meets nothing (m): finite, as the messages require.
@@ -513,10 +513,4 @@ pub fn render_scene(scene: &Scene, side: usize) -> Image {
     let mut image = Image::new(side, side);
     Renderer::default().render(scene, &camera, &mut image);
     image
-}
-
-/// True when `domain`'s camera sees the table at every pixel (no sky).
-pub fn table_fills_view(domain: Domain, side: usize) -> bool {
-    let c = Camera::for_domain(domain, side, side);
-    [(0, 0), (side - 1, 0)].iter().all(|&(u, v)| c.ray(u, v).z < 0.0)
 }

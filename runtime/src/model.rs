@@ -6,8 +6,7 @@
 
 use shared::artifact::{Artifact, ArtifactError, Dense, F32s, Normal};
 use shared::spec::{
-    CHANNELS, ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, OPERATOR_HIDDEN, POSE_HIDDEN, POSE_OUT, Spec, Z_DIM,
-    side_after,
+    ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, OPERATOR_HIDDEN, POSE_HIDDEN, POSE_OUT, Spec, Z_DIM, side_after,
 };
 use shared::{Attribute, ConceptGroup, Relation};
 
@@ -302,6 +301,3 @@ fn softmax2(l: [f32; 2]) -> [f32; 2] {
     let (a, b) = ((l[0] - m).exp(), (l[1] - m).exp());
     [a / (a + b), b / (a + b)]
 }
-
-/// Channels per input pixel (R, G, B, depth, mask).
-pub const INPUT_CHANNELS: usize = CHANNELS;
