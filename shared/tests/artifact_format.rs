@@ -31,6 +31,8 @@ fn round_trip_is_equal_and_slice_encoding_matches() {
         let n = view.encode(&mut buf).unwrap();
         assert_eq!(&buf[..n], &bytes[..]);
         assert_eq!(view.encode(&mut buf[..n - 1]), Err(ArtifactError::BufferTooSmall));
+        // An owned copy of the decoded view is the artifact that was encoded.
+        assert_eq!(OwnedArtifact::from_view(&back), owned);
     }
 }
 

@@ -1,3 +1,22 @@
-//! Offline training of the disentangled relational model (issue "Trainer"): data
-//! loading, model, losses, ablations, fitting K, the pose regressor, evaluation and
-//! export. Not built yet; this crate only reserves its place in the workspace.
+//! Offline training of the disentangled relational model (METHOD.md sections 1, 2, 5
+//! and 6): data loading from hil-sim's files, the burn model and its losses, the four
+//! ablations, fitting K, the pose regressor, evaluation with the runtime's own code,
+//! plots, and export to `shared`'s artifact format.
+//!
+//! burn appears only in [`model`], [`loss`], [`latents`] and [`train`]; everything else
+//! works on host values and artifacts.
+
+pub mod data;
+pub mod eval;
+pub mod export;
+pub mod gaussians;
+pub mod inspect;
+pub mod latents;
+pub mod loss;
+pub mod model;
+pub mod plot;
+pub mod pose;
+pub mod profile;
+pub mod reference;
+pub mod runtime_model;
+pub mod train;

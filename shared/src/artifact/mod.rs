@@ -35,7 +35,7 @@ pub use owned::{OwnedArtifact, OwnedLayer, OwnedMetadata, OwnedPose};
 /// The first eight bytes of every artifact.
 pub const MAGIC: [u8; 8] = *b"XNRMODEL";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u16 = 1;
+pub const FORMAT_VERSION: u16 = 2;
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 14;
 /// Bytes after the payload.

@@ -177,6 +177,19 @@ pub struct MovementCovariances {
     pub moving: Vec<f32, MAX_GROUPS>,
 }
 
+/// How well the trained latents separate the labels on held-out data, as the trainer
+/// measured it (for `trainer inspect`; the runtime does not use it).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Quality {
+    /// Per group: fraction of the held-out labelled pairs whose label K decides right
+    /// (NaN where the held-out data had none), in `vocabulary.groups` order.
+    pub group_accuracy: Vec<f32, MAX_GROUPS>,
+    /// Per object head: fraction of held-out objects its head labels right.
+    pub object_accuracy: Vec<f32, MAX_OBJECT_HEADS>,
+    /// Held-out labelled pairs the accuracies were measured on.
+    pub pairs: u32,
+}
+
 /// Everything the runtime loads, borrowed from the encoded bytes.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Artifact<'a> {
@@ -206,4 +219,6 @@ pub struct Artifact<'a> {
     pub gaussians: Vec<GroupGaussians, MAX_GROUPS>,
     /// Movement covariances.
     pub movement: MovementCovariances,
+    /// Held-out accuracy measured at export (empty for untrained artifacts).
+    pub quality: Quality,
 }

@@ -118,9 +118,69 @@ pub struct OwnedArtifact {
     pub gaussians: heapless::Vec<GroupGaussians, { crate::spec::MAX_GROUPS }>,
     /// Movement covariances.
     pub movement: MovementCovariances,
+    /// See [`Artifact::quality`].
+    pub quality: Quality,
+}
+
+impl OwnedLayer {
+    fn from_dense(d: &Dense<'_>) -> OwnedLayer {
+        let (w, b): (Vec<f32>, Vec<f32>) = (d.weight.iter().collect(), d.bias.iter().collect());
+        OwnedLayer::new(d.inputs as usize, d.outputs as usize, &w, &b)
+    }
+
+    fn from_conv(c: &Conv<'_>) -> OwnedLayer {
+        let (w, b): (Vec<f32>, Vec<f32>) = (c.weight.iter().collect(), c.bias.iter().collect());
+        OwnedLayer::new(c.in_channels as usize, c.out_channels as usize, &w, &b)
+    }
 }
 
 impl OwnedArtifact {
+    /// An owned copy of a decoded artifact (to change it, e.g. add the pose regressor,
+    /// and encode it again).
+    pub fn from_view(a: &Artifact<'_>) -> OwnedArtifact {
+        let m = &a.meta;
+        let e = &a.encoder;
+        OwnedArtifact {
+            shape: a.shape,
+            vocabulary: a.vocabulary.clone(),
+            meta: OwnedMetadata {
+                dataset_id: String::from(m.dataset_id),
+                seed: m.seed,
+                ablation: m.ablation,
+                epochs: m.epochs,
+                profile: String::from(m.profile),
+                source_revision: String::from(m.source_revision),
+            },
+            convs: core::array::from_fn(|i| OwnedLayer::from_conv(&e.convs[i])),
+            encoder_dense: [
+                OwnedLayer::from_dense(&e.fc),
+                OwnedLayer::from_dense(&e.mu),
+                OwnedLayer::from_dense(&e.ln_var),
+            ],
+            operators: a
+                .operators
+                .iter()
+                .map(|o| {
+                    [
+                        OwnedLayer::from_dense(&o.hidden),
+                        OwnedLayer::from_dense(&o.mu),
+                        OwnedLayer::from_dense(&o.ln_var),
+                    ]
+                })
+                .collect(),
+            group_heads: a.group_heads.iter().map(OwnedLayer::from_dense).collect(),
+            object_heads: a.object_heads.iter().map(OwnedLayer::from_dense).collect(),
+            pose: a.pose.as_ref().map(|p| OwnedPose {
+                layers: core::array::from_fn(|i| OwnedLayer::from_dense(&p.layers[i])),
+                out_mean: p.out_mean,
+                out_std: p.out_std,
+            }),
+            gaussians: a.gaussians.clone(),
+            movement: a.movement.clone(),
+            quality: a.quality.clone(),
+        }
+    }
+
     /// A borrowed view, ready to encode.
     pub fn view(&self) -> Artifact<'_> {
         let m = &self.meta;
@@ -156,6 +216,7 @@ impl OwnedArtifact {
             }),
             gaussians: self.gaussians.clone(),
             movement: self.movement.clone(),
+            quality: self.quality.clone(),
         }
     }
 
@@ -239,6 +300,7 @@ impl OwnedArtifact {
                 stationary: (0..g).map(|_| 0.1).collect(),
                 moving: (0..g).map(|_| 1.0).collect(),
             },
+            quality: Quality { group_accuracy: heapless::Vec::new(), object_accuracy: heapless::Vec::new(), pairs: 0 },
         }
     }
 }

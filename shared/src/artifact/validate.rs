@@ -109,7 +109,9 @@ impl Artifact<'_> {
             && self.gaussians.len() == groups
             && self.movement.stationary.len() == groups
             && self.movement.moving.len() == groups
-            && self.object_heads.len() == v.object_heads.len();
+            && self.object_heads.len() == v.object_heads.len()
+            && (self.quality.group_accuracy.is_empty() || self.quality.group_accuracy.len() == groups)
+            && (self.quality.object_accuracy.is_empty() || self.quality.object_accuracy.len() == v.object_heads.len());
         if !counts_ok {
             return Err(ArtifactError::BadVocabulary { group: None });
         }

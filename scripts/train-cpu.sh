@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# Trains the cpu-profile models this repository's results come from: the BlocksWorld
+# model in all four ablations and the robot model, then the robot model's pose
+# regressor. Data first (seeded, seconds). Logs and artifacts go to $OUT (default
+# out/models). Usage: scripts/train-cpu.sh [OUT]
+set -euo pipefail
+cd "$(dirname "$0")/.."
+OUT=${1:-out/models}
+mkdir -p "$OUT" data
+cargo build --release -p hil-sim -p trainer
+HIL=target/release/hil-sim
+TRAINER=target/release/trainer
+[ -f data/blocksworld64/frames.bin ] || $HIL dataset blocksworld --side 64 --seed 0 --out data/blocksworld64
+[ -f data/robot64/frames.bin ] || $HIL demos robot --seed 0 --out data/robot64
+run() { # name, then trainer arguments
+  local name=$1; shift
+  local resume=()
+  [ -f "$OUT/$name.xnr.ckpt/state.json" ] && resume=(--resume)
+  echo "== $name: $TRAINER train $* --out $OUT/$name.xnr ${resume[*]}"
+  /usr/bin/time -v $TRAINER train "$@" --out "$OUT/$name.xnr" "${resume[@]}" > "$OUT/$name.log" 2> "$OUT/$name.err"
+  grep -E "Elapsed|Maximum resident" "$OUT/$name.err" || true
+}
+run blocksworld-full --data data/blocksworld64 --profile cpu --ablation full --seed 1
+run robot-full --data data/robot64 --profile cpu --ablation full --seed 1 --epochs 4
+for a in no-r no-qobj no-r-no-qobj; do
+  run blocksworld-$a --data data/blocksworld64 --profile cpu --ablation $a --seed 1
+done

@@ -1,0 +1,166 @@
+//! `trainer`: train a model, train its pose regressor, inspect an artifact.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use shared::artifact::Ablation;
+use trainer::loss::Weights;
+use trainer::profile::Profile;
+use trainer::train::{Outcome, TrainOptions, train};
+
+#[derive(Parser)]
+#[command(about = "Offline trainer for the disentangled relational model")]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Train a model on a dataset (or the robot demo set) and export its artifact.
+    Train {
+        /// Dataset directory (`hil-sim dataset ...`) or robot demo set (`hil-sim demos robot`).
+        #[arg(long)]
+        data: PathBuf,
+        /// paper | cpu | smoke.
+        #[arg(long, default_value = "cpu")]
+        profile: String,
+        /// full | no-r | no-qobj | no-r-no-qobj.
+        #[arg(long, default_value = "full")]
+        ablation: String,
+        /// Artifact to write; checkpoint, metrics CSV, plots and summary go beside it.
+        #[arg(long)]
+        out: PathBuf,
+        /// Seed of the split, order, initialisation and noise.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Continue from the checkpoint beside `--out`.
+        #[arg(long)]
+        resume: bool,
+        /// Epochs (default: the profile's).
+        #[arg(long)]
+        epochs: Option<u32>,
+        /// Override alpha (reconstruction weight).
+        #[arg(long)]
+        alpha: Option<f32>,
+        /// Override beta (KL weight).
+        #[arg(long)]
+        beta: Option<f32>,
+        /// Override gamma_obj.
+        #[arg(long)]
+        gamma_obj: Option<f32>,
+        /// Override gamma_rel.
+        #[arg(long)]
+        gamma_rel: Option<f32>,
+    },
+    /// Train the pose regressor on the robot demos (model frozen) and write it into the artifact.
+    TrainPose {
+        /// The robot model's artifact.
+        #[arg(long)]
+        artifact: PathBuf,
+        /// The robot demo set (`hil-sim demos robot`).
+        #[arg(long)]
+        demos: PathBuf,
+        /// Write here instead of in place.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Seed of the initialisation and order.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Epochs.
+        #[arg(long, default_value_t = 10)]
+        epochs: u32,
+    },
+    /// Evaluate an artifact on the demo sets with the runtime's code (paper Table 2, figures 5 and 6).
+    Eval {
+        /// The BlocksWorld model's artifact.
+        #[arg(long)]
+        artifact: PathBuf,
+        /// The robot model's artifact, with its pose regressor (for the pose MAE).
+        #[arg(long)]
+        robot_artifact: Option<PathBuf>,
+        /// Folder holding the `repetitive`, `chained` and `robot` demo sets.
+        #[arg(long)]
+        demos: PathBuf,
+        /// Where metrics.json, results.md and the plots go.
+        #[arg(long)]
+        out: PathBuf,
+    },
+    /// Print an artifact's metadata, shapes, per-group accuracy, K and pose regressor.
+    Inspect {
+        /// The artifact.
+        file: PathBuf,
+    },
+}
+
+fn main() -> ExitCode {
+    match run(Cli::parse()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(cli: Cli) -> Result<ExitCode, String> {
+    match cli.command {
+        Command::Train { data, profile, ablation, out, seed, resume, epochs, alpha, beta, gamma_obj, gamma_rel } => {
+            let profile = Profile::from_name(&profile)
+                .ok_or_else(|| format!("unknown profile \"{profile}\" (paper, cpu or smoke)"))?;
+            let ablation = Ablation::from_name(&ablation)
+                .ok_or_else(|| format!("unknown ablation \"{ablation}\" (full, no-r, no-qobj or no-r-no-qobj)"))?;
+            let mut weights = Weights::paper(ablation);
+            weights.alpha = alpha.unwrap_or(weights.alpha);
+            weights.beta = beta.unwrap_or(weights.beta);
+            weights.gamma_obj = gamma_obj.unwrap_or(weights.gamma_obj);
+            weights.gamma_rel = gamma_rel.unwrap_or(weights.gamma_rel);
+            let opts = TrainOptions {
+                data,
+                profile,
+                ablation,
+                weights,
+                seed,
+                out,
+                resume,
+                progress: true,
+                stop_after: None,
+                epochs,
+            };
+            match train(&opts).map_err(|e| e.to_string())? {
+                Outcome::Finished(s) => {
+                    println!("{}", serde_json::to_string_pretty(&*s).expect("json"));
+                    Ok(ExitCode::SUCCESS)
+                }
+                Outcome::Interrupted { step, checkpoint } => {
+                    eprintln!(
+                        "interrupted at step {step}; checkpoint in {}; continue with --resume",
+                        checkpoint.display()
+                    );
+                    Ok(ExitCode::from(130))
+                }
+            }
+        }
+        Command::TrainPose { artifact, demos, out, seed, epochs } => {
+            let report = trainer::pose::train_pose(&artifact, &demos, out.as_deref(), seed, epochs)
+                .map_err(|e| e.to_string())?;
+            let json = serde_json::to_string_pretty(&report).expect("json");
+            let path = trainer::train::with_suffix(&report.artifact, ".pose.json");
+            std::fs::write(&path, &json).map_err(|e| format!("{}: {e}", path.display()))?;
+            println!("{json}");
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Eval { artifact, robot_artifact, demos, out } => {
+            let m = trainer::eval::run(&artifact, robot_artifact.as_deref(), &demos, &out)?;
+            println!("{}", serde_json::to_string_pretty(&m).expect("json"));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Inspect { file } => {
+            let bytes = std::fs::read(&file).map_err(|e| format!("{}: {e}", file.display()))?;
+            let text = trainer::inspect::report(&bytes).map_err(|e| format!("{}: {e}", file.display()))?;
+            print!("{text}");
+            Ok(ExitCode::SUCCESS)
+        }
+    }
+}

@@ -1,0 +1,476 @@
+//! The disentangled relational beta-VAE of METHOD.md section 1, in burn: the encoder
+//! q_theta, the spatial-broadcast decoder p_phi, one operator q_psi per concept group,
+//! one `Linear(1, 2)` head per `c` dimension and one `Linear(1, n)` head per object
+//! attribute on its dimension of `z`. Only this module and `loss` touch burn's layers.
+
+use burn::module::Param;
+use burn::nn::conv::{Conv2d, Conv2dConfig};
+use burn::nn::{Linear, LinearConfig, PaddingConfig2d};
+use burn::prelude::*;
+use burn::tensor::activation::relu;
+use rand_chacha::ChaCha8Rng;
+use rand_core::{RngCore, SeedableRng};
+use shared::spec::{
+    CHANNELS, ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, KERNEL, OPERATOR_HIDDEN, OPERATOR_IN, Z_DIM, encoder_flat,
+};
+
+/// The shapes of one network. The encoder, operators and heads are the artifact's
+/// fixed shapes; the decoder (never exported) may be narrower and coarser.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct NetConfig {
+    /// Input image side.
+    pub side: usize,
+    /// Number of concept groups (`c` dimensions).
+    pub groups: usize,
+    /// Labels of each object head, in head order (head k reads `z[k]`).
+    pub object_heads: Vec<usize>,
+    /// Side the decoder reconstructs at (divides `side`).
+    pub decoder_side: usize,
+    /// Channels of the decoder's hidden convolutions (the paper: 64).
+    pub decoder_width: usize,
+}
+
+/// The network's parameters.
+#[derive(Module, Debug)]
+pub struct Net {
+    enc_convs: Vec<Conv2d>,
+    enc_fc: Linear,
+    enc_mu: Linear,
+    enc_ln_var: Linear,
+    dec_convs: Vec<Conv2d>,
+    op_hidden: Vec<Linear>,
+    op_mu: Vec<Linear>,
+    op_ln_var: Vec<Linear>,
+    /// One `Linear(1, 2)` per group.
+    pub group_heads: Vec<Linear>,
+    /// One `Linear(1, n)` per object attribute.
+    pub object_heads: Vec<Linear>,
+}
+
+/// What a forward pass gives, per image (`n`) and per pair (`p`).
+pub struct Forward {
+    /// Mean of `z`, `[n, 8]`.
+    pub mu_z: Tensor<2>,
+    /// Log-variance of `z`, `[n, 8]`.
+    pub ln_var_z: Tensor<2>,
+    /// `z` (a sample while training, the mean otherwise), `[n, 8]`.
+    pub z: Tensor<2>,
+    /// Decoder logits, `[n, 5, decoder_side, decoder_side]` (none when not asked for).
+    pub recon: Option<Tensor<4>>,
+    /// Mean of `c`, `[p, groups]`.
+    pub mu_c: Tensor<2>,
+    /// Log-variance of `c`, `[p, groups]`.
+    pub ln_var_c: Tensor<2>,
+    /// `c` (sampled or mean), `[p, groups]`.
+    pub c: Tensor<2>,
+    /// Per group, the head's logits `[p, 2]`.
+    pub group_logits: Vec<Tensor<2>>,
+    /// Per object head, logits `[n, labels]`.
+    pub object_logits: Vec<Tensor<2>>,
+}
+
+fn conv(i: usize, o: usize, stride: usize, device: &Device) -> Conv2d {
+    Conv2dConfig::new([i, o], [KERNEL, KERNEL])
+        .with_stride([stride, stride])
+        .with_padding(PaddingConfig2d::Explicit(1, 1, 1, 1))
+        .init(device)
+}
+
+impl Net {
+    /// A freshly initialised network: every weight and bias uniform in +-sqrt(1 / fan_in)
+    /// (burn's and PyTorch's default), drawn on the host from `seed` so the result does
+    /// not depend on burn's process-wide generator (which other threads may use).
+    pub fn new(cfg: &NetConfig, device: &Device, seed: u64) -> Net {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut net = Net::shaped(cfg, device);
+        for c in net.enc_convs.iter_mut().chain(net.dec_convs.iter_mut()) {
+            init_conv(c, &mut rng);
+        }
+        let mut dense: Vec<&mut Linear> = vec![&mut net.enc_fc, &mut net.enc_mu, &mut net.enc_ln_var];
+        dense.extend(net.op_hidden.iter_mut());
+        dense.extend(net.op_mu.iter_mut());
+        dense.extend(net.op_ln_var.iter_mut());
+        dense.extend(net.group_heads.iter_mut());
+        dense.extend(net.object_heads.iter_mut());
+        for l in dense {
+            init_dense(l, &mut rng);
+        }
+        net
+    }
+
+    fn shaped(cfg: &NetConfig, device: &Device) -> Net {
+        let w = cfg.decoder_width;
+        let dec = [Z_DIM + 2, w, w, w, CHANNELS];
+        Net {
+            enc_convs: (0..ENCODER_CONVS)
+                .map(|i| conv(ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1], 2, device))
+                .collect(),
+            enc_fc: LinearConfig::new(encoder_flat(cfg.side), ENCODER_FC).init(device),
+            enc_mu: LinearConfig::new(ENCODER_FC, Z_DIM).init(device),
+            enc_ln_var: LinearConfig::new(ENCODER_FC, Z_DIM).init(device),
+            dec_convs: (0..4).map(|i| conv(dec[i], dec[i + 1], 1, device)).collect(),
+            op_hidden: (0..cfg.groups).map(|_| LinearConfig::new(OPERATOR_IN, OPERATOR_HIDDEN).init(device)).collect(),
+            op_mu: (0..cfg.groups).map(|_| LinearConfig::new(OPERATOR_HIDDEN, 1).init(device)).collect(),
+            op_ln_var: (0..cfg.groups).map(|_| LinearConfig::new(OPERATOR_HIDDEN, 1).init(device)).collect(),
+            group_heads: (0..cfg.groups).map(|_| LinearConfig::new(1, 2).init(device)).collect(),
+            object_heads: cfg.object_heads.iter().map(|&n| LinearConfig::new(1, n).init(device)).collect(),
+        }
+    }
+
+    /// The encoder: images `[n, 5, side, side]` to (mu, ln_var) of `z`.
+    pub fn encode(&self, images: Tensor<4>) -> (Tensor<2>, Tensor<2>) {
+        let mut h = images;
+        for c in &self.enc_convs {
+            h = relu(c.forward(h));
+        }
+        let h = relu(self.enc_fc.forward(h.flatten(1, 3)));
+        (self.enc_mu.forward(h.clone()), self.enc_ln_var.forward(h))
+    }
+
+    /// The spatial-broadcast decoder: `z` `[n, 8]` to logits `[n, 5, side, side]`.
+    pub fn decode(&self, z: Tensor<2>, side: usize) -> Tensor<4> {
+        let [n, d] = z.dims();
+        let device = z.device();
+        let tiled = z.reshape([n, d, 1, 1]).expand([n, d, side, side]);
+        let lin: Tensor<1> = Tensor::from_data(
+            TensorData::new((0..side).map(|i| -1.0 + 2.0 * i as f32 / (side - 1).max(1) as f32).collect(), [side]),
+            &device,
+        );
+        let xs = lin.clone().reshape([1, 1, 1, side]).expand([n, 1, side, side]);
+        let ys = lin.reshape([1, 1, side, 1]).expand([n, 1, side, side]);
+        let mut h = Tensor::cat(vec![tiled, xs, ys], 1);
+        let last = self.dec_convs.len() - 1;
+        for (i, c) in self.dec_convs.iter().enumerate() {
+            h = c.forward(h);
+            if i < last {
+                h = relu(h);
+            }
+        }
+        h
+    }
+
+    /// The operators: `(z_tar, z_ref)` pairs `[p, 8]` each to (mu, ln_var) of `c`.
+    pub fn relate(&self, z_tar: Tensor<2>, z_ref: Tensor<2>) -> (Tensor<2>, Tensor<2>) {
+        let x = Tensor::cat(vec![z_tar, z_ref], 1);
+        let (mut mus, mut lvs) = (Vec::new(), Vec::new());
+        for g in 0..self.op_hidden.len() {
+            let h = relu(self.op_hidden[g].forward(x.clone()));
+            mus.push(self.op_mu[g].forward(h.clone()));
+            lvs.push(self.op_ln_var[g].forward(h));
+        }
+        (Tensor::cat(mus, 1), Tensor::cat(lvs, 1))
+    }
+
+    /// The full forward pass. `sample`: draw z and c by the reparameterisation trick
+    /// with noise from this seed (training); `None` uses the means. `decoder_side`:
+    /// reconstruct at this side, or skip the decoder when `None`.
+    pub fn forward(
+        &self,
+        images: Tensor<4>,
+        target: Tensor<1, Int>,
+        referent: Tensor<1, Int>,
+        sample: Option<u64>,
+        decoder_side: Option<usize>,
+    ) -> Forward {
+        let mut rng = sample.map(ChaCha8Rng::seed_from_u64);
+        let (mu_z, ln_var_z) = self.encode(images);
+        let z = match rng.as_mut() {
+            Some(r) => reparameterise(mu_z.clone(), ln_var_z.clone(), r),
+            None => mu_z.clone(),
+        };
+        let recon = decoder_side.map(|s| self.decode(z.clone(), s));
+        let (mu_c, ln_var_c) = self.relate(z.clone().select(0, target), z.clone().select(0, referent));
+        let c = match rng.as_mut() {
+            Some(r) => reparameterise(mu_c.clone(), ln_var_c.clone(), r),
+            None => mu_c.clone(),
+        };
+        let group_logits =
+            (0..self.group_heads.len()).map(|g| self.group_heads[g].forward(c.clone().narrow(1, g, 1))).collect();
+        let object_logits =
+            self.object_heads.iter().enumerate().map(|(k, h)| h.forward(z.clone().narrow(1, k, 1))).collect();
+        Forward { mu_z, ln_var_z, z, recon, mu_c, ln_var_c, c, group_logits, object_logits }
+    }
+
+    /// Number of concept groups.
+    pub fn groups(&self) -> usize {
+        self.op_hidden.len()
+    }
+
+    /// Host copies of every exported layer as (weight `[out][in]` or `[out][in][3][3]`,
+    /// bias), in artifact order: 5 convs, fc, mu, ln_var, then per group hidden, mu,
+    /// ln_var, then group heads, then object heads.
+    pub fn export_layers(&self) -> Vec<(usize, usize, Vec<f32>, Vec<f32>)> {
+        let mut out = Vec::new();
+        for c in &self.enc_convs {
+            let [o, i, _, _] = c.weight.val().dims();
+            out.push((i, o, host(c.weight.val()), host(c.bias.as_ref().expect("conv bias").val())));
+        }
+        let mut dense = vec![&self.enc_fc, &self.enc_mu, &self.enc_ln_var];
+        for g in 0..self.groups() {
+            dense.extend([&self.op_hidden[g], &self.op_mu[g], &self.op_ln_var[g]]);
+        }
+        dense.extend(self.group_heads.iter());
+        dense.extend(self.object_heads.iter());
+        for l in dense {
+            out.push(dense_host(l));
+        }
+        out
+    }
+}
+
+impl Net {
+    /// This network with the exported layers replaced by `layers` (the order and
+    /// layouts of [`Net::export_layers`]): how the trainer runs an artifact's weights.
+    pub fn import_layers(mut self, layers: &[(Vec<f32>, Vec<f32>)]) -> Net {
+        let groups = self.groups();
+        let heads = self.object_heads.len();
+        assert_eq!(layers.len(), 5 + 3 + 4 * groups + heads, "layer count");
+        let mut it = layers.iter();
+        for c in &mut self.enc_convs {
+            let (w, b) = it.next().expect("conv");
+            let dims = c.weight.val().dims();
+            let device = c.weight.val().device();
+            c.weight = Param::from_tensor(Tensor::from_data(TensorData::new(w.clone(), dims), &device));
+            c.bias = Some(Param::from_tensor(Tensor::from_data(TensorData::new(b.clone(), [dims[0]]), &device)));
+        }
+        let mut dense: Vec<&mut Linear> = vec![&mut self.enc_fc, &mut self.enc_mu, &mut self.enc_ln_var];
+        for ((h, m), v) in self.op_hidden.iter_mut().zip(self.op_mu.iter_mut()).zip(self.op_ln_var.iter_mut()) {
+            dense.extend([h, m, v]);
+        }
+        dense.extend(self.group_heads.iter_mut());
+        dense.extend(self.object_heads.iter_mut());
+        for l in dense {
+            let (w, b) = it.next().expect("dense");
+            set_dense(l, w, b);
+        }
+        self
+    }
+}
+
+/// Sets a dense layer from weight `[out][in]` and bias.
+pub fn set_dense(l: &mut Linear, w: &[f32], b: &[f32]) {
+    let [i, o] = l.weight.val().dims();
+    assert_eq!((w.len(), b.len()), (i * o, o), "dense shape");
+    let device = l.weight.val().device();
+    let mut t = vec![0.0; i * o];
+    for a in 0..i {
+        for c in 0..o {
+            t[a * o + c] = w[c * i + a];
+        }
+    }
+    l.weight = Param::from_tensor(Tensor::from_data(TensorData::new(t, [i, o]), &device));
+    l.bias = Some(Param::from_tensor(Tensor::from_data(TensorData::new(b.to_vec(), [o]), &device)));
+}
+
+/// A dense layer as (inputs, outputs, weight `[out][in]`, bias); burn stores `[in][out]`.
+pub fn dense_host(l: &Linear) -> (usize, usize, Vec<f32>, Vec<f32>) {
+    let [i, o] = l.weight.val().dims();
+    let w = host(l.weight.val());
+    let mut t = vec![0.0; i * o];
+    for a in 0..i {
+        for b in 0..o {
+            t[b * i + a] = w[a * o + b];
+        }
+    }
+    (i, o, t, host(l.bias.as_ref().expect("linear bias").val()))
+}
+
+/// A tensor's values on the host.
+pub fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+    t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 tensor")
+}
+
+/// `mu + exp(ln_var / 2) * eps`, eps ~ N(0, I) drawn on the host from `rng`.
+pub fn reparameterise(mu: Tensor<2>, ln_var: Tensor<2>, rng: &mut ChaCha8Rng) -> Tensor<2> {
+    let dims = mu.dims();
+    let eps: Tensor<2> = Tensor::from_data(TensorData::new(normals(rng, dims[0] * dims[1]), dims), &mu.device());
+    mu + (ln_var * 0.5).exp() * eps
+}
+
+/// `n` standard normal draws (Box-Muller).
+pub fn normals(rng: &mut ChaCha8Rng, n: usize) -> Vec<f32> {
+    let mut out = Vec::with_capacity(n + 1);
+    while out.len() < n {
+        let u1 = ((rng.next_u32() >> 8) as f64 + 0.5) / (1u64 << 24) as f64;
+        let u2 = (rng.next_u32() >> 8) as f64 / (1u64 << 24) as f64;
+        let r = (-2.0 * u1.ln()).sqrt();
+        let a = 2.0 * std::f64::consts::PI * u2;
+        out.push((r * a.cos()) as f32);
+        out.push((r * a.sin()) as f32);
+    }
+    out.truncate(n);
+    out
+}
+
+fn uniforms(rng: &mut ChaCha8Rng, n: usize, k: f32) -> Vec<f32> {
+    (0..n).map(|_| ((rng.next_u32() >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0) * k).collect()
+}
+
+fn init_conv(c: &mut Conv2d, rng: &mut ChaCha8Rng) {
+    let dims = c.weight.val().dims();
+    let device = c.weight.val().device();
+    let k = (1.0 / (dims[1] * dims[2] * dims[3]) as f32).sqrt();
+    let w = uniforms(rng, dims.iter().product(), k);
+    c.weight = Param::from_tensor(Tensor::from_data(TensorData::new(w, dims), &device));
+    c.bias =
+        Some(Param::from_tensor(Tensor::from_data(TensorData::new(uniforms(rng, dims[0], k), [dims[0]]), &device)));
+}
+
+/// Re-initialises a dense layer uniformly in +-sqrt(1 / inputs) from `rng`.
+pub fn init_dense(l: &mut Linear, rng: &mut ChaCha8Rng) {
+    let [i, o] = l.weight.val().dims();
+    let device = l.weight.val().device();
+    let k = (1.0 / i as f32).sqrt();
+    l.weight = Param::from_tensor(Tensor::from_data(TensorData::new(uniforms(rng, i * o, k), [i, o]), &device));
+    l.bias = Some(Param::from_tensor(Tensor::from_data(TensorData::new(uniforms(rng, o, k), [o]), &device)));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::data::{Batch, UNKNOWN};
+    use crate::loss::{Weights, terms};
+
+    const CFG: NetConfig =
+        NetConfig { side: 32, groups: 2, object_heads: Vec::new(), decoder_side: 8, decoder_width: 4 };
+
+    fn config() -> NetConfig {
+        NetConfig { object_heads: vec![3, 2], ..CFG }
+    }
+
+    /// Two objects, both ordered pairs; relation labels as given.
+    fn batch(pair_labels: [[i8; 2]; 2]) -> Batch {
+        let mut b = Batch::default();
+        b.n = 2;
+        b.object_labels = vec![[1, 0, UNKNOWN, UNKNOWN], [2, 1, UNKNOWN, UNKNOWN]];
+        b.target = vec![0, 1];
+        b.referent = vec![1, 0];
+        b.pair_labels = pair_labels.iter().map(|l| [l[0], l[1], UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN]).collect();
+        b
+    }
+
+    fn inputs(device: &Device) -> (Tensor<4>, Tensor<4>, Tensor<1, Int>, Tensor<1, Int>) {
+        let mut rng = ChaCha8Rng::seed_from_u64(3);
+        let x: Tensor<4> =
+            Tensor::from_data(TensorData::new(uniforms(&mut rng, 2 * 5 * 32 * 32, 0.5), [2, 5, 32, 32]), device) + 0.5;
+        let t: Tensor<4> =
+            Tensor::from_data(TensorData::new(uniforms(&mut rng, 2 * 5 * 64, 0.5), [2, 5, 8, 8]), device) + 0.5;
+        let idx = |v: Vec<i64>| Tensor::<1, Int>::from_data(TensorData::new(v, [2]), device);
+        (x, t, idx(vec![0, 1]), idx(vec![1, 0]))
+    }
+
+    /// The loss without R: KL and the label terms are O(1), so f32 finite differences
+    /// resolve the encoder's and operators' gradients (R's hundreds would drown them).
+    const NO_R: Weights = Weights { alpha: 0.0, beta: 1.0, gamma_obj: 10.0, gamma_rel: 10.0 };
+    /// R alone, for the decoder.
+    const ONLY_R: Weights = Weights { alpha: 1.0, beta: 0.0, gamma_obj: 0.0, gamma_rel: 0.0 };
+
+    fn loss_with(net: &Net, b: &Batch, device: &Device, w: Weights) -> Tensor<1> {
+        let (x, t, ti, ri) = inputs(device);
+        terms(&net.forward(x, ti, ri, None, Some(8)), b, Some(t), w).total
+    }
+
+    fn loss_of(net: &Net, b: &Batch, device: &Device) -> Tensor<1> {
+        loss_with(net, b, device, Weights { alpha: 1.0, beta: 1.0, gamma_obj: 1.0, gamma_rel: 1.0 })
+    }
+
+    fn bump<const D: usize>(p: &Param<Tensor<D>>, i: usize, h: f32) -> Param<Tensor<D>> {
+        let t = p.val();
+        let dims = t.dims();
+        let mut v = host(t.clone());
+        v[i] += h;
+        Param::from_tensor(Tensor::from_data(TensorData::new(v, dims), &t.device()))
+    }
+
+    /// Indices of the `k` largest |gradient| entries (where f32 differences resolve best).
+    fn largest(g: &[f32], k: usize) -> Vec<usize> {
+        let mut i: Vec<usize> = (0..g.len()).collect();
+        i.sort_by(|&a, &b| g[b].abs().total_cmp(&g[a].abs()));
+        i.truncate(k);
+        i
+    }
+
+    /// Central differences of the loss for the largest-gradient entries of one parameter,
+    /// against autodiff. `get` picks the parameter out of a network.
+    fn check_param<const D: usize>(
+        name: &str,
+        net: &Net,
+        get: impl Fn(&mut Net) -> &mut Param<Tensor<D>>,
+        w: Weights,
+        b: &Batch,
+    ) -> usize {
+        let ad = net.devices()[0].clone();
+        let grads = loss_with(net, b, &ad, w).backward();
+        let mut probe = net.clone();
+        let g = host(get(&mut probe).val().grad(&grads).expect("gradient"));
+        let plain = Device::flex();
+        let base = net.valid();
+        let h = 1e-2;
+        let mut checked = 0;
+        for i in largest(&g, 3) {
+            let mut up = base.clone();
+            let p = get(&mut up).clone();
+            *get(&mut up) = bump(&p, i, h);
+            let mut down = base.clone();
+            *get(&mut down) = bump(&p, i, -h);
+            let lu = loss_with(&up, b, &plain, w).into_scalar::<f32>();
+            let ld = loss_with(&down, b, &plain, w).into_scalar::<f32>();
+            let fd = (lu - ld) / (2.0 * h);
+            let err = (g[i] - fd).abs();
+            assert!(
+                err <= 0.02 * g[i].abs().max(fd.abs()) + 1e-3,
+                "{name}[{i}]: analytic {} vs finite difference {fd}",
+                g[i]
+            );
+            checked += usize::from(g[i].abs() > 0.05);
+        }
+        checked
+    }
+
+    #[test]
+    fn gradients_match_finite_differences() {
+        let ad = Device::flex().autodiff();
+        let net = Net::new(&config(), &ad, 11);
+        let b = batch([[0, 1], [1, UNKNOWN]]);
+        let mut checked = 0;
+        checked += check_param("enc_convs[0].weight", &net, |n| &mut n.enc_convs[0].weight, NO_R, &b);
+        checked += check_param("enc_mu.weight", &net, |n| &mut n.enc_mu.weight, NO_R, &b);
+        checked += check_param("enc_ln_var.weight", &net, |n| &mut n.enc_ln_var.weight, NO_R, &b);
+        checked += check_param("op_hidden[1].weight", &net, |n| &mut n.op_hidden[1].weight, NO_R, &b);
+        checked += check_param("op_mu[0].weight", &net, |n| &mut n.op_mu[0].weight, NO_R, &b);
+        checked += check_param("group_heads[0].weight", &net, |n| &mut n.group_heads[0].weight, NO_R, &b);
+        checked += check_param("object_heads[0].weight", &net, |n| &mut n.object_heads[0].weight, NO_R, &b);
+        checked += check_param("dec_convs[3].weight", &net, |n| &mut n.dec_convs[3].weight, ONLY_R, &b);
+        // R is O(100), so f32 differences resolve only its larger gradients: the last layer's.
+        checked += check_param("dec_convs[3].bias", &net, |n| n.dec_convs[3].bias.as_mut().unwrap(), ONLY_R, &b);
+        assert!(checked >= 12, "only {checked} entries had a gradient large enough to mean something");
+    }
+
+    #[test]
+    fn unknown_relation_labels_give_the_relation_heads_no_gradient() {
+        let ad = Device::flex().autodiff();
+        let net = Net::new(&config(), &ad, 5);
+        let unknown = loss_of(&net, &batch([[UNKNOWN; 2]; 2]), &ad).backward();
+        let known = loss_of(&net, &batch([[0, 1], [1, 0]]), &ad).backward();
+        for g in 0..2 {
+            let w = &net.group_heads[g].weight;
+            let zero = w.val().grad(&unknown).map_or(0.0, |t| host(t).iter().map(|v| v.abs()).sum::<f32>());
+            assert_eq!(zero, 0.0, "group head {g} got a gradient from unknown labels");
+            let some = w.val().grad(&known).map_or(0.0, |t| host(t).iter().map(|v| v.abs()).sum::<f32>());
+            assert!(some > 0.0, "group head {g} got no gradient from known labels");
+        }
+    }
+
+    #[test]
+    fn export_layers_transpose_dense_weights_to_out_by_in() {
+        let d = Device::flex();
+        let net = Net::new(&config(), &d, 1);
+        let layers = net.export_layers();
+        // 5 convs, 3 encoder dense, 3 per group, a head per group, a head per attribute.
+        assert_eq!(layers.len(), 5 + 3 + 3 * 2 + 2 + 2);
+        let (i, o, w, _) = &layers[6];
+        assert_eq!((*i, *o), (256, 8));
+        let burn_w = host(net.enc_mu.weight.val());
+        assert_eq!(w[3 * 256 + 17], burn_w[17 * 8 + 3]);
+    }
+}

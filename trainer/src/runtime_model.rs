@@ -1,0 +1,102 @@
+//! The runtime's model behind one object-safe trait, so offline tools (`train-pose`,
+//! `eval`, the parity test) run exactly the robot's code on an artifact of any of the
+//! supported shapes without naming its const generics.
+
+use runtime::kernels::Isa;
+use runtime::model::{LoadError, Model};
+use shared::artifact::Artifact;
+use shared::spec::{POSE_OUT, Z_DIM};
+use shared::{ConceptGroup, Relation};
+
+/// What the offline tools ask of a runtime model.
+pub trait RuntimeModel {
+    /// Image side.
+    fn side(&self) -> usize;
+    /// The groups of `c`.
+    fn groups(&self) -> Vec<ConceptGroup>;
+    /// Mean of `z` for one object's HWC input.
+    fn encode(&mut self, input: &[f32]) -> [f32; Z_DIM];
+    /// Mean of `c` for a pair.
+    fn relate(&self, target: &[f32; Z_DIM], referent: &[f32; Z_DIM]) -> Vec<f32>;
+    /// Group `g`'s label probabilities.
+    fn group_probs(&self, g: usize, c: f32) -> [f32; 2];
+    /// Object head `k`'s label probabilities into `out` (one per label of its attribute).
+    fn object_probs(&self, k: usize, z: &[f32; Z_DIM], out: &mut [f32]);
+    /// K's symbol of `c[g]`.
+    fn symbol(&self, g: usize, c: f32) -> Option<Relation>;
+    /// K's mean for a label.
+    fn label_mean(&self, g: usize, label: Relation) -> f32;
+    /// The movement test.
+    fn moving(&self, c0: &[f32], c1: &[f32]) -> bool;
+    /// The pose regressor.
+    fn pose(&self, z: &[f32; Z_DIM], c: &[f32]) -> Result<[f32; POSE_OUT], LoadError>;
+}
+
+impl<const S: usize, const G: usize> RuntimeModel for Model<S, G> {
+    fn side(&self) -> usize {
+        S
+    }
+    fn groups(&self) -> Vec<ConceptGroup> {
+        Model::groups(self).to_vec()
+    }
+    fn encode(&mut self, input: &[f32]) -> [f32; Z_DIM] {
+        Model::encode(self, input)
+    }
+    fn relate(&self, target: &[f32; Z_DIM], referent: &[f32; Z_DIM]) -> Vec<f32> {
+        Model::relate(self, target, referent).to_vec()
+    }
+    fn group_probs(&self, g: usize, c: f32) -> [f32; 2] {
+        Model::group_probs(self, g, c)
+    }
+    fn object_probs(&self, k: usize, z: &[f32; Z_DIM], out: &mut [f32]) {
+        Model::object_probs(self, k, z, out);
+    }
+    fn symbol(&self, g: usize, c: f32) -> Option<Relation> {
+        Model::symbol(self, g, c)
+    }
+    fn label_mean(&self, g: usize, label: Relation) -> f32 {
+        Model::label_mean(self, g, label)
+    }
+    fn moving(&self, c0: &[f32], c1: &[f32]) -> bool {
+        Model::moving(self, &std::array::from_fn(|g| c0[g]), &std::array::from_fn(|g| c1[g]))
+    }
+    fn pose(&self, z: &[f32; Z_DIM], c: &[f32]) -> Result<[f32; POSE_OUT], LoadError> {
+        Model::pose(self, z, &std::array::from_fn(|g| c[g]))
+    }
+}
+
+/// Loads `artifact` into the runtime model of its shapes (sides 32, 64, 128; 3 or 6
+/// groups), with the best instruction set of this machine or `isa`.
+pub fn load(artifact: &Artifact<'_>, isa: Option<Isa>) -> Result<Box<dyn RuntimeModel>, LoadError> {
+    let isa = isa.unwrap_or_else(Isa::detect);
+    macro_rules! arm {
+        ($s:literal, $g:literal) => {
+            Box::new(Model::<$s, $g>::load(artifact, isa)?) as Box<dyn RuntimeModel>
+        };
+    }
+    Ok(match (artifact.shape.side, artifact.shape.groups) {
+        (32, 3) => arm!(32, 3),
+        (32, 6) => arm!(32, 6),
+        (64, 3) => arm!(64, 3),
+        (64, 6) => arm!(64, 6),
+        (128, 3) => arm!(128, 3),
+        (128, 6) => arm!(128, 6),
+        _ => {
+            // Any other shapes are refused by `check_spec` with a message naming them.
+            Box::new(Model::<64, 6>::load(artifact, isa)?) as Box<dyn RuntimeModel>
+        }
+    })
+}
+
+/// One object's input in the runtime's layout (HWC) from a raw frames record.
+pub fn fill_input_hwc(record: &[u8], side: usize, id: u8, out: &mut [f32]) -> usize {
+    let n = side * side;
+    let mut chw = vec![0.0f32; 5 * n];
+    let pixels = crate::data::fill_input(record, side, id, &mut chw);
+    for i in 0..n {
+        for c in 0..5 {
+            out[i * 5 + c] = chw[c * n + i];
+        }
+    }
+    pixels
+}

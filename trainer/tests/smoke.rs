@@ -1,0 +1,154 @@
+//! The trainer end to end on tiny data (the smoke profile at 32 x 32): the loss falls,
+//! the exported artifact decodes with `shared` and loads into the runtime, the same
+//! seed and data give the same bytes, a run stopped and resumed gives the bytes of an
+//! uninterrupted one, and the pose regressor trains on robot demos.
+
+use std::path::{Path, PathBuf};
+use std::sync::OnceLock;
+
+use hil_sim::labeller::LabelConfig;
+use shared::artifact::{Ablation, Artifact};
+use trainer::loss::Weights;
+use trainer::profile::Profile;
+use trainer::train::{Outcome, TrainOptions, train, with_suffix};
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("xnr-trainer-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// A 60-scene BlocksWorld dataset at 32 x 32, made once per test binary.
+fn blocksworld() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = scratch("bw32");
+        hil_sim::dataset::write_blocksworld(&dir, 60, 4, 32, &LabelConfig::default(), false).unwrap();
+        dir
+    })
+}
+
+fn options(data: &Path, out: PathBuf) -> TrainOptions {
+    TrainOptions {
+        data: data.to_path_buf(),
+        profile: Profile::SMOKE,
+        ablation: Ablation::Full,
+        weights: Weights::paper(Ablation::Full),
+        seed: 9,
+        out,
+        resume: false,
+        progress: false,
+        stop_after: None,
+        epochs: None,
+    }
+}
+
+fn totals(csv: &Path) -> Vec<f64> {
+    std::fs::read_to_string(csv)
+        .unwrap()
+        .lines()
+        .skip(1)
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect()
+}
+
+#[test]
+fn smoke_training_lowers_the_loss_and_exports_a_loadable_artifact() {
+    let dir = scratch("smoke");
+    let out = dir.join("m.xnr");
+    let opts = TrainOptions { epochs: Some(6), ..options(blocksworld(), out.clone()) };
+    let Outcome::Finished(summary) = train(&opts).unwrap() else { panic!("not finished") };
+    let t = totals(&with_suffix(&out, ".metrics.csv"));
+    assert_eq!(t.len() as u64, summary.steps);
+    let head: f64 = t[..5].iter().sum::<f64>() / 5.0;
+    let tail: f64 = t[t.len() - 5..].iter().sum::<f64>() / 5.0;
+    assert!(tail < 0.8 * head, "loss did not fall: first steps {head:.0}, last steps {tail:.0}");
+
+    let bytes = std::fs::read(&out).unwrap();
+    let art = Artifact::decode(&bytes).expect("the artifact decodes (decode rejects non-finite weights)");
+    assert_eq!(art.shape.side, 32);
+    assert_eq!(art.vocabulary.groups.as_slice(), &shared::BLOCKSWORLD_GROUPS);
+    assert_eq!(art.meta.profile, "smoke");
+    assert_eq!(art.quality.group_accuracy.len(), 6);
+    assert!(art.encoder.fc.weight.first_non_finite().is_none());
+    for k in &art.gaussians {
+        assert!(k.labels.iter().all(|n| n.std > 0.0 && n.mean.is_finite()));
+    }
+    let model = trainer::runtime_model::load(&art, None).expect("the runtime loads it");
+    assert_eq!(model.side(), 32);
+    for suffix in [".loss.png", ".violins.png", ".summary.json", ".ckpt/model.bpk"] {
+        assert!(with_suffix(&out, suffix).exists(), "{suffix} missing");
+    }
+    let text = trainer::inspect::report(&bytes).unwrap();
+    assert!(text.contains("left-right") && text.contains("profile smoke"), "{text}");
+}
+
+#[test]
+fn same_seed_same_bytes_and_a_resumed_run_equals_an_uninterrupted_one() {
+    let dir = scratch("determinism");
+    let (a, b, c) = (dir.join("a.xnr"), dir.join("b.xnr"), dir.join("c.xnr"));
+    assert!(matches!(train(&options(blocksworld(), a.clone())).unwrap(), Outcome::Finished(_)));
+    assert!(matches!(train(&options(blocksworld(), b.clone())).unwrap(), Outcome::Finished(_)));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap(), "same seed, different weights");
+
+    let stop = TrainOptions { stop_after: Some(7), ..options(blocksworld(), c.clone()) };
+    match train(&stop).unwrap() {
+        Outcome::Interrupted { step, .. } => assert_eq!(step, 7),
+        Outcome::Finished(_) => panic!("did not stop"),
+    }
+    assert!(!c.exists(), "an interrupted run exported an artifact");
+    let resume = TrainOptions { resume: true, ..options(blocksworld(), c.clone()) };
+    assert!(matches!(train(&resume).unwrap(), Outcome::Finished(_)));
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&c).unwrap(), "resumed run differs");
+    assert_eq!(totals(&with_suffix(&a, ".metrics.csv")), totals(&with_suffix(&c, ".metrics.csv")));
+
+    let other = TrainOptions { seed: 10, ..options(blocksworld(), dir.join("d.xnr")) };
+    assert!(matches!(train(&other).unwrap(), Outcome::Finished(_)));
+    assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(dir.join("d.xnr")).unwrap(), "the seed is ignored");
+}
+
+#[test]
+fn a_dataset_at_another_side_is_refused_by_name() {
+    let dir = scratch("side");
+    let opts = TrainOptions { profile: Profile::CPU, ..options(blocksworld(), dir.join("m.xnr")) };
+    let err = train(&opts).err().expect("side mismatch accepted").to_string();
+    assert!(err.contains("32 x 32") && err.contains("64 x 64"), "{err}");
+}
+
+#[test]
+fn the_split_is_by_scene_and_seeded() {
+    let ds = trainer::data::Dataset::open(blocksworld()).unwrap();
+    let (train_a, val_a) = ds.split(1);
+    let (train_b, _) = ds.split(1);
+    let (train_c, _) = ds.split(2);
+    assert_eq!(train_a, train_b);
+    assert_ne!(train_a, train_c);
+    assert_eq!(train_a.len() + val_a.len(), ds.entries.len());
+    assert_eq!(val_a.len(), 12, "20 % of 60 scenes");
+    for v in &val_a {
+        assert!(train_a.iter().all(|t| ds.entries[*t].scene != ds.entries[*v].scene));
+    }
+}
+
+#[test]
+fn robot_model_and_pose_regressor_train_on_robot_demos() {
+    let dir = scratch("robot");
+    let demos = dir.join("robot32");
+    hil_sim::demos::write_set(&demos, hil_sim::demos::SetKind::Robot, 0, 32, &LabelConfig::default(), false).unwrap();
+    let out = dir.join("robot.xnr");
+    assert!(matches!(train(&options(&demos, out.clone())).unwrap(), Outcome::Finished(_)));
+    let report = trainer::pose::train_pose(&out, &demos, None, 1, 2).unwrap();
+    assert!(report.train_examples > 100 && report.test_examples > 50);
+    assert_eq!(report.test_mae.len(), 3, "one MAE row per task: {:?}", report.test_mae.keys());
+    let bytes = std::fs::read(&out).unwrap();
+    let art = Artifact::decode(&bytes).unwrap();
+    assert_eq!(art.vocabulary.groups.as_slice(), &shared::ROBOT_GROUPS);
+    let pose = art.pose.as_ref().expect("pose regressor written");
+    assert_eq!(pose.layers[0].inputs, 11);
+    // The regressor predicts within the workspace: its error is far below the spread
+    // of goal poses (a few cm against tens of cm).
+    for mae in report.test_mae.values() {
+        assert!(mae[..3].iter().all(|e| e.is_finite() && *e < 0.2), "{mae:?}");
+    }
+}
