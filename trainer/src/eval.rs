@@ -49,6 +49,8 @@ pub struct DemoOutcome {
     pub correct: usize,
     /// (target, frame) decisions.
     pub total: usize,
+    /// (target, frame) pairs where the target is still: what "never moving" scores.
+    pub still: usize,
     /// The plan the runtime explained.
     pub plan: Vec<StepKey>,
     /// The ground-truth plan.
@@ -108,7 +110,7 @@ fn explain_set<const S: usize, const G: usize>(
                 tested[k][t] = Some(state.moving);
             }
         }
-        let (mut correct, mut total) = (0, 0);
+        let (mut correct, mut total, mut still) = (0, 0, 0);
         for k in 0..targets.len() {
             // S at t is "moves between t and t + 1": the test seen at t + 1. A test
             // needs the target in both frames; otherwise the decision is "not moving".
@@ -118,6 +120,7 @@ fn explain_set<const S: usize, const G: usize>(
                     _ => false,
                 };
                 correct += usize::from(predicted == truth[k][t]);
+                still += usize::from(!truth[k][t]);
                 total += 1;
             }
         }
@@ -125,6 +128,7 @@ fn explain_set<const S: usize, const G: usize>(
             behaviour: demo.behaviour.clone(),
             correct,
             total,
+            still,
             plan: explainer.plan().iter().map(StepKey::from).collect(),
             truth: truth_plan(demo),
         });
@@ -152,19 +156,51 @@ pub fn explain(art: &Artifact<'_>, set: &DemoSet) -> Result<Vec<DemoOutcome>, St
     }
 }
 
-/// Accuracy per behaviour, in first-seen order.
-pub fn accuracy(outcomes: &[DemoOutcome]) -> Vec<(String, f32)> {
+/// Accuracy per behaviour, in first-seen order; with `baseline`, the accuracy of always
+/// answering "not moving" instead.
+pub fn accuracy(outcomes: &[DemoOutcome], baseline: bool) -> Vec<(String, f32)> {
     let mut acc: Vec<(String, usize, usize)> = Vec::new();
     for o in outcomes {
+        let right = if baseline { o.still } else { o.correct };
         match acc.iter_mut().find(|a| a.0 == o.behaviour) {
             Some(a) => {
-                a.1 += o.correct;
+                a.1 += right;
                 a.2 += o.total;
             }
-            None => acc.push((o.behaviour.clone(), o.correct, o.total)),
+            None => acc.push((o.behaviour.clone(), right, o.total)),
         }
     }
     acc.into_iter().map(|(b, c, t)| (b, c as f32 / t.max(1) as f32)).collect()
+}
+
+/// Step keys as text ("2|1 behind": target 2 relative to referent 1 became "behind").
+pub fn describe(steps: &[StepKey]) -> Vec<String> {
+    steps.iter().map(|k| format!("{}|{} {}", k.target, k.referent, k.to.name())).collect()
+}
+
+/// Per behaviour: the essence over all its demos, explained and ground truth, as text.
+pub fn final_essences(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, [Vec<String>; 2]>, String> {
+    let mut by: BTreeMap<String, Vec<&DemoOutcome>> = BTreeMap::new();
+    for o in outcomes {
+        by.entry(o.behaviour.clone()).or_default().push(o);
+    }
+    let steps = |keys: &[StepKey]| -> Vec<Step> {
+        keys.iter().map(|k| Step { frame: 0, target: k.target, referent: k.referent, from: None, to: k.to }).collect()
+    };
+    let mut out = BTreeMap::new();
+    for (b, demos) in by {
+        let mut pair: [Vec<String>; 2] = [Vec::new(), Vec::new()];
+        for (i, pick) in [0usize, 1].into_iter().enumerate() {
+            let plans: Vec<Vec<Step>> =
+                demos.iter().map(|d| steps(if pick == 0 { &d.plan } else { &d.truth })).collect();
+            let refs: Vec<&[Step]> = plans.iter().map(Vec::as_slice).collect();
+            let mut e: heapless::Vec<StepKey, PLAN_CAPACITY> = heapless::Vec::new();
+            essence(&refs, &mut e).map_err(|err| format!("{b}: {err}"))?;
+            pair[i] = describe(&e);
+        }
+        out.insert(b, pair);
+    }
+    Ok(out)
 }
 
 /// For n demos: (edit distance of the explained essence to the ground-truth essence,
@@ -208,10 +244,14 @@ pub struct Metrics {
     pub ablation: String,
     /// `{"repetitive": {group: acc}, "chained": {behaviour: acc}}`.
     pub segmentation: BTreeMap<String, BTreeMap<String, f32>>,
+    /// The same for the trivial answer "never moving" (what the accuracy must beat).
+    pub segmentation_baseline: BTreeMap<String, BTreeMap<String, f32>>,
     /// Per chained behaviour: edit distance for 1..N demos.
     pub essence: BTreeMap<String, Vec<f32>>,
     /// Per chained behaviour: (explained, ground-truth) essence length for 1..N demos.
     pub plan_length: BTreeMap<String, Vec<(usize, usize)>>,
+    /// Per chained behaviour: [explained, ground-truth] essence over all its demos.
+    pub essence_steps: BTreeMap<String, [Vec<String>; 2]>,
     /// Per robot task: MAE of x, y, z, roll, pitch, yaw (empty without a robot artifact).
     pub pose_mae: BTreeMap<String, [f32; 6]>,
 }
@@ -225,8 +265,11 @@ pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> R
     let repetitive = explain(&art, &open("repetitive")?)?;
     let chained = explain(&art, &open("chained")?)?;
     let mut segmentation = BTreeMap::new();
-    segmentation.insert("repetitive".to_string(), accuracy(&repetitive).into_iter().collect());
-    segmentation.insert("chained".to_string(), accuracy(&chained).into_iter().collect());
+    segmentation.insert("repetitive".to_string(), accuracy(&repetitive, false).into_iter().collect());
+    segmentation.insert("chained".to_string(), accuracy(&chained, false).into_iter().collect());
+    let mut segmentation_baseline = BTreeMap::new();
+    segmentation_baseline.insert("repetitive".to_string(), accuracy(&repetitive, true).into_iter().collect());
+    segmentation_baseline.insert("chained".to_string(), accuracy(&chained, true).into_iter().collect());
     let curves = essence_curves(&chained)?;
     let essence = curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0).collect())).collect();
     let plan_length = curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| (x.1, x.2)).collect())).collect();
@@ -243,7 +286,15 @@ pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> R
             crate::pose::examples(model.as_mut(), &set, "test").into_iter().filter(|e| e.before).collect();
         pose_mae = crate::pose::mae(model.as_ref(), &test);
     }
-    let metrics = Metrics { ablation: art.meta.ablation.name().into(), segmentation, essence, plan_length, pose_mae };
+    let metrics = Metrics {
+        ablation: art.meta.ablation.name().into(),
+        segmentation,
+        segmentation_baseline,
+        essence,
+        plan_length,
+        essence_steps: final_essences(&chained)?,
+        pose_mae,
+    };
     let json = serde_json::to_string_pretty(&metrics).expect("json");
     let mp = out.join("metrics.json");
     std::fs::write(&mp, json).map_err(|e| format!("{}: {e}", mp.display()))?;
@@ -309,11 +360,13 @@ fn markdown(m: &Metrics, art: &Artifact<'_>, path: &Path) -> String {
         art.meta.source_revision
     );
     let _ = writeln!(s, "## Plan segmentation accuracy Acc(S, S^) (paper Table 2)\n");
-    let _ = writeln!(s, "| behaviour | ours | paper (full model) |\n|---|---|---|");
+    let _ = writeln!(s, "| behaviour | ours | \"never moving\" | paper (full model) |\n|---|---|---|---|");
     for (key, paper) in [("repetitive", &PAPER_REPETITIVE[..]), ("chained", &PAPER_CHAINED[..])] {
         for (b, p) in paper {
-            let ours = m.segmentation[key].get(*b).map_or("-".to_string(), |v| format!("{v:.2}"));
-            let _ = writeln!(s, "| {b} | {ours} | {p:.2} |");
+            let f = |m: &BTreeMap<String, BTreeMap<String, f32>>| {
+                m[key].get(*b).map_or("-".to_string(), |v| format!("{v:.2}"))
+            };
+            let _ = writeln!(s, "| {b} | {} | {} | {p:.2} |", f(&m.segmentation), f(&m.segmentation_baseline));
         }
     }
     let _ = writeln!(s, "\n## Task essence edit distance vs demonstrations (figure 5)\n");
@@ -325,6 +378,9 @@ fn markdown(m: &Metrics, art: &Artifact<'_>, path: &Path) -> String {
             v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(" "),
             lens.join(" ")
         );
+        if let Some([ours, truth]) = m.essence_steps.get(b) {
+            let _ = writeln!(s, "  - essence explained: [{}]; ground truth: [{}]", ours.join(", "), truth.join(", "));
+        }
     }
     if !m.pose_mae.is_empty() {
         let _ = writeln!(s, "\n## Pose MAE on the unseen robot demos (figure 6)\n");

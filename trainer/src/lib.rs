@@ -6,6 +6,7 @@
 //! burn appears only in [`model`], [`loss`], [`latents`] and [`train`]; everything else
 //! works on host values and artifacts.
 
+pub mod compare;
 pub mod data;
 pub mod eval;
 pub mod export;

@@ -87,6 +87,12 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Print a markdown page comparing the results in a folder (what scripts/eval-all.sh made).
+    Compare {
+        /// The results folder.
+        #[arg(long, default_value = "results")]
+        results: PathBuf,
+    },
     /// Print an artifact's metadata, shapes, per-group accuracy, K and pose regressor.
     Inspect {
         /// The artifact.
@@ -154,6 +160,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         Command::Eval { artifact, robot_artifact, demos, out } => {
             let m = trainer::eval::run(&artifact, robot_artifact.as_deref(), &demos, &out)?;
             println!("{}", serde_json::to_string_pretty(&m).expect("json"));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Compare { results } => {
+            print!("{}", trainer::compare::page(&results)?);
             Ok(ExitCode::SUCCESS)
         }
         Command::Inspect { file } => {

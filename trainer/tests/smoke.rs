@@ -152,3 +152,111 @@ fn robot_model_and_pose_regressor_train_on_robot_demos() {
         assert!(mae[..3].iter().all(|e| e.is_finite() && *e < 0.2), "{mae:?}");
     }
 }
+
+/// Repetitive, chained and robot demo sets at 32 x 32, made once per test binary.
+fn demo_sets() -> &'static Path {
+    static DIR: OnceLock<PathBuf> = OnceLock::new();
+    DIR.get_or_init(|| {
+        let dir = scratch("demos32");
+        for (name, kind) in [
+            ("repetitive", hil_sim::demos::SetKind::Repetitive),
+            ("chained", hil_sim::demos::SetKind::Chained),
+            ("robot", hil_sim::demos::SetKind::Robot),
+        ] {
+            hil_sim::demos::write_set(&dir.join(name), kind, 0, 32, &LabelConfig::default(), false).unwrap();
+        }
+        dir
+    })
+}
+
+#[test]
+fn eval_writes_the_papers_metrics_and_they_respond_to_the_movement_test() {
+    let dir = scratch("eval");
+    let model = dir.join("m.xnr");
+    assert!(matches!(train(&options(blocksworld(), model.clone())).unwrap(), Outcome::Finished(_)));
+    let m = trainer::eval::run(&model, None, demo_sets(), &dir.join("eval")).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(dir.join("eval/metrics.json")).unwrap()).unwrap();
+    for g in ["left-right", "front-behind", "below-above", "far-close", "off-on", "out-in"] {
+        let a = json["segmentation"]["repetitive"][g].as_f64().unwrap_or(-1.0);
+        assert!((0.0..=1.0).contains(&a), "{g}: {a}");
+    }
+    for b in ["c-shape", "off-on-off", "jump-over"] {
+        assert!(json["segmentation"]["chained"][b].is_number(), "{b}");
+        assert_eq!(json["essence"][b].as_array().unwrap().len(), 8, "one edit distance per number of demos");
+    }
+    assert!(json["pose_mae"].is_object());
+    for f in ["results.md", "essence_edit_distance.png", "plan_length.png"] {
+        assert!(dir.join("eval").join(f).exists(), "{f}");
+    }
+
+    // Covariances that make every change "moving" (S_stat huge): the accuracy becomes
+    // the moving fraction, i.e. 1 - the "never moving" baseline.
+    let bytes = std::fs::read(&model).unwrap();
+    let mut owned = shared::artifact::OwnedArtifact::from_view(&Artifact::decode(&bytes).unwrap());
+    owned.movement.stationary = (0..6).map(|_| 1e6).collect();
+    let always = dir.join("always.xnr");
+    std::fs::write(&always, owned.view().encode_to_vec().unwrap()).unwrap();
+    let a = trainer::eval::run(&always, None, demo_sets(), &dir.join("eval-always")).unwrap();
+    for (g, acc) in &a.segmentation["repetitive"] {
+        let base = m.segmentation_baseline["repetitive"][g];
+        assert!((acc - (1.0 - base)).abs() < 0.05, "{g}: always-moving accuracy {acc}, baseline {base}");
+        assert!(*acc < base, "{g}");
+    }
+}
+
+#[test]
+fn ctrl_c_leaves_a_checkpoint_that_resumes() {
+    let dir = scratch("ctrlc");
+    let out = dir.join("m.xnr");
+    let args = |resume: bool| {
+        let mut a = vec![
+            "train".to_string(),
+            "--data".into(),
+            blocksworld().display().to_string(),
+            "--profile".into(),
+            "smoke".into(),
+            "--epochs".into(),
+            "400".into(),
+            "--out".into(),
+            out.display().to_string(),
+        ];
+        if resume {
+            a[6] = "2".into();
+            a.push("--resume".into());
+        }
+        a
+    };
+    let mut child = std::process::Command::new(env!("CARGO_BIN_EXE_trainer"))
+        .args(args(false))
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let state = trainer::train::checkpoint_dir(&out).join("state.json");
+    let t0 = std::time::Instant::now();
+    while !state.exists() {
+        assert!(t0.elapsed().as_secs() < 120, "no checkpoint after the first epoch");
+        std::thread::sleep(std::time::Duration::from_millis(50));
+    }
+    let status = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(status.success());
+    let code = child.wait().unwrap().code();
+    assert_eq!(code, Some(130), "Ctrl-C should stop with 130 after writing the checkpoint");
+    assert!(!out.exists(), "an interrupted run exported an artifact");
+    let saved: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(&state).unwrap()).unwrap();
+    let step = saved["global_step"].as_u64().unwrap();
+    assert!(step > 0);
+    // The checkpoint is of a 400-epoch run; resuming it under another epoch count is
+    // allowed (the count is not part of the run's identity), and finishes from it.
+    let resumed = std::process::Command::new(env!("CARGO_BIN_EXE_trainer"))
+        .args(args(true))
+        .stderr(std::process::Stdio::null())
+        .stdout(std::process::Stdio::null())
+        .status()
+        .unwrap();
+    assert!(resumed.success());
+    assert!(Artifact::decode(&std::fs::read(&out).unwrap()).is_ok());
+    let rows = totals(&with_suffix(&out, ".metrics.csv")).len() as u64;
+    assert!(rows >= step, "the resumed run kept the interrupted run's {step} metrics rows ({rows})");
+}

@@ -1,0 +1,159 @@
+//! `trainer compare --results DIR`: one markdown page over the committed results: each
+//! model's training cost, the held-out latent quality of the four ablations, their
+//! plan-segmentation accuracy beside the paper's, the essence edit distance and the
+//! robot model's pose error. Reads what `train`, `train-pose` and `eval` wrote.
+
+use std::fmt::Write as _;
+use std::path::Path;
+
+use serde_json::Value;
+use shared::artifact::Ablation;
+
+use crate::eval::{PAPER_CHAINED, PAPER_REPETITIVE};
+
+fn read(path: &Path) -> Result<Value, String> {
+    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+}
+
+fn pairs(v: &Value) -> Vec<(String, f64)> {
+    v.as_array()
+        .map(|a| {
+            a.iter()
+                .filter_map(|p| Some((p.get(0)?.as_str()?.to_string(), p.get(1)?.as_f64().unwrap_or(f64::NAN))))
+                .collect()
+        })
+        .unwrap_or_default()
+}
+
+fn cell(v: Option<f64>) -> String {
+    v.filter(|x| x.is_finite()).map_or("-".into(), |x| format!("{x:.2}"))
+}
+
+/// The markdown page for `dir` (subfolders `blocksworld-<ablation>` and `robot-full`).
+pub fn page(dir: &Path) -> Result<String, String> {
+    let mut s = String::new();
+    let models: Vec<(Ablation, Value, Value)> = Ablation::ALL
+        .iter()
+        .filter_map(|a| {
+            let d = dir.join(format!("blocksworld-{}", a.name()));
+            let m = read(&d.join("metrics.json")).ok()?;
+            let t = find_summary(&d).and_then(|p| read(&p)).ok()?;
+            Some((*a, m, t))
+        })
+        .collect();
+    if models.is_empty() {
+        return Err(format!("{}: no blocksworld-<ablation>/metrics.json", dir.display()));
+    }
+    let robot = read(&dir.join("robot-full").join("robot-full.xnr.summary.json")).ok();
+    let pose = read(&dir.join("robot-full").join("robot-full.xnr.pose.json")).ok();
+
+    let _ = writeln!(s, "# Results\n");
+    let _ = writeln!(
+        s,
+        "Made by `scripts/train-cpu.sh` (training) and `scripts/eval-all.sh` (this page and every \
+         folder here) on the 2-core CI machine. Each folder holds the evaluation \
+         (`metrics.json`, `results.md`, plots), the training summary, loss curve and violin plot \
+         of c, and `inspect.txt`.\n"
+    );
+    let _ = writeln!(
+        s,
+        "## Training\n\n| model | profile | epochs | steps | minutes | ms/step |\n|---|---|---|---|---|---|"
+    );
+    let mut rows: Vec<(String, &Value)> =
+        models.iter().map(|(a, _, t)| (format!("blocksworld {}", a.name()), t)).collect();
+    if let Some(r) = &robot {
+        rows.push(("robot full".into(), r));
+    }
+    for (name, t) in &rows {
+        let _ = writeln!(
+            s,
+            "| {name} | {} | {} | {} | {:.1} | {:.0} |",
+            t["profile"].as_str().unwrap_or("?"),
+            t["epochs"],
+            t["steps"],
+            t["train_seconds"].as_f64().unwrap_or(f64::NAN) / 60.0,
+            t["ms_per_step"].as_f64().unwrap_or(f64::NAN)
+        );
+    }
+
+    let _ = writeln!(s, "\n## Latent quality: held-out accuracy of K on c, per group\n");
+    let header: Vec<String> = models.iter().map(|(a, _, _)| a.name().to_string()).collect();
+    let _ = writeln!(s, "| group | {} |\n|---|{}", header.join(" | "), "---|".repeat(header.len()));
+    let first = pairs(&models[0].2["group_accuracy"]);
+    for (g, _) in &first {
+        let cells: Vec<String> = models
+            .iter()
+            .map(|(_, _, t)| cell(pairs(&t["group_accuracy"]).iter().find(|p| &p.0 == g).map(|p| p.1)))
+            .collect();
+        let _ = writeln!(s, "| {g} | {} |", cells.join(" | "));
+    }
+    for (h, _) in pairs(&models[0].2["object_accuracy"]) {
+        let cells: Vec<String> = models
+            .iter()
+            .map(|(_, _, t)| cell(pairs(&t["object_accuracy"]).iter().find(|p| p.0 == h).map(|p| p.1)))
+            .collect();
+        let _ = writeln!(s, "| object head: {h} | {} |", cells.join(" | "));
+    }
+    if let Some(r) = &robot {
+        let acc: Vec<String> =
+            pairs(&r["group_accuracy"]).iter().map(|(g, a)| format!("{g} {}", cell(Some(*a)))).collect();
+        let _ = writeln!(s, "\nRobot model (held-out demos): {}.", acc.join(", "));
+    }
+
+    let _ = writeln!(s, "\n## Plan segmentation accuracy Acc(S, S^) (paper Table 2)\n");
+    let _ = writeln!(
+        s,
+        "| behaviour | {} | \"never moving\" | paper (full) |\n|---|{}---|---|",
+        header.join(" | "),
+        "---|".repeat(header.len())
+    );
+    for (key, paper) in [("repetitive", &PAPER_REPETITIVE[..]), ("chained", &PAPER_CHAINED[..])] {
+        for (b, p) in paper {
+            let cells: Vec<String> = models.iter().map(|(_, m, _)| cell(m["segmentation"][key][*b].as_f64())).collect();
+            let base = cell(models[0].1["segmentation_baseline"][key][*b].as_f64());
+            let _ = writeln!(s, "| {b} | {} | {base} | {p:.2} |", cells.join(" | "));
+        }
+    }
+
+    let _ = writeln!(s, "\n## Task essence edit distance after 1 and after all demonstrations (figure 5)\n");
+    let _ = writeln!(s, "| behaviour | {} |\n|---|{}", header.join(" | "), "---|".repeat(header.len()));
+    for (b, _) in PAPER_CHAINED {
+        let cells: Vec<String> = models
+            .iter()
+            .map(|(_, m, _)| {
+                let v = m["essence"][b].as_array().cloned().unwrap_or_default();
+                let f = |x: Option<&Value>| cell(x.and_then(Value::as_f64));
+                format!("{} -> {}", f(v.first()), f(v.last()))
+            })
+            .collect();
+        let _ = writeln!(s, "| {b} | {} |", cells.join(" | "));
+    }
+
+    if let Some(p) = &pose {
+        let _ = writeln!(s, "\n## Pose regression on the unseen robot demos (figure 6)\n");
+        let _ =
+            writeln!(s, "| task | x (m) | y (m) | z (m) | roll | pitch | yaw (rad) |\n|---|---|---|---|---|---|---|");
+        if let Some(obj) = p["test_mae"].as_object() {
+            for (task, v) in obj {
+                let e: Vec<String> = v
+                    .as_array()
+                    .into_iter()
+                    .flatten()
+                    .map(|x| format!("{:.3}", x.as_f64().unwrap_or(f64::NAN)))
+                    .collect();
+                let _ = writeln!(s, "| {task} | {} |", e.join(" | "));
+            }
+        }
+    }
+    Ok(s)
+}
+
+fn find_summary(dir: &Path) -> Result<std::path::PathBuf, String> {
+    std::fs::read_dir(dir)
+        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .filter_map(Result::ok)
+        .map(|e| e.path())
+        .find(|p| p.to_string_lossy().ends_with(".summary.json"))
+        .ok_or_else(|| format!("{}: no *.summary.json", dir.display()))
+}
