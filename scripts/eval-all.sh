@@ -27,5 +27,8 @@ for a in full no-r no-qobj no-r-no-qobj; do
   cp "$m".{summary.json,loss.png,violins.png} results/blocksworld-$a/
   $TRAINER inspect "$m" > results/blocksworld-$a/inspect.txt
 done
+# The two models the closed loop needs ship with the repository (about 1 MB each).
+mkdir -p results/models
+cp "$MODELS/blocksworld-full.xnr" "$MODELS/robot-full.xnr" results/models/
 $TRAINER compare --results results > results/README.md
 cat results/README.md

@@ -46,6 +46,36 @@ fn row(name: &str, side: usize, batch: usize, secs: f64) {
     println!("{name:<34} {:>9.3} ms {gflops:>8.1} GFLOP/s {:>6.1} % of peak", secs * 1e3, 100.0 * gflops / PEAK_GFLOPS);
 }
 
+/// Each convolution of the 128 x 128 encoder alone (median of 30), so the table shows
+/// where the time goes.
+fn layers(isa: Isa) {
+    use runtime::kernels::{conv_out_side, conv3x3_s2_relu};
+    let mut side = 128;
+    for i in 0..ENCODER_CONVS {
+        let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
+        let input: Vec<f32> = (0..side * side * ci).map(|k| (k % 11) as f32 / 11.0).collect();
+        let w: Vec<f32> = (0..9 * ci * co).map(|k| ((k % 7) as f32 - 3.0) / 30.0).collect();
+        let b = vec![0.01f32; co];
+        let os = conv_out_side(side);
+        let mut out = vec![0.0f32; os * os * co];
+        let mut t = Vec::new();
+        for _ in 0..30 {
+            let t0 = Instant::now();
+            conv3x3_s2_relu(isa, black_box(&input), side, ci, &w, &b, &mut out);
+            t.push(t0.elapsed().as_secs_f64());
+        }
+        t.sort_by(f64::total_cmp);
+        let f = 2.0 * (os * os * co * ci * 9) as f64;
+        println!(
+            "  conv{} {side:>3}x{side:<3} {ci:>2}->{co:<2} {:>7.3} ms {:>6.1} GFLOP/s",
+            i + 1,
+            t[15] * 1e3,
+            f / t[15] / 1e9
+        );
+        side = os;
+    }
+}
+
 fn main() {
     let isa = Isa::detect();
     println!("encoder, one thread, detected {isa:?}; {:.1} MFLOP per object at 128", flops(128) / 1e6);
@@ -60,4 +90,6 @@ fn main() {
         let fast = bench::<64>(isa, batch);
         row(&format!("64x64 batch {batch}, {isa:?}"), 64, batch, fast);
     }
+    println!("per convolution at 128 x 128, {isa:?}:");
+    layers(isa);
 }

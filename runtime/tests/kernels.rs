@@ -22,7 +22,16 @@ fn isas() -> Vec<Isa> {
 
 #[test]
 fn conv_matches_the_reference() {
-    for (side, ci, co) in [(8usize, 5usize, 32usize), (7, 3, 32), (9, 64, 64), (16, 32, 64)] {
+    for (side, ci, co) in [
+        (8usize, 5usize, 32usize),
+        (7, 3, 32),
+        (9, 64, 64),
+        (16, 32, 64),
+        (34, 5, 32),
+        (35, 32, 64),
+        (3, 5, 64),
+        (2, 4, 32),
+    ] {
         let input_hwc = rand_vec(side * side * ci, 1);
         // The artifact's layout [co][ci][ky][kx], reordered as the model does.
         let w_art = rand_vec(co * ci * 9, 2);

@@ -130,3 +130,17 @@ fn runtime_equals_trainer_on_the_robot_model_at_64() {
 fn runtime_equals_trainer_at_the_papers_128() {
     parity(&OwnedArtifact::random(128, &BLOCKSWORLD_GROUPS, false, 23), 3);
 }
+
+/// The trained models the repository ships (results/models, made by scripts/train-cpu.sh):
+/// trained weights have other scales than random ones.
+fn shipped(name: &str) -> OwnedArtifact {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/models").join(name);
+    let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+    OwnedArtifact::from_view(&Artifact::decode(&bytes).unwrap())
+}
+
+#[test]
+fn runtime_equals_trainer_on_the_shipped_trained_models() {
+    parity(&shipped("blocksworld-full.xnr"), 4);
+    parity(&shipped("robot-full.xnr"), 5);
+}
