@@ -11,6 +11,7 @@
 //! Not built yet (issue "Runtime core" stays open): parity against the trainer (needs
 //! the trainer), the paper's evaluation, the control loop.
 
+pub mod control;
 pub mod essence;
 pub mod explain;
 pub mod input;

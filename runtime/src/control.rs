@@ -1,0 +1,228 @@
+//! The control cycle (1 kHz by default): toward the current goal pose, one QP IK step
+//! (`kinematics`) gives the next joint target; Ruckig (`rsruckig`) turns it into a
+//! jerk-limited joint command within the URDF velocity limits and the configured
+//! acceleration and jerk limits.
+//!
+//! Fail-safe by construction: without a goal, after [`Controller::stop`], when the goal
+//! proves unreachable, or when the IK or Ruckig fail, the target becomes "here, at
+//! rest", so Ruckig brings the arm to rest within its limits and holds. Every state
+//! change is a [`ControlStatus`], never silent.
+//!
+//! The IK solver's `solve()` allocates once per call (clarabel's timers): the allocator
+//! pool the closed-loop issue asks for is not built yet, so this cycle is not yet
+//! allocation-free.
+
+use kinematics::{Arm, IkSettings, IkSolver, JointVector, StepStatus, error_norms};
+use nalgebra::Isometry3;
+use rsruckig::prelude::*;
+
+/// Joints of the PR2 arm.
+pub const DOF: usize = 7;
+
+/// Limits and tolerances of the cycle.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ControlConfig {
+    /// Cycle period (s).
+    pub dt: f64,
+    /// Velocity limits (rad/s or m/s), normally the URDF's.
+    pub max_velocity: [f64; DOF],
+    /// Acceleration limits.
+    pub max_acceleration: [f64; DOF],
+    /// Jerk limits.
+    pub max_jerk: [f64; DOF],
+    /// Position tolerance of "reached" (m).
+    pub position_tolerance: f64,
+    /// Rotation tolerance of "reached" (rad).
+    pub rotation_tolerance: f64,
+    /// A goal whose error has not improved by `progress_epsilon` for this long (s) is
+    /// unreachable.
+    pub stall_time: f64,
+    /// Smallest error improvement (m + rad) that counts as progress.
+    pub progress_epsilon: f64,
+}
+
+impl ControlConfig {
+    /// Defaults for `arm`: its URDF velocity limits (continuous joints included),
+    /// acceleration 4 rad/s^2 and jerk 40 rad/s^3 per joint, 1 kHz, 2 mm / 0.02 rad,
+    /// 0.5 s stall.
+    pub fn for_arm(arm: &Arm<DOF>) -> ControlConfig {
+        ControlConfig {
+            dt: 1e-3,
+            max_velocity: std::array::from_fn(|i| arm.joints()[i].limits.velocity),
+            max_acceleration: [4.0; DOF],
+            max_jerk: [40.0; DOF],
+            position_tolerance: 2e-3,
+            rotation_tolerance: 2e-2,
+            stall_time: 0.5,
+            progress_epsilon: 1e-4,
+        }
+    }
+}
+
+/// What the cycle is doing.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ControlStatus {
+    /// No goal: at rest or coming to rest, then holding.
+    Holding,
+    /// Moving toward the goal.
+    Tracking,
+    /// Within tolerance of the goal.
+    Reached,
+    /// The goal stopped getting closer short of the tolerance: holding where it stalled.
+    Unreachable,
+    /// The IK step failed (solver error or non-finite input): holding.
+    IkFailed,
+    /// Ruckig refused the limits or state: holding at the last command.
+    TrajectoryFailed,
+}
+
+/// One cycle's output.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Command {
+    /// Joint positions.
+    pub position: [f64; DOF],
+    /// Joint velocities.
+    pub velocity: [f64; DOF],
+    /// Joint accelerations.
+    pub acceleration: [f64; DOF],
+    /// Status after this cycle.
+    pub status: ControlStatus,
+}
+
+/// The control cycle's state.
+pub struct Controller {
+    arm: Arm<DOF>,
+    ik: IkSolver<DOF>,
+    otg: Ruckig<DOF, ThrowErrorHandler>,
+    input: InputParameter<DOF>,
+    output: OutputParameter<DOF>,
+    config: ControlConfig,
+    goal: Option<Isometry3<f64>>,
+    status: ControlStatus,
+    best_error: f64,
+    stalled_for: f64,
+}
+
+impl Controller {
+    /// A controller at rest at `q0`.
+    pub fn new(arm: Arm<DOF>, config: ControlConfig, q0: [f64; DOF]) -> Controller {
+        // The IK step looks 0.1 s ahead: its joint increment is bounded by the velocity
+        // limits over that horizon, and Ruckig follows the moving target it gives.
+        let ik = IkSolver::new(&arm, IkSettings { dt: 0.1, ..IkSettings::default() });
+        let mut input = InputParameter::new(None);
+        for (d, &q) in q0.iter().enumerate() {
+            input.current_position[d] = q;
+            input.current_velocity[d] = 0.0;
+            input.current_acceleration[d] = 0.0;
+            input.target_position[d] = q;
+            input.target_velocity[d] = 0.0;
+            input.target_acceleration[d] = 0.0;
+            input.max_velocity[d] = config.max_velocity[d];
+            input.max_acceleration[d] = config.max_acceleration[d];
+            input.max_jerk[d] = config.max_jerk[d];
+        }
+        Controller {
+            arm,
+            ik,
+            otg: Ruckig::new(None, config.dt),
+            input,
+            output: OutputParameter::new(None),
+            config,
+            goal: None,
+            status: ControlStatus::Holding,
+            best_error: f64::INFINITY,
+            stalled_for: 0.0,
+        }
+    }
+
+    /// The arm.
+    pub fn arm(&self) -> &Arm<DOF> {
+        &self.arm
+    }
+
+    /// The commanded joint positions now.
+    pub fn position(&self) -> [f64; DOF] {
+        std::array::from_fn(|d| self.input.current_position[d])
+    }
+
+    /// The status after the last cycle.
+    pub fn status(&self) -> ControlStatus {
+        self.status
+    }
+
+    /// Tracks `goal` from the next cycle on.
+    pub fn set_goal(&mut self, goal: Isometry3<f64>) {
+        self.goal = Some(goal);
+        self.status = ControlStatus::Tracking;
+        self.best_error = f64::INFINITY;
+        self.stalled_for = 0.0;
+    }
+
+    /// Drops the goal: the arm comes to rest within its limits and holds.
+    pub fn stop(&mut self) {
+        self.goal = None;
+        self.status = ControlStatus::Holding;
+    }
+
+    fn hold_here(&mut self, status: ControlStatus) {
+        self.goal = None;
+        self.status = status;
+    }
+
+    /// One cycle.
+    pub fn tick(&mut self) -> Command {
+        let q: JointVector<DOF> = JointVector::from_fn(|d, _| self.input.current_position[d]);
+        if let Some(goal) = self.goal {
+            let (p, r) = error_norms(&self.arm.fk(&q), &goal);
+            if p <= self.config.position_tolerance && r <= self.config.rotation_tolerance {
+                self.status = ControlStatus::Reached;
+            } else {
+                self.status = ControlStatus::Tracking;
+            }
+            let err = p + r;
+            if err < self.best_error - self.config.progress_epsilon {
+                self.best_error = err;
+                self.stalled_for = 0.0;
+            } else {
+                self.stalled_for += self.config.dt;
+            }
+            if self.status == ControlStatus::Tracking && self.stalled_for >= self.config.stall_time {
+                self.hold_here(ControlStatus::Unreachable);
+            } else {
+                let step = self.ik.step(&self.arm, &q, &goal);
+                match step.status {
+                    StepStatus::Solved | StepStatus::Inaccurate => {
+                        for d in 0..DOF {
+                            self.input.target_position[d] = q[d] + step.dq[d];
+                        }
+                    }
+                    StepStatus::SolverFailed | StepStatus::InvalidInput => self.hold_here(ControlStatus::IkFailed),
+                }
+            }
+        }
+        if self.goal.is_none() {
+            // Rest where the arm is now: Ruckig decelerates within the limits.
+            for d in 0..DOF {
+                self.input.target_position[d] = self.input.current_position[d];
+            }
+        }
+        for d in 0..DOF {
+            self.input.target_velocity[d] = 0.0;
+            self.input.target_acceleration[d] = 0.0;
+        }
+        match self.otg.update(&self.input, &mut self.output) {
+            Ok(RuckigResult::Working | RuckigResult::Finished) => self.output.pass_to_input(&mut self.input),
+            _ => {
+                // Keep the last command: position held, motion zeroed only through
+                // Ruckig on the next cycle (an abrupt zero would break the jerk limit).
+                self.hold_here(ControlStatus::TrajectoryFailed);
+            }
+        }
+        Command {
+            position: std::array::from_fn(|d| self.input.current_position[d]),
+            velocity: std::array::from_fn(|d| self.input.current_velocity[d]),
+            acceleration: std::array::from_fn(|d| self.input.current_acceleration[d]),
+            status: self.status,
+        }
+    }
+}

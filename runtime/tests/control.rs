@@ -1,0 +1,101 @@
+//! The control cycle on the PR2 right arm: it reaches reachable goals; every command
+//! stays within the position, velocity, acceleration and jerk limits; an unreachable
+//! goal, a stop and a non-finite goal each end at rest, holding, with their status.
+
+use kinematics::JointVector;
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use runtime::control::{Command, ControlConfig, ControlStatus, Controller, DOF};
+
+fn controller(q0: [f64; DOF]) -> Controller {
+    let arm = kinematics::pr2::right_arm(0.1).unwrap();
+    let config = ControlConfig::for_arm(&arm);
+    Controller::new(arm, config, q0)
+}
+
+const Q0: [f64; DOF] = [-0.3, 0.2, -0.5, -1.2, 0.3, -0.8, 0.1];
+
+/// Runs `ticks` cycles and checks every command against the limits.
+fn run(c: &mut Controller, ticks: usize, cfg: &ControlConfig) -> Vec<Command> {
+    let mut out: Vec<Command> = Vec::with_capacity(ticks);
+    let joints = c.arm().joints().clone();
+    for _ in 0..ticks {
+        let cmd = c.tick();
+        for d in 0..DOF {
+            let tol = 1e-6;
+            assert!(cmd.velocity[d].abs() <= cfg.max_velocity[d] + tol, "velocity {d}: {}", cmd.velocity[d]);
+            assert!(cmd.acceleration[d].abs() <= cfg.max_acceleration[d] + tol, "acceleration {d}");
+            if let Some(prev) = out.last() {
+                let jerk = (cmd.acceleration[d] - prev.acceleration[d]) / cfg.dt;
+                assert!(jerk.abs() <= cfg.max_jerk[d] * (1.0 + 1e-6) + 1e-6, "jerk {d}: {jerk}");
+            }
+            if let Some((lo, hi)) = joints[d].limits.position {
+                assert!((lo - 1e-9..=hi + 1e-9).contains(&cmd.position[d]), "position {d}: {}", cmd.position[d]);
+            }
+        }
+        out.push(cmd);
+    }
+    out
+}
+
+#[test]
+fn reaches_a_reachable_goal_within_the_limits() {
+    let mut c = controller(Q0);
+    let cfg = ControlConfig::for_arm(c.arm());
+    let q_goal = JointVector::<DOF>::from_column_slice(&[-0.6, 0.4, -0.2, -0.9, 0.6, -0.5, 0.4]);
+    let goal = c.arm().fk(&q_goal);
+    c.set_goal(goal);
+    let cmds = run(&mut c, 6000, &cfg);
+    assert!(cmds.iter().any(|k| k.status == ControlStatus::Reached), "never reached");
+    let last = cmds.last().unwrap();
+    assert_eq!(last.status, ControlStatus::Reached);
+    let q: JointVector<DOF> = JointVector::from_column_slice(&last.position);
+    let (p, r) = kinematics::error_norms(&c.arm().fk(&q), &goal);
+    assert!(p < 2e-3 && r < 2e-2, "{p} m, {r} rad");
+    // It moved (the goal was not where it started) and it settles.
+    assert!(cmds[0].status == ControlStatus::Tracking);
+    assert!(last.velocity.iter().all(|v| v.abs() < 1e-3), "{:?}", last.velocity);
+}
+
+#[test]
+fn an_unreachable_goal_holds_with_its_status() {
+    let mut c = controller(Q0);
+    let cfg = ControlConfig::for_arm(c.arm());
+    let far = Isometry3::from_parts(Translation3::new(2.5, -1.0, 1.5), UnitQuaternion::identity());
+    c.set_goal(far);
+    let cmds = run(&mut c, 8000, &cfg);
+    let i = cmds.iter().position(|k| k.status == ControlStatus::Unreachable).expect("not reported unreachable");
+    let last = cmds.last().unwrap();
+    assert_eq!(last.status, ControlStatus::Unreachable);
+    assert!(last.velocity.iter().all(|v| v.abs() < 1e-9), "not at rest: {:?}", last.velocity);
+    // Holding: the last second did not move.
+    let before = cmds[cmds.len() - 1000].position;
+    assert!(before.iter().zip(&last.position).all(|(a, b)| (a - b).abs() < 1e-9));
+    assert!(i > 100, "declared unreachable before trying ({i} cycles)");
+}
+
+#[test]
+fn stop_brings_the_arm_to_rest_and_holds() {
+    let mut c = controller(Q0);
+    let cfg = ControlConfig::for_arm(c.arm());
+    let q_goal = JointVector::<DOF>::from_column_slice(&[0.3, 0.9, -1.2, -0.4, -0.6, -1.5, 1.0]);
+    c.set_goal(c.arm().fk(&q_goal));
+    let moving = run(&mut c, 300, &cfg);
+    let speed = |k: &Command| k.velocity.iter().map(|v| v.abs()).fold(0.0, f64::max);
+    assert!(speed(moving.last().unwrap()) > 0.05, "not moving when stopped");
+    c.stop();
+    let stopping = run(&mut c, 3000, &cfg);
+    let rest = stopping.iter().position(|k| speed(k) < 1e-9).expect("never came to rest");
+    assert!(
+        stopping[rest..].iter().all(|k| k.position == stopping[rest].position && k.status == ControlStatus::Holding)
+    );
+}
+
+#[test]
+fn a_non_finite_goal_is_refused_and_holds() {
+    let mut c = controller(Q0);
+    let cfg = ControlConfig::for_arm(c.arm());
+    c.set_goal(Isometry3::from_parts(Translation3::new(f64::NAN, 0.0, 0.0), UnitQuaternion::identity()));
+    let cmds = run(&mut c, 50, &cfg);
+    assert!(cmds.iter().all(|k| k.status == ControlStatus::IkFailed));
+    assert!(cmds.iter().all(|k| k.position == Q0), "moved on a NaN goal");
+}
