@@ -20,7 +20,7 @@ fn run(c: &mut Controller, ticks: usize, cfg: &ControlConfig) -> Vec<Command> {
     let joints = c.arm().joints().clone();
     for _ in 0..ticks {
         let cmd = c.tick();
-        for d in 0..DOF {
+        for (d, joint) in joints.iter().enumerate() {
             let tol = 1e-6;
             assert!(cmd.velocity[d].abs() <= cfg.max_velocity[d] + tol, "velocity {d}: {}", cmd.velocity[d]);
             assert!(cmd.acceleration[d].abs() <= cfg.max_acceleration[d] + tol, "acceleration {d}");
@@ -28,7 +28,7 @@ fn run(c: &mut Controller, ticks: usize, cfg: &ControlConfig) -> Vec<Command> {
                 let jerk = (cmd.acceleration[d] - prev.acceleration[d]) / cfg.dt;
                 assert!(jerk.abs() <= cfg.max_jerk[d] * (1.0 + 1e-6) + 1e-6, "jerk {d}: {jerk}");
             }
-            if let Some((lo, hi)) = joints[d].limits.position {
+            if let Some((lo, hi)) = joint.limits.position {
                 assert!((lo - 1e-9..=hi + 1e-9).contains(&cmd.position[d]), "position {d}: {}", cmd.position[d]);
             }
         }
