@@ -7,6 +7,7 @@
 //! - [`dataset`]: the BlocksWorld dataset format; [`demos`]: scripted demonstrations.
 //! - [`demo`]: the main job.
 
+pub mod arm_sim;
 pub mod camera;
 pub mod dataset;
 pub mod demo;
