@@ -49,8 +49,8 @@ impl SimArm {
     /// limits.
     pub fn step(&mut self, command: &[f64; DOF], dt: f64) {
         let alpha = if self.lag > 0.0 { 1.0 - (-dt / self.lag).exp() } else { 1.0 };
-        for d in 0..DOF {
-            let want = self.position[d] + alpha * (command[d] - self.position[d]);
+        for (d, &c) in command.iter().enumerate() {
+            let want = self.position[d] + alpha * (c - self.position[d]);
             let v = ((want - self.position[d]) / dt).clamp(-self.max_velocity[d], self.max_velocity[d]);
             self.position[d] = (self.position[d] + v * dt).clamp(self.lower[d], self.upper[d]);
             self.velocity[d] = v;
