@@ -18,3 +18,4 @@ pub mod input;
 pub mod kernels;
 pub mod model;
 pub mod perception;
+pub mod pool;
