@@ -1,19 +1,28 @@
-//! The main job, `hil-sim demo`. Until the closed loop exists it runs what does (the
-//! instruction grammar, the simulated world's robot demonstrations with their ground
-//! truth, the artifact format, the PR2 arm reaching where each demonstration ends) and
-//! writes a `report.json` that says which stages ran and which are not built yet.
+//! The main job, `hil-sim demo`: explain-n-repeat in the simulator with the trained
+//! robot model the repository ships (`results/models/robot-full.xnr`, made by the
+//! project's trainer with `scripts/train-cpu.sh` and `scripts/eval-all.sh`).
+//!
+//! Per robot task: the instruction through the grammar; one unseen demonstration played
+//! through the runtime's perception, its explanation streamed (who moves when, the plan
+//! steps) beside the ground truth; then seeded trials of repeating the task on fresh
+//! scenes (goal pose regressed, QP IK + Ruckig driving the simulated arm, success by
+//! the labeller), a timing table and `report.json`. In one process and in lockstep:
+//! the iceoryx2 runtime process and `hil-sim run` of the closed-loop issue are not built
+//! yet, and the report says so (`"complete": false`).
 
 use std::path::PathBuf;
 
-use kinematics::{IkSettings, IkSolver, JointVector, ReachSettings, ReachStatus, pr2};
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use serde_json::json;
-use shared::artifact::{Artifact, OwnedArtifact};
-use shared::{Instruction, ROBOT_GROUPS};
+use shared::Instruction;
 
 use crate::demos::{SetKind, record_one};
 use crate::image_io::Canvas;
 use crate::labeller::LabelConfig;
+use crate::repeat::{Repeater, TASKS, load_model, run_trials};
+use crate::scene::{Domain, Scene};
+
+/// The robot model the repository ships.
+pub const SHIPPED_ROBOT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
 
 /// The robot tasks of the paper, as a user would ask for them, with the index of the
 /// first test demo of each in the robot set (20 training demos come first).
@@ -28,17 +37,43 @@ pub const ROBOT_TASKS: [(&str, &str, usize); 3] = [
 pub struct Options {
     /// Where plots and `report.json` go.
     pub out: PathBuf,
+    /// The robot model.
+    pub model: PathBuf,
+    /// Repeat trials per task.
+    pub trials: usize,
+}
+
+fn percentiles(v: &mut [f64]) -> serde_json::Value {
+    if v.is_empty() {
+        return json!(null);
+    }
+    v.sort_by(f64::total_cmp);
+    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+    json!({"count": v.len(), "median": at(0.5), "p99": at(0.99), "p999": at(0.999), "max": v[v.len() - 1]})
 }
 
 /// Runs the demo.
 pub fn run(o: &Options) -> Result<(), String> {
     std::fs::create_dir_all(&o.out).map_err(|e| format!("creating {}: {e}", o.out.display()))?;
-    println!("explain-n-repeat demo (partial: the trainer and the closed loop are not built yet)");
-    let arm = pr2::right_arm(pr2::DEFAULT_TORSO).map_err(|e| e.to_string())?;
-    let mut ik = IkSolver::new(&arm, IkSettings::default());
-    let q0 = JointVector::<7>::from_column_slice(&[-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0]);
+    println!("explain-n-repeat in the simulator (lockstep, one process; the iceoryx2 process is not built yet)");
+    println!("\n[1/3] the robot model: {}", o.model.display());
+    let model = load_model(&o.model)?;
+    let bytes = std::fs::read(&o.model).map_err(|e| e.to_string())?;
+    let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| e.to_string())?;
+    println!(
+        "  profile {}, ablation {}, {} epochs, seed {}, source {}; groups {:?}; held-out accuracy {:?}",
+        art.meta.profile,
+        art.meta.ablation.name(),
+        art.meta.epochs,
+        art.meta.seed,
+        art.meta.source_revision,
+        art.vocabulary.groups.iter().map(|g| g.word()).collect::<Vec<_>>(),
+        art.quality.group_accuracy.as_slice()
+    );
+    let mut r = Repeater::new(model)?;
+
+    println!("\n[2/3] explain: one unseen demonstration per task, through the runtime's perception");
     let mut tasks = serde_json::Map::new();
-    println!("\n[1/3] each robot task: instruction, one unseen demonstration, its ground truth, and the arm");
     for (key, text, index) in ROBOT_TASKS {
         let parsed = Instruction::parse(text).map_err(|e| format!("{text:?}: {e}"))?;
         let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
@@ -49,67 +84,106 @@ pub fn run(o: &Options) -> Result<(), String> {
             canvas.blit(&frames[t].image, k * 64, 0, frames[t].moving != 0);
         }
         canvas.save(&strip)?;
-        let last = frames.last().ok_or("empty demo")?;
-        let end = last.pairs.iter().find(|p| p.0 == info.target && p.1 == info.referent).map(|p| p.2);
-        let holds = end.is_some_and(|s| parsed.relations.iter().all(|r| s.get(r.group()) == Some(r)));
-        let plan: Vec<String> =
-            info.plan.iter().map(|p| format!("{} -> {}", p.from.as_deref().unwrap_or("?"), p.to)).collect();
-        let p = last.pose;
-        let goal = Isometry3::from_parts(
-            Translation3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])),
-            UnitQuaternion::from_euler_angles(f64::from(p[3]), f64::from(p[4]), f64::from(p[5])),
-        );
-        let r = ik.reach(&arm, &q0, &goal, &ReachSettings::default());
+        r.perception.reset();
+        // Frame t of the demo has sequence number seq0 + 1 + t.
+        let seq0 = r.sequence();
+        let pairs = [(info.target, info.referent)];
+        let mut moving_frames = Vec::new();
+        for (t, f) in frames.iter().enumerate() {
+            let scene = Scene { domain: Domain::Robot, objects: f.objects.clone() };
+            r.observe_image(&scene, &f.image, &pairs)?;
+            if r.perception.pairs().iter().any(|p| p.moving) {
+                moving_frames.push(t);
+            }
+        }
+        let explained: Vec<String> = r
+            .perception
+            .explainer()
+            .plan()
+            .iter()
+            .map(|s| {
+                format!(
+                    "t={:.1}s {}|{} {} -> {}",
+                    (s.frame - seq0 - 1) as f64 / 10.0,
+                    s.target,
+                    s.referent,
+                    s.from.map_or("?", |f| f.name()),
+                    s.to.name()
+                )
+            })
+            .collect();
+        let truth: Vec<String> = info
+            .plan
+            .iter()
+            .map(|p| {
+                format!(
+                    "t={:.1}s {}|{} {} -> {}",
+                    p.frame as f64 / 10.0,
+                    p.target,
+                    p.referent,
+                    p.from.as_deref().unwrap_or("?"),
+                    p.to
+                )
+            })
+            .collect();
+        let span = match (moving_frames.first(), moving_frames.last()) {
+            (Some(a), Some(b)) => {
+                format!("object {} moves from {:.1} s to {:.1} s", info.target, *a as f64 / 10.0, *b as f64 / 10.0)
+            }
+            _ => "no movement detected".into(),
+        };
         println!("  {key:<7} {text:?} -> {want:?}");
-        println!(
-            "          demo {} ({} frames): plan {plan:?}; relation holds at the end: {holds}",
-            info.name, info.frames
-        );
-        println!(
-            "          PR2 reaches its final gripper pose: {} in {} steps ({:.2} mm, {:.4} rad); strip {}",
-            r.status.name(),
-            r.steps,
-            r.position_error * 1e3,
-            r.rotation_error,
-            strip.display()
-        );
+        println!("          demo {} ({} frames, strip {}): {span}", info.name, info.frames, strip.display());
+        println!("          explained plan {explained:?}");
+        println!("          ground truth   {truth:?}");
         tasks.insert(
             key.into(),
-            json!({
-                "instruction": parsed.to_string(),
-                "relations": want,
-                "demo": info.name,
-                "plan": plan,
-                "relation_holds_at_end": holds,
-                "final_pose_reached": r.status == ReachStatus::Reached,
-                "ik_steps": r.steps,
-            }),
+            json!({"instruction": parsed.to_string(), "relations": want, "demo": info.name,
+                   "explained_plan": explained, "ground_truth_plan": truth, "movement": span}),
         );
     }
 
-    println!("\n[2/3] model artifact round trip (shared::artifact; random weights, NOT a trained model)");
-    let owned = OwnedArtifact::random(64, &ROBOT_GROUPS, true, 0);
-    let bytes = owned.view().encode_to_vec().map_err(|e| e.to_string())?;
-    let back = Artifact::decode(&bytes).map_err(|e| e.to_string())?;
-    if back != owned.view() {
-        return Err("artifact did not round-trip".into());
+    println!("\n[3/3] repeat: {} seeded trials per task on unseen scenes", o.trials);
+    let total = TASKS.len() * o.trials;
+    let bar = crate::dataset::progress(total as u64, "trials");
+    let (trials, rates) = run_trials(&mut r, o.trials, 0, |_| bar.inc(1))?;
+    bar.finish_and_clear();
+    let mut success = serde_json::Map::new();
+    for (task, rate) in &rates {
+        let failures: Vec<String> =
+            trials.iter().filter(|t| &t.task == task && !t.success).filter_map(|t| t.failure.clone()).collect();
+        println!(
+            "  {task:<7} success {rate:.2}{}",
+            if failures.is_empty() { String::new() } else { format!("; failures: {failures:?}") }
+        );
+        success.insert(task.clone(), json!(rate));
     }
-    println!(
-        "  {} bytes, shapes {:?}, groups {:?}: decoded and validated",
-        bytes.len(),
-        back.shape,
-        back.vocabulary.groups
-    );
-
-    let missing = ["trainer", "runtime parity and evaluation", "closed loop over iceoryx2 (Ruckig, sim arm)"];
-    println!("\n[3/3] not built yet: {}", missing.join(", "));
-    println!("success rates: none (no closed loop yet)");
+    let perception = percentiles(&mut r.perception_times);
+    let control = percentiles(&mut r.control_times);
+    println!("\n  timing (wall clock, this machine, in process):");
+    for (name, v) in [("perception cycle (64x64, 2 objects)", &perception), ("control cycle (IK + Ruckig)", &control)] {
+        println!(
+            "  {name:<38} median {:>8.1} us  p99 {:>8.1} us  max {:>8.1} us  ({} cycles)",
+            v["median"].as_f64().unwrap_or(f64::NAN) * 1e6,
+            v["p99"].as_f64().unwrap_or(f64::NAN) * 1e6,
+            v["max"].as_f64().unwrap_or(f64::NAN) * 1e6,
+            v["count"]
+        );
+    }
+    let not_built = [
+        "the runtime process over iceoryx2",
+        "hil-sim run (real-time and lockstep clocks over IPC)",
+        "fault tests over IPC",
+    ];
+    println!("\nnot built yet: {}", not_built.join(", "));
     let report = json!({
         "complete": false,
+        "not_built": not_built,
+        "model": o.model.display().to_string(),
         "tasks": tasks,
-        "artifact_round_trip_bytes": bytes.len(),
-        "not_built": missing,
-        "success": null,
+        "success": success,
+        "trials": trials,
+        "timing": {"perception_cycle_s": perception, "control_cycle_s": control},
     });
     let path = o.out.join("report.json");
     let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;

@@ -667,3 +667,11 @@ impl DemoSet {
         Ok(DemoSet { index, frames })
     }
 }
+
+/// The starting scene of a robot task trial ("on", "facing" or "in"), drawn like the
+/// test demos from random stream `stream` (use streams the demo sets do not, 5000 and
+/// up, for unseen trials); the target is id 1 and the referent id 2.
+pub fn robot_trial_scene(task: &str, stream: u64, seed: u64) -> (Scene, String) {
+    let s = robot(task, 20, stream, seed);
+    (s.scene, s.instruction)
+}

@@ -21,6 +21,7 @@ pub mod labeller;
 pub mod placement;
 pub mod random;
 pub mod renderer;
+pub mod repeat;
 pub mod scene;
 pub mod script;
 pub mod shapes;

@@ -26,6 +26,24 @@ enum Command {
         /// Where plots and report.json go.
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
+        /// The robot model (default: the one the repository ships).
+        #[arg(long, default_value = hil_sim::demo::SHIPPED_ROBOT_MODEL)]
+        model: PathBuf,
+        /// Repeat trials per task.
+        #[arg(long, default_value_t = 20)]
+        trials: usize,
+    },
+    /// Repeat the robot tasks in the simulator (lockstep, in one process) with a trained robot model.
+    Repeat {
+        /// The robot model's artifact, with its pose regressor.
+        #[arg(long, default_value = hil_sim::demo::SHIPPED_ROBOT_MODEL)]
+        model: PathBuf,
+        /// Trials per task.
+        #[arg(long, default_value_t = 20)]
+        trials: usize,
+        /// Seed of the scenes.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
     },
     /// Write a dataset.
     Dataset {
@@ -94,7 +112,26 @@ fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, String> {
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Demo { out } => hil_sim::demo::run(&hil_sim::demo::Options { out }),
+        Command::Demo { out, model, trials } => hil_sim::demo::run(&hil_sim::demo::Options { out, model, trials }),
+        Command::Repeat { model, trials, seed } => {
+            let mut r = hil_sim::repeat::Repeater::new(hil_sim::repeat::load_model(&model)?)?;
+            let (_, rates) = hil_sim::repeat::run_trials(&mut r, trials, seed, |t| {
+                println!(
+                    "{:<7} stream {} success {:<5} control {:<11} {:.2} s {} commands{}",
+                    t.task,
+                    t.stream,
+                    t.success,
+                    t.control,
+                    t.seconds,
+                    t.commands,
+                    t.failure.as_ref().map(|f| format!(" ({f})")).unwrap_or_default()
+                )
+            })?;
+            for (task, r) in rates {
+                println!("{task}: success {r:.2}");
+            }
+            Ok(())
+        }
         Command::Dataset { which, scenes, seed, out, side, labels: l } => {
             if which != "blocksworld" {
                 return Err(format!("unknown dataset {which:?} (expected blocksworld)"));

@@ -1,23 +1,34 @@
-//! The README's first command: `hil-sim demo` runs, says it is partial, and writes a
-//! report that parses.
+//! The README's first command: `hil-sim demo` runs with the shipped robot model,
+//! explains a demo per task, repeats the tasks, says what is not built yet, and writes
+//! a report that parses with the keys.
 
 use std::process::Command;
 
 #[test]
 fn demo_runs_and_writes_its_report() {
     let out = std::env::temp_dir().join(format!("xnr-demo-{}", std::process::id()));
-    let run = Command::new(env!("CARGO_BIN_EXE_hil-sim")).args(["demo", "--out"]).arg(&out).output().unwrap();
+    let run = Command::new(env!("CARGO_BIN_EXE_hil-sim"))
+        .args(["demo", "--trials", "2", "--out"])
+        .arg(&out)
+        .output()
+        .unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
-    assert!(stdout.contains("partial"), "the demo says what it is: {stdout}");
+    assert!(stdout.contains("not built yet"), "the demo says what it is not: {stdout}");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     assert_eq!(report["complete"], false);
     for task in ["on", "facing", "in"] {
-        assert_eq!(report["tasks"][task]["relation_holds_at_end"], true, "{task}: {report}");
-        assert_eq!(report["tasks"][task]["final_pose_reached"], true, "{task}: {report}");
+        let rate = report["success"][task].as_f64().unwrap_or(-1.0);
+        assert!((0.0..=1.0).contains(&rate), "{task}: {report}");
+        assert!(!report["tasks"][task]["explained_plan"].as_array().unwrap().is_empty(), "{task}: nothing explained");
         assert!(out.join(format!("{task}-demo.png")).is_file());
     }
+    assert_eq!(report["trials"].as_array().unwrap().len(), 6);
+    // The trained model repeats most trials (a random one would place objects anywhere).
+    let ok = report["trials"].as_array().unwrap().iter().filter(|t| t["success"] == true).count();
+    assert!(ok >= 3, "{ok} of 6 trials succeeded: {report}");
+    assert!(report["timing"]["control_cycle_s"]["median"].as_f64().unwrap() > 0.0);
     std::fs::remove_dir_all(&out).ok();
 }
 
