@@ -94,6 +94,16 @@ pub enum FramesError {
         /// The record.
         index: usize,
     },
+    /// A record passes its checksum but holds a value this build cannot decode (a
+    /// writer bug or a newer vocabulary).
+    BadRecord {
+        /// The file.
+        path: PathBuf,
+        /// The record.
+        index: usize,
+        /// What is wrong ("object 2: shape code 200").
+        what: String,
+    },
 }
 
 impl std::fmt::Display for FramesError {
@@ -111,11 +121,41 @@ impl std::fmt::Display for FramesError {
             FramesError::CorruptRecord { path, index } => {
                 write!(f, "{}: record {index} fails its checksum (corrupt)", path.display())
             }
+            FramesError::BadRecord { path, index, what } => {
+                write!(f, "{}: record {index}: {what}", path.display())
+            }
         }
     }
 }
 
 impl std::error::Error for FramesError {}
+
+/// The object count and every object's attribute codes of a raw record decode, so
+/// [`Frame::decode`] never has to guess.
+fn check_codes(b: &[u8], side: usize) -> Result<(), String> {
+    let at = 8 * side * side;
+    let count = usize::from(b[at]);
+    if count > MAX_FRAME_OBJECTS {
+        return Err(format!("{count} objects (at most {MAX_FRAME_OBJECTS})"));
+    }
+    for k in 0..count {
+        let o = &b[at + 4 + k * OBJECT_LEN..at + 4 + (k + 1) * OBJECT_LEN];
+        let bad = |what: &str, code: u8| Err(format!("object {k}: {what} code {code}"));
+        if shared::Shape::from_code(o[1]).is_none() {
+            return bad("shape", o[1]);
+        }
+        if shared::Colour::from_code(o[2]).is_none() {
+            return bad("colour", o[2]);
+        }
+        if shared::Size::from_code(o[3]).is_none() {
+            return bad("size", o[3]);
+        }
+        if shared::Material::from_code(o[4]).is_none() {
+            return bad("material", o[4]);
+        }
+    }
+    Ok(())
+}
 
 /// Bytes of one record at a side.
 pub const fn record_len(side: usize) -> usize {
@@ -207,7 +247,8 @@ impl Frame {
         debug_assert_eq!(out.len() - start, record_len(side));
     }
 
-    /// Decodes a record (its checksum already verified by [`Frames::open`]).
+    /// Decodes a record (its checksum and codes already verified by [`Frames::open`];
+    /// the fallbacks below are unreachable for records it accepted).
     pub fn decode(side: usize, b: &[u8]) -> Frame {
         let n = side * side;
         let rgb = b[..3 * n].chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect();
@@ -362,6 +403,9 @@ impl Frames {
             let stored = u32::from_le_bytes([r[rlen - 4], r[rlen - 3], r[rlen - 2], r[rlen - 1]]);
             if stored != shared::artifact::crc32(&r[..rlen - 4]) {
                 return Err(FramesError::CorruptRecord { path: p(), index });
+            }
+            if let Err(what) = check_codes(r, side) {
+                return Err(FramesError::BadRecord { path: p(), index, what });
             }
         }
         let seed = u64::from_le_bytes(h[24..32].try_into().expect("8 bytes"));

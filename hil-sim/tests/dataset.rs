@@ -120,6 +120,18 @@ fn readers_refuse_truncated_and_corrupted_files_naming_them() {
     std::fs::write(&bad, &c).unwrap();
     assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::CorruptRecord { path: bad.clone(), index: 3 });
 
+    // A record whose checksum holds but whose object has a shape code no build knows:
+    // a typed error naming the record, the object and the code, not a silent default.
+    let mut c = good.clone();
+    let rlen = hil_sim::frames::record_len(32);
+    let shape_at = 64 + rlen + 8 * 32 * 32 + 4 + 1; // record 1, object 0, shape byte
+    c[shape_at] = 200;
+    let crc = shared::artifact::crc32(&c[64 + rlen..64 + 2 * rlen - 4]);
+    c[64 + 2 * rlen - 4..64 + 2 * rlen].copy_from_slice(&crc.to_le_bytes());
+    std::fs::write(&bad, &c).unwrap();
+    let e = Frames::open(&bad).unwrap_err();
+    assert_eq!(e, FramesError::BadRecord { path: bad.clone(), index: 1, what: "object 0: shape code 200".into() });
+
     let mut c = good.clone();
     c[17] ^= 1;
     std::fs::write(&bad, &c).unwrap();

@@ -86,6 +86,10 @@ fn main() {
         row(&format!("128x128 batch {batch}, portable (baseline)"), 128, batch, base);
         println!("  speed-up over portable, same run: {:.2}x", base / fast);
     }
+    if isa == Isa::Avx512 && Isa::Avx2.available() {
+        let t = bench::<128>(Isa::Avx2, 1);
+        row("128x128 batch 1, Avx2", 128, 1, t);
+    }
     for batch in [1, 4] {
         let fast = bench::<64>(isa, batch);
         row(&format!("64x64 batch {batch}, {isa:?}"), 64, batch, fast);

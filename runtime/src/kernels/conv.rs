@@ -69,161 +69,197 @@ fn body_fixed<const FMA: bool, const CO: usize>(
     }
 }
 
-/// The AVX-512 path: an explicit register-blocked microkernel. A one-pixel loop has
-/// only CO / 16 independent accumulator chains, so it waits on FMA latency (about a
-/// quarter of peak); `PX` neighbouring output pixels at once give `PX * CO / 16`
-/// chains, and each weight vector loaded serves all `PX` pixels.
-#[cfg(target_arch = "x86_64")]
-mod avx512 {
-    use std::arch::x86_64::*;
+/// The AVX-512 and AVX2 paths: an explicit register-blocked microkernel, written once
+/// and instantiated per instruction set (`L` lanes per vector). A one-pixel loop has
+/// only CO / L independent accumulator chains, so it waits on FMA latency; `PX`
+/// neighbouring output pixels at once give `PX * CO / L` chains, and each weight vector
+/// loaded serves all `PX` pixels.
+macro_rules! microkernel {
+    ($name:ident, $inner:literal, $outer:literal, $lanes:literal, $vec:ty, $zero:ident, $load:ident, $store:ident,
+     $set1:ident, $fmadd:ident, $max:ident) => {
+        #[cfg(target_arch = "x86_64")]
+        mod $name {
+            /// Lanes per vector.
+            const L: usize = $lanes;
 
-    use super::conv_out_side;
+            use std::arch::x86_64::*;
 
-    /// `PX` output pixels of row `oy` from `ox` on, all away from the left and right
-    /// padding (the caller guarantees `ox >= 1` and `2 * (ox + PX - 1) + 1 < side`).
-    #[target_feature(enable = "avx512f")]
-    #[allow(clippy::too_many_arguments)]
-    fn block<const V: usize, const PX: usize>(
-        input: &[f32],
-        side: usize,
-        ci: usize,
-        weight: &[f32],
-        bias: &[f32],
-        out: &mut [f32],
-        oy: usize,
-        ox: usize,
-    ) {
-        let co = 16 * V;
-        let os = conv_out_side(side);
-        let mut acc = [[_mm512_setzero_ps(); V]; PX];
-        for row in acc.iter_mut() {
-            for (v, a) in row.iter_mut().enumerate() {
-                let b = &bias[16 * v..16 * v + 16];
-                // SAFETY: `b` holds 16 floats; unaligned loads are allowed.
-                *a = unsafe { _mm512_loadu_ps(b.as_ptr()) };
-            }
-        }
-        for ky in 0..3 {
-            let iy = (2 * oy + ky) as isize - 1;
-            if iy < 0 || iy >= side as isize {
-                continue;
-            }
-            for kx in 0..3 {
-                let x0 = (iy as usize * side + 2 * ox + kx - 1) * ci;
-                let xs = &input[x0..x0 + (2 * (PX - 1)) * ci + ci];
-                let wk = &weight[(ky * 3 + kx) * ci * co..(ky * 3 + kx + 1) * ci * co];
-                // The slices above were bounds-checked once; the reduction reads through
-                // their pointers so no check runs per multiply-add.
-                let (wp, xp) = (wk.as_ptr(), xs.as_ptr());
-                for c in 0..ci {
-                    let mut w = [_mm512_setzero_ps(); V];
-                    for (v, wv) in w.iter_mut().enumerate() {
-                        // SAFETY: c < ci and v < V, so c * co + 16 * v + 16 <= ci * co = wk.len().
-                        *wv = unsafe { _mm512_loadu_ps(wp.add(c * co + 16 * v)) };
+            use super::conv_out_side;
+
+            /// `PX` output pixels of row `oy` from `ox` on, all away from the left and right
+            /// padding (the caller guarantees `ox >= 1` and `2 * (ox + PX - 1) + 1 < side`).
+            #[target_feature(enable = $inner)]
+            #[allow(clippy::too_many_arguments)]
+            fn block<const V: usize, const PX: usize>(
+                input: &[f32],
+                side: usize,
+                ci: usize,
+                weight: &[f32],
+                bias: &[f32],
+                out: &mut [f32],
+                oy: usize,
+                ox: usize,
+            ) {
+                let co = L * V;
+                let os = conv_out_side(side);
+                let mut acc: [[$vec; V]; PX] = [[$zero(); V]; PX];
+                for row in acc.iter_mut() {
+                    for (v, a) in row.iter_mut().enumerate() {
+                        let b = &bias[L * v..L * v + L];
+                        // SAFETY: `b` holds L floats; unaligned loads are allowed.
+                        *a = unsafe { $load(b.as_ptr()) };
                     }
-                    for (p, row) in acc.iter_mut().enumerate() {
-                        // SAFETY: p < PX and c < ci, so 2 * p * ci + c < (2 * (PX - 1) + 1) * ci
-                        // = xs.len().
-                        let x = _mm512_set1_ps(unsafe { *xp.add(2 * p * ci + c) });
-                        for (a, wv) in row.iter_mut().zip(&w) {
-                            *a = _mm512_fmadd_ps(x, *wv, *a);
+                }
+                for ky in 0..3 {
+                    let iy = (2 * oy + ky) as isize - 1;
+                    if iy < 0 || iy >= side as isize {
+                        continue;
+                    }
+                    for kx in 0..3 {
+                        let x0 = (iy as usize * side + 2 * ox + kx - 1) * ci;
+                        let xs = &input[x0..x0 + (2 * (PX - 1)) * ci + ci];
+                        let wk = &weight[(ky * 3 + kx) * ci * co..(ky * 3 + kx + 1) * ci * co];
+                        // The slices above were bounds-checked once; the reduction reads through
+                        // their pointers so no check runs per multiply-add.
+                        let (wp, xp) = (wk.as_ptr(), xs.as_ptr());
+                        for c in 0..ci {
+                            let mut w: [$vec; V] = [$zero(); V];
+                            for (v, wv) in w.iter_mut().enumerate() {
+                                // SAFETY: c < ci and v < V, so c * co + L * v + L <= ci * co = wk.len().
+                                *wv = unsafe { $load(wp.add(c * co + L * v)) };
+                            }
+                            for (p, row) in acc.iter_mut().enumerate() {
+                                // SAFETY: p < PX and c < ci, so 2 * p * ci + c < (2 * (PX - 1) + 1) * ci
+                                // = xs.len().
+                                let x = $set1(unsafe { *xp.add(2 * p * ci + c) });
+                                for (a, wv) in row.iter_mut().zip(&w) {
+                                    *a = $fmadd(x, *wv, *a);
+                                }
+                            }
+                        }
+                    }
+                }
+                let zero = $zero();
+                for (p, row) in acc.iter().enumerate() {
+                    let o = &mut out[(oy * os + ox + p) * co..(oy * os + ox + p + 1) * co];
+                    for (v, a) in row.iter().enumerate() {
+                        // SAFETY: `o` holds `L * V` floats, so L from `L * v` are in it.
+                        unsafe { $store(o.as_mut_ptr().add(L * v), $max(*a, zero)) };
+                    }
+                }
+            }
+
+            /// One output pixel next to the padding (first column; last when the side is odd):
+            /// the taps outside the image are skipped.
+            #[target_feature(enable = $inner)]
+            #[allow(clippy::too_many_arguments)]
+            fn edge<const V: usize>(
+                input: &[f32],
+                side: usize,
+                ci: usize,
+                weight: &[f32],
+                bias: &[f32],
+                out: &mut [f32],
+                oy: usize,
+                ox: usize,
+            ) {
+                let co = L * V;
+                let os = conv_out_side(side);
+                let mut acc: [$vec; V] = [$zero(); V];
+                for (v, a) in acc.iter_mut().enumerate() {
+                    let b = &bias[L * v..L * v + L];
+                    // SAFETY: `b` holds L floats.
+                    *a = unsafe { $load(b.as_ptr()) };
+                }
+                for ky in 0..3 {
+                    let iy = (2 * oy + ky) as isize - 1;
+                    if iy < 0 || iy >= side as isize {
+                        continue;
+                    }
+                    for kx in 0..3 {
+                        let ix = (2 * ox + kx) as isize - 1;
+                        if ix < 0 || ix >= side as isize {
+                            continue;
+                        }
+                        let xs = &input[(iy as usize * side + ix as usize) * ci..][..ci];
+                        let wk = &weight[(ky * 3 + kx) * ci * co..(ky * 3 + kx + 1) * ci * co];
+                        for (c, &x) in xs.iter().enumerate() {
+                            let x = $set1(x);
+                            for (v, a) in acc.iter_mut().enumerate() {
+                                // SAFETY: c < ci and v < V, so c * co + L * v + L <= wk.len().
+                                let w = unsafe { $load(wk.as_ptr().add(c * co + L * v)) };
+                                *a = $fmadd(x, w, *a);
+                            }
+                        }
+                    }
+                }
+                let o = &mut out[(oy * os + ox) * co..(oy * os + ox + 1) * co];
+                for (v, a) in acc.iter().enumerate() {
+                    // SAFETY: `o` holds `L * V` floats.
+                    unsafe { $store(o.as_mut_ptr().add(L * v), $max(*a, $zero())) };
+                }
+            }
+
+            /// The whole convolution: padded pixels (the first column, and the last when the
+            /// side is odd) one at a time, the rest in blocks.
+            #[target_feature(enable = $outer)]
+            pub fn body<const V: usize, const PX: usize>(
+                input: &[f32],
+                side: usize,
+                ci: usize,
+                weight: &[f32],
+                bias: &[f32],
+                out: &mut [f32],
+            ) {
+                let os = conv_out_side(side);
+                // Interior columns: ox >= 1 and 2 * ox + 1 <= side - 1.
+                let hi = if side >= 2 { (side - 2) / 2 } else { 0 };
+                for oy in 0..os {
+                    let mut ox = 0;
+                    while ox < os {
+                        if ox >= 1 && ox + PX - 1 <= hi {
+                            block::<V, PX>(input, side, ci, weight, bias, out, oy, ox);
+                            ox += PX;
+                        } else if ox >= 1 && ox <= hi {
+                            block::<V, 1>(input, side, ci, weight, bias, out, oy, ox);
+                            ox += 1;
+                        } else {
+                            edge::<V>(input, side, ci, weight, bias, out, oy, ox);
+                            ox += 1;
                         }
                     }
                 }
             }
         }
-        let zero = _mm512_setzero_ps();
-        for (p, row) in acc.iter().enumerate() {
-            let o = &mut out[(oy * os + ox + p) * co..(oy * os + ox + p + 1) * co];
-            for (v, a) in row.iter().enumerate() {
-                // SAFETY: `o` holds `16 * V` floats, so 16 from `16 * v` are in it.
-                unsafe { _mm512_storeu_ps(o.as_mut_ptr().add(16 * v), _mm512_max_ps(*a, zero)) };
-            }
-        }
-    }
-
-    /// One output pixel next to the padding (first column; last when the side is odd):
-    /// the taps outside the image are skipped.
-    #[target_feature(enable = "avx512f")]
-    #[allow(clippy::too_many_arguments)]
-    fn edge<const V: usize>(
-        input: &[f32],
-        side: usize,
-        ci: usize,
-        weight: &[f32],
-        bias: &[f32],
-        out: &mut [f32],
-        oy: usize,
-        ox: usize,
-    ) {
-        let co = 16 * V;
-        let os = conv_out_side(side);
-        let mut acc = [_mm512_setzero_ps(); V];
-        for (v, a) in acc.iter_mut().enumerate() {
-            let b = &bias[16 * v..16 * v + 16];
-            // SAFETY: `b` holds 16 floats.
-            *a = unsafe { _mm512_loadu_ps(b.as_ptr()) };
-        }
-        for ky in 0..3 {
-            let iy = (2 * oy + ky) as isize - 1;
-            if iy < 0 || iy >= side as isize {
-                continue;
-            }
-            for kx in 0..3 {
-                let ix = (2 * ox + kx) as isize - 1;
-                if ix < 0 || ix >= side as isize {
-                    continue;
-                }
-                let xs = &input[(iy as usize * side + ix as usize) * ci..][..ci];
-                let wk = &weight[(ky * 3 + kx) * ci * co..(ky * 3 + kx + 1) * ci * co];
-                for (c, &x) in xs.iter().enumerate() {
-                    let x = _mm512_set1_ps(x);
-                    for (v, a) in acc.iter_mut().enumerate() {
-                        // SAFETY: c < ci and v < V, so c * co + 16 * v + 16 <= wk.len().
-                        let w = unsafe { _mm512_loadu_ps(wk.as_ptr().add(c * co + 16 * v)) };
-                        *a = _mm512_fmadd_ps(x, w, *a);
-                    }
-                }
-            }
-        }
-        let o = &mut out[(oy * os + ox) * co..(oy * os + ox + 1) * co];
-        for (v, a) in acc.iter().enumerate() {
-            // SAFETY: `o` holds `16 * V` floats.
-            unsafe { _mm512_storeu_ps(o.as_mut_ptr().add(16 * v), _mm512_max_ps(*a, _mm512_setzero_ps())) };
-        }
-    }
-
-    /// The whole convolution: padded pixels (the first column, and the last when the
-    /// side is odd) one at a time, the rest in blocks.
-    #[target_feature(enable = "avx512f,avx2,fma")]
-    pub fn body<const V: usize, const PX: usize>(
-        input: &[f32],
-        side: usize,
-        ci: usize,
-        weight: &[f32],
-        bias: &[f32],
-        out: &mut [f32],
-    ) {
-        let os = conv_out_side(side);
-        // Interior columns: ox >= 1 and 2 * ox + 1 <= side - 1.
-        let hi = if side >= 2 { (side - 2) / 2 } else { 0 };
-        for oy in 0..os {
-            let mut ox = 0;
-            while ox < os {
-                if ox >= 1 && ox + PX - 1 <= hi {
-                    block::<V, PX>(input, side, ci, weight, bias, out, oy, ox);
-                    ox += PX;
-                } else if ox >= 1 && ox <= hi {
-                    block::<V, 1>(input, side, ci, weight, bias, out, oy, ox);
-                    ox += 1;
-                } else {
-                    edge::<V>(input, side, ci, weight, bias, out, oy, ox);
-                    ox += 1;
-                }
-            }
-        }
-    }
+    };
 }
+
+microkernel!(
+    avx512,
+    "avx512f",
+    "avx512f,avx2,fma",
+    16,
+    __m512,
+    _mm512_setzero_ps,
+    _mm512_loadu_ps,
+    _mm512_storeu_ps,
+    _mm512_set1_ps,
+    _mm512_fmadd_ps,
+    _mm512_max_ps
+);
+microkernel!(
+    avx2,
+    "avx2,fma",
+    "avx2,fma",
+    8,
+    __m256,
+    _mm256_setzero_ps,
+    _mm256_loadu_ps,
+    _mm256_storeu_ps,
+    _mm256_set1_ps,
+    _mm256_fmadd_ps,
+    _mm256_max_ps
+);
 
 #[inline(always)]
 fn dispatch<const FMA: bool>(
@@ -244,7 +280,11 @@ fn dispatch<const FMA: bool>(
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn body_avx2(input: &[f32], side: usize, ci: usize, weight: &[f32], bias: &[f32], co: usize, out: &mut [f32]) {
-    dispatch::<true>(input, side, ci, weight, bias, co, out)
+    // 16 ymm registers: 3 pixels x 4 vectors (+ 4 weights) for 32 channels, 1 x 8 for 64.
+    match co {
+        32 => avx2::body::<4, 3>(input, side, ci, weight, bias, out),
+        _ => avx2::body::<8, 1>(input, side, ci, weight, bias, out),
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
