@@ -2,15 +2,18 @@
 //! allocations and zero frees over 10,000 perception cycles (4 objects, 12 ordered
 //! pairs, explanation and a goal pose every cycle) after warm-up.
 
+mod common;
+
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
+use common::{S, frame};
 use runtime::kernels::Isa;
 use runtime::model::Model;
 use runtime::perception::Perception;
 use shared::artifact::{Artifact, OwnedArtifact};
-use shared::messages::{CameraFrame, Intrinsics, ObjectEntry, Stamp};
-use shared::{Attributes, ROBOT_GROUPS, Relation};
+use shared::messages::Stamp;
+use shared::{ROBOT_GROUPS, Relation};
 
 struct Counting;
 
@@ -46,29 +49,6 @@ unsafe impl GlobalAlloc for Counting {
 
 #[global_allocator]
 static GLOBAL: Counting = Counting;
-
-const S: usize = 32;
-
-/// Four objects as squares; `shift` moves object 1 so the pairs' latents change.
-fn frame(shift: usize) -> Box<CameraFrame<S, S>> {
-    let mut f = Box::new(CameraFrame::<S, S>::zeroed());
-    f.intrinsics = Intrinsics { fx: 40.0, fy: 40.0, cx: 16.0, cy: 16.0 };
-    for row in f.depth.iter_mut() {
-        row.fill(6.0);
-    }
-    for (k, (x0, y0)) in [(2 + shift, 2), (18, 3), (4, 20), (20, 20)].into_iter().enumerate() {
-        let id = k as u8 + 1;
-        f.objects.push(ObjectEntry::new(id, &Attributes::default())).unwrap();
-        for y in y0..y0 + 8 {
-            for x in x0..x0 + 8 {
-                f.instance[y][x] = id;
-                f.rgb[y][x] = [200, 40 * id, 30];
-                f.depth[y][x] = 5.0 - 0.1 * id as f32;
-            }
-        }
-    }
-    f
-}
 
 #[test]
 fn ten_thousand_cycles_allocate_nothing() {

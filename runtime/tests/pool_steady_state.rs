@@ -3,6 +3,9 @@
 //! allocates, and a Ruckig update) interleaved with 10,000 perception cycles make no
 //! call to the system allocator; the pool served the dependencies' allocations.
 
+mod common;
+
+use common::{S, frame};
 use kinematics::JointVector;
 use runtime::control::{ControlConfig, Controller, DOF};
 use runtime::kernels::Isa;
@@ -10,33 +13,11 @@ use runtime::model::Model;
 use runtime::perception::Perception;
 use runtime::pool::PoolAllocator;
 use shared::artifact::{Artifact, OwnedArtifact};
-use shared::messages::{CameraFrame, Intrinsics, ObjectEntry, Stamp};
-use shared::{Attributes, ROBOT_GROUPS, Relation};
+use shared::messages::Stamp;
+use shared::{ROBOT_GROUPS, Relation};
 
 #[global_allocator]
 static POOL: PoolAllocator<{ 8 << 20 }> = PoolAllocator::new();
-
-const S: usize = 32;
-
-fn frame(shift: usize) -> Box<CameraFrame<S, S>> {
-    let mut f = Box::new(CameraFrame::<S, S>::zeroed());
-    f.intrinsics = Intrinsics { fx: 40.0, fy: 40.0, cx: 16.0, cy: 16.0 };
-    for row in f.depth.iter_mut() {
-        row.fill(6.0);
-    }
-    for (k, (x0, y0)) in [(2 + shift, 2), (18, 3), (4, 20), (20, 20)].into_iter().enumerate() {
-        let id = k as u8 + 1;
-        f.objects.push(ObjectEntry::new(id, &Attributes::default())).unwrap();
-        for y in y0..y0 + 8 {
-            for x in x0..x0 + 8 {
-                f.instance[y][x] = id;
-                f.rgb[y][x] = [200, 40 * id, 30];
-                f.depth[y][x] = 5.0 - 0.1 * id as f32;
-            }
-        }
-    }
-    f
-}
 
 #[test]
 fn ten_thousand_cycles_of_both_loops_never_call_the_system_allocator() {

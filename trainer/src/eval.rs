@@ -138,22 +138,12 @@ fn explain_set<const S: usize, const G: usize>(
 
 /// Explains every demo of `set` with the artifact's runtime model.
 pub fn explain(art: &Artifact<'_>, set: &DemoSet) -> Result<Vec<DemoOutcome>, String> {
-    let isa = Isa::detect();
-    macro_rules! arm {
-        ($s:literal, $g:literal) => {{
-            let mut m = Model::<$s, $g>::load(art, isa).map_err(|e| e.to_string())?;
-            explain_set(&mut m, set)
-        }};
-    }
-    match (art.shape.side, art.shape.groups) {
-        (32, 3) => arm!(32, 3),
-        (32, 6) => arm!(32, 6),
-        (64, 3) => arm!(64, 3),
-        (64, 6) => arm!(64, 6),
-        (128, 3) => arm!(128, 3),
-        (128, 6) => arm!(128, 6),
-        (s, g) => Err(format!("no runtime build for {s} x {s} images with {g} groups")),
-    }
+    crate::runtime_model::with_model!(
+        art,
+        Isa::detect(),
+        |m| explain_set(&mut m.map_err(|e| e.to_string())?, set),
+        Err(format!("no runtime build for {0} x {0} images with {1} groups", art.shape.side, art.shape.groups))
+    )
 }
 
 /// Accuracy per behaviour, in first-seen order; with `baseline`, the accuracy of always

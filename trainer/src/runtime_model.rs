@@ -65,27 +65,53 @@ impl<const S: usize, const G: usize> RuntimeModel for Model<S, G> {
     }
 }
 
-/// Loads `artifact` into the runtime model of its shapes (sides 32, 64, 128; 3 or 6
-/// groups), with the best instruction set of this machine or `isa`.
+/// Binds `$m` to `Model::<SIDE, G>::load($art, $isa)` (a `Result`) for the artifact's
+/// shapes (sides 32, 64, 128; 3 or 6 groups) and evaluates `$body`; `$other` for any
+/// other shapes. The one place the supported shapes are listed.
+macro_rules! with_model {
+    ($art:expr, $isa:expr, |$m:ident| $body:expr, $other:expr) => {
+        match ($art.shape.side, $art.shape.groups) {
+            (32, 3) => {
+                let $m = runtime::model::Model::<32, 3>::load($art, $isa);
+                $body
+            }
+            (32, 6) => {
+                let $m = runtime::model::Model::<32, 6>::load($art, $isa);
+                $body
+            }
+            (64, 3) => {
+                let $m = runtime::model::Model::<64, 3>::load($art, $isa);
+                $body
+            }
+            (64, 6) => {
+                let $m = runtime::model::Model::<64, 6>::load($art, $isa);
+                $body
+            }
+            (128, 3) => {
+                let $m = runtime::model::Model::<128, 3>::load($art, $isa);
+                $body
+            }
+            (128, 6) => {
+                let $m = runtime::model::Model::<128, 6>::load($art, $isa);
+                $body
+            }
+            _ => $other,
+        }
+    };
+}
+pub(crate) use with_model;
+
+/// Loads `artifact` into the runtime model of its shapes, with the best instruction set
+/// of this machine or `isa`.
 pub fn load(artifact: &Artifact<'_>, isa: Option<Isa>) -> Result<Box<dyn RuntimeModel>, LoadError> {
     let isa = isa.unwrap_or_else(Isa::detect);
-    macro_rules! arm {
-        ($s:literal, $g:literal) => {
-            Box::new(Model::<$s, $g>::load(artifact, isa)?) as Box<dyn RuntimeModel>
-        };
-    }
-    Ok(match (artifact.shape.side, artifact.shape.groups) {
-        (32, 3) => arm!(32, 3),
-        (32, 6) => arm!(32, 6),
-        (64, 3) => arm!(64, 3),
-        (64, 6) => arm!(64, 6),
-        (128, 3) => arm!(128, 3),
-        (128, 6) => arm!(128, 6),
-        _ => {
-            // Any other shapes are refused by `check_spec` with a message naming them.
-            Box::new(Model::<64, 6>::load(artifact, isa)?) as Box<dyn RuntimeModel>
-        }
-    })
+    with_model!(
+        artifact,
+        isa,
+        |m| Ok(Box::new(m?) as Box<dyn RuntimeModel>),
+        // Other shapes are refused by `check_spec`, with a message naming them.
+        Model::<64, 6>::load(artifact, isa).map(|m| Box::new(m) as Box<dyn RuntimeModel>)
+    )
 }
 
 /// One object's input in the runtime's layout (HWC) from a raw frames record.
