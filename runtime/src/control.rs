@@ -12,7 +12,7 @@
 //! pool the closed-loop issue asks for is not built yet, so this cycle is not yet
 //! allocation-free.
 
-use kinematics::{Arm, IkSettings, IkSolver, JointVector, StepStatus, error_norms};
+use kinematics::{Arm, IkSettings, IkSolver, JointVector, StepStatus};
 use nalgebra::Isometry3;
 use rsruckig::prelude::*;
 
@@ -173,31 +173,29 @@ impl Controller {
     pub fn tick(&mut self) -> Command {
         let q: JointVector<DOF> = JointVector::from_fn(|d, _| self.input.current_position[d]);
         if let Some(goal) = self.goal {
-            let (p, r) = error_norms(&self.arm.fk(&q), &goal);
-            if p <= self.config.position_tolerance && r <= self.config.rotation_tolerance {
-                self.status = ControlStatus::Reached;
-            } else {
-                self.status = ControlStatus::Tracking;
-            }
-            let err = p + r;
-            if err < self.best_error - self.config.progress_epsilon {
-                self.best_error = err;
-                self.stalled_for = 0.0;
-            } else {
-                self.stalled_for += self.config.dt;
-            }
-            if self.status == ControlStatus::Tracking && self.stalled_for >= self.config.stall_time {
-                self.hold_here(ControlStatus::Unreachable);
-            } else {
-                let step = self.ik.step(&self.arm, &q, &goal);
-                match step.status {
-                    StepStatus::Solved | StepStatus::Inaccurate => {
+            // One forward kinematics per cycle: the IK step reports the pose error it
+            // started from, which is also what "reached" and "stalled" are judged on.
+            let step = self.ik.step(&self.arm, &q, &goal);
+            match step.status {
+                StepStatus::Solved | StepStatus::Inaccurate => {
+                    let (p, r) = (step.error.fixed_rows::<3>(0).norm(), step.error.fixed_rows::<3>(3).norm());
+                    let reached = p <= self.config.position_tolerance && r <= self.config.rotation_tolerance;
+                    self.status = if reached { ControlStatus::Reached } else { ControlStatus::Tracking };
+                    if p + r < self.best_error - self.config.progress_epsilon {
+                        self.best_error = p + r;
+                        self.stalled_for = 0.0;
+                    } else {
+                        self.stalled_for += self.config.dt;
+                    }
+                    if !reached && self.stalled_for >= self.config.stall_time {
+                        self.hold_here(ControlStatus::Unreachable);
+                    } else {
                         for d in 0..DOF {
                             self.input.target_position[d] = q[d] + step.dq[d];
                         }
                     }
-                    StepStatus::SolverFailed | StepStatus::InvalidInput => self.hold_here(ControlStatus::IkFailed),
                 }
+                StepStatus::SolverFailed | StepStatus::InvalidInput => self.hold_here(ControlStatus::IkFailed),
             }
         }
         if self.goal.is_none() {

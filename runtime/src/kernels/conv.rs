@@ -86,8 +86,9 @@ macro_rules! microkernel {
 
             use super::conv_out_side;
 
-            /// `PX` output pixels of row `oy` from `ox` on, all away from the left and right
-            /// padding (the caller guarantees `ox >= 1` and `2 * (ox + PX - 1) + 1 < side`).
+            /// `PX` output pixels of row `oy` from `ox` on. A column tap that falls in the
+            /// padding for any of them is skipped: callers pass `PX > 1` only away from the
+            /// padding, and single pixels next to it.
             #[target_feature(enable = $inner)]
             #[allow(clippy::too_many_arguments)]
             fn block<const V: usize, const PX: usize>(
@@ -116,7 +117,11 @@ macro_rules! microkernel {
                         continue;
                     }
                     for kx in 0..3 {
-                        let x0 = (iy as usize * side + 2 * ox + kx - 1) * ci;
+                        let (first, last) = (2 * ox + kx, 2 * (ox + PX - 1) + kx);
+                        if first == 0 || last > side {
+                            continue;
+                        }
+                        let x0 = (iy as usize * side + first - 1) * ci;
                         let xs = &input[x0..x0 + (2 * (PX - 1)) * ci + ci];
                         let wk = &weight[(ky * 3 + kx) * ci * co..(ky * 3 + kx + 1) * ci * co];
                         // The slices above were bounds-checked once; the reduction reads through
@@ -149,57 +154,6 @@ macro_rules! microkernel {
                 }
             }
 
-            /// One output pixel next to the padding (first column; last when the side is odd):
-            /// the taps outside the image are skipped.
-            #[target_feature(enable = $inner)]
-            #[allow(clippy::too_many_arguments)]
-            fn edge<const V: usize>(
-                input: &[f32],
-                side: usize,
-                ci: usize,
-                weight: &[f32],
-                bias: &[f32],
-                out: &mut [f32],
-                oy: usize,
-                ox: usize,
-            ) {
-                let co = L * V;
-                let os = conv_out_side(side);
-                let mut acc: [$vec; V] = [$zero(); V];
-                for (v, a) in acc.iter_mut().enumerate() {
-                    let b = &bias[L * v..L * v + L];
-                    // SAFETY: `b` holds L floats.
-                    *a = unsafe { $load(b.as_ptr()) };
-                }
-                for ky in 0..3 {
-                    let iy = (2 * oy + ky) as isize - 1;
-                    if iy < 0 || iy >= side as isize {
-                        continue;
-                    }
-                    for kx in 0..3 {
-                        let ix = (2 * ox + kx) as isize - 1;
-                        if ix < 0 || ix >= side as isize {
-                            continue;
-                        }
-                        let xs = &input[(iy as usize * side + ix as usize) * ci..][..ci];
-                        let wk = &weight[(ky * 3 + kx) * ci * co..(ky * 3 + kx + 1) * ci * co];
-                        for (c, &x) in xs.iter().enumerate() {
-                            let x = $set1(x);
-                            for (v, a) in acc.iter_mut().enumerate() {
-                                // SAFETY: c < ci and v < V, so c * co + L * v + L <= wk.len().
-                                let w = unsafe { $load(wk.as_ptr().add(c * co + L * v)) };
-                                *a = $fmadd(x, w, *a);
-                            }
-                        }
-                    }
-                }
-                let o = &mut out[(oy * os + ox) * co..(oy * os + ox + 1) * co];
-                for (v, a) in acc.iter().enumerate() {
-                    // SAFETY: `o` holds `L * V` floats.
-                    unsafe { $store(o.as_mut_ptr().add(L * v), $max(*a, $zero())) };
-                }
-            }
-
             /// The whole convolution: padded pixels (the first column, and the last when the
             /// side is odd) one at a time, the rest in blocks.
             #[target_feature(enable = $outer)]
@@ -220,11 +174,8 @@ macro_rules! microkernel {
                         if ox >= 1 && ox + PX - 1 <= hi {
                             block::<V, PX>(input, side, ci, weight, bias, out, oy, ox);
                             ox += PX;
-                        } else if ox >= 1 && ox <= hi {
-                            block::<V, 1>(input, side, ci, weight, bias, out, oy, ox);
-                            ox += 1;
                         } else {
-                            edge::<V>(input, side, ci, weight, bias, out, oy, ox);
+                            block::<V, 1>(input, side, ci, weight, bias, out, oy, ox);
                             ox += 1;
                         }
                     }
