@@ -9,11 +9,13 @@
 
 pub mod arm_sim;
 pub mod camera;
+pub mod closed_loop;
 pub mod dataset;
 pub mod demo;
 pub mod demos;
 pub mod description;
 pub mod frames;
+pub mod hil;
 pub mod hull;
 pub mod image_io;
 pub mod inspect;

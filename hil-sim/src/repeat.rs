@@ -79,7 +79,7 @@ pub fn pose_of(p: &[f32; 6]) -> Isometry3<f64> {
 
 /// Moves `o` to the tool pose `t`: centre at the tool origin; yaw from the tool z axis
 /// (horizontal when pitch is pi/2, where Euler angles are degenerate).
-fn carry(o: &mut SceneObject, t: &Isometry3<f64>) {
+pub(crate) fn carry(o: &mut SceneObject, t: &Isometry3<f64>) {
     let p = t.translation.vector;
     o.centre = [p.x as f32, p.y as f32, p.z as f32];
     let z = t.rotation * nalgebra::Vector3::z();
@@ -92,7 +92,7 @@ fn carry(o: &mut SceneObject, t: &Isometry3<f64>) {
 }
 
 /// Drops object `k` onto what is below its centre.
-fn settle(scene: &mut Scene, k: usize) {
+pub(crate) fn settle(scene: &mut Scene, k: usize) {
     let d = scene.domain;
     let o = scene.objects[k].clone();
     let mut z = d.table_z() + o.below_centre(d);
@@ -118,8 +118,8 @@ pub struct Trial {
     pub task: String,
     /// Random stream of the scene.
     pub stream: u64,
-    /// The regressed goal pose.
-    pub goal: [f32; 6],
+    /// The regressed goal pose (in-process runs; over IPC the runtime keeps it).
+    pub goal: Option<[f32; 6]>,
     /// How the control cycle ended.
     pub control: String,
     /// Simulated seconds the arm moved.
@@ -205,7 +205,7 @@ impl Repeater {
         let mut out = Trial {
             task: task.into(),
             stream,
-            goal,
+            goal: Some(goal),
             control: String::new(),
             seconds: 0.0,
             commands: 0,

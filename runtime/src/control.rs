@@ -8,9 +8,9 @@
 //! rest", so Ruckig brings the arm to rest within its limits and holds. Every state
 //! change is a [`ControlStatus`], never silent.
 //!
-//! The IK solver's `solve()` allocates once per call (clarabel's timers): the allocator
-//! pool the closed-loop issue asks for is not built yet, so this cycle is not yet
-//! allocation-free.
+//! The IK solver's `solve()` allocates once per call (clarabel's timers); the robot
+//! process serves that from [`crate::pool`], so its steady state makes no system
+//! allocation.
 
 use kinematics::{Arm, IkSettings, IkSolver, JointVector, StepStatus};
 use nalgebra::Isometry3;
@@ -156,6 +156,24 @@ impl Controller {
         self.status = ControlStatus::Tracking;
         self.best_error = f64::INFINITY;
         self.stalled_for = 0.0;
+    }
+
+    /// Re-synchronises with a measured state (a new arm stream, or a restart): the
+    /// commanded state becomes `q` at rest, the goal is dropped. Allocates nothing.
+    pub fn reset(&mut self, q: [f64; DOF]) {
+        for (d, &qd) in q.iter().enumerate() {
+            self.input.current_position[d] = qd;
+            self.input.current_velocity[d] = 0.0;
+            self.input.current_acceleration[d] = 0.0;
+            self.input.target_position[d] = qd;
+        }
+        self.goal = None;
+        self.status = ControlStatus::Holding;
+    }
+
+    /// Whether a goal is being tracked.
+    pub fn has_goal(&self) -> bool {
+        self.goal.is_some()
     }
 
     /// Drops the goal: the arm comes to rest within its limits and holds.

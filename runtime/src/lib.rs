@@ -8,14 +8,23 @@
 //!   demonstrations share.
 //! - [`perception`]: one perception cycle, frame to explanation, without allocation.
 //!
-//! Not built yet (issue "Runtime core" stays open): parity against the trainer (needs
-//! the trainer), the paper's evaluation, the control loop.
+//! - [`control`]: the 1 kHz control cycle (QP IK step + Ruckig), fail-safe hold.
+//! - [`node`]: the perception and control halves with their watchdogs; [`driver`]:
+//!   their cycles over iceoryx2 ([`ipc`]) in lockstep or real time; [`config`]: the
+//!   TOML configuration; [`rt`], [`clock`]: real-time hygiene and the monotonic clock.
+//! - [`pool`]: the global allocator that makes the steady state allocation-free.
 
+pub mod clock;
+pub mod config;
 pub mod control;
+pub mod driver;
 pub mod essence;
 pub mod explain;
 pub mod input;
+pub mod ipc;
 pub mod kernels;
 pub mod model;
+pub mod node;
 pub mod perception;
 pub mod pool;
+pub mod rt;

@@ -81,6 +81,13 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         self.explainer.reset();
     }
 
+    /// A new frame stream (a restarted camera or simulator, or frames back after a
+    /// timeout): its sequence numbers start afresh and so does the explanation.
+    pub fn restart(&mut self) {
+        self.last = None;
+        self.explainer.reset();
+    }
+
     /// Frames rejected so far.
     pub fn rejected(&self) -> u64 {
         self.rejected

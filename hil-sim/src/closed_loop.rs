@@ -1,0 +1,184 @@
+//! Explain-n-repeat over iceoryx2 against a running runtime: a trial's world is set up
+//! (the arm holding the target), the camera streams it, the task request goes out as
+//! text, the runtime regresses the goal and drives the arm, the simulator releases the
+//! object when the arm has come to rest, and the labeller says whether the task's
+//! relation holds. Also: starting the runtime's lockstep cycles on a thread of this
+//! process (the demo and the tests; the `runtime` binary runs the same code).
+
+use std::sync::Arc;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use kinematics::{Arm, IkSettings, IkSolver, JointVector, ReachSettings, ReachStatus};
+use runtime::config::{ClockMode, Config};
+use runtime::driver::{self, Timings};
+use runtime::model::Model;
+use shared::Relation;
+use shared::messages::{FaultCode, RuntimeMode};
+
+use crate::hil::{Hil, HilError};
+use crate::labeller::{LabelConfig, Labeller};
+use crate::repeat::{GROUPS, SIDE, Trial, holding_pose, settle};
+use crate::scene::{Domain, Scene};
+
+/// A nominal arm posture the grasp IK starts from.
+const Q_NOMINAL: [f64; 7] = [-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0];
+
+/// A trial's world: the scene, the instruction, the arm holding the target.
+#[derive(Clone, Debug)]
+pub struct TrialSetup {
+    /// The scene (target id 1, referent id 2).
+    pub scene: Scene,
+    /// The instruction a user would give.
+    pub instruction: String,
+    /// The arm posture holding the target.
+    pub q0: [f64; 7],
+    /// Index of the target in `scene.objects`.
+    pub target: usize,
+}
+
+/// The starting world of trial `stream` of `task`; `Err` if the holding pose is out of
+/// reach.
+pub fn trial_setup(arm: &Arm<7>, task: &str, stream: u64, seed: u64) -> Result<TrialSetup, String> {
+    let (scene, instruction) = crate::demos::robot_trial_scene(task, stream, seed);
+    let target = scene.objects.iter().position(|o| o.id == 1).ok_or("no target")?;
+    let mut ik = IkSolver::new(arm, IkSettings::default());
+    let q_nominal = JointVector::<7>::from_column_slice(&Q_NOMINAL);
+    let grasp = ik.reach(arm, &q_nominal, &holding_pose(&scene.objects[target]), &ReachSettings::default());
+    if grasp.status != ReachStatus::Reached {
+        return Err(format!("the target's holding pose is out of reach ({})", grasp.status.name()));
+    }
+    Ok(TrialSetup { scene, instruction, q0: std::array::from_fn(|d| grasp.q[d]), target })
+}
+
+/// A lockstep configuration on services under `prefix` (tests use a unique one).
+pub fn lockstep_config(prefix: &str) -> Config {
+    let mut c = Config::default();
+    c.clock = ClockMode::Lockstep;
+    c.services.prefix = prefix.into();
+    c.realtime.lock_memory = false;
+    c
+}
+
+/// The runtime's cycles on a thread of this process, over the same IPC as the binary.
+pub struct RuntimeThread {
+    stop: Arc<AtomicBool>,
+    handle: Option<std::thread::JoinHandle<Result<Timings, String>>>,
+}
+
+impl RuntimeThread {
+    /// Starts the runtime on `model` with `config`; returns once its ports are open.
+    pub fn start(config: &Config, model: Model<SIDE, GROUPS>, record: usize) -> Result<RuntimeThread, String> {
+        let stop = Arc::new(AtomicBool::new(false));
+        let ready = Arc::new(AtomicBool::new(false));
+        let (c, s, r) = (config.clone(), stop.clone(), ready.clone());
+        let handle = std::thread::Builder::new()
+            .name("runtime".into())
+            .spawn(move || {
+                let signal = || r.store(true, Ordering::Release);
+                let out = driver::run::<SIDE, GROUPS>(&c, model, &s, &signal, record).map_err(|e| e.to_string());
+                r.store(true, Ordering::Release);
+                out
+            })
+            .map_err(|e| e.to_string())?;
+        while !ready.load(Ordering::Acquire) {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        let mut t = RuntimeThread { stop, handle: Some(handle) };
+        if t.handle.as_ref().is_some_and(|h| h.is_finished()) {
+            return Err(t.stop_and_join().err().unwrap_or_else(|| "the runtime stopped at start-up".into()));
+        }
+        Ok(t)
+    }
+
+    /// Stops the cycles and returns what they measured.
+    pub fn stop_and_join(&mut self) -> Result<Timings, String> {
+        self.stop.store(true, Ordering::Relaxed);
+        match self.handle.take() {
+            Some(h) => h.join().map_err(|_| "the runtime thread panicked".to_string())?,
+            None => Err("already stopped".into()),
+        }
+    }
+}
+
+impl Drop for RuntimeThread {
+    fn drop(&mut self) {
+        if self.handle.is_some() {
+            let _ = self.stop_and_join();
+        }
+    }
+}
+
+/// The mode the last status reported.
+pub fn mode(hil: &Hil) -> Option<RuntimeMode> {
+    hil.status.and_then(|s| s.mode())
+}
+
+/// Repeats `relation` from `setup` with the runtime on the other end of `hil`'s IPC:
+/// at most `max_seconds` of simulated time after the request.
+pub fn repeat_over_ipc(
+    hil: &mut Hil,
+    setup: &TrialSetup,
+    task: &str,
+    stream: u64,
+    relation: Relation,
+    max_seconds: f64,
+) -> Result<Trial, HilError> {
+    hil.reset_world(setup.scene.clone(), setup.q0)?;
+    hil.held = Some(setup.target);
+    // A few frames of the new world first, so the runtime has it in view.
+    hil.run(150)?;
+    let rejected_before = hil.status.map_or(0, |s| s.faults.rejected_tasks);
+    hil.request(&setup.instruction)?;
+    let start_tick = hil.tick;
+    let max_ticks = (max_seconds * 1000.0) as u64;
+    let mut out = Trial {
+        task: task.into(),
+        stream,
+        goal: None,
+        control: String::new(),
+        seconds: 0.0,
+        commands: 0,
+        success: false,
+        failure: None,
+    };
+    let mut moved = false;
+    let mut still = 0;
+    while hil.tick - start_tick < max_ticks {
+        hil.step()?;
+        let m = mode(hil);
+        moved |= m == Some(RuntimeMode::Repeating);
+        if hil.status.is_some_and(|s| s.faults.rejected_tasks > rejected_before) {
+            out.failure = Some("the runtime refused the task request".into());
+            break;
+        }
+        still = if moved && m != Some(RuntimeMode::Repeating) && hil.at_rest() { still + 1 } else { 0 };
+        if still >= 50 {
+            break;
+        }
+    }
+    out.seconds = (hil.tick - start_tick) as f64 / 1000.0;
+    out.commands = hil.checker.checked();
+    let fault = hil.status.and_then(|s| s.last_fault()).unwrap_or(FaultCode::None);
+    out.control = format!("{}; last fault {}", mode(hil).map_or("?", |m| m.word()), fault.word());
+    if out.failure.is_some() {
+        return Ok(out);
+    }
+    if !moved {
+        out.failure = Some("the arm never started repeating".into());
+        return Ok(out);
+    }
+    let k = setup.target;
+    settle(&mut hil.scene, k);
+    hil.held = None;
+    let r = hil.scene.objects.iter().position(|o| o.id == 2).ok_or_else(|| HilError::BadCommand("no referent".into()))?;
+    let labels = Labeller::new(&LabelConfig::default(), Domain::Robot).label(&hil.scene.objects[k], &hil.scene.objects[r]);
+    out.success = labels.get(relation.group()) == Some(relation);
+    if !out.success {
+        out.failure = Some(format!(
+            "after release the {} relation is {:?}",
+            relation.group().word(),
+            labels.get(relation.group()).map(Relation::name)
+        ));
+    }
+    Ok(out)
+}

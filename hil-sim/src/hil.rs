@@ -1,0 +1,383 @@
+//! The hardware-in-the-loop simulator over iceoryx2, in lockstep: the simulated PR2 arm
+//! (joint-level integration of the runtime's commands through a first-order lag, URDF
+//! limits) and the camera (the world rendered at 30 Hz, or a demonstration played
+//! back), publishing joint state and frames on the runtime's services and checking
+//! every command the runtime sends against position, velocity, acceleration and jerk
+//! limits. The held object follows the tool frame by forward kinematics.
+//!
+//! Lockstep: each [`Hil::step`] is one control period of simulated time: a frame when
+//! the camera is due, then the joint state, then it waits for the runtime's command for
+//! that period (stamped `t + dt`) before integrating. The runtime steps when the sim
+//! says, so a run is exactly repeatable. Faults (frames stopped, corrupt frames, a
+//! restarted arm or camera stream) are switches on the simulator.
+
+use std::time::{Duration, Instant};
+
+use kinematics::{Arm, JointVector};
+use runtime::config::Config;
+use runtime::ipc::{IpcError, IpcNode, SimPorts, node, send, send_frame};
+use shared::messages::{
+    BACKGROUND_ID, CameraFrame, Explanation, JointCommand, JointState, Message, ObjectEntry, RuntimeStatus, Stamp,
+    TaskRequest,
+};
+use shared::Attributes;
+
+use crate::arm_sim::{LimitChecker, SimArm, Violation};
+use crate::camera::Camera;
+use crate::renderer::{Image, Renderer};
+use crate::repeat::{SIDE, carry};
+use crate::scene::{Domain, Scene};
+
+/// A corruption the camera applies to its next frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameFault {
+    /// One depth pixel is NaN.
+    NanDepth,
+    /// One pixel carries an instance id the object table does not list.
+    UnknownId,
+    /// The table lists an object no pixel shows.
+    EmptyMask,
+}
+
+/// Why the simulator stopped.
+#[derive(Debug)]
+pub enum HilError {
+    /// iceoryx2.
+    Ipc(IpcError),
+    /// No command for this period within the wall-clock timeout.
+    RuntimeSilent {
+        /// The period waited on.
+        tick: u64,
+    },
+    /// A command broke a limit (the test fails on it).
+    Violation {
+        /// The period.
+        tick: u64,
+        /// What broke.
+        violation: Violation,
+    },
+    /// A command failed validation.
+    BadCommand(String),
+}
+
+impl std::fmt::Display for HilError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            HilError::Ipc(e) => write!(f, "{e}"),
+            HilError::RuntimeSilent { tick } => write!(f, "no command from the runtime for period {tick}"),
+            HilError::Violation { tick, violation } => write!(f, "period {tick}: {violation}"),
+            HilError::BadCommand(e) => write!(f, "invalid command: {e}"),
+        }
+    }
+}
+
+impl std::error::Error for HilError {}
+
+impl From<IpcError> for HilError {
+    fn from(e: IpcError) -> Self {
+        HilError::Ipc(e)
+    }
+}
+
+/// Writes `scene` rendered as `image` into `f`, stamped `stamp`.
+pub fn fill_frame(f: &mut CameraFrame<SIDE, SIDE>, scene: &Scene, image: &Image, camera: &Camera, stamp: Stamp) {
+    f.reset();
+    f.stamp = stamp;
+    f.intrinsics = camera.intrinsics;
+    for o in &scene.objects {
+        if image.instance.contains(&o.id) {
+            let a = Attributes {
+                colour: Some(o.colour),
+                shape: Some(o.shape),
+                size: Some(o.size),
+                material: Some(o.material),
+            };
+            let _ = f.objects.push(ObjectEntry::new(o.id, &a));
+        }
+    }
+    for y in 0..SIDE {
+        for x in 0..SIDE {
+            let i = y * SIDE + x;
+            f.depth[y][x] = image.depth[i];
+            f.rgb[y][x] = image.rgb[i];
+            f.instance[y][x] = image.instance[i];
+        }
+    }
+}
+
+fn corrupt(f: &mut CameraFrame<SIDE, SIDE>, fault: FrameFault) {
+    match fault {
+        FrameFault::NanDepth => f.depth[SIDE / 2][SIDE / 2] = f32::NAN,
+        FrameFault::UnknownId => f.instance[0][0] = 200,
+        FrameFault::EmptyMask => {
+            // A well-formed entry (the first object's attributes) that no pixel shows.
+            let mut e = f.objects.as_slice()[0];
+            e.id = 201;
+            let _ = f.objects.push(e);
+        }
+    }
+}
+
+/// The simulated world and arm, and its end of the IPC.
+pub struct Hil {
+    node: IpcNode,
+    config: Config,
+    ports: SimPorts<SIDE>,
+    arm: Arm<7>,
+    /// The world the camera sees.
+    pub scene: Scene,
+    /// The simulated arm.
+    pub sim: SimArm,
+    /// Every command is checked here.
+    pub checker: LimitChecker,
+    /// Index in `scene.objects` of the object the gripper holds.
+    pub held: Option<usize>,
+    camera: Camera,
+    renderer: Renderer,
+    image: Image,
+    frame: Box<CameraFrame<SIDE, SIDE>>,
+    playback: std::collections::VecDeque<(Image, Scene)>,
+    /// Control periods simulated.
+    pub tick: u64,
+    dt_ns: u64,
+    frame_seq: u64,
+    joint_seq: u64,
+    task_seq: u64,
+    /// Frames published.
+    pub frames_sent: u64,
+    /// While set, the camera publishes nothing.
+    pub frames_stopped: bool,
+    /// Corrupts the next frame.
+    pub next_fault: Option<FrameFault>,
+    /// How long to wait for each command (wall clock).
+    pub reply_timeout: Duration,
+    /// The last command received.
+    pub last_command: Option<JointCommand>,
+    /// The last status received.
+    pub status: Option<RuntimeStatus>,
+    /// The last explanation received.
+    pub explanation: Option<Explanation>,
+    /// Explanations received.
+    pub explanations: u64,
+    /// Ticks on which a frame was published, for schedule checks (the most recent 4096).
+    pub frame_ticks: std::collections::VecDeque<u64>,
+}
+
+impl Hil {
+    /// A simulator for `config`'s services (its clock must be lockstep for the runtime
+    /// to follow), the arm at rest at `q0` in `scene`.
+    pub fn new(config: &Config, scene: Scene, q0: [f64; 7]) -> Result<Hil, HilError> {
+        let arm = config.arm().map_err(HilError::BadCommand)?;
+        let cc = config.control(&arm);
+        let node = node("hil-sim")?;
+        let ports = SimPorts::open(&node, config)?;
+        Ok(Hil {
+            node,
+            config: config.clone(),
+            ports,
+            sim: SimArm::new(&arm, q0, 0.01),
+            checker: LimitChecker::new(&arm, cc.max_acceleration, cc.max_jerk, cc.dt),
+            arm,
+            scene,
+            held: None,
+            camera: Camera::for_domain(Domain::Robot, SIDE, SIDE),
+            renderer: Renderer::default(),
+            image: Image::new(SIDE, SIDE),
+            frame: Box::new(CameraFrame::zeroed()),
+            playback: Default::default(),
+            tick: 0,
+            dt_ns: (1e9 / config.rates.control_hz).round() as u64,
+            frame_seq: 0,
+            joint_seq: 0,
+            task_seq: 0,
+            frames_sent: 0,
+            frames_stopped: false,
+            next_fault: None,
+            reply_timeout: Duration::from_secs(5),
+            last_command: None,
+            status: None,
+            explanation: None,
+            explanations: 0,
+            frame_ticks: Default::default(),
+        })
+    }
+
+    /// The arm.
+    pub fn arm(&self) -> &Arm<7> {
+        &self.arm
+    }
+
+    /// Simulated time now (ns).
+    pub fn now_ns(&self) -> u64 {
+        self.tick * self.dt_ns
+    }
+
+    /// Whether period `tick` has a frame: `perception_hz` frames per second of
+    /// simulated time, spread evenly over the control periods.
+    pub fn camera_due(&self, tick: u64) -> bool {
+        let per = self.config.rates.perception_hz / self.config.rates.control_hz;
+        (tick as f64 * per).floor() > ((tick - 1) as f64 * per).floor()
+    }
+
+    /// Queues demonstration frames for the camera: one per camera period, instead of
+    /// rendering the world, until the queue is empty.
+    pub fn play(&mut self, frames: impl IntoIterator<Item = (Image, Scene)>) {
+        self.playback.extend(frames);
+    }
+
+    /// Demonstration frames still queued.
+    pub fn playing(&self) -> usize {
+        self.playback.len()
+    }
+
+    /// A new world and arm posture: the arm and camera streams restart (new publishers),
+    /// as after a restarted robot, so the runtime re-synchronises and starts a new
+    /// explanation.
+    pub fn reset_world(&mut self, scene: Scene, q0: [f64; 7]) -> Result<(), HilError> {
+        self.scene = scene;
+        self.held = None;
+        self.sim = SimArm::new(&self.arm, q0, self.sim.lag);
+        let cc = self.config.control(&self.arm);
+        self.checker = LimitChecker::new(&self.arm, cc.max_acceleration, cc.max_jerk, cc.dt);
+        self.ports.restart_joint_stream(&self.node, &self.config)?;
+        self.ports.restart_frame_stream(&self.node, &self.config)?;
+        self.joint_seq = 0;
+        self.frame_seq = 0;
+        Ok(())
+    }
+
+    /// Sends a task request (delivered with the next period's joint state).
+    pub fn request(&mut self, text: &str) -> Result<(), HilError> {
+        self.task_seq += 1;
+        let r = TaskRequest::new(Stamp::new(self.task_seq, self.now_ns().max(1)), text)
+            .map_err(|e| HilError::BadCommand(format!("task text: {e}")))?;
+        send(&self.ports.tasks, &r)?;
+        Ok(())
+    }
+
+    fn publish_frame(&mut self) -> Result<(), HilError> {
+        self.frame_seq += 1;
+        let stamp = Stamp::new(self.frame_seq, self.now_ns());
+        if let Some((image, scene)) = self.playback.pop_front() {
+            fill_frame(&mut self.frame, &scene, &image, &self.camera, stamp);
+        } else {
+            self.renderer.render(&self.scene, &self.camera, &mut self.image);
+            fill_frame(&mut self.frame, &self.scene, &self.image, &self.camera, stamp);
+        }
+        if let Some(f) = self.next_fault.take() {
+            corrupt(&mut self.frame, f);
+        }
+        send_frame(&self.ports.frames, &self.frame)?;
+        self.frames_sent += 1;
+        if self.frame_ticks.len() == 4096 {
+            self.frame_ticks.pop_front();
+        }
+        self.frame_ticks.push_back(self.tick);
+        Ok(())
+    }
+
+    fn drain(&mut self) -> Result<(), HilError> {
+        while let Some((e, _)) = self.ports.explanations.receive()? {
+            self.explanation = Some(*e);
+            self.explanations += 1;
+        }
+        while let Some((s, _)) = self.ports.status.receive()? {
+            self.status = Some(*s);
+        }
+        Ok(())
+    }
+
+    /// One control period: frame (when due), joint state, the runtime's command,
+    /// checked, integrated. Returns the command.
+    pub fn step(&mut self) -> Result<JointCommand, HilError> {
+        self.tick += 1;
+        let now = self.now_ns();
+        if self.camera_due(self.tick) && !self.frames_stopped {
+            self.publish_frame()?;
+        }
+        self.joint_seq += 1;
+        let state = JointState {
+            stamp: Stamp::new(self.joint_seq, now),
+            position: self.sim.position(),
+            velocity: self.sim.velocity(),
+            effort: [0.0; 7],
+        };
+        send(&self.ports.joints, &state)?;
+        let want = now + self.dt_ns;
+        let deadline = Instant::now() + self.reply_timeout;
+        let cmd = loop {
+            if let Some((c, _)) = self.ports.commands.receive()? {
+                if c.stamp.timestamp_ns == want {
+                    break *c;
+                }
+                continue; // a late answer to an earlier period
+            }
+            if Instant::now() > deadline {
+                self.drain()?;
+                return Err(HilError::RuntimeSilent { tick: self.tick });
+            }
+            std::thread::yield_now();
+        };
+        self.drain()?;
+        cmd.validate(None).map_err(|e| HilError::BadCommand(e.to_string()))?;
+        self.checker
+            .check(&cmd.position, &cmd.velocity, &cmd.acceleration)
+            .map_err(|violation| HilError::Violation { tick: self.tick, violation })?;
+        self.sim.step(&cmd.position, self.dt_ns as f64 * 1e-9);
+        if let Some(k) = self.held {
+            let q = JointVector::<7>::from_column_slice(&self.sim.position());
+            carry(&mut self.scene.objects[k], &self.arm.fk(&q));
+        }
+        self.last_command = Some(cmd);
+        Ok(cmd)
+    }
+
+    /// Steps `n` periods.
+    pub fn run(&mut self, n: u64) -> Result<(), HilError> {
+        for _ in 0..n {
+            self.step()?;
+        }
+        Ok(())
+    }
+
+    /// Steps until the runtime answers again (a restarted runtime), at most `tries`
+    /// periods of `timeout` each; unanswered periods leave the arm on its last command.
+    pub fn reconnect(&mut self, tries: u32, timeout: Duration) -> Result<u32, HilError> {
+        let keep = std::mem::replace(&mut self.reply_timeout, timeout);
+        let mut r = Err(HilError::RuntimeSilent { tick: self.tick });
+        for k in 0..tries {
+            match self.step() {
+                Ok(_) => {
+                    r = Ok(k + 1);
+                    break;
+                }
+                Err(HilError::RuntimeSilent { tick }) => {
+                    // The arm holds its last set point through the gap.
+                    if let Some(c) = self.last_command {
+                        self.sim.step(&c.position, self.dt_ns as f64 * 1e-9);
+                    }
+                    r = Err(HilError::RuntimeSilent { tick });
+                }
+                Err(e) => {
+                    r = Err(e);
+                    break;
+                }
+            }
+        }
+        self.reply_timeout = keep;
+        // The checker compares consecutive commands; across a restart the new runtime
+        // starts from the measured state at rest, which the checker sees as the next one.
+        r
+    }
+
+    /// Whether the arm is at rest (every joint slower than 1e-4 rad/s).
+    pub fn at_rest(&self) -> bool {
+        self.sim.velocity().iter().all(|v| v.abs() < 1e-4)
+    }
+
+    /// Whether any pixel of the next rendered frame would show `id` (for tests).
+    pub fn visible(&mut self, id: u8) -> bool {
+        self.renderer.render(&self.scene, &self.camera, &mut self.image);
+        id != BACKGROUND_ID && self.image.instance.contains(&id)
+    }
+}

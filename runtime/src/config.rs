@@ -1,0 +1,388 @@
+//! The runtime's TOML configuration: every key has a default (so an empty file, or none,
+//! is a valid configuration) and unknown keys are refused, so a misspelt key is an
+//! error naming it rather than a silently ignored setting. `runtime --print-config`
+//! writes the defaults; `docs/closed-loop.md` documents each key.
+
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+/// Which clock paces the cycles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ClockMode {
+    /// The simulator's clock: one control cycle per joint state received, perception on
+    /// each frame received, time read from the messages' stamps. Deterministic.
+    Lockstep,
+    /// The wall clock: the control cycle at `rates.control_hz` on its own thread, the
+    /// perception cycle on the camera's frames on another.
+    RealTime,
+}
+
+/// The whole configuration.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// The trained model.
+    pub model: ModelConfig,
+    /// The arm.
+    pub robot: RobotConfig,
+    /// Pacing.
+    pub clock: ClockMode,
+    /// Cycle rates.
+    pub rates: Rates,
+    /// Motion limits and tolerances.
+    pub limits: Limits,
+    /// Watchdogs.
+    pub timeouts: Timeouts,
+    /// iceoryx2 service names.
+    pub services: Services,
+    /// Real-time hygiene.
+    pub realtime: Realtime,
+}
+
+/// `[model]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelConfig {
+    /// The model artifact (`.xnr`, made by `trainer train` + `train-pose`). Relative
+    /// paths are taken from the configuration file's folder.
+    pub artifact: PathBuf,
+}
+
+/// `[robot]`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct RobotConfig {
+    /// A URDF file; empty means the project's own PR2 description (`kinematics::pr2`).
+    pub description: PathBuf,
+    /// Base link of the chain (poses are in this frame).
+    pub base: String,
+    /// Tool link.
+    pub tip: String,
+    /// Torso lift held fixed (m).
+    pub torso: f64,
+}
+
+/// `[rates]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Rates {
+    /// The camera's rate (Hz): a perception cycle longer than its period is an overrun.
+    pub perception_hz: f64,
+    /// The control cycle's rate (Hz).
+    pub control_hz: f64,
+    /// How often the status is published (Hz).
+    pub status_hz: f64,
+}
+
+/// `[limits]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Limits {
+    /// Fraction of the URDF velocity limits Ruckig may use (0, 1].
+    pub velocity_scale: f64,
+    /// Acceleration limit per joint (rad/s^2).
+    pub max_acceleration: f64,
+    /// Jerk limit per joint (rad/s^3).
+    pub max_jerk: f64,
+    /// "Reached" within this distance of the goal (m).
+    pub position_tolerance: f64,
+    /// ... and this angle (rad).
+    pub rotation_tolerance: f64,
+    /// A goal that stops getting closer for this long (s) is unreachable: hold.
+    pub stall_time: f64,
+}
+
+/// `[timeouts]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Timeouts {
+    /// No valid frame for this long (ms) while repeating: bring the arm to rest and hold
+    /// until frames return; a new frame stream starts a new demonstration.
+    pub frame_ms: u64,
+    /// No valid joint state for this long (ms): hold; the next state re-synchronises.
+    pub joint_state_ms: u64,
+}
+
+/// `[services]`: iceoryx2 service names, each under `prefix/`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Services {
+    /// Prepended to every name (several robots or tests side by side).
+    pub prefix: String,
+    /// In: camera frames (`CameraFrame<side, side>` of the model's side).
+    pub camera: String,
+    /// In: the arm's joint state.
+    pub joint_state: String,
+    /// In: task requests (instruction text).
+    pub task: String,
+    /// Out: joint commands.
+    pub command: String,
+    /// Out: the live explanation.
+    pub explanation: String,
+    /// Out: the runtime's status.
+    pub status: String,
+}
+
+/// `[realtime]`: applied where the OS allows, a warning where not.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Realtime {
+    /// `mlockall` the process (no page faults on the cycle).
+    pub lock_memory: bool,
+    /// SCHED_FIFO priority of the control thread, 1..=99; 0 leaves the normal scheduler.
+    pub control_priority: i32,
+    /// SCHED_FIFO priority of the perception thread; 0 leaves the normal scheduler.
+    pub perception_priority: i32,
+    /// CPU the control thread is pinned to; -1 leaves it free.
+    pub control_cpu: i32,
+    /// CPU the perception thread is pinned to; -1 leaves it free.
+    pub perception_cpu: i32,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Config {
+            model: ModelConfig::default(),
+            robot: RobotConfig::default(),
+            clock: ClockMode::RealTime,
+            rates: Rates::default(),
+            limits: Limits::default(),
+            timeouts: Timeouts::default(),
+            services: Services::default(),
+            realtime: Realtime::default(),
+        }
+    }
+}
+
+impl Default for ModelConfig {
+    fn default() -> Self {
+        ModelConfig { artifact: PathBuf::from("results/models/robot-full.xnr") }
+    }
+}
+
+impl Default for RobotConfig {
+    fn default() -> Self {
+        RobotConfig {
+            description: PathBuf::new(),
+            base: kinematics::pr2::BASE.into(),
+            tip: kinematics::pr2::TIP.into(),
+            torso: kinematics::pr2::DEFAULT_TORSO,
+        }
+    }
+}
+
+impl Default for Rates {
+    fn default() -> Self {
+        Rates { perception_hz: 30.0, control_hz: 1000.0, status_hz: 10.0 }
+    }
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            velocity_scale: 1.0,
+            max_acceleration: 4.0,
+            max_jerk: 40.0,
+            position_tolerance: 2e-3,
+            rotation_tolerance: 2e-2,
+            stall_time: 0.5,
+        }
+    }
+}
+
+impl Default for Timeouts {
+    fn default() -> Self {
+        Timeouts { frame_ms: 100, joint_state_ms: 20 }
+    }
+}
+
+impl Default for Services {
+    fn default() -> Self {
+        Services {
+            prefix: "xnr".into(),
+            camera: "camera/frames".into(),
+            joint_state: "arm/joint-state".into(),
+            task: "runtime/task".into(),
+            command: "arm/command".into(),
+            explanation: "runtime/explanation".into(),
+            status: "runtime/status".into(),
+        }
+    }
+}
+
+impl Default for Realtime {
+    fn default() -> Self {
+        Realtime { lock_memory: true, control_priority: 0, perception_priority: 0, control_cpu: -1, perception_cpu: -1 }
+    }
+}
+
+/// Why a configuration was refused.
+#[derive(Debug)]
+pub enum ConfigError {
+    /// The file could not be read.
+    Read(PathBuf, std::io::Error),
+    /// Not TOML, an unknown key, or a value of the wrong type (toml's message names it).
+    Parse(PathBuf, String),
+    /// A value out of range.
+    Invalid(&'static str, String),
+}
+
+impl std::fmt::Display for ConfigError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ConfigError::Read(p, e) => write!(f, "{}: {e}", p.display()),
+            ConfigError::Parse(p, e) => write!(f, "{}: {e}", p.display()),
+            ConfigError::Invalid(key, why) => write!(f, "configuration key `{key}`: {why}"),
+        }
+    }
+}
+
+impl std::error::Error for ConfigError {}
+
+impl Config {
+    /// Parses `text` (from `origin`, for messages) and checks every value.
+    pub fn parse(text: &str, origin: &Path) -> Result<Config, ConfigError> {
+        let c: Config = toml::from_str(text).map_err(|e| ConfigError::Parse(origin.into(), e.to_string()))?;
+        c.check()?;
+        Ok(c)
+    }
+
+    /// Reads and checks a file; relative paths in it are made relative to its folder.
+    pub fn load(path: &Path) -> Result<Config, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|e| ConfigError::Read(path.into(), e))?;
+        let mut c = Config::parse(&text, path)?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        if c.model.artifact.is_relative() {
+            c.model.artifact = dir.join(&c.model.artifact);
+        }
+        if !c.robot.description.as_os_str().is_empty() && c.robot.description.is_relative() {
+            c.robot.description = dir.join(&c.robot.description);
+        }
+        Ok(c)
+    }
+
+    /// The defaults as TOML.
+    pub fn default_toml() -> String {
+        toml::to_string_pretty(&Config::default()).expect("the default configuration serialises")
+    }
+
+    /// Refuses values the cycles cannot run with.
+    pub fn check(&self) -> Result<(), ConfigError> {
+        let positive = |key, v: f64| {
+            if v.is_finite() && v > 0.0 { Ok(()) } else { Err(ConfigError::Invalid(key, format!("{v} is not > 0"))) }
+        };
+        positive("rates.perception_hz", self.rates.perception_hz)?;
+        positive("rates.control_hz", self.rates.control_hz)?;
+        positive("rates.status_hz", self.rates.status_hz)?;
+        positive("limits.max_acceleration", self.limits.max_acceleration)?;
+        positive("limits.max_jerk", self.limits.max_jerk)?;
+        positive("limits.position_tolerance", self.limits.position_tolerance)?;
+        positive("limits.rotation_tolerance", self.limits.rotation_tolerance)?;
+        positive("limits.stall_time", self.limits.stall_time)?;
+        if !(self.limits.velocity_scale > 0.0 && self.limits.velocity_scale <= 1.0) {
+            return Err(ConfigError::Invalid("limits.velocity_scale", format!("{} is not in (0, 1]", self.limits.velocity_scale)));
+        }
+        if self.timeouts.frame_ms == 0 {
+            return Err(ConfigError::Invalid("timeouts.frame_ms", "0 is not > 0".into()));
+        }
+        if self.timeouts.joint_state_ms == 0 {
+            return Err(ConfigError::Invalid("timeouts.joint_state_ms", "0 is not > 0".into()));
+        }
+        for (key, p) in [("realtime.control_priority", self.realtime.control_priority), ("realtime.perception_priority", self.realtime.perception_priority)] {
+            if !(0..=99).contains(&p) {
+                return Err(ConfigError::Invalid(key, format!("{p} is not in 0..=99")));
+            }
+        }
+        let s = &self.services;
+        for (key, name) in [
+            ("services.camera", &s.camera),
+            ("services.joint_state", &s.joint_state),
+            ("services.task", &s.task),
+            ("services.command", &s.command),
+            ("services.explanation", &s.explanation),
+            ("services.status", &s.status),
+        ] {
+            if name.is_empty() {
+                return Err(ConfigError::Invalid(key, "empty service name".into()));
+            }
+        }
+        Ok(())
+    }
+
+    /// The full iceoryx2 name of a service.
+    pub fn service_name(&self, name: &str) -> String {
+        if self.services.prefix.is_empty() { name.to_string() } else { format!("{}/{name}", self.services.prefix) }
+    }
+
+    /// The arm the configuration names.
+    pub fn arm(&self) -> Result<kinematics::Arm<7>, String> {
+        let r = &self.robot;
+        let chain = if r.description.as_os_str().is_empty() {
+            kinematics::SerialChain::from_urdf_str(kinematics::pr2::URDF, &r.base, &r.tip)
+        } else {
+            kinematics::SerialChain::from_urdf_file(&r.description, &r.base, &r.tip)
+        }
+        .map_err(|e| format!("robot description: {e}"))?;
+        let chain = if chain.joint_names().contains(&kinematics::pr2::TORSO_JOINT) {
+            chain.hold(kinematics::pr2::TORSO_JOINT, r.torso).map_err(|e| format!("robot description: {e}"))?
+        } else {
+            chain
+        };
+        chain.into_arm().map_err(|e| format!("robot description: {e}"))
+    }
+
+    /// The control cycle's limits for `arm`.
+    pub fn control(&self, arm: &kinematics::Arm<7>) -> crate::control::ControlConfig {
+        let mut c = crate::control::ControlConfig::for_arm(arm);
+        let l = &self.limits;
+        c.dt = 1.0 / self.rates.control_hz;
+        for v in &mut c.max_velocity {
+            *v *= l.velocity_scale;
+        }
+        c.max_acceleration = [l.max_acceleration; 7];
+        c.max_jerk = [l.max_jerk; 7];
+        c.position_tolerance = l.position_tolerance;
+        c.rotation_tolerance = l.rotation_tolerance;
+        c.stall_time = l.stall_time;
+        c
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn an_empty_file_is_the_defaults_and_the_defaults_round_trip() {
+        assert_eq!(Config::parse("", Path::new("x.toml")).unwrap(), Config::default());
+        assert_eq!(Config::parse(&Config::default_toml(), Path::new("x.toml")).unwrap(), Config::default());
+    }
+
+    #[test]
+    fn a_misspelt_key_is_refused_by_name() {
+        let e = Config::parse("[timeouts]\nframe_msec = 50\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("frame_msec"), "{e}");
+    }
+
+    #[test]
+    fn out_of_range_values_are_refused_by_key() {
+        let e = Config::parse("[rates]\ncontrol_hz = 0.0\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("rates.control_hz"), "{e}");
+        let e = Config::parse("[realtime]\ncontrol_priority = 120\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("realtime.control_priority"), "{e}");
+        let e = Config::parse("clock = \"sometimes\"\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("sometimes") || e.contains("clock"), "{e}");
+    }
+
+    #[test]
+    fn values_reach_the_control_cycle() {
+        let c = Config::parse("[rates]\ncontrol_hz = 500.0\n[limits]\nmax_jerk = 20.0\nvelocity_scale = 0.5\n", Path::new("x.toml")).unwrap();
+        let arm = c.arm().unwrap();
+        let cc = c.control(&arm);
+        assert_eq!(cc.dt, 2e-3);
+        assert_eq!(cc.max_jerk, [20.0; 7]);
+        assert_eq!(cc.max_velocity[0], arm.joints()[0].limits.velocity * 0.5);
+    }
+}

@@ -1,0 +1,399 @@
+//! The runtime's cycles over iceoryx2, under either clock.
+//!
+//! - Lockstep: one thread; each joint state the simulator publishes is one control
+//!   cycle at the state's time stamp. Before the cycle, every frame and task request the
+//!   simulator sent before that joint state is taken (they are already in the queues:
+//!   iceoryx2 delivers in `send`), so the schedule is the simulator's and exactly
+//!   repeatable.
+//! - Real time: a control thread wakes at absolute deadlines of `rates.control_hz`
+//!   (`clock_nanosleep`), a perception thread takes the newest frame as it arrives; each
+//!   applies its real-time settings (SCHED_FIFO, affinity) and counts overruns.
+//!
+//! Timing series are fixed-size rings allocated at start-up, so recording allocates
+//! nothing on the cycle.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::Barrier;
+
+use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, Message, RuntimeStatus, TaskRequest};
+
+use crate::clock::{monotonic_ns, sleep_until};
+use crate::config::{ClockMode, Config};
+use crate::control::Controller;
+use crate::ipc::{self, IpcError, RuntimePorts, send};
+use crate::model::Model;
+use crate::node::{ControlSide, Link, PerceptionSide};
+use crate::rt;
+
+/// The most recent `capacity` samples of a duration (ns), in a ring allocated once.
+#[derive(Clone, Debug)]
+pub struct Series {
+    data: Box<[u64]>,
+    len: usize,
+    next: usize,
+}
+
+/// Order statistics of a series (ns).
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize)]
+pub struct Summary {
+    /// Samples.
+    pub count: usize,
+    /// Median.
+    pub median: u64,
+    /// 99th percentile.
+    pub p99: u64,
+    /// 99.9th percentile.
+    pub p999: u64,
+    /// Largest.
+    pub max: u64,
+}
+
+impl Series {
+    /// A ring of `capacity` samples.
+    pub fn new(capacity: usize) -> Series {
+        Series { data: vec![0; capacity.max(1)].into_boxed_slice(), len: 0, next: 0 }
+    }
+
+    /// Records one sample (the oldest is overwritten once full).
+    pub fn push(&mut self, ns: u64) {
+        self.data[self.next] = ns;
+        self.next = (self.next + 1) % self.data.len();
+        self.len = (self.len + 1).min(self.data.len());
+    }
+
+    /// Samples recorded (at most the capacity).
+    pub fn len(&self) -> usize {
+        self.len
+    }
+
+    /// Whether nothing was recorded.
+    pub fn is_empty(&self) -> bool {
+        self.len == 0
+    }
+
+    /// Median, p99, p99.9 and max (allocates: call after the run).
+    pub fn summary(&self) -> Summary {
+        let mut v: Vec<u64> = self.data[..self.len].to_vec();
+        if v.is_empty() {
+            return Summary::default();
+        }
+        v.sort_unstable();
+        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
+        Summary { count: v.len(), median: at(0.5), p99: at(0.99), p999: at(0.999), max: v[v.len() - 1] }
+    }
+}
+
+/// What a run measured.
+#[derive(Clone, Debug)]
+pub struct Timings {
+    /// Control cycle run time.
+    pub control: Series,
+    /// Control cycle start minus its deadline (real time only).
+    pub control_jitter: Series,
+    /// Perception cycle run time.
+    pub perception: Series,
+    /// Frame stamp to the first command published after the frame was explained
+    /// (real time only: the stamps and the runtime share `CLOCK_MONOTONIC`).
+    pub frame_to_command: Series,
+    /// Control cycles that ran past their period (or whose deadline had passed).
+    pub control_overruns: u64,
+    /// Perception cycles that ran past the camera period.
+    pub perception_overruns: u64,
+}
+
+impl Timings {
+    /// Rings of `capacity` samples each.
+    pub fn new(capacity: usize) -> Timings {
+        Timings {
+            control: Series::new(capacity),
+            control_jitter: Series::new(capacity),
+            perception: Series::new(capacity),
+            frame_to_command: Series::new(capacity),
+            control_overruns: 0,
+            perception_overruns: 0,
+        }
+    }
+}
+
+/// Why a run stopped short.
+#[derive(Debug)]
+pub enum RunError {
+    /// The robot description or configuration.
+    Setup(String),
+    /// iceoryx2.
+    Ipc(IpcError),
+}
+
+impl std::fmt::Display for RunError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            RunError::Setup(s) => write!(f, "{s}"),
+            RunError::Ipc(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for RunError {}
+
+impl From<IpcError> for RunError {
+    fn from(e: IpcError) -> Self {
+        RunError::Ipc(e)
+    }
+}
+
+/// Sets the stop flag when a cycle thread ends for any reason (an IPC error, a panic),
+/// so its sibling does not run on alone.
+struct StopOnExit<'a>(&'a AtomicBool);
+
+impl Drop for StopOnExit<'_> {
+    fn drop(&mut self) {
+        self.0.store(true, Ordering::Relaxed);
+    }
+}
+
+/// Waits for work without burning a core once the peer has gone quiet.
+struct Backoff(u32);
+
+impl Backoff {
+    fn idle(&mut self) {
+        self.0 += 1;
+        if self.0 < 64 {
+            std::hint::spin_loop();
+        } else if self.0 < 4096 {
+            std::thread::yield_now();
+        } else {
+            std::thread::sleep(std::time::Duration::from_micros(100));
+        }
+    }
+}
+
+/// Runs the runtime on `model` until `stop` is set. `ready` is called once every port
+/// is open and every buffer allocated (the robot process arms its allocator pool
+/// there); `record` is the capacity of each timing ring.
+pub fn run<const SIDE: usize, const G: usize>(
+    config: &Config,
+    model: Model<SIDE, G>,
+    stop: &AtomicBool,
+    ready: &(dyn Fn() + Sync),
+    record: usize,
+) -> Result<Timings, RunError> {
+    let arm = config.arm().map_err(RunError::Setup)?;
+    let cc = config.control(&arm);
+    let dt_ns = (1e9 / config.rates.control_hz).round() as u64;
+    let frame_timeout_ns = config.timeouts.frame_ms * 1_000_000;
+    let joint_timeout_ns = config.timeouts.joint_state_ms * 1_000_000;
+    let mut perception = PerceptionSide::new(model, frame_timeout_ns);
+    let mut control =
+        ControlSide::new(Controller::new(arm, cc, [0.0; 7]), dt_ns, frame_timeout_ns, joint_timeout_ns);
+    let link = Link::default();
+    let status_every = ((config.rates.control_hz / config.rates.status_hz).round() as u64).max(1);
+    match config.clock {
+        ClockMode::Lockstep => {
+            lockstep(config, &mut perception, &mut control, &link, stop, ready, record, status_every)
+        }
+        ClockMode::RealTime => {
+            real_time(config, &mut perception, &mut control, &link, stop, ready, record, status_every)
+        }
+    }
+}
+
+#[allow(clippy::too_many_arguments)]
+fn lockstep<const SIDE: usize, const G: usize>(
+    config: &Config,
+    perception: &mut PerceptionSide<SIDE, G>,
+    control: &mut ControlSide,
+    link: &Link,
+    stop: &AtomicBool,
+    ready: &(dyn Fn() + Sync),
+    record: usize,
+    status_every: u64,
+) -> Result<Timings, RunError> {
+    let node = ipc::node("runtime")?;
+    let mut ports = RuntimePorts::<SIDE>::open(&node, config)?;
+    let mut t = Timings::new(record);
+    let mut cycles = 0u64;
+    let mut wait = Backoff(0);
+    ready();
+    while !stop.load(Ordering::Relaxed) {
+        let Some((state, new_stream)) = ports.joints.receive()? else {
+            wait.idle();
+            continue;
+        };
+        wait = Backoff(0);
+        let now = state.stamp().timestamp_ns;
+        // What the simulator sent before this joint state is already queued.
+        while let Some((frame, new)) = ports.frames.receive()? {
+            let t0 = monotonic_ns();
+            let r = perception.on_frame(link, &frame, new, frame.stamp.timestamp_ns);
+            if let Ok(e) = r {
+                send(&ports.explanations, e)?;
+            }
+            t.perception.push(monotonic_ns() - t0);
+        }
+        while let Some((task, _)) = ports.tasks.receive()? {
+            let _ = perception.on_task(link, &task);
+        }
+        let t0 = monotonic_ns();
+        // A rejected state is counted; the cycle still answers (holding, if stale).
+        let _ = control.on_joint_state(link, &state, new_stream, now);
+        drop(state);
+        let cmd = control.cycle(link, now);
+        cycles += 1;
+        // Status before the command: when the simulator has the command, it has the
+        // status of the same cycle too.
+        if cycles.is_multiple_of(status_every) {
+            send(&ports.status, &control.status(link, now))?;
+        }
+        if let Some(cmd) = cmd {
+            send(&ports.commands, &cmd)?;
+        }
+        t.control.push(monotonic_ns() - t0);
+    }
+    Ok(t)
+}
+
+#[allow(clippy::too_many_arguments)]
+fn real_time<const SIDE: usize, const G: usize>(
+    config: &Config,
+    perception: &mut PerceptionSide<SIDE, G>,
+    control: &mut ControlSide,
+    link: &Link,
+    stop: &AtomicBool,
+    ready: &(dyn Fn() + Sync),
+    record: usize,
+    status_every: u64,
+) -> Result<Timings, RunError> {
+    let barrier = Barrier::new(3);
+    let rtc = &config.realtime;
+    let camera_period_ns = (1e9 / config.rates.perception_hz) as u64;
+    std::thread::scope(|scope| {
+        let control_thread = std::thread::Builder::new()
+            .name("control".into())
+            .spawn_scoped(scope, || -> Result<Timings, RunError> {
+                let _stop = StopOnExit(stop);
+                for a in [rt::set_fifo("control", rtc.control_priority), rt::pin("control", rtc.control_cpu)] {
+                    if let Some(l) = a.line() {
+                        eprintln!("{l}");
+                    }
+                }
+                let opened = (|| {
+                    let node = ipc::node("runtime-control")?;
+                    let s = &config.services;
+                    let joints = ipc::Inbox::new(ipc::subscriber::<JointState>(&node, &config.service_name(&s.joint_state))?);
+                    let commands = ipc::publisher::<JointCommand>(&node, &config.service_name(&s.command))?;
+                    let status = ipc::publisher::<RuntimeStatus>(&node, &config.service_name(&s.status))?;
+                    Ok::<_, IpcError>((node, joints, commands, status))
+                })();
+                let mut t = Timings::new(record);
+                // Both waits happen whatever `opened` says, so a failure here cannot
+                // leave the other threads waiting.
+                barrier.wait();
+                barrier.wait();
+                let (_node, mut joints, commands, status) = opened?;
+                let period = control.dt_ns();
+                let mut next = monotonic_ns() + period;
+                let mut cycles = 0u64;
+                while !stop.load(Ordering::Relaxed) {
+                    sleep_until(next);
+                    let start = monotonic_ns();
+                    t.control_jitter.push(start.saturating_sub(next));
+                    while let Some((state, new)) = joints.receive()? {
+                        let _ = control.on_joint_state(link, &state, new, start);
+                    }
+                    if let Some(cmd) = control.cycle(link, start) {
+                        send(&commands, &cmd)?;
+                        if let Some(stamp) = control.new_frame(link) {
+                            t.frame_to_command.push(monotonic_ns().saturating_sub(stamp));
+                        }
+                    }
+                    cycles += 1;
+                    if cycles.is_multiple_of(status_every) {
+                        send(&status, &control.status(link, start))?;
+                    }
+                    let end = monotonic_ns();
+                    t.control.push(end - start);
+                    next += period;
+                    if end > next {
+                        // Overran: count it and skip the deadlines already missed
+                        // rather than running them back to back.
+                        control.note_overrun();
+                        t.control_overruns += 1;
+                        next = end + period - (end - next) % period;
+                    }
+                }
+                Ok(t)
+            })
+            .map_err(|e| RunError::Setup(format!("spawning the control thread: {e}")))?;
+        let perception_thread = std::thread::Builder::new()
+            .name("perception".into())
+            .spawn_scoped(scope, || -> Result<Timings, RunError> {
+                let _stop = StopOnExit(stop);
+                for a in [
+                    rt::set_fifo("perception", rtc.perception_priority),
+                    rt::pin("perception", rtc.perception_cpu),
+                ] {
+                    if let Some(l) = a.line() {
+                        eprintln!("{l}");
+                    }
+                }
+                let opened = (|| {
+                    let node = ipc::node("runtime-perception")?;
+                    let s = &config.services;
+                    let frames = ipc::Inbox::new(ipc::subscriber::<CameraFrame<SIDE, SIDE>>(&node, &config.service_name(&s.camera))?);
+                    let tasks = ipc::Inbox::new(ipc::subscriber::<TaskRequest>(&node, &config.service_name(&s.task))?);
+                    let explanations = ipc::publisher::<Explanation>(&node, &config.service_name(&s.explanation))?;
+                    Ok::<_, IpcError>((node, frames, tasks, explanations))
+                })();
+                let mut t = Timings::new(record);
+                barrier.wait();
+                barrier.wait();
+                let (_node, mut frames, mut tasks, explanations) = opened?;
+                while !stop.load(Ordering::Relaxed) {
+                    // The newest frame only; a new publisher anywhere in the backlog
+                    // still restarts the stream.
+                    let mut newest = None;
+                    let mut restarted = false;
+                    while let Some((f, new)) = frames.receive()? {
+                        restarted |= new;
+                        newest = Some(f);
+                    }
+                    let mut worked = false;
+                    if let Some(f) = newest {
+                        let t0 = monotonic_ns();
+                        if let Ok(e) = perception.on_frame(link, &f, restarted, t0) {
+                            send(&explanations, e)?;
+                        }
+                        let d = monotonic_ns() - t0;
+                        t.perception.push(d);
+                        if d > camera_period_ns {
+                            link.note_perception_overrun();
+                            t.perception_overruns += 1;
+                        }
+                        worked = true;
+                    }
+                    while let Some((task, _)) = tasks.receive()? {
+                        let _ = perception.on_task(link, &task);
+                        worked = true;
+                    }
+                    if !worked {
+                        std::thread::sleep(std::time::Duration::from_micros(250));
+                    }
+                }
+                Ok(t)
+            })
+            .map_err(|e| RunError::Setup(format!("spawning the perception thread: {e}")))?;
+        barrier.wait();
+        ready();
+        barrier.wait();
+        let c = control_thread.join().map_err(|_| RunError::Setup("the control thread panicked".into()))??;
+        let p = perception_thread.join().map_err(|_| RunError::Setup("the perception thread panicked".into()))??;
+        Ok(Timings {
+            control: c.control,
+            control_jitter: c.control_jitter,
+            perception: p.perception,
+            frame_to_command: c.frame_to_command,
+            control_overruns: c.control_overruns,
+            perception_overruns: p.perception_overruns,
+        })
+    })
+}

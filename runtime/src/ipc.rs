@@ -1,0 +1,241 @@
+//! The iceoryx2 services both processes open, with one set of settings (a peer that
+//! asked for other settings could not open them): in, camera frames, joint state and
+//! task requests; out, joint commands, explanations and status. [`RuntimePorts`] is the
+//! runtime's end, [`SimPorts`] the simulator's (or the robot driver's) end.
+//!
+//! Reconnection is iceoryx2's: a subscriber connects to every publisher of its service,
+//! also one that appears later (a restarted peer); a peer that died is cleaned up when
+//! a node is next created (`cleanup_dead_nodes_on_creation`). What the runtime adds is
+//! noticing that a sample comes from a new publisher ([`Inbox`]), so the stream's
+//! sequence numbers may start afresh.
+
+use std::fmt::Debug;
+
+use iceoryx2::identifiers::UniquePublisherId;
+use iceoryx2::port::publisher::Publisher;
+use iceoryx2::port::subscriber::Subscriber;
+use iceoryx2::prelude::*;
+use iceoryx2::sample::Sample;
+use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, RuntimeStatus, TaskRequest};
+
+use crate::config::Config;
+
+/// Samples a subscriber queues per publisher (the oldest is dropped beyond this).
+pub const BUFFER: usize = 8;
+/// Publishers a service admits (a restarted peer's new publisher beside a stale one).
+pub const MAX_PUBLISHERS: usize = 4;
+/// Subscribers a service admits (runtime, simulator, monitors).
+pub const MAX_SUBSCRIBERS: usize = 8;
+
+/// An iceoryx2 failure, naming the service and the step.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IpcError {
+    /// Which service or port.
+    pub what: String,
+    /// iceoryx2's error.
+    pub error: String,
+}
+
+impl std::fmt::Display for IpcError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "iceoryx2: {}: {}", self.what, self.error)
+    }
+}
+
+impl std::error::Error for IpcError {}
+
+fn err(what: impl Into<String>) -> impl FnOnce(&dyn Debug) -> IpcError {
+    let what = what.into();
+    move |e| IpcError { what, error: format!("{e:?}") }
+}
+
+/// The node type both sides use (inter-process, one thread per port).
+pub type IpcNode = Node<ipc::Service>;
+/// A publisher of `T`.
+pub type Pub<T> = Publisher<ipc::Service, T, ()>;
+/// A subscriber of `T`.
+pub type Sub<T> = Subscriber<ipc::Service, T, ()>;
+
+/// A node named `name`; Ctrl-C is left to the caller (the cycles poll a stop flag).
+pub fn node(name: &str) -> Result<IpcNode, IpcError> {
+    // iceoryx2 warns on every start that no config file exists (its defaults are ours);
+    // IOX2_LOG_LEVEL still overrides.
+    set_log_level_from_env_or(LogLevel::Error);
+    let n: NodeName = name.try_into().map_err(|e| err(format!("node name {name:?}"))(&e))?;
+    NodeBuilder::new()
+        .name(&n)
+        .signal_handling_mode(SignalHandlingMode::Disabled)
+        .create::<ipc::Service>()
+        .map_err(|e| err(format!("node {name}"))(&e))
+}
+
+fn service<T: Debug + ZeroCopySend + 'static>(
+    node: &IpcNode,
+    name: &str,
+) -> Result<iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>, IpcError> {
+    let sn: ServiceName = name.try_into().map_err(|e| err(format!("service name {name:?}"))(&e))?;
+    node.service_builder(&sn)
+        .publish_subscribe::<T>()
+        .max_publishers(MAX_PUBLISHERS)
+        .max_subscribers(MAX_SUBSCRIBERS)
+        .subscriber_max_buffer_size(BUFFER)
+        .history_size(0)
+        .enable_safe_overflow(true)
+        .open_or_create()
+        .map_err(|e| err(format!("service {name}"))(&e))
+}
+
+/// A publisher on the service `name`.
+pub fn publisher<T: Debug + ZeroCopySend + 'static>(node: &IpcNode, name: &str) -> Result<Pub<T>, IpcError> {
+    service::<T>(node, name)?.publisher_builder().create().map_err(|e| err(format!("publisher on {name}"))(&e))
+}
+
+/// A subscriber on the service `name`.
+pub fn subscriber<T: Debug + ZeroCopySend + 'static>(node: &IpcNode, name: &str) -> Result<Sub<T>, IpcError> {
+    service::<T>(node, name)?
+        .subscriber_builder()
+        .buffer_size(BUFFER)
+        .create()
+        .map_err(|e| err(format!("subscriber on {name}"))(&e))
+}
+
+/// Sends `value`, copied once, straight into a loaned shared-memory sample (no copy on
+/// the stack: a 128 x 128 frame is 128 KiB).
+pub fn send<T: Debug + ZeroCopySend + Copy + 'static>(p: &Pub<T>, value: &T) -> Result<(), IpcError> {
+    let mut sample = p.loan_uninit().map_err(|e| err("loan")(&e))?;
+    // SAFETY: the sample's payload is a properly aligned, writable `MaybeUninit<T>` that
+    // does not overlap `value`; `T: Copy` so a bitwise copy is a valid value.
+    let sample = unsafe {
+        std::ptr::copy_nonoverlapping(value as *const T, sample.payload_mut().as_mut_ptr(), 1);
+        sample.assume_init()
+    };
+    sample.send().map_err(|e| err("send")(&e))?;
+    Ok(())
+}
+
+/// Sends a camera frame (not `Copy`: too large to copy by accident), copied once into
+/// a loaned sample.
+pub fn send_frame<const W: usize, const H: usize>(
+    p: &Pub<CameraFrame<W, H>>,
+    frame: &CameraFrame<W, H>,
+) -> Result<(), IpcError> {
+    let mut sample = p.loan_uninit().map_err(|e| err("loan")(&e))?;
+    // SAFETY: the payload is an aligned, writable `MaybeUninit<CameraFrame>` that does
+    // not overlap `frame`; a frame is plain data (integers, floats and arrays of them,
+    // no pointers, no `Drop`), so its bitwise copy is a valid frame.
+    let sample = unsafe {
+        std::ptr::copy_nonoverlapping(frame as *const CameraFrame<W, H>, sample.payload_mut().as_mut_ptr(), 1);
+        sample.assume_init()
+    };
+    sample.send().map_err(|e| err("send")(&e))?;
+    Ok(())
+}
+
+/// A subscriber that notices when its samples start coming from another publisher.
+pub struct Inbox<T: Debug + ZeroCopySend + 'static> {
+    sub: Sub<T>,
+    origin: Option<UniquePublisherId>,
+}
+
+impl<T: Debug + ZeroCopySend + 'static> Inbox<T> {
+    /// Wraps a subscriber.
+    pub fn new(sub: Sub<T>) -> Inbox<T> {
+        Inbox { sub, origin: None }
+    }
+
+    /// The next sample, and whether its publisher differs from the previous sample's.
+    pub fn receive(&mut self) -> Result<Option<(Sample<ipc::Service, T, ()>, bool)>, IpcError> {
+        match self.sub.receive().map_err(|e| err("receive")(&e))? {
+            None => Ok(None),
+            Some(s) => {
+                let origin = s.origin();
+                let new = self.origin != Some(origin);
+                self.origin = Some(origin);
+                Ok(Some((s, new)))
+            }
+        }
+    }
+
+    /// Whether samples are waiting.
+    pub fn has_samples(&self) -> bool {
+        self.sub.has_samples().unwrap_or(false)
+    }
+}
+
+/// The runtime's end of the services, for a model of image side `SIDE`.
+pub struct RuntimePorts<const SIDE: usize> {
+    /// Camera frames in.
+    pub frames: Inbox<CameraFrame<SIDE, SIDE>>,
+    /// Joint state in.
+    pub joints: Inbox<JointState>,
+    /// Task requests in.
+    pub tasks: Inbox<TaskRequest>,
+    /// Joint commands out.
+    pub commands: Pub<JointCommand>,
+    /// Explanations out.
+    pub explanations: Pub<Explanation>,
+    /// Status out.
+    pub status: Pub<RuntimeStatus>,
+}
+
+impl<const SIDE: usize> RuntimePorts<SIDE> {
+    /// Opens (or creates) every service named by `config`.
+    pub fn open(node: &IpcNode, config: &Config) -> Result<Self, IpcError> {
+        let s = &config.services;
+        let n = |x: &str| config.service_name(x);
+        Ok(RuntimePorts {
+            frames: Inbox::new(subscriber(node, &n(&s.camera))?),
+            joints: Inbox::new(subscriber(node, &n(&s.joint_state))?),
+            tasks: Inbox::new(subscriber(node, &n(&s.task))?),
+            commands: publisher(node, &n(&s.command))?,
+            explanations: publisher(node, &n(&s.explanation))?,
+            status: publisher(node, &n(&s.status))?,
+        })
+    }
+}
+
+/// The other end: what a simulator (or an arm driver and camera) opens.
+pub struct SimPorts<const SIDE: usize> {
+    /// Camera frames out.
+    pub frames: Pub<CameraFrame<SIDE, SIDE>>,
+    /// Joint state out.
+    pub joints: Pub<JointState>,
+    /// Task requests out.
+    pub tasks: Pub<TaskRequest>,
+    /// Joint commands in.
+    pub commands: Inbox<JointCommand>,
+    /// Explanations in.
+    pub explanations: Inbox<Explanation>,
+    /// Status in.
+    pub status: Inbox<RuntimeStatus>,
+}
+
+impl<const SIDE: usize> SimPorts<SIDE> {
+    /// Opens (or creates) every service named by `config`.
+    pub fn open(node: &IpcNode, config: &Config) -> Result<Self, IpcError> {
+        let s = &config.services;
+        let n = |x: &str| config.service_name(x);
+        Ok(SimPorts {
+            frames: publisher(node, &n(&s.camera))?,
+            joints: publisher(node, &n(&s.joint_state))?,
+            tasks: publisher(node, &n(&s.task))?,
+            commands: Inbox::new(subscriber(node, &n(&s.command))?),
+            explanations: Inbox::new(subscriber(node, &n(&s.explanation))?),
+            status: Inbox::new(subscriber(node, &n(&s.status))?),
+        })
+    }
+
+    /// A fresh joint-state publisher (a restarted arm: the runtime re-synchronises).
+    pub fn restart_joint_stream(&mut self, node: &IpcNode, config: &Config) -> Result<(), IpcError> {
+        let name = config.service_name(&config.services.joint_state);
+        self.joints = publisher(node, &name)?;
+        Ok(())
+    }
+
+    /// A fresh camera publisher (a restarted camera: a new demonstration).
+    pub fn restart_frame_stream(&mut self, node: &IpcNode, config: &Config) -> Result<(), IpcError> {
+        let name = config.service_name(&config.services.camera);
+        self.frames = publisher(node, &name)?;
+        Ok(())
+    }
+}

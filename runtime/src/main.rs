@@ -1,0 +1,154 @@
+//! `runtime`: the robot-PC process. Loads a model artifact, the robot description and a
+//! TOML configuration once, applies the real-time settings, opens the iceoryx2
+//! services and runs the perception and control cycles until SIGINT / SIGTERM; then
+//! prints what it measured. After start-up every allocation is served by the pool
+//! allocator, and the exit report says how many reached the system allocator (0).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::sync::atomic::{AtomicBool, Ordering};
+
+use clap::Parser;
+use runtime::config::Config;
+use runtime::driver::{self, Timings};
+use runtime::kernels::Isa;
+use runtime::model::Model;
+use runtime::pool::PoolAllocator;
+use shared::artifact::Artifact;
+
+#[global_allocator]
+static POOL: PoolAllocator<{ 32 << 20 }> = PoolAllocator::new();
+
+static STOP: AtomicBool = AtomicBool::new(false);
+
+/// The robot-PC runtime: explains what the camera sees and repeats tasks on the arm.
+#[derive(Parser, Debug)]
+#[command(name = "runtime", version)]
+struct Cli {
+    /// The TOML configuration (every key optional; see `--print-config`).
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Overrides `model.artifact`.
+    #[arg(long)]
+    artifact: Option<PathBuf>,
+    /// Overrides `clock` ("lockstep" or "real-time").
+    #[arg(long)]
+    clock: Option<String>,
+    /// Overrides `services.prefix`.
+    #[arg(long)]
+    prefix: Option<String>,
+    /// Prints the default configuration and exits.
+    #[arg(long)]
+    print_config: bool,
+}
+
+fn report(t: &Timings) {
+    let ms = |ns: u64| ns as f64 / 1e6;
+    eprintln!("runtime: exit report (ms)");
+    for (name, s) in [
+        ("control cycle", &t.control),
+        ("control start jitter", &t.control_jitter),
+        ("perception cycle", &t.perception),
+        ("frame to command", &t.frame_to_command),
+    ] {
+        let s = s.summary();
+        if s.count > 0 {
+            eprintln!(
+                "  {name:22} n={:7} median {:.3} p99 {:.3} p99.9 {:.3} max {:.3}",
+                s.count,
+                ms(s.median),
+                ms(s.p99),
+                ms(s.p999),
+                ms(s.max)
+            );
+        }
+    }
+    eprintln!("  overruns: control {}, perception {}", t.control_overruns, t.perception_overruns);
+    eprintln!("  system allocator calls after start-up: {}", POOL.system_calls());
+}
+
+fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>) -> Result<Timings, String> {
+    let model = Model::<SIDE, G>::load(art, Isa::detect()).map_err(|e| format!("{}: {e}", config.model.artifact.display()))?;
+    if !model.has_pose() {
+        eprintln!("warning: {} has no pose regressor: task requests will be refused", config.model.artifact.display());
+    }
+    let ready = || {
+        POOL.arm();
+        eprintln!("runtime: started ({:?} clock); steady state from here", config.clock);
+    };
+    driver::run::<SIDE, G>(config, model, &STOP, &ready, 120_000).map_err(|e| e.to_string())
+}
+
+fn main() -> ExitCode {
+    let cli = Cli::parse();
+    if cli.print_config {
+        print!("{}", Config::default_toml());
+        return ExitCode::SUCCESS;
+    }
+    let mut config = match &cli.config {
+        Some(p) => match Config::load(p) {
+            Ok(c) => c,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        },
+        None => Config::default(),
+    };
+    if let Some(a) = cli.artifact {
+        config.model.artifact = a;
+    }
+    if let Some(p) = cli.prefix {
+        config.services.prefix = p;
+    }
+    if let Some(c) = cli.clock {
+        match Config::parse(&format!("clock = {c:?}\n"), std::path::Path::new("--clock")) {
+            Ok(parsed) => config.clock = parsed.clock,
+            Err(e) => {
+                eprintln!("error: {e}");
+                return ExitCode::from(2);
+            }
+        }
+    }
+    if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
+        eprintln!("warning: no SIGINT/SIGTERM handler ({e}); stop the runtime with SIGKILL");
+    }
+    if let Some(l) = runtime::rt::lock_memory(config.realtime.lock_memory).line() {
+        eprintln!("{l}");
+    }
+    let bytes = match std::fs::read(&config.model.artifact) {
+        Ok(b) => b,
+        Err(e) => {
+            eprintln!("error: model artifact {}: {e}", config.model.artifact.display());
+            return ExitCode::from(2);
+        }
+    };
+    let art = match Artifact::decode(&bytes) {
+        Ok(a) => a,
+        Err(e) => {
+            eprintln!("error: model artifact {}: {e}", config.model.artifact.display());
+            return ExitCode::from(2);
+        }
+    };
+    let (side, groups) = (art.shape.side, art.shape.groups);
+    let r = match (side, groups) {
+        (64, 3) => start::<64, 3>(&config, &art),
+        (64, 6) => start::<64, 6>(&config, &art),
+        (128, 3) => start::<128, 3>(&config, &art),
+        (128, 6) => start::<128, 6>(&config, &art),
+        _ => Err(format!(
+            "{}: a {side}x{side} model with {groups} groups; the runtime is built for 64 or 128 and 3 or 6",
+            config.model.artifact.display()
+        )),
+    };
+    match r {
+        Ok(t) => {
+            report(&t);
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            eprintln!("error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
