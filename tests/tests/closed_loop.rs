@@ -82,3 +82,145 @@ fn explain_and_repeat_a_task_over_ipc() {
     assert!(e.pairs().iter().any(|p| p.target == 1 && p.referent == 2), "{e:?}");
     assert!(trial.success, "{trial:?}");
 }
+
+/// Steps until the runtime reports `want` (at most `ticks` periods).
+fn until_mode(hil: &mut Hil, want: RuntimeMode, ticks: u64) -> bool {
+    for _ in 0..ticks {
+        hil.step().unwrap();
+        if mode(hil) == Some(want) {
+            return true;
+        }
+    }
+    false
+}
+
+#[test]
+fn frames_stop_the_arm_rests_within_limits_and_resumes_when_they_return() {
+    let config = lockstep_config(&prefix("frames-stop"));
+    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, "on", 5001);
+    hil.reset_world(s.scene.clone(), s.q0).unwrap();
+    hil.held = Some(s.target);
+    hil.run(150).unwrap();
+    hil.request(&s.instruction).unwrap();
+    assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300));
+    hil.run(100).unwrap();
+    assert!(!hil.at_rest(), "the arm should be moving when the camera stops");
+    let stopped_at = hil.tick;
+    hil.frames_stopped = true;
+    // Within the 100 ms timeout (+ one status period) the runtime holds...
+    assert!(until_mode(&mut hil, RuntimeMode::Holding, 250));
+    let st = hil.status.unwrap();
+    assert_eq!(st.last_fault(), Some(FaultCode::FrameTimeout));
+    assert_eq!(st.faults.frame_timeouts, 1);
+    assert!(hil.tick - stopped_at >= 100, "held after {} ms, before the timeout", hil.tick - stopped_at);
+    // ...and brings the arm to rest (every command on the way checked), then holds.
+    let mut rest_at = None;
+    for _ in 0..1500 {
+        hil.step().unwrap();
+        if hil.at_rest() && rest_at.is_none() {
+            rest_at = Some(hil.tick);
+        }
+    }
+    assert!(rest_at.is_some(), "the arm never came to rest");
+    let held = hil.last_command.unwrap().position;
+    hil.run(200).unwrap();
+    assert_eq!(hil.last_command.unwrap().position, held, "holding means the same set point");
+    // Frames return: the runtime resumes the same goal.
+    hil.frames_stopped = false;
+    assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300), "did not resume");
+    assert_ne!(hil.last_command.unwrap().position, held);
+    assert_eq!(hil.status.unwrap().faults.frame_timeouts, 1);
+}
+
+#[test]
+fn corrupt_frames_are_rejected_counted_and_never_encoded() {
+    let config = lockstep_config(&prefix("bad-frames"));
+    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, "facing", 5100);
+    hil.reset_world(s.scene.clone(), s.q0).unwrap();
+    hil.run(200).unwrap();
+    let before = hil.status.unwrap();
+    assert_eq!(before.faults.rejected_frames, 0);
+    for (k, fault) in [FrameFault::NanDepth, FrameFault::UnknownId, FrameFault::EmptyMask].into_iter().enumerate() {
+        hil.next_fault = Some(fault);
+        let explained = hil.explanations;
+        let frames = hil.frames_sent;
+        // Run to the corrupt frame's period, then to the next status.
+        while hil.frames_sent == frames {
+            hil.step().unwrap();
+        }
+        assert_eq!(hil.explanations, explained, "{fault:?}: a rejected frame must not be explained");
+        while hil.tick % 100 != 0 {
+            hil.step().unwrap();
+        }
+        let st = hil.status.unwrap();
+        assert_eq!(st.faults.rejected_frames, k as u64 + 1, "{fault:?}");
+        assert_eq!(st.last_fault(), Some(FaultCode::BadFrame), "{fault:?}");
+        // The next good frame is explained again.
+        let explained = hil.explanations;
+        let frames = hil.frames_sent;
+        while hil.frames_sent == frames {
+            hil.step().unwrap();
+        }
+        assert_eq!(hil.explanations, explained + 1, "{fault:?}: the stream goes on");
+    }
+}
+
+#[test]
+fn an_unreachable_goal_holds_with_a_status() {
+    // The shipped model with a pose regressor that always answers 2.5 m in front of the
+    // robot: far beyond the PR2 arm's reach.
+    let bytes = std::fs::read(MODEL).unwrap();
+    let mut owned = OwnedArtifact::from_view(&Artifact::decode(&bytes).unwrap());
+    let pose = owned.pose.as_mut().unwrap();
+    pose.out_mean = [2.5, 0.0, 0.8, 0.0, std::f32::consts::FRAC_PI_2, 0.0];
+    pose.out_std = [1e-6; 6]; // the validator refuses 0; the network's output is O(1)
+    let bytes = owned.view().encode_to_vec().unwrap();
+    let far = Model::<SIDE, GROUPS>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
+    let config = lockstep_config(&prefix("unreachable"));
+    let _runtime = RuntimeThread::start(&config, far, 1000).unwrap();
+    let (mut hil, s) = setup(&config, "on", 5002);
+    let trial = repeat_over_ipc(&mut hil, &s, "on", 5002, Relation::On, 5.0).unwrap();
+    let st = hil.status.unwrap();
+    assert_eq!(st.last_fault(), Some(FaultCode::Unreachable), "{trial:?}");
+    assert_eq!(st.faults.unreachable_goals, 1);
+    assert_eq!(mode(&hil), Some(RuntimeMode::Holding));
+    assert!(hil.at_rest());
+    let held = hil.last_command.unwrap().position;
+    hil.run(100).unwrap();
+    assert_eq!(hil.last_command.unwrap().position, held);
+}
+
+#[test]
+fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
+    let config = lockstep_config(&prefix("restart"));
+    let mut runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, "on", 5003);
+    hil.reset_world(s.scene.clone(), s.q0).unwrap();
+    hil.run(300).unwrap();
+    // The simulator restarts: a new process would be a new node with new publishers.
+    drop(hil);
+    let (mut hil, s2) = setup(&config, "in", 5201);
+    hil.run(300).unwrap();
+    // The runtime re-synchronised to the new arm (which started elsewhere) and explains
+    // the new world.
+    let cmd = hil.last_command.unwrap();
+    for d in 0..7 {
+        assert!((cmd.position[d] - s2.q0[d]).abs() < 1e-9, "joint {d}: {} vs {}", cmd.position[d], s2.q0[d]);
+    }
+    assert_eq!(mode(&hil), Some(RuntimeMode::Explaining));
+    // The runtime restarts: the old one stops, a new one starts on the same services.
+    runtime.stop_and_join().unwrap();
+    assert!(hil.step().is_err(), "nobody answers while the runtime is down");
+    let mut runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let tries = hil.reconnect(20, std::time::Duration::from_millis(200)).unwrap();
+    assert!(tries <= 2, "{tries}");
+    hil.run(300).unwrap();
+    assert_eq!(mode(&hil), Some(RuntimeMode::Explaining));
+    // ... and the task still runs to the end through the new runtime.
+    let trial = repeat_over_ipc(&mut hil, &s2, "in", 5201, Relation::In, 10.0).unwrap();
+    assert!(trial.failure.as_deref().is_none_or(|f| !f.contains("refused")), "{trial:?}");
+    assert!(trial.commands > 0);
+    runtime.stop_and_join().unwrap();
+}
