@@ -75,7 +75,8 @@ impl RuntimeThread {
             .name("runtime".into())
             .spawn(move || {
                 let signal = || r.store(true, Ordering::Release);
-                let out = driver::run::<SIDE, GROUPS>(&c, model, &s, &signal, record).map_err(|e| e.to_string());
+                let hooks = driver::Hooks { ready: &signal, steady: &|| {}, stopping: &|| {} };
+                let out = driver::run::<SIDE, GROUPS>(&c, model, &s, &hooks, record).map_err(|e| e.to_string());
                 r.store(true, Ordering::Release);
                 out
             })

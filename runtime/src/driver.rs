@@ -167,14 +167,29 @@ impl Backoff {
     }
 }
 
-/// Runs the runtime on `model` until `stop` is set. `ready` is called once every port
-/// is open and every buffer allocated (the robot process arms its allocator pool
-/// there); `record` is the capacity of each timing ring.
+/// Control cycles after which the run is in steady state (connections made, warm-up
+/// allocations freed).
+pub const STEADY_AFTER: u64 = 1000;
+
+/// Start-up milestones a caller can act on.
+pub struct Hooks<'a> {
+    /// Every port is open and every buffer allocated (the robot process arms its
+    /// allocator pool here).
+    pub ready: &'a (dyn Fn() + Sync),
+    /// [`STEADY_AFTER`] control cycles have run (the allocation count starts here).
+    pub steady: &'a (dyn Fn() + Sync),
+    /// The cycles have stopped; ports and buffers are not freed yet (what shutdown
+    /// frees is not steady state).
+    pub stopping: &'a (dyn Fn() + Sync),
+}
+
+/// Runs the runtime on `model` until `stop` is set; `record` is the capacity of each
+/// timing ring.
 pub fn run<const SIDE: usize, const G: usize>(
     config: &Config,
     model: Model<SIDE, G>,
     stop: &AtomicBool,
-    ready: &(dyn Fn() + Sync),
+    hooks: &Hooks<'_>,
     record: usize,
 ) -> Result<Timings, RunError> {
     let arm = config.arm().map_err(RunError::Setup)?;
@@ -189,10 +204,10 @@ pub fn run<const SIDE: usize, const G: usize>(
     let status_every = ((config.rates.control_hz / config.rates.status_hz).round() as u64).max(1);
     match config.clock {
         ClockMode::Lockstep => {
-            lockstep(config, &mut perception, &mut control, &link, stop, ready, record, status_every)
+            lockstep(config, &mut perception, &mut control, &link, stop, hooks, record, status_every)
         }
         ClockMode::RealTime => {
-            real_time(config, &mut perception, &mut control, &link, stop, ready, record, status_every)
+            real_time(config, &mut perception, &mut control, &link, stop, hooks, record, status_every)
         }
     }
 }
@@ -204,7 +219,7 @@ fn lockstep<const SIDE: usize, const G: usize>(
     control: &mut ControlSide,
     link: &Link,
     stop: &AtomicBool,
-    ready: &(dyn Fn() + Sync),
+    hooks: &Hooks<'_>,
     record: usize,
     status_every: u64,
 ) -> Result<Timings, RunError> {
@@ -213,7 +228,7 @@ fn lockstep<const SIDE: usize, const G: usize>(
     let mut t = Timings::new(record);
     let mut cycles = 0u64;
     let mut wait = Backoff(0);
-    ready();
+    (hooks.ready)();
     while !stop.load(Ordering::Relaxed) {
         let Some((state, new_stream)) = ports.joints.receive()? else {
             wait.idle();
@@ -239,6 +254,9 @@ fn lockstep<const SIDE: usize, const G: usize>(
         drop(state);
         let cmd = control.cycle(link, now);
         cycles += 1;
+        if cycles == STEADY_AFTER {
+            (hooks.steady)();
+        }
         // Status before the command: when the simulator has the command, it has the
         // status of the same cycle too.
         if cycles.is_multiple_of(status_every) {
@@ -249,6 +267,7 @@ fn lockstep<const SIDE: usize, const G: usize>(
         }
         t.control.push(monotonic_ns() - t0);
     }
+    (hooks.stopping)();
     Ok(t)
 }
 
@@ -259,7 +278,7 @@ fn real_time<const SIDE: usize, const G: usize>(
     control: &mut ControlSide,
     link: &Link,
     stop: &AtomicBool,
-    ready: &(dyn Fn() + Sync),
+    hooks: &Hooks<'_>,
     record: usize,
     status_every: u64,
 ) -> Result<Timings, RunError> {
@@ -307,6 +326,9 @@ fn real_time<const SIDE: usize, const G: usize>(
                         }
                     }
                     cycles += 1;
+                    if cycles == STEADY_AFTER {
+                        (hooks.steady)();
+                    }
                     if cycles.is_multiple_of(status_every) {
                         send(&status, &control.status(link, start))?;
                     }
@@ -383,8 +405,15 @@ fn real_time<const SIDE: usize, const G: usize>(
             })
             .map_err(|e| RunError::Setup(format!("spawning the perception thread: {e}")))?;
         barrier.wait();
-        ready();
+        (hooks.ready)();
         barrier.wait();
+        while !stop.load(Ordering::Relaxed) {
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
+        // The threads see `stop` within one of their periods; give them those before
+        // counting shutdown as over.
+        std::thread::sleep(std::time::Duration::from_millis(5));
+        (hooks.stopping)();
         let c = control_thread.join().map_err(|_| RunError::Setup("the control thread panicked".into()))??;
         let p = perception_thread.join().map_err(|_| RunError::Setup("the perception thread panicked".into()))??;
         Ok(Timings {
