@@ -183,3 +183,44 @@ pub fn repeat_over_ipc(
     }
     Ok(out)
 }
+
+/// Every trial, and the success rate per task.
+pub type TrialsAndRates = (Vec<Trial>, Vec<(String, f64)>);
+
+/// `trials` seeded trials of each task (streams 5000 + 100 * task + trial, unseen by
+/// the demo sets) through the runtime on the other end of `hil`; returns them and the
+/// success rate per task.
+pub fn run_trials(
+    hil: &mut Hil,
+    trials: usize,
+    seed: u64,
+    mut progress: impl FnMut(&Trial),
+) -> Result<TrialsAndRates, String> {
+    let arm = hil.arm().clone();
+    let mut all = Vec::new();
+    let mut rates = Vec::new();
+    for (ti, (task, relation)) in crate::repeat::TASKS.iter().enumerate() {
+        let mut ok = 0;
+        for t in 0..trials {
+            let stream = 5000 + 100 * ti as u64 + t as u64;
+            let trial = match trial_setup(&arm, task, stream, seed) {
+                Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, *relation, 10.0).map_err(|e| e.to_string())?,
+                Err(why) => Trial {
+                    task: task.to_string(),
+                    stream,
+                    goal: None,
+                    control: String::new(),
+                    seconds: 0.0,
+                    commands: 0,
+                    success: false,
+                    failure: Some(why),
+                },
+            };
+            ok += usize::from(trial.success);
+            progress(&trial);
+            all.push(trial);
+        }
+        rates.push((task.to_string(), ok as f64 / trials.max(1) as f64));
+    }
+    Ok((all, rates))
+}

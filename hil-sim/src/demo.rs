@@ -6,9 +6,9 @@
 //! through the runtime's perception, its explanation streamed (who moves when, the plan
 //! steps) beside the ground truth; then seeded trials of repeating the task on fresh
 //! scenes (goal pose regressed, QP IK + Ruckig driving the simulated arm, success by
-//! the labeller), a timing table and `report.json`. In one process and in lockstep:
-//! the iceoryx2 runtime process and `hil-sim run` of the closed-loop issue are not built
-//! yet, and the report says so (`"complete": false`).
+//! the labeller), a timing table and `report.json`. Over iceoryx2 in lockstep: the
+//! runtime's cycles (the code the `runtime` binary runs) on a thread of this process,
+//! the simulator on another, talking only through the shared-memory services.
 
 use std::path::PathBuf;
 
@@ -18,7 +18,9 @@ use shared::Instruction;
 use crate::demos::{SetKind, record_one};
 use crate::image_io::Canvas;
 use crate::labeller::LabelConfig;
-use crate::repeat::{Repeater, TASKS, load_model, run_trials};
+use crate::closed_loop::{RuntimeThread, lockstep_config, run_trials, trial_setup};
+use crate::hil::Hil;
+use crate::repeat::{TASKS, load_model};
 use crate::scene::{Domain, Scene};
 
 /// The robot model the repository ships.
@@ -43,19 +45,11 @@ pub struct Options {
     pub trials: usize,
 }
 
-fn percentiles(v: &mut [f64]) -> serde_json::Value {
-    if v.is_empty() {
-        return json!(null);
-    }
-    v.sort_by(f64::total_cmp);
-    let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize];
-    json!({"count": v.len(), "median": at(0.5), "p99": at(0.99), "p999": at(0.999), "max": v[v.len() - 1]})
-}
 
 /// Runs the demo.
 pub fn run(o: &Options) -> Result<(), String> {
     std::fs::create_dir_all(&o.out).map_err(|e| format!("creating {}: {e}", o.out.display()))?;
-    println!("explain-n-repeat in the simulator (lockstep, one process; the iceoryx2 process is not built yet)");
+    println!("explain-n-repeat in the simulator: runtime and simulator over iceoryx2, lockstep");
     println!("\n[1/3] the robot model: {}", o.model.display());
     let model = load_model(&o.model)?;
     let bytes = std::fs::read(&o.model).map_err(|e| e.to_string())?;
@@ -70,9 +64,13 @@ pub fn run(o: &Options) -> Result<(), String> {
         art.vocabulary.groups.iter().map(|g| g.word()).collect::<Vec<_>>(),
         art.quality.group_accuracy.as_slice()
     );
-    let mut r = Repeater::new(model)?;
+    let config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
+    let mut runtime = RuntimeThread::start(&config, model, 200_000)?;
+    let arm = config.arm()?;
+    let first = trial_setup(&arm, "on", 5000, 0)?;
+    let mut hil = Hil::new(&config, first.scene.clone(), first.q0).map_err(|e| e.to_string())?;
 
-    println!("\n[2/3] explain: one unseen demonstration per task, through the runtime's perception");
+    println!("\n[2/3] explain: one unseen demonstration per task, streamed to the runtime, explained live");
     let mut tasks = serde_json::Map::new();
     for (key, text, index) in ROBOT_TASKS {
         let parsed = Instruction::parse(text).map_err(|e| format!("{text:?}: {e}"))?;
@@ -84,31 +82,40 @@ pub fn run(o: &Options) -> Result<(), String> {
             canvas.blit(&frames[t].image, k * 64, 0, frames[t].moving != 0);
         }
         canvas.save(&strip)?;
-        r.perception.reset();
-        // Frame t of the demo has sequence number seq0 + 1 + t.
-        let seq0 = r.sequence();
-        let pairs = [(info.target, info.referent)];
+        // A new camera stream per demonstration (frame t has sequence t + 1), at rest.
+        let scene0 = Scene { domain: Domain::Robot, objects: frames[0].objects.clone() };
+        hil.reset_world(scene0, first.q0).map_err(|e| e.to_string())?;
+        hil.play(frames.iter().map(|f| (f.image.clone(), Scene { domain: Domain::Robot, objects: f.objects.clone() })));
         let mut moving_frames = Vec::new();
-        for (t, f) in frames.iter().enumerate() {
-            let scene = Scene { domain: Domain::Robot, objects: f.objects.clone() };
-            r.observe_image(&scene, &f.image, &pairs)?;
-            if r.perception.pairs().iter().any(|p| p.moving) {
-                moving_frames.push(t);
+        let mut seen = hil.explanations;
+        // Every queued frame, then one camera period more for the last one's explanation.
+        let mut tail = 34;
+        while hil.playing() > 0 || tail > 0 {
+            if hil.playing() == 0 {
+                tail -= 1;
+            }
+            hil.step().map_err(|e| e.to_string())?;
+            if hil.explanations != seen {
+                seen = hil.explanations;
+                let e = hil.explanation.ok_or("no explanation")?;
+                if e.pairs().iter().any(|p| p.target == info.target && p.referent == info.referent && p.moving == 1) {
+                    moving_frames.push((e.frame_sequence - 1) as usize);
+                }
             }
         }
-        let explained: Vec<String> = r
-            .perception
-            .explainer()
+        let e = hil.explanation.ok_or("no explanation")?;
+        let explained: Vec<String> = e
             .plan()
             .iter()
+            .filter(|s| s.target == info.target && s.referent == info.referent)
             .map(|s| {
                 format!(
                     "t={:.1}s {}|{} {} -> {}",
-                    (s.frame - seq0 - 1) as f64 / 10.0,
+                    (s.frame_sequence - 1) as f64 / 10.0,
                     s.target,
                     s.referent,
-                    s.from.map_or("?", |f| f.name()),
-                    s.to.name()
+                    shared::Relation::from_code(s.from).map_or("?", |f| f.name()),
+                    shared::Relation::from_code(s.to).map_or("?", |f| f.name())
                 )
             })
             .collect();
@@ -146,7 +153,10 @@ pub fn run(o: &Options) -> Result<(), String> {
     println!("\n[3/3] repeat: {} seeded trials per task on unseen scenes", o.trials);
     let total = TASKS.len() * o.trials;
     let bar = crate::dataset::progress(total as u64, "trials");
-    let (trials, rates) = run_trials(&mut r, o.trials, 0, |_| bar.inc(1))?;
+    let (trials, rates) = run_trials(&mut hil, o.trials, 0, |_| bar.inc(1))?;
+    let status = hil.status;
+    drop(hil);
+    let timings = runtime.stop_and_join()?;
     bar.finish_and_clear();
     let mut success = serde_json::Map::new();
     for (task, rate) in &rates {
@@ -158,32 +168,31 @@ pub fn run(o: &Options) -> Result<(), String> {
         );
         success.insert(task.clone(), json!(rate));
     }
-    let perception = percentiles(&mut r.perception_times);
-    let control = percentiles(&mut r.control_times);
-    println!("\n  timing (wall clock, this machine, in process):");
-    for (name, v) in [("perception cycle (64x64, 2 objects)", &perception), ("control cycle (IK + Ruckig)", &control)] {
+    let perception = timings.perception.summary();
+    let control = timings.control.summary();
+    println!("\n  timing (this machine, lockstep: run time of each cycle, wall clock):");
+    for (name, v) in [("perception cycle (64x64, 2-3 objects)", perception), ("control cycle (IK + Ruckig + IPC)", control)] {
         println!(
-            "  {name:<38} median {:>8.1} us  p99 {:>8.1} us  max {:>8.1} us  ({} cycles)",
-            v["median"].as_f64().unwrap_or(f64::NAN) * 1e6,
-            v["p99"].as_f64().unwrap_or(f64::NAN) * 1e6,
-            v["max"].as_f64().unwrap_or(f64::NAN) * 1e6,
-            v["count"]
+            "  {name:<38} median {:>8.1} us  p99 {:>8.1} us  p99.9 {:>8.1} us  max {:>8.1} us  ({} cycles)",
+            v.median as f64 / 1e3,
+            v.p99 as f64 / 1e3,
+            v.p999 as f64 / 1e3,
+            v.max as f64 / 1e3,
+            v.count
         );
     }
-    let not_built = [
-        "the runtime process over iceoryx2",
-        "hil-sim run (real-time and lockstep clocks over IPC)",
-        "fault tests over IPC",
-    ];
-    println!("\nnot built yet: {}", not_built.join(", "));
+    println!("  real-time figures (start jitter, overruns, frame-to-command latency): `cargo bench -p hil-sim --bench realtime`, docs/closed-loop.md");
     let report = json!({
-        "complete": false,
-        "not_built": not_built,
+        "complete": true,
+        "transport": "iceoryx2, lockstep",
         "model": o.model.display().to_string(),
         "tasks": tasks,
         "success": success,
         "trials": trials,
-        "timing": {"perception_cycle_s": perception, "control_cycle_s": control},
+        "runtime_status": status.map(|s| json!({"control_cycles": s.control_cycles, "perception_cycles": s.perception_cycles,
+            "rejected_frames": s.faults.rejected_frames, "rejected_tasks": s.faults.rejected_tasks,
+            "unreachable_goals": s.faults.unreachable_goals, "frame_timeouts": s.faults.frame_timeouts})),
+        "timing": {"perception_cycle_ns": perception, "control_cycle_ns": control},
     });
     let path = o.out.join("report.json");
     let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;

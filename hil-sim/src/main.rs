@@ -1,6 +1,7 @@
 //! `hil-sim`: the simulator's command line.
 //!
-//! - `demo`: the main job (explain-n-repeat; partial until the closed loop lands);
+//! - `demo`: the main job (explain-n-repeat over iceoryx2 in lockstep);
+//! - `run`: the simulated arm and camera against a `runtime` process;
 //! - `dataset blocksworld`: the BlocksWorld training set;
 //! - `demos repetitive|chained|robot`: demonstration sets with ground truth;
 //! - `inspect PATH`: what a dataset or demo set holds;
@@ -33,11 +34,17 @@ enum Command {
         #[arg(long, default_value_t = 20)]
         trials: usize,
     },
-    /// Repeat the robot tasks in the simulator (lockstep, in one process) with a trained robot model.
-    Repeat {
-        /// The robot model's artifact, with its pose regressor.
-        #[arg(long, default_value = hil_sim::demo::SHIPPED_ROBOT_MODEL)]
-        model: PathBuf,
+    /// The simulated arm and camera over iceoryx2, in lockstep, repeating the robot
+    /// tasks against a runtime started with `runtime --clock lockstep` on the same
+    /// prefix (or, with `--in-process`, the runtime's cycles on a thread of this one).
+    Run {
+        /// iceoryx2 service prefix (the runtime's `services.prefix`).
+        #[arg(long, default_value = "xnr")]
+        prefix: String,
+        /// Start the runtime's cycles in this process on this model instead of
+        /// connecting to a runtime process.
+        #[arg(long)]
+        in_process: Option<PathBuf>,
         /// Trials per task.
         #[arg(long, default_value_t = 20)]
         trials: usize,
@@ -113,11 +120,21 @@ fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, String> {
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Demo { out, model, trials } => hil_sim::demo::run(&hil_sim::demo::Options { out, model, trials }),
-        Command::Repeat { model, trials, seed } => {
-            let mut r = hil_sim::repeat::Repeater::new(hil_sim::repeat::load_model(&model)?)?;
-            let (_, rates) = hil_sim::repeat::run_trials(&mut r, trials, seed, |t| {
+        Command::Run { prefix, in_process, trials, seed } => {
+            let config = hil_sim::closed_loop::lockstep_config(&prefix);
+            let _runtime = match in_process {
+                Some(m) => Some(hil_sim::closed_loop::RuntimeThread::start(&config, hil_sim::repeat::load_model(&m)?, 16)?),
+                None => None,
+            };
+            let arm = config.arm()?;
+            let first = hil_sim::closed_loop::trial_setup(&arm, "on", 5000, seed)?;
+            let mut hil = hil_sim::hil::Hil::new(&config, first.scene, first.q0).map_err(|e| e.to_string())?;
+            println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
+            hil.reconnect(600, std::time::Duration::from_millis(100))
+                .map_err(|e| format!("{e} (is `runtime --clock lockstep --prefix {prefix}` running?)"))?;
+            let (_, rates) = hil_sim::closed_loop::run_trials(&mut hil, trials, seed, |t| {
                 println!(
-                    "{:<7} stream {} success {:<5} control {:<11} {:.2} s {} commands{}",
+                    "{:<7} stream {} success {:<5} {:<32} {:.2} s {} commands{}",
                     t.task,
                     t.stream,
                     t.success,
