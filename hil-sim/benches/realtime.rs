@@ -43,8 +43,7 @@ fn main() {
         .and_then(|i| args.get(i + 1))
         .and_then(|s| s.parse().ok())
         .unwrap_or(60.0);
-    let mut config = Config::default();
-    config.clock = ClockMode::RealTime;
+    let mut config = Config { clock: ClockMode::RealTime, ..Config::default() };
     config.services.prefix = format!("xnr-bench-{}", std::process::id());
     config.realtime.lock_memory = false;
     let model = load_model(std::path::Path::new(hil_sim::demo::SHIPPED_ROBOT_MODEL)).expect("the shipped model");
@@ -53,10 +52,7 @@ fn main() {
     let setups: Vec<(TrialSetup, &str)> = (0..windows)
         .map(|w| {
             let (task, _) = TASKS[w % 3];
-            (0..)
-                .find_map(|k| trial_setup(&arm, task, 6000 + 10 * w as u64 + k, 0).ok())
-                .map(|s| (s, task))
-                .unwrap()
+            (0..).find_map(|k| trial_setup(&arm, task, 6000 + 10 * w as u64 + k, 0).ok()).map(|s| (s, task)).unwrap()
         })
         .collect();
 
@@ -190,7 +186,12 @@ fn main() {
             }
         }
         seq += 1;
-        let st = JointState { stamp: Stamp::new(seq, now), position: sim.position(), velocity: sim.velocity(), effort: [0.0; 7] };
+        let st = JointState {
+            stamp: Stamp::new(seq, now),
+            position: sim.position(),
+            velocity: sim.velocity(),
+            effort: [0.0; 7],
+        };
         send(&joints, &st).unwrap();
     }
     bar.finish_and_clear();
@@ -210,7 +211,10 @@ fn main() {
             ms(s.max)
         );
     };
-    println!("\nreal-time closed loop, {seconds} s, this machine ({} CPUs)", std::thread::available_parallelism().map_or(0, |n| n.get()));
+    println!(
+        "\nreal-time closed loop, {seconds} s, this machine ({} CPUs)",
+        std::thread::available_parallelism().map_or(0, |n| n.get())
+    );
     println!("{:<34} {:>8} {:>9} {:>9} {:>9} {:>9}", "(ms)", "count", "median", "p99", "p99.9", "max");
     let rows = [
         ("control cycle run time", t.control.summary()),

@@ -52,8 +52,7 @@ pub fn trial_setup(arm: &Arm<7>, task: &str, stream: u64, seed: u64) -> Result<T
 
 /// A lockstep configuration on services under `prefix` (tests use a unique one).
 pub fn lockstep_config(prefix: &str) -> Config {
-    let mut c = Config::default();
-    c.clock = ClockMode::Lockstep;
+    let mut c = Config { clock: ClockMode::Lockstep, ..Config::default() };
     c.services.prefix = prefix.into();
     c.realtime.lock_memory = false;
     c
@@ -171,8 +170,10 @@ pub fn repeat_over_ipc(
     let k = setup.target;
     settle(&mut hil.scene, k);
     hil.held = None;
-    let r = hil.scene.objects.iter().position(|o| o.id == 2).ok_or_else(|| HilError::BadCommand("no referent".into()))?;
-    let labels = Labeller::new(&LabelConfig::default(), Domain::Robot).label(&hil.scene.objects[k], &hil.scene.objects[r]);
+    let r =
+        hil.scene.objects.iter().position(|o| o.id == 2).ok_or_else(|| HilError::BadCommand("no referent".into()))?;
+    let labels =
+        Labeller::new(&LabelConfig::default(), Domain::Robot).label(&hil.scene.objects[k], &hil.scene.objects[r]);
     out.success = labels.get(relation.group()) == Some(relation);
     if !out.success {
         out.failure = Some(format!(

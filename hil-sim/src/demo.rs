@@ -15,11 +15,11 @@ use std::path::PathBuf;
 use serde_json::json;
 use shared::Instruction;
 
+use crate::closed_loop::{RuntimeThread, lockstep_config, run_trials, trial_setup};
 use crate::demos::{SetKind, record_one};
+use crate::hil::Hil;
 use crate::image_io::Canvas;
 use crate::labeller::LabelConfig;
-use crate::closed_loop::{RuntimeThread, lockstep_config, run_trials, trial_setup};
-use crate::hil::Hil;
 use crate::repeat::{TASKS, load_model};
 use crate::scene::{Domain, Scene};
 
@@ -44,7 +44,6 @@ pub struct Options {
     /// Repeat trials per task.
     pub trials: usize,
 }
-
 
 /// Runs the demo.
 pub fn run(o: &Options) -> Result<(), String> {
@@ -171,7 +170,9 @@ pub fn run(o: &Options) -> Result<(), String> {
     let perception = timings.perception.summary();
     let control = timings.control.summary();
     println!("\n  timing (this machine, lockstep: run time of each cycle, wall clock):");
-    for (name, v) in [("perception cycle (64x64, 2-3 objects)", perception), ("control cycle (IK + Ruckig + IPC)", control)] {
+    for (name, v) in
+        [("perception cycle (64x64, 2-3 objects)", perception), ("control cycle (IK + Ruckig + IPC)", control)]
+    {
         println!(
             "  {name:<38} median {:>8.1} us  p99 {:>8.1} us  p99.9 {:>8.1} us  max {:>8.1} us  ({} cycles)",
             v.median as f64 / 1e3,
@@ -181,7 +182,9 @@ pub fn run(o: &Options) -> Result<(), String> {
             v.count
         );
     }
-    println!("  real-time figures (start jitter, overruns, frame-to-command latency): `cargo bench -p hil-sim --bench realtime`, docs/closed-loop.md");
+    println!(
+        "  real-time figures (start jitter, overruns, frame-to-command latency): `cargo bench -p hil-sim --bench realtime`, docs/closed-loop.md"
+    );
     let report = json!({
         "complete": true,
         "transport": "iceoryx2, lockstep",

@@ -16,11 +16,11 @@ use std::time::{Duration, Instant};
 use kinematics::{Arm, JointVector};
 use runtime::config::Config;
 use runtime::ipc::{IpcError, IpcNode, SimPorts, node, send, send_frame};
+use shared::Attributes;
 use shared::messages::{
     BACKGROUND_ID, CameraFrame, Explanation, JointCommand, JointState, Message, ObjectEntry, RuntimeStatus, Stamp,
     TaskRequest,
 };
-use shared::Attributes;
 
 use crate::arm_sim::{LimitChecker, SimArm, Violation};
 use crate::camera::Camera;

@@ -123,7 +123,9 @@ fn run(cli: Cli) -> Result<(), String> {
         Command::Run { prefix, in_process, trials, seed } => {
             let config = hil_sim::closed_loop::lockstep_config(&prefix);
             let _runtime = match in_process {
-                Some(m) => Some(hil_sim::closed_loop::RuntimeThread::start(&config, hil_sim::repeat::load_model(&m)?, 16)?),
+                Some(m) => {
+                    Some(hil_sim::closed_loop::RuntimeThread::start(&config, hil_sim::repeat::load_model(&m)?, 16)?)
+                }
                 None => None,
             };
             let arm = config.arm()?;

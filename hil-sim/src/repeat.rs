@@ -94,4 +94,3 @@ pub fn load_model(path: &std::path::Path) -> Result<Model<SIDE, GROUPS>, String>
     }
     Ok(m)
 }
-

@@ -1,6 +1,6 @@
-//! The README's first command: `hil-sim demo` runs with the shipped robot model,
-//! explains a demo per task, repeats the tasks, says what is not built yet, and writes
-//! a report that parses with the keys.
+//! The README's first command: `hil-sim demo` runs with the shipped robot model over
+//! iceoryx2, explains a demo per task, repeats the tasks, and writes a report that
+//! parses with the keys.
 
 use std::process::Command;
 
@@ -14,10 +14,10 @@ fn demo_runs_and_writes_its_report() {
         .unwrap();
     let stdout = String::from_utf8_lossy(&run.stdout);
     assert!(run.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&run.stderr));
-    assert!(stdout.contains("not built yet"), "the demo says what it is not: {stdout}");
+    assert!(stdout.contains("iceoryx2"), "the demo says how it runs: {stdout}");
     let report: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
-    assert_eq!(report["complete"], false);
+    assert_eq!(report["complete"], true);
     for task in ["on", "facing", "in"] {
         let rate = report["success"][task].as_f64().unwrap_or(-1.0);
         assert!((0.0..=1.0).contains(&rate), "{task}: {report}");
@@ -28,7 +28,11 @@ fn demo_runs_and_writes_its_report() {
     // The trained model repeats most trials (a random one would place objects anywhere).
     let ok = report["trials"].as_array().unwrap().iter().filter(|t| t["success"] == true).count();
     assert!(ok >= 3, "{ok} of 6 trials succeeded: {report}");
-    assert!(report["timing"]["control_cycle_s"]["median"].as_f64().unwrap() > 0.0);
+    assert!(report["timing"]["control_cycle_ns"]["median"].as_u64().unwrap() > 0);
+    // The runtime on the other end of the services ran the cycles the report counts.
+    let cycles = report["runtime_status"]["control_cycles"].as_u64().unwrap();
+    assert!(cycles > 1000, "{report}");
+    assert_eq!(report["runtime_status"]["rejected_frames"], 0);
     std::fs::remove_dir_all(&out).ok();
 }
 

@@ -282,7 +282,10 @@ impl Config {
         positive("limits.rotation_tolerance", self.limits.rotation_tolerance)?;
         positive("limits.stall_time", self.limits.stall_time)?;
         if !(self.limits.velocity_scale > 0.0 && self.limits.velocity_scale <= 1.0) {
-            return Err(ConfigError::Invalid("limits.velocity_scale", format!("{} is not in (0, 1]", self.limits.velocity_scale)));
+            return Err(ConfigError::Invalid(
+                "limits.velocity_scale",
+                format!("{} is not in (0, 1]", self.limits.velocity_scale),
+            ));
         }
         if self.timeouts.frame_ms == 0 {
             return Err(ConfigError::Invalid("timeouts.frame_ms", "0 is not > 0".into()));
@@ -290,7 +293,10 @@ impl Config {
         if self.timeouts.joint_state_ms == 0 {
             return Err(ConfigError::Invalid("timeouts.joint_state_ms", "0 is not > 0".into()));
         }
-        for (key, p) in [("realtime.control_priority", self.realtime.control_priority), ("realtime.perception_priority", self.realtime.perception_priority)] {
+        for (key, p) in [
+            ("realtime.control_priority", self.realtime.control_priority),
+            ("realtime.perception_priority", self.realtime.perception_priority),
+        ] {
             if !(0..=99).contains(&p) {
                 return Err(ConfigError::Invalid(key, format!("{p} is not in 0..=99")));
             }
@@ -378,7 +384,11 @@ mod tests {
 
     #[test]
     fn values_reach_the_control_cycle() {
-        let c = Config::parse("[rates]\ncontrol_hz = 500.0\n[limits]\nmax_jerk = 20.0\nvelocity_scale = 0.5\n", Path::new("x.toml")).unwrap();
+        let c = Config::parse(
+            "[rates]\ncontrol_hz = 500.0\n[limits]\nmax_jerk = 20.0\nvelocity_scale = 0.5\n",
+            Path::new("x.toml"),
+        )
+        .unwrap();
         let arm = c.arm().unwrap();
         let cc = c.control(&arm);
         assert_eq!(cc.dt, 2e-3);

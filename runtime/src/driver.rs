@@ -12,8 +12,8 @@
 //! Timing series are fixed-size rings allocated at start-up, so recording allocates
 //! nothing on the cycle.
 
-use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Barrier;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, Message, RuntimeStatus, TaskRequest};
 
@@ -198,8 +198,7 @@ pub fn run<const SIDE: usize, const G: usize>(
     let frame_timeout_ns = config.timeouts.frame_ms * 1_000_000;
     let joint_timeout_ns = config.timeouts.joint_state_ms * 1_000_000;
     let mut perception = PerceptionSide::new(model, frame_timeout_ns);
-    let mut control =
-        ControlSide::new(Controller::new(arm, cc, [0.0; 7]), dt_ns, frame_timeout_ns, joint_timeout_ns);
+    let mut control = ControlSide::new(Controller::new(arm, cc, [0.0; 7]), dt_ns, frame_timeout_ns, joint_timeout_ns);
     let link = Link::default();
     let status_every = ((config.rates.control_hz / config.rates.status_hz).round() as u64).max(1);
     match config.clock {
@@ -298,7 +297,8 @@ fn real_time<const SIDE: usize, const G: usize>(
                 let opened = (|| {
                     let node = ipc::node("runtime-control")?;
                     let s = &config.services;
-                    let joints = ipc::Inbox::new(ipc::subscriber::<JointState>(&node, &config.service_name(&s.joint_state))?);
+                    let joints =
+                        ipc::Inbox::new(ipc::subscriber::<JointState>(&node, &config.service_name(&s.joint_state))?);
                     let commands = ipc::publisher::<JointCommand>(&node, &config.service_name(&s.command))?;
                     let status = ipc::publisher::<RuntimeStatus>(&node, &config.service_name(&s.status))?;
                     Ok::<_, IpcError>((node, joints, commands, status))
@@ -350,10 +350,9 @@ fn real_time<const SIDE: usize, const G: usize>(
             .name("perception".into())
             .spawn_scoped(scope, || -> Result<Timings, RunError> {
                 let _stop = StopOnExit(stop);
-                for a in [
-                    rt::set_fifo("perception", rtc.perception_priority),
-                    rt::pin("perception", rtc.perception_cpu),
-                ] {
+                for a in
+                    [rt::set_fifo("perception", rtc.perception_priority), rt::pin("perception", rtc.perception_cpu)]
+                {
                     if let Some(l) = a.line() {
                         eprintln!("{l}");
                     }
@@ -361,7 +360,10 @@ fn real_time<const SIDE: usize, const G: usize>(
                 let opened = (|| {
                     let node = ipc::node("runtime-perception")?;
                     let s = &config.services;
-                    let frames = ipc::Inbox::new(ipc::subscriber::<CameraFrame<SIDE, SIDE>>(&node, &config.service_name(&s.camera))?);
+                    let frames = ipc::Inbox::new(ipc::subscriber::<CameraFrame<SIDE, SIDE>>(
+                        &node,
+                        &config.service_name(&s.camera),
+                    )?);
                     let tasks = ipc::Inbox::new(ipc::subscriber::<TaskRequest>(&node, &config.service_name(&s.task))?);
                     let explanations = ipc::publisher::<Explanation>(&node, &config.service_name(&s.explanation))?;
                     Ok::<_, IpcError>((node, frames, tasks, explanations))

@@ -131,6 +131,9 @@ pub fn send_frame<const W: usize, const H: usize>(
     Ok(())
 }
 
+/// A received sample (the payload stays in shared memory until it is dropped).
+pub type Received<T> = Sample<ipc::Service, T, ()>;
+
 /// A subscriber that notices when its samples start coming from another publisher.
 pub struct Inbox<T: Debug + ZeroCopySend + 'static> {
     sub: Sub<T>,
@@ -144,7 +147,7 @@ impl<T: Debug + ZeroCopySend + 'static> Inbox<T> {
     }
 
     /// The next sample, and whether its publisher differs from the previous sample's.
-    pub fn receive(&mut self) -> Result<Option<(Sample<ipc::Service, T, ()>, bool)>, IpcError> {
+    pub fn receive(&mut self) -> Result<Option<(Received<T>, bool)>, IpcError> {
         match self.sub.receive().map_err(|e| err("receive")(&e))? {
             None => Ok(None),
             Some(s) => {

@@ -70,7 +70,8 @@ fn report(t: &Timings) {
 }
 
 fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>) -> Result<Timings, String> {
-    let model = Model::<SIDE, G>::load(art, Isa::detect()).map_err(|e| format!("{}: {e}", config.model.artifact.display()))?;
+    let model =
+        Model::<SIDE, G>::load(art, Isa::detect()).map_err(|e| format!("{}: {e}", config.model.artifact.display()))?;
     if !model.has_pose() {
         eprintln!("warning: {} has no pose regressor: task requests will be refused", config.model.artifact.display());
     }

@@ -11,8 +11,8 @@ use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use shared::messages::{
-    CameraFrame, Explanation, FaultCode, JointCommand, JointState, Message, MessageError, ObjectTable,
-    PairExplanation, PlanStep, RuntimeMode, RuntimeStatus, Stamp, TaskRequest, MAX_PAIRS, MAX_PLAN_STEPS,
+    CameraFrame, Explanation, FaultCode, JointCommand, JointState, MAX_PAIRS, MAX_PLAN_STEPS, Message, MessageError,
+    ObjectTable, PairExplanation, PlanStep, RuntimeMode, RuntimeStatus, Stamp, TaskRequest,
 };
 use shared::{Attributes, Relation};
 
@@ -99,7 +99,9 @@ impl std::fmt::Display for TaskError {
         match self {
             TaskError::Message(e) => write!(f, "task request rejected: {e}"),
             TaskError::NoFrame => write!(f, "task request before any frame was accepted"),
-            TaskError::Ambiguous { role, matches } => write!(f, "the {role} matches {matches} objects in view, not one"),
+            TaskError::Ambiguous { role, matches } => {
+                write!(f, "the {role} matches {matches} objects in view, not one")
+            }
             TaskError::NoRelation => write!(f, "the instruction names no relation this model knows"),
             TaskError::NoGoal => write!(f, "the pose regressor gave no finite goal"),
         }

@@ -61,9 +61,12 @@ pub fn pin(thread: &str, cpu: i32) -> Applied {
     if cpu < 0 {
         return Applied::Skipped;
     }
+    if cpu as usize >= libc::CPU_SETSIZE as usize {
+        return Applied::Refused(format!("CPU {cpu} is beyond the {} a CPU set holds", libc::CPU_SETSIZE));
+    }
     // SAFETY: an all-zero cpu_set_t is the empty set; CPU_SET writes inside it.
     let mut set: libc::cpu_set_t = unsafe { std::mem::zeroed() };
-    // SAFETY: as above; the index is checked by CPU_SET against the set's size.
+    // SAFETY: as above; the index is below CPU_SETSIZE (checked above).
     unsafe { libc::CPU_SET(cpu as usize, &mut set) };
     // SAFETY: `set` is a valid cpu_set_t of the size passed; pid 0 is the calling thread.
     if unsafe { libc::sched_setaffinity(0, std::mem::size_of::<libc::cpu_set_t>(), &set) } == 0 {
@@ -82,9 +85,13 @@ mod tests {
         assert_eq!(lock_memory(false), Applied::Skipped);
         assert_eq!(set_fifo("control", 0), Applied::Skipped);
         assert_eq!(pin("control", -1), Applied::Skipped);
-        // Pinning to CPU 0 is allowed to any process; a CPU that does not exist is not.
+        // Pinning to the CPU the thread runs on is allowed to any process; a CPU that
+        // does not exist is not.
         std::thread::spawn(|| {
-            assert!(matches!(pin("test", 0), Applied::Done(_)));
+            // SAFETY: sched_getcpu has no preconditions.
+            let here = unsafe { libc::sched_getcpu() };
+            assert!(matches!(pin("test", here), Applied::Done(_)));
+            assert!(matches!(pin("test", 1023), Applied::Refused(_)));
             assert!(matches!(pin("test", 4095), Applied::Refused(_)));
         })
         .join()
