@@ -22,6 +22,7 @@ pub mod inspect;
 pub mod labeller;
 pub mod placement;
 pub mod random;
+pub mod realtime;
 pub mod renderer;
 pub mod repeat;
 pub mod scene;

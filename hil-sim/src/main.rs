@@ -34,13 +34,20 @@ enum Command {
         #[arg(long, default_value_t = 20)]
         trials: usize,
     },
-    /// The simulated arm and camera over iceoryx2, in lockstep, repeating the robot
-    /// tasks against a runtime started with `runtime --clock lockstep` on the same
-    /// prefix (or, with `--in-process`, the runtime's cycles on a thread of this one).
+    /// The simulated arm and camera over iceoryx2, repeating the robot tasks against a
+    /// runtime started with the same `--clock` on the same prefix (or, with
+    /// `--in-process`, the runtime's cycles on a thread of this one).
     Run {
         /// iceoryx2 service prefix (the runtime's `services.prefix`).
         #[arg(long, default_value = "xnr")]
         prefix: String,
+        /// "lockstep" (the simulator paces the runtime; trials with success) or
+        /// "real-time" (wall clock, for timing; a new trial every 5 s).
+        #[arg(long, default_value = "lockstep")]
+        clock: String,
+        /// Wall-clock seconds of a real-time run.
+        #[arg(long, default_value_t = 60.0)]
+        seconds: f64,
         /// Start the runtime's cycles in this process on this model instead of
         /// connecting to a runtime process.
         #[arg(long)]
@@ -117,10 +124,61 @@ fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, String> {
     }
 }
 
+fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Result<(), String> {
+    let mut config = hil_sim::closed_loop::lockstep_config(prefix);
+    config.clock = runtime::config::ClockMode::RealTime;
+    let setups = hil_sim::realtime::setups(&config, seconds)?;
+    let mut rt = match in_process {
+        Some(m) => {
+            Some(hil_sim::closed_loop::RuntimeThread::start(&config, hil_sim::repeat::load_model(&m)?, 200_000)?)
+        }
+        None => None,
+    };
+    println!("hil-sim run: real time on services {prefix}/* for {seconds} s (runtime: `runtime --prefix {prefix}`)");
+    let r = hil_sim::realtime::run(&config, seconds, &setups)?;
+    println!(
+        "{} trials, {} commands received and checked, {} limit violations{}",
+        r.trials,
+        r.commands,
+        r.violations,
+        r.first_violation.map(|v| format!(" (first: {v})")).unwrap_or_default()
+    );
+    if let Some(t) = rt.as_mut().map(|t| t.stop_and_join()).transpose()? {
+        for (name, s) in [
+            ("control cycle", t.control.summary()),
+            ("control start jitter", t.control_jitter.summary()),
+            ("perception cycle", t.perception.summary()),
+            ("frame to command", t.frame_to_command.summary()),
+        ] {
+            println!(
+                "{name:<22} n={:7} median {:.3} p99 {:.3} p99.9 {:.3} max {:.3} ms",
+                s.count,
+                s.median as f64 / 1e6,
+                s.p99 as f64 / 1e6,
+                s.p999 as f64 / 1e6,
+                s.max as f64 / 1e6
+            );
+        }
+        println!("overruns: control {}, perception {}", t.control_overruns, t.perception_overruns);
+    } else {
+        println!("the runtime's timing figures are in its exit report (stop it with Ctrl-C)");
+    }
+    if r.violations > 0 {
+        return Err(format!("{} commands broke a limit", r.violations));
+    }
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Demo { out, model, trials } => hil_sim::demo::run(&hil_sim::demo::Options { out, model, trials }),
-        Command::Run { prefix, in_process, trials, seed } => {
+        Command::Run { prefix, clock, seconds, in_process, trials, seed } => {
+            if clock == "real-time" {
+                return run_real_time(&prefix, seconds, in_process);
+            }
+            if clock != "lockstep" {
+                return Err(format!("--clock {clock:?}: expected \"lockstep\" or \"real-time\""));
+            }
             let config = hil_sim::closed_loop::lockstep_config(&prefix);
             let _runtime = match in_process {
                 Some(m) => {

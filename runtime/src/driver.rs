@@ -282,6 +282,7 @@ fn real_time<const SIDE: usize, const G: usize>(
     status_every: u64,
 ) -> Result<Timings, RunError> {
     let barrier = Barrier::new(3);
+    let ended = Barrier::new(3);
     let rtc = &config.realtime;
     let camera_period_ns = (1e9 / config.rates.perception_hz) as u64;
     std::thread::scope(|scope| {
@@ -308,42 +309,57 @@ fn real_time<const SIDE: usize, const G: usize>(
                 // leave the other threads waiting.
                 barrier.wait();
                 barrier.wait();
-                let (_node, mut joints, commands, status) = opened?;
-                let period = control.dt_ns();
-                let mut next = monotonic_ns() + period;
-                let mut cycles = 0u64;
-                while !stop.load(Ordering::Relaxed) {
-                    sleep_until(next);
-                    let start = monotonic_ns();
-                    t.control_jitter.push(start.saturating_sub(next));
-                    while let Some((state, new)) = joints.receive()? {
-                        let _ = control.on_joint_state(link, &state, new, start);
+                let (_node, mut joints, commands, status) = match opened {
+                    Ok(p) => p,
+                    Err(e) => {
+                        stop.store(true, Ordering::Relaxed);
+                        ended.wait();
+                        ended.wait();
+                        return Err(e.into());
                     }
-                    if let Some(cmd) = control.cycle(link, start) {
-                        send(&commands, &cmd)?;
-                        if let Some(stamp) = control.new_frame(link) {
-                            t.frame_to_command.push(monotonic_ns().saturating_sub(stamp));
+                };
+                let r = (|| -> Result<(), RunError> {
+                    let period = control.dt_ns();
+                    let mut next = monotonic_ns() + period;
+                    let mut cycles = 0u64;
+                    while !stop.load(Ordering::Relaxed) {
+                        sleep_until(next);
+                        let start = monotonic_ns();
+                        t.control_jitter.push(start.saturating_sub(next));
+                        while let Some((state, new)) = joints.receive()? {
+                            let _ = control.on_joint_state(link, &state, new, start);
+                        }
+                        if let Some(cmd) = control.cycle(link, start) {
+                            send(&commands, &cmd)?;
+                            if let Some(stamp) = control.new_frame(link) {
+                                t.frame_to_command.push(monotonic_ns().saturating_sub(stamp));
+                            }
+                        }
+                        cycles += 1;
+                        if cycles == STEADY_AFTER {
+                            (hooks.steady)();
+                        }
+                        if cycles.is_multiple_of(status_every) {
+                            send(&status, &control.status(link, start))?;
+                        }
+                        let end = monotonic_ns();
+                        t.control.push(end - start);
+                        next += period;
+                        if end > next {
+                            // Overran: count it and skip the deadlines already missed
+                            // rather than running them back to back.
+                            control.note_overrun();
+                            t.control_overruns += 1;
+                            next = end + period - (end - next) % period;
                         }
                     }
-                    cycles += 1;
-                    if cycles == STEADY_AFTER {
-                        (hooks.steady)();
-                    }
-                    if cycles.is_multiple_of(status_every) {
-                        send(&status, &control.status(link, start))?;
-                    }
-                    let end = monotonic_ns();
-                    t.control.push(end - start);
-                    next += period;
-                    if end > next {
-                        // Overran: count it and skip the deadlines already missed
-                        // rather than running them back to back.
-                        control.note_overrun();
-                        t.control_overruns += 1;
-                        next = end + period - (end - next) % period;
-                    }
-                }
-                Ok(t)
+                    Ok(())
+                })();
+                // Stopped: the steady-state count is read before the ports are dropped.
+                stop.store(true, Ordering::Relaxed);
+                ended.wait();
+                ended.wait();
+                r.map(|()| t)
             })
             .map_err(|e| RunError::Setup(format!("spawning the control thread: {e}")))?;
         let perception_thread = std::thread::Builder::new()
@@ -371,51 +387,62 @@ fn real_time<const SIDE: usize, const G: usize>(
                 let mut t = Timings::new(record);
                 barrier.wait();
                 barrier.wait();
-                let (_node, mut frames, mut tasks, explanations) = opened?;
-                while !stop.load(Ordering::Relaxed) {
-                    // The newest frame only; a new publisher anywhere in the backlog
-                    // still restarts the stream.
-                    let mut newest = None;
-                    let mut restarted = false;
-                    while let Some((f, new)) = frames.receive()? {
-                        restarted |= new;
-                        newest = Some(f);
+                let (_node, mut frames, mut tasks, explanations) = match opened {
+                    Ok(p) => p,
+                    Err(e) => {
+                        stop.store(true, Ordering::Relaxed);
+                        ended.wait();
+                        ended.wait();
+                        return Err(e.into());
                     }
-                    let mut worked = false;
-                    if let Some(f) = newest {
-                        let t0 = monotonic_ns();
-                        if let Ok(e) = perception.on_frame(link, &f, restarted, t0) {
-                            send(&explanations, e)?;
+                };
+                let r = (|| -> Result<(), RunError> {
+                    while !stop.load(Ordering::Relaxed) {
+                        // The newest frame only; a new publisher anywhere in the backlog
+                        // still restarts the stream.
+                        let mut newest = None;
+                        let mut restarted = false;
+                        while let Some((f, new)) = frames.receive()? {
+                            restarted |= new;
+                            newest = Some(f);
                         }
-                        let d = monotonic_ns() - t0;
-                        t.perception.push(d);
-                        if d > camera_period_ns {
-                            link.note_perception_overrun();
-                            t.perception_overruns += 1;
+                        let mut worked = false;
+                        if let Some(f) = newest {
+                            let t0 = monotonic_ns();
+                            if let Ok(e) = perception.on_frame(link, &f, restarted, t0) {
+                                send(&explanations, e)?;
+                            }
+                            let d = monotonic_ns() - t0;
+                            t.perception.push(d);
+                            if d > camera_period_ns {
+                                link.note_perception_overrun();
+                                t.perception_overruns += 1;
+                            }
+                            worked = true;
                         }
-                        worked = true;
+                        while let Some((task, _)) = tasks.receive()? {
+                            let _ = perception.on_task(link, &task);
+                            worked = true;
+                        }
+                        if !worked {
+                            std::thread::sleep(std::time::Duration::from_micros(250));
+                        }
                     }
-                    while let Some((task, _)) = tasks.receive()? {
-                        let _ = perception.on_task(link, &task);
-                        worked = true;
-                    }
-                    if !worked {
-                        std::thread::sleep(std::time::Duration::from_micros(250));
-                    }
-                }
-                Ok(t)
+                    Ok(())
+                })();
+                stop.store(true, Ordering::Relaxed);
+                ended.wait();
+                ended.wait();
+                r.map(|()| t)
             })
             .map_err(|e| RunError::Setup(format!("spawning the perception thread: {e}")))?;
         barrier.wait();
         (hooks.ready)();
         barrier.wait();
-        while !stop.load(Ordering::Relaxed) {
-            std::thread::sleep(std::time::Duration::from_millis(1));
-        }
-        // The threads see `stop` within one of their periods; give them those before
-        // counting shutdown as over.
-        std::thread::sleep(std::time::Duration::from_millis(5));
+        // Both threads have left their loops (and hold their ports) between the two waits.
+        ended.wait();
         (hooks.stopping)();
+        ended.wait();
         let c = control_thread.join().map_err(|_| RunError::Setup("the control thread panicked".into()))??;
         let p = perception_thread.join().map_err(|_| RunError::Setup("the perception thread panicked".into()))??;
         Ok(Timings {

@@ -224,3 +224,18 @@ fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
     assert!(trial.commands > 0);
     runtime.stop_and_join().unwrap();
 }
+
+#[test]
+fn the_real_time_clocks_run_over_ipc_within_limits() {
+    // Wall clock: only what does not depend on this machine's timing is asserted.
+    let mut config = lockstep_config(&prefix("real-time"));
+    config.clock = runtime::config::ClockMode::RealTime;
+    let mut runtime = RuntimeThread::start(&config, model(), 10_000).unwrap();
+    let setups = hil_sim::realtime::setups(&config, 2.0).unwrap();
+    let r = hil_sim::realtime::run(&config, 2.0, &setups).unwrap();
+    let t = runtime.stop_and_join().unwrap();
+    assert_eq!(r.violations, 0, "{:?}", r.first_violation);
+    assert!(r.commands > 500, "{r:?}");
+    assert!(t.control.len() > 500 && t.perception.len() > 10, "{} {}", t.control.len(), t.perception.len());
+    assert!(!t.frame_to_command.is_empty(), "commands followed explained frames");
+}

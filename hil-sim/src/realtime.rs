@@ -1,0 +1,209 @@
+//! The simulator in real time (wall clock), over the same iceoryx2 services: an arm
+//! thread at the control rate (publishes joint state, applies the newest command
+//! through the actuator lag, checks every command against the limits) and a camera
+//! thread rendering the world at the camera rate, both on absolute deadlines. Every
+//! 5 s the world restarts with the next trial (new arm and camera streams, so the
+//! runtime re-synchronises) and its task is requested 0.3 s in. Used by `hil-sim run
+//! --clock real-time` and the real-time bench; the timing figures are the runtime's.
+
+use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::{Arc, Mutex};
+
+use kinematics::JointVector;
+use runtime::clock::{monotonic_ns, sleep_until};
+use runtime::config::Config;
+use runtime::ipc::{self, Inbox, send, send_frame};
+use shared::messages::{CameraFrame, JointCommand, JointState, Stamp, TaskRequest};
+
+use crate::arm_sim::{LimitChecker, SimArm};
+use crate::camera::Camera;
+use crate::closed_loop::{TrialSetup, trial_setup};
+use crate::hil::fill_frame;
+use crate::renderer::{Image, Renderer};
+use crate::repeat::{SIDE, TASKS};
+use crate::scene::{Domain, Scene};
+
+struct World {
+    scene: Scene,
+    held: Option<usize>,
+}
+
+/// What the simulated arm saw.
+#[derive(Clone, Debug, Default)]
+pub struct RealTimeReport {
+    /// Commands received and checked.
+    pub commands: u64,
+    /// Commands that broke a limit.
+    pub violations: u64,
+    /// The first of them.
+    pub first_violation: Option<String>,
+    /// Trials (5 s windows) run.
+    pub trials: usize,
+}
+
+/// One trial setup per 5 s window of `seconds`, cycling through the tasks.
+pub fn setups(config: &Config, seconds: f64) -> Result<Vec<TrialSetup>, String> {
+    let arm = config.arm()?;
+    let windows = (seconds / 5.0).ceil().max(1.0) as usize;
+    (0..windows)
+        .map(|w| {
+            let (task, _) = TASKS[w % 3];
+            (0..20)
+                .find_map(|k| trial_setup(&arm, task, 6000 + 10 * w as u64 + k, 0).ok())
+                .ok_or_else(|| format!("no reachable {task} trial near stream {}", 6000 + 10 * w))
+        })
+        .collect()
+}
+
+/// Runs the simulated arm and camera for `seconds` of wall clock against whatever
+/// runtime serves `config`'s services.
+pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealTimeReport, String> {
+    if setups.is_empty() {
+        return Err("no trial to run".into());
+    }
+    let e = |x: ipc::IpcError| x.to_string();
+    let world = Arc::new(Mutex::new(World { scene: setups[0].scene.clone(), held: None }));
+    let generation = Arc::new(AtomicU64::new(0));
+    let sim_stop = Arc::new(AtomicBool::new(false));
+
+    // The camera: 30 Hz on absolute deadlines, a new publisher for each new world.
+    let camera = {
+        let (config, world, generation, stop) = (config.clone(), world.clone(), generation.clone(), sim_stop.clone());
+        std::thread::spawn(move || -> Result<(), String> {
+            let node = ipc::node("sim-camera").map_err(e)?;
+            let name = config.service_name(&config.services.camera);
+            let mut frames = ipc::publisher::<CameraFrame<SIDE, SIDE>>(&node, &name).map_err(e)?;
+            let cam = Camera::for_domain(Domain::Robot, SIDE, SIDE);
+            let mut renderer = Renderer::default();
+            let mut image = Image::new(SIDE, SIDE);
+            let mut frame = Box::new(CameraFrame::<SIDE, SIDE>::zeroed());
+            let period = (1e9 / config.rates.perception_hz) as u64;
+            let (mut seq, mut seen) = (0, 0);
+            let mut next = monotonic_ns();
+            while !stop.load(Ordering::Relaxed) {
+                sleep_until(next);
+                next += period;
+                let g = generation.load(Ordering::Acquire);
+                if g != seen {
+                    frames = ipc::publisher(&node, &name).map_err(e)?;
+                    seen = g;
+                    seq = 0;
+                }
+                let scene = world.lock().unwrap_or_else(|p| p.into_inner()).scene.clone();
+                renderer.render(&scene, &cam, &mut image);
+                seq += 1;
+                fill_frame(&mut frame, &scene, &image, &cam, Stamp::new(seq, monotonic_ns()));
+                send_frame(&frames, &frame).map_err(e)?;
+            }
+            Ok(())
+        })
+    };
+    let arm_side = arm_loop(config, seconds, setups, &world, &generation);
+    sim_stop.store(true, Ordering::Relaxed);
+    camera.join().map_err(|_| "the camera thread panicked".to_string())??;
+    arm_side
+}
+
+fn arm_loop(
+    config: &Config,
+    seconds: f64,
+    setups: &[TrialSetup],
+    world: &Mutex<World>,
+    generation: &AtomicU64,
+) -> Result<RealTimeReport, String> {
+    let arm = config.arm()?;
+    let e = |x: ipc::IpcError| x.to_string();
+
+    // The arm: 1 kHz, newest command applied through the actuator lag, every command
+    // checked against the limits.
+    let node = ipc::node("sim-arm").map_err(e)?;
+    let s = &config.services;
+    let joint_name = config.service_name(&s.joint_state);
+    let mut joints = ipc::publisher::<JointState>(&node, &joint_name).map_err(e)?;
+    let mut commands = Inbox::new(ipc::subscriber::<JointCommand>(&node, &config.service_name(&s.command)).map_err(e)?);
+    let tasks = ipc::publisher::<TaskRequest>(&node, &config.service_name(&s.task)).map_err(e)?;
+    let cc = config.control(&arm);
+    let mut violations = 0u64;
+    let mut commands_seen = 0u64;
+    let period = (1e9 / config.rates.control_hz).round() as u64;
+    let t_start = monotonic_ns();
+    let mut next = t_start;
+    let (mut seq, mut task_seq) = (0u64, 0u64);
+    let mut window = usize::MAX;
+    let mut sim = SimArm::new(&arm, setups[0].q0, 0.01);
+    let mut checker = LimitChecker::new(&arm, cc.max_acceleration, cc.max_jerk, cc.dt);
+    let mut last: Option<JointCommand> = None;
+    // After a restart of the arm stream, commands still queued for the old arm are
+    // ignored until the runtime's first command from the new arm's state, as a real
+    // driver ignores set points far from where it stands.
+    let mut synced = false;
+    let mut first_violation: Option<String> = None;
+    let bar = crate::dataset::progress(seconds as u64, "seconds");
+    loop {
+        sleep_until(next);
+        next += period;
+        let now = monotonic_ns();
+        let elapsed = (now - t_start) as f64 * 1e-9;
+        if elapsed >= seconds {
+            break;
+        }
+        bar.set_position(elapsed as u64);
+        let w = (elapsed / 5.0) as usize;
+        if w != window {
+            window = w;
+            let setup = &setups[w.min(setups.len() - 1)];
+            *world.lock().unwrap_or_else(|p| p.into_inner()) =
+                World { scene: setup.scene.clone(), held: Some(setup.target) };
+            sim = SimArm::new(&arm, setup.q0, 0.01);
+            checker = LimitChecker::new(&arm, cc.max_acceleration, cc.max_jerk, cc.dt);
+            joints = ipc::publisher(&node, &joint_name).map_err(e)?;
+            generation.fetch_add(1, Ordering::AcqRel);
+            seq = 0;
+            last = None;
+            synced = false;
+        }
+        // The task 0.3 s into each window, once the runtime has the new world in view.
+        if (elapsed - 5.0 * w as f64) >= 0.3 && task_seq <= w as u64 {
+            task_seq = w as u64 + 1;
+            let text = &setups[w.min(setups.len() - 1)].instruction;
+            let request = TaskRequest::new(Stamp::new(task_seq, now), text).map_err(|x| x.to_string())?;
+            send(&tasks, &request).map_err(e)?;
+        }
+        while let Some((c, _)) = commands.receive().map_err(e)? {
+            if !synced {
+                let here = sim.position();
+                synced = (0..7).all(|d| (c.position[d] - here[d]).abs() < 1e-9);
+                if !synced {
+                    continue;
+                }
+            }
+            last = Some(*c);
+            commands_seen += 1;
+            if let Err(v) = checker.check(&c.position, &c.velocity, &c.acceleration) {
+                violations += 1;
+                first_violation.get_or_insert_with(|| format!("window {w}: {v}"));
+            }
+        }
+        if let Some(c) = last {
+            sim.step(&c.position, period as f64 * 1e-9);
+        }
+        {
+            let mut wl = world.lock().unwrap_or_else(|p| p.into_inner());
+            if let Some(k) = wl.held {
+                let q = JointVector::<7>::from_column_slice(&sim.position());
+                let tool = arm.fk(&q);
+                crate::repeat::carry(&mut wl.scene.objects[k], &tool);
+            }
+        }
+        seq += 1;
+        let st = JointState {
+            stamp: Stamp::new(seq, now),
+            position: sim.position(),
+            velocity: sim.velocity(),
+            effort: [0.0; 7],
+        };
+        send(&joints, &st).map_err(e)?;
+    }
+    bar.finish_and_clear();
+    Ok(RealTimeReport { commands: commands_seen, violations, first_violation, trials: setups.len() })
+}
