@@ -10,7 +10,7 @@
 //! Prints median / p99 / p99.9 / max of each loop's run time, the control cycle's start
 //! jitter, overruns, and frame-to-command latency (frame stamp on the shared monotonic
 //! clock to the first command published after the frame was explained), and writes
-//! them to `out/bench/realtime.json`.
+//! them to `out/bench/realtime.json`, with their histograms in `out/bench/realtime.svg`.
 //!
 //! `cargo bench -p hil-sim --bench realtime [-- --seconds N]`
 
@@ -101,4 +101,89 @@ fn main() {
     });
     std::fs::write(out.join("realtime.json"), serde_json::to_string_pretty(&json).unwrap() + "\n").unwrap();
     println!("wrote {}", out.join("realtime.json").display());
+    let svg = histograms(&[
+        ("control cycle run time", t.control.values()),
+        ("control cycle start jitter", t.control_jitter.values()),
+        ("perception cycle run time", t.perception.values()),
+        ("frame to command", t.frame_to_command.values()),
+    ]);
+    std::fs::write(out.join("realtime.svg"), svg).unwrap();
+    println!("wrote {}", out.join("realtime.svg").display());
+}
+
+/// One panel per series: a histogram of the samples (ms) up to their p99.9 (the rest in
+/// the last bin), counts on a log scale, the median and p99 marked.
+fn histograms(series: &[(&str, &[u64])]) -> String {
+    const W: f64 = 520.0;
+    const H: f64 = 170.0;
+    const BINS: usize = 60;
+    let mut svg = format!(
+        "<svg xmlns='http://www.w3.org/2000/svg' width='{W}' height='{}' font-family='sans-serif' font-size='11'>\n",
+        H * series.len() as f64
+    );
+    for (k, (name, values)) in series.iter().enumerate() {
+        let y0 = H * k as f64;
+        let mut v: Vec<u64> = values.to_vec();
+        v.sort_unstable();
+        if v.is_empty() {
+            continue;
+        }
+        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize] as f64 / 1e6;
+        let top = at(0.999).max(1e-3);
+        let mut bins = [0usize; BINS];
+        for &x in &v {
+            let b = ((x as f64 / 1e6 / top) * BINS as f64) as usize;
+            bins[b.min(BINS - 1)] += 1;
+        }
+        let peak = (*bins.iter().max().unwrap() as f64 + 1.0).log10();
+        let (px, pw, ph) = (50.0, W - 70.0, H - 55.0);
+        svg += &format!(
+            "<text x='{px}' y='{}'>{name} (n = {}, median {:.3} ms, p99 {:.3} ms, max {:.3} ms)</text>\n",
+            y0 + 15.0,
+            v.len(),
+            at(0.5),
+            at(0.99),
+            at(1.0)
+        );
+        for (b, &c) in bins.iter().enumerate() {
+            let h = ph * (c as f64 + 1.0).log10() / peak;
+            let x = px + pw * b as f64 / BINS as f64;
+            svg += &format!(
+                "<rect x='{x:.1}' y='{:.1}' width='{:.1}' height='{h:.1}' fill='#4a7bb7'/>\n",
+                y0 + 25.0 + ph - h,
+                pw / BINS as f64 - 1.0
+            );
+        }
+        for (label, q, colour) in [("median", 0.5, "#d62728"), ("p99", 0.99, "#ff7f0e")] {
+            let x = px + pw * (at(q) / top).min(1.0);
+            svg += &format!(
+                "<line x1='{x:.1}' x2='{x:.1}' y1='{}' y2='{}' stroke='{colour}'/><text x='{:.1}' y='{}' fill='{colour}'>{label}</text>\n",
+                y0 + 25.0,
+                y0 + 25.0 + ph,
+                x + 2.0,
+                y0 + 35.0
+            );
+        }
+        let base = y0 + 25.0 + ph;
+        svg += &format!("<line x1='{px}' x2='{}' y1='{base}' y2='{base}' stroke='black'/>\n", px + pw);
+        for i in 0..=4 {
+            let x = px + pw * i as f64 / 4.0;
+            svg += &format!(
+                "<text x='{x:.1}' y='{}' text-anchor='middle'>{:.2}</text>\n",
+                base + 13.0,
+                top * i as f64 / 4.0
+            );
+        }
+        svg += &format!(
+            "<text x='{}' y='{}' text-anchor='end'>ms (last bin: all beyond p99.9)</text>\n",
+            px + pw,
+            base + 26.0
+        );
+        svg += &format!(
+            "<text x='12' y='{}' transform='rotate(-90 12 {})' text-anchor='middle'>count (log)</text>\n",
+            y0 + 25.0 + ph / 2.0,
+            y0 + 25.0 + ph / 2.0
+        );
+    }
+    svg + "</svg>\n"
 }

@@ -71,6 +71,11 @@ impl Series {
         self.len == 0
     }
 
+    /// The samples held, in ring order.
+    pub fn values(&self) -> &[u64] {
+        &self.data[..self.len]
+    }
+
     /// Median, p99, p99.9 and max (allocates: call after the run).
     pub fn summary(&self) -> Summary {
         let mut v: Vec<u64> = self.data[..self.len].to_vec();
