@@ -473,3 +473,37 @@ impl ControlSide {
     /// Joints of the arm.
     pub const DOF: usize = DOF;
 }
+
+#[cfg(test)]
+mod tests {
+    use shared::messages::ObjectEntry;
+    use shared::{Colour, Shape};
+
+    use super::*;
+
+    fn table(objects: &[(u8, Colour, Shape)]) -> ObjectTable {
+        let mut t = ObjectTable::default();
+        for &(id, colour, shape) in objects {
+            let a = Attributes { colour: Some(colour), shape: Some(shape), ..Attributes::default() };
+            t.push(ObjectEntry::new(id, &a)).unwrap();
+        }
+        t
+    }
+
+    #[test]
+    fn a_description_resolves_to_exactly_one_object_in_view() {
+        let t = table(&[(1, Colour::Red, Shape::Cube), (2, Colour::Purple, Shape::Cup), (3, Colour::Red, Shape::Cup)]);
+        let d = |colour, shape| Attributes { colour, shape, ..Attributes::default() };
+        assert_eq!(resolve(&t, &d(Some(Colour::Red), Some(Shape::Cube)), "target"), Ok(1));
+        assert_eq!(resolve(&t, &d(Some(Colour::Purple), None), "referent"), Ok(2));
+        // Two red objects: ambiguous, refused.
+        assert_eq!(
+            resolve(&t, &d(Some(Colour::Red), None), "target"),
+            Err(TaskError::Ambiguous { role: "target", matches: 2 })
+        );
+        assert_eq!(
+            resolve(&t, &d(Some(Colour::Green), None), "referent"),
+            Err(TaskError::Ambiguous { role: "referent", matches: 0 })
+        );
+    }
+}

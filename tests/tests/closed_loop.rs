@@ -239,3 +239,25 @@ fn the_real_time_clocks_run_over_ipc_within_limits() {
     assert!(t.control.len() > 500 && t.perception.len() > 10, "{} {}", t.control.len(), t.perception.len());
     assert!(!t.frame_to_command.is_empty(), "commands followed explained frames");
 }
+
+#[test]
+fn task_requests_naming_no_object_in_view_or_not_parsing_are_refused_and_counted() {
+    let config = lockstep_config(&prefix("bad-task"));
+    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, "on", 5004);
+    hil.reset_world(s.scene.clone(), s.q0).unwrap();
+    hil.run(200).unwrap();
+    let start = hil.last_command.unwrap().position;
+    for (k, text) in ["put the green sphere on the purple cup", "put the red cube", "dance"].into_iter().enumerate() {
+        hil.request(text).unwrap();
+        hil.run(100).unwrap();
+        let st = hil.status.unwrap();
+        assert_eq!(st.faults.rejected_tasks, k as u64 + 1, "{text:?}");
+        assert_eq!(st.last_fault(), Some(FaultCode::BadTask), "{text:?}");
+        assert_ne!(mode(&hil), Some(RuntimeMode::Repeating), "{text:?}");
+    }
+    // Nothing moved; the valid request that follows is carried out.
+    assert_eq!(hil.last_command.unwrap().position, start);
+    hil.request(&s.instruction).unwrap();
+    assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300));
+}
