@@ -131,16 +131,7 @@ pub fn repeat_over_ipc(
     hil.request(&setup.instruction)?;
     let start_tick = hil.tick;
     let max_ticks = (max_seconds * 1000.0) as u64;
-    let mut out = Trial {
-        task: task.into(),
-        stream,
-        goal: None,
-        control: String::new(),
-        seconds: 0.0,
-        commands: 0,
-        success: false,
-        failure: None,
-    };
+    let mut out = Trial::new(task, stream);
     let mut moved = false;
     let mut still = 0;
     while hil.tick - start_tick < max_ticks {
@@ -206,16 +197,7 @@ pub fn run_trials(
             let stream = 5000 + 100 * ti as u64 + t as u64;
             let trial = match trial_setup(&arm, task, stream, seed) {
                 Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, *relation, 10.0).map_err(|e| e.to_string())?,
-                Err(why) => Trial {
-                    task: task.to_string(),
-                    stream,
-                    goal: None,
-                    control: String::new(),
-                    seconds: 0.0,
-                    commands: 0,
-                    success: false,
-                    failure: Some(why),
-                },
+                Err(why) => Trial { failure: Some(why), ..Trial::new(task, stream) },
             };
             ok += usize::from(trial.success);
             progress(&trial);

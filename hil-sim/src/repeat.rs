@@ -83,6 +83,22 @@ pub struct Trial {
     pub failure: Option<String>,
 }
 
+impl Trial {
+    /// A trial of `task` on stream `stream` that has not run yet.
+    pub fn new(task: &str, stream: u64) -> Trial {
+        Trial {
+            task: task.into(),
+            stream,
+            goal: None,
+            control: String::new(),
+            seconds: 0.0,
+            commands: 0,
+            success: false,
+            failure: None,
+        }
+    }
+}
+
 /// Loads a robot artifact into the runtime model (64 x 64, 3 groups).
 pub fn load_model(path: &std::path::Path) -> Result<Model<SIDE, GROUPS>, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -206,27 +206,36 @@ pub fn run<const SIDE: usize, const G: usize>(
     let mut control = ControlSide::new(Controller::new(arm, cc, [0.0; 7]), dt_ns, frame_timeout_ns, joint_timeout_ns);
     let link = Link::default();
     let status_every = ((config.rates.control_hz / config.rates.status_hz).round() as u64).max(1);
+    let run = Run {
+        config,
+        perception: &mut perception,
+        control: &mut control,
+        link: &link,
+        stop,
+        hooks,
+        record,
+        status_every,
+    };
     match config.clock {
-        ClockMode::Lockstep => {
-            lockstep(config, &mut perception, &mut control, &link, stop, hooks, record, status_every)
-        }
-        ClockMode::RealTime => {
-            real_time(config, &mut perception, &mut control, &link, stop, hooks, record, status_every)
-        }
+        ClockMode::Lockstep => lockstep(run),
+        ClockMode::RealTime => real_time(run),
     }
 }
 
-#[allow(clippy::too_many_arguments)]
-fn lockstep<const SIDE: usize, const G: usize>(
-    config: &Config,
-    perception: &mut PerceptionSide<SIDE, G>,
-    control: &mut ControlSide,
-    link: &Link,
-    stop: &AtomicBool,
-    hooks: &Hooks<'_>,
+/// What either driver runs on.
+struct Run<'a, const SIDE: usize, const G: usize> {
+    config: &'a Config,
+    perception: &'a mut PerceptionSide<SIDE, G>,
+    control: &'a mut ControlSide,
+    link: &'a Link,
+    stop: &'a AtomicBool,
+    hooks: &'a Hooks<'a>,
     record: usize,
     status_every: u64,
-) -> Result<Timings, RunError> {
+}
+
+fn lockstep<const SIDE: usize, const G: usize>(run: Run<'_, SIDE, G>) -> Result<Timings, RunError> {
+    let Run { config, perception, control, link, stop, hooks, record, status_every } = run;
     let node = ipc::node("runtime")?;
     let mut ports = RuntimePorts::<SIDE>::open(&node, config)?;
     let mut t = Timings::new(record);
@@ -275,17 +284,8 @@ fn lockstep<const SIDE: usize, const G: usize>(
     Ok(t)
 }
 
-#[allow(clippy::too_many_arguments)]
-fn real_time<const SIDE: usize, const G: usize>(
-    config: &Config,
-    perception: &mut PerceptionSide<SIDE, G>,
-    control: &mut ControlSide,
-    link: &Link,
-    stop: &AtomicBool,
-    hooks: &Hooks<'_>,
-    record: usize,
-    status_every: u64,
-) -> Result<Timings, RunError> {
+fn real_time<const SIDE: usize, const G: usize>(run: Run<'_, SIDE, G>) -> Result<Timings, RunError> {
+    let Run { config, perception, control, link, stop, hooks, record, status_every } = run;
     let barrier = Barrier::new(3);
     let ended = Barrier::new(3);
     let rtc = &config.realtime;
