@@ -79,12 +79,13 @@ fn main() {
         row(n, s);
     }
     println!(
-        "overruns: control {} of {}, perception {} of {}; commands received {}, limit violations {}",
+        "overruns: control {} of {}, perception {} of {}; commands received {} ({} dropped by the arm's queue), limit violations {}",
         t.control_overruns,
         t.control.len(),
         t.perception_overruns,
         t.perception.len(),
         sim.commands,
+        sim.dropped,
         sim.violations
     );
     if let Some(v) = &sim.first_violation {
@@ -97,7 +98,7 @@ fn main() {
         "control_ns": rows[0].1, "control_jitter_ns": rows[1].1, "perception_ns": rows[2].1,
         "frame_to_command_ns": rows[3].1,
         "control_overruns": t.control_overruns, "perception_overruns": t.perception_overruns,
-        "commands": sim.commands, "limit_violations": sim.violations,
+        "commands": sim.commands, "dropped_commands": sim.dropped, "limit_violations": sim.violations,
     });
     std::fs::write(out.join("realtime.json"), serde_json::to_string_pretty(&json).unwrap() + "\n").unwrap();
     println!("wrote {}", out.join("realtime.json").display());

@@ -138,6 +138,20 @@ impl LimitChecker {
 
     /// Checks one command; the first broken limit is the error.
     pub fn check(&mut self, p: &[f64; DOF], v: &[f64; DOF], a: &[f64; DOF]) -> Result<(), Violation> {
+        self.check_after(1, p, v, a)
+    }
+
+    /// Checks a command `periods` periods after the previous one checked (more than 1
+    /// when a subscriber queue dropped some under load): the jerk is then the mean over
+    /// the gap, which a jerk-limited stream also keeps within the limit.
+    pub fn check_after(
+        &mut self,
+        periods: u64,
+        p: &[f64; DOF],
+        v: &[f64; DOF],
+        a: &[f64; DOF],
+    ) -> Result<(), Violation> {
+        let gap = self.dt * periods.max(1) as f64;
         let n = self.count;
         self.count += 1;
         let s = self.slack;
@@ -161,7 +175,7 @@ impl LimitChecker {
                 return bad(d, LimitKind::Acceleration, a[d], self.acceleration[d]);
             }
             if let Some(last) = self.last_acceleration {
-                let jerk = (a[d] - last[d]) / self.dt;
+                let jerk = (a[d] - last[d]) / gap;
                 if jerk.abs() > self.jerk[d] * (1.0 + s) + s {
                     return bad(d, LimitKind::Jerk, jerk, self.jerk[d]);
                 }
@@ -233,5 +247,24 @@ mod tests {
         let mut nan = p;
         nan[0] = f64::NAN;
         assert_eq!(c.check(&nan, &[0.0; DOF], &[0.0; DOF]).unwrap_err().kind, LimitKind::NotFinite);
+    }
+
+    #[test]
+    fn a_gap_in_the_stream_is_judged_by_the_mean_jerk_over_it() {
+        let arm = arm();
+        let mut c = LimitChecker::new(&arm, [4.0; DOF], [40.0; DOF], 1e-3);
+        let p = [0.0, 0.2, 0.0, -1.0, 0.0, -0.5, 0.0];
+        let a = |x: f64| std::array::from_fn(|_| x);
+        // Acceleration rising at the jerk limit: 0.04 rad/s^2 per 1 ms period.
+        c.check(&p, &[0.0; DOF], &a(0.0)).unwrap();
+        c.check(&p, &[0.0; DOF], &a(0.04)).unwrap();
+        // Two periods later (one command dropped): 0.08 more is 40 rad/s^3 over the gap...
+        c.check_after(2, &p, &[0.0; DOF], &a(0.12)).unwrap();
+        // ...which, as if it were one period, would be twice the limit.
+        let mut d = LimitChecker::new(&arm, [4.0; DOF], [40.0; DOF], 1e-3);
+        d.check(&p, &[0.0; DOF], &a(0.04)).unwrap();
+        assert_eq!(d.check(&p, &[0.0; DOF], &a(0.12)).unwrap_err().kind, LimitKind::Jerk);
+        // A real jump is still caught across a gap.
+        assert_eq!(c.check_after(2, &p, &[0.0; DOF], &a(0.3)).unwrap_err().kind, LimitKind::Jerk);
     }
 }

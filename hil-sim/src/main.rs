@@ -137,9 +137,10 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
     println!("hil-sim run: real time on services {prefix}/* for {seconds} s (runtime: `runtime --prefix {prefix}`)");
     let r = hil_sim::realtime::run(&config, seconds, &setups)?;
     println!(
-        "{} trials, {} commands received and checked, {} limit violations{}",
+        "{} trials, {} commands received and checked ({} dropped by the queue under load), {} limit violations{}",
         r.trials,
         r.commands,
+        r.dropped,
         r.violations,
         r.first_violation.map(|v| format!(" (first: {v})")).unwrap_or_default()
     );

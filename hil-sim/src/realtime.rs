@@ -33,6 +33,8 @@ struct World {
 pub struct RealTimeReport {
     /// Commands received and checked.
     pub commands: u64,
+    /// Commands the arm's queue dropped under load (checked across the gap).
+    pub dropped: u64,
     /// Commands that broke a limit.
     pub violations: u64,
     /// The first of them.
@@ -125,6 +127,7 @@ fn arm_loop(
     let cc = config.control(&arm);
     let mut violations = 0u64;
     let mut commands_seen = 0u64;
+    let mut dropped = 0u64;
     let period = (1e9 / config.rates.control_hz).round() as u64;
     let t_start = monotonic_ns();
     let mut next = t_start;
@@ -177,9 +180,11 @@ fn arm_loop(
                     continue;
                 }
             }
+            let periods = last.map_or(1, |l| c.stamp.sequence.saturating_sub(l.stamp.sequence).max(1));
+            dropped += periods - 1;
             last = Some(*c);
             commands_seen += 1;
-            if let Err(v) = checker.check(&c.position, &c.velocity, &c.acceleration) {
+            if let Err(v) = checker.check_after(periods, &c.position, &c.velocity, &c.acceleration) {
                 violations += 1;
                 first_violation.get_or_insert_with(|| format!("window {w}: {v}"));
             }
@@ -205,5 +210,5 @@ fn arm_loop(
         send(&joints, &st).map_err(e)?;
     }
     bar.finish_and_clear();
-    Ok(RealTimeReport { commands: commands_seen, violations, first_violation, trials: setups.len() })
+    Ok(RealTimeReport { commands: commands_seen, dropped, violations, first_violation, trials: setups.len() })
 }

@@ -234,7 +234,7 @@ fn the_real_time_clocks_run_over_ipc_within_limits() {
     let setups = hil_sim::realtime::setups(&config, 2.0).unwrap();
     let r = hil_sim::realtime::run(&config, 2.0, &setups).unwrap();
     let t = runtime.stop_and_join().unwrap();
-    assert_eq!(r.violations, 0, "{:?}", r.first_violation);
+    assert_eq!(r.violations, 0, "{r:?}");
     assert!(r.commands > 500, "{r:?}");
     assert!(t.control.len() > 500 && t.perception.len() > 10, "{} {}", t.control.len(), t.perception.len());
     assert!(!t.frame_to_command.is_empty(), "commands followed explained frames");
