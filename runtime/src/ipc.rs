@@ -158,11 +158,6 @@ impl<T: Debug + ZeroCopySend + 'static> Inbox<T> {
             }
         }
     }
-
-    /// Whether samples are waiting.
-    pub fn has_samples(&self) -> bool {
-        self.sub.has_samples().unwrap_or(false)
-    }
 }
 
 /// The runtime's end of the services, for a model of image side `SIDE`.

@@ -10,13 +10,13 @@ use std::sync::Mutex;
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use shared::Attributes;
 use shared::messages::{
     CameraFrame, Explanation, FaultCode, JointCommand, JointState, MAX_PAIRS, MAX_PLAN_STEPS, Message, MessageError,
     ObjectTable, PairExplanation, PlanStep, RuntimeMode, RuntimeStatus, Stamp, TaskRequest,
 };
-use shared::{Attributes, Relation};
 
-use crate::control::{ControlStatus, Controller, DOF};
+use crate::control::{ControlStatus, Controller};
 use crate::explain::CapacityError;
 use crate::model::Model;
 use crate::perception::{CycleError, Perception};
@@ -168,11 +168,6 @@ impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
         }
     }
 
-    /// The perception.
-    pub fn perception(&self) -> &RuntimePerception<SIDE, G> {
-        &self.perception
-    }
-
     /// One perception cycle on `frame` at `now_ns`. `new_stream` says the frame comes
     /// from another publisher than the last one (a restarted camera or simulator). A
     /// rejected frame is counted and never encoded.
@@ -271,11 +266,6 @@ impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
         }
         Ok(pose_of(&p))
     }
-
-    /// The relation a request asks for, if it parses (for reports).
-    pub fn relation_of(request: &TaskRequest) -> Option<Relation> {
-        request.instruction().ok().and_then(|i| i.relations.iter().next())
-    }
 }
 
 /// Joint state and goals to joint commands, with the watchdogs.
@@ -317,11 +307,6 @@ impl ControlSide {
             sequence: 0,
             last_status: ControlStatus::Holding,
         }
-    }
-
-    /// The controller.
-    pub fn controller(&self) -> &Controller {
-        &self.controller
     }
 
     /// The cycle period (ns).
@@ -459,19 +444,6 @@ impl ControlSide {
         s.last_fault = link.last_fault.load(Ordering::Relaxed);
         s
     }
-
-    /// The controller's status after the last cycle.
-    pub fn control_status(&self) -> ControlStatus {
-        self.controller.status()
-    }
-
-    /// Whether the arm is held because frames stopped.
-    pub fn paused(&self) -> bool {
-        self.paused
-    }
-
-    /// Joints of the arm.
-    pub const DOF: usize = DOF;
 }
 
 #[cfg(test)]
