@@ -64,7 +64,8 @@ pub fn run(o: &Options) -> Result<(), String> {
         art.quality.group_accuracy.as_slice()
     );
     let config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
-    let mut runtime = RuntimeThread::start(&config, model, 200_000)?;
+    // Timing rings large enough for every cycle of the run (about 300,000 control cycles).
+    let mut runtime = RuntimeThread::start(&config, model, 1_000_000)?;
     let arm = config.arm()?;
     let first = trial_setup(&arm, "on", 5000, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0).map_err(|e| e.to_string())?;
