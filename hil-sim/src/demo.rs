@@ -64,7 +64,7 @@ pub fn run(o: &Options) -> Result<(), String> {
         art.quality.group_accuracy.as_slice()
     );
     let config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
-    // Timing rings large enough for every cycle of the run (about 300,000 control cycles).
+    // Timing rings large enough for every cycle of the run (about 500,000 control cycles).
     let mut runtime = RuntimeThread::start(&config, model, 1_000_000)?;
     let arm = config.arm()?;
     let first = trial_setup(&arm, "on", 5000, 0)?;
