@@ -18,8 +18,7 @@ use runtime::config::Config;
 use runtime::ipc::{IpcError, IpcNode, SimPorts, node, send, send_frame};
 use shared::Attributes;
 use shared::messages::{
-    BACKGROUND_ID, CameraFrame, Explanation, JointCommand, JointState, Message, ObjectEntry, RuntimeStatus, Stamp,
-    TaskRequest,
+    CameraFrame, Explanation, JointCommand, JointState, Message, ObjectEntry, RuntimeStatus, Stamp, TaskRequest,
 };
 
 use crate::arm_sim::{LimitChecker, SimArm, Violation};
@@ -342,6 +341,8 @@ impl Hil {
 
     /// Steps until the runtime answers again (a restarted runtime), at most `tries`
     /// periods of `timeout` each; unanswered periods leave the arm on its last command.
+    /// The new runtime starts from the measured state at rest, and its first command
+    /// is checked against the old runtime's last one, as any next command would be.
     pub fn reconnect(&mut self, tries: u32, timeout: Duration) -> Result<u32, HilError> {
         let keep = std::mem::replace(&mut self.reply_timeout, timeout);
         let mut r = Err(HilError::RuntimeSilent { tick: self.tick });
@@ -365,19 +366,11 @@ impl Hil {
             }
         }
         self.reply_timeout = keep;
-        // The checker compares consecutive commands; across a restart the new runtime
-        // starts from the measured state at rest, which the checker sees as the next one.
         r
     }
 
     /// Whether the arm is at rest (every joint slower than 1e-4 rad/s).
     pub fn at_rest(&self) -> bool {
         self.sim.velocity().iter().all(|v| v.abs() < 1e-4)
-    }
-
-    /// Whether any pixel of the next rendered frame would show `id` (for tests).
-    pub fn visible(&mut self, id: u8) -> bool {
-        self.renderer.render(&self.scene, &self.camera, &mut self.image);
-        id != BACKGROUND_ID && self.image.instance.contains(&id)
     }
 }

@@ -146,16 +146,6 @@ impl From<IpcError> for RunError {
     }
 }
 
-/// Sets the stop flag when a cycle thread ends for any reason (an IPC error, a panic),
-/// so its sibling does not run on alone.
-struct StopOnExit<'a>(&'a AtomicBool);
-
-impl Drop for StopOnExit<'_> {
-    fn drop(&mut self) {
-        self.0.store(true, Ordering::Relaxed);
-    }
-}
-
 /// Waits for work without burning a core once the peer has gone quiet.
 struct Backoff(u32);
 
@@ -284,170 +274,183 @@ fn lockstep<const SIDE: usize, const G: usize>(run: Run<'_, SIDE, G>) -> Result<
     Ok(t)
 }
 
+/// The barriers every real-time cycle thread passes: `started` twice (the caller's
+/// `ready` runs between), `ended` twice (the caller's `stopping` runs between, while
+/// the threads still hold their ports).
+struct Gates {
+    started: Barrier,
+    ended: Barrier,
+}
+
+/// One real-time cycle thread: its real-time settings, its ports opened and timing
+/// rings allocated, the start gates, `body` (the loop), then `stop` set and the end
+/// gates. A failed start, an error or a panic in the loop still passes every gate, so
+/// no thread is left waiting; the ports are dropped only after the end gates, so
+/// shutdown's frees are not counted as steady state.
+#[allow(clippy::too_many_arguments)]
+fn cycle_thread<P>(
+    name: &str,
+    priority: i32,
+    cpu: i32,
+    gates: &Gates,
+    stop: &AtomicBool,
+    record: usize,
+    open: impl FnOnce() -> Result<P, IpcError>,
+    body: impl FnOnce(&mut P, &mut Timings) -> Result<(), RunError>,
+) -> Result<Timings, RunError> {
+    for a in [rt::set_fifo(name, priority), rt::pin(name, cpu)] {
+        if let Some(l) = a.line() {
+            eprintln!("{l}");
+        }
+    }
+    let mut opened = open();
+    let mut t = Timings::new(record);
+    gates.started.wait();
+    gates.started.wait();
+    let r = match &mut opened {
+        Ok(ports) => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| body(ports, &mut t)))
+            .unwrap_or_else(|_| Err(RunError::Setup(format!("the {name} thread panicked")))),
+        Err(e) => Err(e.clone().into()),
+    };
+    stop.store(true, Ordering::Relaxed);
+    gates.ended.wait();
+    gates.ended.wait();
+    drop(opened);
+    r.map(|()| t)
+}
+
 fn real_time<const SIDE: usize, const G: usize>(run: Run<'_, SIDE, G>) -> Result<Timings, RunError> {
     let Run { config, perception, control, link, stop, hooks, record, status_every } = run;
-    let barrier = Barrier::new(3);
-    let ended = Barrier::new(3);
-    let rtc = &config.realtime;
+    let gates = Gates { started: Barrier::new(3), ended: Barrier::new(3) };
+    let (rtc, s) = (&config.realtime, &config.services);
     let camera_period_ns = (1e9 / config.rates.perception_hz) as u64;
     std::thread::scope(|scope| {
         let control_thread = std::thread::Builder::new()
             .name("control".into())
-            .spawn_scoped(scope, || -> Result<Timings, RunError> {
-                let _stop = StopOnExit(stop);
-                for a in [rt::set_fifo("control", rtc.control_priority), rt::pin("control", rtc.control_cpu)] {
-                    if let Some(l) = a.line() {
-                        eprintln!("{l}");
-                    }
-                }
-                let opened = (|| {
+            .spawn_scoped(scope, || {
+                let open = || {
                     let node = ipc::node("runtime-control")?;
-                    let s = &config.services;
                     let joints =
                         ipc::Inbox::new(ipc::subscriber::<JointState>(&node, &config.service_name(&s.joint_state))?);
                     let commands = ipc::publisher::<JointCommand>(&node, &config.service_name(&s.command))?;
                     let status = ipc::publisher::<RuntimeStatus>(&node, &config.service_name(&s.status))?;
-                    Ok::<_, IpcError>((node, joints, commands, status))
-                })();
-                let mut t = Timings::new(record);
-                // Both waits happen whatever `opened` says, so a failure here cannot
-                // leave the other threads waiting.
-                barrier.wait();
-                barrier.wait();
-                let (_node, mut joints, commands, status) = match opened {
-                    Ok(p) => p,
-                    Err(e) => {
-                        stop.store(true, Ordering::Relaxed);
-                        ended.wait();
-                        ended.wait();
-                        return Err(e.into());
-                    }
+                    Ok((node, joints, commands, status))
                 };
-                let r = (|| -> Result<(), RunError> {
-                    let period = control.dt_ns();
-                    let mut next = monotonic_ns() + period;
-                    let mut cycles = 0u64;
-                    while !stop.load(Ordering::Relaxed) {
-                        sleep_until(next);
-                        let start = monotonic_ns();
-                        t.control_jitter.push(start.saturating_sub(next));
-                        while let Some((state, new)) = joints.receive()? {
-                            let _ = control.on_joint_state(link, &state, new, start);
-                        }
-                        if let Some(cmd) = control.cycle(link, start) {
-                            send(&commands, &cmd)?;
-                            if let Some(stamp) = control.new_frame(link) {
-                                t.frame_to_command.push(monotonic_ns().saturating_sub(stamp));
+                let (priority, cpu) = (rtc.control_priority, rtc.control_cpu);
+                cycle_thread(
+                    "control",
+                    priority,
+                    cpu,
+                    &gates,
+                    stop,
+                    record,
+                    open,
+                    |(_node, joints, commands, status), t| {
+                        let period = control.dt_ns();
+                        let mut next = monotonic_ns() + period;
+                        let mut cycles = 0u64;
+                        while !stop.load(Ordering::Relaxed) {
+                            sleep_until(next);
+                            let start = monotonic_ns();
+                            t.control_jitter.push(start.saturating_sub(next));
+                            while let Some((state, new)) = joints.receive()? {
+                                let _ = control.on_joint_state(link, &state, new, start);
+                            }
+                            if let Some(cmd) = control.cycle(link, start) {
+                                send(commands, &cmd)?;
+                                if let Some(stamp) = control.new_frame(link) {
+                                    t.frame_to_command.push(monotonic_ns().saturating_sub(stamp));
+                                }
+                            }
+                            cycles += 1;
+                            if cycles == STEADY_AFTER {
+                                (hooks.steady)();
+                            }
+                            if cycles.is_multiple_of(status_every) {
+                                send(status, &control.status(link, start))?;
+                            }
+                            let end = monotonic_ns();
+                            t.control.push(end - start);
+                            next += period;
+                            if end > next {
+                                // Overran: count it and skip the deadlines already missed
+                                // rather than running them back to back.
+                                control.note_overrun();
+                                t.control_overruns += 1;
+                                next = end + period - (end - next) % period;
                             }
                         }
-                        cycles += 1;
-                        if cycles == STEADY_AFTER {
-                            (hooks.steady)();
-                        }
-                        if cycles.is_multiple_of(status_every) {
-                            send(&status, &control.status(link, start))?;
-                        }
-                        let end = monotonic_ns();
-                        t.control.push(end - start);
-                        next += period;
-                        if end > next {
-                            // Overran: count it and skip the deadlines already missed
-                            // rather than running them back to back.
-                            control.note_overrun();
-                            t.control_overruns += 1;
-                            next = end + period - (end - next) % period;
-                        }
-                    }
-                    Ok(())
-                })();
-                // Stopped: the steady-state count is read before the ports are dropped.
-                stop.store(true, Ordering::Relaxed);
-                ended.wait();
-                ended.wait();
-                r.map(|()| t)
+                        Ok(())
+                    },
+                )
             })
             .map_err(|e| RunError::Setup(format!("spawning the control thread: {e}")))?;
         let perception_thread = std::thread::Builder::new()
             .name("perception".into())
-            .spawn_scoped(scope, || -> Result<Timings, RunError> {
-                let _stop = StopOnExit(stop);
-                for a in
-                    [rt::set_fifo("perception", rtc.perception_priority), rt::pin("perception", rtc.perception_cpu)]
-                {
-                    if let Some(l) = a.line() {
-                        eprintln!("{l}");
-                    }
-                }
-                let opened = (|| {
+            .spawn_scoped(scope, || {
+                let open = || {
                     let node = ipc::node("runtime-perception")?;
-                    let s = &config.services;
                     let frames = ipc::Inbox::new(ipc::subscriber::<CameraFrame<SIDE, SIDE>>(
                         &node,
                         &config.service_name(&s.camera),
                     )?);
                     let tasks = ipc::Inbox::new(ipc::subscriber::<TaskRequest>(&node, &config.service_name(&s.task))?);
                     let explanations = ipc::publisher::<Explanation>(&node, &config.service_name(&s.explanation))?;
-                    Ok::<_, IpcError>((node, frames, tasks, explanations))
-                })();
-                let mut t = Timings::new(record);
-                barrier.wait();
-                barrier.wait();
-                let (_node, mut frames, mut tasks, explanations) = match opened {
-                    Ok(p) => p,
-                    Err(e) => {
-                        stop.store(true, Ordering::Relaxed);
-                        ended.wait();
-                        ended.wait();
-                        return Err(e.into());
-                    }
+                    Ok((node, frames, tasks, explanations))
                 };
-                let r = (|| -> Result<(), RunError> {
-                    while !stop.load(Ordering::Relaxed) {
-                        // The newest frame only; a new publisher anywhere in the backlog
-                        // still restarts the stream.
-                        let mut newest = None;
-                        let mut restarted = false;
-                        while let Some((f, new)) = frames.receive()? {
-                            restarted |= new;
-                            newest = Some(f);
-                        }
-                        let mut worked = false;
-                        if let Some(f) = newest {
-                            let t0 = monotonic_ns();
-                            if let Ok(e) = perception.on_frame(link, &f, restarted, t0) {
-                                send(&explanations, e)?;
+                let (priority, cpu) = (rtc.perception_priority, rtc.perception_cpu);
+                cycle_thread(
+                    "perception",
+                    priority,
+                    cpu,
+                    &gates,
+                    stop,
+                    record,
+                    open,
+                    |(_node, frames, tasks, explanations), t| {
+                        while !stop.load(Ordering::Relaxed) {
+                            // The newest frame only; a new publisher anywhere in the backlog
+                            // still restarts the stream.
+                            let mut newest = None;
+                            let mut restarted = false;
+                            while let Some((f, new)) = frames.receive()? {
+                                restarted |= new;
+                                newest = Some(f);
                             }
-                            let d = monotonic_ns() - t0;
-                            t.perception.push(d);
-                            if d > camera_period_ns {
-                                link.note_perception_overrun();
-                                t.perception_overruns += 1;
+                            let mut worked = false;
+                            if let Some(f) = newest {
+                                let t0 = monotonic_ns();
+                                if let Ok(e) = perception.on_frame(link, &f, restarted, t0) {
+                                    send(explanations, e)?;
+                                }
+                                let d = monotonic_ns() - t0;
+                                t.perception.push(d);
+                                if d > camera_period_ns {
+                                    link.note_perception_overrun();
+                                    t.perception_overruns += 1;
+                                }
+                                worked = true;
                             }
-                            worked = true;
+                            while let Some((task, _)) = tasks.receive()? {
+                                let _ = perception.on_task(link, &task);
+                                worked = true;
+                            }
+                            if !worked {
+                                std::thread::sleep(std::time::Duration::from_micros(250));
+                            }
                         }
-                        while let Some((task, _)) = tasks.receive()? {
-                            let _ = perception.on_task(link, &task);
-                            worked = true;
-                        }
-                        if !worked {
-                            std::thread::sleep(std::time::Duration::from_micros(250));
-                        }
-                    }
-                    Ok(())
-                })();
-                stop.store(true, Ordering::Relaxed);
-                ended.wait();
-                ended.wait();
-                r.map(|()| t)
+                        Ok(())
+                    },
+                )
             })
             .map_err(|e| RunError::Setup(format!("spawning the perception thread: {e}")))?;
-        barrier.wait();
+        gates.started.wait();
         (hooks.ready)();
-        barrier.wait();
+        gates.started.wait();
         // Both threads have left their loops (and hold their ports) between the two waits.
-        ended.wait();
+        gates.ended.wait();
         (hooks.stopping)();
-        ended.wait();
+        gates.ended.wait();
         let c = control_thread.join().map_err(|_| RunError::Setup("the control thread panicked".into()))??;
         let p = perception_thread.join().map_err(|_| RunError::Setup("the perception thread panicked".into()))??;
         Ok(Timings {
