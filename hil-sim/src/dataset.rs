@@ -13,8 +13,10 @@ use crate::frames::{self, Frame, Kind};
 use crate::image_io::Canvas;
 use crate::labeller::{LabelConfig, Labeller};
 use crate::placement::Placement;
+use crate::random::Rng;
 use crate::renderer::{Image, Renderer};
 use crate::scene::{Domain, Scene};
+use crate::sensor_noise::SensorNoise;
 
 /// The paper's unknown fractions per BlocksWorld group (percent), in group order.
 pub const PAPER_UNKNOWN: [f64; 6] = [28.0, 31.0, 41.0, 36.0, 32.0, 90.0];
@@ -95,13 +97,18 @@ pub fn progress(len: u64, what: &str) -> ProgressBar {
     bar
 }
 
-/// Writes the BlocksWorld dataset to `out`; returns its summary.
+/// The first random stream of the camera noise (one stream per frame, clear of the
+/// scenes' and scripts' streams).
+pub const NOISE_STREAM: u64 = 1 << 40;
+
+/// Writes the BlocksWorld dataset to `out` (camera noise at `noise`); returns its summary.
 pub fn write_blocksworld(
     out: &Path,
     scenes: usize,
     seed: u64,
     side: usize,
     config: &LabelConfig,
+    noise: SensorNoise,
     show_progress: bool,
 ) -> Result<Summary, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
@@ -115,6 +122,7 @@ pub fn write_blocksworld(
         let scene = placement.scene(seed, i as u64);
         let mut image = Image::new(side, side);
         renderer.render(&scene, &camera, &mut image);
+        noise.apply(&mut image, Domain::BlocksWorld, &mut Rng::new(seed, NOISE_STREAM + i as u64));
         frames.push(frame_of(&scene, &labeller, image));
         bar.inc(1);
     }

@@ -22,6 +22,7 @@ use crate::image_io::Canvas;
 use crate::labeller::LabelConfig;
 use crate::repeat::{TASKS, load_model};
 use crate::scene::{Domain, Scene};
+use crate::sensor_noise::SensorNoise;
 
 /// The robot model the repository ships.
 pub const SHIPPED_ROBOT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
@@ -75,7 +76,7 @@ pub fn run(o: &Options) -> Result<(), String> {
     for (key, text, index) in ROBOT_TASKS {
         let parsed = Instruction::parse(text).map_err(|e| format!("{text:?}: {e}"))?;
         let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
-        let (frames, info) = record_one(SetKind::Robot, index, 0, 64, &LabelConfig::default())?;
+        let (frames, info) = record_one(SetKind::Robot, index, 0, 64, &LabelConfig::default(), SensorNoise::CAMERA)?;
         let strip = o.out.join(format!("{key}-demo.png"));
         let mut canvas = Canvas::new(64 * 10, 64, [0, 0, 0]);
         for (k, t) in (0..frames.len()).step_by(frames.len().div_ceil(10)).enumerate() {

@@ -21,13 +21,14 @@ use serde::{Deserialize, Serialize};
 use shared::{BLOCKSWORLD_GROUPS, Colour, ConceptGroup, Material, ROBOT_GROUPS, Relation, Shape, Size};
 
 use crate::camera::{Camera, V3};
-use crate::dataset::{frame_of, progress};
+use crate::dataset::{NOISE_STREAM, frame_of, progress};
 use crate::frames::{self, Frame, Kind};
 use crate::labeller::{LabelConfig, Labeller};
 use crate::random::Rng;
 use crate::renderer::{Image, Renderer};
 use crate::scene::{Domain, Scene, SceneObject};
 use crate::script::{Motion, Step, moving_mask, play};
+use crate::sensor_noise::SensorNoise;
 
 /// Which demo set.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -104,6 +105,10 @@ pub struct DemoInfo {
     pub instruction: String,
     /// The plan Y.
     pub plan: Vec<PlanStep>,
+    /// Per frame, per object (in the frame's order): the visible fraction of its
+    /// unoccluded mask, what the ground truth judges visibility by.
+    #[serde(default)]
+    pub visible: Vec<Vec<f32>>,
 }
 
 /// `demos.json`.
@@ -285,30 +290,34 @@ fn chained(behaviour: &str, k: usize, stream: u64, seed: u64) -> Script {
     referent.shape = Shape::Cube;
     let (mover, waypoints): (SceneObject, Vec<Motion>) = match behaviour {
         "c-shape" => {
-            let x = 1.6 + j(&mut rng);
-            let o = {
-                let (x, y) = (-x, -2.0 + j(&mut rng));
-                random_block(&mut rng, 2, Size::Small, x, y)
-            };
+            // Corners 2.2 +- 0.1 and 2.4 +- 0.1 from the referent: every corner is far
+            // (3.1 or more, the far threshold is 2.7) and clear of left/right and
+            // front/behind, so the plan is behind, right, front and nothing else.
+            let x = 2.2 + 0.5 * j(&mut rng);
+            let front = -2.4 + 0.5 * j(&mut rng);
+            let o = random_block(&mut rng, 2, Size::Small, -x, front);
             let z = o.centre[2];
-            let back = 2.0 + j(&mut rng);
+            let back = 2.4 + 0.5 * j(&mut rng);
             (
                 o,
                 vec![
                     Motion::Line(V3::new(-x, back, z)),
                     Motion::Line(V3::new(x, back, z)),
-                    Motion::Line(V3::new(x, -2.0, z)),
+                    Motion::Line(V3::new(x, front, z)),
                 ],
             )
         }
         "off-on-off" => {
+            // Start and end 1.8 +- 0.1 and 1.3 +- 0.1 off the referent: clearly left and
+            // front, then right and behind, and 2.2-2.4 away (inside the far/close
+            // unknown band, clear of both thresholds).
             let mut o = {
-                let (x, y) = (-2.0 + j(&mut rng), -0.8 + j(&mut rng));
+                let (x, y) = (-1.8 + 0.5 * j(&mut rng), -1.3 + 0.5 * j(&mut rng));
                 random_block(&mut rng, 2, Size::Small, x, y)
             };
             o.shape = Shape::Cube;
             let top = on_top(&o, &referent, j(&mut rng) * 0.5, j(&mut rng) * 0.5);
-            let away = V3::new(2.0 + j(&mut rng), 0.8 + j(&mut rng), o.centre[2]);
+            let away = V3::new(1.8 + 0.5 * j(&mut rng), 1.3 + 0.5 * j(&mut rng), o.centre[2]);
             (o, vec![Motion::Arc(top, 1.0), Motion::Arc(away, 1.0)])
         }
         _ => {
@@ -317,7 +326,9 @@ fn chained(behaviour: &str, k: usize, stream: u64, seed: u64) -> Script {
                 let (x, y) = (-2.0 + j(&mut rng), j(&mut rng));
                 random_block(&mut rng, 2, Size::Small, x, y)
             };
-            let h = 2.4 + j(&mut rng);
+            // Over the referent's top with the mover 1.6 +- 0.2 above it: above, and
+            // clear of the far/close thresholds (2.0 +- 0.7) at every point of the path.
+            let h = 1.9 + j(&mut rng);
             let path = vec![
                 Motion::Line(at(&o, 0.0, 0.0, h)),
                 Motion::Line(at(&o, 4.0, 0.0, h)),
@@ -329,17 +340,38 @@ fn chained(behaviour: &str, k: usize, stream: u64, seed: u64) -> Script {
     let occluded = k >= 5;
     let mut objects = vec![referent, mover];
     if occluded {
-        // A two-object stack between the camera (at -y) and a point of the path.
-        let p = match behaviour {
-            "c-shape" => V3::new(objects[1].centre[0].abs(), -2.0, 0.0),
-            _ => V3::from(objects[1].centre),
+        // A block or two-block stack near the path. The camera is at -y looking down at
+        // about 35 degrees, so a block hides what is low behind it: c-shape, one large
+        // block in front of the move across (right of the referent) hides the mover for
+        // a few frames mid-move; off-on-off, a two-block stack in front of the first
+        // arc's rise hides it partly at the start of that arc. A jump-over mover
+        // crosses 2.4 units up, higher than the tallest stack the frame format's four
+        // objects allow can hide without hiding its rest positions or the referent, so
+        // there the stack stands behind the referent as a distractor that the mover
+        // passes in front of. The visible fractions the ground truth uses are checked in
+        // hil-sim/tests/demos.rs.
+        let m = V3::from(objects[1].centre);
+        let back = match waypoints.first() {
+            Some(Motion::Line(p)) => p.y,
+            _ => m.y,
         };
-        let base = bw(3, Shape::Cube, Colour::Gray, Size::Large, Material::Rubber, p.x, p.y - 1.25);
-        let mut top = bw(4, Shape::Cylinder, rng.pick(&COLOURS), Size::Large, Material::Rubber, p.x, p.y - 1.25);
-        top.centre[2] =
-            base.centre[2] + base.top_above_centre(Domain::BlocksWorld) + top.below_centre(Domain::BlocksWorld);
-        objects.push(base);
-        objects.push(top);
+        let (p, height) = match behaviour {
+            "c-shape" => (V3::new(0.5, back - 0.9, 0.0), 1),
+            "off-on-off" => (V3::new(m.x + 1.4, m.y - 1.25, 0.0), 2),
+            _ => (V3::new(0.0, 1.5, 0.0), 2),
+        };
+        let mut below: Option<SceneObject> = None;
+        for level in 0..height {
+            let shape = if level == 0 { Shape::Cube } else { Shape::Cylinder };
+            let colour = if level == 0 { Colour::Gray } else { rng.pick(&COLOURS) };
+            let mut o = bw(3 + level as u8, shape, colour, Size::Large, Material::Rubber, p.x, p.y);
+            if let Some(b) = &below {
+                o.centre[2] =
+                    b.centre[2] + b.top_above_centre(Domain::BlocksWorld) + o.below_centre(Domain::BlocksWorld);
+            }
+            below = Some(o.clone());
+            objects.push(o);
+        }
     }
     let mut steps = vec![Step::Hold(hold)];
     for w in waypoints {
@@ -459,38 +491,95 @@ fn gripper_pose(o: &SceneObject) -> [f32; 6] {
     [o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw]
 }
 
-/// The plan of a demo: every change to a known label, in the set's groups, of a pair
-/// (moving target, the demo's referent), in frame order.
-pub fn plan_of(frames: &[Frame], groups: &[ConceptGroup], referent: u8) -> Vec<PlanStep> {
+/// Least fraction of a mover's unoccluded mask that must be in view for the ground
+/// truth to judge its relations on a frame.
+pub const VISIBLE_ENOUGH: f32 = 0.5;
+
+/// Fewest frames (seen ones) a label must hold to count: at 10 frames/s, a relation
+/// held for less than 0.3 s is passed through, not reached.
+pub const MIN_HOLD: usize = 3;
+
+/// The plan Y of a demo, from `labels` (per frame, every pair's labels by the strict
+/// labeller: [`Labeller::strict`]) and `visible` (per frame, each object's visible
+/// fraction of its unoccluded mask). For every mover (an object other than the referent
+/// that moves in the demo) and every group that applies to (mover, referent): the label
+/// last *seen* is the last known label on a frame where the mover was visible enough
+/// ([`VISIBLE_ENOUGH`]) and held for [`MIN_HOLD`] seen frames; a step is a seen label
+/// that differs from the one seen before, dated to its first frame.
+/// So a label that drops to unknown and returns is no step, a change made behind an
+/// occluder is a step on the frame the mover is seen again, and the labels seen before
+/// the mover's first move are its start, not steps. Steps are in frame order (then
+/// object, then group).
+pub fn plan_of(
+    frames: &[Frame],
+    labels: &[Vec<(u8, u8, shared::RelationSet)>],
+    visible: &[Vec<f32>],
+    groups: &[ConceptGroup],
+    referent: u8,
+) -> Vec<PlanStep> {
+    let Some(first) = frames.first() else { return Vec::new() };
     let mut plan = Vec::new();
-    for t in 1..frames.len() {
-        let (prev, cur) = (&frames[t - 1], &frames[t]);
-        for (k, o) in cur.objects.iter().enumerate() {
-            if prev.moving & (1 << k) == 0 {
-                continue;
-            }
-            for ((tid, rid, now), (_, _, before)) in cur.pairs.iter().zip(&prev.pairs) {
-                if *tid != o.id || *rid != referent {
+    for (k, o) in first.objects.iter().enumerate() {
+        let moves: Vec<bool> = frames.iter().map(|f| f.moving >> k & 1 == 1).collect();
+        let Some(start) = moves.iter().position(|&m| m) else { continue };
+        let Some(r) = first.objects.iter().find(|r| r.id == referent) else { continue };
+        if o.id == referent {
+            continue;
+        }
+        for &g in groups.iter().filter(|g| g.applies(o.shape, r.shape)) {
+            let mut seen: Option<Relation> = None;
+            let mut run: Option<(Relation, usize, usize)> = None;
+            for t in 0..frames.len() {
+                if visible[t].get(k).copied().unwrap_or(0.0) < VISIBLE_ENOUGH {
                     continue;
                 }
-                for &g in groups {
-                    if let Some(to) = now.get(g)
-                        && before.get(g) != Some(to)
-                    {
-                        plan.push(PlanStep {
-                            frame: t,
-                            target: *tid,
-                            referent: *rid,
-                            group: g.word().into(),
-                            from: before.get(g).map(|r: Relation| r.name().into()),
-                            to: to.name().into(),
-                        });
-                    }
+                let now = labels[t].iter().find(|p| p.0 == o.id && p.1 == referent).and_then(|p| p.2.get(g));
+                run = match (now, run) {
+                    (Some(x), Some((y, since, n))) if x == y => Some((y, since, n + 1)),
+                    (Some(x), _) => Some((x, t, 1)),
+                    (None, _) => None,
+                };
+                let Some((to, since, n)) = run else { continue };
+                if n < MIN_HOLD || seen == Some(to) {
+                    continue;
                 }
+                if since > start {
+                    plan.push(PlanStep {
+                        frame: since,
+                        target: o.id,
+                        referent,
+                        group: g.word().into(),
+                        from: seen.map(|r| r.name().into()),
+                        to: to.name().into(),
+                    });
+                }
+                seen = Some(to);
             }
         }
     }
+    let order = |p: &PlanStep| {
+        let k = first.objects.iter().position(|o| o.id == p.target);
+        (p.frame, k, groups.iter().position(|g| g.word() == p.group))
+    };
+    plan.sort_by_key(order);
     plan
+}
+
+/// Each object's visible fraction in `image`: its mask's pixels over those it has when
+/// rendered alone (1 where it has none alone: off screen counts as nothing to judge).
+fn visible_fractions(scene: &Scene, image: &Image, camera: &Camera, renderer: &mut Renderer) -> Vec<f32> {
+    scene
+        .objects
+        .iter()
+        .map(|o| {
+            let alone = Scene { domain: scene.domain, objects: vec![o.clone()] };
+            let mut solo = Image::new(image.width, image.height);
+            renderer.render(&alone, camera, &mut solo);
+            let full = solo.instance.iter().filter(|&&i| i == o.id).count();
+            let seen = image.instance.iter().filter(|&&i| i == o.id).count();
+            if full == 0 { 0.0 } else { seen as f32 / full as f32 }
+        })
+        .collect()
 }
 
 /// "move the small red cube right of the large blue cube": the last plan step of the
@@ -515,19 +604,23 @@ struct Recorder {
     kind: SetKind,
     seed: u64,
     side: usize,
+    noise: SensorNoise,
     labeller: Labeller,
+    strict: Labeller,
     camera: Camera,
     renderer: Renderer,
 }
 
 impl Recorder {
-    fn new(kind: SetKind, seed: u64, side: usize, config: &LabelConfig) -> Recorder {
+    fn new(kind: SetKind, seed: u64, side: usize, config: &LabelConfig, noise: SensorNoise) -> Recorder {
         let domain = kind.domain();
         Recorder {
             kind,
             seed,
             side,
+            noise,
             labeller: Labeller::new(config, domain),
+            strict: Labeller::strict(config, domain),
             camera: Camera::for_domain(domain, side, side),
             renderer: Renderer::default(),
         }
@@ -538,9 +631,13 @@ impl Recorder {
         let mut rng = Rng::new(self.seed, 9000 + n as u64);
         let scenes = play(&s.scene, &s.steps, s.noise, &mut rng);
         let mut frames: Vec<Frame> = Vec::with_capacity(scenes.len());
+        let mut visible = Vec::with_capacity(scenes.len());
         for (t, scene) in scenes.iter().enumerate() {
             let mut image = Image::new(self.side, self.side);
             self.renderer.render(scene, &self.camera, &mut image);
+            visible.push(visible_fractions(scene, &image, &self.camera, &mut self.renderer));
+            let stream = NOISE_STREAM + ((n as u64) << 16) + t as u64;
+            self.noise.apply(&mut image, self.kind.domain(), &mut Rng::new(self.seed, stream));
             let mut f = frame_of(scene, &self.labeller, image);
             f.moving = scenes.get(t + 1).map_or(0, |next| moving_mask(scene, next));
             if let Some(ends) = s.labelled_ends {
@@ -557,17 +654,9 @@ impl Recorder {
             }
             frames.push(f);
         }
-        // The plan is read from the true relations of every frame, labelled or not.
-        let truth: Vec<Frame> = if s.labelled_ends.is_some() {
-            scenes
-                .iter()
-                .zip(&frames)
-                .map(|(scene, f)| Frame { pairs: self.labeller.label_scene(scene), ..f.clone() })
-                .collect()
-        } else {
-            frames.clone()
-        };
-        let plan = plan_of(&truth, self.kind.groups(), s.referent);
+        // The plan is read from the strict labels of every frame, labelled or not.
+        let strict: Vec<_> = scenes.iter().map(|scene| self.strict.label_scene(scene)).collect();
+        let plan = plan_of(&frames, &strict, &visible, self.kind.groups(), s.referent);
         let instruction =
             if s.instruction.is_empty() { instruction_from(&plan, &s.scene) } else { s.instruction.clone() };
         let info = DemoInfo {
@@ -581,6 +670,7 @@ impl Recorder {
             occluded: s.occluded,
             instruction,
             plan,
+            visible,
         };
         (frames, info)
     }
@@ -593,11 +683,12 @@ pub fn record_one(
     seed: u64,
     side: usize,
     config: &LabelConfig,
+    noise: SensorNoise,
 ) -> Result<(Vec<Frame>, DemoInfo), String> {
     let scripts = scripts(kind, seed);
     let s = scripts.get(index).ok_or_else(|| format!("{kind:?} has {} demos, not {}", scripts.len(), index + 1))?;
     let k = scripts[..index].iter().filter(|x| x.behaviour == s.behaviour).count();
-    let mut rec = Recorder::new(kind, seed, side, config);
+    let mut rec = Recorder::new(kind, seed, side, config, noise);
     Ok(rec.record(index, s, format!("{}-{k}", s.behaviour)))
 }
 
@@ -608,10 +699,11 @@ pub fn write_set(
     seed: u64,
     side: usize,
     config: &LabelConfig,
+    noise: SensorNoise,
     show_progress: bool,
 ) -> Result<DemoIndex, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let mut rec = Recorder::new(kind, seed, side, config);
+    let mut rec = Recorder::new(kind, seed, side, config, noise);
     let scripts = scripts(kind, seed);
     let bar = if show_progress { progress(scripts.len() as u64, "demos") } else { indicatif::ProgressBar::hidden() };
     let mut all = Vec::new();

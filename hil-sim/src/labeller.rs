@@ -107,6 +107,26 @@ impl Labeller {
         }
     }
 
+    /// The labeller the ground-truth plans are read with: the same rules with every
+    /// threshold moved away from its boundary by a margin (0.1 units or 5 mm on the
+    /// directional and distance groups, 5 degrees on facing), so a label that holds only
+    /// within a hair of a threshold (a small object "below" a large one beside it by
+    /// its size alone) reads as unknown and makes no step. Contact rules (on, in) keep
+    /// their tolerances.
+    pub fn strict(config: &LabelConfig, domain: Domain) -> Labeller {
+        let mut l = Labeller::new(config, domain);
+        let m = match domain {
+            Domain::BlocksWorld => 0.1,
+            Domain::Robot => 0.005,
+        };
+        l.t.eps += m;
+        l.t.eps_vertical += m;
+        l.t.close_band += m;
+        l.t.facing_deg -= 5.0;
+        l.t.not_facing_deg += 5.0;
+        l
+    }
+
     /// Every group's label for target `j` with respect to referent `i`.
     pub fn label(&self, j: &SceneObject, i: &SceneObject) -> RelationSet {
         let mut set = RelationSet::EMPTY;
@@ -131,6 +151,9 @@ impl Labeller {
 
     /// One group's label.
     pub fn group(&self, g: ConceptGroup, j: &SceneObject, i: &SceneObject) -> Option<Relation> {
+        if !g.applies(j.shape, i.shape) {
+            return None;
+        }
         let t = &self.t;
         let d = V3::from(j.centre) - V3::from(i.centre);
         match g {
@@ -157,9 +180,6 @@ impl Labeller {
     /// does not carry them on top; a container as target is never on anything). On
     /// when within the referent's footprint and resting on its top; otherwise off.
     fn on_off(&self, j: &SceneObject, i: &SceneObject, d: &V3) -> Option<Relation> {
-        if i.is_container() || j.is_container() {
-            return None;
-        }
         let within = d.x.abs() < i.radius && d.y.abs() < i.radius;
         let surface = i.centre[2] + i.top_above_centre(self.domain);
         let rests = (j.bottom(self.domain) - surface).abs() <= self.t.rest_tolerance;
@@ -170,9 +190,6 @@ impl Labeller {
     /// within `in_half` of its centre and resting in it; out when outside its footprint
     /// by `out_margin` or raised by `raised`; else unknown.
     fn in_out(&self, j: &SceneObject, i: &SceneObject, d: &V3) -> Option<Relation> {
-        if !i.is_container() || j.is_container() {
-            return None;
-        }
         let t = &self.t;
         let floor = match i.shape {
             Shape::Bowl => i.centre[2] - i.radius,
@@ -201,9 +218,6 @@ impl Labeller {
     /// facing: only for a cup as target. The angle between its opening and the
     /// horizontal direction to the referent.
     fn facing(&self, j: &SceneObject, _i: &SceneObject, d: &V3) -> Option<Relation> {
-        if j.shape != Shape::Cup {
-            return None;
-        }
         let to_ref = -V3::new(d.x, d.y, 0.0);
         if to_ref.norm() < 1e-6 {
             return None;

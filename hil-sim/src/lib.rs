@@ -2,7 +2,8 @@
 //!
 //! - [`scene`], [`shapes`], [`camera`], [`renderer`]: objects, exact ray casting, the
 //!   RGB-D + instance renderer.
-//! - [`placement`]: BlocksWorld scene generation; [`random`]: seeded streams.
+//! - [`placement`]: BlocksWorld scene generation; [`random`]: seeded streams;
+//!   [`sensor_noise`]: the RGB-D camera's depth and colour noise.
 //! - [`labeller`], [`description`]: relation labels and the sentences for them.
 //! - [`dataset`]: the BlocksWorld dataset format; [`demos`]: scripted demonstrations.
 //! - [`demo`]: the main job.
@@ -27,4 +28,5 @@ pub mod renderer;
 pub mod repeat;
 pub mod scene;
 pub mod script;
+pub mod sensor_noise;
 pub mod shapes;

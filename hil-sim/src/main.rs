@@ -78,6 +78,9 @@ enum Command {
         /// Labeller thresholds (TOML; default: the shipped config/labels.toml).
         #[arg(long)]
         labels: Option<PathBuf>,
+        /// Camera noise level (1: a consumer RGB-D camera; 0: clean images).
+        #[arg(long, default_value_t = 1.0)]
+        noise: f32,
     },
     /// Write a demonstration set.
     Demos {
@@ -95,6 +98,9 @@ enum Command {
         /// Labeller thresholds (TOML).
         #[arg(long)]
         labels: Option<PathBuf>,
+        /// Camera noise level (1: a consumer RGB-D camera; 0: clean images).
+        #[arg(long, default_value_t = 1.0)]
+        noise: f32,
     },
     /// Print what a dataset or demo set holds.
     Inspect {
@@ -121,6 +127,14 @@ fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, String> {
     match path {
         Some(p) => LabelConfig::load(p),
         None => Ok(LabelConfig::default()),
+    }
+}
+
+fn noise_level(level: f32) -> Result<hil_sim::sensor_noise::SensorNoise, String> {
+    if level.is_finite() && (0.0..=10.0).contains(&level) {
+        Ok(hil_sim::sensor_noise::SensorNoise { level })
+    } else {
+        Err(format!("--noise {level}: expected a level from 0 (clean) to 10"))
     }
 }
 
@@ -210,20 +224,21 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             Ok(())
         }
-        Command::Dataset { which, scenes, seed, out, side, labels: l } => {
+        Command::Dataset { which, scenes, seed, out, side, labels: l, noise } => {
             if which != "blocksworld" {
                 return Err(format!("unknown dataset {which:?} (expected blocksworld)"));
             }
             let t = std::time::Instant::now();
-            let summary = hil_sim::dataset::write_blocksworld(&out, scenes, seed, side, &labels(&l)?, true)?;
+            let summary =
+                hil_sim::dataset::write_blocksworld(&out, scenes, seed, side, &labels(&l)?, noise_level(noise)?, true)?;
             print!("{}", summary.table());
             println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
             Ok(())
         }
-        Command::Demos { kind, seed, out, side, labels: l } => {
+        Command::Demos { kind, seed, out, side, labels: l, noise } => {
             let k = hil_sim::demos::SetKind::from_name(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
-            let index = hil_sim::demos::write_set(&out, k, seed, side, &labels(&l)?, true)?;
+            let index = hil_sim::demos::write_set(&out, k, seed, side, &labels(&l)?, noise_level(noise)?, true)?;
             let frames: usize = index.demos.iter().map(|d| d.frames).sum();
             println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
             Ok(())

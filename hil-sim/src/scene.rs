@@ -194,7 +194,7 @@ impl SceneObject {
 
     /// Is this a container (something goes in it)?
     pub fn is_container(&self) -> bool {
-        matches!(self.shape, Shape::Tray | Shape::Bowl)
+        self.shape.is_container()
     }
 }
 

@@ -6,6 +6,7 @@ use std::path::{Path, PathBuf};
 use hil_sim::dataset::{PAPER_UNKNOWN, write_blocksworld};
 use hil_sim::frames::{Frames, FramesError};
 use hil_sim::labeller::LabelConfig;
+use hil_sim::sensor_noise::SensorNoise;
 use shared::Instruction;
 
 fn tmp(name: &str) -> PathBuf {
@@ -15,7 +16,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn write(dir: &Path, scenes: usize, seed: u64, side: usize) -> hil_sim::dataset::Summary {
-    write_blocksworld(dir, scenes, seed, side, &LabelConfig::default(), false).unwrap()
+    write_blocksworld(dir, scenes, seed, side, &LabelConfig::default(), SensorNoise::CAMERA, false).unwrap()
 }
 
 #[test]

@@ -6,6 +6,7 @@ use std::path::PathBuf;
 
 use hil_sim::demos::{DemoSet, SetKind, write_set};
 use hil_sim::labeller::LabelConfig;
+use hil_sim::sensor_noise::SensorNoise;
 use shared::{ConceptGroup, Relation};
 
 fn set(kind: SetKind, seed: u64, name: &str) -> (PathBuf, DemoSet) {
@@ -15,7 +16,7 @@ fn set(kind: SetKind, seed: u64, name: &str) -> (PathBuf, DemoSet) {
 fn set_at(kind: SetKind, seed: u64, name: &str, side: usize) -> (PathBuf, DemoSet) {
     let dir = std::env::temp_dir().join(format!("xnr-{}-{name}", std::process::id()));
     let _ = std::fs::remove_dir_all(&dir);
-    write_set(&dir, kind, seed, side, &LabelConfig::default(), false).unwrap();
+    write_set(&dir, kind, seed, side, &LabelConfig::default(), SensorNoise::CAMERA, false).unwrap();
     let s = DemoSet::open(&dir).unwrap();
     (dir, s)
 }

@@ -1,7 +1,21 @@
-//! Online explanation (METHOD.md section 5): per (target, referent) pair and per cycle,
-//! the movement likelihood-ratio test, the symbol of every group from K, and plan steps
-//! (a change to a known symbol while moving). Capacities are const generics; exceeding
-//! one is a typed error, never an allocation.
+//! Online explanation, per (target, referent) pair and per frame:
+//!
+//! 1. **Moving segments with hysteresis.** The movement test (a likelihood ratio on the
+//!    change of `c`) opens a segment when it fires and closes it after
+//!    [`Rules::close_after`] frames without a fire, so a move's slow start and end and a
+//!    frame where the test misses stay inside one segment.
+//! 2. **Committed symbols.** K decides a symbol per group and frame; a label is
+//!    *committed* once K has decided it on [`Rules::dwell`] consecutive frames (a delay
+//!    of `dwell - 1` frames). Unknown is never committed: the committed label stays
+//!    through an unknown stretch, so a known -> unknown -> known dip is no change.
+//! 3. **Plan steps.** A step is a change of committed label in a group that applies to
+//!    the pair, made while a segment is open or within [`Rules::reach`] frames of one
+//!    (before it opens or after it closes). A change with no movement near it (noise at
+//!    a boundary, the first sight of a pair) is absorbed without a step. A step's frame
+//!    is the first frame K decided the new label.
+//!
+//! Fixed memory: capacities are const generics, exceeding one is a typed error, never
+//! an allocation.
 
 use shared::Relation;
 
@@ -27,22 +41,57 @@ impl std::fmt::Display for CapacityError {
 
 impl std::error::Error for CapacityError {}
 
+/// The explanation rule's parameters, in frames of the camera stream.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Rules {
+    /// Consecutive frames a label must be decided to be committed (>= 1).
+    pub dwell: u8,
+    /// Frames without a fire that close a moving segment (>= `dwell`, so a change
+    /// decided on a move's last frame commits before its segment closes).
+    pub close_after: u8,
+    /// Frames before a segment opens and after it closes in which a committed change
+    /// still belongs to it.
+    pub reach: u8,
+}
+
+impl Rules {
+    /// The defaults, chosen for 10 frames/s demonstrations (moves of about a second):
+    /// a label commits after 3 frames (0.2 s delay), a segment closes after 3 still
+    /// frames and reaches 2 frames either side.
+    pub const DEFAULT: Rules = Rules { dwell: 3, close_after: 3, reach: 2 };
+}
+
+impl Default for Rules {
+    fn default() -> Self {
+        Rules::DEFAULT
+    }
+}
+
 /// One plan step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Step {
-    /// Frame (sequence) the change was seen in.
+    /// Frame (sequence) K first decided the new label.
     pub frame: u64,
     /// Target id.
     pub target: u8,
     /// Referent id.
     pub referent: u8,
-    /// The previous symbol (`None` = unknown).
+    /// The previously committed label (`None`: none was yet).
     pub from: Option<Relation>,
-    /// The new symbol.
+    /// The new committed label.
     pub to: Relation,
 }
 
-/// The state of one pair after a cycle.
+/// A moving segment: the first and the last frame the movement test fired in it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Segment {
+    /// First fire.
+    pub first: u64,
+    /// Last fire so far.
+    pub last: u64,
+}
+
+/// The state of one pair after a frame.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairState<const G: usize> {
     /// Target id.
@@ -51,34 +100,90 @@ pub struct PairState<const G: usize> {
     pub referent: u8,
     /// The relational latent.
     pub c: [f32; G],
-    /// Whether the movement test says the pair is changing.
+    /// Whether the movement test fired on this frame.
+    pub fired: bool,
+    /// Whether a moving segment is open.
     pub moving: bool,
-    /// The symbol per group.
+    /// The open segment, or the one that closed on this frame.
+    pub segment: Option<Segment>,
+    /// Whether a segment closed on this frame.
+    pub closed: bool,
+    /// K's symbol per group on this frame (`None` where unknown or not applicable).
+    pub decided: [Option<Relation>; G],
+    /// The committed symbol per group (`None` where none yet or not applicable).
     pub symbols: [Option<Relation>; G],
+    /// Which groups apply to the pair.
+    pub applies: [bool; G],
+}
+
+/// Per-group symbol state of a pair.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+struct Symbol {
+    /// The label K decided on the last frames, and since which frame.
+    candidate: Option<(Relation, u64)>,
+    /// Frames in a row K decided `candidate`.
+    run: u8,
+    /// The committed label and the frame K first decided it.
+    committed: Option<(Relation, u64)>,
+    /// The label the plan knows (the `from` of the next step).
+    anchor: Option<Relation>,
+    /// Frame `committed` left `anchor` while no segment was near.
+    pending: Option<u64>,
+}
+
+/// Where a pair's movement is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Motion {
+    /// Still, with the last segment, if any.
+    Still(Option<Segment>),
+    /// In a segment, with this many frames since its last fire.
+    Moving(Segment, u8),
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Track<const G: usize> {
+    state: PairState<G>,
+    primed: bool,
+    motion: Motion,
+    groups: [Symbol; G],
 }
 
 /// Tracks up to `P` pairs and a plan of up to `S` steps.
 pub struct Explainer<const P: usize, const S: usize, const G: usize> {
+    rules: Rules,
+    tracks: heapless::Vec<Track<G>, P>,
     pairs: heapless::Vec<PairState<G>, P>,
-    primed: heapless::Vec<bool, P>,
     plan: heapless::Vec<Step, S>,
 }
 
 impl<const P: usize, const S: usize, const G: usize> Default for Explainer<P, S, G> {
     fn default() -> Self {
-        Explainer { pairs: heapless::Vec::new(), primed: heapless::Vec::new(), plan: heapless::Vec::new() }
+        Explainer::new(Rules::DEFAULT)
     }
 }
 
 impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
+    /// An explainer with these rules (`dwell` and `close_after` are raised to their
+    /// minimums: 1, and `dwell`).
+    pub fn new(rules: Rules) -> Self {
+        let dwell = rules.dwell.max(1);
+        let rules = Rules { dwell, close_after: rules.close_after.max(dwell), reach: rules.reach };
+        Explainer { rules, tracks: heapless::Vec::new(), pairs: heapless::Vec::new(), plan: heapless::Vec::new() }
+    }
+
+    /// The rules in use.
+    pub fn rules(&self) -> Rules {
+        self.rules
+    }
+
     /// Forgets every pair and the plan (a new demonstration).
     pub fn reset(&mut self) {
+        self.tracks.clear();
         self.pairs.clear();
-        self.primed.clear();
         self.plan.clear();
     }
 
-    /// The plan so far.
+    /// The plan so far: committed steps only.
     pub fn plan(&self) -> &[Step] {
         &self.plan
     }
@@ -88,40 +193,171 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
         &self.pairs
     }
 
-    /// Feeds one pair's `c` for frame `frame`; returns its new state.
+    /// Feeds one pair's `c` for frame `frame`, with the groups that apply to the pair;
+    /// the movement test and K come from `model`. Returns the pair's new state.
     pub fn update<const SIDE: usize>(
         &mut self,
         model: &Model<SIDE, G>,
         frame: u64,
-        target: u8,
-        referent: u8,
+        (target, referent): (u8, u8),
+        applies: [bool; G],
         c: [f32; G],
     ) -> Result<PairState<G>, CapacityError> {
-        let i = match self.pairs.iter().position(|p| p.target == target && p.referent == referent) {
-            Some(i) => i,
-            None => {
-                let blank = PairState { target, referent, c, moving: false, symbols: [None; G] };
-                self.pairs.push(blank).map_err(|_| CapacityError::Pairs(P))?;
-                self.primed.push(false).map_err(|_| CapacityError::Pairs(P))?;
-                self.pairs.len() - 1
+        let i = self.track(target, referent, c)?;
+        let t = &self.tracks[i];
+        let fired = t.primed && model.moving(&t.state.c, &c);
+        let decided = core::array::from_fn(|g| if applies[g] { model.symbol(g, c[g]) } else { None });
+        self.observe_at(i, frame, applies, c, fired, decided)
+    }
+
+    /// Feeds one pair's frame with the movement test and K's symbols already decided
+    /// (by a model, or by an oracle in tests). `fired` on a pair's first frame is
+    /// ignored: the test needs a previous frame.
+    pub fn observe(
+        &mut self,
+        frame: u64,
+        (target, referent): (u8, u8),
+        applies: [bool; G],
+        c: [f32; G],
+        fired: bool,
+        decided: [Option<Relation>; G],
+    ) -> Result<PairState<G>, CapacityError> {
+        let i = self.track(target, referent, c)?;
+        self.observe_at(i, frame, applies, c, fired, decided)
+    }
+
+    /// The index of a pair's track, made on its first frame.
+    fn track(&mut self, target: u8, referent: u8, c: [f32; G]) -> Result<usize, CapacityError> {
+        if let Some(i) = self.tracks.iter().position(|t| t.state.target == target && t.state.referent == referent) {
+            return Ok(i);
+        }
+        let state = PairState {
+            target,
+            referent,
+            c,
+            fired: false,
+            moving: false,
+            segment: None,
+            closed: false,
+            decided: [None; G],
+            symbols: [None; G],
+            applies: [false; G],
+        };
+        let track = Track { state, primed: false, motion: Motion::Still(None), groups: [Symbol::default(); G] };
+        self.tracks.push(track).map_err(|_| CapacityError::Pairs(P))?;
+        self.pairs.push(state).map_err(|_| CapacityError::Pairs(P))?;
+        Ok(self.tracks.len() - 1)
+    }
+
+    fn observe_at(
+        &mut self,
+        i: usize,
+        frame: u64,
+        applies: [bool; G],
+        c: [f32; G],
+        fired: bool,
+        decided: [Option<Relation>; G],
+    ) -> Result<PairState<G>, CapacityError> {
+        let rules = self.rules;
+        let t = &mut self.tracks[i];
+        let fired = fired && t.primed;
+        let (motion, closed) = advance(t.motion, frame, fired, rules.close_after);
+        t.motion = motion;
+        t.primed = true;
+        let near = match motion {
+            Motion::Moving(seg, _) => Some(seg.first),
+            Motion::Still(end) => {
+                end.filter(|e| frame <= e.last + u64::from(rules.close_after + rules.reach)).map(|e| e.first)
             }
         };
-        let before = self.pairs[i];
-        let moving = self.primed[i] && model.moving(&before.c, &c);
-        let symbols: [Option<Relation>; G] = std::array::from_fn(|g| model.symbol(g, c[g]));
-        if moving {
-            for (now, was) in symbols.iter().zip(before.symbols.iter()) {
-                if let Some(to) = *now
-                    && *was != Some(to)
-                {
-                    let step = Step { frame, target, referent, from: *was, to };
-                    self.plan.push(step).map_err(|_| CapacityError::PlanSteps(S))?;
-                }
+        let (target, referent) = (t.state.target, t.state.referent);
+        for g in 0..G {
+            let s = &mut t.groups[g];
+            if !applies[g] {
+                *s = Symbol::default();
+                continue;
+            }
+            commit(s, decided[g], frame, rules.dwell);
+            if let Some(step) = step_of(s, frame, near, rules.reach, target, referent) {
+                self.plan.push(step).map_err(|_| CapacityError::PlanSteps(S))?;
             }
         }
-        let state = PairState { target, referent, c, moving, symbols };
-        self.pairs[i] = state;
-        self.primed[i] = true;
-        Ok(state)
+        let t = &mut self.tracks[i];
+        let segment = match motion {
+            Motion::Moving(seg, _) => Some(seg),
+            Motion::Still(_) => closed,
+        };
+        t.state = PairState {
+            target,
+            referent,
+            c,
+            fired,
+            moving: matches!(motion, Motion::Moving(..)),
+            segment,
+            closed: closed.is_some(),
+            decided: core::array::from_fn(|g| if applies[g] { decided[g] } else { None }),
+            symbols: core::array::from_fn(|g| t.groups[g].committed.map(|(r, _)| r)),
+            applies,
+        };
+        self.pairs[i] = t.state;
+        Ok(t.state)
     }
+}
+
+/// The movement state after a frame, and the segment that closed on it, if any.
+fn advance(motion: Motion, frame: u64, fired: bool, close_after: u8) -> (Motion, Option<Segment>) {
+    match (motion, fired) {
+        (Motion::Still(_), true) => (Motion::Moving(Segment { first: frame, last: frame }, 0), None),
+        (Motion::Still(end), false) => (Motion::Still(end), None),
+        (Motion::Moving(seg, _), true) => (Motion::Moving(Segment { last: frame, ..seg }, 0), None),
+        (Motion::Moving(seg, quiet), false) if quiet + 1 >= close_after => (Motion::Still(Some(seg)), Some(seg)),
+        (Motion::Moving(seg, quiet), false) => (Motion::Moving(seg, quiet + 1), None),
+    }
+}
+
+/// Updates a group's candidate and committed label with this frame's decision.
+fn commit(s: &mut Symbol, decided: Option<Relation>, frame: u64, dwell: u8) {
+    match (decided, s.candidate) {
+        (Some(r), Some((c, _))) if c == r => s.run = s.run.saturating_add(1),
+        (Some(r), _) => {
+            s.candidate = Some((r, frame));
+            s.run = 1;
+        }
+        (None, _) => {
+            s.candidate = None;
+            s.run = 0;
+        }
+    }
+    if let Some((r, since)) = s.candidate
+        && s.run >= dwell
+        && s.committed.map(|(c, _)| c) != Some(r)
+    {
+        s.committed = Some((r, since));
+    }
+}
+
+/// The step a group's committed change makes on this frame, if any. `near` is the first
+/// fire of the segment open on this frame or closed at most `reach` frames ago. A
+/// change far from movement waits `reach` frames for a segment, then is absorbed.
+fn step_of(s: &mut Symbol, frame: u64, near: Option<u64>, reach: u8, target: u8, referent: u8) -> Option<Step> {
+    let (to, since) = s.committed?;
+    if s.anchor == Some(to) {
+        s.pending = None;
+        return None;
+    }
+    if let Some(first) = near {
+        // A label K settled on well before the movement began was the pair's state
+        // before it (the first sight of a pair just before it moves), not a step.
+        let step =
+            (since + u64::from(reach) >= first).then_some(Step { frame: since, target, referent, from: s.anchor, to });
+        s.anchor = Some(to);
+        s.pending = None;
+        return step;
+    }
+    let pending = *s.pending.get_or_insert(frame);
+    if frame > pending + u64::from(reach) {
+        s.anchor = Some(to);
+        s.pending = None;
+    }
+    None
 }

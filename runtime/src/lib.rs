@@ -4,8 +4,8 @@
 //!   AVX2 / AVX-512 (chosen at run time).
 //! - [`model`]: the forward pass at compile-time shapes, weights loaded once.
 //! - [`input`]: one object's masked input, straight from a camera frame.
-//! - [`explain`]: movement test, symbols, plan steps, online; [`essence`]: the steps all
-//!   demonstrations share.
+//! - [`explain`]: moving segments, committed symbols, plan steps, online; [`symbols`]:
+//!   K's decision; [`essence`]: the steps all demonstrations share.
 //! - [`perception`]: one perception cycle, frame to explanation, without allocation.
 //!
 //! - [`control`]: the 1 kHz control cycle (QP IK step + Ruckig), fail-safe hold.
@@ -28,3 +28,4 @@ pub mod node;
 pub mod perception;
 pub mod pool;
 pub mod rt;
+pub mod symbols;

@@ -4,7 +4,7 @@
 //! by the spec (reordered for the kernels); every forward call then works in those
 //! buffers and allocates nothing.
 
-use shared::artifact::{Artifact, ArtifactError, Dense, F32s, Normal};
+use shared::artifact::{Artifact, ArtifactError, Dense, F32s, GroupGaussians};
 use shared::spec::{
     ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, OPERATOR_HIDDEN, POSE_HIDDEN, POSE_OUT, Spec, Z_DIM, side_after,
 };
@@ -59,18 +59,6 @@ impl Layer {
     }
 }
 
-/// K for one group: the label normals, then the unknown components.
-#[derive(Clone, Debug)]
-struct GroupK {
-    labels: [Normal; 2],
-    unknown: heapless::Vec<Normal, 4>,
-}
-
-fn log_normal(x: f32, n: &Normal) -> f32 {
-    let z = (x - n.mean) / n.std;
-    -0.5 * z * z - n.std.ln()
-}
-
 /// The model of `Spec<SIDE, G>`, ready to run.
 pub struct Model<const SIDE: usize, const G: usize> {
     isa: Isa,
@@ -82,7 +70,7 @@ pub struct Model<const SIDE: usize, const G: usize> {
     group_heads: Vec<Layer>,
     object_heads: Vec<(Attribute, Layer)>,
     pose: Option<([Layer; 3], [f32; POSE_OUT], [f32; POSE_OUT])>,
-    k: Vec<GroupK>,
+    k: Vec<GroupGaussians>,
     s_stat: [f32; G],
     s_mov: [f32; G],
     ping: Box<[f32]>,
@@ -140,11 +128,7 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
             .collect();
         let pose =
             artifact.pose.as_ref().map(|p| (std::array::from_fn(|i| Layer::from(&p.layers[i])), p.out_mean, p.out_std));
-        let k = artifact
-            .gaussians
-            .iter()
-            .map(|g| GroupK { labels: g.labels, unknown: g.unknown.iter().copied().collect() })
-            .collect();
+        let k = artifact.gaussians.iter().cloned().collect();
         let s_stat = std::array::from_fn(|g| artifact.movement.stationary[g]);
         let s_mov = std::array::from_fn(|g| artifact.movement.moving[g]);
         let largest =
@@ -237,24 +221,14 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         *attr
     }
 
-    /// The symbol K gives `c[g]`: the label whose normal is most likely, `None` when an
-    /// unknown component is.
+    /// The symbol K gives `c[g]` ([`crate::symbols::decide`]), `None` for unknown.
     pub fn symbol(&self, g: usize, c: f32) -> Option<Relation> {
-        let k = &self.k[g];
-        let (mut best, mut label) = (f32::NEG_INFINITY, None);
-        for (i, n) in k.labels.iter().enumerate() {
-            let l = log_normal(c, n);
-            if l > best {
-                best = l;
-                label = Some(self.groups[g].labels()[i]);
-            }
-        }
-        for n in &k.unknown {
-            if log_normal(c, n) > best {
-                return None;
-            }
-        }
-        label
+        crate::symbols::decide(&self.k[g], c).map(|i| self.groups[g].labels()[i])
+    }
+
+    /// K of group `g`.
+    pub fn gaussians(&self, g: usize) -> &GroupGaussians {
+        &self.k[g]
     }
 
     /// K's mean for a label of group `g`.
@@ -262,16 +236,20 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         self.k[g].labels[label.index()].mean
     }
 
-    /// The movement test: is `N(c1 | c0, S_mov)` more likely than `N(c1 | c0, S_stat)`?
-    pub fn moving(&self, c0: &[f32; G], c1: &[f32; G]) -> bool {
-        let mut ll_mov = 0.0;
-        let mut ll_stat = 0.0;
+    /// The movement test's log-likelihood ratio `ln N(c1 | c0, S_mov) - ln N(c1 | c0,
+    /// S_stat)`: positive when the pair's change looks like movement.
+    pub fn movement_llr(&self, c0: &[f32; G], c1: &[f32; G]) -> f32 {
+        let mut llr = 0.0;
         for g in 0..G {
             let d2 = (c1[g] - c0[g]) * (c1[g] - c0[g]);
-            ll_mov += -0.5 * (d2 / self.s_mov[g] + self.s_mov[g].ln());
-            ll_stat += -0.5 * (d2 / self.s_stat[g] + self.s_stat[g].ln());
+            llr += -0.5 * (d2 / self.s_mov[g] + self.s_mov[g].ln()) + 0.5 * (d2 / self.s_stat[g] + self.s_stat[g].ln());
         }
-        ll_mov > ll_stat
+        llr
+    }
+
+    /// The movement test: is `N(c1 | c0, S_mov)` more likely than `N(c1 | c0, S_stat)`?
+    pub fn moving(&self, c0: &[f32; G], c1: &[f32; G]) -> bool {
+        self.movement_llr(c0, c1) > 0.0
     }
 
     /// Whether the artifact carries a pose regressor.

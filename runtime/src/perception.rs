@@ -5,7 +5,7 @@
 
 use shared::messages::{CameraFrame, Message, MessageError, Stamp};
 use shared::spec::{POSE_OUT, Z_DIM};
-use shared::{Relation, spec::group_dim};
+use shared::{Relation, Shape, spec::group_dim};
 
 use crate::explain::{CapacityError, Explainer, PairState};
 use crate::input::{fill_input, max_depth};
@@ -42,6 +42,7 @@ pub struct Perception<const SIDE: usize, const G: usize, const OBJ: usize, const
     model: Model<SIDE, G>,
     inputs: Vec<Box<[f32]>>,
     ids: [u8; OBJ],
+    shapes: [Option<Shape>; OBJ],
     z: [[f32; Z_DIM]; OBJ],
     count: usize,
     explainer: Explainer<P, S, G>,
@@ -58,6 +59,7 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
             model,
             inputs: (0..OBJ).map(|_| vec![0.0f32; Model::<SIDE, G>::INPUT_LEN].into_boxed_slice()).collect(),
             ids: [0; OBJ],
+            shapes: [None; OBJ],
             z: [[0.0; Z_DIM]; OBJ],
             count: 0,
             explainer: Explainer::default(),
@@ -114,6 +116,7 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         self.count = objects.len();
         for (k, o) in objects.iter().enumerate() {
             self.ids[k] = o.id;
+            self.shapes[k] = o.attributes().and_then(|a| a.shape);
             fill_input(frame, o.id, md, &mut self.inputs[k]);
             self.z[k] = self.model.encode(&self.inputs[k]);
         }
@@ -121,9 +124,23 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
             let zt = *self.z(t).ok_or(CycleError::UnknownObject(t))?;
             let zr = *self.z(r).ok_or(CycleError::UnknownObject(r))?;
             let c = self.model.relate(&zt, &zr);
-            self.explainer.update(&self.model, frame.stamp.sequence, t, r, c).map_err(CycleError::Capacity)?;
+            let applies = self.applies(t, r);
+            self.explainer
+                .update(&self.model, frame.stamp.sequence, (t, r), applies, c)
+                .map_err(CycleError::Capacity)?;
         }
         Ok(())
+    }
+
+    /// Which of the model's groups apply to (target, referent) in the last frame, by
+    /// their shapes; a group applies when a shape is not known.
+    fn applies(&self, target: u8, referent: u8) -> [bool; G] {
+        let shape = |id: u8| self.ids[..self.count].iter().position(|&i| i == id).and_then(|k| self.shapes[k]);
+        let (ts, rs) = (shape(target), shape(referent));
+        core::array::from_fn(|g| match (ts, rs) {
+            (Some(a), Some(b)) => self.model.groups()[g].applies(a, b),
+            _ => true,
+        })
     }
 
     /// The end-effector pose that puts `target` in relation `y` to `referent`: `c` of the

@@ -1,28 +1,33 @@
-//! Explanation on synthetic latent traces (a random-weight model whose K puts the two
-//! labels of every group at -1 and +1 and unknown components at 0 and +-2.5; S_stat =
-//! 0.1, S_mov = 1): the movement test, symbols, plan steps, capacities, the essence.
+//! The explanation rule on synthetic traces: K's decision (a random-weight model whose
+//! K puts the two labels of every group at -1 and +1, an unknown component at 0;
+//! S_stat = 0.1, S_mov = 1), moving segments with hysteresis, committed symbols, plan
+//! steps, applicability, capacities, the essence.
 
 use runtime::essence::{StepKey, edit_fraction, essence};
-use runtime::explain::{CapacityError, Explainer, Step};
+use runtime::explain::{CapacityError, Explainer, Rules, Step};
 use runtime::kernels::Isa;
 use runtime::model::Model;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::{ROBOT_GROUPS, Relation};
+
+use Relation::*;
 
 fn model() -> Model<32, 3> {
     let bytes = OwnedArtifact::random(32, &ROBOT_GROUPS, true, 3).view().encode_to_vec().unwrap();
     Model::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap()
 }
 
+const ALL: [bool; 3] = [true; 3];
+
 #[test]
-fn symbols_come_from_k_with_unknown_between() {
+fn symbols_come_from_k_with_unknown_between_and_labels_beyond() {
     let m = model();
     // ROBOT_GROUPS = [off-on, facing, out-in]; labels()[0] at -1, labels()[1] at +1.
-    assert_eq!(m.symbol(0, -1.0), Some(Relation::Off));
-    assert_eq!(m.symbol(0, 1.1), Some(Relation::On));
+    assert_eq!(m.symbol(0, -1.0), Some(Off));
+    assert_eq!(m.symbol(0, 1.1), Some(On));
     assert_eq!(m.symbol(0, 0.0), None, "between the labels: unknown");
-    assert_eq!(m.symbol(2, 3.0), None, "beyond the labels: unknown");
-    assert_eq!(m.symbol(1, 0.9), Some(Relation::Facing));
+    assert_eq!(m.symbol(2, 3.0), Some(In), "beyond a label's mean: that label");
+    assert_eq!(m.symbol(1, 0.9), Some(Facing));
 }
 
 #[test]
@@ -33,39 +38,123 @@ fn the_likelihood_ratio_separates_still_from_moving() {
     // dimension; summed over three, small jitter is still, a jump is moving.
     assert!(!m.moving(&c0, &[0.25, -0.45, 0.72]));
     assert!(m.moving(&c0, &[1.2, -0.5, 0.7]));
+    assert!(m.movement_llr(&c0, &[1.2, -0.5, 0.7]) > 0.0);
+}
+
+/// Feeds one pair frames of (fired, symbol of group 0) with the default rules.
+fn run(frames: &[(bool, Option<Relation>)], applies: [bool; 3]) -> Vec<(u64, Option<Relation>, Relation)> {
+    let mut e: Explainer<4, 16, 3> = Explainer::new(Rules::DEFAULT);
+    for (t, &(fired, s)) in frames.iter().enumerate() {
+        e.observe(t as u64, (2, 1), applies, [0.0; 3], fired, [s, None, None]).unwrap();
+    }
+    e.plan().iter().map(|s| (s.frame, s.from, s.to)).collect()
+}
+
+fn still(n: usize, s: Option<Relation>) -> Vec<(bool, Option<Relation>)> {
+    vec![(false, s); n]
 }
 
 #[test]
-fn plan_steps_are_symbol_changes_while_moving() {
+fn a_change_on_a_slow_start_or_end_of_a_move_is_a_step() {
+    // Off until the move's last frame, where the test no longer fires (minimum-jerk
+    // ends barely move): on holds from there.
+    let mut f = still(6, Some(Off));
+    f.extend(vec![(true, Some(Off)); 6]);
+    f.extend(still(8, Some(On)));
+    assert_eq!(run(&f, ALL), [(12, Some(Off), On)]);
+    // The change just before the test first fires belongs to the move too.
+    let mut f = still(6, Some(Off));
+    f.push((false, Some(On)));
+    f.extend(vec![(true, Some(On)); 5]);
+    f.extend(still(8, Some(On)));
+    assert_eq!(run(&f, ALL), [(6, Some(Off), On)]);
+}
+
+#[test]
+fn a_dip_through_unknown_and_a_one_frame_blip_are_no_steps() {
+    let mut f = still(6, Some(Off));
+    for s in [None, None, Some(Off), Some(On), Some(Off), None, Some(Off), Some(Off)] {
+        f.push((true, s));
+    }
+    f.extend(still(8, Some(Off)));
+    assert_eq!(run(&f, ALL), []);
+}
+
+#[test]
+fn a_still_pair_changing_label_at_a_boundary_makes_no_step() {
+    let mut f = still(10, Some(Off));
+    f.extend(still(10, Some(On)));
+    assert_eq!(run(&f, ALL), []);
+}
+
+#[test]
+fn a_group_that_does_not_apply_makes_no_step_and_no_symbol() {
+    let mut f = still(6, Some(Off));
+    f.extend(vec![(true, Some(On)); 6]);
+    f.extend(still(6, Some(On)));
+    assert_eq!(run(&f, [false, true, true]), []);
+    let mut e: Explainer<4, 16, 3> = Explainer::default();
+    let s = e.observe(0, (2, 1), [false, true, true], [0.0; 3], false, [Some(Off), None, None]).unwrap();
+    assert_eq!(s.symbols[0], None);
+}
+
+#[test]
+fn segments_open_on_a_fire_bridge_short_gaps_and_close_after_still_frames() {
+    let mut e: Explainer<4, 16, 3> = Explainer::default();
+    let fires = [false, true, false, true, true, false, false, false, false];
+    let mut moving = Vec::new();
+    let mut closed = None;
+    for (t, &f) in fires.iter().enumerate() {
+        let s = e.observe(t as u64, (2, 1), ALL, [0.0; 3], f, [None; 3]).unwrap();
+        moving.push(s.moving);
+        if s.closed {
+            closed = s.segment;
+        }
+    }
+    assert_eq!(moving, [false, true, true, true, true, true, true, false, false]);
+    let seg = closed.expect("the segment closed");
+    assert_eq!((seg.first, seg.last), (1, 4));
+}
+
+#[test]
+fn the_model_path_commits_a_move_from_off_to_on() {
     let m = model();
     let mut e: Explainer<4, 8, 3> = Explainer::default();
-    let trace = [[-1.0, -1.0, -1.0], [-1.02, -1.0, -1.0], [1.0, -1.0, -1.0], [1.01, -1.0, -1.0], [1.0, -1.0, 1.0]];
-    let mut moving = Vec::new();
+    let mut trace = vec![[-1.0, -1.0, -1.0]; 5];
+    // Jumps of 1.3 in one dimension fire the test (the two still dimensions count
+    // against it), the last 0.6 does not.
+    trace.extend([[0.3, -1.0, -1.0], [1.6, -1.0, -1.0]]);
+    trace.extend(vec![[1.0, -1.0, -1.0]; 6]);
     for (t, c) in trace.iter().enumerate() {
-        let s = e.update(&m, t as u64, 1, 2, *c).unwrap();
-        moving.push(s.moving);
+        e.update(&m, t as u64, (1, 2), ALL, *c).unwrap();
     }
-    assert_eq!(moving, [false, false, true, false, true]);
-    let plan: Vec<(u64, Option<Relation>, Relation)> = e.plan().iter().map(|s| (s.frame, s.from, s.to)).collect();
-    assert_eq!(plan, [(2, Some(Relation::Off), Relation::On), (4, Some(Relation::Out), Relation::In)]);
-    // A still pair's symbol change (noise at a boundary) is no step.
-    let mut e: Explainer<4, 8, 3> = Explainer::default();
-    e.update(&m, 0, 1, 2, [-0.3, 0.0, 0.0]).unwrap();
-    e.update(&m, 1, 1, 2, [-0.45, 0.0, 0.0]).unwrap();
-    assert!(e.plan().is_empty());
+    let plan: Vec<(Option<Relation>, Relation)> = e.plan().iter().map(|s| (s.from, s.to)).collect();
+    assert_eq!(plan, [(Some(Off), On)]);
 }
 
 #[test]
 fn capacities_are_typed_errors() {
-    let m = model();
     let mut e: Explainer<1, 1, 3> = Explainer::default();
-    e.update(&m, 0, 1, 2, [0.0; 3]).unwrap();
-    assert_eq!(e.update(&m, 0, 2, 1, [0.0; 3]).unwrap_err(), CapacityError::Pairs(1));
-    // The first move gives the one step the plan holds (unknown -> off), the second
-    // (off -> on) does not fit.
-    e.update(&m, 1, 1, 2, [-1.0, 0.0, 0.0]).unwrap();
-    assert_eq!(e.plan().len(), 1);
-    assert_eq!(e.update(&m, 2, 1, 2, [1.0, 0.0, 0.0]).unwrap_err(), CapacityError::PlanSteps(1));
+    e.observe(0, (1, 2), ALL, [0.0; 3], false, [None; 3]).unwrap();
+    let err = e.observe(0, (2, 1), ALL, [0.0; 3], false, [None; 3]).unwrap_err();
+    assert_eq!(err, CapacityError::Pairs(1));
+    let mut t = 1;
+    let mut feed = |e: &mut Explainer<1, 1, 3>, fired, s| {
+        t += 1;
+        e.observe(t, (1, 2), ALL, [0.0; 3], fired, [Some(s), None, None])
+    };
+    for _ in 0..5 {
+        feed(&mut e, false, Off).unwrap();
+    }
+    for _ in 0..4 {
+        feed(&mut e, true, On).unwrap();
+    }
+    assert_eq!(e.plan().len(), 1, "off -> on fits");
+    let mut last = Ok(());
+    for _ in 0..4 {
+        last = last.and(feed(&mut e, true, Off).map(|_| ()));
+    }
+    assert_eq!(last.unwrap_err(), CapacityError::PlanSteps(1));
 }
 
 fn step(frame: u64, to: Relation) -> Step {
@@ -74,7 +163,6 @@ fn step(frame: u64, to: Relation) -> Step {
 
 #[test]
 fn essence_keeps_the_steps_every_demo_shares_in_order() {
-    use Relation::*;
     let a = [step(1, Above), step(2, Close), step(3, On), step(9, Left)];
     let b = [step(4, Above), step(5, Close), step(6, On)];
     let c = [step(1, Above), step(2, On), step(3, Right)];

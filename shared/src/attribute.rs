@@ -28,6 +28,13 @@ vocab_enum! {
     }
 }
 
+impl Shape {
+    /// A container holds things in it (tray, bowl); it carries nothing on top.
+    pub const fn is_container(self) -> bool {
+        matches!(self, Shape::Tray | Shape::Bowl)
+    }
+}
+
 vocab_enum! {
     /// Object size (BlocksWorld: large has radius 0.6, small 0.3).
     pub enum Size {

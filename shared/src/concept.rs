@@ -6,6 +6,7 @@
 
 use core::fmt;
 
+use crate::attribute::Shape;
 use crate::vocab_enum::vocab_enum;
 
 vocab_enum! {
@@ -36,6 +37,20 @@ pub const BLOCKSWORLD_GROUPS: [ConceptGroup; 6] = [
 pub const ROBOT_GROUPS: [ConceptGroup; 3] = [ConceptGroup::OffOn, ConceptGroup::Facing, ConceptGroup::OutIn];
 
 impl ConceptGroup {
+    /// Whether the group says anything about a (target, referent) pair of these shapes:
+    /// on/off only between two non-containers; out/in only for a non-container target
+    /// and a container referent; facing only for a cup as target; the spatial groups
+    /// always. The labeller labels, K is fitted and the explainer explains only pairs a
+    /// group applies to.
+    pub const fn applies(self, target: Shape, referent: Shape) -> bool {
+        match self {
+            ConceptGroup::OffOn => !target.is_container() && !referent.is_container(),
+            ConceptGroup::OutIn => !target.is_container() && referent.is_container(),
+            ConceptGroup::Facing => matches!(target, Shape::Cup),
+            _ => true,
+        }
+    }
+
     /// The group's two labels; a head's output `k` is `labels()[k]`.
     pub const fn labels(self) -> [Relation; 2] {
         use Relation::*;

@@ -17,6 +17,9 @@ use shared::{Attribute, BLOCKSWORLD_GROUPS, ConceptGroup, ROBOT_GROUPS};
 
 /// A label that is not known (skipped by the classification losses).
 pub const UNKNOWN: i8 = -1;
+/// Label code of a pair a group does not apply to (K's fit and accuracy skip it; the
+/// losses see it as [`UNKNOWN`]).
+pub const NOT_APPLICABLE: i8 = -2;
 
 /// The attributes the object heads predict, in head order (z[0], z[1], z[2]).
 pub const OBJECT_HEADS: [Attribute; 3] = [Attribute::Colour, Attribute::Shape, Attribute::Size];
@@ -74,6 +77,9 @@ pub struct PairEntry {
     pub referent: u8,
     /// Label index (0 or 1) per model group, [`UNKNOWN`] if not known.
     pub labels: [i8; MAX_GROUPS],
+    /// Per model group: whether it applies to the pair's shapes
+    /// (`ConceptGroup::applies`); K is fitted only where it does.
+    pub applies: [bool; MAX_GROUPS],
 }
 
 /// One frame: its objects (with visible masks) and pairs.
@@ -272,13 +278,18 @@ fn entry_of(frame: &Frame, record: usize, scene: usize, groups: &[ConceptGroup])
         .iter()
         .filter_map(|&(t, r, set)| {
             let (target, referent) = (index(t)?, index(r)?);
+            let (ts, rs) = (visible[target].shape, visible[referent].shape);
+            let mut applies = [false; MAX_GROUPS];
+            for (a, g) in applies.iter_mut().zip(groups) {
+                *a = g.applies(ts, rs);
+            }
             let mut labels = [UNKNOWN; MAX_GROUPS];
             if frame.labelled {
                 for (l, g) in labels.iter_mut().zip(groups) {
                     *l = set.get(*g).map_or(UNKNOWN, |rel| rel.index() as i8);
                 }
             }
-            Some(PairEntry { target: target as u8, referent: referent as u8, labels })
+            Some(PairEntry { target: target as u8, referent: referent as u8, labels, applies })
         })
         .collect();
     Some(FrameEntry { record, scene, objects, pairs })
@@ -322,6 +333,8 @@ pub struct Batch {
     pub referent: Vec<i64>,
     /// Per pair: label index per group.
     pub pair_labels: Vec<[i8; MAX_GROUPS]>,
+    /// Per pair: whether each group applies to it.
+    pub pair_applies: Vec<[bool; MAX_GROUPS]>,
     scratch: Vec<f32>,
 }
 
@@ -341,6 +354,7 @@ impl Batch {
         self.target.clear();
         self.referent.clear();
         self.pair_labels.clear();
+        self.pair_applies.clear();
         self.n = 0;
         for item in items {
             let e = &ds.entries[item.frame];
@@ -381,6 +395,7 @@ impl Batch {
                 self.target.push(slot[pair.target as usize] as i64);
                 self.referent.push(slot[pair.referent as usize] as i64);
                 self.pair_labels.push(pair.labels);
+                self.pair_applies.push(pair.applies);
             }
         }
     }

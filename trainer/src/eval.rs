@@ -2,26 +2,35 @@
 //! pass, `Explainer` and `essence`) on hil-sim's demo sets:
 //!
 //! - plan-segmentation accuracy Acc(S, S^) (paper eq. 2) per repetitive group and per
-//!   chained behaviour: for every target (each object but the demo's referent) and
-//!   frame, whether the movement test on c(target, referent) between this frame and
-//!   the next agrees with the ground truth S. A target hidden in either frame cannot be
-//!   tested and counts as "not moving" (ours; the runtime rejects empty masks);
-//! - the task essence's edit distance (eq. 3) to the ground truth and its length,
-//!   against the number of demonstrations (figure 5);
-//! - the pose regressor's MAE per axis on the unseen robot demos (figure 6).
+//!   chained behaviour, over the demo's movers (O_tar: the objects that move) and
+//!   frames: S^ at t is "a moving segment of (target, referent) spans t -> t + 1"; also
+//!   over the moving and the still ground-truth frames apart;
+//! - the task essence's distance to the ground truth for 1..N demonstrations (figure 5
+//!   protocol, [`crate::plan_metrics`]);
+//! - per robot task, the fraction of unseen robot demonstrations explained exactly;
+//! - the pose regressor's MAE per axis on the unseen robot demos (figure 6);
+//! - per demonstration, a latent trace (CSV) and its figure ([`crate::demo_trace`]).
+//!
+//! The same loop runs on an oracle in place of the model (the labeller's strict labels
+//! on the frames a camera can judge, the true motion): what the rules alone give.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use hil_sim::demos::{DemoInfo, DemoSet};
-use runtime::essence::{StepKey, edit_fraction, essence};
-use runtime::explain::{Explainer, Step};
+use hil_sim::demos::{DemoInfo, DemoSet, VISIBLE_ENOUGH};
+use hil_sim::frames::Frame;
+use hil_sim::labeller::{LabelConfig, Labeller};
+use hil_sim::scene::{Domain, Scene};
+use runtime::essence::StepKey;
+use runtime::explain::{Explainer, PairState, Rules, Segment, Step};
 use runtime::kernels::Isa;
 use runtime::model::Model;
 use shared::artifact::Artifact;
 use shared::{ConceptGroup, Relation};
 
+use crate::demo_trace::{self, TraceRow};
+use crate::plan_metrics;
 use crate::plot;
 use crate::runtime_model::fill_input_hwc;
 
@@ -38,23 +47,39 @@ pub const PAPER_REPETITIVE: [(&str, f32); 6] = [
 pub const PAPER_CHAINED: [(&str, f32); 3] = [("c-shape", 1.0), ("off-on-off", 0.74), ("jump-over", 1.0)];
 
 /// Most plan steps one demo may produce before it is reported as a capacity error.
-const PLAN_CAPACITY: usize = 128;
+const PLAN_CAPACITY: usize = plan_metrics::CAPACITY;
 
 /// One demo's outcome.
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, Default)]
 pub struct DemoOutcome {
     /// Behaviour key.
     pub behaviour: String,
-    /// (target, frame) decisions that matched S.
+    /// Demo name.
+    pub name: String,
+    /// (mover, frame) decisions that matched S, and all of them.
     pub correct: usize,
-    /// (target, frame) decisions.
+    /// (mover, frame) decisions.
     pub total: usize,
-    /// (target, frame) pairs where the target is still: what "never moving" scores.
+    /// (mover, frame) pairs where the mover is still: what "never moving" scores.
     pub still: usize,
-    /// The plan the runtime explained.
+    /// Still frames decided still.
+    pub still_correct: usize,
+    /// Moving frames decided moving.
+    pub moving_correct: usize,
+    /// The plan the runtime explained (committed steps).
     pub plan: Vec<StepKey>,
+    /// The same steps with their frames and previous labels.
+    pub steps: Vec<Step>,
     /// The ground-truth plan.
     pub truth: Vec<StepKey>,
+    /// The trace of every explained pair.
+    pub rows: Vec<TraceRow>,
+    /// Ground-truth steps on frames no moving segment of their pair reaches.
+    pub truth_on_still: usize,
+    /// Explained steps back to the label a pair's group held before its previous step.
+    pub reentries: usize,
+    /// Explained steps dated to a frame where the target is mostly hidden.
+    pub on_hidden: usize,
 }
 
 /// Ground-truth plan of a demo as runtime step keys.
@@ -69,98 +94,319 @@ pub fn truth_plan(demo: &DemoInfo) -> Vec<StepKey> {
         .collect()
 }
 
-/// Runs every demo of `set` through the runtime's model and explainer.
-fn explain_set<const S: usize, const G: usize>(
-    model: &mut Model<S, G>,
-    set: &DemoSet,
-) -> Result<Vec<DemoOutcome>, String> {
-    let mut buf = vec![0.0f32; S * S * 5];
-    let mut explainer: Explainer<12, PLAN_CAPACITY, G> = Explainer::default();
-    let mut out = Vec::new();
-    for demo in &set.index.demos {
-        explainer.reset();
-        let referent = demo.referent;
-        let first = set.frames.frame(demo.start);
-        let targets: Vec<u8> = first.objects.iter().map(|o| o.id).filter(|&id| id != referent).collect();
-        // moving[k][t]: the runtime's movement test for target k between t - 1 and t.
-        let mut tested: Vec<Vec<Option<bool>>> = vec![vec![None; demo.frames]; targets.len()];
-        let mut truth: Vec<Vec<bool>> = vec![vec![false; demo.frames]; targets.len()];
-        for t in 0..demo.frames {
-            let rec = demo.start + t;
-            let frame = set.frames.frame(rec);
-            for (k, &id) in targets.iter().enumerate() {
-                if let Some(pos) = frame.objects.iter().position(|o| o.id == id) {
-                    truth[k][t] = frame.moving >> pos & 1 == 1;
-                }
-            }
-            let raw = set.frames.record(rec);
-            if fill_input_hwc(raw, S, referent, &mut buf) == 0 {
-                continue;
-            }
-            let zr = model.encode(&buf);
-            for (k, &id) in targets.iter().enumerate() {
-                if fill_input_hwc(raw, S, id, &mut buf) == 0 {
-                    continue;
-                }
-                let zt = model.encode(&buf);
-                let c = model.relate(&zt, &zr);
-                let state = explainer
-                    .update(model, t as u64, id, referent, c)
-                    .map_err(|e| format!("demo {}: {e}", demo.name))?;
-                tested[k][t] = Some(state.moving);
-            }
-        }
-        let (mut correct, mut total, mut still) = (0, 0, 0);
-        for k in 0..targets.len() {
-            // S at t is "moves between t and t + 1": the test seen at t + 1. A test
-            // needs the target in both frames; otherwise the decision is "not moving".
-            for t in 0..demo.frames.saturating_sub(1) {
-                let predicted = match (tested[k][t], tested[k][t + 1]) {
-                    (Some(_), Some(m)) => m,
-                    _ => false,
-                };
-                correct += usize::from(predicted == truth[k][t]);
-                still += usize::from(!truth[k][t]);
-                total += 1;
-            }
-        }
-        out.push(DemoOutcome {
-            behaviour: demo.behaviour.clone(),
-            correct,
-            total,
-            still,
-            plan: explainer.plan().iter().map(StepKey::from).collect(),
-            truth: truth_plan(demo),
-        });
+/// One pair's perception on one frame: `c`, the movement test's log-likelihood ratio
+/// against `prev` (0 without one) and K's symbol per group.
+type Perceived<const G: usize> = ([f32; G], f32, [Option<Relation>; G]);
+
+/// Where a pair's latent, movement test and symbols come from.
+trait Perceiver<const G: usize> {
+    /// The groups of `c`.
+    fn groups(&self) -> [ConceptGroup; G];
+    /// Readies frame `t` of `demo`; false when the referent cannot be seen.
+    fn frame(&mut self, raw: &[u8], demo: &DemoInfo, t: usize) -> bool;
+    /// The pair's perception on the readied frame; `None` when the target is hidden.
+    fn pair(&mut self, raw: &[u8], frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>>;
+}
+
+/// The runtime's model: encoder, operators, the movement test and K.
+struct ModelPerceiver<'m, const S: usize, const G: usize> {
+    model: &'m mut Model<S, G>,
+    buf: Vec<f32>,
+    zr: [f32; shared::spec::Z_DIM],
+}
+
+impl<const S: usize, const G: usize> Perceiver<G> for ModelPerceiver<'_, S, G> {
+    fn groups(&self) -> [ConceptGroup; G] {
+        *self.model.groups()
     }
+    fn frame(&mut self, raw: &[u8], demo: &DemoInfo, _t: usize) -> bool {
+        if fill_input_hwc(raw, S, demo.referent, &mut self.buf) == 0 {
+            return false;
+        }
+        self.zr = self.model.encode(&self.buf);
+        true
+    }
+    fn pair(&mut self, raw: &[u8], _frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>> {
+        if fill_input_hwc(raw, S, target, &mut self.buf) == 0 {
+            return None;
+        }
+        let zt = self.model.encode(&self.buf);
+        let c = self.model.relate(&zt, &self.zr);
+        let llr = prev.map_or(0.0, |p| self.model.movement_llr(p, &c));
+        Some((c, llr, std::array::from_fn(|g| self.model.symbol(g, c[g]))))
+    }
+}
+
+/// Perfect perception: the strict labeller's labels (the ground truth's) where the
+/// target is visible enough, and the true motion.
+struct OraclePerceiver<const G: usize> {
+    groups: [ConceptGroup; G],
+    labeller: Labeller,
+    referent: u8,
+    visible: Vec<f32>,
+    previous_moving: u8,
+    moving: u8,
+}
+
+impl<const G: usize> Perceiver<G> for OraclePerceiver<G> {
+    fn groups(&self) -> [ConceptGroup; G] {
+        self.groups
+    }
+    fn frame(&mut self, _raw: &[u8], demo: &DemoInfo, t: usize) -> bool {
+        self.visible = demo.visible.get(t).cloned().unwrap_or_default();
+        self.referent = demo.referent;
+        self.previous_moving = if t == 0 { 0 } else { self.moving };
+        true
+    }
+    fn pair(&mut self, _raw: &[u8], frame: &Frame, target: u8, _prev: Option<&[f32; G]>) -> Option<Perceived<G>> {
+        let k = frame.objects.iter().position(|o| o.id == target)?;
+        self.moving = frame.moving;
+        let fired = self.previous_moving >> k & 1 == 1;
+        if self.visible.get(k).copied().unwrap_or(1.0) < VISIBLE_ENOUGH {
+            // A camera cannot judge a mostly hidden target: no observation this frame.
+            return None;
+        }
+        let scene = Scene { domain: Domain::BlocksWorld, objects: frame.objects.clone() };
+        let (t, r) = (scene.object(target)?, scene.object(self.referent)?);
+        let decided = std::array::from_fn(|g| self.labeller.group(self.groups[g], t, r));
+        let c = std::array::from_fn(|g| decided[g].map_or(0.0, |d: Relation| if d.index() == 0 { -1.0 } else { 1.0 }));
+        Some((c, if fired { 1.0 } else { -1.0 }, decided))
+    }
+}
+
+/// Every demo of `set` (of `split` only, if given) through a perceiver and the
+/// runtime's explainer.
+fn explain_with<const G: usize>(
+    p: &mut dyn Perceiver<G>,
+    set: &DemoSet,
+    split: Option<&str>,
+) -> Result<Vec<DemoOutcome>, String> {
+    let keep = |d: &&DemoInfo| split.is_none_or(|s| d.split == s);
+    set.index.demos.iter().filter(keep).map(|demo| explain_demo(p, set, demo)).collect()
+}
+
+/// The objects of a demo other than its referent, and which of them ever move.
+fn targets_of(set: &DemoSet, demo: &DemoInfo) -> (Vec<u8>, Vec<bool>) {
+    let first = set.frames.frame(demo.start);
+    let ids: Vec<u8> = first.objects.iter().map(|o| o.id).filter(|&id| id != demo.referent).collect();
+    let mut moves = vec![false; ids.len()];
+    for t in 0..demo.frames {
+        let f = set.frames.frame(demo.start + t);
+        for (k, id) in ids.iter().enumerate() {
+            if let Some(pos) = f.objects.iter().position(|o| o.id == *id) {
+                moves[k] |= f.moving >> pos & 1 == 1;
+            }
+        }
+    }
+    (ids, moves)
+}
+
+// Frame indices address the records, the truth and the trace alike.
+#[allow(clippy::needless_range_loop)]
+fn explain_demo<const G: usize>(
+    p: &mut dyn Perceiver<G>,
+    set: &DemoSet,
+    demo: &DemoInfo,
+) -> Result<DemoOutcome, String> {
+    let groups = p.groups();
+    let rules = Rules::DEFAULT;
+    let mut explainer: Explainer<12, PLAN_CAPACITY, G> = Explainer::new(rules);
+    let referent = demo.referent;
+    let (targets, movers) = targets_of(set, demo);
+    let mut segments: Vec<Vec<Segment>> = vec![Vec::new(); targets.len()];
+    let mut truth_s: Vec<Vec<bool>> = vec![vec![false; demo.frames]; targets.len()];
+    let mut rows = Vec::new();
+    let mut last: Vec<Option<PairState<G>>> = vec![None; targets.len()];
+    for t in 0..demo.frames {
+        let rec = demo.start + t;
+        let frame = set.frames.frame(rec);
+        for (k, &id) in targets.iter().enumerate() {
+            if let Some(pos) = frame.objects.iter().position(|o| o.id == id) {
+                truth_s[k][t] = frame.moving >> pos & 1 == 1;
+            }
+        }
+        let raw = set.frames.record(rec);
+        if !p.frame(raw, demo, t) {
+            continue;
+        }
+        let shape = |id: u8| frame.objects.iter().find(|o| o.id == id).map(|o| o.shape);
+        for (k, &id) in targets.iter().enumerate() {
+            let prev = explainer.pairs().iter().find(|s| s.target == id && s.referent == referent).map(|s| s.c);
+            let Some((c, llr, decided)) = p.pair(raw, &frame, id, prev.as_ref()) else { continue };
+            let applies = match (shape(id), shape(referent)) {
+                (Some(a), Some(b)) => std::array::from_fn(|g| groups[g].applies(a, b)),
+                _ => [true; G],
+            };
+            let fired = prev.is_some() && llr > 0.0;
+            let state = explainer
+                .observe(t as u64, (id, referent), applies, c, fired, decided)
+                .map_err(|e| format!("demo {}: {e}", demo.name))?;
+            if state.closed {
+                segments[k].extend(state.segment);
+            }
+            last[k] = Some(state);
+            let visible_px = frame.image.instance.iter().filter(|&&i| i == id).count();
+            rows.push(TraceRow {
+                frame: t,
+                target: id,
+                referent,
+                c: c.to_vec(),
+                llr,
+                moving: state.moving,
+                truth_moving: truth_s[k][t],
+                decided: state.decided.to_vec(),
+                committed: state.symbols.to_vec(),
+                visible_px,
+                explained: Vec::new(),
+                truth: Vec::new(),
+            });
+        }
+    }
+    for (k, s) in last.iter().enumerate() {
+        if let Some(s) = s
+            && s.moving
+        {
+            segments[k].extend(s.segment);
+        }
+    }
+    let mut out = DemoOutcome { behaviour: demo.behaviour.clone(), name: demo.name.clone(), ..Default::default() };
+    score_segments(&mut out, &segments, &truth_s, &movers, demo.frames, u64::from(rules.reach));
+    out.steps = explainer.plan().to_vec();
+    out.plan = out.steps.iter().map(StepKey::from).collect();
+    out.truth = truth_plan(demo);
+    let order: Vec<u8> = set.frames.frame(demo.start).objects.iter().map(|o| o.id).collect();
+    mark_steps(&mut out, &mut rows, demo, &targets, &order, &segments, rules);
+    out.rows = rows;
     Ok(out)
 }
 
-/// Explains every demo of `set` with the artifact's runtime model.
-pub fn explain(art: &Artifact<'_>, set: &DemoSet) -> Result<Vec<DemoOutcome>, String> {
+// A frame index addresses S at t and the segments' frames at t + 1.
+#[allow(clippy::needless_range_loop)]
+/// Acc(S, S^) over the movers' frames: S^ at t when a segment, reaching `reach` frames
+/// beyond its first and last fire (a move's slow start and end), spans t + 1.
+fn score_segments(
+    out: &mut DemoOutcome,
+    segments: &[Vec<Segment>],
+    truth: &[Vec<bool>],
+    movers: &[bool],
+    n: usize,
+    reach: u64,
+) {
+    for k in (0..truth.len()).filter(|&k| movers[k]) {
+        for t in 0..n.saturating_sub(1) {
+            let u = t as u64 + 1;
+            let predicted = segments[k].iter().any(|s| s.first.saturating_sub(reach) <= u && u <= s.last + reach);
+            let right = predicted == truth[k][t];
+            out.correct += usize::from(right);
+            out.total += 1;
+            if truth[k][t] {
+                out.moving_correct += usize::from(right);
+            } else {
+                out.still += 1;
+                out.still_correct += usize::from(right);
+            }
+        }
+    }
+}
+
+/// Dates the steps into the trace rows and counts what the summary reports.
+fn mark_steps(
+    out: &mut DemoOutcome,
+    rows: &mut [TraceRow],
+    demo: &DemoInfo,
+    targets: &[u8],
+    order: &[u8],
+    segments: &[Vec<Segment>],
+    rules: Rules,
+) {
+    let reach = u64::from(rules.reach + rules.close_after);
+    for s in &demo.plan {
+        if let Some(r) = rows.iter_mut().find(|r| r.frame == s.frame && r.target == s.target) {
+            r.truth.push(s.to.clone());
+        }
+        let k = targets.iter().position(|&id| id == s.target);
+        let near = k.is_some_and(|k| {
+            segments[k]
+                .iter()
+                .any(|g| g.first.saturating_sub(reach) <= s.frame as u64 && s.frame as u64 <= g.last + reach)
+        });
+        out.truth_on_still += usize::from(!near);
+    }
+    for (i, s) in out.steps.iter().enumerate() {
+        if let Some(r) = rows.iter_mut().find(|r| r.frame as u64 == s.frame && r.target == s.target) {
+            r.explained.push(s.to.name().into());
+        }
+        let before = out.steps[..i]
+            .iter()
+            .rev()
+            .find(|p| p.target == s.target && p.referent == s.referent && p.to.group() == s.to.group());
+        out.reentries += usize::from(before.is_some_and(|p| p.from == Some(s.to)));
+        let visible = order
+            .iter()
+            .position(|&id| id == s.target)
+            .and_then(|k| demo.visible.get(s.frame as usize).and_then(|v| v.get(k)).copied())
+            .unwrap_or(1.0);
+        out.on_hidden += usize::from(visible < VISIBLE_ENOUGH);
+    }
+}
+
+/// Explains every demo of `set` (of `split` only, if given) with the artifact's runtime
+/// model.
+pub fn explain(art: &Artifact<'_>, set: &DemoSet, split: Option<&str>) -> Result<Vec<DemoOutcome>, String> {
     crate::runtime_model::with_model!(
         art,
         Isa::detect(),
-        |m| explain_set(&mut m.map_err(|e| e.to_string())?, set),
+        |m| {
+            let mut model = m.map_err(|e| e.to_string())?;
+            let mut p = ModelPerceiver { model: &mut model, buf: Vec::new(), zr: [0.0; shared::spec::Z_DIM] };
+            p.buf = vec![0.0; p.model_side() * p.model_side() * 5];
+            explain_with(&mut p, set, split)
+        },
         Err(format!("no runtime build for {0} x {0} images with {1} groups", art.shape.side, art.shape.groups))
     )
+}
+
+impl<const S: usize, const G: usize> ModelPerceiver<'_, S, G> {
+    fn model_side(&self) -> usize {
+        S
+    }
+}
+
+/// Explains every demo of a BlocksWorld `set` with the oracle (the labeller's strict
+/// labels where visible, the true motion) in place of the model.
+pub fn explain_oracle(set: &DemoSet) -> Result<Vec<DemoOutcome>, String> {
+    let labeller = Labeller::strict(&LabelConfig::default(), Domain::BlocksWorld);
+    let mut p = OraclePerceiver::<6> {
+        groups: shared::BLOCKSWORLD_GROUPS,
+        labeller,
+        referent: 0,
+        visible: Vec::new(),
+        previous_moving: 0,
+        moving: 0,
+    };
+    explain_with(&mut p, set, None)
+}
+
+/// Accuracy per behaviour, in first-seen order, over `pick(outcome) -> (right, total)`.
+fn rate(outcomes: &[DemoOutcome], pick: impl Fn(&DemoOutcome) -> (usize, usize)) -> Vec<(String, f32)> {
+    let mut acc: Vec<(String, usize, usize)> = Vec::new();
+    for o in outcomes {
+        let (right, total) = pick(o);
+        match acc.iter_mut().find(|a| a.0 == o.behaviour) {
+            Some(a) => {
+                a.1 += right;
+                a.2 += total;
+            }
+            None => acc.push((o.behaviour.clone(), right, total)),
+        }
+    }
+    acc.into_iter().map(|(b, c, t)| (b, c as f32 / t.max(1) as f32)).collect()
 }
 
 /// Accuracy per behaviour, in first-seen order; with `baseline`, the accuracy of always
 /// answering "not moving" instead.
 pub fn accuracy(outcomes: &[DemoOutcome], baseline: bool) -> Vec<(String, f32)> {
-    let mut acc: Vec<(String, usize, usize)> = Vec::new();
-    for o in outcomes {
-        let right = if baseline { o.still } else { o.correct };
-        match acc.iter_mut().find(|a| a.0 == o.behaviour) {
-            Some(a) => {
-                a.1 += right;
-                a.2 += o.total;
-            }
-            None => acc.push((o.behaviour.clone(), right, o.total)),
-        }
-    }
-    acc.into_iter().map(|(b, c, t)| (b, c as f32 / t.max(1) as f32)).collect()
+    rate(outcomes, |o| (if baseline { o.still } else { o.correct }, o.total))
 }
 
 /// Step keys as text ("2|1 behind": target 2 relative to referent 1 became "behind").
@@ -168,63 +414,81 @@ pub fn describe(steps: &[StepKey]) -> Vec<String> {
     steps.iter().map(|k| format!("{}|{} {}", k.target, k.referent, k.to.name())).collect()
 }
 
-/// Per behaviour: the essence over all its demos, explained and ground truth, as text.
-pub fn final_essences(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, [Vec<String>; 2]>, String> {
+fn by_behaviour(outcomes: &[DemoOutcome]) -> BTreeMap<String, Vec<&DemoOutcome>> {
     let mut by: BTreeMap<String, Vec<&DemoOutcome>> = BTreeMap::new();
     for o in outcomes {
         by.entry(o.behaviour.clone()).or_default().push(o);
     }
-    let steps = |keys: &[StepKey]| -> Vec<Step> {
-        keys.iter().map(|k| Step { frame: 0, target: k.target, referent: k.referent, from: None, to: k.to }).collect()
-    };
+    by
+}
+
+/// Per behaviour: the essence over all its demos, explained and ground truth, as text.
+pub fn final_essences(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, [Vec<String>; 2]>, String> {
     let mut out = BTreeMap::new();
-    for (b, demos) in by {
-        let mut pair: [Vec<String>; 2] = [Vec::new(), Vec::new()];
-        for (i, pick) in [0usize, 1].into_iter().enumerate() {
-            let plans: Vec<Vec<Step>> =
-                demos.iter().map(|d| steps(if pick == 0 { &d.plan } else { &d.truth })).collect();
-            let refs: Vec<&[Step]> = plans.iter().map(Vec::as_slice).collect();
-            let mut e: heapless::Vec<StepKey, PLAN_CAPACITY> = heapless::Vec::new();
-            essence(&refs, &mut e).map_err(|err| format!("{b}: {err}"))?;
-            pair[i] = describe(&e);
-        }
-        out.insert(b, pair);
+    for (b, demos) in by_behaviour(outcomes) {
+        let plans: Vec<&[StepKey]> = demos.iter().map(|d| d.plan.as_slice()).collect();
+        let truths: Vec<&[StepKey]> = demos.iter().map(|d| d.truth.as_slice()).collect();
+        out.insert(b, [describe(&plan_metrics::essence_of(&plans)?), describe(&plan_metrics::essence_of(&truths)?)]);
     }
     Ok(out)
 }
 
-/// For n demos: (edit distance of the explained essence to the ground-truth essence,
-/// explained essence length, ground-truth essence length).
-pub type EssencePoint = (f32, usize, usize);
+/// For n demos: (eq. 3, Levenshtein, explained essence length, ground-truth essence
+/// length), the distances by the figure 5 protocol, the lengths in the recorded order.
+pub type EssencePoint = (f32, f32, usize, usize);
 
 /// Per behaviour: an [`EssencePoint`] for n = 1..=N demos.
 pub fn essence_curves(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, Vec<EssencePoint>>, String> {
-    let mut by: BTreeMap<String, Vec<&DemoOutcome>> = BTreeMap::new();
-    for o in outcomes {
-        by.entry(o.behaviour.clone()).or_default().push(o);
-    }
     let mut curves = BTreeMap::new();
-    for (b, demos) in by {
-        let steps = |keys: &[StepKey]| -> Vec<Step> {
-            keys.iter()
-                .map(|k| Step { frame: 0, target: k.target, referent: k.referent, from: None, to: k.to })
-                .collect()
-        };
-        let plans: Vec<Vec<Step>> = demos.iter().map(|d| steps(&d.plan)).collect();
-        let truths: Vec<Vec<Step>> = demos.iter().map(|d| steps(&d.truth)).collect();
+    for (b, demos) in by_behaviour(outcomes) {
+        let plans: Vec<Vec<StepKey>> = demos.iter().map(|d| d.plan.clone()).collect();
+        let truths: Vec<Vec<StepKey>> = demos.iter().map(|d| d.truth.clone()).collect();
+        let dist = plan_metrics::curves(&plans, &truths).map_err(|e| format!("{b}: {e}"))?;
         let mut curve = Vec::new();
-        for n in 1..=demos.len() {
-            let mut ours: heapless::Vec<StepKey, PLAN_CAPACITY> = heapless::Vec::new();
-            let mut theirs: heapless::Vec<StepKey, PLAN_CAPACITY> = heapless::Vec::new();
-            let p: Vec<&[Step]> = plans[..n].iter().map(Vec::as_slice).collect();
-            let t: Vec<&[Step]> = truths[..n].iter().map(Vec::as_slice).collect();
-            essence(&p, &mut ours).map_err(|e| format!("{b}: {e}"))?;
-            essence(&t, &mut theirs).map_err(|e| format!("{b}: {e}"))?;
-            curve.push((edit_fraction(&ours, &theirs), ours.len(), theirs.len()));
+        for (n, (ed, lev)) in dist.into_iter().enumerate() {
+            let p: Vec<&[StepKey]> = plans[..=n].iter().map(Vec::as_slice).collect();
+            let t: Vec<&[StepKey]> = truths[..=n].iter().map(Vec::as_slice).collect();
+            let (ours, theirs) = (plan_metrics::essence_of(&p)?, plan_metrics::essence_of(&t)?);
+            curve.push((ed, lev, ours.len(), theirs.len()));
         }
         curves.insert(b, curve);
     }
     Ok(curves)
+}
+
+/// Per robot task: the fraction of demos whose explained plan equals the ground truth.
+pub fn plans_exact(outcomes: &[DemoOutcome]) -> BTreeMap<String, f32> {
+    by_behaviour(outcomes)
+        .into_iter()
+        .map(|(b, d)| (b, d.iter().filter(|o| o.plan == o.truth).count() as f32 / d.len().max(1) as f32))
+        .collect()
+}
+
+/// What the traces' summary counts, over a set.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct TraceSummary {
+    /// Ground-truth steps no moving segment of their pair reaches.
+    pub truth_steps_on_still_frames: usize,
+    /// Explained steps that return to the label held before the previous step.
+    pub explained_reentries: usize,
+    /// Explained steps dated to frames where the target is mostly hidden.
+    pub explained_steps_on_hidden_frames: usize,
+    /// Ground-truth steps and explained steps in all.
+    pub truth_steps: usize,
+    /// Explained steps in all.
+    pub explained_steps: usize,
+}
+
+fn summary_of(outcomes: &[DemoOutcome]) -> TraceSummary {
+    let mut s = TraceSummary::default();
+    for o in outcomes {
+        s.truth_steps_on_still_frames += o.truth_on_still;
+        s.explained_reentries += o.reentries;
+        s.explained_steps_on_hidden_frames += o.on_hidden;
+        s.truth_steps += o.truth.len();
+        s.explained_steps += o.plan.len();
+    }
+    s
 }
 
 /// What `eval` writes.
@@ -232,59 +496,112 @@ pub fn essence_curves(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, Vec<E
 pub struct Metrics {
     /// The artifact's ablation.
     pub ablation: String,
-    /// `{"repetitive": {group: acc}, "chained": {behaviour: acc}}`.
+    /// `{"repetitive": {group: acc}, "chained": {behaviour: acc}}`, over the movers.
     pub segmentation: BTreeMap<String, BTreeMap<String, f32>>,
+    /// The same over the frames where the mover moves.
+    pub segmentation_moving: BTreeMap<String, BTreeMap<String, f32>>,
+    /// The same over the frames where the mover is still.
+    pub segmentation_still: BTreeMap<String, BTreeMap<String, f32>>,
     /// The same for the trivial answer "never moving" (what the accuracy must beat).
     pub segmentation_baseline: BTreeMap<String, BTreeMap<String, f32>>,
-    /// Per chained behaviour: edit distance for 1..N demos.
+    /// Per chained behaviour, for 1..N demos: eq. 3 over |Y|, figure 5 protocol.
     pub essence: BTreeMap<String, Vec<f32>>,
+    /// The same with the normalised Levenshtein distance.
+    pub essence_levenshtein: BTreeMap<String, Vec<f32>>,
     /// Per chained behaviour: (explained, ground-truth) essence length for 1..N demos.
     pub plan_length: BTreeMap<String, Vec<(usize, usize)>>,
     /// Per chained behaviour: [explained, ground-truth] essence over all its demos.
     pub essence_steps: BTreeMap<String, [Vec<String>; 2]>,
+    /// Per robot task: the fraction of unseen robot demos explained exactly (empty
+    /// without a robot artifact).
+    pub robot_plans: BTreeMap<String, f32>,
     /// Per robot task: MAE of x, y, z, roll, pitch, yaw (empty without a robot artifact).
     pub pose_mae: BTreeMap<String, [f32; 6]>,
+    /// What the traces show, per set.
+    pub traces: BTreeMap<String, TraceSummary>,
 }
 
-/// Runs the evaluation and writes `metrics.json`, `results.md` and the plots to `out`.
+fn by_set(
+    sets: &[(&str, &[DemoOutcome])],
+    f: impl Fn(&[DemoOutcome]) -> Vec<(String, f32)>,
+) -> BTreeMap<String, BTreeMap<String, f32>> {
+    sets.iter().map(|(name, o)| (name.to_string(), f(o).into_iter().collect())).collect()
+}
+
+/// Segmentation, essence and trace figures of a model's (or the oracle's) outcomes on
+/// the repetitive and chained sets.
+fn explanation_metrics(ablation: &str, repetitive: &[DemoOutcome], chained: &[DemoOutcome]) -> Result<Metrics, String> {
+    let sets: [(&str, &[DemoOutcome]); 2] = [("repetitive", repetitive), ("chained", chained)];
+    let curves = essence_curves(chained)?;
+    Ok(Metrics {
+        ablation: ablation.into(),
+        segmentation: by_set(&sets, |o| accuracy(o, false)),
+        segmentation_moving: by_set(&sets, |o| rate(o, |d| (d.moving_correct, d.total - d.still))),
+        segmentation_still: by_set(&sets, |o| rate(o, |d| (d.still_correct, d.still))),
+        segmentation_baseline: by_set(&sets, |o| accuracy(o, true)),
+        essence: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0).collect())).collect(),
+        essence_levenshtein: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.1).collect())).collect(),
+        plan_length: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| (x.2, x.3)).collect())).collect(),
+        essence_steps: final_essences(chained)?,
+        robot_plans: BTreeMap::new(),
+        pose_mae: BTreeMap::new(),
+        traces: sets.iter().map(|(n, o)| (n.to_string(), summary_of(o))).collect(),
+    })
+}
+
+/// Writes every demo's trace CSV and figure (its moving target against the referent)
+/// under `out/traces/<set>/`.
+fn write_traces(out: &Path, set: &str, groups: &[ConceptGroup], outcomes: &[DemoOutcome]) -> Result<(), String> {
+    let dir = out.join("traces").join(set);
+    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    for o in outcomes {
+        demo_trace::write_csv(&dir.join(format!("{}.csv", o.name)), groups, &o.rows)?;
+        let main = o.truth.first().map(|k| k.target).or_else(|| o.rows.first().map(|r| r.target));
+        let rows: Vec<TraceRow> = o.rows.iter().filter(|r| Some(r.target) == main).cloned().collect();
+        let truth = describe(&o.truth).join(", ");
+        let title = format!("{}: target {} | truth [{truth}]", o.name, main.unwrap_or(0));
+        demo_trace::figure(&dir.join(format!("{}.png", o.name)), &title, groups, &rows)?;
+    }
+    Ok(())
+}
+
+/// What the rules alone give: the oracle's metrics on the BlocksWorld sets under `demos`.
+pub fn oracle(demos: &Path) -> Result<Metrics, String> {
+    let repetitive = explain_oracle(&DemoSet::open(&demos.join("repetitive"))?)?;
+    let chained = explain_oracle(&DemoSet::open(&demos.join("chained"))?)?;
+    explanation_metrics("oracle", &repetitive, &chained)
+}
+
+/// Runs the evaluation and writes `metrics.json`, `results.md`, the plots and the
+/// traces to `out`.
 pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> Result<Metrics, String> {
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let bytes = std::fs::read(artifact).map_err(|e| format!("{}: {e}", artifact.display()))?;
     let art = Artifact::decode(&bytes).map_err(|e| format!("{}: {e}", artifact.display()))?;
     let open = |name: &str| -> Result<DemoSet, String> { DemoSet::open(&demos.join(name)) };
-    let repetitive = explain(&art, &open("repetitive")?)?;
-    let chained = explain(&art, &open("chained")?)?;
-    let mut segmentation = BTreeMap::new();
-    segmentation.insert("repetitive".to_string(), accuracy(&repetitive, false).into_iter().collect());
-    segmentation.insert("chained".to_string(), accuracy(&chained, false).into_iter().collect());
-    let mut segmentation_baseline = BTreeMap::new();
-    segmentation_baseline.insert("repetitive".to_string(), accuracy(&repetitive, true).into_iter().collect());
-    segmentation_baseline.insert("chained".to_string(), accuracy(&chained, true).into_iter().collect());
-    let curves = essence_curves(&chained)?;
-    let essence = curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0).collect())).collect();
-    let plan_length = curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| (x.1, x.2)).collect())).collect();
-    let mut pose_mae = BTreeMap::new();
+    let repetitive = explain(&art, &open("repetitive")?, None)?;
+    let chained = explain(&art, &open("chained")?, None)?;
+    let groups: Vec<ConceptGroup> = art.vocabulary.groups.iter().copied().collect();
+    write_traces(out, "repetitive", &groups, &repetitive)?;
+    write_traces(out, "chained", &groups, &chained)?;
+    let mut metrics = explanation_metrics(art.meta.ablation.name(), &repetitive, &chained)?;
     if let Some(robot) = robot {
         let rb = std::fs::read(robot).map_err(|e| format!("{}: {e}", robot.display()))?;
         let ra = Artifact::decode(&rb).map_err(|e| format!("{}: {e}", robot.display()))?;
         if ra.pose.is_none() {
             return Err(format!("{}: no pose regressor (run `trainer train-pose`)", robot.display()));
         }
-        let mut model = crate::runtime_model::load(&ra, None).map_err(|e| e.to_string())?;
         let set = open("robot")?;
-        let test: Vec<_> =
+        let robot_outcomes = explain(&ra, &set, Some("test"))?;
+        let rgroups: Vec<ConceptGroup> = ra.vocabulary.groups.iter().copied().collect();
+        write_traces(out, "robot", &rgroups, &robot_outcomes)?;
+        metrics.robot_plans = plans_exact(&robot_outcomes);
+        metrics.traces.insert("robot".into(), summary_of(&robot_outcomes));
+        let mut model = crate::runtime_model::load(&ra, None).map_err(|e| e.to_string())?;
+        let examples: Vec<_> =
             crate::pose::examples(model.as_mut(), &set, "test").into_iter().filter(|e| e.before).collect();
-        pose_mae = crate::pose::mae(model.as_ref(), &test);
+        metrics.pose_mae = crate::pose::mae(model.as_ref(), &examples);
     }
-    let metrics = Metrics {
-        ablation: art.meta.ablation.name().into(),
-        segmentation,
-        segmentation_baseline,
-        essence,
-        plan_length,
-        essence_steps: final_essences(&chained)?,
-        pose_mae,
-    };
     let json = serde_json::to_string_pretty(&metrics).expect("json");
     let mp = out.join("metrics.json");
     std::fs::write(&mp, json).map_err(|e| format!("{}: {e}", mp.display()))?;

@@ -1,9 +1,11 @@
-//! Fitting K (METHOD.md section 5): per concept group, one 1-D normal per label on `c`
-//! of the labelled held-out pairs, plus "unknown" components: one between the labels
-//! (fitted on the pairs whose label is unknown, kept between the two label means) and
-//! one beyond each label, so values far outside what training produced read as unknown.
-//! The decision rule is the runtime's (`runtime::Model::symbol`): the most likely label,
-//! unless an unknown component is likelier still.
+//! Fitting K: per concept group, one weighted 1-D normal per label on `c` of the
+//! labelled pairs, and one "unknown" component fitted on the pairs the group applies to
+//! whose label is unknown (the unlabelled frames and the labeller's undecided bands),
+//! kept between the two label means and no wider than half the gap, so it never claims
+//! a label's confident tail. Pairs the group does not apply to
+//! ([`crate::data::NOT_APPLICABLE`]) take no part. The weights are the priors: each
+//! component's share of the applicable pairs. The decision is the runtime's
+//! ([`runtime::symbols::decide`]).
 
 use shared::artifact::{GroupGaussians, Normal};
 
@@ -12,8 +14,13 @@ use crate::data::UNKNOWN;
 /// Smallest standard deviation a component may have.
 pub const MIN_STD: f32 = 1e-3;
 
-/// Fewest unknown-labelled values for the between component to be fitted from data.
+/// Fewest unknown values for the unknown component to be fitted from data; with
+/// fewer, a narrow component midway between the labels stands in, with weight
+/// [`MIN_WEIGHT`].
 pub const MIN_UNKNOWN: usize = 10;
+
+/// Smallest weight a component may have (a label never seen still has a prior).
+pub const MIN_WEIGHT: f32 = 1e-3;
 
 /// Why K could not be fitted for a group.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -22,67 +29,69 @@ pub struct MissingLabel {
     pub label: usize,
 }
 
-fn normal_of(v: &[f32]) -> Normal {
+fn normal_of(v: &[f32], weight: f32) -> Normal {
     let n = v.len() as f64;
     let mean = v.iter().map(|&x| f64::from(x)).sum::<f64>() / n;
     let var = v.iter().map(|&x| (f64::from(x) - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
-    Normal { mean: mean as f32, std: (var.sqrt() as f32).max(MIN_STD) }
+    Normal { mean: mean as f32, std: (var.sqrt() as f32).max(MIN_STD), weight: weight.max(MIN_WEIGHT) }
 }
 
-/// Fits one group's K from `c` values and their labels (0, 1 or [`UNKNOWN`]).
+/// Fits one group's K from `c` values and their labels (0, 1, [`UNKNOWN`] or
+/// [`crate::data::NOT_APPLICABLE`]).
 pub fn fit(c: &[f32], labels: &[i8]) -> Result<GroupGaussians, MissingLabel> {
-    let of = |l: i8| -> Vec<f32> { c.iter().zip(labels).filter(|(_, x)| **x == l).map(|(v, _)| *v).collect() };
+    let of = |l: i8| -> Vec<f32> {
+        c.iter().zip(labels).filter(|(v, x)| **x == l && v.is_finite()).map(|(v, _)| *v).collect()
+    };
     let (v0, v1, vu) = (of(0), of(1), of(UNKNOWN));
     for (label, v) in [(0, &v0), (1, &v1)] {
         if v.len() < 2 {
             return Err(MissingLabel { label });
         }
     }
-    let (n0, n1) = (normal_of(&v0), normal_of(&v1));
+    let total = (v0.len() + v1.len() + vu.len()) as f32;
+    let (n0, n1) = (normal_of(&v0, v0.len() as f32 / total), normal_of(&v1, v1.len() as f32 / total));
     let (lo, hi) = if n0.mean <= n1.mean { (n0, n1) } else { (n1, n0) };
-    let gap = hi.mean - lo.mean;
-    let mut unknown = heapless::Vec::new();
-    let between = if vu.len() >= MIN_UNKNOWN && gap > 0.0 {
-        let u = normal_of(&vu);
-        Normal { mean: u.mean.clamp(lo.mean, hi.mean), std: u.std.min(0.5 * gap).max(MIN_STD) }
+    let gap = (hi.mean - lo.mean).max(MIN_STD);
+    let unknown = if vu.len() >= MIN_UNKNOWN {
+        let u = normal_of(&vu, vu.len() as f32 / total);
+        Normal { mean: u.mean.clamp(lo.mean, hi.mean), std: u.std.clamp(MIN_STD, 0.5 * gap), weight: u.weight }
     } else {
-        Normal { mean: 0.5 * (lo.mean + hi.mean), std: (0.25 * gap).max(MIN_STD) }
+        Normal { mean: 0.5 * (lo.mean + hi.mean), std: (0.1 * gap).max(MIN_STD), weight: MIN_WEIGHT }
     };
-    let _ = unknown.push(between);
-    let _ = unknown.push(Normal { mean: lo.mean - 5.0 * lo.std, std: 2.0 * lo.std });
-    let _ = unknown.push(Normal { mean: hi.mean + 5.0 * hi.std, std: 2.0 * hi.std });
-    Ok(GroupGaussians { labels: [n0, n1], unknown })
-}
-
-fn log_normal(x: f32, n: &Normal) -> f32 {
-    let d = (x - n.mean) / n.std;
-    -0.5 * d * d - n.std.ln()
+    Ok(GroupGaussians { labels: [n0, n1], unknown: [unknown].into_iter().collect() })
 }
 
 /// The label K gives `c` (index 0 or 1), `None` for unknown.
 pub fn decide(k: &GroupGaussians, c: f32) -> Option<usize> {
-    let l0 = log_normal(c, &k.labels[0]);
-    let l1 = log_normal(c, &k.labels[1]);
-    let (label, best) = if l1 > l0 { (1, l1) } else { (0, l0) };
-    if k.unknown.iter().any(|n| log_normal(c, n) > best) { None } else { Some(label) }
+    runtime::symbols::decide(k, c)
+}
+
+/// K's accuracy on labelled values (unknown counts as wrong) and its unknown rate
+/// there (the fraction of labelled values it reads as unknown); NaN when none is
+/// labelled. Unknown and not-applicable values are skipped.
+pub fn scores(k: &GroupGaussians, c: &[f32], labels: &[i8]) -> (f32, f32) {
+    let (mut right, mut unknown, mut known) = (0usize, 0usize, 0usize);
+    for (&v, &l) in c.iter().zip(labels) {
+        if l >= 0 {
+            known += 1;
+            let d = decide(k, v);
+            right += usize::from(d == Some(l as usize));
+            unknown += usize::from(d.is_none());
+        }
+    }
+    if known == 0 { (f32::NAN, f32::NAN) } else { (right as f32 / known as f32, unknown as f32 / known as f32) }
 }
 
 /// Fraction of the labelled values K decides right (unknown counts as wrong); NaN when
 /// none is labelled.
 pub fn accuracy(k: &GroupGaussians, c: &[f32], labels: &[i8]) -> f32 {
-    let (mut right, mut known) = (0usize, 0usize);
-    for (&v, &l) in c.iter().zip(labels) {
-        if l != UNKNOWN {
-            known += 1;
-            right += usize::from(decide(k, v) == Some(l as usize));
-        }
-    }
-    if known == 0 { f32::NAN } else { right as f32 / known as f32 }
+    scores(k, c, labels).0
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::data::NOT_APPLICABLE;
 
     #[test]
     fn separated_labels_are_decided_and_the_middle_is_unknown() {
@@ -95,11 +104,26 @@ mod tests {
         }
         let k = fit(&c, &l).unwrap();
         assert!((k.labels[0].mean + 2.0).abs() < 0.05 && (k.labels[1].mean - 2.0).abs() < 0.05);
+        assert!((k.labels[0].weight - 1.0 / 3.0).abs() < 1e-3, "the weights are the label frequencies");
         assert_eq!(decide(&k, -2.1), Some(0));
         assert_eq!(decide(&k, 1.9), Some(1));
         assert_eq!(decide(&k, 0.0), None);
-        assert_eq!(decide(&k, 40.0), None, "far beyond every label reads as unknown");
-        assert_eq!(accuracy(&k, &c, &l), 1.0);
+        assert_eq!(decide(&k, 40.0), Some(1), "far beyond a label is that label");
+        assert_eq!(scores(&k, &c, &l), (1.0, 0.0));
+    }
+
+    #[test]
+    fn not_applicable_pairs_take_no_part() {
+        let mut c = Vec::new();
+        let mut l = Vec::new();
+        for i in 0..40 {
+            let e = (i as f32 / 40.0 - 0.5) * 0.4;
+            c.extend([-1.0 + e, 1.0 + e, 0.5 + e]);
+            l.extend([0, 1, NOT_APPLICABLE]);
+        }
+        let k = fit(&c, &l).unwrap();
+        assert_eq!(k.unknown[0].weight, MIN_WEIGHT, "no unknown values, only not-applicable ones");
+        assert_eq!(scores(&k, &c, &l), (1.0, 0.0));
     }
 
     #[test]

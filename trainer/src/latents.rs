@@ -5,7 +5,7 @@
 use burn::prelude::*;
 use shared::spec::{MAX_GROUPS, MAX_OBJECT_HEADS, Z_DIM};
 
-use crate::data::{Batch, Batching, Dataset, epoch_items};
+use crate::data::{Batch, Batching, Dataset, NOT_APPLICABLE, epoch_items};
 use crate::model::{Net, host};
 
 /// Latent means and labels.
@@ -21,12 +21,21 @@ pub struct Latents {
     pub c: Vec<[f32; MAX_GROUPS]>,
     /// Per pair: label per group.
     pub pair_labels: Vec<[i8; MAX_GROUPS]>,
+    /// Per pair: whether each group applies.
+    pub pair_applies: Vec<[bool; MAX_GROUPS]>,
 }
 
 impl Latents {
-    /// `c` of group `g` and its labels, as two columns.
+    /// `c` of group `g` and its labels ([`NOT_APPLICABLE`] where the group does not
+    /// apply), as two columns.
     pub fn group(&self, g: usize) -> (Vec<f32>, Vec<i8>) {
-        (self.c.iter().map(|c| c[g]).collect(), self.pair_labels.iter().map(|l| l[g]).collect())
+        let labels = self
+            .pair_labels
+            .iter()
+            .zip(&self.pair_applies)
+            .map(|(l, a)| if a[g] { l[g] } else { NOT_APPLICABLE })
+            .collect();
+        (self.c.iter().map(|c| c[g]).collect(), labels)
     }
 
     /// Fraction of objects whose head `k` predicts the known label; NaN if none known.
@@ -77,6 +86,7 @@ pub fn latents(net: &Net, ds: &Dataset, frames: &[usize], device: &Device) -> La
                 out.c.push(row);
             }
             out.pair_labels.extend_from_slice(&batch.pair_labels);
+            out.pair_applies.extend_from_slice(&batch.pair_applies);
         }
     }
     out

@@ -8,6 +8,7 @@
 
 pub mod compare;
 pub mod data;
+pub mod demo_trace;
 pub mod eval;
 pub mod export;
 pub mod gaussians;
@@ -15,9 +16,11 @@ pub mod inspect;
 pub mod latents;
 pub mod loss;
 pub mod model;
+pub mod plan_metrics;
 pub mod plot;
 pub mod pose;
 pub mod profile;
 pub mod reference;
+pub mod refit;
 pub mod runtime_model;
 pub mod train;

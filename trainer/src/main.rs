@@ -87,6 +87,31 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// The explanation rules on perfect perception: the labeller's strict labels where a
+    /// camera can judge them and the true motion, in place of the model (no network).
+    EvalOracle {
+        /// Folder holding the `repetitive` and `chained` demo sets.
+        #[arg(long)]
+        demos: PathBuf,
+    },
+    /// Refit K on a trained model (no retraining): every group's label normals, unknown
+    /// component and priors from the model's latents on the dataset's held-out scenes
+    /// (half of them fit, the other half measure accuracy and unknown rate); also reads
+    /// format-2 artifacts and writes format 3.
+    RefitK {
+        /// The artifact to refit.
+        #[arg(long)]
+        artifact: PathBuf,
+        /// The dataset it was trained on (BlocksWorld folder or robot demo set).
+        #[arg(long)]
+        data: PathBuf,
+        /// Where the refitted artifact goes (default: over the input).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The seed of the training run (its held-out split).
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Print a markdown page comparing the results in a folder (what scripts/eval-all.sh made).
     Compare {
         /// The results folder.
@@ -160,6 +185,17 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         Command::Eval { artifact, robot_artifact, demos, out } => {
             let m = trainer::eval::run(&artifact, robot_artifact.as_deref(), &demos, &out)?;
             println!("{}", serde_json::to_string_pretty(&m).expect("json"));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::EvalOracle { demos } => {
+            let m = trainer::eval::oracle(&demos)?;
+            println!("{}", serde_json::to_string_pretty(&m).expect("json"));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::RefitK { artifact, data, out, seed } => {
+            let out = out.unwrap_or_else(|| artifact.clone());
+            let q = trainer::refit::refit(&artifact, &data, seed, &out)?;
+            println!("{}", serde_json::to_string_pretty(&q).expect("json"));
             Ok(ExitCode::SUCCESS)
         }
         Command::Compare { results } => {

@@ -390,6 +390,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
             let mut both = latents(&valid, &ds, &train_frames, &plain);
             both.c.extend_from_slice(&lat.c);
             both.pair_labels.extend_from_slice(&lat.pair_labels);
+            both.pair_applies.extend_from_slice(&lat.pair_applies);
             let (k, q) = fit_k(&both, &lat, &ds.groups)?;
             (k, q, "held-out and training pairs (a label was missing in the held-out ones)")
         }
@@ -458,6 +459,7 @@ pub fn fit_k(
 ) -> Result<(Vec<shared::artifact::GroupGaussians>, Quality), TrainError> {
     let mut k = Vec::new();
     let mut acc = heapless::Vec::new();
+    let mut unknown = heapless::Vec::new();
     for (g, group) in groups.iter().enumerate() {
         let (fc, fl) = fit.group(g);
         let (c, labels) = lat.group(g);
@@ -468,12 +470,14 @@ pub fn fit_k(
                 group.labels()[m.label]
             ))
         })?;
-        let _ = acc.push(gaussians::accuracy(&kg, &c, &labels));
+        let (a, u) = gaussians::scores(&kg, &c, &labels);
+        let _ = acc.push(a);
+        let _ = unknown.push(u);
         k.push(kg);
     }
     let object_accuracy = (0..crate::data::OBJECT_HEADS.len()).map(|h| lat.object_accuracy(h)).collect();
     let pairs = lat.pair_labels.iter().filter(|l| l[..groups.len()].iter().any(|&x| x >= 0)).count() as u32;
-    Ok((k, Quality { group_accuracy: acc, object_accuracy, pairs }))
+    Ok((k, Quality { group_accuracy: acc, group_unknown: unknown, object_accuracy, pairs }))
 }
 
 fn save_checkpoint(

@@ -24,7 +24,16 @@ fn blocksworld() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = scratch("bw32");
-        hil_sim::dataset::write_blocksworld(&dir, 60, 4, 32, &LabelConfig::default(), false).unwrap();
+        hil_sim::dataset::write_blocksworld(
+            &dir,
+            60,
+            4,
+            32,
+            &LabelConfig::default(),
+            hil_sim::sensor_noise::SensorNoise::CAMERA,
+            false,
+        )
+        .unwrap();
         dir
     })
 }
@@ -135,7 +144,16 @@ fn the_split_is_by_scene_and_seeded() {
 fn robot_model_and_pose_regressor_train_on_robot_demos() {
     let dir = scratch("robot");
     let demos = dir.join("robot32");
-    hil_sim::demos::write_set(&demos, hil_sim::demos::SetKind::Robot, 0, 32, &LabelConfig::default(), false).unwrap();
+    hil_sim::demos::write_set(
+        &demos,
+        hil_sim::demos::SetKind::Robot,
+        0,
+        32,
+        &LabelConfig::default(),
+        hil_sim::sensor_noise::SensorNoise::CAMERA,
+        false,
+    )
+    .unwrap();
     let out = dir.join("robot.xnr");
     assert!(matches!(train(&options(&demos, out.clone())).unwrap(), Outcome::Finished(_)));
     let report = trainer::pose::train_pose(&out, &demos, None, 1, 2).unwrap();
@@ -163,7 +181,16 @@ fn demo_sets() -> &'static Path {
             ("chained", hil_sim::demos::SetKind::Chained),
             ("robot", hil_sim::demos::SetKind::Robot),
         ] {
-            hil_sim::demos::write_set(&dir.join(name), kind, 0, 32, &LabelConfig::default(), false).unwrap();
+            hil_sim::demos::write_set(
+                &dir.join(name),
+                kind,
+                0,
+                32,
+                &LabelConfig::default(),
+                hil_sim::sensor_noise::SensorNoise::CAMERA,
+                false,
+            )
+            .unwrap();
         }
         dir
     })

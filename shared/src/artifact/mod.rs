@@ -18,6 +18,8 @@
 mod checksum;
 mod error;
 mod f32s;
+#[cfg(feature = "std")]
+mod legacy;
 mod model;
 #[cfg(feature = "std")]
 mod owned;
@@ -28,6 +30,8 @@ pub use error::{ArtifactError, Layer, Param, TensorId};
 #[cfg(feature = "std")]
 pub use f32s::to_le_bytes;
 pub use f32s::{F32s, LengthMismatch};
+#[cfg(feature = "std")]
+pub use legacy::upgrade_v2;
 pub use model::*;
 #[cfg(feature = "std")]
 pub use owned::{OwnedArtifact, OwnedLayer, OwnedMetadata, OwnedPose};
@@ -35,7 +39,7 @@ pub use owned::{OwnedArtifact, OwnedLayer, OwnedMetadata, OwnedPose};
 /// The first eight bytes of every artifact.
 pub const MAGIC: [u8; 8] = *b"XNRMODEL";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u16 = 2;
+pub const FORMAT_VERSION: u16 = 3;
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 14;
 /// Bytes after the payload.

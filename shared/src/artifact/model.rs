@@ -149,17 +149,21 @@ pub struct PoseRegressor<'a> {
     pub out_std: [f32; POSE_OUT],
 }
 
-/// A 1-D normal distribution.
+/// One weighted 1-D normal component of K.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Normal {
     /// Mean.
     pub mean: f32,
     /// Standard deviation (> 0).
     pub std: f32,
+    /// Mixture weight (> 0): the component's prior, the frequency of its label among
+    /// the pairs K was fitted on.
+    pub weight: f32,
 }
 
 /// K for one group: a normal per label (in `ConceptGroup::labels` order) and the
-/// "unknown" components that lie between and around them.
+/// "unknown" components that lie between the labels (format 3; format 2 also had
+/// components beyond each label, see `upgrade_v2`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct GroupGaussians {
     /// Per label.
@@ -184,6 +188,8 @@ pub struct Quality {
     /// Per group: fraction of the held-out labelled pairs whose label K decides right
     /// (NaN where the held-out data had none), in `vocabulary.groups` order.
     pub group_accuracy: Vec<f32, MAX_GROUPS>,
+    /// Per group: fraction of the same pairs K reads as unknown (format 3).
+    pub group_unknown: Vec<f32, MAX_GROUPS>,
     /// Per object head: fraction of held-out objects its head labels right.
     pub object_accuracy: Vec<f32, MAX_OBJECT_HEADS>,
     /// Held-out labelled pairs the accuracies were measured on.

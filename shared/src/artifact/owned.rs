@@ -265,14 +265,8 @@ impl OwnedArtifact {
         });
         let gaussians = (0..g)
             .map(|_| GroupGaussians {
-                labels: [Normal { mean: -1.0, std: 0.3 }, Normal { mean: 1.0, std: 0.3 }],
-                unknown: [
-                    Normal { mean: 0.0, std: 0.3 },
-                    Normal { mean: -2.5, std: 0.5 },
-                    Normal { mean: 2.5, std: 0.5 },
-                ]
-                .into_iter()
-                .collect(),
+                labels: [Normal { mean: -1.0, std: 0.3, weight: 0.45 }, Normal { mean: 1.0, std: 0.3, weight: 0.45 }],
+                unknown: [Normal { mean: 0.0, std: 0.3, weight: 0.1 }].into_iter().collect(),
             })
             .collect();
         OwnedArtifact {
@@ -300,7 +294,12 @@ impl OwnedArtifact {
                 stationary: (0..g).map(|_| 0.1).collect(),
                 moving: (0..g).map(|_| 1.0).collect(),
             },
-            quality: Quality { group_accuracy: heapless::Vec::new(), object_accuracy: heapless::Vec::new(), pairs: 0 },
+            quality: Quality {
+                group_accuracy: heapless::Vec::new(),
+                group_unknown: heapless::Vec::new(),
+                object_accuracy: heapless::Vec::new(),
+                pairs: 0,
+            },
         }
     }
 }

@@ -74,7 +74,8 @@ fn normals(layer: Layer, ns: &[Normal]) -> Result<(), ArtifactError> {
             return Err(ArtifactError::NonFiniteWeight { tensor: id(layer, Param::Value), index });
         }
     }
-    scales(layer, ns.iter().map(|n| n.std))
+    scales(layer, ns.iter().map(|n| n.std))?;
+    scales(layer, ns.iter().map(|n| n.weight))
 }
 
 impl Artifact<'_> {
@@ -111,6 +112,7 @@ impl Artifact<'_> {
             && self.movement.moving.len() == groups
             && self.object_heads.len() == v.object_heads.len()
             && (self.quality.group_accuracy.is_empty() || self.quality.group_accuracy.len() == groups)
+            && (self.quality.group_unknown.is_empty() || self.quality.group_unknown.len() == groups)
             && (self.quality.object_accuracy.is_empty() || self.quality.object_accuracy.len() == v.object_heads.len());
         if !counts_ok {
             return Err(ArtifactError::BadVocabulary { group: None });

@@ -1,0 +1,58 @@
+//! The explanation rules without the network: the oracle (the labeller's strict labels
+//! on the frames a camera can judge, and the true motion) in place of the model, through
+//! the runtime's explainer and essence, on every repetitive and chained demonstration of
+//! sets of several seeds. The explained plans must equal the ground truth, and the task
+//! essence must be exact for every behaviour and every demonstration order: whatever a
+//! model's figures miss then comes from its latent, not from the rules.
+
+use std::path::Path;
+
+use hil_sim::demos::{DemoSet, SetKind, write_set};
+use hil_sim::labeller::LabelConfig;
+use hil_sim::sensor_noise::SensorNoise;
+use trainer::eval::{describe, explain_oracle};
+use trainer::plan_metrics::{ORDERS, essence_of, order};
+
+fn set(dir: &Path, kind: SetKind, seed: u64) -> DemoSet {
+    let out = dir.join(format!("{kind:?}-{seed}"));
+    write_set(&out, kind, seed, 32, &LabelConfig::default(), SensorNoise::CLEAN, false).unwrap();
+    DemoSet::open(&out).unwrap()
+}
+
+#[test]
+fn the_oracle_explains_every_demonstration_exactly() {
+    let dir = std::env::temp_dir().join(format!("xnr-oracle-{}", std::process::id()));
+    for seed in [3, 41] {
+        for kind in [SetKind::Repetitive, SetKind::Chained] {
+            let s = set(&dir, kind, seed);
+            let outcomes = explain_oracle(&s).unwrap();
+            assert_eq!(outcomes.len(), s.index.demos.len());
+            for o in &outcomes {
+                assert!(!o.truth.is_empty(), "{}: a demonstration has steps", o.name);
+                assert_eq!(describe(&o.plan), describe(&o.truth), "seed {seed}, {}", o.name);
+                assert!(o.correct > o.still, "seed {seed}, {}: segmentation beats never moving", o.name);
+            }
+            if kind != SetKind::Chained {
+                continue;
+            }
+            for b in ["c-shape", "off-on-off", "jump-over"] {
+                let demos: Vec<_> = outcomes.iter().filter(|o| o.behaviour == b).collect();
+                let truth: Vec<&[_]> = demos.iter().map(|o| o.truth.as_slice()).collect();
+                let y = essence_of(&truth).unwrap();
+                assert!(y.len() >= 2, "{b}: the true essence has steps");
+                for k in 0..ORDERS {
+                    let ord = order(demos.len(), k);
+                    for n in 1..=demos.len() {
+                        let plans: Vec<&[_]> = ord[..n].iter().map(|&i| demos[i].plan.as_slice()).collect();
+                        let e = essence_of(&plans).unwrap();
+                        for d in &demos {
+                            let filtered = essence_of(&[d.plan.as_slice(), e.as_slice()]).unwrap();
+                            assert_eq!(filtered, y, "seed {seed}, {b}, order {k}, n {n}: ed > 0");
+                        }
+                    }
+                }
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}

@@ -1,0 +1,89 @@
+//! `trainer refit-k`: K refitted on a trained model without retraining. The runtime's
+//! forward pass gives `c` for every pair of the dataset's held-out scenes (the training
+//! run's split); K is fitted on half of those scenes and its accuracy and unknown rate
+//! are measured on the other half, both written into the artifact's `quality`.
+
+use std::path::Path;
+
+use shared::artifact::{Artifact, FORMAT_VERSION, OwnedArtifact, Quality, upgrade_v2};
+use shared::spec::MAX_GROUPS;
+
+use crate::data::{Dataset, NOT_APPLICABLE};
+use crate::gaussians;
+use crate::runtime_model::fill_input_hwc;
+
+/// `c` and labels of the pairs of some frames.
+#[derive(Default)]
+struct Pairs {
+    c: Vec<[f32; MAX_GROUPS]>,
+    labels: Vec<[i8; MAX_GROUPS]>,
+}
+
+impl Pairs {
+    fn group(&self, g: usize) -> (Vec<f32>, Vec<i8>) {
+        (self.c.iter().map(|c| c[g]).collect(), self.labels.iter().map(|l| l[g]).collect())
+    }
+}
+
+/// Reads an artifact of this format, or upgrades one of format 2.
+pub fn read_any(path: &Path) -> Result<OwnedArtifact, String> {
+    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    let version = bytes.get(8..10).map(|v| u16::from_le_bytes([v[0], v[1]]));
+    let art = if version == Some(2) {
+        upgrade_v2(&bytes)
+    } else {
+        Artifact::decode(&bytes).map(|a| OwnedArtifact::from_view(&a))
+    };
+    art.map_err(|e| format!("{}: {e} (this build reads formats 2 and {FORMAT_VERSION})", path.display()))
+}
+
+/// Refits K of `artifact` on `data`'s held-out scenes under `seed`, writes the result to
+/// `out` and returns its quality.
+pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Quality, String> {
+    let mut owned = read_any(artifact)?;
+    let ds = Dataset::open(data).map_err(|e| e.to_string())?;
+    let (_, val) = ds.split(seed);
+    let bytes = owned.view().encode_to_vec().map_err(|e| e.to_string())?;
+    let view = Artifact::decode(&bytes).map_err(|e| e.to_string())?;
+    let mut model = crate::runtime_model::load(&view, None).map_err(|e| e.to_string())?;
+    let side = model.side();
+    let groups = model.groups();
+    let mut buf = vec![0.0f32; side * side * 5];
+    let (mut fit, mut test) = (Pairs::default(), Pairs::default());
+    for &i in &val {
+        let e = &ds.entries[i];
+        let raw = ds.frames.record(e.record);
+        let mut z = Vec::with_capacity(e.objects.len());
+        for o in &e.objects {
+            fill_input_hwc(raw, side, o.id, &mut buf);
+            z.push(model.encode(&buf));
+        }
+        let half = if e.scene % 2 == 0 { &mut fit } else { &mut test };
+        for p in &e.pairs {
+            let c = model.relate(&z[usize::from(p.target)], &z[usize::from(p.referent)]);
+            let mut row = [0.0f32; MAX_GROUPS];
+            row[..c.len()].copy_from_slice(&c);
+            half.c.push(row);
+            half.labels.push(std::array::from_fn(|g| if p.applies[g] { p.labels[g] } else { NOT_APPLICABLE }));
+        }
+    }
+    let mut k = heapless::Vec::new();
+    let (mut acc, mut unknown) = (heapless::Vec::new(), heapless::Vec::new());
+    for (g, group) in groups.iter().enumerate() {
+        let (c, l) = fit.group(g);
+        let kg = gaussians::fit(&c, &l).map_err(|m| {
+            format!("group {}: fewer than two held-out pairs labelled \"{}\"", group.word(), group.labels()[m.label])
+        })?;
+        let (tc, tl) = test.group(g);
+        let (a, u) = gaussians::scores(&kg, &tc, &tl);
+        let _ = acc.push(a);
+        let _ = unknown.push(u);
+        let _ = k.push(kg);
+    }
+    owned.gaussians = k;
+    owned.quality.group_accuracy = acc;
+    owned.quality.group_unknown = unknown;
+    owned.quality.pairs = test.labels.iter().filter(|l| l[..groups.len()].iter().any(|&x| x >= 0)).count() as u32;
+    crate::train::write_artifact(&owned, out).map_err(|e| e.to_string())?;
+    Ok(owned.quality.clone())
+}
