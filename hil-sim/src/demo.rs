@@ -134,6 +134,23 @@ pub fn run(o: &Options) -> Result<(), String> {
                 )
             })
             .collect();
+        // Agreement is on the steps (who, relative to what, to which label), in order;
+        // the times differ by the symbols' commit delay.
+        let ours: Vec<(u8, u8, u8)> = e
+            .plan()
+            .iter()
+            .filter(|s| s.target == info.target && s.referent == info.referent)
+            .map(|s| (s.target, s.referent, s.to))
+            .collect();
+        let theirs: Vec<(u8, u8, u8)> = info
+            .plan
+            .iter()
+            .filter_map(|p| {
+                let r = shared::Relation::ALL.into_iter().find(|r| r.name() == p.to && r.group().word() == p.group)?;
+                Some((p.target, p.referent, r.code()))
+            })
+            .collect();
+        let agrees = ours == theirs;
         let span = match (moving_frames.first(), moving_frames.last()) {
             (Some(a), Some(b)) => {
                 format!("object {} moves from {:.1} s to {:.1} s", info.target, *a as f64 / 10.0, *b as f64 / 10.0)
@@ -144,10 +161,15 @@ pub fn run(o: &Options) -> Result<(), String> {
         println!("          demo {} ({} frames, strip {}): {span}", info.name, info.frames, strip.display());
         println!("          explained plan {explained:?}");
         println!("          ground truth   {truth:?}");
+        println!(
+            "          the explained plan {} the ground truth",
+            if agrees { "agrees with" } else { "DIFFERS from" }
+        );
         tasks.insert(
             key.into(),
             json!({"instruction": parsed.to_string(), "relations": want, "demo": info.name,
-                   "explained_plan": explained, "ground_truth_plan": truth, "movement": span}),
+                   "explained_plan": explained, "ground_truth_plan": truth, "plan_agrees": agrees,
+                   "movement": span}),
         );
     }
 

@@ -222,7 +222,8 @@ fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
                     let (x, y) = (lane - 1.0 + j(&mut rng), -3.0 + j(&mut rng));
                     random_block(&mut rng, id, Size::Small, x, y)
                 };
-                let to = at(&o, 0.0, 5.0, 0.0);
+                // To y = 2.6: past the referent far enough to stay in view over it.
+                let to = at(&o, 0.0, 5.6, 0.0);
                 (o, Motion::Line(to))
             }
             "below-above" => {
@@ -232,10 +233,13 @@ fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
                 (o, Motion::Line(to))
             }
             "far-close" => {
-                let a = [0.3f32, 2.4, 4.4][usize::from(m)] + j(&mut rng);
+                // Toward the referent from the front half, so no mover ends hidden behind it.
+                let a = [-0.3f32, 3.4, 4.4][usize::from(m)] + j(&mut rng);
                 let r0 = 3.2 + j(&mut rng).abs();
                 let o = random_block(&mut rng, id, Size::Small, r0 * a.cos(), r0 * a.sin());
-                let r1 = 1.05 + j(&mut rng).abs();
+                // Next to the referent (0.9-0.98 apart, 1.0 at most between centres):
+                // close, clear of the close threshold (1.3) by 0.3.
+                let r1 = 0.9 + 0.5 * j(&mut rng).abs();
                 (o, Motion::Line(V3::new(r1 * a.cos(), r1 * a.sin(), 0.3)))
             }
             "off-on" => {

@@ -16,7 +16,7 @@ fn tmp(name: &str) -> PathBuf {
 }
 
 fn write(dir: &Path, scenes: usize, seed: u64, side: usize) -> hil_sim::dataset::Summary {
-    write_blocksworld(dir, scenes, seed, side, &LabelConfig::default(), SensorNoise::CAMERA, false).unwrap()
+    write_blocksworld(dir, scenes, seed, side, &LabelConfig::default(), SensorNoise::CLEAN, false).unwrap()
 }
 
 #[test]
@@ -161,5 +161,14 @@ fn records_round_trip() {
     assert_eq!(frames.frame(1).objects, again.objects, "stored objects are the generated scene");
     let image = hil_sim::renderer::render_scene(&again, 32);
     assert_eq!(frames.frame(1).image, image);
+    // With camera noise (the default of `hil-sim dataset`) colour and depth differ from
+    // the exact render, the masks do not.
+    let noisy = tmp("roundtrip-noisy");
+    write_blocksworld(&noisy, 3, 4, 32, &LabelConfig::default(), SensorNoise::CAMERA, false).unwrap();
+    let n = Frames::open(&noisy.join("frames.bin")).unwrap().frame(1).image;
+    assert_eq!(n.instance, image.instance);
+    assert_ne!(n.depth, image.depth);
+    assert_ne!(n.rgb, image.rgb);
     std::fs::remove_dir_all(dir).ok();
+    std::fs::remove_dir_all(noisy).ok();
 }

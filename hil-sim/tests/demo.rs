@@ -22,6 +22,7 @@ fn demo_runs_and_writes_its_report() {
         let rate = report["success"][task].as_f64().unwrap_or(-1.0);
         assert!((0.0..=1.0).contains(&rate), "{task}: {report}");
         assert!(!report["tasks"][task]["explained_plan"].as_array().unwrap().is_empty(), "{task}: nothing explained");
+        assert_eq!(report["tasks"][task]["plan_agrees"], true, "{task}: the explained plan is not the ground truth");
         assert!(out.join(format!("{task}-demo.png")).is_file());
     }
     assert_eq!(report["trials"].as_array().unwrap().len(), 6);

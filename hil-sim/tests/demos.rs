@@ -75,22 +75,31 @@ fn chained_plans_and_occlusion() {
                 assert!(on.is_some() && on < off, "{}: {steps:?}", d.name);
             }
             _ => {
-                let (up, across, down) =
-                    (has("below-above", "above"), has("left-right", "right"), has("below-above", "below"));
-                assert!(up.is_some() && up < across && across < down, "{}: {steps:?}", d.name);
+                // Up and across; the way down ends beside the referent, where "below"
+                // holds only by the objects' sizes (within a hair of the threshold), so
+                // the ground truth's strict labeller reads it as unknown: no step.
+                let (up, across) = (has("below-above", "above"), has("left-right", "right"));
+                assert!(up.is_some() && up < across, "{}: {steps:?}", d.name);
+                assert_eq!(has("below-above", "below"), None, "{}: {steps:?}", d.name);
             }
         }
     }
-    // Three of every eight are occluded: there the mover is all but hidden for a moment
-    // (under 15 % of its most pixels); unoccluded, it never drops that far (passing
-    // behind the referent hides part of it, not all).
+    // Three of every eight have an occluder. c-shape: the mover is all but hidden for a
+    // moment mid-move (under 15 % of its pixels); off-on-off: partly hidden at the start
+    // of its first arc; jump-over: a distractor behind the referent, hiding nothing. In
+    // every demo the mover is seen at its first and last frame, at rest.
     for b in ["c-shape", "off-on-off", "jump-over"] {
         let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour == b).collect();
         assert_eq!(demos.iter().filter(|d| d.occluded).count(), 3, "{b}");
         for d in demos {
-            let px: Vec<u32> = (0..d.frames).map(|t| s.frames.frame(d.start + t).image.pixel_counts()[2]).collect();
-            let ratio = *px.iter().min().unwrap() as f64 / *px.iter().max().unwrap() as f64;
-            assert_eq!(ratio < 0.15, d.occluded, "{}: fewest/most pixels {ratio:.2}", d.name);
+            let seen: Vec<f32> = d.visible.iter().map(|v| v[1]).collect();
+            let least = seen.iter().copied().fold(1.0, f32::min);
+            assert!(seen[0] >= 0.5 && seen[seen.len() - 1] >= 0.5, "{}: seen at rest {seen:?}", d.name);
+            match (b, d.occluded) {
+                ("c-shape", true) => assert!(least < 0.15, "{}: least visible {least:.2}", d.name),
+                ("off-on-off", true) => assert!(least < 0.7, "{}: least visible {least:.2}", d.name),
+                (_, _) => assert!(least >= 0.15, "{}: least visible {least:.2}", d.name),
+            }
         }
     }
     std::fs::remove_dir_all(dir).ok();

@@ -77,14 +77,20 @@ pub fn page(dir: &Path) -> Result<String, String> {
         );
     }
 
-    let _ = writeln!(s, "\n## Latent quality: held-out accuracy of K on c, per group\n");
+    let _ = writeln!(
+        s,
+        "\n## Latent quality: K on labelled held-out pairs, per group\n\nAccuracy (unknown counts as \
+         wrong) and, in brackets, the unknown rate; K refitted by `trainer refit-k` (half the held-out \
+         scenes fit it, the other half measure it).\n"
+    );
     let header: Vec<String> = models.iter().map(|(a, _, _)| a.name().to_string()).collect();
     let _ = writeln!(s, "| group | {} |\n|---|{}", header.join(" | "), "---|".repeat(header.len()));
-    let first = pairs(&models[0].2["group_accuracy"]);
-    for (g, _) in &first {
+    let groups: Vec<String> =
+        models[0].1["k_accuracy"].as_object().map(|o| o.keys().cloned().collect()).unwrap_or_default();
+    for g in &groups {
         let cells: Vec<String> = models
             .iter()
-            .map(|(_, _, t)| cell(pairs(&t["group_accuracy"]).iter().find(|p| &p.0 == g).map(|p| p.1)))
+            .map(|(_, m, _)| format!("{} ({})", cell(m["k_accuracy"][g].as_f64()), cell(m["k_unknown"][g].as_f64())))
             .collect();
         let _ = writeln!(s, "| {g} | {} |", cells.join(" | "));
     }
@@ -116,19 +122,40 @@ pub fn page(dir: &Path) -> Result<String, String> {
         }
     }
 
-    let _ = writeln!(s, "\n## Task essence edit distance after 1 and after all demonstrations (figure 5)\n");
+    let _ = writeln!(
+        s,
+        "\n## Task essence distance after 1, 3 and all 8 demonstrations (figure 5 protocol)\n\nEq. 3 over \
+         |Y| (in brackets: normalised Levenshtein), the essence of the first n demonstrations filtering \
+         each demonstration's plan, averaged over the demonstrations and 10 seeded orders.\n"
+    );
     let _ = writeln!(s, "| behaviour | {} |\n|---|{}", header.join(" | "), "---|".repeat(header.len()));
     for (b, _) in PAPER_CHAINED {
         let cells: Vec<String> = models
             .iter()
             .map(|(_, m, _)| {
                 let v = m["essence"][b].as_array().cloned().unwrap_or_default();
+                let l = m["essence_levenshtein"][b].as_array().cloned().unwrap_or_default();
                 let f = |x: Option<&Value>| cell(x.and_then(Value::as_f64));
-                format!("{} -> {}", f(v.first()), f(v.last()))
+                format!(
+                    "{} ({}) / {} ({}) / {} ({})",
+                    f(v.first()),
+                    f(l.first()),
+                    f(v.get(2)),
+                    f(l.get(2)),
+                    f(v.last()),
+                    f(l.last())
+                )
             })
             .collect();
         let _ = writeln!(s, "| {b} | {} |", cells.join(" | "));
     }
+    let _ = writeln!(s, "\n## Robot demonstrations explained exactly (`robot_plans`, unseen test demos)\n");
+    let _ = writeln!(s, "| task | {} |\n|---|{}", header.join(" | "), "---|".repeat(header.len()));
+    for t in ["on", "facing", "in"] {
+        let cells: Vec<String> = models.iter().map(|(_, m, _)| cell(m["robot_plans"][t].as_f64())).collect();
+        let _ = writeln!(s, "| {t} | {} |", cells.join(" | "));
+    }
+    seeds_table(&mut s, dir);
 
     if let Some(p) = &pose {
         let _ = writeln!(s, "\n## Pose regression on the unseen robot demos (figure 6)\n");
@@ -147,6 +174,49 @@ pub fn page(dir: &Path) -> Result<String, String> {
         }
     }
     Ok(s)
+}
+
+/// The full model on other demo sets: `blocksworld-full/sets/<name>/metrics.json`.
+fn seeds_table(s: &mut String, dir: &Path) {
+    let base = dir.join("blocksworld-full").join("sets");
+    let Ok(entries) = std::fs::read_dir(&base) else { return };
+    let mut sets: Vec<(String, Value)> = entries
+        .filter_map(Result::ok)
+        .filter_map(|e| {
+            Some((e.file_name().to_string_lossy().into_owned(), read(&e.path().join("metrics.json")).ok()?))
+        })
+        .collect();
+    sets.sort_by(|a, b| a.0.cmp(&b.0));
+    if sets.is_empty() {
+        return;
+    }
+    let _ = writeln!(
+        s,
+        "\n## The full model on other demo sets (seeds nobody tuned on; clean = no camera noise)\n\n\
+         | set | seg c-shape | seg off-on-off | seg jump-over | ed@3 c / o / j | ed@8 c / o / j | robot on / facing / in |\n\
+         |---|---|---|---|---|---|---|"
+    );
+    for (name, m) in &sets {
+        let seg = |b: &str| cell(m["segmentation"]["chained"][b].as_f64());
+        let ed = |k: usize| -> String {
+            ["c-shape", "off-on-off", "jump-over"]
+                .iter()
+                .map(|b| cell(m["essence"][*b].as_array().and_then(|v| v.get(k).or(v.last())).and_then(Value::as_f64)))
+                .collect::<Vec<_>>()
+                .join(" / ")
+        };
+        let robot: Vec<String> = ["on", "facing", "in"].iter().map(|t| cell(m["robot_plans"][*t].as_f64())).collect();
+        let _ = writeln!(
+            s,
+            "| {name} | {} | {} | {} | {} | {} | {} |",
+            seg("c-shape"),
+            seg("off-on-off"),
+            seg("jump-over"),
+            ed(2),
+            ed(7),
+            robot.join(" / ")
+        );
+    }
 }
 
 fn find_summary(dir: &Path) -> Result<std::path::PathBuf, String> {

@@ -519,6 +519,10 @@ pub struct Metrics {
     pub pose_mae: BTreeMap<String, [f32; 6]>,
     /// What the traces show, per set.
     pub traces: BTreeMap<String, TraceSummary>,
+    /// K's accuracy on labelled held-out pairs, per group (the artifact's `quality`).
+    pub k_accuracy: BTreeMap<String, f32>,
+    /// K's unknown rate on the same pairs, per group.
+    pub k_unknown: BTreeMap<String, f32>,
 }
 
 fn by_set(
@@ -546,6 +550,8 @@ fn explanation_metrics(ablation: &str, repetitive: &[DemoOutcome], chained: &[De
         robot_plans: BTreeMap::new(),
         pose_mae: BTreeMap::new(),
         traces: sets.iter().map(|(n, o)| (n.to_string(), summary_of(o))).collect(),
+        k_accuracy: BTreeMap::new(),
+        k_unknown: BTreeMap::new(),
     })
 }
 
@@ -585,6 +591,11 @@ pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> R
     write_traces(out, "repetitive", &groups, &repetitive)?;
     write_traces(out, "chained", &groups, &chained)?;
     let mut metrics = explanation_metrics(art.meta.ablation.name(), &repetitive, &chained)?;
+    let q = &art.quality;
+    for (g, group) in groups.iter().enumerate() {
+        metrics.k_accuracy.extend(q.group_accuracy.get(g).map(|a| (group.word().to_string(), *a)));
+        metrics.k_unknown.extend(q.group_unknown.get(g).map(|u| (group.word().to_string(), *u)));
+    }
     if let Some(robot) = robot {
         let rb = std::fs::read(robot).map_err(|e| format!("{}: {e}", robot.display()))?;
         let ra = Artifact::decode(&rb).map_err(|e| format!("{}: {e}", robot.display()))?;

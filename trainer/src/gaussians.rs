@@ -19,6 +19,9 @@ pub const MIN_STD: f32 = 1e-3;
 /// [`MIN_WEIGHT`].
 pub const MIN_UNKNOWN: usize = 10;
 
+/// Narrowest a label's normal may be, as a fraction of the gap between the label means.
+pub const LABEL_STD_OF_GAP: f32 = 0.1;
+
 /// Smallest weight a component may have (a label never seen still has a prior).
 pub const MIN_WEIGHT: f32 = 1e-3;
 
@@ -50,8 +53,12 @@ pub fn fit(c: &[f32], labels: &[i8]) -> Result<GroupGaussians, MissingLabel> {
     }
     let total = (v0.len() + v1.len() + vu.len()) as f32;
     let (n0, n1) = (normal_of(&v0, v0.len() as f32 / total), normal_of(&v1, v1.len() as f32 / total));
+    let gap = (n1.mean - n0.mean).abs().max(MIN_STD);
+    // A label seen only on near-identical frames (the still ends of clean robot demos)
+    // would fit a point; no label is narrower than a tenth of the gap between the two.
+    let widen = |n: Normal| Normal { std: n.std.max(LABEL_STD_OF_GAP * gap), ..n };
+    let (n0, n1) = (widen(n0), widen(n1));
     let (lo, hi) = if n0.mean <= n1.mean { (n0, n1) } else { (n1, n0) };
-    let gap = (hi.mean - lo.mean).max(MIN_STD);
     let unknown = if vu.len() >= MIN_UNKNOWN {
         let u = normal_of(&vu, vu.len() as f32 / total);
         Normal { mean: u.mean.clamp(lo.mean, hi.mean), std: u.std.clamp(MIN_STD, 0.5 * gap), weight: u.weight }
