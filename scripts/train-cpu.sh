@@ -10,8 +10,9 @@ mkdir -p "$OUT" data
 cargo build --release -p hil-sim -p trainer
 HIL=target/release/hil-sim
 TRAINER=target/release/trainer
-[ -f data/blocksworld64/frames.bin ] || $HIL dataset blocksworld --side 64 --seed 0 --out data/blocksworld64
-[ -f data/robot64/frames.bin ] || $HIL demos robot --seed 0 --out data/robot64
+# Clean images: the committed models were trained without camera noise.
+[ -f data/blocksworld64/frames.bin ] || $HIL dataset blocksworld --side 64 --seed 0 --noise 0 --out data/blocksworld64
+[ -f data/robot64/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --out data/robot64
 run() { # name, then trainer arguments
   local name=$1; shift
   local resume=()

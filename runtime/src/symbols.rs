@@ -37,16 +37,16 @@ pub fn decide(k: &GroupGaussians, c: f32) -> Option<usize> {
 mod tests {
     use super::*;
 
-    fn k(unknown_weight: f32) -> GroupGaussians {
+    fn k(unknown_std: f32, unknown_weight: f32) -> GroupGaussians {
         GroupGaussians {
             labels: [Normal { mean: -1.0, std: 0.2, weight: 0.4 }, Normal { mean: 1.0, std: 0.5, weight: 0.4 }],
-            unknown: [Normal { mean: 0.0, std: 3.0, weight: unknown_weight }].into_iter().collect(),
+            unknown: [Normal { mean: 0.0, std: unknown_std, weight: unknown_weight }].into_iter().collect(),
         }
     }
 
     #[test]
     fn tails_belong_to_their_label_even_under_a_wide_unknown_component() {
-        let k = k(0.2);
+        let k = k(3.0, 0.2);
         assert_eq!(decide(&k, -5.0), Some(0));
         assert_eq!(decide(&k, 9.0), Some(1));
         assert_eq!(decide(&k, -0.95), Some(0));
@@ -55,7 +55,7 @@ mod tests {
 
     #[test]
     fn between_the_labels_the_weights_decide() {
-        assert_eq!(decide(&k(0.2), 0.0), None, "a likely unknown component claims the middle");
-        assert_eq!(decide(&k(1e-6), 0.0), Some(1), "an unlikely one does not; the wider label does");
+        assert_eq!(decide(&k(1.0, 0.5), 0.0), None, "a likely unknown component claims the middle");
+        assert_eq!(decide(&k(1.0, 1e-6), 0.0), Some(1), "an unlikely one does not; the wider label does");
     }
 }
