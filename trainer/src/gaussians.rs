@@ -61,7 +61,11 @@ pub fn fit(c: &[f32], labels: &[i8]) -> Result<GroupGaussians, MissingLabel> {
     let (lo, hi) = if n0.mean <= n1.mean { (n0, n1) } else { (n1, n0) };
     let unknown = if vu.len() >= MIN_UNKNOWN {
         let u = normal_of(&vu, vu.len() as f32 / total);
-        Normal { mean: u.mean.clamp(lo.mean, hi.mean), std: u.std.clamp(MIN_STD, 0.5 * gap), weight: u.weight }
+        Normal {
+            mean: u.mean.clamp(lo.mean, hi.mean),
+            std: u.std.clamp(MIN_STD, (0.5 * gap).max(MIN_STD)),
+            weight: u.weight,
+        }
     } else {
         Normal { mean: 0.5 * (lo.mean + hi.mean), std: (0.1 * gap).max(MIN_STD), weight: MIN_WEIGHT }
     };
@@ -131,6 +135,17 @@ mod tests {
         let k = fit(&c, &l).unwrap();
         assert_eq!(k.unknown[0].weight, MIN_WEIGHT, "no unknown values, only not-applicable ones");
         assert_eq!(scores(&k, &c, &l), (1.0, 0.0));
+    }
+
+    #[test]
+    fn labels_closer_than_the_smallest_width_still_fit() {
+        let c = [0.0, 0.0001, 0.0002, 0.0003, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5, 0.5];
+        let l = [
+            0, 0, 1, 1, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN,
+            UNKNOWN, UNKNOWN,
+        ];
+        let k = fit(&c, &l).unwrap();
+        assert!(k.unknown[0].std >= MIN_STD);
     }
 
     #[test]
