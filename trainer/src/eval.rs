@@ -76,7 +76,8 @@ pub struct DemoOutcome {
     pub rows: Vec<TraceRow>,
     /// Ground-truth steps on frames no moving segment of their pair reaches.
     pub truth_on_still: usize,
-    /// Explained steps back to the label a pair's group held before its previous step.
+    /// Explained steps back to the label a pair's group held before its previous step,
+    /// within `dwell + close_after + reach` frames of it (flicker).
     pub reentries: usize,
     /// Explained steps dated to a frame where the target is mostly hidden.
     pub on_hidden: usize,
@@ -340,7 +341,11 @@ fn mark_steps(
             .iter()
             .rev()
             .find(|p| p.target == s.target && p.referent == s.referent && p.to.group() == s.to.group());
-        out.reentries += usize::from(before.is_some_and(|p| p.from == Some(s.to)));
+        // A flicker: back to the label held before the previous step, within one
+        // segment's worth of frames of it (a C-shape's front -> behind -> front, a move
+        // later, is a plan, not a re-entry).
+        let window = u64::from(rules.dwell + rules.close_after + rules.reach);
+        out.reentries += usize::from(before.is_some_and(|p| p.from == Some(s.to) && s.frame <= p.frame + window));
         let visible = order
             .iter()
             .position(|&id| id == s.target)
