@@ -39,6 +39,8 @@ pub struct Config {
     pub services: Services,
     /// Real-time hygiene.
     pub realtime: Realtime,
+    /// `[explain]`: the explanation rule.
+    pub explain: Explain,
 }
 
 /// `[model]`.
@@ -92,6 +94,33 @@ pub struct Limits {
     pub rotation_tolerance: f64,
     /// A goal that stops getting closer for this long (s) is unreachable: hold.
     pub stall_time: f64,
+}
+
+/// `[explain]`: the explanation rule's parameters, in camera frames
+/// (`runtime::explain::Rules`; the defaults are for 10 frames/s demonstrations).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Explain {
+    /// Consecutive frames a label must be decided to be committed (>= 1).
+    pub dwell_frames: u8,
+    /// Frames without a movement fire that close a moving segment (>= `dwell_frames`).
+    pub close_frames: u8,
+    /// Frames before a segment opens and after it closes that still belong to it.
+    pub reach_frames: u8,
+}
+
+impl Default for Explain {
+    fn default() -> Self {
+        let r = crate::explain::Rules::DEFAULT;
+        Explain { dwell_frames: r.dwell, close_frames: r.close_after, reach_frames: r.reach }
+    }
+}
+
+impl Explain {
+    /// The rule these keys set.
+    pub fn rules(&self) -> crate::explain::Rules {
+        crate::explain::Rules { dwell: self.dwell_frames, close_after: self.close_frames, reach: self.reach_frames }
+    }
 }
 
 /// `[timeouts]`.
@@ -152,6 +181,7 @@ impl Default for Config {
             timeouts: Timeouts::default(),
             services: Services::default(),
             realtime: Realtime::default(),
+            explain: Explain::default(),
         }
     }
 }
@@ -301,6 +331,15 @@ impl Config {
                 return Err(ConfigError::Invalid(key, format!("{p} is not in 0..=99")));
             }
         }
+        if self.explain.dwell_frames == 0 {
+            return Err(ConfigError::Invalid("explain.dwell_frames", "0 is not >= 1".into()));
+        }
+        if self.explain.close_frames < self.explain.dwell_frames {
+            return Err(ConfigError::Invalid(
+                "explain.close_frames",
+                format!("{} is below explain.dwell_frames ({})", self.explain.close_frames, self.explain.dwell_frames),
+            ));
+        }
         let s = &self.services;
         for (key, name) in [
             ("services.camera", &s.camera),
@@ -380,6 +419,18 @@ mod tests {
         assert!(e.contains("realtime.control_priority"), "{e}");
         let e = Config::parse("clock = \"sometimes\"\n", Path::new("x.toml")).unwrap_err().to_string();
         assert!(e.contains("sometimes") || e.contains("clock"), "{e}");
+        let e = Config::parse("[explain]\ndwell_frames = 5\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("explain.close_frames"), "{e}");
+        let e = Config::parse("[explain]\ndwell_frames = 0\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("explain.dwell_frames"), "{e}");
+    }
+
+    #[test]
+    fn the_explain_keys_set_the_rule() {
+        let c = Config::parse("[explain]\ndwell_frames = 9\nclose_frames = 9\nreach_frames = 6\n", Path::new("x.toml"))
+            .unwrap();
+        assert_eq!(c.explain.rules(), crate::explain::Rules { dwell: 9, close_after: 9, reach: 6 });
+        assert_eq!(Config::default().explain.rules(), crate::explain::Rules::DEFAULT);
     }
 
     #[test]

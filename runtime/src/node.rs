@@ -155,9 +155,9 @@ pub struct PerceptionSide<const SIDE: usize, const G: usize> {
 
 impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
     /// Start-up: every buffer is allocated here.
-    pub fn new(model: Model<SIDE, G>, frame_timeout_ns: u64) -> Self {
+    pub fn new(model: Model<SIDE, G>, frame_timeout_ns: u64, rules: crate::explain::Rules) -> Self {
         PerceptionSide {
-            perception: Perception::new(model),
+            perception: Perception::with_rules(model, rules),
             objects: None,
             pairs: heapless::Vec::new(),
             last_ok_ns: None,

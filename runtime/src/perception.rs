@@ -7,7 +7,7 @@ use shared::messages::{CameraFrame, Message, MessageError, Stamp};
 use shared::spec::{POSE_OUT, Z_DIM};
 use shared::{Relation, Shape, spec::group_dim};
 
-use crate::explain::{CapacityError, Explainer, PairState};
+use crate::explain::{CapacityError, Explainer, PairState, Rules};
 use crate::input::{fill_input, max_depth};
 use crate::model::{LoadError, Model};
 
@@ -53,8 +53,13 @@ pub struct Perception<const SIDE: usize, const G: usize, const OBJ: usize, const
 impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const S: usize>
     Perception<SIDE, G, OBJ, P, S>
 {
-    /// Start-up: every buffer is allocated here.
+    /// Start-up with the default explanation rule.
     pub fn new(model: Model<SIDE, G>) -> Self {
+        Self::with_rules(model, Rules::DEFAULT)
+    }
+
+    /// Start-up: every buffer is allocated here.
+    pub fn with_rules(model: Model<SIDE, G>, rules: Rules) -> Self {
         Perception {
             model,
             inputs: (0..OBJ).map(|_| vec![0.0f32; Model::<SIDE, G>::INPUT_LEN].into_boxed_slice()).collect(),
@@ -62,7 +67,7 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
             shapes: [None; OBJ],
             z: [[0.0; Z_DIM]; OBJ],
             count: 0,
-            explainer: Explainer::default(),
+            explainer: Explainer::new(rules),
             last: None,
             rejected: 0,
         }
