@@ -37,25 +37,29 @@ pub fn report(bytes: &[u8]) -> Result<String, shared::artifact::ArtifactError> {
     let _ = writeln!(s, "held-out labelled pairs: {}", a.quality.pairs);
     let _ = writeln!(
         s,
-        "{:<14} {:>9}  {:>22}  {:>22}",
-        "group", "accuracy", "K label 0 (mean, std)", "K label 1 (mean, std)"
+        "{:<14} {:>9} {:>8}  {:>28}  {:>28}  unknown (mean, std, weight)",
+        "group", "accuracy", "unknown", "K label 0 (mean, std, weight)", "K label 1 (mean, std, weight)"
     );
+    let rate = |v: Option<&f32>| v.map_or("-".to_string(), |v| format!("{v:.3}"));
     for (g, group) in a.vocabulary.groups.iter().enumerate() {
-        let acc = a.quality.group_accuracy.get(g).map_or("-".to_string(), |v| format!("{v:.3}"));
         let k = &a.gaussians[g];
         let [l0, l1] = group.labels();
+        let n = |r: shared::Relation, c: &shared::artifact::Normal| {
+            format!("{:>10} {:>7.3} {:>6.3} {:>5.2}", r.name(), c.mean, c.std, c.weight)
+        };
         let _ = writeln!(
             s,
-            "{:<14} {:>9}  {:>8} {:>6.3} {:>6.3}  {:>8} {:>6.3} {:>6.3}  unknown: {}",
+            "{:<14} {:>9} {:>8}  {}  {}  {}",
             group.word(),
-            acc,
-            l0.name(),
-            k.labels[0].mean,
-            k.labels[0].std,
-            l1.name(),
-            k.labels[1].mean,
-            k.labels[1].std,
-            k.unknown.iter().map(|n| format!("({:.2}, {:.2})", n.mean, n.std)).collect::<Vec<_>>().join(" ")
+            rate(a.quality.group_accuracy.get(g)),
+            rate(a.quality.group_unknown.get(g)),
+            n(l0, &k.labels[0]),
+            n(l1, &k.labels[1]),
+            k.unknown
+                .iter()
+                .map(|u| format!("({:.2}, {:.2}, {:.2})", u.mean, u.std, u.weight))
+                .collect::<Vec<_>>()
+                .join(" ")
         );
     }
     for (k, attr) in a.vocabulary.object_heads.iter().enumerate() {
