@@ -91,6 +91,29 @@ fn smoke_training_lowers_the_loss_and_exports_a_loadable_artifact() {
     }
     let text = trainer::inspect::report(&bytes).unwrap();
     assert!(text.contains("left-right") && text.contains("profile smoke"), "{text}");
+
+    // K refitted on the trained model: weighted components, accuracy and unknown rate
+    // per group, the weights and everything else unchanged.
+    let refit = dir.join("refit.xnr");
+    let q = trainer::refit::refit(&out, blocksworld(), 1, &refit).unwrap();
+    assert_eq!((q.group_accuracy.len(), q.group_unknown.len()), (6, 6));
+    let rb = std::fs::read(&refit).unwrap();
+    let ra = Artifact::decode(&rb).unwrap();
+    assert_eq!(ra.encoder, art.encoder);
+    for k in &ra.gaussians {
+        assert!(k.labels.iter().chain(&k.unknown).all(|n| n.std > 0.0 && n.weight > 0.0));
+    }
+    // A format-3 file is not read as format 2; a damaged one is refused by its checksum.
+    assert!(matches!(
+        shared::artifact::upgrade_v2(&rb),
+        Err(shared::artifact::ArtifactError::UnsupportedVersion { found: 3, supported: 2 })
+    ));
+    let mut bad = rb.clone();
+    bad[8] = 2;
+    assert!(matches!(
+        shared::artifact::upgrade_v2(&bad),
+        Err(shared::artifact::ArtifactError::ChecksumMismatch { .. })
+    ));
 }
 
 #[test]
