@@ -106,6 +106,10 @@ pub struct Summary {
     pub ablation: String,
     /// Seed.
     pub seed: u64,
+    /// alpha, beta, gamma_obj, gamma_rel.
+    pub loss_weights: [f32; 4],
+    /// The trainer's source revision ("+dirty" if modified).
+    pub source_revision: String,
     /// Dataset identifier.
     pub dataset: String,
     /// Epochs.
@@ -152,6 +156,37 @@ struct State {
     profile: String,
     ablation: String,
     dataset: String,
+    /// alpha, beta, gamma_obj, gamma_rel (absent in checkpoints made before they were
+    /// recorded: such a checkpoint is refused).
+    #[serde(default)]
+    loss_weights: Option<[f32; 4]>,
+}
+
+impl State {
+    /// What a resume must match, by name: `(field, checkpoint's value, this run's value)`
+    /// for each that differs. The epoch count may change (it is not the run's identity).
+    fn differences(&self, run: &State) -> Vec<(&'static str, String, String)> {
+        let mut d = Vec::new();
+        let mut check = |name: &'static str, a: String, b: String| {
+            if a != b {
+                d.push((name, a, b));
+            }
+        };
+        check("seed", self.seed.to_string(), run.seed.to_string());
+        check("profile", self.profile.clone(), run.profile.clone());
+        check("ablation", self.ablation.clone(), run.ablation.clone());
+        check("data", self.dataset.clone(), run.dataset.clone());
+        let names = ["alpha", "beta", "gamma-obj", "gamma-rel"];
+        match (self.loss_weights, run.loss_weights) {
+            (Some(a), Some(b)) => {
+                for (k, name) in names.iter().enumerate() {
+                    check(name, a[k].to_string(), b[k].to_string());
+                }
+            }
+            (a, b) => check("loss weights", format!("{a:?}"), format!("{b:?}")),
+        }
+        d
+    }
 }
 
 static INTERRUPTED: AtomicBool = AtomicBool::new(false);
@@ -163,6 +198,11 @@ fn install_ctrlc() {
         // just cannot be stopped by Ctrl-C then.
         let _ = ctrlc::set_handler(|| INTERRUPTED.store(true, Ordering::SeqCst));
     });
+}
+
+/// alpha, beta, gamma_obj, gamma_rel.
+fn weights_of(w: &Weights) -> [f32; 4] {
+    [w.alpha, w.beta, w.gamma_obj, w.gamma_rel]
 }
 
 /// The network shapes a profile trains on a dataset.
@@ -258,22 +298,21 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         profile: p.name.into(),
         ablation: opts.ablation.name().into(),
         dataset: ds.id.clone(),
+        loss_weights: Some(weights_of(&opts.weights)),
     };
     let mut rows: Vec<String> = Vec::new();
     if opts.resume {
         let sp = ckpt.join("state.json");
         let text = std::fs::read_to_string(&sp).map_err(io(&sp))?;
         let saved: State = serde_json::from_str(&text).map_err(io(&sp))?;
-        if (saved.seed, &saved.profile, &saved.ablation, &saved.dataset)
-            != (state.seed, &state.profile, &state.ablation, &state.dataset)
-        {
+        let differ = saved.differences(&state);
+        if !differ.is_empty() {
+            let what: Vec<String> =
+                differ.iter().map(|(name, was, now)| format!("{name}: checkpoint {was}, this run {now}")).collect();
             return Err(TrainError::Io(format!(
-                "{}: checkpoint is of seed {} profile {} ablation {} data {}, not of this run",
+                "{}: the checkpoint is of another run ({}); resume with the same values or train afresh",
                 sp.display(),
-                saved.seed,
-                saved.profile,
-                saved.ablation,
-                saved.dataset
+                what.join("; ")
             )));
         }
         let mp = ckpt.join("model.bpk");
@@ -411,6 +450,8 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         profile: p.name.into(),
         ablation: opts.ablation.name().into(),
         seed: opts.seed,
+        loss_weights: weights_of(&opts.weights),
+        source_revision: export::source_revision(),
         dataset: ds.id.clone(),
         epochs,
         steps: state.global_step,

@@ -141,6 +141,26 @@ fn same_seed_same_bytes_and_a_resumed_run_equals_an_uninterrupted_one() {
 }
 
 #[test]
+fn resume_refuses_changed_hyper_parameters_by_name() {
+    let dir = scratch("resume-changed");
+    let out = dir.join("m.xnr");
+    let first = TrainOptions { stop_after: Some(3), ..options(blocksworld(), out.clone()) };
+    assert!(matches!(train(&first).unwrap(), Outcome::Interrupted { .. }));
+    let mut weights = Weights::paper(Ablation::Full);
+    weights.alpha *= 2.0;
+    let changed = TrainOptions { resume: true, weights, seed: 10, ..options(blocksworld(), out.clone()) };
+    let e = match train(&changed) {
+        Err(e) => e.to_string(),
+        Ok(_) => panic!("a resume with other values went on"),
+    };
+    assert!(e.contains("alpha: checkpoint 1, this run 2") && e.contains("seed: checkpoint 9, this run 10"), "{e}");
+    assert!(!e.contains("beta"), "only what changed is named: {e}");
+    // The same values resume.
+    let same = TrainOptions { resume: true, epochs: Some(1), ..options(blocksworld(), out.clone()) };
+    assert!(matches!(train(&same).unwrap(), Outcome::Finished(_)));
+}
+
+#[test]
 fn a_dataset_at_another_side_is_refused_by_name() {
     let dir = scratch("side");
     let opts = TrainOptions { profile: Profile::CPU, ..options(blocksworld(), dir.join("m.xnr")) };
