@@ -92,6 +92,26 @@ impl Terms {
     }
 }
 
+/// The names of the weighted terms, in [`TermValues::shares`] order.
+pub const SHARE_NAMES: [&str; 5] = ["r", "kl_z", "kl_c", "q_obj", "q_rel"];
+
+impl TermValues {
+    /// Each weighted term's share of the total (R, KL z, KL c, Q_obj, Q_rel under
+    /// `w`; R counts only when it was computed): the paper chose its weights so that
+    /// these are of similar magnitude.
+    pub fn shares(&self, w: &Weights) -> [f32; 5] {
+        let weighted = [
+            w.alpha * self.r,
+            w.beta * self.kl_z,
+            w.beta * self.kl_c,
+            w.gamma_obj * self.q_obj,
+            w.gamma_rel * self.q_rel,
+        ];
+        let sum: f32 = weighted.iter().map(|x| x.max(0.0)).sum();
+        if sum > 0.0 && sum.is_finite() { weighted.map(|x| x.max(0.0) / sum) } else { [0.0; 5] }
+    }
+}
+
 /// Numerically stable `softplus(l) - x * l` (Bernoulli NLL of `x` under logit `l`).
 pub fn bce_with_logits<const D: usize>(logits: Tensor<D>, x: Tensor<D>) -> Tensor<D> {
     logits.clone().clamp_min(0.0) - x * logits.clone() + logits.abs().neg().exp().log1p()

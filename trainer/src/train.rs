@@ -108,6 +108,8 @@ pub struct Summary {
     pub seed: u64,
     /// alpha, beta, gamma_obj, gamma_rel.
     pub loss_weights: [f32; 4],
+    /// Each weighted term's mean share of the loss over the second half of training.
+    pub loss_shares: Vec<(String, f32)>,
     /// The trainer's source revision ("+dirty" if modified).
     pub source_revision: String,
     /// Dataset identifier.
@@ -364,8 +366,9 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
             net = optim.step(lr, net, grads);
             let dt = t0.elapsed().as_secs_f64();
             let pairs_s = batch.pairs() as f64 / dt;
+            let shares = last.shares(&opts.weights);
             rows.push(format!(
-                "{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.1},{:.4}",
+                "{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.1},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
                 state.global_step,
                 state.epoch,
                 last.total,
@@ -375,20 +378,30 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
                 last.q_obj,
                 last.q_rel,
                 pairs_s,
-                dt
+                dt,
+                shares[0],
+                shares[1],
+                shares[2],
+                shares[3],
+                shares[4]
             ));
             state.step_in_epoch += 1;
             state.global_step += 1;
             bar.set_position(state.global_step);
             let msg = format!(
-                "ep {}/{epochs} R {:.1} KLz {:.2} KLc {:.2} Qobj {:.3} Qrel {:.3} {:.0} pairs/s",
+                "ep {}/{epochs} R {:.1} KLz {:.2} KLc {:.2} Qobj {:.3} Qrel {:.3} {:.0} pairs/s; shares R/KLz/KLc/Qobj/Qrel {:.0}/{:.0}/{:.0}/{:.0}/{:.0} %",
                 state.epoch + 1,
                 last.r,
                 last.kl_z,
                 last.kl_c,
                 last.q_obj,
                 last.q_rel,
-                pairs_s
+                pairs_s,
+                100.0 * shares[0],
+                100.0 * shares[1],
+                100.0 * shares[2],
+                100.0 * shares[3],
+                100.0 * shares[4]
             );
             // indicatif draws nothing when stderr is not a terminal (a log file, CI):
             // then a plain line every 25 steps keeps the run observable.
@@ -451,6 +464,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         ablation: opts.ablation.name().into(),
         seed: opts.seed,
         loss_weights: weights_of(&opts.weights),
+        loss_shares: second_half_shares(&rows),
         source_revision: export::source_revision(),
         dataset: ds.id.clone(),
         epochs,
@@ -541,7 +555,25 @@ fn save_checkpoint(
     Ok(())
 }
 
-const CSV_HEADER: &str = "step,epoch,total,r,kl_z,kl_c,q_obj,q_rel,pairs_per_s,seconds";
+const CSV_HEADER: &str = "step,epoch,total,r,kl_z,kl_c,q_obj,q_rel,pairs_per_s,seconds,share_r,share_kl_z,share_kl_c,share_q_obj,share_q_rel";
+
+/// Each weighted term's mean share of the loss over the second half of the steps in
+/// `rows` (the CSV rows), by name.
+fn second_half_shares(rows: &[String]) -> Vec<(String, f32)> {
+    let half = &rows[rows.len() / 2..];
+    let mut sum = [0.0f64; 5];
+    let mut n = 0usize;
+    for r in half {
+        let v: Vec<f64> = r.split(',').skip(10).filter_map(|x| x.parse().ok()).collect();
+        if v.len() == 5 {
+            for (s, x) in sum.iter_mut().zip(&v) {
+                *s += x;
+            }
+            n += 1;
+        }
+    }
+    loss::SHARE_NAMES.iter().zip(sum).map(|(name, s)| (name.to_string(), (s / n.max(1) as f64) as f32)).collect()
+}
 
 fn write_csv(path: &Path, rows: &[String]) -> Result<(), TrainError> {
     let mut f = std::io::BufWriter::new(std::fs::File::create(path).map_err(io(path))?);

@@ -70,6 +70,9 @@ fn smoke_training_lowers_the_loss_and_exports_a_loadable_artifact() {
     let Outcome::Finished(summary) = train(&opts).unwrap() else { panic!("not finished") };
     let t = totals(&with_suffix(&out, ".metrics.csv"));
     assert_eq!(t.len() as u64, summary.steps);
+    let shares: f32 = summary.loss_shares.iter().map(|s| s.1).sum();
+    assert!((shares - 1.0).abs() < 1e-3, "the weighted terms' shares add up: {:?}", summary.loss_shares);
+    assert!(summary.loss_shares.iter().all(|s| s.1 > 0.0), "the full model has every term: {:?}", summary.loss_shares);
     let head: f64 = t[..5].iter().sum::<f64>() / 5.0;
     let tail: f64 = t[t.len() - 5..].iter().sum::<f64>() / 5.0;
     assert!(tail < 0.8 * head, "loss did not fall: first steps {head:.0}, last steps {tail:.0}");
