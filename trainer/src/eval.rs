@@ -634,7 +634,7 @@ fn write_plots(m: &Metrics, out: &Path) -> Result<(), String> {
     let ed = series(&|b| m.essence[b].iter().enumerate().map(|(i, v)| ((i + 1) as f64, f64::from(*v))).collect());
     plot::line_chart(
         &out.join("essence_edit_distance.png"),
-        "task essence edit distance vs demonstrations",
+        "task essence: eq. 3 over |Y|, figure-5 protocol (10 orders)",
         "demos",
         "ed",
         &ed,
