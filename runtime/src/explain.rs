@@ -100,8 +100,6 @@ pub struct PairState<const G: usize> {
     pub referent: u8,
     /// The relational latent.
     pub c: [f32; G],
-    /// Whether the movement test fired on this frame.
-    pub fired: bool,
     /// Whether a moving segment is open.
     pub moving: bool,
     /// The open segment, or the one that closed on this frame.
@@ -112,8 +110,6 @@ pub struct PairState<const G: usize> {
     pub decided: [Option<Relation>; G],
     /// The committed symbol per group (`None` where none yet or not applicable).
     pub symbols: [Option<Relation>; G],
-    /// Which groups apply to the pair.
-    pub applies: [bool; G],
 }
 
 /// Per-group symbol state of a pair.
@@ -140,9 +136,9 @@ enum Motion {
     Moving(Segment, u8),
 }
 
+/// What the rule keeps of a pair beside its [`PairState`] (same index in `pairs`).
 #[derive(Clone, Copy, Debug)]
 struct Track<const G: usize> {
-    state: PairState<G>,
     primed: bool,
     motion: Motion,
     groups: [Symbol; G],
@@ -169,11 +165,6 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
         let dwell = rules.dwell.max(1);
         let rules = Rules { dwell, close_after: rules.close_after.max(dwell), reach: rules.reach };
         Explainer { rules, tracks: heapless::Vec::new(), pairs: heapless::Vec::new(), plan: heapless::Vec::new() }
-    }
-
-    /// The rules in use.
-    pub fn rules(&self) -> Rules {
-        self.rules
     }
 
     /// Forgets every pair and the plan (a new demonstration).
@@ -204,8 +195,7 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
         c: [f32; G],
     ) -> Result<PairState<G>, CapacityError> {
         let i = self.track(target, referent, c)?;
-        let t = &self.tracks[i];
-        let fired = t.primed && model.moving(&t.state.c, &c);
+        let fired = self.tracks[i].primed && model.moving(&self.pairs[i].c, &c);
         let decided = core::array::from_fn(|g| if applies[g] { model.symbol(g, c[g]) } else { None });
         self.observe_at(i, frame, applies, c, fired, decided)
     }
@@ -228,22 +218,20 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
 
     /// The index of a pair's track, made on its first frame.
     fn track(&mut self, target: u8, referent: u8, c: [f32; G]) -> Result<usize, CapacityError> {
-        if let Some(i) = self.tracks.iter().position(|t| t.state.target == target && t.state.referent == referent) {
+        if let Some(i) = self.pairs.iter().position(|p| p.target == target && p.referent == referent) {
             return Ok(i);
         }
         let state = PairState {
             target,
             referent,
             c,
-            fired: false,
             moving: false,
             segment: None,
             closed: false,
             decided: [None; G],
             symbols: [None; G],
-            applies: [false; G],
         };
-        let track = Track { state, primed: false, motion: Motion::Still(None), groups: [Symbol::default(); G] };
+        let track = Track { primed: false, motion: Motion::Still(None), groups: [Symbol::default(); G] };
         self.tracks.push(track).map_err(|_| CapacityError::Pairs(P))?;
         self.pairs.push(state).map_err(|_| CapacityError::Pairs(P))?;
         Ok(self.tracks.len() - 1)
@@ -270,7 +258,7 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
                 end.filter(|e| frame <= e.last + u64::from(rules.close_after + rules.reach)).map(|e| e.first)
             }
         };
-        let (target, referent) = (t.state.target, t.state.referent);
+        let (target, referent) = (self.pairs[i].target, self.pairs[i].referent);
         for g in 0..G {
             let s = &mut t.groups[g];
             if !applies[g] {
@@ -282,25 +270,22 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
                 self.plan.push(step).map_err(|_| CapacityError::PlanSteps(S))?;
             }
         }
-        let t = &mut self.tracks[i];
+        let groups = &self.tracks[i].groups;
         let segment = match motion {
             Motion::Moving(seg, _) => Some(seg),
             Motion::Still(_) => closed,
         };
-        t.state = PairState {
+        self.pairs[i] = PairState {
             target,
             referent,
             c,
-            fired,
             moving: matches!(motion, Motion::Moving(..)),
             segment,
             closed: closed.is_some(),
             decided: core::array::from_fn(|g| if applies[g] { decided[g] } else { None }),
-            symbols: core::array::from_fn(|g| t.groups[g].committed.map(|(r, _)| r)),
-            applies,
+            symbols: core::array::from_fn(|g| groups[g].committed.map(|(r, _)| r)),
         };
-        self.pairs[i] = t.state;
-        Ok(t.state)
+        Ok(self.pairs[i])
     }
 }
 

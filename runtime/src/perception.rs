@@ -142,10 +142,7 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
     fn applies(&self, target: u8, referent: u8) -> [bool; G] {
         let shape = |id: u8| self.ids[..self.count].iter().position(|&i| i == id).and_then(|k| self.shapes[k]);
         let (ts, rs) = (shape(target), shape(referent));
-        core::array::from_fn(|g| match (ts, rs) {
-            (Some(a), Some(b)) => self.model.groups()[g].applies(a, b),
-            _ => true,
-        })
+        core::array::from_fn(|g| self.model.groups()[g].applies_to(ts, rs))
     }
 
     /// The end-effector pose that puts `target` in relation `y` to `referent`: `c` of the

@@ -51,6 +51,15 @@ impl ConceptGroup {
         }
     }
 
+    /// [`ConceptGroup::applies`] where both shapes are known; a group applies when a
+    /// shape is not (K, not the vocabulary, decides then).
+    pub const fn applies_to(self, target: Option<Shape>, referent: Option<Shape>) -> bool {
+        match (target, referent) {
+            (Some(t), Some(r)) => self.applies(t, r),
+            _ => true,
+        }
+    }
+
     /// The group's two labels; a head's output `k` is `labels()[k]`.
     pub const fn labels(self) -> [Relation; 2] {
         use Relation::*;

@@ -234,10 +234,7 @@ fn explain_demo<const G: usize>(
         for (k, &id) in targets.iter().enumerate() {
             let prev = explainer.pairs().iter().find(|s| s.target == id && s.referent == referent).map(|s| s.c);
             let Some((c, llr, decided)) = p.pair(raw, &frame, id, prev.as_ref()) else { continue };
-            let applies = match (shape(id), shape(referent)) {
-                (Some(a), Some(b)) => std::array::from_fn(|g| groups[g].applies(a, b)),
-                _ => [true; G],
-            };
+            let applies = std::array::from_fn(|g| groups[g].applies_to(shape(id), shape(referent)));
             let fired = prev.is_some() && llr > 0.0;
             let state = explainer
                 .observe(t as u64, (id, referent), applies, c, fired, decided)
@@ -363,17 +360,15 @@ pub fn explain(art: &Artifact<'_>, set: &DemoSet, split: Option<&str>) -> Result
         Isa::detect(),
         |m| {
             let mut model = m.map_err(|e| e.to_string())?;
-            let mut p = ModelPerceiver { model: &mut model, buf: Vec::new(), zr: [0.0; shared::spec::Z_DIM] };
-            p.buf = vec![0.0; p.model_side() * p.model_side() * 5];
-            explain_with(&mut p, set, split)
+            explain_with(&mut ModelPerceiver::new(&mut model), set, split)
         },
         Err(format!("no runtime build for {0} x {0} images with {1} groups", art.shape.side, art.shape.groups))
     )
 }
 
-impl<const S: usize, const G: usize> ModelPerceiver<'_, S, G> {
-    fn model_side(&self) -> usize {
-        S
+impl<'m, const S: usize, const G: usize> ModelPerceiver<'m, S, G> {
+    fn new(model: &'m mut Model<S, G>) -> Self {
+        ModelPerceiver { model, buf: vec![0.0; Model::<S, G>::INPUT_LEN], zr: [0.0; shared::spec::Z_DIM] }
     }
 }
 

@@ -8,22 +8,10 @@ use std::path::Path;
 use shared::artifact::{Artifact, FORMAT_VERSION, OwnedArtifact, Quality, upgrade_v2};
 use shared::spec::MAX_GROUPS;
 
-use crate::data::{Dataset, NOT_APPLICABLE};
+use crate::data::Dataset;
 use crate::gaussians;
+use crate::latents::Latents;
 use crate::runtime_model::fill_input_hwc;
-
-/// `c` and labels of the pairs of some frames.
-#[derive(Default)]
-struct Pairs {
-    c: Vec<[f32; MAX_GROUPS]>,
-    labels: Vec<[i8; MAX_GROUPS]>,
-}
-
-impl Pairs {
-    fn group(&self, g: usize) -> (Vec<f32>, Vec<i8>) {
-        (self.c.iter().map(|c| c[g]).collect(), self.labels.iter().map(|l| l[g]).collect())
-    }
-}
 
 /// Reads an artifact of this format, or upgrades one of format 2.
 pub fn read_any(path: &Path) -> Result<OwnedArtifact, String> {
@@ -49,7 +37,7 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
     let side = model.side();
     let groups = model.groups();
     let mut buf = vec![0.0f32; side * side * 5];
-    let (mut fit, mut test) = (Pairs::default(), Pairs::default());
+    let (mut fit, mut test) = (Latents::default(), Latents::default());
     for &i in &val {
         let e = &ds.entries[i];
         let raw = ds.frames.record(e.record);
@@ -64,7 +52,8 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
             let mut row = [0.0f32; MAX_GROUPS];
             row[..c.len()].copy_from_slice(&c);
             half.c.push(row);
-            half.labels.push(std::array::from_fn(|g| if p.applies[g] { p.labels[g] } else { NOT_APPLICABLE }));
+            half.pair_labels.push(p.labels);
+            half.pair_applies.push(p.applies);
         }
     }
     let mut k = heapless::Vec::new();
@@ -83,7 +72,7 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
     owned.gaussians = k;
     owned.quality.group_accuracy = acc;
     owned.quality.group_unknown = unknown;
-    owned.quality.pairs = test.labels.iter().filter(|l| l[..groups.len()].iter().any(|&x| x >= 0)).count() as u32;
+    owned.quality.pairs = test.pair_labels.iter().filter(|l| l[..groups.len()].iter().any(|&x| x >= 0)).count() as u32;
     crate::train::write_artifact(&owned, out).map_err(|e| e.to_string())?;
     Ok(owned.quality.clone())
 }

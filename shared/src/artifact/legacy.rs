@@ -6,7 +6,7 @@ use heapless::Vec;
 use serde::Deserialize;
 
 use super::model::*;
-use super::{ArtifactError, HEADER_LEN, MAGIC, OwnedArtifact, TRAILER_LEN, crc32};
+use super::{ArtifactError, OwnedArtifact};
 use crate::spec::{MAX_GROUPS, MAX_OBJECT_HEADS, ShapeSpec};
 
 /// A format-2 normal (no weight).
@@ -55,29 +55,8 @@ struct ArtifactV2<'a> {
 /// (equal weights) and its first unknown component (the one between the labels, weight
 /// 0.1); the components beyond the labels are dropped. Refit K afterwards.
 pub fn upgrade_v2(bytes: &[u8]) -> Result<OwnedArtifact, ArtifactError> {
-    if bytes.len() < HEADER_LEN + TRAILER_LEN {
-        return Err(ArtifactError::Truncated { needed: HEADER_LEN + TRAILER_LEN, len: bytes.len() });
-    }
-    if bytes[..8] != MAGIC {
-        return Err(ArtifactError::BadMagic);
-    }
-    let version = u16::from_le_bytes([bytes[8], bytes[9]]);
-    if version != 2 {
-        return Err(ArtifactError::UnsupportedVersion { found: version, supported: 2 });
-    }
-    let payload_len = u32::from_le_bytes([bytes[10], bytes[11], bytes[12], bytes[13]]) as usize;
-    let body_end = HEADER_LEN.saturating_add(payload_len);
-    if bytes.len() != body_end.saturating_add(TRAILER_LEN) {
-        return Err(ArtifactError::Truncated { needed: body_end.saturating_add(TRAILER_LEN), len: bytes.len() });
-    }
-    let s = &bytes[body_end..];
-    let stored = u32::from_le_bytes([s[0], s[1], s[2], s[3]]);
-    let computed = crc32(&bytes[..body_end]);
-    if stored != computed {
-        return Err(ArtifactError::ChecksumMismatch { stored, computed });
-    }
-    let (old, _) =
-        postcard::take_from_bytes::<ArtifactV2<'_>>(&bytes[HEADER_LEN..body_end]).map_err(ArtifactError::Malformed)?;
+    let body = super::payload(bytes, 2)?;
+    let (old, _) = postcard::take_from_bytes::<ArtifactV2<'_>>(body).map_err(ArtifactError::Malformed)?;
     let gaussians = old
         .gaussians
         .iter()

@@ -48,39 +48,8 @@ pub const TRAILER_LEN: usize = 4;
 impl<'a> Artifact<'a> {
     /// Decodes and validates an artifact, borrowing its weights from `bytes`.
     pub fn decode(bytes: &'a [u8]) -> Result<Artifact<'a>, ArtifactError> {
-        let min = HEADER_LEN + TRAILER_LEN;
-        if bytes.len() < min {
-            // A short prefix of the magic is still worth telling apart from garbage.
-            let n = bytes.len().min(MAGIC.len());
-            if bytes[..n] != MAGIC[..n] {
-                return Err(ArtifactError::BadMagic);
-            }
-            return Err(ArtifactError::Truncated { needed: min, len: bytes.len() });
-        }
-        if bytes[..8] != MAGIC {
-            return Err(ArtifactError::BadMagic);
-        }
-        let version = u16::from_le_bytes([bytes[8], bytes[9]]);
-        if version != FORMAT_VERSION {
-            return Err(ArtifactError::UnsupportedVersion { found: version, supported: FORMAT_VERSION });
-        }
-        let payload_len = u32::from_le_bytes([bytes[10], bytes[11], bytes[12], bytes[13]]) as usize;
-        let total = HEADER_LEN.saturating_add(payload_len).saturating_add(TRAILER_LEN);
-        if bytes.len() < total {
-            return Err(ArtifactError::Truncated { needed: total, len: bytes.len() });
-        }
-        if bytes.len() > total {
-            return Err(ArtifactError::TrailingBytes { declared: total, len: bytes.len() });
-        }
-        let body_end = HEADER_LEN + payload_len;
-        let s = &bytes[body_end..];
-        let stored = u32::from_le_bytes([s[0], s[1], s[2], s[3]]);
-        let computed = crc32(&bytes[..body_end]);
-        if stored != computed {
-            return Err(ArtifactError::ChecksumMismatch { stored, computed });
-        }
-        let (artifact, rest) = postcard::take_from_bytes::<Artifact<'a>>(&bytes[HEADER_LEN..body_end])
-            .map_err(ArtifactError::Malformed)?;
+        let body = payload(bytes, FORMAT_VERSION)?;
+        let (artifact, rest) = postcard::take_from_bytes::<Artifact<'a>>(body).map_err(ArtifactError::Malformed)?;
         if !rest.is_empty() {
             return Err(ArtifactError::Malformed(postcard::Error::DeserializeBadEncoding));
         }
@@ -120,6 +89,43 @@ impl<'a> Artifact<'a> {
         }
         Ok(())
     }
+}
+
+/// The payload of an artifact of format `version`, after the length, magic, version,
+/// declared length and checksum checks (in that order, each with its own error).
+fn payload(bytes: &[u8], version: u16) -> Result<&[u8], ArtifactError> {
+    let min = HEADER_LEN + TRAILER_LEN;
+    if bytes.len() < min {
+        // A short prefix of the magic is still worth telling apart from garbage.
+        let n = bytes.len().min(MAGIC.len());
+        if bytes[..n] != MAGIC[..n] {
+            return Err(ArtifactError::BadMagic);
+        }
+        return Err(ArtifactError::Truncated { needed: min, len: bytes.len() });
+    }
+    if bytes[..8] != MAGIC {
+        return Err(ArtifactError::BadMagic);
+    }
+    let found = u16::from_le_bytes([bytes[8], bytes[9]]);
+    if found != version {
+        return Err(ArtifactError::UnsupportedVersion { found, supported: version });
+    }
+    let payload_len = u32::from_le_bytes([bytes[10], bytes[11], bytes[12], bytes[13]]) as usize;
+    let total = HEADER_LEN.saturating_add(payload_len).saturating_add(TRAILER_LEN);
+    if bytes.len() < total {
+        return Err(ArtifactError::Truncated { needed: total, len: bytes.len() });
+    }
+    if bytes.len() > total {
+        return Err(ArtifactError::TrailingBytes { declared: total, len: bytes.len() });
+    }
+    let body_end = HEADER_LEN + payload_len;
+    let s = &bytes[body_end..];
+    let stored = u32::from_le_bytes([s[0], s[1], s[2], s[3]]);
+    let computed = crc32(&bytes[..body_end]);
+    if stored != computed {
+        return Err(ArtifactError::ChecksumMismatch { stored, computed });
+    }
+    Ok(&bytes[HEADER_LEN..body_end])
 }
 
 /// Writes the header and checksum around a payload already at `buf[HEADER_LEN..]`.
