@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # Trains the cpu-profile models this repository's results come from: the BlocksWorld
 # model in all four ablations and the robot model, then the robot model's pose
-# regressor. Data first (seeded, seconds). Logs and artifacts go to $OUT (default
-# out/models). Usage: scripts/train-cpu.sh [OUT]
+# regressor (on a robot set with 90 training demos per task; its 10 test demos per
+# task are the paper set's). Data first (seeded, seconds). Logs and artifacts go to
+# $OUT (default out/models). Usage: scripts/train-cpu.sh [OUT]
 set -euo pipefail
 cd "$(dirname "$0")/.."
 OUT=${1:-out/models}
@@ -10,9 +11,10 @@ mkdir -p "$OUT" data
 cargo build --release -p hil-sim -p trainer
 HIL=target/release/hil-sim
 TRAINER=target/release/trainer
-# Clean images: the committed models were trained without camera noise.
+# Clean images: the models are trained without camera noise.
 [ -f data/blocksworld64/frames.bin ] || $HIL dataset blocksworld --side 64 --seed 0 --noise 0 --out data/blocksworld64
 [ -f data/robot64/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --out data/robot64
+[ -f data/robot64-pose90/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --robot-train 90 --out data/robot64-pose90
 run() { # name, then trainer arguments
   local name=$1; shift
   local resume=()
@@ -23,6 +25,7 @@ run() { # name, then trainer arguments
 }
 run blocksworld-full --data data/blocksworld64 --profile cpu --ablation full --seed 1
 run robot-full --data data/robot64 --profile cpu --ablation full --seed 1 --epochs 4
+$TRAINER train-pose --artifact "$OUT/robot-full.xnr" --demos data/robot64-pose90 --seed 1 > "$OUT/robot-full.pose.log"
 for a in no-r no-qobj no-r-no-qobj; do
   run blocksworld-$a --data data/blocksworld64 --profile cpu --ablation $a --seed 1
 done

@@ -1,9 +1,11 @@
 //! Explain-n-repeat over iceoryx2 against a running runtime: a trial's world is set up
 //! (the arm holding the target), the camera streams it, the task request goes out as
-//! text, the runtime regresses the goal and drives the arm, the simulator releases the
-//! object when the arm has come to rest, and the labeller says whether the task's
-//! relation holds. Also: starting the runtime's lockstep cycles on a thread of this
-//! process (the demo and the tests; the `runtime` binary runs the same code).
+//! text, the runtime regresses the goal, drives the arm, opens the gripper, judges from
+//! what it sees whether the relation holds and, if not, regrasps and tries again
+//! (`runtime::attempt`); the labeller says after every release whether the task's
+//! relation truly holds, so the runtime's self-judgement can be scored. Also: starting
+//! the runtime's lockstep cycles on a thread of this process (the demo and the tests;
+//! the `runtime` binary runs the same code).
 
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -13,11 +15,11 @@ use runtime::config::{ClockMode, Config};
 use runtime::driver::{self, Timings};
 use runtime::model::Model;
 use shared::Relation;
-use shared::messages::{FaultCode, RuntimeMode};
+use shared::messages::{FaultCode, RuntimeMode, TaskOutcome};
 
 use crate::hil::{Hil, HilError};
 use crate::labeller::{LabelConfig, Labeller};
-use crate::repeat::{GROUPS, SIDE, Trial, holding_pose, settle};
+use crate::repeat::{GROUPS, SIDE, Trial, holding_pose};
 use crate::scene::{Domain, Scene};
 
 /// A nominal arm posture the grasp IK starts from.
@@ -113,8 +115,20 @@ pub fn mode(hil: &Hil) -> Option<RuntimeMode> {
     hil.status.and_then(|s| s.mode())
 }
 
-/// Repeats `relation` from `setup` with the runtime on the other end of `hil`'s IPC:
-/// at most `max_seconds` of simulated time after the request.
+/// Whether `relation` truly holds between the trial's target and referent now (the
+/// labeller on the simulated world), and the label it finds.
+fn truth(hil: &Hil, setup: &TrialSetup, relation: Relation) -> Result<(bool, Option<Relation>), HilError> {
+    let r =
+        hil.scene.objects.iter().position(|o| o.id == 2).ok_or_else(|| HilError::BadCommand("no referent".into()))?;
+    let labels = Labeller::new(&LabelConfig::default(), Domain::Robot)
+        .label(&hil.scene.objects[setup.target], &hil.scene.objects[r]);
+    let label = labels.get(relation.group());
+    Ok((label == Some(relation), label))
+}
+
+/// Repeats `relation` from `setup` with the runtime on the other end of `hil`'s IPC,
+/// until the runtime says the task has ended (or `max_seconds` of simulated time after
+/// the request).
 pub fn repeat_over_ipc(
     hil: &mut Hil,
     setup: &TrialSetup,
@@ -122,6 +136,21 @@ pub fn repeat_over_ipc(
     stream: u64,
     relation: Relation,
     max_seconds: f64,
+) -> Result<Trial, HilError> {
+    repeat_with_nudge(hil, setup, task, stream, relation, max_seconds, None)
+}
+
+/// [`repeat_over_ipc`] with an optional nudge, for tests: after the first release the
+/// target is moved this far (m, in x and y) and drops onto what is below, as a bump
+/// would move it, so the first attempt misses.
+pub fn repeat_with_nudge(
+    hil: &mut Hil,
+    setup: &TrialSetup,
+    task: &str,
+    stream: u64,
+    relation: Relation,
+    max_seconds: f64,
+    nudge: Option<[f32; 2]>,
 ) -> Result<Trial, HilError> {
     hil.reset_world(setup.scene.clone(), setup.q0)?;
     hil.held = Some(setup.target);
@@ -133,23 +162,50 @@ pub fn repeat_over_ipc(
     let max_ticks = (max_seconds * 1000.0) as u64;
     let mut out = Trial::new(task, stream);
     let mut moved = false;
-    let mut still = 0;
+    let mut started = false;
+    let mut releases = hil.releases;
     while hil.tick - start_tick < max_ticks {
         hil.step()?;
-        let m = mode(hil);
-        moved |= m == Some(RuntimeMode::Repeating);
+        moved |= mode(hil) == Some(RuntimeMode::Repeating);
         if hil.status.is_some_and(|s| s.faults.rejected_tasks > rejected_before) {
             out.failure = Some("the runtime refused the task request".into());
             break;
         }
-        still = if moved && m != Some(RuntimeMode::Repeating) && hil.at_rest() { still + 1 } else { 0 };
-        if still >= 50 {
+        if hil.releases != releases {
+            releases = hil.releases;
+            if let (Some([dx, dy]), true) = (nudge, out.truth_after_release.is_empty()) {
+                hil.scene.objects[setup.target].centre[0] += dx;
+                hil.scene.objects[setup.target].centre[1] += dy;
+                crate::repeat::settle(&mut hil.scene, setup.target);
+            }
+            out.truth_after_release.push(truth(hil, setup, relation)?.0);
+        }
+        let outcome = hil.status.and_then(|s| s.task_outcome());
+        started |= outcome == Some(TaskOutcome::Running);
+        if started && outcome.is_some_and(|o| o != TaskOutcome::Running) {
+            // Ended: let the arm come to rest (at most 2 s) before the world is judged.
+            let mut still = 0;
+            for _ in 0..2000 {
+                still = if hil.at_rest() { still + 1 } else { 0 };
+                if still >= 50 {
+                    break;
+                }
+                hil.step()?;
+            }
             break;
         }
     }
+    let status = hil.status;
+    out.attempts = status.map_or(0, |s| s.task_attempts);
+    out.outcome = status.and_then(|s| s.task_outcome()).map_or("none", |o| o.word()).into();
+    out.self_judged = match status.and_then(|s| s.task_outcome()) {
+        Some(TaskOutcome::Holds) => Some(true),
+        Some(TaskOutcome::Failed) => Some(false),
+        _ => None,
+    };
     out.seconds = (hil.tick - start_tick) as f64 / 1000.0;
     out.commands = hil.checker.checked();
-    let fault = hil.status.and_then(|s| s.last_fault()).unwrap_or(FaultCode::None);
+    let fault = status.and_then(|s| s.last_fault()).unwrap_or(FaultCode::None);
     out.control = format!("{}; last fault {}", mode(hil).map_or("?", |m| m.word()), fault.word());
     if out.failure.is_some() {
         return Ok(out);
@@ -158,19 +214,18 @@ pub fn repeat_over_ipc(
         out.failure = Some("the arm never started repeating".into());
         return Ok(out);
     }
-    let k = setup.target;
-    settle(&mut hil.scene, k);
-    hil.held = None;
-    let r =
-        hil.scene.objects.iter().position(|o| o.id == 2).ok_or_else(|| HilError::BadCommand("no referent".into()))?;
-    let labels =
-        Labeller::new(&LabelConfig::default(), Domain::Robot).label(&hil.scene.objects[k], &hil.scene.objects[r]);
-    out.success = labels.get(relation.group()) == Some(relation);
+    // Whatever the arm still holds comes down where it is.
+    hil.release();
+    let (holds, label) = truth(hil, setup, relation)?;
+    out.success = holds;
+    out.first_try = out.truth_after_release.first().copied().unwrap_or(holds);
     if !out.success {
         out.failure = Some(format!(
-            "after release the {} relation is {:?}",
+            "after {} attempt(s) the {} relation is {:?} (the runtime says {})",
+            out.attempts,
             relation.group().word(),
-            labels.get(relation.group()).map(Relation::name)
+            label.map(Relation::name),
+            out.outcome
         ));
     }
     Ok(out)
@@ -196,7 +251,7 @@ pub fn run_trials(
         for t in 0..trials {
             let stream = 5000 + 100 * ti as u64 + t as u64;
             let trial = match trial_setup(&arm, task, stream, seed) {
-                Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, *relation, 10.0).map_err(|e| e.to_string())?,
+                Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, *relation, 40.0).map_err(|e| e.to_string())?,
                 Err(why) => Trial { failure: Some(why), ..Trial::new(task, stream) },
             };
             ok += usize::from(trial.success);

@@ -182,15 +182,24 @@ pub fn run(o: &Options) -> Result<(), String> {
     let timings = runtime.stop_and_join()?;
     bar.finish_and_clear();
     let mut success = serde_json::Map::new();
-    for (task, rate) in &rates {
+    let summary = crate::repeat::RepeatSummary::of(&trials);
+    for ((task, rate), r) in rates.iter().zip(&summary.tasks) {
         let failures: Vec<String> =
             trials.iter().filter(|t| &t.task == task && !t.success).filter_map(|t| t.failure.clone()).collect();
         println!(
-            "  {task:<7} success {rate:.2}{}",
+            "  {task:<7} success {rate:.2} after retries, {:.2} first try, {:.2} attempts a trial{}",
+            r.first_try,
+            r.mean_attempts,
             if failures.is_empty() { String::new() } else { format!("; failures: {failures:?}") }
         );
         success.insert(task.clone(), json!(rate));
     }
+    println!(
+        "  self-judgement: the runtime's own verdict after a release agreed with the simulator's on {} of {} releases ({:.2})",
+        summary.agreed,
+        summary.judgements,
+        summary.agreement()
+    );
     let perception = timings.perception.summary();
     let control = timings.control.summary();
     println!("\n  timing (this machine, lockstep: run time of each cycle, wall clock):");
@@ -215,6 +224,8 @@ pub fn run(o: &Options) -> Result<(), String> {
         "model": o.model.display().to_string(),
         "tasks": tasks,
         "success": success,
+        "repeat": summary,
+        "self_judgement_agreement": summary.agreement(),
         "trials": trials,
         "runtime_status": status.map(|s| json!({"control_cycles": s.control_cycles, "perception_cycles": s.perception_cycles,
             "rejected_frames": s.faults.rejected_frames, "rejected_tasks": s.faults.rejected_tasks,

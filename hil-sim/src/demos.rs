@@ -398,7 +398,15 @@ fn lying_cup(id: u8, colour: Colour, x: f32, y: f32, facing: V3) -> SceneObject 
     c
 }
 
-/// Robot demo `k` of a task (20 and up are test demos); `stream` picks its random stream.
+/// Robot training demos per task in the paper's protocol (and 10 test demos).
+pub const ROBOT_TRAIN: usize = 20;
+/// The most robot training demos per task a set can have (each demo owns a random stream
+/// in a block of 100 per task; the 10 test demos are numbers 20 to 29).
+pub const ROBOT_TRAIN_MAX: usize = 90;
+
+/// Robot demo `k` of a task (20 to 29 are the test demos, the rest train; numbers 30 and
+/// up exist only in sets made with more training demos, so the first 30 are the same in
+/// every set of a seed); `stream` picks its random stream.
 fn robot(task: &str, k: usize, stream: u64, seed: u64) -> Script {
     let mut rng = Rng::new(seed, stream);
     let fps = FPS as usize;
@@ -445,7 +453,7 @@ fn robot(task: &str, k: usize, stream: u64, seed: u64) -> Script {
     };
     Script {
         behaviour: task.into(),
-        split: if k < 20 { "train" } else { "test" },
+        split: if (ROBOT_TRAIN..ROBOT_TRAIN + 10).contains(&k) { "test" } else { "train" },
         scene: Scene { domain: d, objects },
         steps: vec![Step::Hold(ends), Step::Move(held, motion, motion_frames), Step::Hold(ends)],
         target: 1,
@@ -459,7 +467,7 @@ fn robot(task: &str, k: usize, stream: u64, seed: u64) -> Script {
 }
 
 /// The scripts of a set.
-fn scripts(kind: SetKind, seed: u64) -> Vec<Script> {
+fn scripts(kind: SetKind, seed: u64, robot_train: usize) -> Vec<Script> {
     let mut out = Vec::new();
     match kind {
         SetKind::Repetitive => {
@@ -479,7 +487,7 @@ fn scripts(kind: SetKind, seed: u64) -> Vec<Script> {
         }
         SetKind::Robot => {
             for (ti, t) in ["on", "facing", "in"].into_iter().enumerate() {
-                for k in 0..30 {
+                for k in 0..robot_train.clamp(ROBOT_TRAIN, ROBOT_TRAIN_MAX) + 10 {
                     out.push(robot(t, k, 3000 + 100 * ti as u64 + k as u64, seed));
                 }
             }
@@ -689,7 +697,7 @@ pub fn record_one(
     config: &LabelConfig,
     noise: SensorNoise,
 ) -> Result<(Vec<Frame>, DemoInfo), String> {
-    let scripts = scripts(kind, seed);
+    let scripts = scripts(kind, seed, ROBOT_TRAIN);
     let s = scripts.get(index).ok_or_else(|| format!("{kind:?} has {} demos, not {}", scripts.len(), index + 1))?;
     let k = scripts[..index].iter().filter(|x| x.behaviour == s.behaviour).count();
     let mut rec = Recorder::new(kind, seed, side, config, noise);
@@ -706,9 +714,30 @@ pub fn write_set(
     noise: SensorNoise,
     show_progress: bool,
 ) -> Result<DemoIndex, String> {
+    write_set_with(out, kind, seed, side, config, noise, ROBOT_TRAIN, show_progress)
+}
+
+/// [`write_set`] with `robot_train` training demos per robot task (the pose regressor
+/// learns from more than the paper's 20; the test demos stay the same).
+#[allow(clippy::too_many_arguments)]
+pub fn write_set_with(
+    out: &Path,
+    kind: SetKind,
+    seed: u64,
+    side: usize,
+    config: &LabelConfig,
+    noise: SensorNoise,
+    robot_train: usize,
+    show_progress: bool,
+) -> Result<DemoIndex, String> {
+    if !(ROBOT_TRAIN..=ROBOT_TRAIN_MAX).contains(&robot_train) {
+        return Err(format!(
+            "--robot-train {robot_train}: between {ROBOT_TRAIN} and {ROBOT_TRAIN_MAX} training demos per task"
+        ));
+    }
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let mut rec = Recorder::new(kind, seed, side, config, noise);
-    let scripts = scripts(kind, seed);
+    let scripts = scripts(kind, seed, robot_train);
     let bar = if show_progress { progress(scripts.len() as u64, "demos") } else { indicatif::ProgressBar::hidden() };
     let mut all = Vec::new();
     let mut demos: Vec<DemoInfo> = Vec::new();

@@ -3,7 +3,10 @@
 //! limits) and the camera (the world rendered at 30 Hz, or a demonstration played
 //! back), publishing joint state and frames on the runtime's services and checking
 //! every command the runtime sends against position, velocity, acceleration and jerk
-//! limits. The held object follows the tool frame by forward kinematics.
+//! limits. The held object follows the tool frame by forward kinematics; the gripper
+//! does what the commands say: opening releases what it holds (it drops onto what is
+//! below), closing grasps the object whose centre is within [`GRASP_REACH`] of the
+//! tool (a parallel gripper centres what it closes on).
 //!
 //! Lockstep: each [`Hil::step`] is one control period of simulated time: a frame when
 //! the camera is due, then the joint state, then it waits for the runtime's command for
@@ -18,13 +21,18 @@ use runtime::config::Config;
 use runtime::ipc::{IpcError, IpcNode, SimPorts, node, send, send_frame};
 use shared::Attributes;
 use shared::messages::{
-    CameraFrame, Explanation, JointCommand, JointState, Message, ObjectEntry, RuntimeStatus, Stamp, TaskRequest,
+    CameraFrame, Explanation, Gripper, JointCommand, JointState, Message, ObjectEntry, RuntimeStatus, Stamp,
+    TaskRequest,
 };
 
 use crate::arm_sim::{LimitChecker, SimArm, Violation};
 use crate::camera::Camera;
 use crate::renderer::{Image, Renderer};
-use crate::repeat::{SIDE, carry};
+use crate::repeat::{SIDE, carry, settle};
+
+/// How far (m) from the tool origin an object's centre may be for a closing gripper to
+/// take it (about a cube's side).
+pub const GRASP_REACH: f32 = 0.02;
 use crate::scene::{Domain, Scene};
 
 /// A corruption the camera applies to its next frame.
@@ -131,6 +139,12 @@ pub struct Hil {
     pub checker: LimitChecker,
     /// Index in `scene.objects` of the object the gripper holds.
     pub held: Option<usize>,
+    /// What the gripper last did.
+    pub gripper: Gripper,
+    /// Releases so far (the gripper opened on an object).
+    pub releases: u64,
+    /// Grasps so far (the gripper closed on an object).
+    pub grasps: u64,
     camera: Camera,
     renderer: Renderer,
     image: Image,
@@ -179,6 +193,9 @@ impl Hil {
             arm,
             scene,
             held: None,
+            gripper: Gripper::Closed,
+            releases: 0,
+            grasps: 0,
             camera: Camera::for_domain(Domain::Robot, SIDE, SIDE),
             renderer: Renderer::default(),
             image: Image::new(SIDE, SIDE),
@@ -235,6 +252,7 @@ impl Hil {
     pub fn reset_world(&mut self, scene: Scene, q0: [f64; 7]) -> Result<(), HilError> {
         self.scene = scene;
         self.held = None;
+        self.gripper = Gripper::Closed;
         self.sim = SimArm::new(&self.arm, q0, self.sim.lag);
         let cc = self.config.control(&self.arm);
         self.checker = LimitChecker::new(&self.arm, cc.max_acceleration, cc.max_jerk, cc.dt);
@@ -323,12 +341,50 @@ impl Hil {
             .check(&cmd.position, &cmd.velocity, &cmd.acceleration)
             .map_err(|violation| HilError::Violation { tick: self.tick, violation })?;
         self.sim.step(&cmd.position, self.dt_ns as f64 * 1e-9);
+        // validate() above refused unknown gripper codes.
+        let gripper = cmd.gripper().unwrap_or(self.gripper);
+        if gripper != self.gripper {
+            self.gripper = gripper;
+            match gripper {
+                Gripper::Open => self.release(),
+                Gripper::Closed => self.grasp(),
+            }
+        }
         if let Some(k) = self.held {
             let q = JointVector::<7>::from_column_slice(&self.sim.position());
             carry(&mut self.scene.objects[k], &self.arm.fk(&q));
         }
         self.last_command = Some(cmd);
         Ok(cmd)
+    }
+
+    /// The gripper opens: what it held drops onto what is below it.
+    pub fn release(&mut self) {
+        if let Some(k) = self.held.take() {
+            settle(&mut self.scene, k);
+            self.releases += 1;
+        }
+    }
+
+    /// The gripper closes: it takes the object nearest the tool origin within
+    /// [`GRASP_REACH`], if any.
+    fn grasp(&mut self) {
+        if self.held.is_some() {
+            return;
+        }
+        let q = JointVector::<7>::from_column_slice(&self.sim.position());
+        let p = self.arm.fk(&q).translation.vector;
+        let dist = |o: &crate::scene::SceneObject| {
+            let d = [o.centre[0] - p.x as f32, o.centre[1] - p.y as f32, o.centre[2] - p.z as f32];
+            (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
+        };
+        let nearest = (0..self.scene.objects.len())
+            .filter(|&k| dist(&self.scene.objects[k]) <= GRASP_REACH)
+            .min_by(|&a, &b| dist(&self.scene.objects[a]).total_cmp(&dist(&self.scene.objects[b])));
+        if let Some(k) = nearest {
+            self.held = Some(k);
+            self.grasps += 1;
+        }
     }
 
     /// Steps `n` periods.

@@ -101,6 +101,10 @@ enum Command {
         /// Camera noise level (1: a consumer RGB-D camera; 0: clean images).
         #[arg(long, default_value_t = 1.0)]
         noise: f32,
+        /// Robot set: training demos per task (the paper's 20; up to 90; the 10 test
+        /// demos are the same whatever this is).
+        #[arg(long, default_value_t = hil_sim::demos::ROBOT_TRAIN)]
+        robot_train: usize,
     },
     /// Print what a dataset or demo set holds.
     Inspect {
@@ -207,21 +211,34 @@ fn run(cli: Cli) -> Result<(), String> {
             println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
             hil.reconnect(600, std::time::Duration::from_millis(100))
                 .map_err(|e| format!("{e} (is `runtime --clock lockstep --prefix {prefix}` running?)"))?;
-            let (_, rates) = hil_sim::closed_loop::run_trials(&mut hil, trials, seed, |t| {
+            let (all, rates) = hil_sim::closed_loop::run_trials(&mut hil, trials, seed, |t| {
                 println!(
-                    "{:<7} stream {} success {:<5} {:<32} {:.2} s {} commands{}",
+                    "{:<7} stream {} success {:<5} first try {:<5} attempts {} runtime says {:<8} {:<32} {:.2} s {} commands{}",
                     t.task,
                     t.stream,
                     t.success,
+                    t.first_try,
+                    t.attempts,
+                    t.outcome,
                     t.control,
                     t.seconds,
                     t.commands,
                     t.failure.as_ref().map(|f| format!(" ({f})")).unwrap_or_default()
                 )
             })?;
-            for (task, r) in rates {
-                println!("{task}: success {r:.2}");
+            let summary = hil_sim::repeat::RepeatSummary::of(&all);
+            for (task, r) in rates.iter().zip(&summary.tasks) {
+                println!(
+                    "{}: success {:.2} after retries, {:.2} first try, {:.2} attempts a trial",
+                    task.0, r.after_retries, r.first_try, r.mean_attempts
+                );
             }
+            println!(
+                "self-judgement agreed with the ground truth on {} of {} releases ({:.2})",
+                summary.agreed,
+                summary.judgements,
+                summary.agreement()
+            );
             Ok(())
         }
         Command::Dataset { which, scenes, seed, out, side, labels: l, noise } => {
@@ -235,10 +252,11 @@ fn run(cli: Cli) -> Result<(), String> {
             println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
             Ok(())
         }
-        Command::Demos { kind, seed, out, side, labels: l, noise } => {
+        Command::Demos { kind, seed, out, side, labels: l, noise, robot_train } => {
             let k = hil_sim::demos::SetKind::from_name(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
-            let index = hil_sim::demos::write_set(&out, k, seed, side, &labels(&l)?, noise_level(noise)?, true)?;
+            let (config, noise) = (labels(&l)?, noise_level(noise)?);
+            let index = hil_sim::demos::write_set_with(&out, k, seed, side, &config, noise, robot_train, true)?;
             let frames: usize = index.demos.iter().map(|d| d.frames).sum();
             println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
             Ok(())

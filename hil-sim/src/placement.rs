@@ -3,6 +3,14 @@
 //! a tray first in half the scenes (the next object goes in it), stacking on the
 //! previous cube or cylinder with probability 0.5, and at least 100 visible pixels per
 //! object at 128 x 128 (else the scene is drawn again).
+//!
+//! Ours, beyond the paper: a share of the objects is lifted (held in the air, as a
+//! demonstrator's hand holds what it carries). A stacked object is lifted clear of
+//! what it would rest on with probability `lift_probability` (above, close, off: what
+//! separates "above" from "on"), and an object placed on the grid is raised off the
+//! table with the same probability (above everything that rests, off). Without them
+//! every object above another touched it, so below-above and off-on were the same
+//! concept in the data, and a demonstration's carried object had no training image.
 
 use shared::{Colour, Material, Shape, Size};
 
@@ -22,6 +30,10 @@ pub struct Placement {
     pub stack_probability: f32,
     /// Largest x, y jitter of a stacked object.
     pub stack_jitter: f32,
+    /// Probability that a stacked or grid-placed object is lifted instead of resting.
+    pub lift_probability: f32,
+    /// Range of a lifted object's clearance above what it would rest on.
+    pub lift_clearance: (f32, f32),
     /// Grid extent: x, y in [-extent, extent].
     pub extent: f32,
     /// Grid step.
@@ -42,6 +54,8 @@ impl Default for Placement {
             tray_probability: 0.5,
             stack_probability: 0.5,
             stack_jitter: 0.3,
+            lift_probability: 0.15,
+            lift_clearance: (0.3, 1.5),
             extent: 2.0,
             step: 0.5,
             gap: 0.5,
@@ -79,6 +93,8 @@ impl Placement {
         let dims = domain.dims();
         let mut objects: Vec<SceneObject> = Vec::with_capacity(self.objects);
         let with_tray = rng.chance(self.tray_probability);
+        // Nothing rests on a lifted object (a hand holds it).
+        let mut prev_lifted = false;
         for k in 0..self.objects {
             let id = k as u8 + 1;
             if k == 0 && with_tray {
@@ -109,13 +125,14 @@ impl Placement {
                 o.centre[0] = tray.centre[0] + rng.range(-room, room);
                 o.centre[1] = tray.centre[1] + rng.range(-room, room);
                 o.centre[2] = tray.centre[2] + tray.top_above_centre(domain) + o.below_centre(domain);
-            } else if let Some(p) = prev.filter(|p| matches!(p.shape, Shape::Cube | Shape::Cylinder))
+            } else if let Some(p) = prev.filter(|p| matches!(p.shape, Shape::Cube | Shape::Cylinder) && !prev_lifted)
                 && rng.chance(self.stack_probability)
             {
                 let j = self.stack_jitter.min(0.9 * p.radius);
                 o.centre[0] = p.centre[0] + rng.range(-j, j);
                 o.centre[1] = p.centre[1] + rng.range(-j, j);
                 o.centre[2] = p.centre[2] + p.top_above_centre(domain) + o.below_centre(domain);
+                prev_lifted = self.maybe_lift(rng, &mut o);
             } else {
                 let mut placed = false;
                 for _ in 0..60 {
@@ -130,10 +147,21 @@ impl Placement {
                 if !placed {
                     return None;
                 }
+                prev_lifted = self.maybe_lift(rng, &mut o);
             }
             objects.push(o);
         }
         Some(Scene { domain, objects })
+    }
+
+    /// Raises `o` by a clearance from `lift_clearance` with probability
+    /// `lift_probability` (the labeller then reads it as above and off what is below).
+    fn maybe_lift(&self, rng: &mut Rng, o: &mut SceneObject) -> bool {
+        let lift = rng.chance(self.lift_probability);
+        if lift {
+            o.centre[2] += rng.range(self.lift_clearance.0, self.lift_clearance.1);
+        }
+        lift
     }
 
     fn grid_point(&self, rng: &mut Rng, lim: f32) -> (f32, f32) {

@@ -194,6 +194,12 @@ fn arm_loop(
         }
         {
             let mut wl = world.lock().unwrap_or_else(|p| p.into_inner());
+            // An opening gripper drops what it holds (regrasps are the lockstep loop's).
+            if last.is_some_and(|c| c.gripper() == Some(shared::messages::Gripper::Open))
+                && let Some(k) = wl.held.take()
+            {
+                crate::repeat::settle(&mut wl.scene, k);
+            }
             if let Some(k) = wl.held {
                 let q = JointVector::<7>::from_column_slice(&sim.position());
                 let tool = arm.fk(&q);

@@ -172,3 +172,46 @@ fn records_round_trip() {
     std::fs::remove_dir_all(dir).ok();
     std::fs::remove_dir_all(noisy).ok();
 }
+
+#[test]
+fn lifted_objects_are_above_and_off_what_is_below_them() {
+    use hil_sim::labeller::Labeller;
+    use hil_sim::placement::Placement;
+    use hil_sim::scene::Domain;
+    use shared::{ConceptGroup, Relation};
+    let labeller = Labeller::new(&LabelConfig::default(), Domain::BlocksWorld);
+    let (mut lifted, mut over) = (0, 0);
+    for i in 0..300 {
+        let scene = Placement::default().scene(3, i);
+        for j in &scene.objects {
+            let table = Domain::BlocksWorld.table_z();
+            let clear = j.bottom(Domain::BlocksWorld) - table;
+            if j.shape.is_container() || clear < 0.25 {
+                continue;
+            }
+            // Resting on something also raises the bottom; a lifted object rests on nothing.
+            let rests = scene.objects.iter().any(|i| {
+                i.id != j.id && labeller.label(j, i).get(ConceptGroup::OffOn) == Some(Relation::On)
+            });
+            let in_tray = scene.objects.iter().any(|i| {
+                i.id != j.id && labeller.label(j, i).get(ConceptGroup::OutIn) == Some(Relation::In)
+            });
+            if rests || in_tray {
+                continue;
+            }
+            lifted += 1;
+            for i in scene.objects.iter().filter(|i| i.id != j.id && !i.shape.is_container()) {
+                let d = (j.centre[0] - i.centre[0]).abs().max((j.centre[1] - i.centre[1]).abs());
+                if d < i.radius && j.centre[2] > i.centre[2] {
+                    over += 1;
+                    let l = labeller.label(j, i);
+                    assert_eq!(l.get(ConceptGroup::OffOn), Some(Relation::Off), "scene {i:?}");
+                    assert_eq!(l.get(ConceptGroup::BelowAbove), Some(Relation::Above));
+                }
+            }
+        }
+    }
+    // About a sixth of the non-tray objects are lifted; some hover over another.
+    assert!(lifted >= 90, "{lifted} lifted objects in 300 scenes");
+    assert!(over >= 20, "{over} lifted objects over another");
+}

@@ -41,6 +41,39 @@ pub struct Config {
     pub realtime: Realtime,
     /// `[explain]`: the explanation rule.
     pub explain: Explain,
+    /// `[repeat]`: a task's attempts.
+    pub repeat: Repeat,
+}
+
+/// `[repeat]`: how a task request judges itself and retries (`runtime::attempt`), in
+/// camera frames.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Repeat {
+    /// Attempts per request, the first included (1: never retry).
+    pub max_attempts: u8,
+    /// Frames after a release before the relation is judged (>= explain.dwell_frames).
+    pub settle_frames: u16,
+    /// Frames after a regrasp before the goal is regressed again (>= 1).
+    pub grasp_frames: u16,
+}
+
+impl Default for Repeat {
+    fn default() -> Self {
+        let b = crate::attempt::Budget::DEFAULT;
+        Repeat { max_attempts: b.max_attempts, settle_frames: b.settle_frames, grasp_frames: b.grasp_frames }
+    }
+}
+
+impl Repeat {
+    /// The budget these keys set.
+    pub fn budget(&self) -> crate::attempt::Budget {
+        crate::attempt::Budget {
+            max_attempts: self.max_attempts,
+            settle_frames: self.settle_frames,
+            grasp_frames: self.grasp_frames,
+        }
+    }
 }
 
 /// `[model]`.
@@ -64,6 +97,23 @@ pub struct RobotConfig {
     pub tip: String,
     /// Torso lift held fixed (m).
     pub torso: f64,
+    /// The head camera's optical centre in the base frame (m), for locating objects
+    /// from depth (a regrasp); the default is the simulator's head camera.
+    pub camera_eye: [f64; 3],
+    /// The point the head camera looks at, in the base frame (m); z is up.
+    pub camera_target: [f64; 3],
+}
+
+impl RobotConfig {
+    /// The head camera's pose.
+    pub fn camera(&self) -> Result<crate::locate::CameraPose, String> {
+        crate::locate::CameraPose::look_at(self.camera_eye, self.camera_target).ok_or_else(|| {
+            format!(
+                "robot.camera_eye {:?} and robot.camera_target {:?}: the camera must look at another point, not straight up or down",
+                self.camera_eye, self.camera_target
+            )
+        })
+    }
 }
 
 /// `[rates]`.
@@ -182,6 +232,7 @@ impl Default for Config {
             services: Services::default(),
             realtime: Realtime::default(),
             explain: Explain::default(),
+            repeat: Repeat::default(),
         }
     }
 }
@@ -199,6 +250,8 @@ impl Default for RobotConfig {
             base: kinematics::pr2::BASE.into(),
             tip: kinematics::pr2::TIP.into(),
             torso: kinematics::pr2::DEFAULT_TORSO,
+            camera_eye: [0.05, -0.1, 1.45],
+            camera_target: [0.58, -0.18, 0.72],
         }
     }
 }
@@ -340,6 +393,22 @@ impl Config {
                 format!("{} is below explain.dwell_frames ({})", self.explain.close_frames, self.explain.dwell_frames),
             ));
         }
+        self.robot.camera().map_err(|e| ConfigError::Invalid("robot.camera_target", e))?;
+        if self.repeat.max_attempts == 0 {
+            return Err(ConfigError::Invalid("repeat.max_attempts", "0 is not >= 1".into()));
+        }
+        if self.repeat.settle_frames < u16::from(self.explain.dwell_frames) {
+            return Err(ConfigError::Invalid(
+                "repeat.settle_frames",
+                format!(
+                    "{} is below explain.dwell_frames ({}): the relation is judged before its symbol can commit",
+                    self.repeat.settle_frames, self.explain.dwell_frames
+                ),
+            ));
+        }
+        if self.repeat.grasp_frames == 0 {
+            return Err(ConfigError::Invalid("repeat.grasp_frames", "0 is not >= 1".into()));
+        }
         let s = &self.services;
         for (key, name) in [
             ("services.camera", &s.camera),
@@ -431,6 +500,21 @@ mod tests {
             .unwrap();
         assert_eq!(c.explain.rules(), crate::explain::Rules { dwell: 9, close_after: 9, reach: 6 });
         assert_eq!(Config::default().explain.rules(), crate::explain::Rules::DEFAULT);
+    }
+
+    #[test]
+    fn the_repeat_keys_set_the_budget_and_bad_ones_are_named() {
+        let c = Config::parse("[repeat]\nmax_attempts = 5\nsettle_frames = 12\n", Path::new("x.toml")).unwrap();
+        assert_eq!(c.repeat.budget(), crate::attempt::Budget { max_attempts: 5, settle_frames: 12, grasp_frames: 3 });
+        assert_eq!(Config::default().repeat.budget(), crate::attempt::Budget::DEFAULT);
+        for (text, key) in [
+            ("[repeat]\nmax_attempts = 0\n", "repeat.max_attempts"),
+            ("[repeat]\nsettle_frames = 2\n", "repeat.settle_frames"),
+            ("[repeat]\ngrasp_frames = 0\n", "repeat.grasp_frames"),
+        ] {
+            let e = Config::parse(text, Path::new("x.toml")).unwrap_err().to_string();
+            assert!(e.contains(key), "{text}: {e}");
+        }
     }
 
     #[test]

@@ -207,11 +207,14 @@ impl Controller {
                     }
                     if !reached && self.stalled_for >= self.config.stall_time {
                         self.hold_here(ControlStatus::Unreachable);
-                    } else {
+                    } else if !reached {
                         for d in 0..DOF {
                             self.input.target_position[d] = q[d] + step.dq[d];
                         }
                     }
+                    // Within tolerance the target stays where it is: refining further
+                    // kept the arm creeping (1e-2 rad/s for seconds), and a gripper
+                    // opens only on an arm at rest.
                 }
                 StepStatus::SolverFailed | StepStatus::InvalidInput => self.hold_here(ControlStatus::IkFailed),
             }

@@ -192,7 +192,9 @@ pub fn run<const SIDE: usize, const G: usize>(
     let dt_ns = (1e9 / config.rates.control_hz).round() as u64;
     let frame_timeout_ns = config.timeouts.frame_ms * 1_000_000;
     let joint_timeout_ns = config.timeouts.joint_state_ms * 1_000_000;
-    let mut perception = PerceptionSide::new(model, frame_timeout_ns, config.explain.rules());
+    let camera = config.robot.camera().map_err(RunError::Setup)?;
+    let mut perception =
+        PerceptionSide::new(model, frame_timeout_ns, config.explain.rules(), config.repeat.budget(), camera);
     let mut control = ControlSide::new(Controller::new(arm, cc, [0.0; 7]), dt_ns, frame_timeout_ns, joint_timeout_ns);
     let link = Link::default();
     let status_every = ((config.rates.control_hz / config.rates.status_hz).round() as u64).max(1);

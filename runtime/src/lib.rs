@@ -8,12 +8,15 @@
 //!   K's decision; [`essence`]: the steps all demonstrations share.
 //! - [`perception`]: one perception cycle, frame to explanation, without allocation.
 //!
+//! - [`attempt`]: a task request's attempts: place, release, judge, regrasp (where
+//!   [`locate`] finds the target from depth).
 //! - [`control`]: the 1 kHz control cycle (QP IK step + Ruckig), fail-safe hold.
 //! - [`node`]: the perception and control halves with their watchdogs; [`driver`]:
 //!   their cycles over iceoryx2 ([`ipc`]) in lockstep or real time; [`config`]: the
 //!   TOML configuration; [`rt`], [`clock`]: real-time hygiene and the monotonic clock.
 //! - [`pool`]: the global allocator that makes the steady state allocation-free.
 
+pub mod attempt;
 pub mod clock;
 pub mod config;
 pub mod control;
@@ -23,6 +26,7 @@ pub mod explain;
 pub mod input;
 pub mod ipc;
 pub mod kernels;
+pub mod locate;
 pub mod model;
 pub mod node;
 pub mod perception;

@@ -259,15 +259,16 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
 
     /// The 6-DoF end-effector pose (x, y, z, roll, pitch, yaw) for target `z` and
     /// relational latent `c`.
-    pub fn pose(&self, z: &[f32; Z_DIM], c: &[f32; G]) -> Result<[f32; POSE_OUT], LoadError> {
+    pub fn pose(&self, z_tar: &[f32; Z_DIM], z_ref: &[f32; Z_DIM], c: &[f32; G]) -> Result<[f32; POSE_OUT], LoadError> {
         let (layers, mean, std) = self.pose.as_ref().ok_or(LoadError::NoPoseRegressor)?;
-        let mut x = [0.0f32; Z_DIM + shared::spec::MAX_GROUPS];
-        x[..Z_DIM].copy_from_slice(z);
-        x[Z_DIM..Z_DIM + G].copy_from_slice(c);
+        let mut x = [0.0f32; 2 * Z_DIM + shared::spec::MAX_GROUPS];
+        x[..Z_DIM].copy_from_slice(z_tar);
+        x[Z_DIM..2 * Z_DIM].copy_from_slice(z_ref);
+        x[2 * Z_DIM..2 * Z_DIM + G].copy_from_slice(c);
         let mut h1 = [0.0f32; POSE_HIDDEN[0]];
         let mut h2 = [0.0f32; POSE_HIDDEN[1]];
         let mut y = [0.0f32; POSE_OUT];
-        layers[0].run(self.isa, &x[..Z_DIM + G], true, &mut h1);
+        layers[0].run(self.isa, &x[..2 * Z_DIM + G], true, &mut h1);
         layers[1].run(self.isa, &h1, true, &mut h2);
         layers[2].run(self.isa, &h2, false, &mut y);
         Ok(std::array::from_fn(|i| mean[i] + std[i] * y[i]))

@@ -12,11 +12,14 @@ use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use shared::Attributes;
 use shared::messages::{
-    CameraFrame, Explanation, FaultCode, JointCommand, JointState, MAX_PAIRS, MAX_PLAN_STEPS, Message, MessageError,
-    ObjectTable, PairExplanation, PlanStep, RuntimeMode, RuntimeStatus, Stamp, TaskRequest,
+    CameraFrame, Explanation, FaultCode, Gripper, JointCommand, JointState, MAX_PAIRS, MAX_PLAN_STEPS, Message,
+    MessageError, ObjectTable, PairExplanation, PlanStep, RuntimeMode, RuntimeStatus, Stamp, TaskOutcome, TaskRequest,
 };
+use shared::Relation;
 
+use crate::attempt::{Action, Attempts, Budget};
 use crate::control::{ControlStatus, Controller};
+use crate::locate::CameraPose;
 use crate::explain::CapacityError;
 use crate::model::Model;
 use crate::perception::{CycleError, Perception};
@@ -25,6 +28,11 @@ use crate::perception::{CycleError, Perception};
 pub const OBJECTS: usize = 4;
 /// Plan steps kept per frame stream (the explanation message carries the last 32).
 pub const PLAN_STEPS: usize = 256;
+/// Joint speed (rad/s) under which the commanded arm counts as at rest at a goal.
+const REST_SPEED: f64 = 1e-3;
+/// How far (m) behind the seen surface an object's centre is taken to be for a regrasp:
+/// half the robot cubes' side (the camera sees their top and near faces).
+const SURFACE_TO_CENTRE: f64 = 0.0125;
 
 /// The perception the runtime runs.
 pub type RuntimePerception<const SIDE: usize, const G: usize> = Perception<SIDE, G, OBJECTS, MAX_PAIRS, PLAN_STEPS>;
@@ -46,12 +54,26 @@ pub struct Link {
     rejected_tasks: AtomicU64,
     /// The most recent fault of either half.
     last_fault: AtomicU8,
+    /// The [`Gripper`] code perception wants; control sends it with every command.
+    gripper: AtomicU8,
+    /// Sequence of the last goal the arm reached and rests at (control writes).
+    reached_goal: AtomicU64,
+    /// Sequence of the last goal a fault dropped (control writes).
+    dropped_goal: AtomicU64,
+    /// The last task's [`TaskOutcome`] code and attempts (perception writes).
+    task_outcome: AtomicU8,
+    task_attempts: AtomicU8,
 }
 
 impl Link {
-    fn set_goal(&self, goal: Isometry3<f64>) {
+    /// Hands `goal` to control; returns its sequence.
+    fn set_goal(&self, goal: Isometry3<f64>) -> u64 {
         *self.goal.lock().unwrap_or_else(|e| e.into_inner()) = Some(goal);
-        self.goal_sequence.fetch_add(1, Ordering::AcqRel);
+        self.goal_sequence.fetch_add(1, Ordering::AcqRel) + 1
+    }
+
+    fn set_gripper(&self, g: Gripper) {
+        self.gripper.store(g.code(), Ordering::Release);
     }
 
     fn fault(&self, f: FaultCode) {
@@ -141,8 +163,16 @@ pub fn pose_of(p: &[f32; 6]) -> Isometry3<f64> {
     )
 }
 
-/// Frames to explanations, task requests to goals.
+/// Frames to explanations, task requests to goals and their attempts.
 pub struct PerceptionSide<const SIDE: usize, const G: usize> {
+    attempts: Attempts,
+    /// The last placing goal: where the gripper opened, so what it released keeps
+    /// this orientation.
+    placed_at: Isometry3<f64>,
+    /// The head camera, to locate the task's target from depth.
+    camera: CameraPose,
+    /// Where the task's target was seen last (the centroid of its depth).
+    target_at: Option<[f64; 3]>,
     perception: RuntimePerception<SIDE, G>,
     objects: Option<ObjectTable>,
     pairs: heapless::Vec<(u8, u8), MAX_PAIRS>,
@@ -155,8 +185,18 @@ pub struct PerceptionSide<const SIDE: usize, const G: usize> {
 
 impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
     /// Start-up: every buffer is allocated here.
-    pub fn new(model: Model<SIDE, G>, frame_timeout_ns: u64, rules: crate::explain::Rules) -> Self {
+    pub fn new(
+        model: Model<SIDE, G>,
+        frame_timeout_ns: u64,
+        rules: crate::explain::Rules,
+        budget: Budget,
+        camera: CameraPose,
+    ) -> Self {
         PerceptionSide {
+            attempts: Attempts::new(budget),
+            placed_at: Isometry3::identity(),
+            camera,
+            target_at: None,
             perception: Perception::with_rules(model, rules),
             objects: None,
             pairs: heapless::Vec::new(),
@@ -214,7 +254,50 @@ impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
         link.last_frame_stamp_ns.store(frame.stamp.timestamp_ns, Ordering::Release);
         link.frames_accepted.fetch_add(1, Ordering::AcqRel);
         self.fill_explanation(frame.stamp.sequence, now_ns);
+        if let Some(t) = self.attempts.task() {
+            self.target_at = self.camera.centroid(frame, t.target).or(self.target_at);
+        }
+        self.supervise(link);
         Ok(&self.explanation)
+    }
+
+    /// The task's next step after this frame (see [`crate::attempt`]).
+    fn supervise(&mut self, link: &Link) {
+        let Some(t) = self.attempts.task().copied() else { return };
+        let holds = self.perception.holds(t.target, t.referent, t.relation);
+        let reached = link.reached_goal.load(Ordering::Acquire);
+        let dropped = link.dropped_goal.load(Ordering::Acquire);
+        match self.attempts.on_frame(reached, dropped, holds) {
+            Action::Wait | Action::Done(_) => {}
+            Action::Release => link.set_gripper(Gripper::Open),
+            Action::Grasp => link.set_gripper(Gripper::Closed),
+            Action::Regrasp => match self.target_at.map(|p| self.camera.behind(p, SURFACE_TO_CENTRE)) {
+                Some(p) if p.iter().all(|v| v.is_finite()) => {
+                    // Where it lies from the depth the camera measured; how it is turned
+                    // from how it was let go (a drop or a bump moves it, seldom turns it).
+                    let at = Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), self.placed_at.rotation);
+                    self.attempts.moving(link.set_goal(at));
+                }
+                _ => {
+                    self.attempts.end(TaskOutcome::Failed);
+                }
+            },
+            Action::Place => match self.perception.goal_pose(t.target, t.referent, t.relation) {
+                Ok(p) if p.iter().all(|v| v.is_finite()) => {
+                    self.placed_at = pose_of(&p);
+                    self.attempts.moving(link.set_goal(self.placed_at));
+                }
+                _ => {
+                    self.attempts.end(TaskOutcome::Failed);
+                }
+            },
+        }
+        self.publish_task(link);
+    }
+
+    fn publish_task(&self, link: &Link) {
+        link.task_outcome.store(self.attempts.outcome().code(), Ordering::Relaxed);
+        link.task_attempts.store(self.attempts.attempts(), Ordering::Relaxed);
     }
 
     fn fill_explanation(&mut self, frame_sequence: u64, now_ns: u64) {
@@ -238,19 +321,27 @@ impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
     /// A task request: the instruction's objects resolved against the last frame's
     /// table, the goal pose regressed for its relation (c of the pair, the relation's
     /// dimension set to K's mean), and handed to the control side.
+    /// A task starts with the target in the closed gripper (the paper's robot holds
+    /// what it moves).
     pub fn on_task(&mut self, link: &Link, request: &TaskRequest) -> Result<Isometry3<f64>, TaskError> {
-        let r = self.task(request);
-        match r {
-            Ok(goal) => link.set_goal(goal),
-            Err(_) => {
+        match self.task(request) {
+            Ok((goal, target, referent, relation)) => {
+                link.set_gripper(Gripper::Closed);
+                self.placed_at = goal;
+                self.target_at = None;
+                self.attempts.start(target, referent, relation, link.set_goal(goal));
+                self.publish_task(link);
+                Ok(goal)
+            }
+            Err(e) => {
                 link.rejected_tasks.fetch_add(1, Ordering::Relaxed);
                 link.fault(FaultCode::BadTask);
+                Err(e)
             }
         }
-        r
     }
 
-    fn task(&mut self, request: &TaskRequest) -> Result<Isometry3<f64>, TaskError> {
+    fn task(&mut self, request: &TaskRequest) -> Result<(Isometry3<f64>, u8, u8, Relation), TaskError> {
         request.validate(self.last_task).map_err(TaskError::Message)?;
         self.last_task = Some(request.stamp);
         let instruction = request.instruction().map_err(TaskError::Message)?;
@@ -264,7 +355,7 @@ impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
         if p.iter().any(|v| !v.is_finite()) {
             return Err(TaskError::NoGoal);
         }
-        Ok(pose_of(&p))
+        Ok((pose_of(&p), target, referent, relation))
     }
 }
 
@@ -332,7 +423,7 @@ impl ControlSide {
         }
         if new_stream || !self.synced {
             self.controller.reset(state.position);
-            self.goal = None;
+            self.drop_goal(link);
             self.paused = false;
             self.synced = true;
         }
@@ -365,7 +456,7 @@ impl ControlSide {
         if !self.joint_stale && now_ns.saturating_sub(self.last_joint_ns) > self.joint_timeout_ns {
             // The arm stopped reporting: hold where commanded.
             self.joint_stale = true;
-            self.goal = None;
+            self.drop_goal(link);
             self.controller.stop();
             self.status.faults.bad_joint_states += 1;
             link.fault(FaultCode::BadJointState);
@@ -399,17 +490,21 @@ impl ControlSide {
                 ControlStatus::Unreachable | ControlStatus::IkFailed => {
                     self.status.faults.unreachable_goals += 1;
                     link.fault(FaultCode::Unreachable);
-                    self.goal = None;
+                    self.drop_goal(link);
                 }
                 ControlStatus::TrajectoryFailed => {
                     self.status.faults.trajectory_errors += 1;
                     link.fault(FaultCode::Trajectory);
-                    self.goal = None;
+                    self.drop_goal(link);
                 }
                 ControlStatus::Reached => self.goal = None,
                 _ => {}
             }
             self.last_status = cmd.status;
+        }
+        if cmd.status == ControlStatus::Reached && cmd.velocity.iter().all(|v| v.abs() < REST_SPEED) {
+            // At the goal and at rest: perception may open the gripper.
+            link.reached_goal.store(self.goal_sequence, Ordering::Release);
         }
         self.status.mode = if self.goal.is_some() && !self.paused && cmd.status == ControlStatus::Tracking {
             RuntimeMode::Repeating
@@ -429,7 +524,15 @@ impl ControlSide {
             position: cmd.position,
             velocity: cmd.velocity,
             acceleration: cmd.acceleration,
+            gripper: link.gripper.load(Ordering::Acquire),
+            reserved: [0; 7],
         })
+    }
+
+    /// A fault ends the goal: perception's task learns it by the goal's sequence.
+    fn drop_goal(&mut self, link: &Link) {
+        self.goal = None;
+        link.dropped_goal.store(self.goal_sequence, Ordering::Release);
     }
 
     /// The status now, both halves' counters included.
@@ -442,6 +545,8 @@ impl ControlSide {
         s.faults.rejected_frames = link.rejected_frames.load(Ordering::Relaxed);
         s.faults.rejected_tasks = link.rejected_tasks.load(Ordering::Relaxed);
         s.last_fault = link.last_fault.load(Ordering::Relaxed);
+        s.task_outcome = link.task_outcome.load(Ordering::Relaxed);
+        s.task_attempts = link.task_attempts.load(Ordering::Relaxed);
         s
     }
 }

@@ -153,7 +153,14 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         let g = group_dim(self.model.groups(), y.group()).ok_or(GoalError::NotInModel(y))?;
         let mut c = self.model.relate(zt, zr);
         c[g] = self.model.label_mean(g, y);
-        self.model.pose(zt, &c).map_err(GoalError::Model)
+        self.model.pose(zt, zr, &c).map_err(GoalError::Model)
+    }
+
+    /// Whether K decides `y` for (target, referent) in the last frame (not the
+    /// committed symbol: that keeps its label through frames decided unknown).
+    pub fn holds(&self, target: u8, referent: u8, y: Relation) -> bool {
+        let Some(g) = group_dim(self.model.groups(), y.group()) else { return false };
+        self.explainer.pairs().iter().any(|p| p.target == target && p.referent == referent && p.decided[g] == Some(y))
     }
 
     /// The last state of each pair.

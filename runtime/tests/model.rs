@@ -106,9 +106,9 @@ fn forward_matches_the_reference_on_100_inputs() {
             let attr = m.object_probs(0, &z, &mut probs[..6]);
             assert_eq!(attr, shared::Attribute::Colour);
             assert!((probs[..6].iter().sum::<f32>() - 1.0).abs() < 1e-5);
-            let pose = m.pose(&z, &c).unwrap();
+            let pose = m.pose(&z, &z, &c).unwrap();
             let p = art.pose.as_ref().unwrap();
-            let x: Vec<f64> = zt.iter().copied().chain(c.iter().map(|v| *v as f64)).collect();
+            let x: Vec<f64> = zt.iter().chain(&zt).copied().chain(c.iter().map(|v| *v as f64)).collect();
             let h1 = dense64(&p.layers[0], &x, true);
             let h2 = dense64(&p.layers[1], &h1, true);
             let y = dense64(&p.layers[2], &h2, false);
@@ -126,5 +126,5 @@ fn an_artifact_for_other_shapes_is_refused() {
     let art = Artifact::decode(&bytes).unwrap();
     assert!(Model::<SIDE, G>::load(&art, Isa::Portable).is_err());
     let m = Model::<64, 3>::load(&art, Isa::Portable).unwrap();
-    assert!(m.pose(&[0.0; Z_DIM], &[0.0; 3]).is_err(), "no pose regressor: a typed error");
+    assert!(m.pose(&[0.0; Z_DIM], &[0.0; Z_DIM], &[0.0; 3]).is_err(), "no pose regressor: a typed error");
 }

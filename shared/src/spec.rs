@@ -84,8 +84,9 @@ impl<const SIDE: usize, const GROUPS: usize> Spec<SIDE, GROUPS> {
     pub const INPUT_LEN: usize = Self::SIDE * Self::SIDE * CHANNELS;
     /// Flattened encoder output.
     pub const FLAT: usize = encoder_flat(Self::SIDE);
-    /// Pose regressor input: concat(z_tar, c).
-    pub const POSE_IN: usize = Z_DIM + Self::GROUPS;
+    /// Pose regressor input: concat(z_tar, z_ref, c) (format 4 on; the authors' code
+    /// fed z_ref too: where the referent is decides where the target goes).
+    pub const POSE_IN: usize = 2 * Z_DIM + Self::GROUPS;
     /// The same shapes as a value.
     pub const SHAPE: ShapeSpec =
         ShapeSpec { side: Self::SIDE as u16, channels: CHANNELS as u8, z_dim: Z_DIM as u8, groups: Self::GROUPS as u8 };
@@ -116,7 +117,7 @@ mod tests {
         assert_eq!(side_after(128, 5), 4);
         assert_eq!(PaperBlocksWorld::FLAT, 1024);
         assert_eq!(Spec::<64, 6>::FLAT, 256);
-        assert_eq!(PaperRobot::POSE_IN, 11);
+        assert_eq!(PaperRobot::POSE_IN, 19);
         assert_eq!(PaperBlocksWorld::SHAPE.groups, 6);
     }
 }

@@ -93,6 +93,10 @@ fn joint_messages() {
 
     let c = JointCommand { stamp: Stamp::new(2, 2), ..Default::default() };
     c.validate(None).unwrap();
+    assert_eq!(c.gripper(), Some(shared::messages::Gripper::Closed), "the default holds");
+    let mut bad = c;
+    bad.gripper = 2;
+    assert_eq!(bad.validate(None), Err(MessageError::OutOfRange { field: "gripper", index: 0 }));
     let mut bad = c;
     bad.position[0] = f64::NAN;
     assert_eq!(bad.validate(None), Err(MessageError::NonFinite { field: "position", index: 0 }));
@@ -194,6 +198,10 @@ fn runtime_status() {
     let mut bad = s;
     bad.last_fault = 99;
     assert_eq!(bad.validate(None), Err(MessageError::OutOfRange { field: "last_fault", index: 0 }));
+    assert_eq!(s.task_outcome(), Some(shared::messages::TaskOutcome::None));
+    let mut bad = s;
+    bad.task_outcome = 5;
+    assert_eq!(bad.validate(None), Err(MessageError::OutOfRange { field: "task_outcome", index: 0 }));
     let mut bad = s;
     bad.control_overruns = 1;
     assert_eq!(bad.validate(None), Err(MessageError::Inconsistent { field: "control_overruns", index: 0 }));
@@ -206,7 +214,7 @@ fn messages_have_fixed_sizes() {
     // protocol change.
     assert_eq!(core::mem::size_of::<Stamp>(), 16);
     assert_eq!(core::mem::size_of::<JointState>(), 16 + 3 * 7 * 8);
-    assert_eq!(core::mem::size_of::<JointCommand>(), 16 + 3 * 7 * 8);
+    assert_eq!(core::mem::size_of::<JointCommand>(), 16 + 3 * 7 * 8 + 8);
     assert_eq!(core::mem::size_of::<TaskRequest>(), 16 + 8 + INSTRUCTION_CAPACITY);
     assert_eq!(core::mem::size_of::<Frame128>(), 16 + 16 + 8 + 8 * MAX_OBJECTS + 128 * 128 * (4 + 3 + 1));
 }

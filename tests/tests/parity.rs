@@ -102,8 +102,8 @@ fn parity(owned: &OwnedArtifact, seed: u64) {
                 op.add(&out, &reference.object_probs(k, &[z_ref[i]])[0]);
             }
             if art.pose.is_some() {
-                let want = reference.pose(&z_ref[i], &c_ref[i]).unwrap();
-                pose.add(&model.pose(&z_ref[i], &c_ref[i]).unwrap(), &want);
+                let want = reference.pose(&targets[i], &referents[i], &c_ref[i]).unwrap();
+                pose.add(&model.pose(&targets[i], &referents[i], &c_ref[i]).unwrap(), &want);
             }
         }
         z.check("z", isa);

@@ -76,7 +76,9 @@ fn main() {
     let steps = if quick { 2 } else { 5 };
     let mut cases = vec![
         Case { name: "reference", side: 64, decoder_side: 64, decoder_width: 64, images: 64, pairs: 32, steps },
-        Case { name: "cpu", side: 64, decoder_side: 32, decoder_width: 32, images: 32, pairs: 96, steps: steps * 2 },
+        Case { name: "cpu-old", side: 64, decoder_side: 32, decoder_width: 32, images: 32, pairs: 96, steps: steps * 2 },
+        Case { name: "cpu-64x16", side: 64, decoder_side: 64, decoder_width: 16, images: 32, pairs: 96, steps: steps * 2 },
+        Case { name: "cpu-64x24", side: 64, decoder_side: 64, decoder_width: 24, images: 32, pairs: 96, steps: steps * 2 },
     ];
     if !quick {
         cases.push(Case {

@@ -21,6 +21,14 @@ pub fn report(bytes: &[u8]) -> Result<String, shared::artifact::ArtifactError> {
         m.dataset_id,
         m.source_revision
     );
+    let _ = match m.loss_weights {
+        Some(w) => writeln!(
+            s,
+            "loss weights: alpha {} (R), beta {} (KL), gamma_obj {}, gamma_rel {}",
+            w.alpha, w.beta, w.gamma_obj, w.gamma_rel
+        ),
+        None => writeln!(s, "loss weights: not recorded (upgraded from a format before 4)"),
+    };
     let sh = &a.shape;
     let _ =
         writeln!(s, "shapes: {0} x {0} x {1} input, |z| = {2}, |c| = {3}", sh.side, sh.channels, sh.z_dim, sh.groups);

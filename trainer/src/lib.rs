@@ -9,6 +9,7 @@
 pub mod compare;
 pub mod data;
 pub mod demo_trace;
+pub mod device;
 pub mod eval;
 pub mod export;
 pub mod gaussians;

@@ -27,8 +27,24 @@ pub struct Weights {
 }
 
 impl Weights {
-    /// The paper's values (alpha 1, beta 10, gamma 50000) with an ablation's terms off.
+    /// The paper's values (alpha 1, beta 10, gamma 50000), for its 128 x 128 model.
+    pub const PAPER: Weights = Weights { alpha: 1.0, beta: 10.0, gamma_obj: 50_000.0, gamma_rel: 50_000.0 };
+
+    /// The cpu profile's (64 x 64 input reconstructed at 64 x 64), chosen by the
+    /// paper's rule (every weighted term within a factor of ten of the largest over
+    /// the second half of training); the measured shares are in `docs/trainer.md`.
+    /// Against the paper's: R is larger per image than at 32 x 32 but was still 0.1 %
+    /// of the loss at alpha 1, so alpha 16; the object heads (shape cannot be learned
+    /// from a few pixels) took 82 % at 50000, so 4000; relations 30000.
+    pub const CPU: Weights = Weights { alpha: 16.0, beta: 10.0, gamma_obj: 4_000.0, gamma_rel: 30_000.0 };
+
+    /// The paper's values with an ablation's terms off.
     pub fn paper(ablation: Ablation) -> Weights {
+        Weights::PAPER.ablated(ablation)
+    }
+
+    /// These weights with an ablation's terms (R, Q_obj) set to zero.
+    pub fn ablated(self, ablation: Ablation) -> Weights {
         let (r, q) = match ablation {
             Ablation::Full => (true, true),
             Ablation::NoR => (false, true),
@@ -36,11 +52,16 @@ impl Weights {
             Ablation::NoRNoQObj => (false, false),
         };
         Weights {
-            alpha: if r { 1.0 } else { 0.0 },
-            beta: 10.0,
-            gamma_obj: if q { 50_000.0 } else { 0.0 },
-            gamma_rel: 50_000.0,
+            alpha: if r { self.alpha } else { 0.0 },
+            gamma_obj: if q { self.gamma_obj } else { 0.0 },
+            ..self
         }
+    }
+}
+
+impl From<Weights> for shared::artifact::LossWeights {
+    fn from(w: Weights) -> Self {
+        shared::artifact::LossWeights { alpha: w.alpha, beta: w.beta, gamma_obj: w.gamma_obj, gamma_rel: w.gamma_rel }
     }
 }
 

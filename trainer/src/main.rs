@@ -5,7 +5,6 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use shared::artifact::Ablation;
-use trainer::loss::Weights;
 use trainer::profile::Profile;
 use trainer::train::{Outcome, TrainOptions, train};
 
@@ -50,6 +49,10 @@ enum Command {
         /// Override gamma_obj.
         #[arg(long)]
         gamma_obj: Option<f32>,
+        /// Where to train: cpu (default), cuda[:N] (built with --features cuda) or wgpu
+        /// (built with --features wgpu).
+        #[arg(long, default_value = "cpu")]
+        device: trainer::device::DeviceChoice,
         /// Override gamma_rel.
         #[arg(long)]
         gamma_rel: Option<f32>,
@@ -71,6 +74,9 @@ enum Command {
         /// Epochs.
         #[arg(long, default_value_t = 10)]
         epochs: u32,
+        /// Where to train: cpu (default), cuda[:N] or wgpu (see `train --help`).
+        #[arg(long, default_value = "cpu")]
+        device: trainer::device::DeviceChoice,
     },
     /// Evaluate an artifact on the demo sets with the runtime's code (paper Table 2, figures 5 and 6).
     Eval {
@@ -137,12 +143,25 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode, String> {
     match cli.command {
-        Command::Train { data, profile, ablation, out, seed, resume, epochs, alpha, beta, gamma_obj, gamma_rel } => {
+        Command::Train {
+            data,
+            profile,
+            ablation,
+            out,
+            seed,
+            resume,
+            epochs,
+            alpha,
+            beta,
+            gamma_obj,
+            gamma_rel,
+            device,
+        } => {
             let profile = Profile::from_name(&profile)
                 .ok_or_else(|| format!("unknown profile \"{profile}\" (paper, cpu or smoke)"))?;
             let ablation = Ablation::from_name(&ablation)
                 .ok_or_else(|| format!("unknown ablation \"{ablation}\" (full, no-r, no-qobj or no-r-no-qobj)"))?;
-            let mut weights = Weights::paper(ablation);
+            let mut weights = profile.weights.ablated(ablation);
             weights.alpha = alpha.unwrap_or(weights.alpha);
             weights.beta = beta.unwrap_or(weights.beta);
             weights.gamma_obj = gamma_obj.unwrap_or(weights.gamma_obj);
@@ -158,6 +177,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 progress: true,
                 stop_after: None,
                 epochs,
+                device,
             };
             match train(&opts).map_err(|e| e.to_string())? {
                 Outcome::Finished(s) => {
@@ -173,8 +193,8 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 }
             }
         }
-        Command::TrainPose { artifact, demos, out, seed, epochs } => {
-            let report = trainer::pose::train_pose(&artifact, &demos, out.as_deref(), seed, epochs)
+        Command::TrainPose { artifact, demos, out, seed, epochs, device } => {
+            let report = trainer::pose::train_pose(&artifact, &demos, out.as_deref(), seed, epochs, device)
                 .map_err(|e| e.to_string())?;
             let json = serde_json::to_string_pretty(&report).expect("json");
             let path = trainer::train::with_suffix(&report.artifact, ".pose.json");

@@ -19,7 +19,7 @@ use burn::prelude::*;
 use burn::tensor::activation::relu;
 use hil_sim::demos::{DemoInfo, DemoSet};
 use rand_core::SeedableRng;
-use shared::artifact::{Artifact, OwnedArtifact, OwnedLayer, OwnedPose};
+use shared::artifact::{Artifact, OwnedLayer, OwnedPose};
 use shared::spec::{POSE_HIDDEN, POSE_OUT, Z_DIM};
 use shared::{ConceptGroup, Relation};
 
@@ -30,7 +30,7 @@ use crate::runtime_model::{RuntimeModel, fill_input_hwc, load};
 /// One example: regressor input and the pose it should give.
 #[derive(Clone, Debug)]
 pub struct Example {
-    /// concat(z_tar, c).
+    /// concat(z_tar, z_ref, c).
     pub x: Vec<f32>,
     /// x, y, z (m), roll, pitch, yaw (rad).
     pub y: [f32; POSE_OUT],
@@ -72,19 +72,19 @@ pub fn examples(model: &mut dyn RuntimeModel, set: &DemoSet, split: &str) -> Vec
                 continue;
             }
             let zr = model.encode(&buf);
-            let mut c = model.relate(&zt, &zr);
+            let c = model.relate(&zt, &zr);
+            let input = |c: &[f32]| zt.iter().chain(&zr).chain(c).copied().collect::<Vec<f32>>();
             let before = t < demo.frames / 2;
-            if before {
-                c[g] = model.label_mean(g, goal);
-            }
-            let mut x = zt.to_vec();
-            x.extend_from_slice(&c);
-            out.push(Example {
-                x,
-                y: if before { goal_pose } else { frame.pose },
-                task: demo.behaviour.clone(),
-                before,
-            });
+            let example = if before {
+                // The goal query: c with the task's dimension at K's mean for the goal.
+                let mut goal_c = c.clone();
+                goal_c[g] = model.label_mean(g, goal);
+                Example { x: input(&goal_c), y: goal_pose, task: demo.behaviour.clone(), before: true }
+            } else {
+                // c as it is, to the pose holding the target where it is now.
+                Example { x: input(&c), y: frame.pose, task: demo.behaviour.clone(), before: false }
+            };
+            out.push(example);
         }
     }
     out
@@ -174,8 +174,9 @@ fn angle_diff(a: f32, b: f32) -> f32 {
 pub fn mae(model: &dyn RuntimeModel, examples: &[Example]) -> BTreeMap<String, [f32; POSE_OUT]> {
     let mut sums: BTreeMap<String, ([f64; POSE_OUT], usize)> = BTreeMap::new();
     for e in examples {
-        let z: [f32; Z_DIM] = std::array::from_fn(|i| e.x[i]);
-        let Ok(p) = model.pose(&z, &e.x[Z_DIM..]) else { continue };
+        let zt: [f32; Z_DIM] = std::array::from_fn(|i| e.x[i]);
+        let zr: [f32; Z_DIM] = std::array::from_fn(|i| e.x[Z_DIM + i]);
+        let Ok(p) = model.pose(&zt, &zr, &e.x[2 * Z_DIM..]) else { continue };
         let entry = sums.entry(e.task.clone()).or_insert(([0.0; POSE_OUT], 0));
         for (a, (sum, (&got, &want))) in entry.0.iter_mut().zip(p.iter().zip(&e.y)).enumerate() {
             let d = if a < 3 { got - want } else { angle_diff(got, want) };
@@ -194,13 +195,20 @@ pub fn train_pose(
     out: Option<&Path>,
     seed: u64,
     epochs: u32,
+    device: crate::device::DeviceChoice,
 ) -> Result<PoseReport, PoseError> {
     let bytes = std::fs::read(artifact).map_err(|e| PoseError::Io(format!("{}: {e}", artifact.display())))?;
-    let view = Artifact::decode(&bytes).map_err(|e| PoseError::Model(format!("{}: {e}", artifact.display())))?;
-    let mut model = load(&view, None).map_err(|e| PoseError::Model(format!("{}: {e}", artifact.display())))?;
+    // An older format's robot model is upgraded (its old pose regressor dropped).
+    let mut owned =
+        shared::artifact::upgrade(&bytes).map_err(|e| PoseError::Model(format!("{}: {e}", artifact.display())))?;
     let set = DemoSet::open(demos).map_err(PoseError::Io)?;
-    let train = examples(model.as_mut(), &set, "train");
-    let test: Vec<Example> = examples(model.as_mut(), &set, "test").into_iter().filter(|e| e.before).collect();
+    let (train, test) = {
+        let view = owned.view();
+        let mut model = load(&view, None).map_err(|e| PoseError::Model(format!("{}: {e}", artifact.display())))?;
+        let train = examples(model.as_mut(), &set, "train");
+        let test: Vec<Example> = examples(model.as_mut(), &set, "test").into_iter().filter(|e| e.before).collect();
+        (train, test)
+    };
     if train.is_empty() {
         return Err(PoseError::NoExamples);
     }
@@ -213,7 +221,7 @@ pub fn train_pose(
         (v.sqrt() as f32).max(1e-3)
     });
 
-    let device = Device::flex().autodiff();
+    let device = device.training_device().map_err(PoseError::Model)?;
     let mut mlp = Mlp::new(inputs, &device, seed);
     let mut optim = AdamConfig::new().init();
     let mut order: Vec<usize> = (0..train.len()).collect();
@@ -239,7 +247,6 @@ pub fn train_pose(
         let (a, b, w, bias) = dense_host(&valid.layers[i]);
         OwnedLayer::new(a, b, &w, &bias)
     });
-    let mut owned = OwnedArtifact::from_view(&view);
     owned.pose = Some(OwnedPose { layers, out_mean: mean, out_std: std });
     let target = out.unwrap_or(artifact).to_path_buf();
     let encoded = owned.view().encode_to_vec().map_err(|e| PoseError::Model(e.to_string()))?;

@@ -3,6 +3,7 @@
 //! why is written in `docs/trainer.md`.
 
 use crate::data::Batching;
+use crate::loss::Weights;
 
 /// One profile's settings.
 #[derive(Clone, Debug, PartialEq)]
@@ -25,6 +26,8 @@ pub struct Profile {
     pub halve_lr: bool,
     /// Train on at most this many frames (the smoke profile's tiny run).
     pub max_frames: Option<usize>,
+    /// The loss weights of the full model (an ablation zeroes some).
+    pub weights: Weights,
 }
 
 impl Profile {
@@ -40,20 +43,25 @@ impl Profile {
         lr: 1e-3,
         halve_lr: false,
         max_frames: None,
+        weights: Weights::PAPER,
     };
 
-    /// This machine: 64 x 64 input, a 32-wide decoder reconstructing at 32 x 32, and
-    /// batches of 8 scenes (32 objects, 96 pairs), 16 epochs with the lr halved at 8.
+    /// This machine: 64 x 64 input, a 16-wide decoder reconstructing at the input's
+    /// 64 x 64 (at 32 x 32, a quarter of the input, R had nothing to say about objects
+    /// a few pixels wide; 16 wide costs what 32 wide did at 32 x 32), batches of 8
+    /// scenes (32 objects, 96 pairs), 16 epochs with the lr halved at 8, and weights
+    /// balanced by the paper's rule ([`Weights::CPU`]).
     pub const CPU: Profile = Profile {
         name: "cpu",
         side: 64,
-        decoder_side: 32,
-        decoder_width: 32,
+        decoder_side: 64,
+        decoder_width: 16,
         batching: Batching::Scenes(8),
         epochs: 16,
         lr: 1e-3,
         halve_lr: true,
         max_frames: None,
+        weights: Weights::CPU,
     };
 
     /// CI: 32 x 32, a tiny decoder, 160 frames (evenly spaced), 3 epochs.
@@ -67,6 +75,7 @@ impl Profile {
         lr: 1e-3,
         halve_lr: false,
         max_frames: Some(160),
+        weights: Weights::CPU,
     };
 
     /// Every profile.

@@ -90,10 +90,11 @@ impl Reference {
         host(logits).chunks(n).map(<[f32]>::to_vec).collect()
     }
 
-    /// The pose for concat(z, c), de-standardised; `None` without a regressor.
-    pub fn pose(&self, z: &[f32; Z_DIM], c: &[f32]) -> Option<[f32; POSE_OUT]> {
+    /// The pose for concat(z_tar, z_ref, c), de-standardised; `None` without a regressor.
+    pub fn pose(&self, z_tar: &[f32; Z_DIM], z_ref: &[f32; Z_DIM], c: &[f32]) -> Option<[f32; POSE_OUT]> {
         let (mlp, mean, std) = self.pose.as_ref()?;
-        let mut x = z.to_vec();
+        let mut x = z_tar.to_vec();
+        x.extend_from_slice(z_ref);
         x.extend_from_slice(c);
         let n = x.len();
         let y = host(mlp.forward(Tensor::from_data(TensorData::new(x, [1, n]), &self.device)));

@@ -5,7 +5,7 @@
 
 use std::path::Path;
 
-use shared::artifact::{Artifact, FORMAT_VERSION, OwnedArtifact, Quality, upgrade_v2};
+use shared::artifact::{Artifact, FORMAT_VERSION, OwnedArtifact, Quality, upgrade};
 use shared::spec::MAX_GROUPS;
 
 use crate::data::Dataset;
@@ -13,16 +13,10 @@ use crate::gaussians;
 use crate::latents::Latents;
 use crate::runtime_model::fill_input_hwc;
 
-/// Reads an artifact of this format, or upgrades one of format 2.
+/// Reads an artifact of this format, or upgrades one of format 2 or 3.
 pub fn read_any(path: &Path) -> Result<OwnedArtifact, String> {
     let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let version = bytes.get(8..10).map(|v| u16::from_le_bytes([v[0], v[1]]));
-    let art = if version == Some(2) {
-        upgrade_v2(&bytes)
-    } else {
-        Artifact::decode(&bytes).map(|a| OwnedArtifact::from_view(&a))
-    };
-    art.map_err(|e| format!("{}: {e} (this build reads formats 2 and {FORMAT_VERSION})", path.display()))
+    upgrade(&bytes).map_err(|e| format!("{}: {e} (this build reads formats 2 to {FORMAT_VERSION})", path.display()))
 }
 
 /// Refits K of `artifact` on `data`'s held-out scenes under `seed`, writes the result to

@@ -29,7 +29,7 @@ pub trait RuntimeModel {
     /// The movement test.
     fn moving(&self, c0: &[f32], c1: &[f32]) -> bool;
     /// The pose regressor.
-    fn pose(&self, z: &[f32; Z_DIM], c: &[f32]) -> Result<[f32; POSE_OUT], LoadError>;
+    fn pose(&self, z_tar: &[f32; Z_DIM], z_ref: &[f32; Z_DIM], c: &[f32]) -> Result<[f32; POSE_OUT], LoadError>;
 }
 
 impl<const S: usize, const G: usize> RuntimeModel for Model<S, G> {
@@ -60,8 +60,8 @@ impl<const S: usize, const G: usize> RuntimeModel for Model<S, G> {
     fn moving(&self, c0: &[f32], c1: &[f32]) -> bool {
         Model::moving(self, &std::array::from_fn(|g| c0[g]), &std::array::from_fn(|g| c1[g]))
     }
-    fn pose(&self, z: &[f32; Z_DIM], c: &[f32]) -> Result<[f32; POSE_OUT], LoadError> {
-        Model::pose(self, z, &std::array::from_fn(|g| c[g]))
+    fn pose(&self, z_tar: &[f32; Z_DIM], z_ref: &[f32; Z_DIM], c: &[f32]) -> Result<[f32; POSE_OUT], LoadError> {
+        Model::pose(self, z_tar, z_ref, &std::array::from_fn(|g| c[g]))
     }
 }
 

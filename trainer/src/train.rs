@@ -47,6 +47,8 @@ pub struct TrainOptions {
     pub stop_after: Option<u64>,
     /// Epochs, if not the profile's.
     pub epochs: Option<u32>,
+    /// Where the tensors live.
+    pub device: crate::device::DeviceChoice,
 }
 
 /// Why training failed.
@@ -56,6 +58,8 @@ pub enum TrainError {
     Data(crate::data::DataError),
     /// A file could not be written or read.
     Io(String),
+    /// The device asked for is not in this build.
+    Device(String),
     /// K could not be fitted (a group lacks a label in the held-out data).
     Gaussians(String),
     /// The loss became NaN or infinite.
@@ -70,6 +74,7 @@ impl std::fmt::Display for TrainError {
         match self {
             TrainError::Data(e) => write!(f, "{e}"),
             TrainError::Io(m) => write!(f, "{m}"),
+            TrainError::Device(m) => write!(f, "{m}"),
             TrainError::Gaussians(m) => write!(f, "fitting K: {m}"),
             TrainError::Diverged { step } => write!(f, "the loss is not finite at step {step} (diverged)"),
         }
@@ -112,6 +117,8 @@ pub struct Summary {
     pub loss_shares: Vec<(String, f32)>,
     /// The trainer's source revision ("+dirty" if modified).
     pub source_revision: String,
+    /// The device it trained on (`--device`).
+    pub device: String,
     /// Dataset identifier.
     pub dataset: String,
     /// Epochs.
@@ -282,7 +289,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         );
     }
     let cfg = net_config(p, ds.groups.len());
-    let device = Device::flex().autodiff();
+    let device = opts.device.training_device().map_err(TrainError::Device)?;
     let mut net = Net::new(&cfg, &device, opts.seed);
     let mut optim = AdamConfig::new().with_beta_1(0.9).with_beta_2(0.999).with_epsilon(1e-8).init();
 
@@ -431,7 +438,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
     write_csv(&csv_path, &rows)?;
     loss_plot(&csv_path, &with_suffix(&opts.out, ".loss.png"))?;
 
-    let plain = Device::flex();
+    let plain = opts.device.device().map_err(TrainError::Device)?;
     let valid = net.valid();
     let lat = latents(&valid, &ds, &val_frames, &plain);
     // K comes from the held-out pairs; only when a label is missing there (tiny smoke
@@ -456,6 +463,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         epochs,
         profile: p.name.into(),
         source_revision: export::source_revision(),
+        loss_weights: Some(opts.weights.into()),
     };
     let art = export::artifact(&valid, p.side, &ds.groups, k, quality.clone(), meta);
     write_artifact(&art, &opts.out)?;
@@ -466,6 +474,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         loss_weights: weights_of(&opts.weights),
         loss_shares: second_half_shares(&rows),
         source_revision: export::source_revision(),
+        device: opts.device.name(),
         dataset: ds.id.clone(),
         epochs,
         steps: state.global_step,

@@ -50,6 +50,7 @@ fn options(data: &Path, out: PathBuf) -> TrainOptions {
         progress: false,
         stop_after: None,
         epochs: None,
+        device: trainer::device::DeviceChoice::Cpu,
     }
 }
 
@@ -106,10 +107,18 @@ fn smoke_training_lowers_the_loss_and_exports_a_loadable_artifact() {
     for k in &ra.gaussians {
         assert!(k.labels.iter().chain(&k.unknown).all(|n| n.std > 0.0 && n.weight > 0.0));
     }
-    // A format-3 file is not read as format 2; a damaged one is refused by its checksum.
+    // The loss weights are in the metadata (format 4) and inspect prints them.
+    let w = art.meta.loss_weights.expect("loss weights recorded");
+    assert_eq!((w.alpha, w.gamma_obj), (1.0, 50_000.0));
+    assert!(text.contains("loss weights: alpha 1 (R), beta 10 (KL), gamma_obj 50000, gamma_rel 50000"), "{text}");
+    // A format-4 file is not read as format 2 or 3; a damaged one is refused by its checksum.
     assert!(matches!(
         shared::artifact::upgrade_v2(&rb),
-        Err(shared::artifact::ArtifactError::UnsupportedVersion { found: 3, supported: 2 })
+        Err(shared::artifact::ArtifactError::UnsupportedVersion { found: 4, supported: 2 })
+    ));
+    assert!(matches!(
+        shared::artifact::upgrade_v3(&rb),
+        Err(shared::artifact::ArtifactError::UnsupportedVersion { found: 4, supported: 3 })
     ));
     let mut bad = rb.clone();
     bad[8] = 2;
@@ -202,14 +211,15 @@ fn robot_model_and_pose_regressor_train_on_robot_demos() {
     .unwrap();
     let out = dir.join("robot.xnr");
     assert!(matches!(train(&options(&demos, out.clone())).unwrap(), Outcome::Finished(_)));
-    let report = trainer::pose::train_pose(&out, &demos, None, 1, 2).unwrap();
+    let report = trainer::pose::train_pose(&out, &demos, None, 1, 2, trainer::device::DeviceChoice::Cpu).unwrap();
     assert!(report.train_examples > 100 && report.test_examples > 50);
     assert_eq!(report.test_mae.len(), 3, "one MAE row per task: {:?}", report.test_mae.keys());
     let bytes = std::fs::read(&out).unwrap();
     let art = Artifact::decode(&bytes).unwrap();
     assert_eq!(art.vocabulary.groups.as_slice(), &shared::ROBOT_GROUPS);
     let pose = art.pose.as_ref().expect("pose regressor written");
-    assert_eq!(pose.layers[0].inputs, 11);
+    // concat(z_tar, z_ref, c): 8 + 8 + 3.
+    assert_eq!(pose.layers[0].inputs, 19);
     // The regressor predicts within the workspace: its error is far below the spread
     // of goal poses (a few cm against tens of cm).
     for mae in report.test_mae.values() {

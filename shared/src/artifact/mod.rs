@@ -31,7 +31,7 @@ pub use error::{ArtifactError, Layer, Param, TensorId};
 pub use f32s::to_le_bytes;
 pub use f32s::{F32s, LengthMismatch};
 #[cfg(feature = "std")]
-pub use legacy::upgrade_v2;
+pub use legacy::{upgrade, upgrade_v2, upgrade_v3};
 pub use model::*;
 #[cfg(feature = "std")]
 pub use owned::{OwnedArtifact, OwnedLayer, OwnedMetadata, OwnedPose};
@@ -39,7 +39,7 @@ pub use owned::{OwnedArtifact, OwnedLayer, OwnedMetadata, OwnedPose};
 /// The first eight bytes of every artifact.
 pub const MAGIC: [u8; 8] = *b"XNRMODEL";
 /// The format version this build writes and reads.
-pub const FORMAT_VERSION: u16 = 3;
+pub const FORMAT_VERSION: u16 = 4;
 /// Bytes before the payload.
 pub const HEADER_LEN: usize = 14;
 /// Bytes after the payload.

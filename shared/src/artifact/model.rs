@@ -57,8 +57,21 @@ pub struct Vocabulary {
     pub object_heads: Vec<Attribute, MAX_OBJECT_HEADS>,
 }
 
+/// The loss weights a model was trained with (after the ablation and any overrides).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct LossWeights {
+    /// Reconstruction.
+    pub alpha: f32,
+    /// KL of z and of c.
+    pub beta: f32,
+    /// Object labels.
+    pub gamma_obj: f32,
+    /// Relation labels.
+    pub gamma_rel: f32,
+}
+
 /// How and from what the model was trained.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Metadata<'a> {
     /// Identifier of the dataset (name and content hash, as the trainer chooses).
     pub dataset_id: &'a str,
@@ -72,6 +85,9 @@ pub struct Metadata<'a> {
     pub profile: &'a str,
     /// Source revision of the trainer (git commit, "+dirty" if modified).
     pub source_revision: &'a str,
+    /// The loss weights (format 4 on; `None` in an artifact upgraded from an older
+    /// format, which did not record them).
+    pub loss_weights: Option<LossWeights>,
 }
 
 /// A fully connected layer.
@@ -136,7 +152,7 @@ pub struct Operator<'a> {
     pub ln_var: Dense<'a>,
 }
 
-/// The pose regressor: concat(z_tar, c) -> 256 -> 64 -> 6, ReLU between, then
+/// The pose regressor: concat(z_tar, z_ref, c) -> 256 -> 64 -> 6, ReLU between, then
 /// de-standardised by `out_mean + out_std * y`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 pub struct PoseRegressor<'a> {

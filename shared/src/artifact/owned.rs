@@ -80,6 +80,8 @@ pub struct OwnedMetadata {
     pub profile: String,
     /// See [`Metadata::source_revision`].
     pub source_revision: String,
+    /// See [`Metadata::loss_weights`].
+    pub loss_weights: Option<LossWeights>,
 }
 
 /// The pose regressor, owned.
@@ -150,6 +152,7 @@ impl OwnedArtifact {
                 epochs: m.epochs,
                 profile: String::from(m.profile),
                 source_revision: String::from(m.source_revision),
+                loss_weights: m.loss_weights,
             },
             convs: core::array::from_fn(|i| OwnedLayer::from_conv(&e.convs[i])),
             encoder_dense: [
@@ -195,6 +198,7 @@ impl OwnedArtifact {
                 epochs: m.epochs,
                 profile: &m.profile,
                 source_revision: &m.source_revision,
+                loss_weights: m.loss_weights,
             },
             encoder: Encoder {
                 convs: core::array::from_fn(|i| self.convs[i].conv()),
@@ -256,7 +260,7 @@ impl OwnedArtifact {
         let object_heads =
             attrs.iter().map(|a| OwnedLayer::random(&mut rng, 1, a.label_count(), a.label_count(), 1)).collect();
         let pose = with_pose.then(|| {
-            let w = [Z_DIM + g, POSE_HIDDEN[0], POSE_HIDDEN[1], POSE_OUT];
+            let w = [2 * Z_DIM + g, POSE_HIDDEN[0], POSE_HIDDEN[1], POSE_OUT];
             OwnedPose {
                 layers: core::array::from_fn(|i| OwnedLayer::random(&mut rng, w[i], w[i + 1], w[i] * w[i + 1], w[i])),
                 out_mean: [0.5, -0.2, 0.8, 0.0, 0.0, 0.0],
@@ -282,6 +286,7 @@ impl OwnedArtifact {
                 epochs: 0,
                 profile: String::from("random"),
                 source_revision: String::from("test"),
+                loss_weights: None,
             },
             convs,
             encoder_dense,

@@ -138,7 +138,7 @@ impl Artifact<'_> {
             dense(Layer::ObjectHead(k as u8), h, 1, a.label_count())?;
         }
         if let Some(p) = &self.pose {
-            let widths = [Z_DIM + groups, POSE_HIDDEN[0], POSE_HIDDEN[1], POSE_OUT];
+            let widths = [2 * Z_DIM + groups, POSE_HIDDEN[0], POSE_HIDDEN[1], POSE_OUT];
             for (i, l) in p.layers.iter().enumerate() {
                 dense(Layer::Pose(i as u8), l, widths[i], widths[i + 1])?;
             }

@@ -15,9 +15,9 @@ mod task;
 pub use camera::{CameraFrame, Frame64, Frame128, Intrinsics, ObjectEntry, ObjectTable};
 pub use error::MessageError;
 pub use explanation::{Explanation, PairExplanation, PlanStep};
-pub use joint::{JointCommand, JointState};
+pub use joint::{Gripper, JointCommand, JointState};
 pub use stamp::Stamp;
-pub use status::{FaultCode, FaultCounters, RuntimeMode, RuntimeStatus};
+pub use status::{FaultCode, FaultCounters, RuntimeMode, RuntimeStatus, TaskOutcome};
 pub use task::TaskRequest;
 
 /// Joints of the PR2 arm.

@@ -40,6 +40,22 @@ vocab_enum! {
     }
 }
 
+vocab_enum! {
+    /// How the last task request has ended, as the runtime judges it from what it sees.
+    pub enum TaskOutcome {
+        /// No task requested since start.
+        None = "none",
+        /// Attempting it (moving, releasing, looking, regrasping).
+        Running = "running",
+        /// After a release the runtime sees the requested relation hold.
+        Holds = "holds",
+        /// The attempts are spent and the relation does not hold.
+        Failed = "failed",
+        /// Stopped by a fault (unreachable goal, trajectory error, lost frames or joints).
+        Aborted = "aborted",
+    }
+}
+
 /// Fault counters since start.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 #[repr(C)]
@@ -68,7 +84,11 @@ pub struct RuntimeStatus {
     pub mode: u8,
     /// A `FaultCode` code.
     pub last_fault: u8,
-    _reserved: [u8; 6],
+    /// A [`TaskOutcome`] code for the last task request.
+    pub task_outcome: u8,
+    /// Attempts made at the last task request (1 + regrasps).
+    pub task_attempts: u8,
+    _reserved: [u8; 4],
     /// Perception cycles run.
     pub perception_cycles: u64,
     /// Perception cycles that overran their period.
@@ -87,7 +107,9 @@ impl Default for RuntimeStatus {
             stamp: Stamp::default(),
             mode: RuntimeMode::Idle.code(),
             last_fault: FaultCode::None.code(),
-            _reserved: [0; 6],
+            task_outcome: TaskOutcome::None.code(),
+            task_attempts: 0,
+            _reserved: [0; 4],
             perception_cycles: 0,
             perception_overruns: 0,
             control_cycles: 0,
@@ -107,6 +129,11 @@ impl RuntimeStatus {
     pub fn last_fault(&self) -> Option<FaultCode> {
         FaultCode::from_code(self.last_fault)
     }
+
+    /// The last task's outcome, if the code is valid.
+    pub fn task_outcome(&self) -> Option<TaskOutcome> {
+        TaskOutcome::from_code(self.task_outcome)
+    }
 }
 
 impl Message for RuntimeStatus {
@@ -121,6 +148,9 @@ impl Message for RuntimeStatus {
         }
         if self.last_fault().is_none() {
             return Err(MessageError::OutOfRange { field: "last_fault", index: 0 });
+        }
+        if self.task_outcome().is_none() {
+            return Err(MessageError::OutOfRange { field: "task_outcome", index: 0 });
         }
         if self.perception_overruns > self.perception_cycles {
             return Err(MessageError::Inconsistent { field: "perception_overruns", index: 0 });

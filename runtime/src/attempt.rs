@@ -1,0 +1,269 @@
+//! A task request's attempts (ours, beyond the paper): place the held target at the
+//! regressed goal, open the gripper, look, and judge with the same model and K whether
+//! the requested relation now holds; if not, and while the budget lasts, go back to the
+//! target where the camera now shows it, close the gripper, regress the goal again from
+//! this view and place again.
+//!
+//! Pure state: the perception side feeds it once per accepted frame with what the
+//! control side reported (the goal reached and at rest, or dropped by a fault) and what
+//! the explanation says of the task's pair, and carries out the [`Action`] it returns.
+
+use shared::Relation;
+use shared::messages::TaskOutcome;
+
+/// The retry budget and the waits, in camera frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Budget {
+    /// Attempts per task request, the first included (>= 1; 1: never retry).
+    pub max_attempts: u8,
+    /// Frames after a release before the relation is judged (the dropped object settles
+    /// and its symbol commits: at least the dwell).
+    pub settle_frames: u16,
+    /// Frames after closing the gripper before the goal is regressed again (the camera
+    /// shows the target in the hand).
+    pub grasp_frames: u16,
+}
+
+impl Budget {
+    /// Three attempts; 1 s to settle and 0.3 s to grasp at 10 frames/s.
+    pub const DEFAULT: Budget = Budget { max_attempts: 3, settle_frames: 10, grasp_frames: 3 };
+}
+
+/// What the task is waiting for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Phase {
+    /// Moving the held target to the goal (control's goal `goal`).
+    Placing {
+        /// The link's goal sequence of the placing goal.
+        goal: u64,
+    },
+    /// Released; frames seen since, and how many of them decided the relation.
+    Settling(u16, u16),
+    /// Moving the open gripper to the target where it lies (control's goal `goal`).
+    Regrasping {
+        /// The link's goal sequence of the regrasp goal.
+        goal: u64,
+    },
+    /// Gripper closed on the target; frames seen since.
+    Grasping(u16),
+}
+
+/// What the caller must do after a frame.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Action {
+    /// Nothing new.
+    Wait,
+    /// Open the gripper.
+    Release,
+    /// Send the arm to hold the target where it lies now, gripper open, and report the
+    /// goal's sequence with [`Attempts::moving`].
+    Regrasp,
+    /// Close the gripper.
+    Grasp,
+    /// Regress the goal from this frame and send it; report with [`Attempts::moving`].
+    Place,
+    /// The task has ended so.
+    Done(TaskOutcome),
+}
+
+/// One task request in progress.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Task {
+    /// The object moved.
+    pub target: u8,
+    /// The object it is placed against.
+    pub referent: u8,
+    /// The relation requested.
+    pub relation: Relation,
+    /// Attempts started (1 on the first placing).
+    pub attempts: u8,
+    /// What it waits for.
+    pub phase: Phase,
+}
+
+/// The last task request's attempts and outcome.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Attempts {
+    budget: Budget,
+    task: Option<Task>,
+    outcome: TaskOutcome,
+    attempts: u8,
+}
+
+impl Attempts {
+    /// No task yet.
+    pub fn new(budget: Budget) -> Attempts {
+        Attempts { budget, task: None, outcome: TaskOutcome::None, attempts: 0 }
+    }
+
+    /// A new request, whose first goal went out as sequence `goal` (a running one is
+    /// replaced: the newest request is what the user wants).
+    pub fn start(&mut self, target: u8, referent: u8, relation: Relation, goal: u64) {
+        self.task = Some(Task { target, referent, relation, attempts: 1, phase: Phase::Placing { goal } });
+        self.outcome = TaskOutcome::Running;
+        self.attempts = 1;
+    }
+
+    /// The task in progress.
+    pub fn task(&self) -> Option<&Task> {
+        self.task.as_ref()
+    }
+
+    /// The last request's outcome.
+    pub fn outcome(&self) -> TaskOutcome {
+        self.outcome
+    }
+
+    /// Attempts made at the last request.
+    pub fn attempts(&self) -> u8 {
+        self.attempts
+    }
+
+    /// The goal asked for by [`Action::Regrasp`] or [`Action::Place`] went out as `goal`.
+    pub fn moving(&mut self, goal: u64) {
+        if let Some(t) = &mut self.task {
+            t.phase = match t.phase {
+                Phase::Settling(..) => Phase::Regrasping { goal },
+                _ => Phase::Placing { goal },
+            };
+        }
+    }
+
+    /// Ends the task (a goal could not be regressed, a fault): the outcome stays.
+    pub fn end(&mut self, outcome: TaskOutcome) -> Action {
+        self.task = None;
+        self.outcome = outcome;
+        Action::Done(outcome)
+    }
+
+    /// One accepted frame. `reached`: the sequence of the last goal the arm reached and
+    /// rests at; `dropped`: of the last goal a fault dropped; `holds`: whether K decides
+    /// the requested relation for the task's pair in this frame.
+    pub fn on_frame(&mut self, reached: u64, dropped: u64, holds: bool) -> Action {
+        let Some(t) = &mut self.task else { return Action::Wait };
+        let b = self.budget;
+        match t.phase {
+            Phase::Placing { goal } | Phase::Regrasping { goal } if dropped == goal => self.end(TaskOutcome::Aborted),
+            Phase::Placing { goal } if reached == goal => {
+                t.phase = Phase::Settling(0, 0);
+                Action::Release
+            }
+            Phase::Regrasping { goal } if reached == goal => {
+                t.phase = Phase::Grasping(0);
+                Action::Grasp
+            }
+            Phase::Settling(n, yes) if n + 1 >= b.settle_frames => {
+                // The relation holds when most frames of the window decided it (one
+                // frame's noise, or a label committed before the drop, decides nothing).
+                let yes = yes + u16::from(holds);
+                if 2 * yes > b.settle_frames {
+                    self.end(TaskOutcome::Holds)
+                } else if t.attempts >= b.max_attempts {
+                    self.end(TaskOutcome::Failed)
+                } else {
+                    t.attempts += 1;
+                    self.attempts = t.attempts;
+                    // The phase moves on when the caller reports the regrasp goal.
+                    t.phase = Phase::Settling(b.settle_frames, 0);
+                    Action::Regrasp
+                }
+            }
+            Phase::Settling(n, yes) => {
+                t.phase = Phase::Settling(n + 1, yes + u16::from(holds));
+                Action::Wait
+            }
+            Phase::Grasping(n) if n + 1 >= b.grasp_frames => {
+                // Stays here until the caller reports the new placing goal.
+                t.phase = Phase::Grasping(b.grasp_frames);
+                Action::Place
+            }
+            Phase::Grasping(n) => {
+                t.phase = Phase::Grasping(n + 1);
+                Action::Wait
+            }
+            Phase::Placing { .. } | Phase::Regrasping { .. } => Action::Wait,
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const B: Budget = Budget { max_attempts: 2, settle_frames: 3, grasp_frames: 2 };
+
+    /// Frames until an action other than `Wait`.
+    fn until(a: &mut Attempts, reached: u64, dropped: u64, holds: bool) -> (Action, usize) {
+        for n in 1..100 {
+            let act = a.on_frame(reached, dropped, holds);
+            if act != Action::Wait {
+                return (act, n);
+            }
+        }
+        panic!("no action in 100 frames");
+    }
+
+    #[test]
+    fn a_relation_that_holds_after_the_first_release_ends_the_task() {
+        let mut a = Attempts::new(B);
+        a.start(1, 2, Relation::On, 7);
+        assert_eq!(a.on_frame(6, 0, false), Action::Wait, "an older goal's arrival is not this one's");
+        assert_eq!(until(&mut a, 7, 0, false), (Action::Release, 1));
+        assert_eq!(until(&mut a, 7, 0, true), (Action::Done(TaskOutcome::Holds), B.settle_frames as usize));
+        assert_eq!((a.outcome(), a.attempts(), a.task()), (TaskOutcome::Holds, 1, None));
+        assert_eq!(a.on_frame(7, 0, true), Action::Wait);
+    }
+
+    #[test]
+    fn a_miss_regrasps_and_places_again_until_the_budget_is_spent() {
+        let mut a = Attempts::new(B);
+        a.start(1, 2, Relation::On, 1);
+        assert_eq!(until(&mut a, 1, 0, false).0, Action::Release);
+        assert_eq!(until(&mut a, 1, 0, false), (Action::Regrasp, B.settle_frames as usize));
+        assert_eq!(a.attempts(), 2);
+        a.moving(2);
+        assert_eq!(a.task().unwrap().phase, Phase::Regrasping { goal: 2 });
+        assert_eq!(until(&mut a, 2, 0, false), (Action::Grasp, 1));
+        assert_eq!(until(&mut a, 2, 0, false), (Action::Place, B.grasp_frames as usize));
+        a.moving(3);
+        assert_eq!(a.task().unwrap().phase, Phase::Placing { goal: 3 });
+        assert_eq!(until(&mut a, 3, 0, false).0, Action::Release);
+        // The second miss spends the budget of two.
+        assert_eq!(until(&mut a, 3, 0, false).0, Action::Done(TaskOutcome::Failed));
+        assert_eq!((a.outcome(), a.attempts()), (TaskOutcome::Failed, 2));
+    }
+
+    #[test]
+    fn a_dropped_goal_aborts_and_a_new_request_replaces_the_old() {
+        let mut a = Attempts::new(B);
+        a.start(1, 2, Relation::In, 4);
+        assert_eq!(a.on_frame(0, 4, false), Action::Done(TaskOutcome::Aborted));
+        a.start(1, 2, Relation::In, 5);
+        assert_eq!((a.outcome(), a.attempts()), (TaskOutcome::Running, 1));
+        a.start(2, 1, Relation::Facing, 6);
+        assert_eq!(a.task().unwrap().relation, Relation::Facing);
+        assert_eq!(until(&mut a, 6, 4, false).0, Action::Release, "the old goal's fault is not this goal's");
+    }
+
+    #[test]
+    fn the_relation_must_be_decided_in_most_frames_of_the_window() {
+        let mut a = Attempts::new(Budget { max_attempts: 1, settle_frames: 4, grasp_frames: 1 });
+        a.start(1, 2, Relation::On, 1);
+        assert_eq!(a.on_frame(1, 0, true), Action::Release);
+        // Decided in 2 of 4 frames: not most.
+        let acts: Vec<Action> = [true, false, true, false].iter().map(|&h| a.on_frame(1, 0, h)).collect();
+        assert_eq!(acts.last(), Some(&Action::Done(TaskOutcome::Failed)));
+        a.start(1, 2, Relation::On, 2);
+        a.on_frame(2, 0, true);
+        let acts: Vec<Action> = [true, false, true, true].iter().map(|&h| a.on_frame(2, 0, h)).collect();
+        assert_eq!(acts.last(), Some(&Action::Done(TaskOutcome::Holds)));
+    }
+
+    #[test]
+    fn one_attempt_never_retries() {
+        let mut a = Attempts::new(Budget { max_attempts: 1, ..B });
+        a.start(1, 2, Relation::On, 1);
+        until(&mut a, 1, 0, false);
+        assert_eq!(until(&mut a, 1, 0, false).0, Action::Done(TaskOutcome::Failed));
+    }
+}

@@ -1,0 +1,96 @@
+//! Where an object is, from the depth the camera measured of it: its masked pixels
+//! back-projected through the frame's intrinsics and the head camera's pose, averaged.
+//! The point is the centroid of the surface the camera sees, so it lies a little
+//! toward the camera from the object's centre (under a centimetre for the robot's
+//! 2-4 cm objects). A regrasp goes there (`runtime::attempt`).
+
+use nalgebra::{Point3, Vector3};
+use shared::messages::CameraFrame;
+
+/// The head camera in the base frame, as a look-at with z up (the simulator's
+/// convention: image x to the right, image y down).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct CameraPose {
+    eye: Point3<f64>,
+    forward: Vector3<f64>,
+    right: Vector3<f64>,
+    down: Vector3<f64>,
+}
+
+impl CameraPose {
+    /// A camera at `eye` looking at `target`; `None` when it looks straight up or down
+    /// (no image x axis) or `target` is `eye`.
+    pub fn look_at(eye: [f64; 3], target: [f64; 3]) -> Option<CameraPose> {
+        let eye = Point3::from(eye);
+        let forward = (Point3::from(target) - eye).try_normalize(1e-9)?;
+        let right = forward.cross(&Vector3::z()).try_normalize(1e-9)?;
+        let down = forward.cross(&right);
+        Some(CameraPose { eye, forward, right, down })
+    }
+
+    /// `p` moved `by` metres further along the camera's line of sight through it (from
+    /// the centroid of a seen surface toward the centre of the object behind it).
+    pub fn behind(&self, p: [f64; 3], by: f64) -> [f64; 3] {
+        let p = Point3::from(p);
+        let ray = (p - self.eye).try_normalize(1e-9).unwrap_or(self.forward);
+        let q = p + ray * by;
+        [q.x, q.y, q.z]
+    }
+
+    /// The centroid of the points object `id` covers in `frame` (pixels with no
+    /// positive depth are skipped); `None` when it covers none.
+    pub fn centroid<const W: usize, const H: usize>(&self, frame: &CameraFrame<W, H>, id: u8) -> Option<[f64; 3]> {
+        let k = &frame.intrinsics;
+        let (mut sum, mut n) = (Vector3::zeros(), 0u32);
+        for (v, row) in frame.instance.iter().enumerate() {
+            for (u, &px) in row.iter().enumerate() {
+                let d = f64::from(frame.depth[v][u]);
+                if px != id || d <= 0.0 {
+                    continue;
+                }
+                let x = (u as f64 + 0.5 - f64::from(k.cx)) / f64::from(k.fx);
+                let y = (v as f64 + 0.5 - f64::from(k.cy)) / f64::from(k.fy);
+                // Depth is along the optical axis, so the ray is scaled by it unnormalised.
+                sum += (self.forward + self.right * x + self.down * y) * d;
+                n += 1;
+            }
+        }
+        (n > 0).then(|| {
+            let p = self.eye + sum / f64::from(n);
+            [p.x, p.y, p.z]
+        })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use shared::messages::{Frame64, Intrinsics};
+
+    use super::*;
+
+    #[test]
+    fn a_patch_at_known_depth_back_projects_to_where_it_is() {
+        // Looking straight along +x from 1 m up: pixel centre rays hit x = depth.
+        let cam = CameraPose::look_at([0.0, 0.0, 1.0], [1.0, 0.0, 1.0]).unwrap();
+        let mut f = Box::new(Frame64::zeroed());
+        f.intrinsics = Intrinsics { fx: 32.0, fy: 32.0, cx: 32.0, cy: 32.0 };
+        // A 2 x 2 patch around the principal point at depth 2 m.
+        for v in 31..33 {
+            for u in 31..33 {
+                f.instance[v][u] = 7;
+                f.depth[v][u] = 2.0;
+            }
+        }
+        let p = cam.centroid(&f, 7).unwrap();
+        assert!((p[0] - 2.0).abs() < 1e-9 && p[1].abs() < 1e-9 && (p[2] - 1.0).abs() < 1e-9, "{p:?}");
+        // Pixels to the image's right are to the camera's right (-y when looking +x).
+        f.instance[32][40] = 8;
+        f.depth[32][40] = 2.0;
+        let q = cam.centroid(&f, 8).unwrap();
+        assert!(q[1] < -0.4 && (q[2] - 1.0).abs() < 0.05, "{q:?}");
+        assert_eq!(cam.centroid(&f, 9), None, "an object not in view is nowhere");
+        assert!(CameraPose::look_at([0.0; 3], [0.0, 0.0, -1.0]).is_none(), "straight down has no image x");
+        let b = cam.behind(p, 0.5);
+        assert!((b[0] - 2.5).abs() < 1e-9 && (b[2] - 1.0).abs() < 1e-9, "further along the line of sight: {b:?}");
+    }
+}
