@@ -29,6 +29,10 @@ mkdir -p out/refit results/models results/robot-full
 model() { [ -f "$MODELS/$1.xnr" ] && echo "$MODELS/$1.xnr" || echo "results/models/$1.xnr"; }
 $TRAINER refit-k --artifact "$(model robot-full)" --data data/robot64 --out out/refit/robot-full.xnr > /dev/null
 $TRAINER inspect out/refit/robot-full.xnr > results/robot-full/inspect.txt
+for ext in summary.json loss.png violins.png pose.json; do
+  r=$(model robot-full)
+  [ -f "$r.$ext" ] && cp "$r.$ext" "results/robot-full/robot-full.xnr.$ext"
+done
 for a in full no-r no-qobj no-r-no-qobj; do
   m=$(model blocksworld-$a)
   [ -f "$m" ] || { echo "no model for $a ($m): skipped"; continue; }

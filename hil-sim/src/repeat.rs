@@ -158,7 +158,8 @@ pub struct RepeatSummary {
 impl RepeatSummary {
     /// The summary of `trials`.
     pub fn of(trials: &[Trial]) -> RepeatSummary {
-        let rate = |v: &[&Trial], f: &dyn Fn(&Trial) -> f64| v.iter().map(|t| f(t)).sum::<f64>() / v.len().max(1) as f64;
+        let rate =
+            |v: &[&Trial], f: &dyn Fn(&Trial) -> f64| v.iter().map(|t| f(t)).sum::<f64>() / v.len().max(1) as f64;
         let tasks = TASKS
             .iter()
             .map(|(task, _)| {

@@ -190,12 +190,14 @@ fn lifted_objects_are_above_and_off_what_is_below_them() {
                 continue;
             }
             // Resting on something also raises the bottom; a lifted object rests on nothing.
-            let rests = scene.objects.iter().any(|i| {
-                i.id != j.id && labeller.label(j, i).get(ConceptGroup::OffOn) == Some(Relation::On)
-            });
-            let in_tray = scene.objects.iter().any(|i| {
-                i.id != j.id && labeller.label(j, i).get(ConceptGroup::OutIn) == Some(Relation::In)
-            });
+            let rests = scene
+                .objects
+                .iter()
+                .any(|i| i.id != j.id && labeller.label(j, i).get(ConceptGroup::OffOn) == Some(Relation::On));
+            let in_tray = scene
+                .objects
+                .iter()
+                .any(|i| i.id != j.id && labeller.label(j, i).get(ConceptGroup::OutIn) == Some(Relation::In));
             if rests || in_tray {
                 continue;
             }

@@ -11,16 +11,16 @@ use std::sync::atomic::{AtomicU8, AtomicU64, Ordering};
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use shared::Attributes;
+use shared::Relation;
 use shared::messages::{
     CameraFrame, Explanation, FaultCode, Gripper, JointCommand, JointState, MAX_PAIRS, MAX_PLAN_STEPS, Message,
     MessageError, ObjectTable, PairExplanation, PlanStep, RuntimeMode, RuntimeStatus, Stamp, TaskOutcome, TaskRequest,
 };
-use shared::Relation;
 
 use crate::attempt::{Action, Attempts, Budget};
 use crate::control::{ControlStatus, Controller};
-use crate::locate::CameraPose;
 use crate::explain::CapacityError;
+use crate::locate::CameraPose;
 use crate::model::Model;
 use crate::perception::{CycleError, Perception};
 

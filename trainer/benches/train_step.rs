@@ -8,8 +8,11 @@
 //! - `paper`: the paper profile's step (32 pairs = 64 images at 128 x 128, full decoder).
 //!
 //! `cargo bench -p trainer --bench train_step [-- --quick]` (quick: 2 steps each and
-//! no paper profile). Prints the median beside PyTorch's 1.2-1.6 s (2 threads, same
-//! machine class, from the trainer issue).
+//! no paper profile). Prints the medians and, when python3 has torch, the ratio to the
+//! same network's PyTorch step measured in the same run by
+//! `../shared/anchors/train_step.py` (`XNR_ANCHORS` to point elsewhere); otherwise it
+//! says why it skipped. `cpu-old` is the cpu profile's step before the models issue
+//! (32-wide decoder at 32 x 32), `cpu-64x16` the one it chose (16 wide at 64 x 64).
 
 use std::time::Instant;
 
@@ -76,9 +79,33 @@ fn main() {
     let steps = if quick { 2 } else { 5 };
     let mut cases = vec![
         Case { name: "reference", side: 64, decoder_side: 64, decoder_width: 64, images: 64, pairs: 32, steps },
-        Case { name: "cpu-old", side: 64, decoder_side: 32, decoder_width: 32, images: 32, pairs: 96, steps: steps * 2 },
-        Case { name: "cpu-64x16", side: 64, decoder_side: 64, decoder_width: 16, images: 32, pairs: 96, steps: steps * 2 },
-        Case { name: "cpu-64x24", side: 64, decoder_side: 64, decoder_width: 24, images: 32, pairs: 96, steps: steps * 2 },
+        Case {
+            name: "cpu-old",
+            side: 64,
+            decoder_side: 32,
+            decoder_width: 32,
+            images: 32,
+            pairs: 96,
+            steps: steps * 2,
+        },
+        Case {
+            name: "cpu-64x16",
+            side: 64,
+            decoder_side: 64,
+            decoder_width: 16,
+            images: 32,
+            pairs: 96,
+            steps: steps * 2,
+        },
+        Case {
+            name: "cpu-64x24",
+            side: 64,
+            decoder_side: 64,
+            decoder_width: 24,
+            images: 32,
+            pairs: 96,
+            steps: steps * 2,
+        },
     ];
     if !quick {
         cases.push(Case {
@@ -91,10 +118,7 @@ fn main() {
             steps: 2,
         });
     }
-    println!(
-        "{:<10} {:>7} {:>7} {:>6} {:>10} {:>10}   PyTorch (reference config)",
-        "case", "images", "pairs", "steps", "median ms", "min ms"
-    );
+    println!("{:<10} {:>7} {:>7} {:>6} {:>10} {:>10}", "case", "images", "pairs", "steps", "median ms", "min ms");
     let mut reference = f64::NAN;
     for c in &cases {
         let mut t = run(c);
@@ -103,18 +127,44 @@ fn main() {
         if c.name == "reference" {
             reference = median;
         }
-        println!(
-            "{:<10} {:>7} {:>7} {:>6} {:>10.0} {:>10.0}   {}",
-            c.name,
-            c.images,
-            c.pairs,
-            t.len(),
-            median,
-            t[0],
-            if c.name == "reference" { "1200-1600 ms" } else { "" }
-        );
+        println!("{:<10} {:>7} {:>7} {:>6} {:>10.0} {:>10.0}", c.name, c.images, c.pairs, t.len(), median, t[0]);
     }
     if reference.is_finite() {
-        println!("reference / PyTorch: {:.1}x to {:.1}x slower", reference / 1600.0, reference / 1200.0);
+        match pytorch_reference() {
+            Ok(torch_ms) => println!(
+                "PyTorch, same run (../shared/anchors/train_step.py 64 2 steps 32 5): median {torch_ms:.0} ms; burn flex / PyTorch: {:.2}x",
+                reference / torch_ms
+            ),
+            Err(why) => println!("PyTorch, same run: skipped ({why}); the trainer issue measured 1200-1600 ms"),
+        }
     }
+}
+
+/// The median step of the PyTorch anchor on the reference configuration (64 x 64,
+/// 2 threads, 32 pairs, 5 channels), run now so the ratio is of one run.
+fn pytorch_reference() -> Result<f64, String> {
+    let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let anchors =
+        std::env::var_os("XNR_ANCHORS").map(std::path::PathBuf::from).unwrap_or_else(|| root.join("shared/anchors"));
+    let script = anchors.join("train_step.py");
+    if !script.is_file() {
+        return Err(format!("{} not found (set XNR_ANCHORS)", script.display()));
+    }
+    let probe = std::process::Command::new("python3").args(["-c", "import torch"]).output();
+    match probe {
+        Ok(o) if o.status.success() => {}
+        Ok(_) => return Err("python3 has no torch module".into()),
+        Err(e) => return Err(format!("python3: {e}")),
+    }
+    let out = std::process::Command::new("python3")
+        .current_dir(&anchors)
+        .args(["train_step.py", "64", "2", "10", "32", "5"])
+        .output()
+        .map_err(|e| format!("python3 train_step.py: {e}"))?;
+    let text = String::from_utf8_lossy(&out.stdout);
+    text.lines()
+        .find(|l| l.starts_with("RESULT"))
+        .and_then(|l| l.split_whitespace().find_map(|w| w.strip_prefix("median_ms=")))
+        .and_then(|v| v.parse::<f64>().ok())
+        .ok_or_else(|| format!("no RESULT line from train_step.py: {}", String::from_utf8_lossy(&out.stderr)))
 }

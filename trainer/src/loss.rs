@@ -51,11 +51,7 @@ impl Weights {
             Ablation::NoQObj => (true, false),
             Ablation::NoRNoQObj => (false, false),
         };
-        Weights {
-            alpha: if r { self.alpha } else { 0.0 },
-            gamma_obj: if q { self.gamma_obj } else { 0.0 },
-            ..self
-        }
+        Weights { alpha: if r { self.alpha } else { 0.0 }, gamma_obj: if q { self.gamma_obj } else { 0.0 }, ..self }
     }
 }
 

@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Repeat success on scenes of seeds nobody tuned on (the models issue's protocol):
+# `hil-sim run --in-process MODEL --trials 20 --seed S` per seed, lockstep over
+# iceoryx2; each run's per-trial lines and rates go to results/repeat/seed-S.txt, and a
+# table of all of them to results/repeat/README.md.
+# Usage: scripts/repeat-seeds.sh [MODEL] [SEEDS...] (default the shipped robot model;
+# seeds 101 102 103).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+MODEL=${1:-results/models/robot-full.xnr}
+shift || true
+SEEDS=${*:-101 102 103}
+cargo build --release -p hil-sim
+mkdir -p results/repeat
+{
+  echo "# Repeat success on unseen seeds"
+  echo
+  echo "\`scripts/repeat-seeds.sh $MODEL $SEEDS\`: 20 lockstep trials per task per seed, the runtime's"
+  echo "cycles in process over iceoryx2, retries within the default budget (3 attempts)."
+  echo "First try: the relation held after the first release; after retries: at the end;"
+  echo "self-judgement: the runtime's verdicts after releases against the labeller's."
+  echo
+  echo "| seed | task | first try | after retries | attempts a trial |"
+  echo "|---|---|---|---|---|"
+} > results/repeat/README.md
+for s in $SEEDS; do
+  f=results/repeat/seed-$s.txt
+  target/release/hil-sim run --in-process "$MODEL" --trials 20 --seed "$s" --prefix "xnr-seeds-$$-$s" > "$f"
+  grep -E "^(on|facing|in): success" "$f" | sed -E "s/^([a-z]+): success ([0-9.]+) after retries, ([0-9.]+) first try, ([0-9.]+) attempts a trial/| $s | \1 | \3 | \2 | \4 |/" >> results/repeat/README.md
+  grep -E "^self-judgement" "$f" | sed "s/^/seed $s: /" >> results/repeat/agreement.txt.tmp
+done
+echo >> results/repeat/README.md
+sed 's/$/  /' results/repeat/agreement.txt.tmp >> results/repeat/README.md
+rm -f results/repeat/agreement.txt.tmp
+cat results/repeat/README.md
