@@ -28,8 +28,13 @@ for s in 101 102 103; do sets data/demos64-seed$s $s 1; done
 mkdir -p out/refit results/models results/robot-full
 model() { [ -f "$MODELS/$1.xnr" ] && echo "$MODELS/$1.xnr" || echo "results/models/$1.xnr"; }
 $TRAINER refit-k --artifact "$(model robot-full)" --data data/robot64 --out out/refit/robot-full.xnr > /dev/null
+# The regressor's goal query sets c to K's label mean: refitting K moves those means,
+# so the regressor is trained again on the refitted model.
+[ -f data/robot64-pose90/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --robot-train 90 --out data/robot64-pose90
+$TRAINER train-pose --artifact out/refit/robot-full.xnr --demos data/robot64-pose90 --seed 1 > /dev/null
 $TRAINER inspect out/refit/robot-full.xnr > results/robot-full/inspect.txt
-for ext in summary.json loss.png violins.png pose.json; do
+cp out/refit/robot-full.xnr.pose.json results/robot-full/robot-full.xnr.pose.json
+for ext in summary.json loss.png violins.png; do
   r=$(model robot-full)
   [ -f "$r.$ext" ] && cp "$r.$ext" "results/robot-full/robot-full.xnr.$ext"
 done

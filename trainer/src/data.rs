@@ -77,8 +77,12 @@ pub struct PairEntry {
     pub referent: u8,
     /// Label index (0 or 1) per model group, [`UNKNOWN`] if not known.
     pub labels: [i8; MAX_GROUPS],
-    /// Per model group: whether it applies to the pair's shapes
-    /// (`ConceptGroup::applies`); K is fitted only where it does.
+    /// Per model group: whether K takes the pair into its fit: the group applies to the
+    /// pair's shapes (`ConceptGroup::applies`) and the frame was labelled. An
+    /// unlabelled frame (a robot demo's middle) says nothing about whether a relation
+    /// is decided, so it must not feed K's unknown component: on the robot model it
+    /// made that component half of K's weight and 12 units wide, and a cup turned to
+    /// face the other read as unknown.
     pub applies: [bool; MAX_GROUPS],
 }
 
@@ -281,7 +285,7 @@ fn entry_of(frame: &Frame, record: usize, scene: usize, groups: &[ConceptGroup])
             let (ts, rs) = (visible[target].shape, visible[referent].shape);
             let mut applies = [false; MAX_GROUPS];
             for (a, g) in applies.iter_mut().zip(groups) {
-                *a = g.applies(ts, rs);
+                *a = frame.labelled && g.applies(ts, rs);
             }
             let mut labels = [UNKNOWN; MAX_GROUPS];
             if frame.labelled {

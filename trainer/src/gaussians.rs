@@ -1,6 +1,6 @@
 //! Fitting K: per concept group, one weighted 1-D normal per label on `c` of the
 //! labelled pairs, and one "unknown" component fitted on the pairs the group applies to
-//! whose label is unknown (the unlabelled frames and the labeller's undecided bands),
+//! whose label is unknown (the labeller's undecided bands in labelled frames),
 //! kept between the two label means and no wider than half the gap, so it never claims
 //! a label's confident tail. Pairs the group does not apply to
 //! ([`crate::data::NOT_APPLICABLE`]) take no part. The weights are the priors: each
