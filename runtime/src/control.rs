@@ -59,6 +59,10 @@ impl ControlConfig {
     }
 }
 
+/// Speed (rad/s) and acceleration (rad/s^2) under which a goal-less arm counts as at
+/// rest and its set point is held unchanged.
+const HOLD_EPSILON: f64 = 1e-9;
+
 /// What the cycle is doing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ControlStatus {
@@ -229,6 +233,30 @@ impl Controller {
             self.input.target_velocity[d] = 0.0;
             self.input.target_acceleration[d] = 0.0;
         }
+        let at_rest = (0..DOF).all(|d| {
+            self.input.current_velocity[d].abs() < HOLD_EPSILON
+                && self.input.current_acceleration[d].abs() < HOLD_EPSILON
+        });
+        if self.goal.is_none() && at_rest {
+            // Holding at rest: the same set point every cycle, bit for bit (Ruckig's
+            // update from rest could still move the last bit of a position).
+            for d in 0..DOF {
+                self.input.current_velocity[d] = 0.0;
+                self.input.current_acceleration[d] = 0.0;
+            }
+        } else {
+            self.ruckig_step();
+        }
+        Command {
+            position: std::array::from_fn(|d| self.input.current_position[d]),
+            velocity: std::array::from_fn(|d| self.input.current_velocity[d]),
+            acceleration: std::array::from_fn(|d| self.input.current_acceleration[d]),
+            status: self.status,
+        }
+    }
+
+    /// One Ruckig update toward the target; a refusal holds at the last command.
+    fn ruckig_step(&mut self) {
         match self.otg.update(&self.input, &mut self.output) {
             Ok(RuckigResult::Working | RuckigResult::Finished) => self.output.pass_to_input(&mut self.input),
             _ => {
@@ -236,12 +264,6 @@ impl Controller {
                 // Ruckig on the next cycle (an abrupt zero would break the jerk limit).
                 self.hold_here(ControlStatus::TrajectoryFailed);
             }
-        }
-        Command {
-            position: std::array::from_fn(|d| self.input.current_position[d]),
-            velocity: std::array::from_fn(|d| self.input.current_velocity[d]),
-            acceleration: std::array::from_fn(|d| self.input.current_acceleration[d]),
-            status: self.status,
         }
     }
 }
