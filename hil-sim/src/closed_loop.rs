@@ -137,21 +137,6 @@ pub fn repeat_over_ipc(
     relation: Relation,
     max_seconds: f64,
 ) -> Result<Trial, HilError> {
-    repeat_with_nudge(hil, setup, task, stream, relation, max_seconds, None)
-}
-
-/// [`repeat_over_ipc`] with an optional nudge, for tests: after the first release the
-/// target is moved this far (m, in x and y) and drops onto what is below, as a bump
-/// would move it, so the first attempt misses.
-pub fn repeat_with_nudge(
-    hil: &mut Hil,
-    setup: &TrialSetup,
-    task: &str,
-    stream: u64,
-    relation: Relation,
-    max_seconds: f64,
-    nudge: Option<[f32; 2]>,
-) -> Result<Trial, HilError> {
     hil.reset_world(setup.scene.clone(), setup.q0)?;
     hil.held = Some(setup.target);
     // A few frames of the new world first, so the runtime has it in view.
@@ -173,11 +158,6 @@ pub fn repeat_with_nudge(
         }
         if hil.releases != releases {
             releases = hil.releases;
-            if let (Some([dx, dy]), true) = (nudge, out.truth_after_release.is_empty()) {
-                hil.scene.objects[setup.target].centre[0] += dx;
-                hil.scene.objects[setup.target].centre[1] += dy;
-                crate::repeat::settle(&mut hil.scene, setup.target);
-            }
             out.truth_after_release.push(truth(hil, setup, relation)?.0);
         }
         let outcome = hil.status.and_then(|s| s.task_outcome());

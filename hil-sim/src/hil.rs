@@ -162,6 +162,9 @@ pub struct Hil {
     pub frames_stopped: bool,
     /// Corrupts the next frame.
     pub next_fault: Option<FrameFault>,
+    /// Moves what the next release drops this far (m, in x and y) before it comes to
+    /// rest, as a bump would: a placing that misses on purpose.
+    pub nudge_next_release: Option<[f32; 2]>,
     /// How long to wait for each command (wall clock).
     pub reply_timeout: Duration,
     /// The last command received.
@@ -209,6 +212,7 @@ impl Hil {
             frames_sent: 0,
             frames_stopped: false,
             next_fault: None,
+            nudge_next_release: None,
             reply_timeout: Duration::from_secs(5),
             last_command: None,
             status: None,
@@ -358,9 +362,14 @@ impl Hil {
         Ok(cmd)
     }
 
-    /// The gripper opens: what it held drops onto what is below it.
+    /// The gripper opens: what it held drops onto what is below it (moved first by
+    /// [`Hil::nudge_next_release`], if set).
     pub fn release(&mut self) {
         if let Some(k) = self.held.take() {
+            if let Some([dx, dy]) = self.nudge_next_release.take() {
+                self.scene.objects[k].centre[0] += dx;
+                self.scene.objects[k].centre[1] += dy;
+            }
             settle(&mut self.scene, k);
             self.releases += 1;
         }

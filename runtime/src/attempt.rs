@@ -25,7 +25,8 @@ pub struct Budget {
 }
 
 impl Budget {
-    /// Three attempts; 1 s to settle and 0.3 s to grasp at 10 frames/s.
+    /// Three attempts; 10 frames to settle and 3 to grasp (0.33 s and 0.1 s at the
+    /// closed loop's 30 frames/s).
     pub const DEFAULT: Budget = Budget { max_attempts: 3, settle_frames: 10, grasp_frames: 3 };
 }
 
@@ -46,6 +47,12 @@ pub enum Phase {
     },
     /// Gripper closed on the target; frames seen since.
     Grasping(u16),
+    /// Waiting for the caller to report the goal it was asked for ([`Attempts::moving`]):
+    /// a regrasp goal or a placing one.
+    Sending {
+        /// Whether it is the regrasp goal.
+        regrasp: bool,
+    },
 }
 
 /// What the caller must do after a frame.
@@ -75,8 +82,6 @@ pub struct Task {
     pub referent: u8,
     /// The relation requested.
     pub relation: Relation,
-    /// Attempts started (1 on the first placing).
-    pub attempts: u8,
     /// What it waits for.
     pub phase: Phase,
 }
@@ -99,7 +104,7 @@ impl Attempts {
     /// A new request, whose first goal went out as sequence `goal` (a running one is
     /// replaced: the newest request is what the user wants).
     pub fn start(&mut self, target: u8, referent: u8, relation: Relation, goal: u64) {
-        self.task = Some(Task { target, referent, relation, attempts: 1, phase: Phase::Placing { goal } });
+        self.task = Some(Task { target, referent, relation, phase: Phase::Placing { goal } });
         self.outcome = TaskOutcome::Running;
         self.attempts = 1;
     }
@@ -121,11 +126,10 @@ impl Attempts {
 
     /// The goal asked for by [`Action::Regrasp`] or [`Action::Place`] went out as `goal`.
     pub fn moving(&mut self, goal: u64) {
-        if let Some(t) = &mut self.task {
-            t.phase = match t.phase {
-                Phase::Settling(..) => Phase::Regrasping { goal },
-                _ => Phase::Placing { goal },
-            };
+        if let Some(t) = &mut self.task
+            && let Phase::Sending { regrasp } = t.phase
+        {
+            t.phase = if regrasp { Phase::Regrasping { goal } } else { Phase::Placing { goal } };
         }
     }
 
@@ -158,13 +162,11 @@ impl Attempts {
                 let yes = yes + u16::from(holds);
                 if 2 * yes > b.settle_frames {
                     self.end(TaskOutcome::Holds)
-                } else if t.attempts >= b.max_attempts {
+                } else if self.attempts >= b.max_attempts {
                     self.end(TaskOutcome::Failed)
                 } else {
-                    t.attempts += 1;
-                    self.attempts = t.attempts;
-                    // The phase moves on when the caller reports the regrasp goal.
-                    t.phase = Phase::Settling(b.settle_frames, 0);
+                    self.attempts += 1;
+                    t.phase = Phase::Sending { regrasp: true };
                     Action::Regrasp
                 }
             }
@@ -173,15 +175,14 @@ impl Attempts {
                 Action::Wait
             }
             Phase::Grasping(n) if n + 1 >= b.grasp_frames => {
-                // Stays here until the caller reports the new placing goal.
-                t.phase = Phase::Grasping(b.grasp_frames);
+                t.phase = Phase::Sending { regrasp: false };
                 Action::Place
             }
             Phase::Grasping(n) => {
                 t.phase = Phase::Grasping(n + 1);
                 Action::Wait
             }
-            Phase::Placing { .. } | Phase::Regrasping { .. } => Action::Wait,
+            Phase::Placing { .. } | Phase::Regrasping { .. } | Phase::Sending { .. } => Action::Wait,
         }
     }
 }
@@ -221,6 +222,7 @@ mod tests {
         assert_eq!(until(&mut a, 1, 0, false).0, Action::Release);
         assert_eq!(until(&mut a, 1, 0, false), (Action::Regrasp, B.settle_frames as usize));
         assert_eq!(a.attempts(), 2);
+        assert_eq!(a.on_frame(1, 0, false), Action::Wait, "no second verdict while the goal is not sent");
         a.moving(2);
         assert_eq!(a.task().unwrap().phase, Phase::Regrasping { goal: 2 });
         assert_eq!(until(&mut a, 2, 0, false), (Action::Grasp, 1));

@@ -163,6 +163,11 @@ pub fn pose_of(p: &[f32; 6]) -> Isometry3<f64> {
     )
 }
 
+/// [`pose_of`] for a regressed pose, `None` when any of it is not finite.
+fn finite_pose(p: &[f32; 6]) -> Option<Isometry3<f64>> {
+    p.iter().all(|v| v.is_finite()).then(|| pose_of(p))
+}
+
 /// Frames to explanations, task requests to goals and their attempts.
 pub struct PerceptionSide<const SIDE: usize, const G: usize> {
     attempts: Attempts,
@@ -271,28 +276,36 @@ impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
             Action::Wait | Action::Done(_) => {}
             Action::Release => link.set_gripper(Gripper::Open),
             Action::Grasp => link.set_gripper(Gripper::Closed),
-            Action::Regrasp => match self.target_at.map(|p| self.camera.behind(p, SURFACE_TO_CENTRE)) {
-                Some(p) if p.iter().all(|v| v.is_finite()) => {
-                    // Where it lies from the depth the camera measured; how it is turned
-                    // from how it was let go (a drop or a bump moves it, seldom turns it).
-                    let at = Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), self.placed_at.rotation);
-                    self.attempts.moving(link.set_goal(at));
+            Action::Regrasp => {
+                // Where it lies from the depth the camera measured; how it is turned from
+                // how it was let go (a drop or a bump moves it, seldom turns it).
+                let at = self.target_at.map(|p| self.camera.behind(p, SURFACE_TO_CENTRE)).and_then(|p| {
+                    p.iter()
+                        .all(|v| v.is_finite())
+                        .then(|| Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), self.placed_at.rotation))
+                });
+                self.send(link, at);
+            }
+            Action::Place => {
+                let goal =
+                    self.perception.goal_pose(t.target, t.referent, t.relation).ok().and_then(|p| finite_pose(&p));
+                if let Some(g) = goal {
+                    self.placed_at = g;
                 }
-                _ => {
-                    self.attempts.end(TaskOutcome::Failed);
-                }
-            },
-            Action::Place => match self.perception.goal_pose(t.target, t.referent, t.relation) {
-                Ok(p) if p.iter().all(|v| v.is_finite()) => {
-                    self.placed_at = pose_of(&p);
-                    self.attempts.moving(link.set_goal(self.placed_at));
-                }
-                _ => {
-                    self.attempts.end(TaskOutcome::Failed);
-                }
-            },
+                self.send(link, goal);
+            }
         }
         self.publish_task(link);
+    }
+
+    /// Sends the goal the task asked for, or ends it as failed when there is none.
+    fn send(&mut self, link: &Link, goal: Option<Isometry3<f64>>) {
+        match goal {
+            Some(g) => self.attempts.moving(link.set_goal(g)),
+            None => {
+                self.attempts.end(TaskOutcome::Failed);
+            }
+        }
     }
 
     fn publish_task(&self, link: &Link) {
@@ -320,9 +333,8 @@ impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
 
     /// A task request: the instruction's objects resolved against the last frame's
     /// table, the goal pose regressed for its relation (c of the pair, the relation's
-    /// dimension set to K's mean), and handed to the control side.
-    /// A task starts with the target in the closed gripper (the paper's robot holds
-    /// what it moves).
+    /// dimension set to K's mean), and handed to the control side. A task starts with
+    /// the target in the closed gripper (the paper's robot holds what it moves).
     pub fn on_task(&mut self, link: &Link, request: &TaskRequest) -> Result<Isometry3<f64>, TaskError> {
         match self.task(request) {
             Ok((goal, target, referent, relation)) => {
@@ -352,10 +364,7 @@ impl<const SIDE: usize, const G: usize> PerceptionSide<SIDE, G> {
         let relation =
             instruction.relations.iter().find(|r| groups.contains(&r.group())).ok_or(TaskError::NoRelation)?;
         let p = self.perception.goal_pose(target, referent, relation).map_err(|_| TaskError::NoGoal)?;
-        if p.iter().any(|v| !v.is_finite()) {
-            return Err(TaskError::NoGoal);
-        }
-        Ok((pose_of(&p), target, referent, relation))
+        Ok((finite_pose(&p).ok_or(TaskError::NoGoal)?, target, referent, relation))
     }
 }
 

@@ -6,9 +6,7 @@
 
 use std::path::Path;
 
-use hil_sim::closed_loop::{
-    RuntimeThread, TrialSetup, lockstep_config, mode, repeat_over_ipc, repeat_with_nudge, trial_setup,
-};
+use hil_sim::closed_loop::{RuntimeThread, TrialSetup, lockstep_config, mode, repeat_over_ipc, trial_setup};
 use hil_sim::hil::{FrameFault, Hil};
 use hil_sim::repeat::{GROUPS, SIDE, load_model};
 use runtime::config::Config;
@@ -93,8 +91,9 @@ fn a_missed_placing_is_seen_regrasped_and_placed_again() {
     let config = lockstep_config(&prefix("retry"));
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
     let (mut hil, s) = setup(&config, "on", 5001);
-    // After the first release the cube is knocked 6 cm sideways off the cup onto the table.
-    let trial = repeat_with_nudge(&mut hil, &s, "on", 5001, Relation::On, 40.0, Some([0.0, 0.06])).unwrap();
+    // The first release drops the cube 6 cm sideways of the cup, onto the table.
+    hil.nudge_next_release = Some([0.0, 0.06]);
+    let trial = repeat_over_ipc(&mut hil, &s, "on", 5001, Relation::On, 40.0).unwrap();
     assert_eq!(trial.truth_after_release.first(), Some(&false), "the nudge made the first attempt miss: {trial:?}");
     assert!(!trial.first_try);
     assert!(trial.attempts >= 2, "the runtime saw the miss and tried again: {trial:?}");
@@ -109,7 +108,8 @@ fn one_attempt_reports_a_miss_without_retrying() {
     config.repeat.max_attempts = 1;
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
     let (mut hil, s) = setup(&config, "on", 5001);
-    let trial = repeat_with_nudge(&mut hil, &s, "on", 5001, Relation::On, 20.0, Some([0.0, 0.06])).unwrap();
+    hil.nudge_next_release = Some([0.0, 0.06]);
+    let trial = repeat_over_ipc(&mut hil, &s, "on", 5001, Relation::On, 20.0).unwrap();
     assert_eq!((trial.attempts, trial.outcome.as_str(), trial.self_judged), (1, "failed", Some(false)), "{trial:?}");
     assert!(!trial.success && hil.grasps == 0, "{trial:?}");
 }

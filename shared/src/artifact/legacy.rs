@@ -36,10 +36,12 @@ impl<'a> MetadataV3<'a> {
     }
 }
 
-/// Format 3's payload: [`Artifact`] with [`MetadataV3`].
+/// Format 2's and 3's payload: [`Artifact`]'s fields with [`MetadataV3`], K as `K`
+/// and the quality as `Q` (format 3: today's; format 2: [`GroupGaussiansV2`],
+/// [`QualityV2`]).
 #[derive(Deserialize)]
 #[cfg_attr(test, derive(serde::Serialize))]
-struct ArtifactV3<'a> {
+struct OldArtifact<'a, K, Q> {
     shape: ShapeSpec,
     vocabulary: Vocabulary,
     #[serde(borrow)]
@@ -52,13 +54,56 @@ struct ArtifactV3<'a> {
     group_heads: Vec<Dense<'a>, MAX_GROUPS>,
     #[serde(borrow)]
     object_heads: Vec<Dense<'a>, MAX_OBJECT_HEADS>,
-    // Read to get past it; dropped (see `upgrade_v3`).
+    // Read to get past it; dropped (see `upgraded`).
     #[serde(borrow)]
     #[allow(dead_code)]
     pose: Option<PoseRegressor<'a>>,
-    gaussians: Vec<GroupGaussians, MAX_GROUPS>,
+    gaussians: Vec<K, MAX_GROUPS>,
     movement: MovementCovariances,
-    quality: Quality,
+    quality: Q,
+}
+
+type ArtifactV3<'a> = OldArtifact<'a, GroupGaussians, Quality>;
+type ArtifactV2<'a> = OldArtifact<'a, GroupGaussiansV2, QualityV2>;
+
+impl<'a, K, Q> OldArtifact<'a, K, Q> {
+    /// Reads format `version`'s payload, all of it.
+    fn read(bytes: &'a [u8], version: u16) -> Result<Self, ArtifactError>
+    where
+        Self: Deserialize<'a>,
+    {
+        let body = super::payload(bytes, version)?;
+        let (old, rest) = postcard::take_from_bytes::<Self>(body).map_err(ArtifactError::Malformed)?;
+        if !rest.is_empty() {
+            return Err(ArtifactError::Malformed(postcard::Error::DeserializeBadEncoding));
+        }
+        Ok(old)
+    }
+
+    /// The current artifact with K and quality in today's form, loss weights unrecorded
+    /// and the pose regressor dropped (it read concat(z_tar, c); format 4's reads z_ref
+    /// too), validated and owned.
+    fn upgraded(
+        self,
+        gaussians: impl FnOnce(&[K]) -> Vec<GroupGaussians, MAX_GROUPS>,
+        quality: impl FnOnce(Q) -> Quality,
+    ) -> Result<OwnedArtifact, ArtifactError> {
+        let view = Artifact {
+            shape: self.shape,
+            vocabulary: self.vocabulary,
+            meta: self.meta.upgraded(),
+            encoder: self.encoder,
+            operators: self.operators,
+            group_heads: self.group_heads,
+            object_heads: self.object_heads,
+            pose: None,
+            gaussians: gaussians(&self.gaussians),
+            movement: self.movement,
+            quality: quality(self.quality),
+        };
+        view.validate()?;
+        Ok(OwnedArtifact::from_view(&view))
+    }
 }
 
 /// Decodes an artifact of the current format, or upgrades one of format 2 or 3.
@@ -71,107 +116,54 @@ pub fn upgrade(bytes: &[u8]) -> Result<OwnedArtifact, ArtifactError> {
 }
 
 /// Decodes a format-3 artifact into an owned current one: loss weights unrecorded, and
-/// the pose regressor dropped (it read concat(z_tar, c); format 4's reads z_ref too),
-/// so run `train-pose` again on an upgraded robot model.
+/// the pose regressor dropped, so run `train-pose` again on an upgraded robot model.
 pub fn upgrade_v3(bytes: &[u8]) -> Result<OwnedArtifact, ArtifactError> {
-    let body = super::payload(bytes, 3)?;
-    let (old, rest) = postcard::take_from_bytes::<ArtifactV3<'_>>(body).map_err(ArtifactError::Malformed)?;
-    if !rest.is_empty() {
-        return Err(ArtifactError::Malformed(postcard::Error::DeserializeBadEncoding));
-    }
-    let view = Artifact {
-        shape: old.shape,
-        vocabulary: old.vocabulary,
-        meta: old.meta.upgraded(),
-        encoder: old.encoder,
-        operators: old.operators,
-        group_heads: old.group_heads,
-        object_heads: old.object_heads,
-        pose: None,
-        gaussians: old.gaussians,
-        movement: old.movement,
-        quality: old.quality,
-    };
-    view.validate()?;
-    Ok(OwnedArtifact::from_view(&view))
+    ArtifactV3::read(bytes, 3)?.upgraded(|k| k.iter().cloned().collect(), |q| q)
 }
 
 /// A format-2 normal (no weight).
 #[derive(Deserialize)]
+#[cfg_attr(test, derive(serde::Serialize))]
 struct NormalV2 {
     mean: f32,
     std: f32,
 }
 
 #[derive(Deserialize)]
+#[cfg_attr(test, derive(serde::Serialize))]
 struct GroupGaussiansV2 {
     labels: [NormalV2; 2],
     unknown: Vec<NormalV2, MAX_UNKNOWN>,
 }
 
 #[derive(Deserialize)]
+#[cfg_attr(test, derive(serde::Serialize))]
 struct QualityV2 {
     group_accuracy: Vec<f32, MAX_GROUPS>,
     object_accuracy: Vec<f32, MAX_OBJECT_HEADS>,
     pairs: u32,
 }
 
-/// Format 2's payload: the same fields as [`Artifact`] but for K.
-#[derive(Deserialize)]
-struct ArtifactV2<'a> {
-    shape: ShapeSpec,
-    vocabulary: Vocabulary,
-    #[serde(borrow)]
-    meta: MetadataV3<'a>,
-    #[serde(borrow)]
-    encoder: Encoder<'a>,
-    #[serde(borrow)]
-    operators: Vec<Operator<'a>, MAX_GROUPS>,
-    #[serde(borrow)]
-    group_heads: Vec<Dense<'a>, MAX_GROUPS>,
-    #[serde(borrow)]
-    object_heads: Vec<Dense<'a>, MAX_OBJECT_HEADS>,
-    #[serde(borrow)]
-    pose: Option<PoseRegressor<'a>>,
-    gaussians: Vec<GroupGaussiansV2, MAX_GROUPS>,
-    movement: MovementCovariances,
-    quality: QualityV2,
-}
-
 /// Decodes a format-2 artifact into an owned current one. K keeps its label normals
 /// (equal weights) and its first unknown component (the one between the labels, weight
-/// 0.1); the components beyond the labels are dropped. Refit K afterwards.
+/// 0.1); the components beyond the labels are dropped. Refit K afterwards. As for
+/// format 3, the loss weights are unrecorded and the pose regressor is dropped.
 pub fn upgrade_v2(bytes: &[u8]) -> Result<OwnedArtifact, ArtifactError> {
-    let body = super::payload(bytes, 2)?;
-    let (old, _) = postcard::take_from_bytes::<ArtifactV2<'_>>(body).map_err(ArtifactError::Malformed)?;
-    let gaussians = old
-        .gaussians
-        .iter()
-        .map(|k| GroupGaussians {
-            labels: [0, 1].map(|i| Normal { mean: k.labels[i].mean, std: k.labels[i].std, weight: 0.45 }),
-            unknown: k.unknown.iter().take(1).map(|n| Normal { mean: n.mean, std: n.std, weight: 0.1 }).collect(),
-        })
-        .collect();
-    let view = Artifact {
-        shape: old.shape,
-        vocabulary: old.vocabulary,
-        meta: old.meta.upgraded(),
-        encoder: old.encoder,
-        operators: old.operators,
-        group_heads: old.group_heads,
-        object_heads: old.object_heads,
-        pose: old.pose,
-        gaussians,
-        movement: old.movement,
-        quality: Quality {
-            group_accuracy: old.quality.group_accuracy,
-            group_unknown: Vec::new(),
-            object_accuracy: old.quality.object_accuracy,
-            pairs: old.quality.pairs,
-        },
+    let k2 = |ks: &[GroupGaussiansV2]| {
+        ks.iter()
+            .map(|k| GroupGaussians {
+                labels: [0, 1].map(|i| Normal { mean: k.labels[i].mean, std: k.labels[i].std, weight: 0.45 }),
+                unknown: k.unknown.iter().take(1).map(|n| Normal { mean: n.mean, std: n.std, weight: 0.1 }).collect(),
+            })
+            .collect()
     };
-    view.validate()?;
-    Ok(OwnedArtifact::from_view(&view))
+    let q2 = |q: QualityV2| Quality {
+        group_accuracy: q.group_accuracy,
+        group_unknown: Vec::new(),
+        object_accuracy: q.object_accuracy,
+        pairs: q.pairs,
+    };
+    ArtifactV2::read(bytes, 2)?.upgraded(k2, q2)
 }
 
 #[cfg(test)]
