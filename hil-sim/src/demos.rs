@@ -486,9 +486,15 @@ fn scripts(kind: SetKind, seed: u64, robot_train: usize) -> Vec<Script> {
             }
         }
         SetKind::Robot => {
-            for (ti, t) in ["on", "facing", "in"].into_iter().enumerate() {
-                for k in 0..robot_train.clamp(ROBOT_TRAIN, ROBOT_TRAIN_MAX) + 10 {
-                    out.push(robot(t, k, 3000 + 100 * ti as u64 + k as u64, seed));
+            // The paper's 30 per task first, the extra training demos after all of
+            // them: a demo's place in the set keys its tremor and camera noise, so the
+            // first 90 are the same whatever `robot_train` is.
+            let extra = robot_train.clamp(ROBOT_TRAIN, ROBOT_TRAIN_MAX) - ROBOT_TRAIN;
+            for ks in [0..ROBOT_TRAIN + 10, ROBOT_TRAIN + 10..ROBOT_TRAIN + 10 + extra] {
+                for (ti, t) in ["on", "facing", "in"].into_iter().enumerate() {
+                    for k in ks.clone() {
+                        out.push(robot(t, k, 3000 + 100 * ti as u64 + k as u64, seed));
+                    }
                 }
             }
         }

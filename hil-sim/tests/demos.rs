@@ -205,3 +205,53 @@ fn demo_sets_are_deterministic() {
         std::fs::remove_dir_all(d).ok();
     }
 }
+
+#[test]
+fn more_robot_training_demos_leave_the_test_demos_as_they_were() {
+    let write = |n: usize, name: &str| {
+        let dir = std::env::temp_dir().join(format!("xnr-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        let config = LabelConfig::default();
+        hil_sim::demos::write_set_with(&dir, SetKind::Robot, 4, 32, &config, SensorNoise::CLEAN, n, false).unwrap();
+        let set = DemoSet::open(&dir).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        set
+    };
+    let (paper, more) = (write(20, "robot-20"), write(23, "robot-23"));
+    let split = |s: &DemoSet, which: &str| s.index.demos.iter().filter(|d| d.split == which).count();
+    assert_eq!((split(&paper, "train"), split(&paper, "test")), (60, 30));
+    assert_eq!((split(&more, "train"), split(&more, "test")), (69, 30));
+    // The same test demos, frame for frame.
+    // Per test demo: its name and, per frame, colour, depth and gripper pose.
+    type Seen = (Vec<[u8; 3]>, Vec<f32>, [f32; 6]);
+    let tests = |s: &DemoSet| -> Vec<(String, Vec<Seen>)> {
+        s.index
+            .demos
+            .iter()
+            .filter(|d| d.split == "test")
+            .map(|d| {
+                let frames = (0..d.frames)
+                    .map(|t| {
+                        let f = s.frames.frame(d.start + t);
+                        (f.image.rgb, f.image.depth, f.pose)
+                    })
+                    .collect();
+                (d.name.clone(), frames)
+            })
+            .collect()
+    };
+    let (a, b) = (tests(&paper), tests(&more));
+    for ((na, fa), (nb, fb)) in a.iter().zip(&b) {
+        assert_eq!(na, nb);
+        for (t, (x, y)) in fa.iter().zip(fb).enumerate() {
+            assert_eq!(x.2, y.2, "{na} frame {t}: pose");
+            assert!(x.0 == y.0, "{na} frame {t}: colour");
+            assert!(x.1 == y.1, "{na} frame {t}: depth");
+        }
+    }
+    let config = LabelConfig::default();
+    let dir = std::env::temp_dir().join(format!("xnr-{}-robot-bad", std::process::id()));
+    let e = hil_sim::demos::write_set_with(&dir, SetKind::Robot, 4, 32, &config, SensorNoise::CLEAN, 91, false)
+        .unwrap_err();
+    assert!(e.contains("--robot-train 91"), "{e}");
+}
