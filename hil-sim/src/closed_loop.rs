@@ -15,6 +15,7 @@ use runtime::config::{ClockMode, Config};
 use runtime::driver::{self, Timings};
 use runtime::model::Model;
 use shared::Relation;
+use shared::dataset::RobotTask;
 use shared::messages::{FaultCode, RuntimeMode, TaskOutcome};
 
 use crate::hil::{Hil, HilError};
@@ -40,7 +41,7 @@ pub struct TrialSetup {
 
 /// The starting world of trial `stream` of `task`; `Err` if the holding pose is out of
 /// reach.
-pub fn trial_setup(arm: &Arm<7>, task: &str, stream: u64, seed: u64) -> Result<TrialSetup, String> {
+pub fn trial_setup(arm: &Arm<7>, task: RobotTask, stream: u64, seed: u64) -> Result<TrialSetup, String> {
     let (scene, instruction) = crate::demos::robot_trial_scene(task, stream, seed);
     let target = scene.objects.iter().position(|o| o.id == 1).ok_or("no target")?;
     let mut ik = IkSolver::new(arm, IkSettings::default());
@@ -126,17 +127,17 @@ fn truth(hil: &Hil, setup: &TrialSetup, relation: Relation) -> Result<(bool, Opt
     Ok((label == Some(relation), label))
 }
 
-/// Repeats `relation` from `setup` with the runtime on the other end of `hil`'s IPC,
+/// Repeats `task` (its goal relation) from `setup` with the runtime on the other end of `hil`'s IPC,
 /// until the runtime says the task has ended (or `max_seconds` of simulated time after
 /// the request).
 pub fn repeat_over_ipc(
     hil: &mut Hil,
     setup: &TrialSetup,
-    task: &str,
+    task: RobotTask,
     stream: u64,
-    relation: Relation,
     max_seconds: f64,
 ) -> Result<Trial, HilError> {
+    let relation = task.goal();
     hil.reset_world(setup.scene.clone(), setup.q0)?;
     hil.held = Some(setup.target);
     // A few frames of the new world first, so the runtime has it in view.
@@ -212,7 +213,7 @@ pub fn repeat_over_ipc(
 }
 
 /// Every trial, and the success rate per task.
-pub type TrialsAndRates = (Vec<Trial>, Vec<(String, f64)>);
+pub type TrialsAndRates = (Vec<Trial>, Vec<(RobotTask, f64)>);
 
 /// `trials` seeded trials of each task (streams 5000 + 100 * task + trial, unseen by
 /// the demo sets) through the runtime on the other end of `hil`; returns them and the
@@ -226,19 +227,19 @@ pub fn run_trials(
     let arm = hil.arm().clone();
     let mut all = Vec::new();
     let mut rates = Vec::new();
-    for (ti, (task, relation)) in crate::repeat::TASKS.iter().enumerate() {
+    for (ti, &task) in RobotTask::ALL.iter().enumerate() {
         let mut ok = 0;
         for t in 0..trials {
             let stream = 5000 + 100 * ti as u64 + t as u64;
             let trial = match trial_setup(&arm, task, stream, seed) {
-                Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, *relation, 40.0).map_err(|e| e.to_string())?,
+                Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, 40.0).map_err(|e| e.to_string())?,
                 Err(why) => Trial { failure: Some(why), ..Trial::new(task, stream) },
             };
             ok += usize::from(trial.success);
             progress(&trial);
             all.push(trial);
         }
-        rates.push((task.to_string(), ok as f64 / trials.max(1) as f64));
+        rates.push((task, ok as f64 / trials.max(1) as f64));
     }
     Ok((all, rates))
 }

@@ -1,5 +1,5 @@
 //! The BlocksWorld dataset: scenes from [`crate::placement`], rendered, labelled and
-//! described, written as `frames.bin` (see [`crate::frames`]) with `summary.json` and
+//! described, written as `frames.bin` (see [`shared::dataset`]) with `summary.json` and
 //! a `preview.png` of the first scenes with their masks outlined.
 
 use std::path::Path;
@@ -9,7 +9,6 @@ use shared::BLOCKSWORLD_GROUPS;
 
 use crate::camera::Camera;
 use crate::description::describe;
-use crate::frames::{self, Frame, Kind};
 use crate::image_io::Canvas;
 use crate::labeller::{LabelConfig, Labeller};
 use crate::placement::Placement;
@@ -17,6 +16,7 @@ use crate::random::Rng;
 use crate::renderer::{Image, Renderer};
 use crate::scene::{Domain, Scene};
 use crate::sensor_noise::SensorNoise;
+use shared::dataset::{Frame, Kind, ObjectRecord, write_frames};
 
 /// The paper's unknown fractions per BlocksWorld group (percent), in group order.
 pub const PAPER_UNKNOWN: [f64; 6] = [28.0, 31.0, 41.0, 36.0, 32.0, 90.0];
@@ -82,7 +82,15 @@ pub fn frame_of(scene: &Scene, labeller: &Labeller, image: Image) -> Frame {
             describe(t, r, set).unwrap_or_default()
         })
         .collect();
-    Frame { image, objects: scene.objects.clone(), moving: 0, labelled: true, pairs, pose: [0.0; 6], descriptions }
+    Frame {
+        image,
+        objects: scene.objects.iter().map(ObjectRecord::from).collect(),
+        moving: 0,
+        labelled: true,
+        pairs,
+        pose: [0.0; 6],
+        descriptions,
+    }
 }
 
 /// A progress bar with rate and ETA.
@@ -127,7 +135,7 @@ pub fn write_blocksworld(
         bar.inc(1);
     }
     bar.finish();
-    frames::write(&out.join("frames.bin"), side, Kind::Dataset, seed, &frames).map_err(|e| e.to_string())?;
+    write_frames(&out.join("frames.bin"), side, Kind::Dataset, seed, &frames).map_err(|e| e.to_string())?;
     let all: Vec<_> = frames.iter().flat_map(|f| f.pairs.iter().copied()).collect();
     let summary = Summary::of(&all, scenes, side, seed);
     let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;

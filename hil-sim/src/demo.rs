@@ -20,19 +20,20 @@ use crate::demos::{SetKind, record_one};
 use crate::hil::Hil;
 use crate::image_io::Canvas;
 use crate::labeller::LabelConfig;
-use crate::repeat::{TASKS, load_model};
+use crate::repeat::load_model;
 use crate::scene::{Domain, Scene};
 use crate::sensor_noise::SensorNoise;
+use shared::dataset::RobotTask;
 
 /// The robot model the repository ships.
 pub const SHIPPED_ROBOT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
 
 /// The robot tasks of the paper, as a user would ask for them, with the index of the
 /// first test demo of each in the robot set (20 training demos come first).
-pub const ROBOT_TASKS: [(&str, &str, usize); 3] = [
-    ("on", "put the red cube on the purple cup", 20),
-    ("facing", "turn the blue cup to face the purple cup", 50),
-    ("in", "put the yellow cube in the purple bowl", 80),
+pub const ROBOT_TASKS: [(RobotTask, &str, usize); 3] = [
+    (RobotTask::On, "put the red cube on the purple cup", 20),
+    (RobotTask::Facing, "turn the blue cup to face the purple cup", 50),
+    (RobotTask::In, "put the yellow cube in the purple bowl", 80),
 ];
 
 /// Command-line options of `demo`.
@@ -68,7 +69,7 @@ pub fn run(o: &Options) -> Result<(), String> {
     // Timing rings large enough for every cycle of the run (about 500,000 control cycles).
     let mut runtime = RuntimeThread::start(&config, model, 1_000_000)?;
     let arm = config.arm()?;
-    let first = trial_setup(&arm, "on", 5000, 0)?;
+    let first = trial_setup(&arm, RobotTask::On, 5000, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0).map_err(|e| e.to_string())?;
 
     println!("\n[2/3] explain: one unseen demonstration per task, streamed to the runtime, explained live");
@@ -84,9 +85,9 @@ pub fn run(o: &Options) -> Result<(), String> {
         }
         canvas.save(&strip)?;
         // A new camera stream per demonstration (frame t has sequence t + 1), at rest.
-        let scene0 = Scene { domain: Domain::Robot, objects: frames[0].objects.clone() };
+        let scene0 = Scene::of_records(Domain::Robot, &frames[0].objects);
         hil.reset_world(scene0, first.q0).map_err(|e| e.to_string())?;
-        hil.play(frames.iter().map(|f| (f.image.clone(), Scene { domain: Domain::Robot, objects: f.objects.clone() })));
+        hil.play(frames.iter().map(|f| (f.image.clone(), Scene::of_records(Domain::Robot, &f.objects))));
         let mut moving_frames = Vec::new();
         let mut seen = hil.explanations;
         // Every queued frame, then one camera period more for the last one's explanation.
@@ -129,8 +130,8 @@ pub fn run(o: &Options) -> Result<(), String> {
                     p.frame as f64 / 10.0,
                     p.target,
                     p.referent,
-                    p.from.as_deref().unwrap_or("?"),
-                    p.to
+                    p.from.map_or("?", |r| r.name()),
+                    p.to.name()
                 )
             })
             .collect();
@@ -142,14 +143,7 @@ pub fn run(o: &Options) -> Result<(), String> {
             .filter(|s| s.target == info.target && s.referent == info.referent)
             .map(|s| (s.target, s.referent, s.to))
             .collect();
-        let theirs: Vec<(u8, u8, u8)> = info
-            .plan
-            .iter()
-            .filter_map(|p| {
-                let r = shared::Relation::ALL.into_iter().find(|r| r.name() == p.to && r.group().word() == p.group)?;
-                Some((p.target, p.referent, r.code()))
-            })
-            .collect();
+        let theirs: Vec<(u8, u8, u8)> = info.plan.iter().map(|p| (p.target, p.referent, p.to.code())).collect();
         let agrees = ours == theirs;
         let span = match (moving_frames.first(), moving_frames.last()) {
             (Some(a), Some(b)) => {
@@ -166,7 +160,7 @@ pub fn run(o: &Options) -> Result<(), String> {
             if agrees { "agrees with" } else { "DIFFERS from" }
         );
         tasks.insert(
-            key.into(),
+            key.word().into(),
             json!({"instruction": parsed.to_string(), "relations": want, "demo": info.name,
                    "explained_plan": explained, "ground_truth_plan": truth, "plan_agrees": agrees,
                    "movement": span}),
@@ -174,7 +168,7 @@ pub fn run(o: &Options) -> Result<(), String> {
     }
 
     println!("\n[3/3] repeat: {} seeded trials per task on unseen scenes", o.trials);
-    let total = TASKS.len() * o.trials;
+    let total = RobotTask::ALL.len() * o.trials;
     let bar = crate::dataset::progress(total as u64, "trials");
     let (trials, rates) = run_trials(&mut hil, o.trials, 0, |_| bar.inc(1))?;
     let status = hil.status;
@@ -185,14 +179,14 @@ pub fn run(o: &Options) -> Result<(), String> {
     let summary = crate::repeat::RepeatSummary::of(&trials);
     for ((task, rate), r) in rates.iter().zip(&summary.tasks) {
         let failures: Vec<String> =
-            trials.iter().filter(|t| &t.task == task && !t.success).filter_map(|t| t.failure.clone()).collect();
+            trials.iter().filter(|t| t.task == *task && !t.success).filter_map(|t| t.failure.clone()).collect();
         println!(
             "  {task:<7} success {rate:.2} after retries, {:.2} first try, {:.2} attempts a trial{}",
             r.first_try,
             r.mean_attempts,
             if failures.is_empty() { String::new() } else { format!("; failures: {failures:?}") }
         );
-        success.insert(task.clone(), json!(rate));
+        success.insert(task.word().into(), json!(rate));
     }
     println!(
         "  self-judgement: the runtime's own verdict after a release agreed with the simulator's on {} of {} releases ({:.2})",

@@ -17,12 +17,12 @@
 
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-use shared::{BLOCKSWORLD_GROUPS, Colour, ConceptGroup, Material, ROBOT_GROUPS, Relation, Shape, Size};
+pub use shared::dataset::{Behaviour, DemoIndex, DemoInfo, DemoSet, PlanStep, RobotTask, SetKind, Split};
+use shared::dataset::{Frame, Kind, write_frames};
+use shared::{Colour, ConceptGroup, Material, Relation, Shape, Size};
 
 use crate::camera::{Camera, V3};
 use crate::dataset::{NOISE_STREAM, frame_of, progress};
-use crate::frames::{self, Frame, Kind};
 use crate::labeller::{LabelConfig, Labeller};
 use crate::random::Rng;
 use crate::renderer::{Image, Renderer};
@@ -30,110 +30,12 @@ use crate::scene::{Domain, Scene, SceneObject};
 use crate::script::{Motion, Step, moving_mask, play};
 use crate::sensor_noise::SensorNoise;
 
-/// Which demo set.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "lowercase")]
-pub enum SetKind {
-    /// Six single-group behaviours.
-    Repetitive,
-    /// Three multi-step behaviours.
-    Chained,
-    /// The three robot tasks.
-    Robot,
-}
-
-impl SetKind {
-    /// Parses the CLI name.
-    pub fn from_name(s: &str) -> Option<SetKind> {
-        match s {
-            "repetitive" => Some(SetKind::Repetitive),
-            "chained" => Some(SetKind::Chained),
-            "robot" => Some(SetKind::Robot),
-            _ => None,
-        }
-    }
-
-    /// The world the set lives in.
-    pub fn domain(self) -> Domain {
-        if self == SetKind::Robot { Domain::Robot } else { Domain::BlocksWorld }
-    }
-
-    /// The concept groups its plans are written in.
-    pub fn groups(self) -> &'static [ConceptGroup] {
-        if self == SetKind::Robot { &ROBOT_GROUPS } else { &BLOCKSWORLD_GROUPS }
-    }
-}
-
-/// One plan step: at `frame` (within the demo), `target` went from `from` to `to` in
-/// `group` with respect to `referent`.
-#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
-pub struct PlanStep {
-    /// Frame index within the demo.
-    pub frame: usize,
-    /// Target id.
-    pub target: u8,
-    /// Referent id.
-    pub referent: u8,
-    /// Group name.
-    pub group: String,
-    /// Previous label name, `None` if unknown.
-    pub from: Option<String>,
-    /// New label name.
-    pub to: String,
-}
-
-/// One demo in `demos.json`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DemoInfo {
-    /// Unique name.
-    pub name: String,
-    /// Behaviour or task key ("left-right", "c-shape", "on").
-    pub behaviour: String,
-    /// "train" or "test".
-    pub split: String,
-    /// Index of its first frame in `frames.bin`.
-    pub start: usize,
-    /// Number of frames.
-    pub frames: usize,
-    /// The demo's main target id (the object that moves; the first mover).
-    pub target: u8,
-    /// The demo's referent id.
-    pub referent: u8,
-    /// Whether an occluder hides the mover for a moment.
-    pub occluded: bool,
-    /// The instruction a user would give for the task.
-    pub instruction: String,
-    /// The plan Y.
-    pub plan: Vec<PlanStep>,
-    /// Per frame, per object (in the frame's order): the visible fraction of its
-    /// unoccluded mask, what the ground truth judges visibility by.
-    #[serde(default)]
-    pub visible: Vec<Vec<f32>>,
-}
-
-/// `demos.json`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct DemoIndex {
-    /// Which set.
-    pub kind: SetKind,
-    /// Seed.
-    pub seed: u64,
-    /// Image side.
-    pub side: usize,
-    /// Frames per second of the recording.
-    pub fps: u32,
-    /// The concept groups of the plans.
-    pub groups: Vec<String>,
-    /// The demos.
-    pub demos: Vec<DemoInfo>,
-}
-
 /// Frames per second of every demo.
 pub const FPS: u32 = 10;
 
 struct Script {
-    behaviour: String,
-    split: &'static str,
+    behaviour: Behaviour,
+    split: Split,
     scene: Scene,
     steps: Vec<Step>,
     target: u8,
@@ -151,10 +53,10 @@ struct Script {
 impl Script {
     /// A BlocksWorld script: test split, unlabelled ends, no tremor, nothing held; its
     /// instruction is written from its plan once the plan is known.
-    fn blocksworld(behaviour: &str, objects: Vec<SceneObject>, steps: Vec<Step>, occluded: bool) -> Script {
+    fn blocksworld(behaviour: Behaviour, objects: Vec<SceneObject>, steps: Vec<Step>, occluded: bool) -> Script {
         Script {
-            behaviour: behaviour.into(),
-            split: "test",
+            behaviour,
+            split: Split::Test,
             scene: Scene { domain: Domain::BlocksWorld, objects },
             steps,
             target: 2,
@@ -189,16 +91,16 @@ fn on_top(o: &SceneObject, base: &SceneObject, dx: f32, dy: f32) -> V3 {
     V3::new(base.centre[0] + dx, base.centre[1] + dy, base.centre[2] + base.top_above_centre(d) + o.below_centre(d))
 }
 
-fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
+fn repetitive(behaviour: Behaviour, k: usize, seed: u64) -> Script {
     let mut rng = Rng::new(seed, 1000 + k as u64);
     let move_frames = 12;
     let hold = 3;
     let j = |rng: &mut Rng| rng.range(-0.15, 0.15);
-    let referent = if behaviour == "out-in" {
+    let referent = if behaviour == Behaviour::OutIn {
         bw(1, Shape::Tray, Colour::Gray, Size::Large, Material::Rubber, 0.0, 0.0)
     } else {
         let mut r = random_block(&mut rng, 1, Size::Large, 0.0, 0.0);
-        if behaviour == "off-on" {
+        if behaviour == Behaviour::OffOn {
             r.shape = Shape::Cube;
         }
         r
@@ -209,7 +111,7 @@ fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
         let id = m + 2;
         let lane = [-1.4f32, 1.4, 2.6][usize::from(m)];
         let (o, motion) = match behaviour {
-            "left-right" => {
+            Behaviour::LeftRight => {
                 let o = {
                     let (x, y) = (-2.0 + j(&mut rng), lane + j(&mut rng));
                     random_block(&mut rng, id, Size::Small, x, y)
@@ -217,7 +119,7 @@ fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
                 let to = at(&o, 4.0, 0.0, 0.0);
                 (o, Motion::Line(to))
             }
-            "front-behind" => {
+            Behaviour::FrontBehind => {
                 let o = {
                     let (x, y) = (lane - 1.0 + j(&mut rng), -3.0 + j(&mut rng));
                     random_block(&mut rng, id, Size::Small, x, y)
@@ -226,13 +128,13 @@ fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
                 let to = at(&o, 0.0, 5.6, 0.0);
                 (o, Motion::Line(to))
             }
-            "below-above" => {
+            Behaviour::BelowAbove => {
                 let a = [0.0f32, 2.1, 4.2][usize::from(m)];
                 let o = random_block(&mut rng, id, Size::Small, 1.3 * a.cos(), 1.3 * a.sin());
                 let to = at(&o, 0.0, 0.0, 2.0);
                 (o, Motion::Line(to))
             }
-            "far-close" => {
+            Behaviour::FarClose => {
                 // Toward the referent from the front half, so no mover ends hidden behind it.
                 let a = [-0.3f32, 3.4, 4.4][usize::from(m)] + j(&mut rng);
                 let r0 = 3.2 + j(&mut rng).abs();
@@ -242,7 +144,7 @@ fn repetitive(behaviour: &str, k: usize, seed: u64) -> Script {
                 let r1 = 0.9 + 0.5 * j(&mut rng).abs();
                 (o, Motion::Line(V3::new(r1 * a.cos(), r1 * a.sin(), 0.3)))
             }
-            "off-on" => {
+            Behaviour::OffOn => {
                 // A tower: each mover lands on the previous top.
                 let a = [0.5f32, 2.6, 4.6][usize::from(m)];
                 let mut o = random_block(&mut rng, id, Size::Small, 2.0 * a.cos(), 2.0 * a.sin());
@@ -285,7 +187,7 @@ fn final_position(objects: &[SceneObject], steps: &[Step], k: usize) -> SceneObj
 }
 
 /// Chained demo `k` of a behaviour; `stream` picks its random stream.
-fn chained(behaviour: &str, k: usize, stream: u64, seed: u64) -> Script {
+fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
     let mut rng = Rng::new(seed, stream);
     let move_frames = 12;
     let hold = 5;
@@ -293,7 +195,7 @@ fn chained(behaviour: &str, k: usize, stream: u64, seed: u64) -> Script {
     let mut referent = random_block(&mut rng, 1, Size::Large, 0.0, 0.0);
     referent.shape = Shape::Cube;
     let (mover, waypoints): (SceneObject, Vec<Motion>) = match behaviour {
-        "c-shape" => {
+        Behaviour::CShape => {
             // Corners 2.2 +- 0.1 and 2.4 +- 0.1 from the referent: every corner is far
             // (3.1 or more, the far threshold is 2.7) and clear of left/right and
             // front/behind, so the plan is behind, right, front and nothing else.
@@ -311,7 +213,7 @@ fn chained(behaviour: &str, k: usize, stream: u64, seed: u64) -> Script {
                 ],
             )
         }
-        "off-on-off" => {
+        Behaviour::OffOnOff => {
             // Start and end 1.8 +- 0.1 and 1.3 +- 0.1 off the referent: clearly left and
             // front, then right and behind, and 2.2-2.4 away (inside the far/close
             // unknown band, clear of both thresholds).
@@ -360,8 +262,8 @@ fn chained(behaviour: &str, k: usize, stream: u64, seed: u64) -> Script {
             _ => m.y,
         };
         let (p, height) = match behaviour {
-            "c-shape" => (V3::new(0.5, back - 0.9, 0.0), 1),
-            "off-on-off" => (V3::new(m.x + 1.4, m.y - 1.25, 0.0), 2),
+            Behaviour::CShape => (V3::new(0.5, back - 0.9, 0.0), 1),
+            Behaviour::OffOnOff => (V3::new(m.x + 1.4, m.y - 1.25, 0.0), 2),
             _ => (V3::new(0.0, 1.5, 0.0), 2),
         };
         let mut below: Option<SceneObject> = None;
@@ -407,7 +309,7 @@ pub const ROBOT_TRAIN_MAX: usize = 90;
 /// Robot demo `k` of a task (20 to 29 are the test demos, the rest train; numbers 30 and
 /// up exist only in sets made with more training demos, so the first 30 are the same in
 /// every set of a seed); `stream` picks its random stream.
-fn robot(task: &str, k: usize, stream: u64, seed: u64) -> Script {
+fn robot(task: RobotTask, k: usize, stream: u64, seed: u64) -> Script {
     let mut rng = Rng::new(seed, stream);
     let fps = FPS as usize;
     let ends = 2 * fps;
@@ -415,7 +317,7 @@ fn robot(task: &str, k: usize, stream: u64, seed: u64) -> Script {
     let d = Domain::Robot;
     let j = |rng: &mut Rng, s: f32| rng.range(-s, s);
     let (objects, held, motion, instruction): (Vec<SceneObject>, usize, Motion, &str) = match task {
-        "on" => {
+        RobotTask::On => {
             let cube = robot_object(1, Shape::Cube, Colour::Red, 0.50 + j(&mut rng, 0.04), -0.09 + j(&mut rng, 0.04));
             let cup = robot_object(2, Shape::Cup, Colour::Purple, 0.64 + j(&mut rng, 0.04), -0.27 + j(&mut rng, 0.05));
             let to = V3::new(
@@ -425,7 +327,7 @@ fn robot(task: &str, k: usize, stream: u64, seed: u64) -> Script {
             );
             (vec![cube, cup], 0, Motion::Arc(to, 0.12), "put the red cube on the purple cup")
         }
-        "facing" => {
+        RobotTask::Facing => {
             let other = V3::new(0.64 + j(&mut rng, 0.04), -0.28 + j(&mut rng, 0.04), 0.0);
             let start = V3::new(0.52 + j(&mut rng, 0.04), -0.10 + j(&mut rng, 0.04), 0.0);
             let toward = other - start;
@@ -453,7 +355,7 @@ fn robot(task: &str, k: usize, stream: u64, seed: u64) -> Script {
     };
     Script {
         behaviour: task.into(),
-        split: if (ROBOT_TRAIN..ROBOT_TRAIN + 10).contains(&k) { "test" } else { "train" },
+        split: if (ROBOT_TRAIN..ROBOT_TRAIN + 10).contains(&k) { Split::Test } else { Split::Train },
         scene: Scene { domain: d, objects },
         steps: vec![Step::Hold(ends), Step::Move(held, motion, motion_frames), Step::Hold(ends)],
         target: 1,
@@ -471,7 +373,7 @@ fn scripts(kind: SetKind, seed: u64, robot_train: usize) -> Vec<Script> {
     let mut out = Vec::new();
     match kind {
         SetKind::Repetitive => {
-            for b in ["left-right", "front-behind", "below-above", "far-close", "off-on", "out-in"] {
+            for b in Behaviour::of(SetKind::Repetitive) {
                 for k in 0..5 {
                     out.push(repetitive(b, out.len(), seed));
                     let _ = k;
@@ -479,7 +381,7 @@ fn scripts(kind: SetKind, seed: u64, robot_train: usize) -> Vec<Script> {
             }
         }
         SetKind::Chained => {
-            for (bi, b) in ["c-shape", "off-on-off", "jump-over"].iter().enumerate() {
+            for (bi, &b) in [Behaviour::CShape, Behaviour::OffOnOff, Behaviour::JumpOver].iter().enumerate() {
                 for k in 0..8 {
                     out.push(chained(b, k, 2000 + 100 * bi as u64 + k as u64, seed));
                 }
@@ -491,7 +393,7 @@ fn scripts(kind: SetKind, seed: u64, robot_train: usize) -> Vec<Script> {
             // first 90 are the same whatever `robot_train` is.
             let extra = robot_train.clamp(ROBOT_TRAIN, ROBOT_TRAIN_MAX) - ROBOT_TRAIN;
             for ks in [0..ROBOT_TRAIN + 10, ROBOT_TRAIN + 10..ROBOT_TRAIN + 10 + extra] {
-                for (ti, t) in ["on", "facing", "in"].into_iter().enumerate() {
+                for (ti, &t) in RobotTask::ALL.iter().enumerate() {
                     for k in ks.clone() {
                         out.push(robot(t, k, 3000 + 100 * ti as u64 + k as u64, seed));
                     }
@@ -509,13 +411,7 @@ fn gripper_pose(o: &SceneObject) -> [f32; 6] {
     [o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw]
 }
 
-/// Least fraction of a mover's unoccluded mask that must be in view for the ground
-/// truth to judge its relations on a frame.
-pub const VISIBLE_ENOUGH: f32 = 0.5;
-
-/// Fewest frames (seen ones) a label must hold to count: at 10 frames/s, a relation
-/// held for less than 0.3 s is passed through, not reached.
-pub const MIN_HOLD: usize = 3;
+pub use shared::dataset::{MIN_HOLD, VISIBLE_ENOUGH};
 
 /// The plan Y of a demo, from `labels` (per frame, every pair's labels by the strict
 /// labeller: [`Labeller::strict`]) and `visible` (per frame, each object's visible
@@ -562,14 +458,7 @@ pub fn plan_of(
                     continue;
                 }
                 if since > start {
-                    plan.push(PlanStep {
-                        frame: since,
-                        target: o.id,
-                        referent,
-                        group: g.word().into(),
-                        from: seen.map(|r| r.name().into()),
-                        to: to.name().into(),
-                    });
+                    plan.push(PlanStep { frame: since, target: o.id, referent, group: g, from: seen, to });
                 }
                 seen = Some(to);
             }
@@ -577,7 +466,7 @@ pub fn plan_of(
     }
     let order = |p: &PlanStep| {
         let k = first.objects.iter().position(|o| o.id == p.target);
-        (p.frame, k, groups.iter().position(|g| g.word() == p.group))
+        (p.frame, k, groups.iter().position(|g| *g == p.group))
     };
     plan.sort_by_key(order);
     plan
@@ -605,7 +494,7 @@ fn visible_fractions(scene: &Scene, image: &Image, camera: &Camera, renderer: &m
 fn instruction_from(plan: &[PlanStep], scene: &Scene) -> String {
     let Some(step) = plan.iter().rev().find(|p| p.target == 2).or(plan.last()) else { return String::new() };
     let (Some(t), Some(r)) = (scene.object(step.target), scene.object(step.referent)) else { return String::new() };
-    let Some(to) = Relation::ALL.into_iter().find(|x| x.name() == step.to) else { return String::new() };
+    let to = step.to;
     let mut relations = shared::RelationSet::EMPTY;
     relations.set(to.group(), Some(to));
     let i = shared::Instruction {
@@ -631,7 +520,7 @@ struct Recorder {
 
 impl Recorder {
     fn new(kind: SetKind, seed: u64, side: usize, config: &LabelConfig, noise: SensorNoise) -> Recorder {
-        let domain = kind.domain();
+        let domain = Domain::of_set(kind);
         Recorder {
             kind,
             seed,
@@ -655,7 +544,7 @@ impl Recorder {
             self.renderer.render(scene, &self.camera, &mut image);
             visible.push(visible_fractions(scene, &image, &self.camera, &mut self.renderer));
             let stream = NOISE_STREAM + ((n as u64) << 16) + t as u64;
-            self.noise.apply(&mut image, self.kind.domain(), &mut Rng::new(self.seed, stream));
+            self.noise.apply(&mut image, Domain::of_set(self.kind), &mut Rng::new(self.seed, stream));
             let mut f = frame_of(scene, &self.labeller, image);
             f.moving = scenes.get(t + 1).map_or(0, |next| moving_mask(scene, next));
             if let Some(ends) = s.labelled_ends {
@@ -675,12 +564,13 @@ impl Recorder {
         // The plan is read from the strict labels of every frame, labelled or not.
         let strict: Vec<_> = scenes.iter().map(|scene| self.strict.label_scene(scene)).collect();
         let plan = plan_of(&frames, &strict, &visible, self.kind.groups(), s.referent);
+        let truth_labels = strict.iter().map(|l| DemoInfo::pack_labels(l)).collect();
         let instruction =
             if s.instruction.is_empty() { instruction_from(&plan, &s.scene) } else { s.instruction.clone() };
         let info = DemoInfo {
             name,
-            behaviour: s.behaviour.clone(),
-            split: s.split.into(),
+            behaviour: s.behaviour,
+            split: s.split,
             start: 0,
             frames: frames.len(),
             target: s.target,
@@ -689,6 +579,7 @@ impl Recorder {
             instruction,
             plan,
             visible,
+            truth_labels,
         };
         (frames, info)
     }
@@ -756,53 +647,17 @@ pub fn write_set_with(
         bar.inc(1);
     }
     bar.finish();
-    frames::write(&out.join("frames.bin"), side, Kind::Demos, seed, &all).map_err(|e| e.to_string())?;
-    let index = DemoIndex {
-        kind,
-        seed,
-        side,
-        fps: FPS,
-        groups: kind.groups().iter().map(|g| g.word().to_string()).collect(),
-        demos,
-    };
+    write_frames(&out.join("frames.bin"), side, Kind::Demos, seed, &all).map_err(|e| e.to_string())?;
+    let index = DemoIndex { kind, seed, side, fps: FPS, groups: kind.groups().to_vec(), demos };
     let json = serde_json::to_string_pretty(&index).map_err(|e| e.to_string())?;
     std::fs::write(out.join("demos.json"), json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
     Ok(index)
 }
 
-/// A demo set read back: its index and frames.
-pub struct DemoSet {
-    /// `demos.json`.
-    pub index: DemoIndex,
-    /// `frames.bin`.
-    pub frames: frames::Frames,
-}
-
-impl DemoSet {
-    /// Reads and checks a set.
-    pub fn open(dir: &Path) -> Result<DemoSet, String> {
-        let path = dir.join("demos.json");
-        let text = std::fs::read_to_string(&path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let index: DemoIndex = serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))?;
-        let frames = frames::Frames::open(&dir.join("frames.bin")).map_err(|e| e.to_string())?;
-        let total: usize = index.demos.iter().map(|d| d.frames).sum();
-        if total != frames.len() || frames.side != index.side {
-            return Err(format!(
-                "{}: index lists {total} frames at side {}, frames.bin holds {} at side {}",
-                path.display(),
-                index.side,
-                frames.len(),
-                frames.side
-            ));
-        }
-        Ok(DemoSet { index, frames })
-    }
-}
-
 /// The starting scene of a robot task trial ("on", "facing" or "in"), drawn like the
 /// test demos from random stream `stream` (use streams the demo sets do not, 5000 and
 /// up, for unseen trials); the target is id 1 and the referent id 2.
-pub fn robot_trial_scene(task: &str, stream: u64, seed: u64) -> (Scene, String) {
+pub fn robot_trial_scene(task: RobotTask, stream: u64, seed: u64) -> (Scene, String) {
     let s = robot(task, 20, stream, seed);
     (s.scene, s.instruction)
 }

@@ -6,8 +6,8 @@ use std::path::Path;
 
 use crate::dataset::Summary;
 use crate::demos::DemoSet;
-use crate::frames::{Frames, Kind};
 use crate::image_io::Canvas;
+use shared::dataset::{Frames, Kind};
 
 /// A text report of a dataset directory or a demo set directory.
 pub fn inspect(path: &Path) -> Result<String, String> {
@@ -38,20 +38,22 @@ pub fn inspect(path: &Path) -> Result<String, String> {
         }
         Kind::Demos => {
             let dir = frames_path.parent().unwrap_or(Path::new("."));
-            let set = DemoSet::open(dir)?;
+            let set = DemoSet::open(dir).map_err(|e| e.to_string())?;
             let _ = writeln!(
                 s,
                 "{:?} set, {} demos at {} fps, groups {:?}",
                 set.index.kind,
                 set.index.demos.len(),
                 set.index.fps,
-                set.index.groups
+                set.index.groups.iter().map(|g| g.word()).collect::<Vec<_>>()
             );
             for d in &set.index.demos {
                 let steps: Vec<String> = d
                     .plan
                     .iter()
-                    .map(|p| format!("{}|{} {}->{}", p.target, p.referent, p.from.as_deref().unwrap_or("?"), p.to))
+                    .map(|p| {
+                        format!("{}|{} {}->{}", p.target, p.referent, p.from.map_or("?", |r| r.name()), p.to.name())
+                    })
                     .collect();
                 let _ = writeln!(
                     s,
@@ -70,7 +72,7 @@ pub fn inspect(path: &Path) -> Result<String, String> {
 
 /// Writes a strip of every `stride`-th frame of demo `name` (or index) to `out`.
 pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Result<(), String> {
-    let set = DemoSet::open(set_dir)?;
+    let set = DemoSet::open(set_dir).map_err(|e| e.to_string())?;
     let d = set
         .index
         .demos

@@ -15,7 +15,6 @@ pub mod dataset;
 pub mod demo;
 pub mod demos;
 pub mod description;
-pub mod frames;
 pub mod hil;
 pub mod hull;
 pub mod image_io;

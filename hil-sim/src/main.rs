@@ -206,7 +206,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 None => None,
             };
             let arm = config.arm()?;
-            let first = hil_sim::closed_loop::trial_setup(&arm, "on", 5000, seed)?;
+            let first = hil_sim::closed_loop::trial_setup(&arm, hil_sim::demos::RobotTask::On, 5000, seed)?;
             let mut hil = hil_sim::hil::Hil::new(&config, first.scene, first.q0).map_err(|e| e.to_string())?;
             println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
             hil.reconnect(600, std::time::Duration::from_millis(100))
@@ -253,7 +253,7 @@ fn run(cli: Cli) -> Result<(), String> {
             Ok(())
         }
         Command::Demos { kind, seed, out, side, labels: l, noise, robot_train } => {
-            let k = hil_sim::demos::SetKind::from_name(&kind)
+            let k = hil_sim::demos::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
             let (config, noise) = (labels(&l)?, noise_level(noise)?);
             let index = hil_sim::demos::write_set_with(&out, k, seed, side, &config, noise, robot_train, true)?;

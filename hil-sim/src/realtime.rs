@@ -20,8 +20,9 @@ use crate::camera::Camera;
 use crate::closed_loop::{TrialSetup, trial_setup};
 use crate::hil::fill_frame;
 use crate::renderer::{Image, Renderer};
-use crate::repeat::{SIDE, TASKS};
+use crate::repeat::SIDE;
 use crate::scene::{Domain, Scene};
+use shared::dataset::RobotTask;
 
 struct World {
     scene: Scene,
@@ -49,7 +50,7 @@ pub fn setups(config: &Config, seconds: f64) -> Result<Vec<TrialSetup>, String> 
     let windows = (seconds / 5.0).ceil().max(1.0) as usize;
     (0..windows)
         .map(|w| {
-            let (task, _) = TASKS[w % 3];
+            let task = RobotTask::ALL[w % RobotTask::ALL.len()];
             (0..20)
                 .find_map(|k| trial_setup(&arm, task, 6000 + 10 * w as u64 + k, 0).ok())
                 .ok_or_else(|| format!("no reachable {task} trial near stream {}", 6000 + 10 * w))

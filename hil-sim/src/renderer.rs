@@ -16,37 +16,7 @@ use crate::shapes::{Hit, Origin, Prepared};
 /// Depth written where a ray meets nothing (m): finite, as the messages require.
 pub const FAR_DEPTH: f32 = 100.0;
 
-/// One rendered frame, row-major.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Image {
-    /// Width in pixels.
-    pub width: usize,
-    /// Height in pixels.
-    pub height: usize,
-    /// sRGB colour.
-    pub rgb: Vec<[u8; 3]>,
-    /// Depth along the optical axis (m).
-    pub depth: Vec<f32>,
-    /// Instance id, 0 where no object is.
-    pub instance: Vec<u8>,
-}
-
-impl Image {
-    /// A black image.
-    pub fn new(width: usize, height: usize) -> Image {
-        let n = width * height;
-        Image { width, height, rgb: vec![[0; 3]; n], depth: vec![0.0; n], instance: vec![0; n] }
-    }
-
-    /// Pixels of each instance id.
-    pub fn pixel_counts(&self) -> [u32; 256] {
-        let mut counts = [0u32; 256];
-        for &id in &self.instance {
-            counts[usize::from(id)] += 1;
-        }
-        counts
-    }
-}
+pub use shared::dataset::Image;
 
 /// The scene's light: a direction toward it and how strong the ambient term is.
 #[derive(Clone, Copy, Debug)]

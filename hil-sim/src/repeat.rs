@@ -9,7 +9,8 @@
 
 use nalgebra::Isometry3;
 use runtime::model::Model;
-use shared::{Relation, Shape};
+use shared::Shape;
+use shared::dataset::RobotTask;
 
 use crate::scene::{Scene, SceneObject};
 
@@ -17,9 +18,6 @@ use crate::scene::{Scene, SceneObject};
 pub const SIDE: usize = 64;
 /// The robot model's groups.
 pub const GROUPS: usize = 3;
-
-/// The three robot tasks: key and the relation that must hold at the end.
-pub const TASKS: [(&str, Relation); 3] = [("on", Relation::On), ("facing", Relation::Facing), ("in", Relation::In)];
 
 /// The tool pose holding `o` (the demos' convention: at its centre, pitch pi/2, yawed
 /// with a cup's opening).
@@ -66,7 +64,7 @@ pub(crate) fn settle(scene: &mut Scene, k: usize) {
 #[derive(Clone, Debug, serde::Serialize)]
 pub struct Trial {
     /// Task key.
-    pub task: String,
+    pub task: RobotTask,
     /// Random stream of the scene.
     pub stream: u64,
     /// The regressed goal pose (in-process runs; over IPC the runtime keeps it).
@@ -97,9 +95,9 @@ pub struct Trial {
 
 impl Trial {
     /// A trial of `task` on stream `stream` that has not run yet.
-    pub fn new(task: &str, stream: u64) -> Trial {
+    pub fn new(task: RobotTask, stream: u64) -> Trial {
         Trial {
-            task: task.into(),
+            task,
             stream,
             goal: None,
             control: String::new(),
@@ -132,7 +130,7 @@ pub fn load_model(path: &std::path::Path) -> Result<Model<SIDE, GROUPS>, String>
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct TaskRates {
     /// Task key.
-    pub task: String,
+    pub task: RobotTask,
     /// Trials.
     pub trials: usize,
     /// The relation held after the first release.
@@ -147,7 +145,7 @@ pub struct TaskRates {
 /// judgement after a release agreed with the ground truth.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
 pub struct RepeatSummary {
-    /// Per task, in [`TASKS`] order.
+    /// Per task, in [`RobotTask::ALL`] order.
     pub tasks: Vec<TaskRates>,
     /// Releases the runtime judged (a retry means it judged "does not hold").
     pub judgements: usize,
@@ -160,12 +158,12 @@ impl RepeatSummary {
     pub fn of(trials: &[Trial]) -> RepeatSummary {
         let rate =
             |v: &[&Trial], f: &dyn Fn(&Trial) -> f64| v.iter().map(|t| f(t)).sum::<f64>() / v.len().max(1) as f64;
-        let tasks = TASKS
+        let tasks = RobotTask::ALL
             .iter()
-            .map(|(task, _)| {
-                let v: Vec<&Trial> = trials.iter().filter(|t| t.task == *task).collect();
+            .map(|&task| {
+                let v: Vec<&Trial> = trials.iter().filter(|t| t.task == task).collect();
                 TaskRates {
-                    task: (*task).into(),
+                    task,
                     trials: v.len(),
                     first_try: rate(&v, &|t| f64::from(u8::from(t.first_try))),
                     after_retries: rate(&v, &|t| f64::from(u8::from(t.success))),
@@ -198,7 +196,7 @@ impl RepeatSummary {
 mod tests {
     use super::*;
 
-    fn trial(task: &str, truths: &[bool], judged: Option<bool>) -> Trial {
+    fn trial(task: RobotTask, truths: &[bool], judged: Option<bool>) -> Trial {
         Trial {
             success: truths.last().copied().unwrap_or(false),
             first_try: truths.first().copied().unwrap_or(false),
@@ -212,11 +210,11 @@ mod tests {
     #[test]
     fn rates_and_agreement_count_every_release() {
         let trials = [
-            trial("on", &[true], Some(true)),
+            trial(RobotTask::On, &[true], Some(true)),
             // Missed, retried (judged right), then held.
-            trial("on", &[false, true], Some(true)),
+            trial(RobotTask::On, &[false, true], Some(true)),
             // Held at once but judged failed: a wrong retry, then right.
-            trial("in", &[true, true], Some(true)),
+            trial(RobotTask::In, &[true, true], Some(true)),
         ];
         let s = RepeatSummary::of(&trials);
         let on = &s.tasks[0];

@@ -2,6 +2,7 @@
 //! pose and size. Geometry per shape lives in [`crate::shapes`].
 
 use serde::{Deserialize, Serialize};
+use shared::dataset::ObjectRecord;
 use shared::{Attributes, Colour, Material, Shape, Size};
 
 /// Which world a scene belongs to: units, table height, camera and object sizes.
@@ -19,6 +20,11 @@ pub enum Domain {
 pub const ROBOT_TABLE_Z: f32 = 0.72;
 
 impl Domain {
+    /// The world a demo set lives in.
+    pub fn of_set(kind: shared::dataset::SetKind) -> Domain {
+        if kind == shared::dataset::SetKind::Robot { Domain::Robot } else { Domain::BlocksWorld }
+    }
+
     /// Height of the table top.
     pub fn table_z(self) -> f32 {
         match self {
@@ -108,6 +114,45 @@ pub struct SceneObject {
     pub yaw: f32,
     /// A cup's opening direction (unit; +z is upright). Unused by other shapes.
     pub facing: [f32; 3],
+}
+
+impl From<&SceneObject> for ObjectRecord {
+    fn from(o: &SceneObject) -> ObjectRecord {
+        ObjectRecord {
+            id: o.id,
+            shape: o.shape,
+            colour: o.colour,
+            size: o.size,
+            material: o.material,
+            centre: o.centre,
+            radius: o.radius,
+            yaw: o.yaw,
+            facing: o.facing,
+        }
+    }
+}
+
+impl From<&ObjectRecord> for SceneObject {
+    fn from(o: &ObjectRecord) -> SceneObject {
+        SceneObject {
+            id: o.id,
+            shape: o.shape,
+            colour: o.colour,
+            size: o.size,
+            material: o.material,
+            centre: o.centre,
+            radius: o.radius,
+            yaw: o.yaw,
+            facing: o.facing,
+        }
+    }
+}
+
+impl Scene {
+    /// The scene a recorded frame shows.
+    pub fn of_records(domain: Domain, objects: &[ObjectRecord]) -> Scene {
+        Scene { domain, objects: objects.iter().map(SceneObject::from).collect() }
+    }
 }
 
 impl SceneObject {

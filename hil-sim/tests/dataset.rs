@@ -4,10 +4,10 @@
 use std::path::{Path, PathBuf};
 
 use hil_sim::dataset::{PAPER_UNKNOWN, write_blocksworld};
-use hil_sim::frames::{Frames, FramesError};
 use hil_sim::labeller::LabelConfig;
 use hil_sim::sensor_noise::SensorNoise;
 use shared::Instruction;
+use shared::dataset::{Frames, FramesError, HeaderError, RecordError};
 
 fn tmp(name: &str) -> PathBuf {
     let d = std::env::temp_dir().join(format!("xnr-{}-{name}", std::process::id()));
@@ -107,44 +107,67 @@ fn readers_refuse_truncated_and_corrupted_files_naming_them() {
 
     std::fs::write(&bad, &good[..good.len() - 10]).unwrap();
     let e = Frames::open(&bad).unwrap_err();
-    assert!(matches!(e, FramesError::Truncated { .. }), "{e}");
+    assert!(matches!(e, FramesError::Invalid { source: HeaderError::Truncated { .. }, .. }), "{e}");
     assert!(e.to_string().contains("bad.bin"), "{e}");
 
     let mut c = good.clone();
     c[64 + 100] ^= 0x40;
     std::fs::write(&bad, &c).unwrap();
-    assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::CorruptRecord { path: bad.clone(), index: 0 });
+    let e = Frames::open(&bad).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            FramesError::Invalid { source: HeaderError::Record { index: 0, error: RecordError::Checksum }, .. }
+        ),
+        "{e}"
+    );
+    assert_eq!(e.path(), bad.as_path());
 
     let mut c = good.clone();
     let last = c.len() - 1;
     c[last] ^= 1;
     std::fs::write(&bad, &c).unwrap();
-    assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::CorruptRecord { path: bad.clone(), index: 3 });
+    let e = Frames::open(&bad).unwrap_err();
+    assert!(
+        matches!(
+            e,
+            FramesError::Invalid { source: HeaderError::Record { index: 3, error: RecordError::Checksum }, .. }
+        ),
+        "{e}"
+    );
 
     // A record whose checksum holds but whose object has a shape code no build knows:
     // a typed error naming the record, the object and the code, not a silent default.
     let mut c = good.clone();
-    let rlen = hil_sim::frames::record_len(32);
+    let rlen = shared::dataset::record_len(32);
     let shape_at = 64 + rlen + 8 * 32 * 32 + 4 + 1; // record 1, object 0, shape byte
     c[shape_at] = 200;
     let crc = shared::artifact::crc32(&c[64 + rlen..64 + 2 * rlen - 4]);
     c[64 + 2 * rlen - 4..64 + 2 * rlen].copy_from_slice(&crc.to_le_bytes());
     std::fs::write(&bad, &c).unwrap();
     let e = Frames::open(&bad).unwrap_err();
-    assert_eq!(e, FramesError::BadRecord { path: bad.clone(), index: 1, what: "object 0: shape code 200".into() });
+    let want = RecordError::BadCode { object: 0, attribute: "shape", code: 200 };
+    assert!(
+        matches!(e, FramesError::Invalid { source: HeaderError::Record { index: 1, error }, .. } if error == want),
+        "{e}"
+    );
+    assert!(e.to_string().contains("record 1: object 0: shape code 200"), "{e}");
 
     let mut c = good.clone();
     c[17] ^= 1;
     std::fs::write(&bad, &c).unwrap();
-    assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::BadHeader { path: bad.clone() });
+    assert!(matches!(Frames::open(&bad).unwrap_err(), FramesError::Invalid { source: HeaderError::BadHeader, .. }));
 
     let mut c = good.clone();
     c[0] = b'Y';
     std::fs::write(&bad, &c).unwrap();
-    assert_eq!(Frames::open(&bad).unwrap_err(), FramesError::BadMagic { path: bad.clone() });
+    assert!(matches!(Frames::open(&bad).unwrap_err(), FramesError::Invalid { source: HeaderError::BadMagic, .. }));
 
     std::fs::write(&bad, &good[..20]).unwrap();
-    assert!(matches!(Frames::open(&bad).unwrap_err(), FramesError::Truncated { .. }));
+    assert!(matches!(
+        Frames::open(&bad).unwrap_err(),
+        FramesError::Invalid { source: HeaderError::Truncated { .. }, .. }
+    ));
 
     let missing = dir.join("missing.bin");
     let e = Frames::open(&missing).unwrap_err();
@@ -158,7 +181,8 @@ fn records_round_trip() {
     write(&dir, 3, 4, 32);
     let frames = Frames::open(&dir.join("frames.bin")).unwrap();
     let again = hil_sim::placement::Placement::default().scene(4, 1);
-    assert_eq!(frames.frame(1).objects, again.objects, "stored objects are the generated scene");
+    let stored: Vec<_> = again.objects.iter().map(shared::dataset::ObjectRecord::from).collect();
+    assert_eq!(frames.frame(1).objects, stored, "stored objects are the generated scene");
     let image = hil_sim::renderer::render_scene(&again, 32);
     assert_eq!(frames.frame(1).image, image);
     // With camera noise (the default of `hil-sim dataset`) colour and depth differ from

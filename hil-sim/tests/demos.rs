@@ -4,7 +4,7 @@
 
 use std::path::PathBuf;
 
-use hil_sim::demos::{DemoSet, SetKind, write_set};
+use hil_sim::demos::{DemoSet, SetKind, Split, write_set};
 use hil_sim::labeller::LabelConfig;
 use hil_sim::sensor_noise::SensorNoise;
 use shared::{ConceptGroup, Relation};
@@ -34,7 +34,7 @@ fn repetitive_behaviours_move_one_object_at_a_time_along_their_group() {
         ("out-in", "out-in", "in"),
     ];
     for (behaviour, group, to) in expect {
-        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour == behaviour).collect();
+        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour.word() == behaviour).collect();
         assert_eq!(demos.len(), 5, "{behaviour}");
         for d in demos {
             let mut movers = std::collections::BTreeSet::new();
@@ -46,7 +46,7 @@ fn repetitive_behaviours_move_one_object_at_a_time_along_their_group() {
                 }
             }
             assert_eq!(movers.len(), 3, "{}: three objects move in turn", d.name);
-            let reached: Vec<_> = d.plan.iter().filter(|p| p.group == group && p.to == to).collect();
+            let reached: Vec<_> = d.plan.iter().filter(|p| p.group.word() == group && p.to.name() == to).collect();
             // Each of the three movers reaches the behaviour's label with respect to the
             // referent (the tower of off-on: only the first lands on the referent itself).
             let want = if behaviour == "off-on" { 1 } else { 3 };
@@ -62,9 +62,9 @@ fn chained_plans_and_occlusion() {
     let (dir, s) = set_at(SetKind::Chained, 0, "chained", 64);
     assert_eq!(s.index.demos.len(), 24);
     for d in &s.index.demos {
-        let steps: Vec<(&str, &str)> = d.plan.iter().map(|p| (p.group.as_str(), p.to.as_str())).collect();
+        let steps: Vec<(&str, &str)> = d.plan.iter().map(|p| (p.group.word(), p.to.name())).collect();
         let has = |g: &str, to: &str| steps.iter().position(|&(a, b)| a == g && b == to);
-        match d.behaviour.as_str() {
+        match d.behaviour.word() {
             "c-shape" => {
                 let (b, r, f) =
                     (has("front-behind", "behind"), has("left-right", "right"), has("front-behind", "front"));
@@ -89,7 +89,7 @@ fn chained_plans_and_occlusion() {
     // of its first arc; jump-over: a distractor behind the referent, hiding nothing. In
     // every demo the mover is seen at its first and last frame, at rest.
     for b in ["c-shape", "off-on-off", "jump-over"] {
-        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour == b).collect();
+        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour.word() == b).collect();
         assert_eq!(demos.iter().filter(|d| d.occluded).count(), 3, "{b}");
         for d in demos {
             let seen: Vec<f32> = d.visible.iter().map(|v| v[1]).collect();
@@ -108,29 +108,29 @@ fn chained_plans_and_occlusion() {
 #[test]
 fn robot_demos_label_their_ends_and_record_the_gripper() {
     let (dir, s) = set(SetKind::Robot, 0, "robot");
-    assert_eq!(s.index.groups, vec!["off-on", "facing", "out-in"]);
+    assert_eq!(s.index.groups, shared::ROBOT_GROUPS.to_vec());
     let ends = 2 * s.index.fps as usize;
     for (task, group, from, to) in [
         ("on", ConceptGroup::OffOn, Relation::Off, Relation::On),
         ("facing", ConceptGroup::Facing, Relation::NotFacing, Relation::Facing),
         ("in", ConceptGroup::OutIn, Relation::Out, Relation::In),
     ] {
-        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour == task).collect();
-        assert_eq!(demos.iter().filter(|d| d.split == "train").count(), 20, "{task}");
-        assert_eq!(demos.iter().filter(|d| d.split == "test").count(), 10, "{task}");
+        let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour.word() == task).collect();
+        assert_eq!(demos.iter().filter(|d| d.split == Split::Train).count(), 20, "{task}");
+        assert_eq!(demos.iter().filter(|d| d.split == Split::Test).count(), 10, "{task}");
         for d in demos {
             let first = s.frames.frame(d.start);
             let last = s.frames.frame(d.start + d.frames - 1);
             let mid = s.frames.frame(d.start + d.frames / 2);
             assert!(first.labelled && last.labelled && !mid.labelled, "{}", d.name);
             assert!(s.frames.frame(d.start + ends - 1).labelled && !s.frames.frame(d.start + ends).labelled);
-            let label = |f: &hil_sim::frames::Frame| {
+            let label = |f: &shared::dataset::Frame| {
                 f.pairs.iter().find(|p| p.0 == d.target && p.1 == d.referent).unwrap().2.get(group)
             };
             assert_eq!(label(&first), Some(from), "{} starts {from:?}", d.name);
             assert_eq!(label(&last), Some(to), "{} ends {to:?}", d.name);
             assert!(mid.pairs.iter().all(|p| p.2.is_empty()), "the middle is unlabelled");
-            assert!(d.plan.iter().any(|p| p.to == to.name()), "{}: {:?}", d.name, d.plan);
+            assert!(d.plan.iter().any(|p| p.to == to), "{}: {:?}", d.name, d.plan);
             // The gripper holds the target: the recorded pose is its centre.
             for t in [0, d.frames / 2, d.frames - 1] {
                 let f = s.frames.frame(d.start + t);
@@ -200,7 +200,7 @@ fn demo_sets_are_deterministic() {
     // A broken index is refused with the file named.
     std::fs::write(a.join("demos.json"), "{").unwrap();
     let e = DemoSet::open(&a).err().unwrap();
-    assert!(e.contains("demos.json"), "{e}");
+    assert!(e.to_string().contains("demos.json"), "{e}");
     for d in [a, b, c] {
         std::fs::remove_dir_all(d).ok();
     }
@@ -218,7 +218,7 @@ fn more_robot_training_demos_leave_the_test_demos_as_they_were() {
         set
     };
     let (paper, more) = (write(20, "robot-20"), write(23, "robot-23"));
-    let split = |s: &DemoSet, which: &str| s.index.demos.iter().filter(|d| d.split == which).count();
+    let split = |s: &DemoSet, which: &str| s.index.demos.iter().filter(|d| d.split.word() == which).count();
     assert_eq!((split(&paper, "train"), split(&paper, "test")), (60, 30));
     assert_eq!((split(&more, "train"), split(&more, "test")), (69, 30));
     // The same test demos, frame for frame.
@@ -228,7 +228,7 @@ fn more_robot_training_demos_leave_the_test_demos_as_they_were() {
         s.index
             .demos
             .iter()
-            .filter(|d| d.split == "test")
+            .filter(|d| d.split == Split::Test)
             .map(|d| {
                 let frames = (0..d.frames)
                     .map(|t| {

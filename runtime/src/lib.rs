@@ -21,15 +21,9 @@ pub mod clock;
 pub mod config;
 pub mod control;
 pub mod driver;
-pub mod essence;
-pub mod explain;
-pub mod input;
 pub mod ipc;
-pub mod kernels;
-pub mod locate;
-pub mod model;
 pub mod node;
-pub mod perception;
 pub mod pool;
 pub mod rt;
-pub mod symbols;
+
+pub use runtime_core::{essence, explain, input, kernels, locate, model, perception, symbols};

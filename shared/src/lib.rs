@@ -4,7 +4,8 @@
 //! - [`concept`] and [`attribute`]: the vocabulary of relations and object attributes.
 //! - [`instruction`]: the `[target relations referent]` sentence grammar.
 //! - [`spec`]: the model's fixed shapes.
-//! - [`artifact`]: the versioned, checksummed model file.
+//! - [`artifact`]: the versioned, checksummed model file (trainer -> runtime).
+//! - [`dataset`]: frames files and demo-set indexes (world -> trainer).
 //! - [`messages`]: the IPC messages, fixed-size and `#[repr(C)]`.
 #![no_std]
 
@@ -14,6 +15,7 @@ extern crate std;
 pub mod artifact;
 pub mod attribute;
 pub mod concept;
+pub mod dataset;
 pub mod instruction;
 pub mod messages;
 pub mod spec;

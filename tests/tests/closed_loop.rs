@@ -12,8 +12,8 @@ use hil_sim::repeat::{GROUPS, SIDE, load_model};
 use runtime::config::Config;
 use runtime::kernels::Isa;
 use runtime::model::Model;
-use shared::Relation;
 use shared::artifact::{Artifact, OwnedArtifact};
+use shared::dataset::RobotTask;
 use shared::messages::{FaultCode, RuntimeMode};
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
@@ -26,7 +26,7 @@ fn model() -> Model<SIDE, GROUPS> {
     load_model(Path::new(MODEL)).unwrap()
 }
 
-fn setup(config: &Config, task: &str, stream: u64) -> (Hil, TrialSetup) {
+fn setup(config: &Config, task: RobotTask, stream: u64) -> (Hil, TrialSetup) {
     let arm = config.arm().unwrap();
     let s = trial_setup(&arm, task, stream, 0).unwrap();
     let hil = Hil::new(config, s.scene.clone(), s.q0).unwrap();
@@ -37,7 +37,7 @@ fn setup(config: &Config, task: &str, stream: u64) -> (Hil, TrialSetup) {
 fn lockstep_schedule_is_exact() {
     let config = lockstep_config(&prefix("schedule"));
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, "on", 5000);
+    let (mut hil, s) = setup(&config, RobotTask::On, 5000);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     let mut frames = 0;
     for tick in 1..=2000u64 {
@@ -73,8 +73,8 @@ fn lockstep_schedule_is_exact() {
 fn explain_and_repeat_a_task_over_ipc() {
     let config = lockstep_config(&prefix("repeat"));
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, "in", 5200);
-    let trial = repeat_over_ipc(&mut hil, &s, "in", 5200, Relation::In, 10.0).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::In, 5200);
+    let trial = repeat_over_ipc(&mut hil, &s, RobotTask::In, 5200, 10.0).unwrap();
     assert!(trial.commands > 1000, "{trial:?}");
     assert!(trial.failure.is_none() || !trial.failure.as_deref().unwrap().contains("refused"), "{trial:?}");
     // The runtime explained what it saw, with the pairs of both objects in view.
@@ -90,10 +90,10 @@ fn explain_and_repeat_a_task_over_ipc() {
 fn a_missed_placing_is_seen_regrasped_and_placed_again() {
     let config = lockstep_config(&prefix("retry"));
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, "on", 5001);
+    let (mut hil, s) = setup(&config, RobotTask::On, 5001);
     // The first release drops the cube 6 cm sideways of the cup, onto the table.
     hil.nudge_next_release = Some([0.0, 0.06]);
-    let trial = repeat_over_ipc(&mut hil, &s, "on", 5001, Relation::On, 40.0).unwrap();
+    let trial = repeat_over_ipc(&mut hil, &s, RobotTask::On, 5001, 40.0).unwrap();
     assert_eq!(trial.truth_after_release.first(), Some(&false), "the nudge made the first attempt miss: {trial:?}");
     assert!(!trial.first_try);
     assert!(trial.attempts >= 2, "the runtime saw the miss and tried again: {trial:?}");
@@ -107,9 +107,9 @@ fn one_attempt_reports_a_miss_without_retrying() {
     let mut config = lockstep_config(&prefix("no-retry"));
     config.repeat.max_attempts = 1;
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, "on", 5001);
+    let (mut hil, s) = setup(&config, RobotTask::On, 5001);
     hil.nudge_next_release = Some([0.0, 0.06]);
-    let trial = repeat_over_ipc(&mut hil, &s, "on", 5001, Relation::On, 20.0).unwrap();
+    let trial = repeat_over_ipc(&mut hil, &s, RobotTask::On, 5001, 20.0).unwrap();
     assert_eq!((trial.attempts, trial.outcome.as_str(), trial.self_judged), (1, "failed", Some(false)), "{trial:?}");
     assert!(!trial.success && hil.grasps == 0, "{trial:?}");
 }
@@ -129,7 +129,7 @@ fn until_mode(hil: &mut Hil, want: RuntimeMode, ticks: u64) -> bool {
 fn frames_stop_the_arm_rests_within_limits_and_resumes_when_they_return() {
     let config = lockstep_config(&prefix("frames-stop"));
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, "on", 5001);
+    let (mut hil, s) = setup(&config, RobotTask::On, 5001);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.held = Some(s.target);
     hil.run(150).unwrap();
@@ -168,7 +168,7 @@ fn frames_stop_the_arm_rests_within_limits_and_resumes_when_they_return() {
 fn corrupt_frames_are_rejected_counted_and_never_encoded() {
     let config = lockstep_config(&prefix("bad-frames"));
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, "facing", 5100);
+    let (mut hil, s) = setup(&config, RobotTask::Facing, 5100);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.run(200).unwrap();
     let before = hil.status.unwrap();
@@ -211,8 +211,8 @@ fn an_unreachable_goal_holds_with_a_status() {
     let far = Model::<SIDE, GROUPS>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
     let config = lockstep_config(&prefix("unreachable"));
     let _runtime = RuntimeThread::start(&config, far, 1000).unwrap();
-    let (mut hil, s) = setup(&config, "on", 5002);
-    let trial = repeat_over_ipc(&mut hil, &s, "on", 5002, Relation::On, 5.0).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::On, 5002);
+    let trial = repeat_over_ipc(&mut hil, &s, RobotTask::On, 5002, 5.0).unwrap();
     let st = hil.status.unwrap();
     assert_eq!(st.last_fault(), Some(FaultCode::Unreachable), "{trial:?}");
     assert_eq!(st.faults.unreachable_goals, 1);
@@ -227,12 +227,12 @@ fn an_unreachable_goal_holds_with_a_status() {
 fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
     let config = lockstep_config(&prefix("restart"));
     let mut runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, "on", 5003);
+    let (mut hil, s) = setup(&config, RobotTask::On, 5003);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.run(300).unwrap();
     // The simulator restarts: a new process would be a new node with new publishers.
     drop(hil);
-    let (mut hil, s2) = setup(&config, "in", 5201);
+    let (mut hil, s2) = setup(&config, RobotTask::In, 5201);
     hil.run(300).unwrap();
     // The runtime re-synchronised to the new arm (which started elsewhere) and explains
     // the new world.
@@ -250,7 +250,7 @@ fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
     hil.run(300).unwrap();
     assert_eq!(mode(&hil), Some(RuntimeMode::Explaining));
     // ... and the task still runs to the end through the new runtime.
-    let trial = repeat_over_ipc(&mut hil, &s2, "in", 5201, Relation::In, 10.0).unwrap();
+    let trial = repeat_over_ipc(&mut hil, &s2, RobotTask::In, 5201, 10.0).unwrap();
     assert!(trial.failure.as_deref().is_none_or(|f| !f.contains("refused")), "{trial:?}");
     assert!(trial.commands > 0);
     runtime.stop_and_join().unwrap();
@@ -275,7 +275,7 @@ fn the_real_time_clocks_run_over_ipc_within_limits() {
 fn task_requests_naming_no_object_in_view_or_not_parsing_are_refused_and_counted() {
     let config = lockstep_config(&prefix("bad-task"));
     let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, "on", 5004);
+    let (mut hil, s) = setup(&config, RobotTask::On, 5004);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.run(200).unwrap();
     let start = hil.last_command.unwrap().position;

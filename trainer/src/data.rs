@@ -3,15 +3,15 @@
 //! stored records into reused buffers, so an epoch copies nothing but its batches.
 //!
 //! An object's input is exactly what the runtime builds from a camera frame (see
-//! `runtime::input`): RGB / 255 and depth / the frame's largest depth, both times the
+//! `runtime_core::input`): RGB / 255 and depth / the frame's largest depth, both times the
 //! object's mask, then the mask; here channel-major (NCHW) for burn.
 
 use std::path::{Path, PathBuf};
 
-use hil_sim::demos::DemoSet;
-use hil_sim::frames::{Frame, Frames, Kind};
 use rand_chacha::ChaCha8Rng;
 use rand_core::{RngCore, SeedableRng};
+use shared::dataset::DemoSet;
+use shared::dataset::{DemoSetError, Frame, Frames, FramesError, Kind, Record, Split};
 use shared::spec::{CHANNELS, MAX_GROUPS, MAX_OBJECT_HEADS};
 use shared::{Attribute, BLOCKSWORLD_GROUPS, ConceptGroup, ROBOT_GROUPS};
 
@@ -27,8 +27,12 @@ pub const OBJECT_HEADS: [Attribute; 3] = [Attribute::Colour, Attribute::Shape, A
 /// Why a dataset could not be read.
 #[derive(Debug)]
 pub enum DataError {
-    /// The frames or the demo index could not be read or failed their checks.
-    Read(String),
+    /// The frames could not be read or failed their checks.
+    Frames(FramesError),
+    /// The demo set could not be read or failed its checks.
+    DemoSet(DemoSetError),
+    /// A demo frames file without its `demos.json`.
+    NoIndex(PathBuf),
     /// The data holds no labelled or no usable frames.
     Empty(PathBuf),
     /// The data's image side is not the one the profile trains at.
@@ -45,7 +49,9 @@ pub enum DataError {
 impl std::fmt::Display for DataError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            DataError::Read(m) => write!(f, "{m}"),
+            DataError::Frames(e) => write!(f, "{e}"),
+            DataError::DemoSet(e) => write!(f, "{e}"),
+            DataError::NoIndex(dir) => write!(f, "{}: a demo frames file without demos.json", dir.display()),
             DataError::Empty(p) => write!(f, "{}: no usable frames", p.display()),
             DataError::Side { path, found, expected } => write!(
                 f,
@@ -57,7 +63,15 @@ impl std::fmt::Display for DataError {
     }
 }
 
-impl std::error::Error for DataError {}
+impl std::error::Error for DataError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            DataError::Frames(e) => Some(e),
+            DataError::DemoSet(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 /// One object in one frame.
 #[derive(Clone, Copy, Debug)]
@@ -120,19 +134,19 @@ impl Dataset {
     /// (`frames.bin` + `demos.json`, training demos only).
     pub fn open(dir: &Path) -> Result<Dataset, DataError> {
         let (frames, groups, ranges) = if dir.join("demos.json").exists() {
-            let set = DemoSet::open(dir).map_err(DataError::Read)?;
+            let set = DemoSet::open(dir).map_err(DataError::DemoSet)?;
             let ranges: Vec<(usize, usize)> =
-                set.index.demos.iter().filter(|d| d.split == "train").map(|d| (d.start, d.frames)).collect();
-            let groups = if set.index.kind == hil_sim::demos::SetKind::Robot {
+                set.index.demos.iter().filter(|d| d.split == Split::Train).map(|d| (d.start, d.frames)).collect();
+            let groups = if set.index.kind == shared::dataset::SetKind::Robot {
                 ROBOT_GROUPS.to_vec()
             } else {
                 BLOCKSWORLD_GROUPS.to_vec()
             };
             (set.frames, groups, ranges)
         } else {
-            let frames = Frames::open(&dir.join("frames.bin")).map_err(|e| DataError::Read(e.to_string()))?;
+            let frames = Frames::open(&dir.join("frames.bin")).map_err(DataError::Frames)?;
             if frames.kind != Kind::Dataset {
-                return Err(DataError::Read(format!("{}: a demo frames file without demos.json", dir.display())));
+                return Err(DataError::NoIndex(dir.to_path_buf()));
             }
             let ranges = (0..frames.len()).map(|i| (i, 1)).collect();
             (frames, BLOCKSWORLD_GROUPS.to_vec(), ranges)
@@ -150,7 +164,7 @@ impl Dataset {
         }
         let mut crc = 0u32;
         for e in entries.iter().take(64) {
-            crc ^= shared::artifact::crc32(frames.record(e.record)).rotate_left(e.record as u32 % 32);
+            crc ^= shared::artifact::crc32(frames.record(e.record).bytes()).rotate_left(e.record as u32 % 32);
         }
         let name = dir.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
         let id = format!("{name}:{}frames:{crc:08x}", entries.len());
@@ -206,27 +220,24 @@ impl Dataset {
     /// Fills `out` (`CHANNELS * side * side`, NCHW) with object `id`'s input from record
     /// `record`; returns its pixel count.
     pub fn fill_input(&self, record: usize, id: u8, out: &mut [f32]) -> usize {
-        fill_input(self.frames.record(record), self.side(), id, out)
+        fill_input(&self.frames.record(record), id, out)
     }
 }
 
-/// Builds one object's input (NCHW) from a raw frames record: what the runtime builds
-/// from a camera frame, channel-major.
-pub fn fill_input(record: &[u8], side: usize, id: u8, out: &mut [f32]) -> usize {
-    let n = side * side;
+/// Builds one object's input (NCHW) from a frames record: what the runtime builds from
+/// a camera frame, channel-major.
+pub fn fill_input(record: &Record<'_>, id: u8, out: &mut [f32]) -> usize {
+    let n = record.pixels();
     assert_eq!(out.len(), CHANNELS * n, "input buffer");
-    let depth = |i: usize| {
-        let at = 3 * n + 4 * i;
-        f32::from_le_bytes([record[at], record[at + 1], record[at + 2], record[at + 3]])
-    };
+    let depth = |i: usize| record.depth(i);
     let max_depth = (0..n).map(depth).fold(0.0f32, f32::max);
     let inv = if max_depth > 0.0 { 1.0 / max_depth } else { 0.0 };
-    let instance = &record[7 * n..8 * n];
+    let (instance, rgb) = (record.instance(), record.rgb());
     let mut pixels = 0;
     for i in 0..n {
         if instance[i] == id {
             for c in 0..3 {
-                out[c * n + i] = f32::from(record[3 * i + c]) / 255.0;
+                out[c * n + i] = f32::from(rgb[3 * i + c]) / 255.0;
             }
             out[3 * n + i] = depth(i) * inv;
             out[4 * n + i] = 1.0;
@@ -260,7 +271,7 @@ pub fn downsample(input: &[f32], side: usize, out_side: usize, out: &mut [f32]) 
 }
 
 fn entry_of(frame: &Frame, record: usize, scene: usize, groups: &[ConceptGroup]) -> Option<FrameEntry> {
-    let visible: Vec<&hil_sim::scene::SceneObject> =
+    let visible: Vec<&shared::dataset::ObjectRecord> =
         frame.objects.iter().filter(|o| frame.image.instance.contains(&o.id)).collect();
     if visible.is_empty() {
         return None;

@@ -18,15 +18,13 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use hil_sim::demos::{DemoInfo, DemoSet, VISIBLE_ENOUGH};
-use hil_sim::frames::Frame;
-use hil_sim::labeller::{LabelConfig, Labeller};
-use hil_sim::scene::{Domain, Scene};
-use runtime::essence::StepKey;
-use runtime::explain::{Explainer, PairState, Rules, Segment, Step};
-use runtime::kernels::Isa;
-use runtime::model::Model;
+use runtime_core::essence::StepKey;
+use runtime_core::explain::{Explainer, PairState, Rules, Segment, Step};
+use runtime_core::kernels::Isa;
+use runtime_core::model::Model;
 use shared::artifact::Artifact;
+use shared::dataset::{DemoInfo, DemoSet, VISIBLE_ENOUGH};
+use shared::dataset::{Frame, Record, Split};
 use shared::{ConceptGroup, Relation};
 
 use crate::demo_trace::{self, TraceRow};
@@ -85,14 +83,7 @@ pub struct DemoOutcome {
 
 /// Ground-truth plan of a demo as runtime step keys.
 pub fn truth_plan(demo: &DemoInfo) -> Vec<StepKey> {
-    demo.plan
-        .iter()
-        .filter_map(|s| {
-            let g = ConceptGroup::ALL.iter().copied().find(|g| g.word() == s.group)?;
-            let to = Relation::ALL.into_iter().find(|r| r.name() == s.to && r.group() == g)?;
-            Some(StepKey { target: s.target, referent: s.referent, to })
-        })
-        .collect()
+    demo.plan.iter().map(|s| StepKey { target: s.target, referent: s.referent, to: s.to }).collect()
 }
 
 /// One pair's perception on one frame: `c`, the movement test's log-likelihood ratio
@@ -104,9 +95,9 @@ trait Perceiver<const G: usize> {
     /// The groups of `c`.
     fn groups(&self) -> [ConceptGroup; G];
     /// Readies frame `t` of `demo`; false when the referent cannot be seen.
-    fn frame(&mut self, raw: &[u8], demo: &DemoInfo, t: usize) -> bool;
+    fn frame(&mut self, raw: &Record<'_>, demo: &DemoInfo, t: usize) -> bool;
     /// The pair's perception on the readied frame; `None` when the target is hidden.
-    fn pair(&mut self, raw: &[u8], frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>>;
+    fn pair(&mut self, raw: &Record<'_>, frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>>;
 }
 
 /// The runtime's model: encoder, operators, the movement test and K.
@@ -120,15 +111,15 @@ impl<const S: usize, const G: usize> Perceiver<G> for ModelPerceiver<'_, S, G> {
     fn groups(&self) -> [ConceptGroup; G] {
         *self.model.groups()
     }
-    fn frame(&mut self, raw: &[u8], demo: &DemoInfo, _t: usize) -> bool {
-        if fill_input_hwc(raw, S, demo.referent, &mut self.buf) == 0 {
+    fn frame(&mut self, raw: &Record<'_>, demo: &DemoInfo, _t: usize) -> bool {
+        if fill_input_hwc(raw, demo.referent, &mut self.buf) == 0 {
             return false;
         }
         self.zr = self.model.encode(&self.buf);
         true
     }
-    fn pair(&mut self, raw: &[u8], _frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>> {
-        if fill_input_hwc(raw, S, target, &mut self.buf) == 0 {
+    fn pair(&mut self, raw: &Record<'_>, _frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>> {
+        if fill_input_hwc(raw, target, &mut self.buf) == 0 {
             return None;
         }
         let zt = self.model.encode(&self.buf);
@@ -138,11 +129,12 @@ impl<const S: usize, const G: usize> Perceiver<G> for ModelPerceiver<'_, S, G> {
     }
 }
 
-/// Perfect perception: the strict labeller's labels (the ground truth's) where the
-/// target is visible enough, and the true motion.
+/// Perfect perception: the strict labels the ground truth was read from (recorded in
+/// the set's index) where the target is visible enough, and the true motion.
 struct OraclePerceiver<const G: usize> {
     groups: [ConceptGroup; G],
-    labeller: Labeller,
+    /// The readied frame's strict labels, one entry per ordered pair.
+    labels: DemoInfo,
     referent: u8,
     visible: Vec<f32>,
     previous_moving: u8,
@@ -153,13 +145,14 @@ impl<const G: usize> Perceiver<G> for OraclePerceiver<G> {
     fn groups(&self) -> [ConceptGroup; G] {
         self.groups
     }
-    fn frame(&mut self, _raw: &[u8], demo: &DemoInfo, t: usize) -> bool {
+    fn frame(&mut self, _raw: &Record<'_>, demo: &DemoInfo, t: usize) -> bool {
         self.visible = demo.visible.get(t).cloned().unwrap_or_default();
+        self.labels.truth_labels = demo.truth_labels.get(t).map(|l| vec![l.clone()]).unwrap_or_default();
         self.referent = demo.referent;
         self.previous_moving = if t == 0 { 0 } else { self.moving };
         true
     }
-    fn pair(&mut self, _raw: &[u8], frame: &Frame, target: u8, _prev: Option<&[f32; G]>) -> Option<Perceived<G>> {
+    fn pair(&mut self, _raw: &Record<'_>, frame: &Frame, target: u8, _prev: Option<&[f32; G]>) -> Option<Perceived<G>> {
         let k = frame.objects.iter().position(|o| o.id == target)?;
         self.moving = frame.moving;
         let fired = self.previous_moving >> k & 1 == 1;
@@ -167,9 +160,7 @@ impl<const G: usize> Perceiver<G> for OraclePerceiver<G> {
             // A camera cannot judge a mostly hidden target: no observation this frame.
             return None;
         }
-        let scene = Scene { domain: Domain::BlocksWorld, objects: frame.objects.clone() };
-        let (t, r) = (scene.object(target)?, scene.object(self.referent)?);
-        let decided = std::array::from_fn(|g| self.labeller.group(self.groups[g], t, r));
+        let decided = std::array::from_fn(|g| self.labels.truth_label(0, target, self.referent, self.groups[g]));
         let c = std::array::from_fn(|g| decided[g].map_or(0.0, |d: Relation| if d.index() == 0 { -1.0 } else { 1.0 }));
         Some((c, if fired { 1.0 } else { -1.0 }, decided))
     }
@@ -180,7 +171,7 @@ impl<const G: usize> Perceiver<G> for OraclePerceiver<G> {
 fn explain_with<const G: usize>(
     p: &mut dyn Perceiver<G>,
     set: &DemoSet,
-    split: Option<&str>,
+    split: Option<Split>,
 ) -> Result<Vec<DemoOutcome>, String> {
     let keep = |d: &&DemoInfo| split.is_none_or(|s| d.split == s);
     set.index.demos.iter().filter(keep).map(|demo| explain_demo(p, set, demo)).collect()
@@ -227,13 +218,13 @@ fn explain_demo<const G: usize>(
             }
         }
         let raw = set.frames.record(rec);
-        if !p.frame(raw, demo, t) {
+        if !p.frame(&raw, demo, t) {
             continue;
         }
         let shape = |id: u8| frame.objects.iter().find(|o| o.id == id).map(|o| o.shape);
         for (k, &id) in targets.iter().enumerate() {
             let prev = explainer.pairs().iter().find(|s| s.target == id && s.referent == referent).map(|s| s.c);
-            let Some((c, llr, decided)) = p.pair(raw, &frame, id, prev.as_ref()) else { continue };
+            let Some((c, llr, decided)) = p.pair(&raw, &frame, id, prev.as_ref()) else { continue };
             let applies = std::array::from_fn(|g| groups[g].applies_to(shape(id), shape(referent)));
             let fired = prev.is_some() && llr > 0.0;
             let state = explainer
@@ -267,7 +258,8 @@ fn explain_demo<const G: usize>(
             segments[k].extend(s.segment);
         }
     }
-    let mut out = DemoOutcome { behaviour: demo.behaviour.clone(), name: demo.name.clone(), ..Default::default() };
+    let mut out =
+        DemoOutcome { behaviour: demo.behaviour.word().into(), name: demo.name.clone(), ..Default::default() };
     score_segments(&mut out, &segments, &truth_s, &movers, demo.frames, u64::from(rules.reach));
     out.steps = explainer.plan().to_vec();
     out.plan = out.steps.iter().map(StepKey::from).collect();
@@ -320,7 +312,7 @@ fn mark_steps(
     let reach = u64::from(rules.reach + rules.close_after);
     for s in &demo.plan {
         if let Some(r) = rows.iter_mut().find(|r| r.frame == s.frame && r.target == s.target) {
-            r.truth.push(s.to.clone());
+            r.truth.push(s.to.name().into());
         }
         let k = targets.iter().position(|&id| id == s.target);
         let near = k.is_some_and(|k| {
@@ -354,7 +346,7 @@ fn mark_steps(
 
 /// Explains every demo of `set` (of `split` only, if given) with the artifact's runtime
 /// model.
-pub fn explain(art: &Artifact<'_>, set: &DemoSet, split: Option<&str>) -> Result<Vec<DemoOutcome>, String> {
+pub fn explain(art: &Artifact<'_>, set: &DemoSet, split: Option<Split>) -> Result<Vec<DemoOutcome>, String> {
     crate::runtime_model::with_model!(
         art,
         Isa::detect(),
@@ -375,10 +367,16 @@ impl<'m, const S: usize, const G: usize> ModelPerceiver<'m, S, G> {
 /// Explains every demo of a BlocksWorld `set` with the oracle (the labeller's strict
 /// labels where visible, the true motion) in place of the model.
 pub fn explain_oracle(set: &DemoSet) -> Result<Vec<DemoOutcome>, String> {
-    let labeller = Labeller::strict(&LabelConfig::default(), Domain::BlocksWorld);
+    if let Some(d) = set.index.demos.iter().find(|d| d.truth_labels.len() != d.frames) {
+        return Err(format!(
+            "{}: demo {} records no strict labels (a set written before they were recorded): regenerate it with `hil-sim demos`",
+            set.frames.path.display(),
+            d.name
+        ));
+    }
     let mut p = OraclePerceiver::<6> {
         groups: shared::BLOCKSWORLD_GROUPS,
-        labeller,
+        labels: set.index.demos[0].clone(),
         referent: 0,
         visible: Vec::new(),
         previous_moving: 0,
@@ -573,8 +571,9 @@ fn write_traces(out: &Path, set: &str, groups: &[ConceptGroup], outcomes: &[Demo
 
 /// What the rules alone give: the oracle's metrics on the BlocksWorld sets under `demos`.
 pub fn oracle(demos: &Path) -> Result<Metrics, String> {
-    let repetitive = explain_oracle(&DemoSet::open(&demos.join("repetitive"))?)?;
-    let chained = explain_oracle(&DemoSet::open(&demos.join("chained"))?)?;
+    let open = |name: &str| DemoSet::open(&demos.join(name)).map_err(|e| e.to_string());
+    let repetitive = explain_oracle(&open("repetitive")?)?;
+    let chained = explain_oracle(&open("chained")?)?;
     explanation_metrics("oracle", &repetitive, &chained)
 }
 
@@ -584,7 +583,7 @@ pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> R
     std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
     let bytes = std::fs::read(artifact).map_err(|e| format!("{}: {e}", artifact.display()))?;
     let art = Artifact::decode(&bytes).map_err(|e| format!("{}: {e}", artifact.display()))?;
-    let open = |name: &str| -> Result<DemoSet, String> { DemoSet::open(&demos.join(name)) };
+    let open = |name: &str| -> Result<DemoSet, String> { DemoSet::open(&demos.join(name)).map_err(|e| e.to_string()) };
     let repetitive = explain(&art, &open("repetitive")?, None)?;
     let chained = explain(&art, &open("chained")?, None)?;
     let groups: Vec<ConceptGroup> = art.vocabulary.groups.iter().copied().collect();
@@ -603,14 +602,14 @@ pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> R
             return Err(format!("{}: no pose regressor (run `trainer train-pose`)", robot.display()));
         }
         let set = open("robot")?;
-        let robot_outcomes = explain(&ra, &set, Some("test"))?;
+        let robot_outcomes = explain(&ra, &set, Some(Split::Test))?;
         let rgroups: Vec<ConceptGroup> = ra.vocabulary.groups.iter().copied().collect();
         write_traces(out, "robot", &rgroups, &robot_outcomes)?;
         metrics.robot_plans = plans_exact(&robot_outcomes);
         metrics.traces.insert("robot".into(), summary_of(&robot_outcomes));
         let mut model = crate::runtime_model::load(&ra, None).map_err(|e| e.to_string())?;
         let examples: Vec<_> =
-            crate::pose::examples(model.as_mut(), &set, "test").into_iter().filter(|e| e.before).collect();
+            crate::pose::examples(model.as_mut(), &set, Split::Test).into_iter().filter(|e| e.before).collect();
         metrics.pose_mae = crate::pose::mae(model.as_ref(), &examples);
     }
     let json = serde_json::to_string_pretty(&metrics).expect("json");

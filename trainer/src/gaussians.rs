@@ -5,7 +5,7 @@
 //! a label's confident tail. Pairs the group does not apply to
 //! ([`crate::data::NOT_APPLICABLE`]) take no part. The weights are the priors: each
 //! component's share of the applicable pairs. The decision is the runtime's
-//! ([`runtime::symbols::decide`]).
+//! ([`runtime_core::symbols::decide`]).
 
 use shared::artifact::{GroupGaussians, Normal};
 
@@ -74,7 +74,7 @@ pub fn fit(c: &[f32], labels: &[i8]) -> Result<GroupGaussians, MissingLabel> {
 
 /// The label K gives `c` (index 0 or 1), `None` for unknown.
 pub fn decide(k: &GroupGaussians, c: f32) -> Option<usize> {
-    runtime::symbols::decide(k, c)
+    runtime_core::symbols::decide(k, c)
 }
 
 /// K's accuracy on labelled values (unknown counts as wrong) and its unknown rate

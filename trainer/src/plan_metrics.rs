@@ -5,10 +5,10 @@
 //! normalised Levenshtein distance (edits, over |Y|); both are averaged over the
 //! demonstrations and over seeded orders of the demonstrations.
 
-use runtime::essence::{StepKey, essence};
-use runtime::explain::Step;
+use runtime_core::essence::{StepKey, essence};
+use runtime_core::explain::Step;
 
-/// Most steps a plan may have here (runtime::essence's bound).
+/// Most steps a plan may have here (runtime_core::essence's bound).
 pub const CAPACITY: usize = 128;
 
 /// Demonstration orders averaged over (the first is the recorded order).

@@ -17,9 +17,9 @@ use burn::nn::{Linear, LinearConfig};
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;
 use burn::tensor::activation::relu;
-use hil_sim::demos::{DemoInfo, DemoSet};
 use rand_core::SeedableRng;
 use shared::artifact::{Artifact, OwnedLayer, OwnedPose};
+use shared::dataset::{DemoInfo, DemoSet, Split};
 use shared::spec::{POSE_HIDDEN, POSE_OUT, Z_DIM};
 use shared::{ConceptGroup, Relation};
 
@@ -43,13 +43,12 @@ pub struct Example {
 /// The task a demo teaches: its group and the label it ends in.
 pub fn task_of(demo: &DemoInfo, groups: &[ConceptGroup]) -> Option<(usize, Relation)> {
     let step = demo.plan.iter().rev().find(|s| s.target == demo.target && s.referent == demo.referent)?;
-    let g = groups.iter().position(|g| g.word() == step.group)?;
-    let to = Relation::ALL.into_iter().find(|r| r.name() == step.to && r.group() == groups[g])?;
-    Some((g, to))
+    let g = groups.iter().position(|g| *g == step.group)?;
+    Some((g, step.to))
 }
 
 /// The examples of the demos of `split` ("train" or "test").
-pub fn examples(model: &mut dyn RuntimeModel, set: &DemoSet, split: &str) -> Vec<Example> {
+pub fn examples(model: &mut dyn RuntimeModel, set: &DemoSet, split: Split) -> Vec<Example> {
     let side = model.side();
     let groups = model.groups();
     let mut buf = vec![0.0f32; side * side * 5];
@@ -64,11 +63,11 @@ pub fn examples(model: &mut dyn RuntimeModel, set: &DemoSet, split: &str) -> Vec
                 continue;
             }
             let raw = set.frames.record(rec);
-            if fill_input_hwc(raw, side, demo.target, &mut buf) == 0 {
+            if fill_input_hwc(&raw, demo.target, &mut buf) == 0 {
                 continue;
             }
             let zt = model.encode(&buf);
-            if fill_input_hwc(raw, side, demo.referent, &mut buf) == 0 {
+            if fill_input_hwc(&raw, demo.referent, &mut buf) == 0 {
                 continue;
             }
             let zr = model.encode(&buf);
@@ -79,10 +78,10 @@ pub fn examples(model: &mut dyn RuntimeModel, set: &DemoSet, split: &str) -> Vec
                 // The goal query: c with the task's dimension at K's mean for the goal.
                 let mut goal_c = c.clone();
                 goal_c[g] = model.label_mean(g, goal);
-                Example { x: input(&goal_c), y: goal_pose, task: demo.behaviour.clone(), before: true }
+                Example { x: input(&goal_c), y: goal_pose, task: demo.behaviour.word().into(), before: true }
             } else {
                 // c as it is, to the pose holding the target where it is now.
-                Example { x: input(&c), y: frame.pose, task: demo.behaviour.clone(), before: false }
+                Example { x: input(&c), y: frame.pose, task: demo.behaviour.word().into(), before: false }
             };
             out.push(example);
         }
@@ -147,6 +146,8 @@ pub struct PoseReport {
 pub enum PoseError {
     /// Reading or writing.
     Io(String),
+    /// The demo set was refused.
+    DemoSet(shared::dataset::DemoSetError),
     /// The artifact.
     Model(String),
     /// The demos gave no examples (not a robot set, or no labelled frames).
@@ -157,12 +158,20 @@ impl std::fmt::Display for PoseError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             PoseError::Io(m) | PoseError::Model(m) => f.write_str(m),
+            PoseError::DemoSet(e) => write!(f, "{e}"),
             PoseError::NoExamples => f.write_str("the demo set gave no pose examples (is it the robot set?)"),
         }
     }
 }
 
-impl std::error::Error for PoseError {}
+impl std::error::Error for PoseError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            PoseError::DemoSet(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 /// Angle difference wrapped into [-pi, pi].
 fn angle_diff(a: f32, b: f32) -> f32 {
@@ -201,12 +210,12 @@ pub fn train_pose(
     // An older format's robot model is upgraded (its old pose regressor dropped).
     let mut owned =
         shared::artifact::upgrade(&bytes).map_err(|e| PoseError::Model(format!("{}: {e}", artifact.display())))?;
-    let set = DemoSet::open(demos).map_err(PoseError::Io)?;
+    let set = DemoSet::open(demos).map_err(PoseError::DemoSet)?;
     let (train, test) = {
         let view = owned.view();
         let mut model = load(&view, None).map_err(|e| PoseError::Model(format!("{}: {e}", artifact.display())))?;
-        let train = examples(model.as_mut(), &set, "train");
-        let test: Vec<Example> = examples(model.as_mut(), &set, "test").into_iter().filter(|e| e.before).collect();
+        let train = examples(model.as_mut(), &set, Split::Train);
+        let test: Vec<Example> = examples(model.as_mut(), &set, Split::Test).into_iter().filter(|e| e.before).collect();
         (train, test)
     };
     if train.is_empty() {

@@ -37,7 +37,7 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
         let raw = ds.frames.record(e.record);
         let mut z = Vec::with_capacity(e.objects.len());
         for o in &e.objects {
-            fill_input_hwc(raw, side, o.id, &mut buf);
+            fill_input_hwc(&raw, o.id, &mut buf);
             z.push(model.encode(&buf));
         }
         let half = if e.scene % 2 == 0 { &mut fit } else { &mut test };

@@ -2,9 +2,10 @@
 //! `eval`, the parity test) run exactly the robot's code on an artifact of any of the
 //! supported shapes without naming its const generics.
 
-use runtime::kernels::Isa;
-use runtime::model::{LoadError, Model};
+use runtime_core::kernels::Isa;
+use runtime_core::model::{LoadError, Model};
 use shared::artifact::Artifact;
+use shared::dataset::Record;
 use shared::spec::{POSE_OUT, Z_DIM};
 use shared::{ConceptGroup, Relation};
 
@@ -72,27 +73,27 @@ macro_rules! with_model {
     ($art:expr, $isa:expr, |$m:ident| $body:expr, $other:expr) => {
         match ($art.shape.side, $art.shape.groups) {
             (32, 3) => {
-                let $m = runtime::model::Model::<32, 3>::load($art, $isa);
+                let $m = runtime_core::model::Model::<32, 3>::load($art, $isa);
                 $body
             }
             (32, 6) => {
-                let $m = runtime::model::Model::<32, 6>::load($art, $isa);
+                let $m = runtime_core::model::Model::<32, 6>::load($art, $isa);
                 $body
             }
             (64, 3) => {
-                let $m = runtime::model::Model::<64, 3>::load($art, $isa);
+                let $m = runtime_core::model::Model::<64, 3>::load($art, $isa);
                 $body
             }
             (64, 6) => {
-                let $m = runtime::model::Model::<64, 6>::load($art, $isa);
+                let $m = runtime_core::model::Model::<64, 6>::load($art, $isa);
                 $body
             }
             (128, 3) => {
-                let $m = runtime::model::Model::<128, 3>::load($art, $isa);
+                let $m = runtime_core::model::Model::<128, 3>::load($art, $isa);
                 $body
             }
             (128, 6) => {
-                let $m = runtime::model::Model::<128, 6>::load($art, $isa);
+                let $m = runtime_core::model::Model::<128, 6>::load($art, $isa);
                 $body
             }
             _ => $other,
@@ -114,11 +115,11 @@ pub fn load(artifact: &Artifact<'_>, isa: Option<Isa>) -> Result<Box<dyn Runtime
     )
 }
 
-/// One object's input in the runtime's layout (HWC) from a raw frames record.
-pub fn fill_input_hwc(record: &[u8], side: usize, id: u8, out: &mut [f32]) -> usize {
-    let n = side * side;
+/// One object's input in the runtime's layout (HWC) from a frames record.
+pub fn fill_input_hwc(record: &Record<'_>, id: u8, out: &mut [f32]) -> usize {
+    let n = record.pixels();
     let mut chw = vec![0.0f32; 5 * n];
-    let pixels = crate::data::fill_input(record, side, id, &mut chw);
+    let pixels = crate::data::fill_input(record, id, &mut chw);
     for i in 0..n {
         for c in 0..5 {
             out[i * 5 + c] = chw[c * n + i];
