@@ -4,29 +4,27 @@
 //! violation (the closed-loop tests fail on any).
 
 use kinematics::Arm;
-
-/// Joints.
-pub const DOF: usize = 7;
+use shared::messages::JOINTS;
 
 /// The simulated arm's joint state.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SimArm {
-    position: [f64; DOF],
-    velocity: [f64; DOF],
+    position: [f64; JOINTS],
+    velocity: [f64; JOINTS],
     /// Actuator time constant (s): the joint follows its command as `1 / (1 + tau s)`.
     pub lag: f64,
-    lower: [f64; DOF],
-    upper: [f64; DOF],
-    max_velocity: [f64; DOF],
+    lower: [f64; JOINTS],
+    upper: [f64; JOINTS],
+    max_velocity: [f64; JOINTS],
 }
 
 impl SimArm {
     /// An arm at rest at `q0` with actuator lag `lag` (s).
-    pub fn new(arm: &Arm<DOF>, q0: [f64; DOF], lag: f64) -> SimArm {
+    pub fn new(arm: &Arm<JOINTS>, q0: [f64; JOINTS], lag: f64) -> SimArm {
         let j = arm.joints();
         SimArm {
             position: q0,
-            velocity: [0.0; DOF],
+            velocity: [0.0; JOINTS],
             lag,
             lower: std::array::from_fn(|d| j[d].limits.position.map_or(f64::NEG_INFINITY, |l| l.0)),
             upper: std::array::from_fn(|d| j[d].limits.position.map_or(f64::INFINITY, |l| l.1)),
@@ -35,19 +33,19 @@ impl SimArm {
     }
 
     /// Joint positions.
-    pub fn position(&self) -> [f64; DOF] {
+    pub fn position(&self) -> [f64; JOINTS] {
         self.position
     }
 
     /// Joint velocities.
-    pub fn velocity(&self) -> [f64; DOF] {
+    pub fn velocity(&self) -> [f64; JOINTS] {
         self.velocity
     }
 
     /// Advances `dt` seconds toward the commanded positions (exact discretisation of
     /// the lag for a command held over the step), within the position and velocity
     /// limits.
-    pub fn step(&mut self, command: &[f64; DOF], dt: f64) {
+    pub fn step(&mut self, command: &[f64; JOINTS], dt: f64) {
         let alpha = if self.lag > 0.0 { 1.0 - (-dt / self.lag).exp() } else { 1.0 };
         for (d, &c) in command.iter().enumerate() {
             let want = self.position[d] + alpha * (c - self.position[d]);
@@ -102,12 +100,12 @@ impl std::fmt::Display for Violation {
 /// period against the arm's limits.
 pub struct LimitChecker {
     dt: f64,
-    lower: [f64; DOF],
-    upper: [f64; DOF],
-    velocity: [f64; DOF],
-    acceleration: [f64; DOF],
-    jerk: [f64; DOF],
-    last_acceleration: Option<[f64; DOF]>,
+    lower: [f64; JOINTS],
+    upper: [f64; JOINTS],
+    velocity: [f64; JOINTS],
+    acceleration: [f64; JOINTS],
+    jerk: [f64; JOINTS],
+    last_acceleration: Option<[f64; JOINTS]>,
     count: u64,
     /// Relative slack for rounding (1e-6).
     pub slack: f64,
@@ -116,7 +114,7 @@ pub struct LimitChecker {
 impl LimitChecker {
     /// A checker for `arm`'s position and velocity limits and the given acceleration and
     /// jerk limits, for commands every `dt` seconds.
-    pub fn new(arm: &Arm<DOF>, acceleration: [f64; DOF], jerk: [f64; DOF], dt: f64) -> LimitChecker {
+    pub fn new(arm: &Arm<JOINTS>, acceleration: [f64; JOINTS], jerk: [f64; JOINTS], dt: f64) -> LimitChecker {
         let j = arm.joints();
         LimitChecker {
             dt,
@@ -137,7 +135,7 @@ impl LimitChecker {
     }
 
     /// Checks one command; the first broken limit is the error.
-    pub fn check(&mut self, p: &[f64; DOF], v: &[f64; DOF], a: &[f64; DOF]) -> Result<(), Violation> {
+    pub fn check(&mut self, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
         self.check_after(1, p, v, a)
     }
 
@@ -147,16 +145,16 @@ impl LimitChecker {
     pub fn check_after(
         &mut self,
         periods: u64,
-        p: &[f64; DOF],
-        v: &[f64; DOF],
-        a: &[f64; DOF],
+        p: &[f64; JOINTS],
+        v: &[f64; JOINTS],
+        a: &[f64; JOINTS],
     ) -> Result<(), Violation> {
         let gap = self.dt * periods.max(1) as f64;
         let n = self.count;
         self.count += 1;
         let s = self.slack;
         let bad = |joint, kind, value: f64, limit: f64| Err(Violation { command: n, joint, kind, value, limit });
-        for d in 0..DOF {
+        for d in 0..JOINTS {
             if !(p[d].is_finite() && v[d].is_finite() && a[d].is_finite()) {
                 return bad(d, LimitKind::NotFinite, p[d] + v[d] + a[d], 0.0);
             }
@@ -190,7 +188,7 @@ impl LimitChecker {
 mod tests {
     use super::*;
 
-    fn arm() -> Arm<DOF> {
+    fn arm() -> Arm<JOINTS> {
         kinematics::pr2::right_arm(0.1).unwrap()
     }
 
@@ -229,42 +227,42 @@ mod tests {
     #[test]
     fn the_checker_names_each_broken_limit() {
         let a = arm();
-        let mut c = LimitChecker::new(&a, [4.0; DOF], [40.0; DOF], 1e-3);
+        let mut c = LimitChecker::new(&a, [4.0; JOINTS], [40.0; JOINTS], 1e-3);
         let p = [0.0, 0.2, 0.0, -1.0, 0.0, -0.5, 0.0];
-        assert!(c.check(&p, &[0.0; DOF], &[0.0; DOF]).is_ok());
-        let mut v = [0.0; DOF];
+        assert!(c.check(&p, &[0.0; JOINTS], &[0.0; JOINTS]).is_ok());
+        let mut v = [0.0; JOINTS];
         v[2] = 100.0;
-        assert_eq!(c.check(&p, &v, &[0.0; DOF]).unwrap_err().kind, LimitKind::Velocity);
-        let mut acc = [0.0; DOF];
+        assert_eq!(c.check(&p, &v, &[0.0; JOINTS]).unwrap_err().kind, LimitKind::Velocity);
+        let mut acc = [0.0; JOINTS];
         acc[1] = 0.1; // 0.1 per 1 ms = 100 rad/s^3 > 40
-        let e = c.check(&p, &[0.0; DOF], &acc).unwrap_err();
+        let e = c.check(&p, &[0.0; JOINTS], &acc).unwrap_err();
         assert_eq!((e.kind, e.joint), (LimitKind::Jerk, 1));
         acc[1] = 5.0;
-        assert_eq!(c.check(&p, &[0.0; DOF], &acc).unwrap_err().kind, LimitKind::Acceleration);
+        assert_eq!(c.check(&p, &[0.0; JOINTS], &acc).unwrap_err().kind, LimitKind::Acceleration);
         let mut far = p;
         far[3] = 1.0;
-        assert_eq!(c.check(&far, &[0.0; DOF], &[0.0; DOF]).unwrap_err().kind, LimitKind::Position);
+        assert_eq!(c.check(&far, &[0.0; JOINTS], &[0.0; JOINTS]).unwrap_err().kind, LimitKind::Position);
         let mut nan = p;
         nan[0] = f64::NAN;
-        assert_eq!(c.check(&nan, &[0.0; DOF], &[0.0; DOF]).unwrap_err().kind, LimitKind::NotFinite);
+        assert_eq!(c.check(&nan, &[0.0; JOINTS], &[0.0; JOINTS]).unwrap_err().kind, LimitKind::NotFinite);
     }
 
     #[test]
     fn a_gap_in_the_stream_is_judged_by_the_mean_jerk_over_it() {
         let arm = arm();
-        let mut c = LimitChecker::new(&arm, [4.0; DOF], [40.0; DOF], 1e-3);
+        let mut c = LimitChecker::new(&arm, [4.0; JOINTS], [40.0; JOINTS], 1e-3);
         let p = [0.0, 0.2, 0.0, -1.0, 0.0, -0.5, 0.0];
         let a = |x: f64| std::array::from_fn(|_| x);
         // Acceleration rising at the jerk limit: 0.04 rad/s^2 per 1 ms period.
-        c.check(&p, &[0.0; DOF], &a(0.0)).unwrap();
-        c.check(&p, &[0.0; DOF], &a(0.04)).unwrap();
+        c.check(&p, &[0.0; JOINTS], &a(0.0)).unwrap();
+        c.check(&p, &[0.0; JOINTS], &a(0.04)).unwrap();
         // Two periods later (one command dropped): 0.08 more is 40 rad/s^3 over the gap...
-        c.check_after(2, &p, &[0.0; DOF], &a(0.12)).unwrap();
+        c.check_after(2, &p, &[0.0; JOINTS], &a(0.12)).unwrap();
         // ...which, as if it were one period, would be twice the limit.
-        let mut d = LimitChecker::new(&arm, [4.0; DOF], [40.0; DOF], 1e-3);
-        d.check(&p, &[0.0; DOF], &a(0.04)).unwrap();
-        assert_eq!(d.check(&p, &[0.0; DOF], &a(0.12)).unwrap_err().kind, LimitKind::Jerk);
+        let mut d = LimitChecker::new(&arm, [4.0; JOINTS], [40.0; JOINTS], 1e-3);
+        d.check(&p, &[0.0; JOINTS], &a(0.04)).unwrap();
+        assert_eq!(d.check(&p, &[0.0; JOINTS], &a(0.12)).unwrap_err().kind, LimitKind::Jerk);
         // A real jump is still caught across a gap.
-        assert_eq!(c.check_after(2, &p, &[0.0; DOF], &a(0.3)).unwrap_err().kind, LimitKind::Jerk);
+        assert_eq!(c.check_after(2, &p, &[0.0; JOINTS], &a(0.3)).unwrap_err().kind, LimitKind::Jerk);
     }
 }

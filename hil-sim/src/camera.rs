@@ -47,7 +47,7 @@ impl Camera {
         }
     }
 
-    /// The camera of a domain at a resolution. BlocksWorld: METHOD.md's camera at about
+    /// The camera of a domain at a resolution. BlocksWorld: the method's camera (docs/method.md section 3) at about
     /// (0.17, -6.08, 5.83) looking at the origin through a 35 mm lens on a 32 mm sensor
     /// (49.1 degrees). Robot: the PR2's head camera above the torso looking down at the
     /// work area, narrowed to 26 degrees so 4 cm objects cover enough pixels.

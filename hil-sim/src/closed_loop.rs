@@ -7,6 +7,7 @@
 //! the runtime's lockstep cycles on a thread of this process (the demo and the tests;
 //! the `runtime` binary runs the same code).
 
+use shared::messages::JOINTS;
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -24,7 +25,7 @@ use crate::repeat::{GROUPS, SIDE, Trial, holding_pose};
 use crate::scene::{Domain, Scene};
 
 /// A nominal arm posture the grasp IK starts from.
-const Q_NOMINAL: [f64; 7] = [-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0];
+const Q_NOMINAL: [f64; JOINTS] = [-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0];
 
 /// A trial's world: the scene, the instruction, the arm holding the target.
 #[derive(Clone, Debug)]
@@ -34,18 +35,18 @@ pub struct TrialSetup {
     /// The instruction a user would give.
     pub instruction: String,
     /// The arm posture holding the target.
-    pub q0: [f64; 7],
+    pub q0: [f64; JOINTS],
     /// Index of the target in `scene.objects`.
     pub target: usize,
 }
 
 /// The starting world of trial `stream` of `task`; `Err` if the holding pose is out of
 /// reach.
-pub fn trial_setup(arm: &Arm<7>, task: RobotTask, stream: u64, seed: u64) -> Result<TrialSetup, String> {
+pub fn trial_setup(arm: &Arm<JOINTS>, task: RobotTask, stream: u64, seed: u64) -> Result<TrialSetup, String> {
     let (scene, instruction) = crate::demos::robot_trial_scene(task, stream, seed);
     let target = scene.objects.iter().position(|o| o.id == 1).ok_or("no target")?;
     let mut ik = IkSolver::new(arm, IkSettings::default());
-    let q_nominal = JointVector::<7>::from_column_slice(&Q_NOMINAL);
+    let q_nominal = JointVector::<JOINTS>::from_column_slice(&Q_NOMINAL);
     let grasp = ik.reach(arm, &q_nominal, &holding_pose(&scene.objects[target]), &ReachSettings::default());
     if grasp.status != ReachStatus::Reached {
         return Err(format!("the target's holding pose is out of reach ({})", grasp.status.name()));

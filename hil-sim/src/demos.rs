@@ -1,4 +1,4 @@
-//! Scripted demonstrations (METHOD.md sections 4 and 6) with their ground truth.
+//! Scripted demonstrations (docs/method.md sections 4 and 6) with their ground truth.
 //!
 //! - repetitive: six behaviours, 5 demos each: a large referent at the origin, three
 //!   objects moving one after the other along one group;

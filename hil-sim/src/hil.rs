@@ -14,6 +14,7 @@
 //! says, so a run is exactly repeatable. Faults (frames stopped, corrupt frames, a
 //! restarted arm or camera stream) are switches on the simulator.
 
+use shared::messages::JOINTS;
 use std::time::{Duration, Instant};
 
 use kinematics::{Arm, JointVector};
@@ -130,7 +131,7 @@ pub struct Hil {
     node: IpcNode,
     config: Config,
     ports: SimPorts<SIDE>,
-    arm: Arm<7>,
+    arm: Arm<JOINTS>,
     /// The world the camera sees.
     pub scene: Scene,
     /// The simulated arm.
@@ -182,7 +183,7 @@ pub struct Hil {
 impl Hil {
     /// A simulator for `config`'s services (its clock must be lockstep for the runtime
     /// to follow), the arm at rest at `q0` in `scene`.
-    pub fn new(config: &Config, scene: Scene, q0: [f64; 7]) -> Result<Hil, HilError> {
+    pub fn new(config: &Config, scene: Scene, q0: [f64; JOINTS]) -> Result<Hil, HilError> {
         let arm = config.arm().map_err(HilError::BadCommand)?;
         let cc = config.control(&arm);
         let node = node("hil-sim")?;
@@ -223,7 +224,7 @@ impl Hil {
     }
 
     /// The arm.
-    pub fn arm(&self) -> &Arm<7> {
+    pub fn arm(&self) -> &Arm<JOINTS> {
         &self.arm
     }
 
@@ -253,7 +254,7 @@ impl Hil {
     /// A new world and arm posture: the arm and camera streams restart (new publishers),
     /// as after a restarted robot, so the runtime re-synchronises and starts a new
     /// explanation.
-    pub fn reset_world(&mut self, scene: Scene, q0: [f64; 7]) -> Result<(), HilError> {
+    pub fn reset_world(&mut self, scene: Scene, q0: [f64; JOINTS]) -> Result<(), HilError> {
         self.scene = scene;
         self.held = None;
         self.gripper = Gripper::Closed;
@@ -321,7 +322,7 @@ impl Hil {
             stamp: Stamp::new(self.joint_seq, now),
             position: self.sim.position(),
             velocity: self.sim.velocity(),
-            effort: [0.0; 7],
+            effort: [0.0; JOINTS],
         };
         send(&self.ports.joints, &state)?;
         let want = now + self.dt_ns;
@@ -355,7 +356,7 @@ impl Hil {
             }
         }
         if let Some(k) = self.held {
-            let q = JointVector::<7>::from_column_slice(&self.sim.position());
+            let q = JointVector::<JOINTS>::from_column_slice(&self.sim.position());
             carry(&mut self.scene.objects[k], &self.arm.fk(&q));
         }
         self.last_command = Some(cmd);
@@ -381,7 +382,7 @@ impl Hil {
         if self.held.is_some() {
             return;
         }
-        let q = JointVector::<7>::from_column_slice(&self.sim.position());
+        let q = JointVector::<JOINTS>::from_column_slice(&self.sim.position());
         let p = self.arm.fk(&q).translation.vector;
         let dist = |o: &crate::scene::SceneObject| {
             let d = [o.centre[0] - p.x as f32, o.centre[1] - p.y as f32, o.centre[2] - p.z as f32];

@@ -1,5 +1,5 @@
 //! The relation labeller: for an ordered pair (target j, referent i) and each concept
-//! group, the label that holds, or unknown, by the rules of METHOD.md section 3 with
+//! group, the label that holds, or unknown, by the rules of docs/method.md section 3 with
 //! thresholds from one TOML file (`config/labels.toml`).
 
 use std::path::Path;

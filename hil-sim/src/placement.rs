@@ -1,4 +1,4 @@
-//! BlocksWorld scene generation by the placement rules of METHOD.md section 3: four
+//! BlocksWorld scene generation by the placement rules of docs/method.md section 3: four
 //! objects on a grid over [-2, 2] with a minimum gap and a margin along each direction,
 //! a tray first in half the scenes (the next object goes in it), stacking on the
 //! previous cube or cylinder with probability 0.5, and at least 100 visible pixels per

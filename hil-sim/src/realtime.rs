@@ -6,13 +6,15 @@
 //! runtime re-synchronises) and its task is requested 0.3 s in. Used by `hil-sim run
 //! --clock real-time` and the real-time bench; the timing figures are the runtime's.
 
+use shared::messages::JOINTS;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use kinematics::JointVector;
-use runtime::clock::{monotonic_ns, sleep_until};
+use runtime::clock::monotonic_ns;
 use runtime::config::Config;
 use runtime::ipc::{self, Inbox, send, send_frame};
+use runtime::ticker::Ticker;
 use shared::messages::{CameraFrame, JointCommand, JointState, Stamp, TaskRequest};
 
 use crate::arm_sim::{LimitChecker, SimArm};
@@ -82,10 +84,9 @@ pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealT
             let mut frame = Box::new(CameraFrame::<SIDE, SIDE>::zeroed());
             let period = (1e9 / config.rates.perception_hz) as u64;
             let (mut seq, mut seen) = (0, 0);
-            let mut next = monotonic_ns();
+            let mut ticker = Ticker::new(period, monotonic_ns());
             while !stop.load(Ordering::Relaxed) {
-                sleep_until(next);
-                next += period;
+                ticker.wait();
                 let g = generation.load(Ordering::Acquire);
                 if g != seen {
                     frames = ipc::publisher(&node, &name).map_err(e)?;
@@ -97,6 +98,7 @@ pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealT
                 seq += 1;
                 fill_frame(&mut frame, &scene, &image, &cam, Stamp::new(seq, monotonic_ns()));
                 send_frame(&frames, &frame).map_err(e)?;
+                ticker.end(monotonic_ns());
             }
             Ok(())
         })
@@ -131,7 +133,7 @@ fn arm_loop(
     let mut dropped = 0u64;
     let period = (1e9 / config.rates.control_hz).round() as u64;
     let t_start = monotonic_ns();
-    let mut next = t_start;
+    let mut ticker = Ticker::new(period, t_start);
     let (mut seq, mut task_seq) = (0u64, 0u64);
     let mut window = usize::MAX;
     let mut sim = SimArm::new(&arm, setups[0].q0, 0.01);
@@ -144,9 +146,7 @@ fn arm_loop(
     let mut first_violation: Option<String> = None;
     let bar = crate::dataset::progress(seconds as u64, "seconds");
     loop {
-        sleep_until(next);
-        next += period;
-        let now = monotonic_ns();
+        let now = ticker.wait().start_ns;
         let elapsed = (now - t_start) as f64 * 1e-9;
         if elapsed >= seconds {
             break;
@@ -176,7 +176,7 @@ fn arm_loop(
         while let Some((c, _)) = commands.receive().map_err(e)? {
             if !synced {
                 let here = sim.position();
-                synced = (0..7).all(|d| (c.position[d] - here[d]).abs() < 1e-9);
+                synced = (0..JOINTS).all(|d| (c.position[d] - here[d]).abs() < 1e-9);
                 if !synced {
                     continue;
                 }
@@ -202,7 +202,7 @@ fn arm_loop(
                 crate::repeat::settle(&mut wl.scene, k);
             }
             if let Some(k) = wl.held {
-                let q = JointVector::<7>::from_column_slice(&sim.position());
+                let q = JointVector::<JOINTS>::from_column_slice(&sim.position());
                 let tool = arm.fk(&q);
                 crate::repeat::carry(&mut wl.scene.objects[k], &tool);
             }
@@ -212,9 +212,10 @@ fn arm_loop(
             stamp: Stamp::new(seq, now),
             position: sim.position(),
             velocity: sim.velocity(),
-            effort: [0.0; 7],
+            effort: [0.0; JOINTS],
         };
         send(&joints, &st).map_err(e)?;
+        ticker.end(monotonic_ns());
     }
     bar.finish_and_clear();
     Ok(RealTimeReport { commands: commands_seen, dropped, violations, first_violation, trials: setups.len() })

@@ -23,7 +23,7 @@ pub const GROUPS: usize = 3;
 /// with a cup's opening).
 pub fn holding_pose(o: &SceneObject) -> Isometry3<f64> {
     let yaw = if o.shape == Shape::Cup { o.facing[1].atan2(o.facing[0]) } else { o.yaw };
-    runtime::node::pose_of(&[o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw])
+    runtime::perception_half::pose_of(&[o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw])
 }
 
 /// Moves `o` to the tool pose `t`: centre at the tool origin; yaw from the tool z axis

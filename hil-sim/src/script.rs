@@ -12,7 +12,7 @@ pub enum Motion {
     /// Straight to a centre.
     Line(V3),
     /// To a centre over a quadratic Bezier whose control point is `lift` above the
-    /// higher end (METHOD.md: arc moves for on and in).
+    /// higher end (docs/method.md section 4: arc moves for on and in).
     Arc(V3, f32),
     /// To a centre while turning a cup's opening to a direction.
     Turn(V3, V3),

@@ -1,7 +1,6 @@
 //! The `hil-sim` commands: dataset, demos, inspect and render-demo work as the README
 //! says, and bad arguments fail with a message naming what was wrong.
 
-use std::path::PathBuf;
 use std::process::Command;
 
 fn hil(args: &[&str]) -> (bool, String, String) {
@@ -9,10 +8,8 @@ fn hil(args: &[&str]) -> (bool, String, String) {
     (out.status.success(), String::from_utf8_lossy(&out.stdout).into(), String::from_utf8_lossy(&out.stderr).into())
 }
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("xnr-cli-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+fn tmp(name: &str) -> testkit::TempDir {
+    testkit::TempDir::new(&format!("cli-{name}"))
 }
 
 #[test]

@@ -1,7 +1,7 @@
 //! The BlocksWorld dataset: determinism, the unknown fractions against the paper's,
 //! descriptions that parse back to their labels, and readers that refuse damaged files.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use hil_sim::dataset::{PAPER_UNKNOWN, write_blocksworld};
 use hil_sim::labeller::LabelConfig;
@@ -9,10 +9,8 @@ use hil_sim::sensor_noise::SensorNoise;
 use shared::Instruction;
 use shared::dataset::{Frames, FramesError, HeaderError, RecordError};
 
-fn tmp(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("xnr-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    d
+fn tmp(name: &str) -> testkit::TempDir {
+    testkit::TempDir::new(name)
 }
 
 fn write(dir: &Path, scenes: usize, seed: u64, side: usize) -> hil_sim::dataset::Summary {

@@ -6,7 +6,7 @@ use std::process::Command;
 
 #[test]
 fn demo_runs_and_writes_its_report() {
-    let out = std::env::temp_dir().join(format!("xnr-demo-{}", std::process::id()));
+    let out = testkit::TempDir::new("demo");
     let run = Command::new(env!("CARGO_BIN_EXE_hil-sim"))
         .args(["demo", "--trials", "2", "--out"])
         .arg(&out)

@@ -2,20 +2,17 @@
 //! symbols, plan Y) against what the scripts do, labelling of robot demos, the gripper
 //! pose, occlusion, and determinism.
 
-use std::path::PathBuf;
-
 use hil_sim::demos::{DemoSet, SetKind, Split, write_set};
 use hil_sim::labeller::LabelConfig;
 use hil_sim::sensor_noise::SensorNoise;
 use shared::{ConceptGroup, Relation};
 
-fn set(kind: SetKind, seed: u64, name: &str) -> (PathBuf, DemoSet) {
+fn set(kind: SetKind, seed: u64, name: &str) -> (testkit::TempDir, DemoSet) {
     set_at(kind, seed, name, 32)
 }
 
-fn set_at(kind: SetKind, seed: u64, name: &str, side: usize) -> (PathBuf, DemoSet) {
-    let dir = std::env::temp_dir().join(format!("xnr-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
+fn set_at(kind: SetKind, seed: u64, name: &str, side: usize) -> (testkit::TempDir, DemoSet) {
+    let dir = testkit::TempDir::new(name);
     write_set(&dir, kind, seed, side, &LabelConfig::default(), SensorNoise::CAMERA, false).unwrap();
     let s = DemoSet::open(&dir).unwrap();
     (dir, s)
@@ -209,8 +206,7 @@ fn demo_sets_are_deterministic() {
 #[test]
 fn more_robot_training_demos_leave_the_test_demos_as_they_were() {
     let write = |n: usize, name: &str| {
-        let dir = std::env::temp_dir().join(format!("xnr-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
+        let dir = testkit::TempDir::new(name);
         let config = LabelConfig::default();
         hil_sim::demos::write_set_with(&dir, SetKind::Robot, 4, 32, &config, SensorNoise::CLEAN, n, false).unwrap();
         let set = DemoSet::open(&dir).unwrap();
@@ -250,7 +246,7 @@ fn more_robot_training_demos_leave_the_test_demos_as_they_were() {
         }
     }
     let config = LabelConfig::default();
-    let dir = std::env::temp_dir().join(format!("xnr-{}-robot-bad", std::process::id()));
+    let dir = testkit::TempDir::new("robot-bad");
     let e = hil_sim::demos::write_set_with(&dir, SetKind::Robot, 4, 32, &config, SensorNoise::CLEAN, 91, false)
         .unwrap_err();
     assert!(e.contains("--robot-train 91"), "{e}");

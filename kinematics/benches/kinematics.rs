@@ -2,44 +2,19 @@
 //! textbook 4x4-matrix FK as the baseline measured in the same run, and the heap
 //! allocations each call makes (counted by a wrapping global allocator).
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::hint::black_box;
-use std::sync::atomic::{AtomicUsize, Ordering};
 use std::time::Instant;
 
 use kinematics::{Arm, IkSettings, IkSolver, JointVector, pr2};
 use nalgebra::Matrix4;
 
-struct Counting;
-
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards every call to the system allocator unchanged; the counter is a
-// relaxed atomic and has no effect on the memory handed out.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        // SAFETY: same contract as the caller's.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        ALLOCS.fetch_add(1, Ordering::Relaxed);
-        // SAFETY: same contract as the caller's.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static PROBE: testkit::CountingAllocator = testkit::CountingAllocator::new();
 
 /// Per-call nanoseconds: `batches` samples, each the mean of `per_batch` calls.
 fn sample(batches: usize, per_batch: usize, mut f: impl FnMut(usize)) -> (f64, f64, f64) {
     let mut ns = Vec::with_capacity(batches);
-    let before = ALLOCS.load(Ordering::Relaxed);
+    PROBE.start();
     for b in 0..batches {
         let t = Instant::now();
         for i in 0..per_batch {
@@ -47,7 +22,7 @@ fn sample(batches: usize, per_batch: usize, mut f: impl FnMut(usize)) -> (f64, f
         }
         ns.push(t.elapsed().as_nanos() as f64 / per_batch as f64);
     }
-    let allocs = (ALLOCS.load(Ordering::Relaxed) - before) as f64 / (batches * per_batch) as f64;
+    let allocs = PROBE.stop().0 as f64 / (batches * per_batch) as f64;
     ns.sort_by(f64::total_cmp);
     (ns[ns.len() / 2], ns[(ns.len() * 99) / 100], allocs)
 }

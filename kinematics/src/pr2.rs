@@ -5,6 +5,7 @@
 use crate::arm::Arm;
 use crate::chain::SerialChain;
 use crate::error::ChainError;
+use shared::messages::JOINTS;
 
 /// The URDF text of the description (`robots/pr2_right_arm.urdf`).
 pub const URDF: &str = include_str!("../robots/pr2_right_arm.urdf");
@@ -19,7 +20,7 @@ pub const TORSO_JOINT: &str = "torso_lift_joint";
 /// The torso height the reference vectors (and the simulator) use.
 pub const DEFAULT_TORSO: f64 = 0.1;
 /// The arm's 7 joints, in chain order.
-pub const ARM_JOINTS: [&str; 7] = [
+pub const ARM_JOINTS: [&str; JOINTS] = [
     "r_shoulder_pan_joint",
     "r_shoulder_lift_joint",
     "r_upper_arm_roll_joint",
@@ -30,6 +31,6 @@ pub const ARM_JOINTS: [&str; 7] = [
 ];
 
 /// The 7-joint right arm from `base_link` to the tool frame, torso held at `torso` m.
-pub fn right_arm(torso: f64) -> Result<Arm<7>, ChainError> {
+pub fn right_arm(torso: f64) -> Result<Arm<JOINTS>, ChainError> {
     SerialChain::from_urdf_str(URDF, BASE, TIP)?.hold(TORSO_JOINT, torso)?.into_arm()
 }

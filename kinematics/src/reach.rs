@@ -1,6 +1,7 @@
 //! Reaching a pose by repeated IK steps, keeping the closest pose found.
 
 use nalgebra::Isometry3;
+use shared::SplitMix64;
 
 use crate::arm::{Arm, JointVector};
 use crate::ik::{IkSolver, StepStatus};
@@ -105,7 +106,7 @@ impl<const N: usize> IkSolver<N> {
         let w = self.settings().rotation_weight / self.settings().position_weight;
         let cost = |(p, r): (f64, f64)| p * p + w * r * r;
         let margin = self.settings().margin;
-        let mut rng = settings.seed;
+        let mut rng = SplitMix64::new(settings.seed);
         let mut q = *q0;
         let mut best = (q, error_norms(&arm.fk(&q), target));
         let mut descent_best = cost(best.1);
@@ -162,18 +163,10 @@ impl<const N: usize> IkSolver<N> {
 }
 
 /// A start drawn uniformly from the limits less the margin (continuous joints from
-/// [-pi, pi]) with SplitMix64.
-fn restart_position<const N: usize>(arm: &Arm<N>, margin: f64, state: &mut u64) -> JointVector<N> {
-    let mut uniform = |lo: f64, hi: f64| {
-        *state = state.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = *state;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^= z >> 31;
-        lo + (hi - lo) * ((z >> 11) as f64 / (1u64 << 53) as f64)
-    };
+/// [-pi, pi]).
+pub fn restart_position<const N: usize>(arm: &Arm<N>, margin: f64, rng: &mut SplitMix64) -> JointVector<N> {
     JointVector::<N>::from_fn(|i, _| match arm.joints()[i].limits.position {
-        Some((lo, hi)) => uniform(lo + margin, hi - margin),
-        None => uniform(-core::f64::consts::PI, core::f64::consts::PI),
+        Some((lo, hi)) => rng.uniform(lo + margin, hi - margin),
+        None => rng.uniform(-core::f64::consts::PI, core::f64::consts::PI),
     })
 }

@@ -8,7 +8,7 @@ use nalgebra::Vector3;
 #[test]
 fn jacobian_matches_central_differences() {
     let arm = pr2::right_arm(0.1).unwrap();
-    let mut rng = common::Rng(11);
+    let mut rng = common::Rng::new(11);
     let h = 1e-6;
     let mut worst = 0.0f64;
     for _ in 0..200 {

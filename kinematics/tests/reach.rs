@@ -13,7 +13,7 @@ fn reaches_99_percent_of_random_reachable_targets_within_limits() {
     let settings = IkSettings::<7>::default();
     let mut ik = IkSolver::new(&arm, settings);
     let reach = ReachSettings::default();
-    let mut rng = common::Rng(2024);
+    let mut rng = common::Rng::new(2024);
     let (mut reached, mut steps_total, mut worst_steps) = (0, 0, 0);
     let trials = 200;
     for trial in 0..trials {

@@ -3,6 +3,7 @@
 //! error naming it rather than a silently ignored setting. `runtime --print-config`
 //! writes the defaults; `docs/closed-loop.md` documents each key.
 
+use shared::messages::JOINTS;
 use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
@@ -431,7 +432,7 @@ impl Config {
     }
 
     /// The arm the configuration names.
-    pub fn arm(&self) -> Result<kinematics::Arm<7>, String> {
+    pub fn arm(&self) -> Result<kinematics::Arm<JOINTS>, String> {
         let r = &self.robot;
         let chain = if r.description.as_os_str().is_empty() {
             kinematics::SerialChain::from_urdf_str(kinematics::pr2::URDF, &r.base, &r.tip)
@@ -448,15 +449,15 @@ impl Config {
     }
 
     /// The control cycle's limits for `arm`.
-    pub fn control(&self, arm: &kinematics::Arm<7>) -> crate::control::ControlConfig {
+    pub fn control(&self, arm: &kinematics::Arm<JOINTS>) -> crate::control::ControlConfig {
         let mut c = crate::control::ControlConfig::for_arm(arm);
         let l = &self.limits;
         c.dt = 1.0 / self.rates.control_hz;
         for v in &mut c.max_velocity {
             *v *= l.velocity_scale;
         }
-        c.max_acceleration = [l.max_acceleration; 7];
-        c.max_jerk = [l.max_jerk; 7];
+        c.max_acceleration = [l.max_acceleration; JOINTS];
+        c.max_jerk = [l.max_jerk; JOINTS];
         c.position_tolerance = l.position_tolerance;
         c.rotation_tolerance = l.rotation_tolerance;
         c.stall_time = l.stall_time;

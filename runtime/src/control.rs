@@ -15,9 +15,7 @@
 use kinematics::{Arm, IkSettings, IkSolver, JointVector, StepStatus};
 use nalgebra::Isometry3;
 use rsruckig::prelude::*;
-
-/// Joints of the PR2 arm.
-pub const DOF: usize = 7;
+use shared::messages::JOINTS;
 
 /// Limits and tolerances of the cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,11 +23,11 @@ pub struct ControlConfig {
     /// Cycle period (s).
     pub dt: f64,
     /// Velocity limits (rad/s or m/s), normally the URDF's.
-    pub max_velocity: [f64; DOF],
+    pub max_velocity: [f64; JOINTS],
     /// Acceleration limits.
-    pub max_acceleration: [f64; DOF],
+    pub max_acceleration: [f64; JOINTS],
     /// Jerk limits.
-    pub max_jerk: [f64; DOF],
+    pub max_jerk: [f64; JOINTS],
     /// Position tolerance of "reached" (m).
     pub position_tolerance: f64,
     /// Rotation tolerance of "reached" (rad).
@@ -45,12 +43,12 @@ impl ControlConfig {
     /// Defaults for `arm`: its URDF velocity limits (continuous joints included),
     /// acceleration 4 rad/s^2 and jerk 40 rad/s^3 per joint, 1 kHz, 2 mm / 0.02 rad,
     /// 0.5 s stall.
-    pub fn for_arm(arm: &Arm<DOF>) -> ControlConfig {
+    pub fn for_arm(arm: &Arm<JOINTS>) -> ControlConfig {
         ControlConfig {
             dt: 1e-3,
             max_velocity: std::array::from_fn(|i| arm.joints()[i].limits.velocity),
-            max_acceleration: [4.0; DOF],
-            max_jerk: [40.0; DOF],
+            max_acceleration: [4.0; JOINTS],
+            max_jerk: [40.0; JOINTS],
             position_tolerance: 2e-3,
             rotation_tolerance: 2e-2,
             stall_time: 0.5,
@@ -84,22 +82,22 @@ pub enum ControlStatus {
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Command {
     /// Joint positions.
-    pub position: [f64; DOF],
+    pub position: [f64; JOINTS],
     /// Joint velocities.
-    pub velocity: [f64; DOF],
+    pub velocity: [f64; JOINTS],
     /// Joint accelerations.
-    pub acceleration: [f64; DOF],
+    pub acceleration: [f64; JOINTS],
     /// Status after this cycle.
     pub status: ControlStatus,
 }
 
 /// The control cycle's state.
 pub struct Controller {
-    arm: Arm<DOF>,
-    ik: IkSolver<DOF>,
-    otg: Ruckig<DOF, ThrowErrorHandler>,
-    input: InputParameter<DOF>,
-    output: OutputParameter<DOF>,
+    arm: Arm<JOINTS>,
+    ik: IkSolver<JOINTS>,
+    otg: Ruckig<JOINTS, ThrowErrorHandler>,
+    input: InputParameter<JOINTS>,
+    output: OutputParameter<JOINTS>,
     config: ControlConfig,
     goal: Option<Isometry3<f64>>,
     status: ControlStatus,
@@ -109,7 +107,7 @@ pub struct Controller {
 
 impl Controller {
     /// A controller at rest at `q0`.
-    pub fn new(arm: Arm<DOF>, config: ControlConfig, q0: [f64; DOF]) -> Controller {
+    pub fn new(arm: Arm<JOINTS>, config: ControlConfig, q0: [f64; JOINTS]) -> Controller {
         // The IK step looks 0.1 s ahead: its joint increment is bounded by the velocity
         // limits over that horizon, and Ruckig follows the moving target it gives.
         let ik = IkSolver::new(&arm, IkSettings { dt: 0.1, ..IkSettings::default() });
@@ -140,12 +138,12 @@ impl Controller {
     }
 
     /// The arm.
-    pub fn arm(&self) -> &Arm<DOF> {
+    pub fn arm(&self) -> &Arm<JOINTS> {
         &self.arm
     }
 
     /// The commanded joint positions now.
-    pub fn position(&self) -> [f64; DOF] {
+    pub fn position(&self) -> [f64; JOINTS] {
         std::array::from_fn(|d| self.input.current_position[d])
     }
 
@@ -164,7 +162,7 @@ impl Controller {
 
     /// Re-synchronises with a measured state (a new arm stream, or a restart): the
     /// commanded state becomes `q` at rest, the goal is dropped. Allocates nothing.
-    pub fn reset(&mut self, q: [f64; DOF]) {
+    pub fn reset(&mut self, q: [f64; JOINTS]) {
         for (d, &qd) in q.iter().enumerate() {
             self.input.current_position[d] = qd;
             self.input.current_velocity[d] = 0.0;
@@ -193,7 +191,7 @@ impl Controller {
 
     /// One cycle.
     pub fn tick(&mut self) -> Command {
-        let q: JointVector<DOF> = JointVector::from_fn(|d, _| self.input.current_position[d]);
+        let q: JointVector<JOINTS> = JointVector::from_fn(|d, _| self.input.current_position[d]);
         if let Some(goal) = self.goal {
             // One forward kinematics per cycle: the IK step reports the pose error it
             // started from, which is also what "reached" and "stalled" are judged on.
@@ -212,7 +210,7 @@ impl Controller {
                     if !reached && self.stalled_for >= self.config.stall_time {
                         self.hold_here(ControlStatus::Unreachable);
                     } else if !reached {
-                        for d in 0..DOF {
+                        for d in 0..JOINTS {
                             self.input.target_position[d] = q[d] + step.dq[d];
                         }
                     }
@@ -225,22 +223,22 @@ impl Controller {
         }
         if self.goal.is_none() {
             // Rest where the arm is now: Ruckig decelerates within the limits.
-            for d in 0..DOF {
+            for d in 0..JOINTS {
                 self.input.target_position[d] = self.input.current_position[d];
             }
         }
-        for d in 0..DOF {
+        for d in 0..JOINTS {
             self.input.target_velocity[d] = 0.0;
             self.input.target_acceleration[d] = 0.0;
         }
-        let at_rest = (0..DOF).all(|d| {
+        let at_rest = (0..JOINTS).all(|d| {
             self.input.current_velocity[d].abs() < HOLD_EPSILON
                 && self.input.current_acceleration[d].abs() < HOLD_EPSILON
         });
         if self.goal.is_none() && at_rest {
             // Holding at rest: the same set point every cycle, bit for bit (Ruckig's
             // update from rest could still move the last bit of a position).
-            for d in 0..DOF {
+            for d in 0..JOINTS {
                 self.input.current_velocity[d] = 0.0;
                 self.input.current_acceleration[d] = 0.0;
             }

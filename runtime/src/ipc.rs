@@ -1,7 +1,8 @@
 //! The iceoryx2 services both processes open, with one set of settings (a peer that
 //! asked for other settings could not open them): in, camera frames, joint state and
-//! task requests; out, joint commands, explanations and status. [`RuntimePorts`] is the
-//! runtime's end, [`SimPorts`] the simulator's (or the robot driver's) end.
+//! task requests; out, joint commands, explanations and status. [`PerceptionPorts`] and
+//! [`ControlPorts`] are the runtime's two halves' ends, [`SimPorts`] the simulator's (or the
+//! robot driver's) end.
 //!
 //! Reconnection is iceoryx2's: a subscriber connects to every publisher of its service,
 //! also one that appears later (a restarted peer); a peer that died is cleaned up when
@@ -160,33 +161,47 @@ impl<T: Debug + ZeroCopySend + 'static> Inbox<T> {
     }
 }
 
-/// The runtime's end of the services, for a model of image side `SIDE`.
-pub struct RuntimePorts<const SIDE: usize> {
+/// The perception half's end of the services, for a model of image side `SIDE`.
+pub struct PerceptionPorts<const SIDE: usize> {
     /// Camera frames in.
     pub frames: Inbox<CameraFrame<SIDE, SIDE>>,
-    /// Joint state in.
-    pub joints: Inbox<JointState>,
     /// Task requests in.
     pub tasks: Inbox<TaskRequest>,
-    /// Joint commands out.
-    pub commands: Pub<JointCommand>,
     /// Explanations out.
     pub explanations: Pub<Explanation>,
+}
+
+impl<const SIDE: usize> PerceptionPorts<SIDE> {
+    /// Opens (or creates) the perception services named by `config`.
+    pub fn open(node: &IpcNode, config: &Config) -> Result<Self, IpcError> {
+        let s = &config.services;
+        let n = |x: &str| config.service_name(x);
+        Ok(PerceptionPorts {
+            frames: Inbox::new(subscriber(node, &n(&s.camera))?),
+            tasks: Inbox::new(subscriber(node, &n(&s.task))?),
+            explanations: publisher(node, &n(&s.explanation))?,
+        })
+    }
+}
+
+/// The control half's end of the services.
+pub struct ControlPorts {
+    /// Joint state in.
+    pub joints: Inbox<JointState>,
+    /// Joint commands out.
+    pub commands: Pub<JointCommand>,
     /// Status out.
     pub status: Pub<RuntimeStatus>,
 }
 
-impl<const SIDE: usize> RuntimePorts<SIDE> {
-    /// Opens (or creates) every service named by `config`.
+impl ControlPorts {
+    /// Opens (or creates) the control services named by `config`.
     pub fn open(node: &IpcNode, config: &Config) -> Result<Self, IpcError> {
         let s = &config.services;
         let n = |x: &str| config.service_name(x);
-        Ok(RuntimePorts {
-            frames: Inbox::new(subscriber(node, &n(&s.camera))?),
+        Ok(ControlPorts {
             joints: Inbox::new(subscriber(node, &n(&s.joint_state))?),
-            tasks: Inbox::new(subscriber(node, &n(&s.task))?),
             commands: publisher(node, &n(&s.command))?,
-            explanations: publisher(node, &n(&s.explanation))?,
             status: publisher(node, &n(&s.status))?,
         })
     }

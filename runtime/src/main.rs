@@ -123,7 +123,7 @@ fn main() -> ExitCode {
     if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
         eprintln!("warning: no SIGINT/SIGTERM handler ({e}); stop the runtime with SIGKILL");
     }
-    if let Some(l) = runtime::rt::lock_memory(config.realtime.lock_memory).line() {
+    if let Some(l) = runtime::realtime_setup::lock_memory(config.realtime.lock_memory).line() {
         eprintln!("{l}");
     }
     let bytes = match std::fs::read(&config.model.artifact) {

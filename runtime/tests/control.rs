@@ -4,15 +4,16 @@
 
 use kinematics::JointVector;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-use runtime::control::{Command, ControlConfig, ControlStatus, Controller, DOF};
+use runtime::control::{Command, ControlConfig, ControlStatus, Controller};
+use shared::messages::JOINTS;
 
-fn controller(q0: [f64; DOF]) -> Controller {
+fn controller(q0: [f64; JOINTS]) -> Controller {
     let arm = kinematics::pr2::right_arm(0.1).unwrap();
     let config = ControlConfig::for_arm(&arm);
     Controller::new(arm, config, q0)
 }
 
-const Q0: [f64; DOF] = [-0.3, 0.2, -0.5, -1.2, 0.3, -0.8, 0.1];
+const Q0: [f64; JOINTS] = [-0.3, 0.2, -0.5, -1.2, 0.3, -0.8, 0.1];
 
 /// Runs `ticks` cycles and checks every command against the limits.
 fn run(c: &mut Controller, ticks: usize, cfg: &ControlConfig) -> Vec<Command> {
@@ -41,14 +42,14 @@ fn run(c: &mut Controller, ticks: usize, cfg: &ControlConfig) -> Vec<Command> {
 fn reaches_a_reachable_goal_within_the_limits() {
     let mut c = controller(Q0);
     let cfg = ControlConfig::for_arm(c.arm());
-    let q_goal = JointVector::<DOF>::from_column_slice(&[-0.6, 0.4, -0.2, -0.9, 0.6, -0.5, 0.4]);
+    let q_goal = JointVector::<JOINTS>::from_column_slice(&[-0.6, 0.4, -0.2, -0.9, 0.6, -0.5, 0.4]);
     let goal = c.arm().fk(&q_goal);
     c.set_goal(goal);
     let cmds = run(&mut c, 6000, &cfg);
     assert!(cmds.iter().any(|k| k.status == ControlStatus::Reached), "never reached");
     let last = cmds.last().unwrap();
     assert_eq!(last.status, ControlStatus::Reached);
-    let q: JointVector<DOF> = JointVector::from_column_slice(&last.position);
+    let q: JointVector<JOINTS> = JointVector::from_column_slice(&last.position);
     let (p, r) = kinematics::error_norms(&c.arm().fk(&q), &goal);
     assert!(p < 2e-3 && r < 2e-2, "{p} m, {r} rad");
     // It moved (the goal was not where it started) and it settles.
@@ -77,7 +78,7 @@ fn an_unreachable_goal_holds_with_its_status() {
 fn stop_brings_the_arm_to_rest_and_holds() {
     let mut c = controller(Q0);
     let cfg = ControlConfig::for_arm(c.arm());
-    let q_goal = JointVector::<DOF>::from_column_slice(&[0.3, 0.9, -1.2, -0.4, -0.6, -1.5, 1.0]);
+    let q_goal = JointVector::<JOINTS>::from_column_slice(&[0.3, 0.9, -1.2, -0.4, -0.6, -1.5, 1.0]);
     c.set_goal(c.arm().fk(&q_goal));
     let moving = run(&mut c, 300, &cfg);
     let speed = |k: &Command| k.velocity.iter().map(|v| v.abs()).fold(0.0, f64::max);

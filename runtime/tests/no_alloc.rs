@@ -4,9 +4,6 @@
 
 mod common;
 
-use std::alloc::{GlobalAlloc, Layout, System};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-
 use common::{S, frame};
 use runtime::kernels::Isa;
 use runtime::model::Model;
@@ -15,40 +12,8 @@ use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::Stamp;
 use shared::{ROBOT_GROUPS, Relation};
 
-struct Counting;
-
-static COUNTING: AtomicBool = AtomicBool::new(false);
-static ALLOCS: AtomicUsize = AtomicUsize::new(0);
-static FREES: AtomicUsize = AtomicUsize::new(0);
-
-// SAFETY: forwards every call to the system allocator unchanged; the counters are
-// relaxed atomics and change nothing about the memory handed out.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: the caller's contract is passed on.
-        unsafe { System.alloc(layout) }
-    }
-    unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
-        if COUNTING.load(Ordering::Relaxed) {
-            FREES.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: the caller's contract is passed on.
-        unsafe { System.dealloc(ptr, layout) }
-    }
-    unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
-        if COUNTING.load(Ordering::Relaxed) {
-            ALLOCS.fetch_add(1, Ordering::Relaxed);
-        }
-        // SAFETY: the caller's contract is passed on.
-        unsafe { System.realloc(ptr, layout, new_size) }
-    }
-}
-
 #[global_allocator]
-static GLOBAL: Counting = Counting;
+static PROBE: testkit::CountingAllocator = testkit::CountingAllocator::new();
 
 #[test]
 fn ten_thousand_cycles_allocate_nothing() {
@@ -81,11 +46,11 @@ fn ten_thousand_cycles_allocate_nothing() {
         (poses, moved)
     };
     run(&mut p, 20, 0);
-    COUNTING.store(true, Ordering::Relaxed);
+    PROBE.start();
     let (sum, moved) = run(&mut p, 10_000, 20);
-    COUNTING.store(false, Ordering::Relaxed);
+    let counts = PROBE.stop();
     assert!(sum.is_finite());
     assert_eq!(p.pairs().len(), 12);
     assert!(moved > 1000, "the movement test fired {moved} times: the explanation ran");
-    assert_eq!((ALLOCS.load(Ordering::Relaxed), FREES.load(Ordering::Relaxed)), (0, 0));
+    assert_eq!(counts, (0, 0), "(allocations, frees) over 10,000 cycles");
 }

@@ -7,12 +7,13 @@ mod common;
 
 use common::{S, frame};
 use kinematics::JointVector;
-use runtime::control::{ControlConfig, Controller, DOF};
+use runtime::control::{ControlConfig, Controller};
 use runtime::kernels::Isa;
 use runtime::model::Model;
 use runtime::perception::Perception;
 use runtime::pool::PoolAllocator;
 use shared::artifact::{Artifact, OwnedArtifact};
+use shared::messages::JOINTS;
 use shared::messages::Stamp;
 use shared::{ROBOT_GROUPS, Relation};
 
@@ -30,8 +31,8 @@ fn ten_thousand_cycles_of_both_loops_never_call_the_system_allocator() {
     let arm = kinematics::pr2::right_arm(0.1).unwrap();
     let q0 = [-0.3, 0.2, -0.5, -1.2, 0.3, -0.8, 0.1];
     let goals = [
-        arm.fk(&JointVector::<DOF>::from_column_slice(&[-0.6, 0.4, -0.2, -0.9, 0.6, -0.5, 0.4])),
-        arm.fk(&JointVector::<DOF>::from_column_slice(&q0)),
+        arm.fk(&JointVector::<JOINTS>::from_column_slice(&[-0.6, 0.4, -0.2, -0.9, 0.6, -0.5, 0.4])),
+        arm.fk(&JointVector::<JOINTS>::from_column_slice(&q0)),
     ];
     let cfg = ControlConfig::for_arm(&arm);
     let mut control = Controller::new(arm, cfg, q0);

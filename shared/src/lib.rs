@@ -18,9 +18,11 @@ pub mod concept;
 pub mod dataset;
 pub mod instruction;
 pub mod messages;
+mod random;
 pub mod spec;
 mod vocab_enum;
 
 pub use attribute::{Attribute, Attributes, Colour, Material, Shape, Size};
 pub use concept::{BLOCKSWORLD_GROUPS, ConceptGroup, ROBOT_GROUPS, Relation, RelationSet};
 pub use instruction::{Instruction, Mood, ParseError, ParseErrorKind, Verb};
+pub use random::SplitMix64;

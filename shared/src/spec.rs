@@ -1,4 +1,4 @@
-//! The model's fixed shapes (METHOD.md section 1), as constants and const generics, so
+//! The model's fixed shapes (docs/method.md section 1), as constants and const generics, so
 //! the runtime sizes every buffer at compile time and an artifact can be checked
 //! against the shapes a binary was built for.
 
@@ -98,7 +98,7 @@ pub type PaperBlocksWorld = Spec<PAPER_SIDE, 6>;
 pub type PaperRobot = Spec<PAPER_SIDE, 3>;
 
 /// Where each object-attribute head reads `z`: colour z[0], shape z[1], size z[2]
-/// (METHOD.md section 1); material, when trained, z[3].
+/// (docs/method.md section 1); material, when trained, z[3].
 pub const fn attribute_dim(attribute: crate::attribute::Attribute) -> usize {
     attribute as usize
 }

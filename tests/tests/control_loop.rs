@@ -5,9 +5,10 @@
 
 use hil_sim::arm_sim::{LimitChecker, SimArm};
 use kinematics::JointVector;
-use runtime::control::{ControlConfig, ControlStatus, Controller, DOF};
+use runtime::control::{ControlConfig, ControlStatus, Controller};
+use shared::messages::JOINTS;
 
-const Q0: [f64; DOF] = [-0.3, 0.2, -0.5, -1.2, 0.3, -0.8, 0.1];
+const Q0: [f64; JOINTS] = [-0.3, 0.2, -0.5, -1.2, 0.3, -0.8, 0.1];
 
 #[test]
 fn lockstep_reaching_with_every_command_within_limits() {

@@ -21,7 +21,7 @@ fn set(dir: &Path, kind: SetKind, seed: u64) -> DemoSet {
 
 #[test]
 fn the_oracle_explains_every_demonstration_exactly() {
-    let dir = std::env::temp_dir().join(format!("xnr-oracle-{}", std::process::id()));
+    let dir = tests::TempDir::new("oracle");
     for seed in [3, 41] {
         for kind in [SetKind::Repetitive, SetKind::Chained] {
             let s = set(&dir, kind, seed);

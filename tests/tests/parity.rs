@@ -3,22 +3,20 @@
 //! trainer's burn forward pass's z, c, label probabilities and pose within 1e-4
 //! relative (the largest difference over the largest magnitude of each quantity).
 
-use rand_chacha_shim::Rng;
 use runtime::kernels::Isa;
+use shared::SplitMix64;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::spec::Z_DIM;
 use shared::{BLOCKSWORLD_GROUPS, ROBOT_GROUPS};
 use trainer::reference::Reference;
 use trainer::runtime_model::load;
 
-/// A tiny seeded generator (the test needs no distribution quality).
-mod rand_chacha_shim {
-    pub struct Rng(pub u64);
-    impl Rng {
-        pub fn next(&mut self) -> f32 {
-            self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            (self.0 >> 40) as f32 / (1u64 << 24) as f32
-        }
+/// The test's inputs need a repeatable stream, not distribution quality.
+struct Rng(SplitMix64);
+
+impl Rng {
+    fn next(&mut self) -> f32 {
+        self.0.uniform_f32(0.0, 1.0)
     }
 }
 
@@ -77,7 +75,7 @@ fn parity(owned: &OwnedArtifact, seed: u64) {
     let art = Artifact::decode(&bytes).unwrap();
     let side = usize::from(art.shape.side);
     let reference = Reference::new(&art);
-    let (chw, hwc) = inputs(side, INPUTS, &mut Rng(seed));
+    let (chw, hwc) = inputs(side, INPUTS, &mut Rng(SplitMix64::new(seed)));
     let z_ref = reference.encode(&chw, INPUTS, side);
     let (targets, referents): (Vec<[f32; Z_DIM]>, Vec<[f32; Z_DIM]>) =
         (0..INPUTS).map(|i| (z_ref[i], z_ref[(i + 1) % INPUTS])).unzip();

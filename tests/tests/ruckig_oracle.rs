@@ -6,26 +6,9 @@ use rsruckig::prelude::*;
 
 const DOF: usize = 7;
 
-/// SplitMix64.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
 #[test]
 fn rsruckig_matches_cpp_ruckig_on_1000_random_problems() {
-    let mut rng = Rng(2026);
+    let mut rng = shared::SplitMix64::new(2026);
     let mut rs = Ruckig::<DOF, ThrowErrorHandler>::new(None, 0.001);
     let mut cpp = ruckig::Ruckig::new_direct_and_offline(DOF);
     let (mut solved, mut worst_duration, mut worst_state) = (0, 0.0f64, 0.0f64);

@@ -11,7 +11,7 @@ use shared::spec::{CHANNELS, ShapeSpec, Z_DIM};
 use crate::data::OBJECT_HEADS;
 use crate::model::Net;
 
-/// S_stat, the movement test's covariance of `c` for a still object (METHOD.md 5).
+/// S_stat, the movement test's covariance of `c` for a still object (docs/method.md section 5).
 pub const S_STAT: f32 = 0.1;
 /// S_mov, for a moving object.
 pub const S_MOV: f32 = 1.0;

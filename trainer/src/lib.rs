@@ -1,4 +1,4 @@
-//! Offline training of the disentangled relational model (METHOD.md sections 1, 2, 5
+//! Offline training of the disentangled relational model (docs/method.md sections 1, 2, 5
 //! and 6): data loading from hil-sim's files, the burn model and its losses, the four
 //! ablations, fitting K, the pose regressor, evaluation with the runtime's own code,
 //! plots, and export to `shared`'s artifact format.
@@ -12,8 +12,8 @@ pub mod demo_trace;
 pub mod device;
 pub mod eval;
 pub mod export;
-pub mod gaussians;
 pub mod inspect;
+pub mod k_fit;
 pub mod latents;
 pub mod loss;
 pub mod model;

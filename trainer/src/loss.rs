@@ -1,4 +1,4 @@
-//! The loss of METHOD.md section 2: alpha R + beta KL + gamma_obj Q_obj + gamma_rel Q_rel.
+//! The loss of docs/method.md section 2: alpha R + beta KL + gamma_obj Q_obj + gamma_rel Q_rel.
 //!
 //! - R: Bernoulli NLL (binary cross-entropy on logits) of RGB-D inside the object's mask
 //!   plus that of the mask over the whole image, summed per image, over images.

@@ -1,4 +1,4 @@
-//! The disentangled relational beta-VAE of METHOD.md section 1, in burn: the encoder
+//! The disentangled relational beta-VAE of docs/method.md section 1, in burn: the encoder
 //! q_theta, the spatial-broadcast decoder p_phi, one operator q_psi per concept group,
 //! one `Linear(1, 2)` head per `c` dimension and one `Linear(1, n)` head per object
 //! attribute on its dimension of `z`. Only this module and `loss` touch burn's layers.

@@ -1,4 +1,4 @@
-//! The pose regressor (METHOD.md section 6): with the model frozen, an MLP
+//! The pose regressor (docs/method.md section 6): with the model frozen, an MLP
 //! concat(z_tar, c) -> 256 -> 64 -> 6 learns the gripper pose that makes a relation
 //! hold, from the robot demos; MSE on standardised outputs, Adam, 10 epochs.
 //!

@@ -9,7 +9,7 @@ use shared::artifact::{Artifact, FORMAT_VERSION, OwnedArtifact, Quality, upgrade
 use shared::spec::MAX_GROUPS;
 
 use crate::data::Dataset;
-use crate::gaussians;
+use crate::k_fit;
 use crate::latents::Latents;
 use crate::runtime_model::fill_input_hwc;
 
@@ -54,11 +54,11 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
     let (mut acc, mut unknown) = (heapless::Vec::new(), heapless::Vec::new());
     for (g, group) in groups.iter().enumerate() {
         let (c, l) = fit.group(g);
-        let kg = gaussians::fit(&c, &l).map_err(|m| {
+        let kg = k_fit::fit(&c, &l).map_err(|m| {
             format!("group {}: fewer than two held-out pairs labelled \"{}\"", group.word(), group.labels()[m.label])
         })?;
         let (tc, tl) = test.group(g);
-        let (a, u) = gaussians::scores(&kg, &tc, &tl);
+        let (a, u) = k_fit::scores(&kg, &tc, &tl);
         let _ = acc.push(a);
         let _ = unknown.push(u);
         let _ = k.push(kg);

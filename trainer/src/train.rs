@@ -17,7 +17,7 @@ use shared::artifact::{Ablation, OwnedArtifact, OwnedMetadata, Quality};
 
 use crate::data::{Batch, Dataset, epoch_items};
 use crate::export;
-use crate::gaussians;
+use crate::k_fit;
 use crate::latents::{Latents, latents};
 use crate::loss::{self, TermValues, Weights};
 use crate::model::{Net, NetConfig};
@@ -527,14 +527,14 @@ pub fn fit_k(
     for (g, group) in groups.iter().enumerate() {
         let (fc, fl) = fit.group(g);
         let (c, labels) = lat.group(g);
-        let kg = gaussians::fit(&fc, &fl).map_err(|m| {
+        let kg = k_fit::fit(&fc, &fl).map_err(|m| {
             TrainError::Gaussians(format!(
                 "group {} has fewer than two held-out pairs labelled \"{}\"",
                 group.word(),
                 group.labels()[m.label]
             ))
         })?;
-        let (a, u) = gaussians::scores(&kg, &c, &labels);
+        let (a, u) = k_fit::scores(&kg, &c, &labels);
         let _ = acc.push(a);
         let _ = unknown.push(u);
         k.push(kg);
@@ -639,7 +639,7 @@ pub fn violin_plot(
             let (c, labels) = lat.group(g);
             let pick = |l: i8| c.iter().zip(&labels).filter(|(_, x)| **x == l).map(|(v, _)| *v).collect::<Vec<f32>>();
             let [a, b] = group.labels();
-            let acc = gaussians::accuracy(&k[g], &c, &labels);
+            let acc = k_fit::accuracy(&k[g], &c, &labels);
             (
                 format!("{} acc {:.2}", group.word(), acc),
                 vec![(a.name().into(), pick(0)), (b.name().into(), pick(1)), ("unk".into(), pick(-1))],

@@ -12,11 +12,8 @@ use trainer::loss::Weights;
 use trainer::profile::Profile;
 use trainer::train::{Outcome, TrainOptions, train, with_suffix};
 
-fn scratch(name: &str) -> PathBuf {
-    let dir = std::env::temp_dir().join(format!("xnr-trainer-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&dir);
-    std::fs::create_dir_all(&dir).unwrap();
-    dir
+fn scratch(name: &str) -> testkit::TempDir {
+    testkit::TempDir::new(&format!("trainer-{name}"))
 }
 
 /// A 60-scene BlocksWorld dataset at 32 x 32, made once per test binary.
@@ -34,7 +31,7 @@ fn blocksworld() -> &'static Path {
             false,
         )
         .unwrap();
-        dir
+        dir.keep()
     })
 }
 
@@ -248,7 +245,7 @@ fn demo_sets() -> &'static Path {
             )
             .unwrap();
         }
-        dir
+        dir.keep()
     })
 }
 

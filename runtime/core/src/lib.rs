@@ -7,7 +7,7 @@
 //! | 3x3 stride-2 convolution + ReLU, dense layers (portable, AVX2, AVX-512; chosen at run time) | [`kernels`] |
 //! | one object's masked input, straight from a camera frame | [`input`] |
 //! | encoder `z`, operator `c`, movement test, pose regressor at compile-time shapes | [`model`] |
-//! | K's decision: a label or unknown from `c` | [`symbols`] |
+//! | K's decision: a label or unknown from `c` | `shared::artifact::GroupGaussians::decide` |
 //! | moving segments, committed symbols, plan steps, online | [`explain`] |
 //! | the steps all demonstrations share | [`essence`] |
 //! | one perception cycle, frame to explanation and goal pose, without allocation | [`perception`] |
@@ -20,4 +20,3 @@ pub mod kernels;
 pub mod locate;
 pub mod model;
 pub mod perception;
-pub mod symbols;

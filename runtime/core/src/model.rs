@@ -221,9 +221,9 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         *attr
     }
 
-    /// The symbol K gives `c[g]` ([`crate::symbols::decide`]), `None` for unknown.
+    /// The symbol K gives `c[g]` ([`GroupGaussians::decide`]), `None` for unknown.
     pub fn symbol(&self, g: usize, c: f32) -> Option<Relation> {
-        crate::symbols::decide(&self.k[g], c).map(|i| self.groups[g].labels()[i])
+        self.k[g].decide(c).map(|i| self.groups[g].labels()[i])
     }
 
     /// K of group `g`.

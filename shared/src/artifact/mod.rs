@@ -16,6 +16,8 @@
 //! finite weights, positive scales. It never panics and borrows the weights in place.
 
 mod checksum;
+#[cfg(feature = "std")]
+mod decision;
 mod error;
 mod f32s;
 #[cfg(feature = "std")]

@@ -7,6 +7,7 @@ use std::vec::Vec;
 
 use super::model::*;
 use super::{F32s, to_le_bytes};
+use crate::SplitMix64;
 use crate::concept::ConceptGroup;
 use crate::spec::{
     CHANNELS, ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, KERNEL, OPERATOR_HIDDEN, OPERATOR_IN, POSE_HIDDEN, POSE_OUT,
@@ -39,10 +40,10 @@ impl OwnedLayer {
 
     /// A layer with `weight_len` He-uniform weights (+-sqrt(6 / fan_in), which keeps
     /// activations alive through ReLU stacks) and small biases.
-    fn random(rng: &mut SplitMix, inputs: usize, outputs: usize, weight_len: usize, fan_in: usize) -> OwnedLayer {
+    fn random(rng: &mut SplitMix64, inputs: usize, outputs: usize, weight_len: usize, fan_in: usize) -> OwnedLayer {
         let bound = (6.0 / fan_in as f32).sqrt();
-        let w: Vec<f32> = (0..weight_len).map(|_| rng.uniform(-bound, bound)).collect();
-        let b: Vec<f32> = (0..outputs).map(|_| rng.uniform(-0.01, 0.01)).collect();
+        let w: Vec<f32> = (0..weight_len).map(|_| rng.uniform_f32(-bound, bound)).collect();
+        let b: Vec<f32> = (0..outputs).map(|_| rng.uniform_f32(-0.01, 0.01)).collect();
         OwnedLayer::new(inputs, outputs, &w, &b)
     }
 
@@ -228,7 +229,7 @@ impl OwnedArtifact {
     /// forward pass stays in a sane range), K with unit-spaced labels, and the default
     /// movement covariances. For tests and benchmarks; never a trained model.
     pub fn random(side: usize, groups: &[ConceptGroup], with_pose: bool, seed: u64) -> OwnedArtifact {
-        let mut rng = SplitMix(seed);
+        let mut rng = SplitMix64::new(seed);
         let g = groups.len();
         let convs = core::array::from_fn(|i| {
             let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
@@ -306,23 +307,5 @@ impl OwnedArtifact {
                 pairs: 0,
             },
         }
-    }
-}
-
-/// SplitMix64: a tiny seeded generator, enough for test weights (no `rand` in `shared`).
-struct SplitMix(u64);
-
-impl SplitMix {
-    fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-
-    fn uniform(&mut self, lo: f32, hi: f32) -> f32 {
-        let u = (self.next_u64() >> 40) as f32 / (1u64 << 24) as f32;
-        lo + (hi - lo) * u
     }
 }

@@ -5,7 +5,7 @@
 //! a label's confident tail. Pairs the group does not apply to
 //! ([`crate::data::NOT_APPLICABLE`]) take no part. The weights are the priors: each
 //! component's share of the applicable pairs. The decision is the runtime's
-//! ([`runtime_core::symbols::decide`]).
+//! ([`GroupGaussians::decide`]).
 
 use shared::artifact::{GroupGaussians, Normal};
 
@@ -72,11 +72,6 @@ pub fn fit(c: &[f32], labels: &[i8]) -> Result<GroupGaussians, MissingLabel> {
     Ok(GroupGaussians { labels: [n0, n1], unknown: [unknown].into_iter().collect() })
 }
 
-/// The label K gives `c` (index 0 or 1), `None` for unknown.
-pub fn decide(k: &GroupGaussians, c: f32) -> Option<usize> {
-    runtime_core::symbols::decide(k, c)
-}
-
 /// K's accuracy on labelled values (unknown counts as wrong) and its unknown rate
 /// there (the fraction of labelled values it reads as unknown); NaN when none is
 /// labelled. Unknown and not-applicable values are skipped.
@@ -85,7 +80,7 @@ pub fn scores(k: &GroupGaussians, c: &[f32], labels: &[i8]) -> (f32, f32) {
     for (&v, &l) in c.iter().zip(labels) {
         if l >= 0 {
             known += 1;
-            let d = decide(k, v);
+            let d = k.decide(v);
             right += usize::from(d == Some(l as usize));
             unknown += usize::from(d.is_none());
         }
@@ -116,10 +111,10 @@ mod tests {
         let k = fit(&c, &l).unwrap();
         assert!((k.labels[0].mean + 2.0).abs() < 0.05 && (k.labels[1].mean - 2.0).abs() < 0.05);
         assert!((k.labels[0].weight - 1.0 / 3.0).abs() < 1e-3, "the weights are the label frequencies");
-        assert_eq!(decide(&k, -2.1), Some(0));
-        assert_eq!(decide(&k, 1.9), Some(1));
-        assert_eq!(decide(&k, 0.0), None);
-        assert_eq!(decide(&k, 40.0), Some(1), "far beyond a label is that label");
+        assert_eq!(k.decide(-2.1), Some(0));
+        assert_eq!(k.decide(1.9), Some(1));
+        assert_eq!(k.decide(0.0), None);
+        assert_eq!(k.decide(40.0), Some(1), "far beyond a label is that label");
         assert_eq!(scores(&k, &c, &l), (1.0, 0.0));
     }
 

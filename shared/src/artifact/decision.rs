@@ -1,5 +1,6 @@
-//! K's decision: which label (or unknown) a value of `c` in one group stands for. The
-//! one home of the rule; the runtime's model and the trainer's evaluation both call it.
+//! K's decision: which label (or unknown) a value of `c` in one group stands for, on
+//! the artifact's own type, so the runtime's model and the trainer's fit and evaluation
+//! all use this one rule.
 //!
 //! Beyond a label's mean (on the side away from the other label) the value is that
 //! label, whatever the components' widths: an unknown component never claims a label's
@@ -7,16 +8,22 @@
 //! (weights are the priors: label frequencies where K was fitted); an unknown component
 //! winning there reads as unknown.
 
-use shared::artifact::{GroupGaussians, Normal};
+use super::{GroupGaussians, Normal};
 
 fn log_weighted(c: f32, n: &Normal) -> f32 {
     let z = (c - n.mean) / n.std;
     -0.5 * z * z - n.std.ln() + n.weight.ln()
 }
 
-/// The label index (0 or 1, in `ConceptGroup::labels` order) K gives `c`, `None` for
-/// unknown (or a non-finite `c`).
-pub fn decide(k: &GroupGaussians, c: f32) -> Option<usize> {
+impl GroupGaussians {
+    /// The label index (0 or 1, in `ConceptGroup::labels` order) K gives `c`, `None`
+    /// for unknown (or a non-finite `c`).
+    pub fn decide(&self, c: f32) -> Option<usize> {
+        decide(self, c)
+    }
+}
+
+fn decide(k: &GroupGaussians, c: f32) -> Option<usize> {
     if !c.is_finite() {
         return None;
     }

@@ -1,0 +1,402 @@
+//! The perception half: camera frames to encodings and the live explanation; task
+//! requests to goal poses and their attempts (place, release, judge, regrasp).
+//! [`PerceptionHalf::process`] is the one cycle both schedules run: lockstep on every
+//! queued frame at its stamp, real time on the newest frame at the clock's time.
+//! Nothing here allocates after construction.
+
+use std::sync::atomic::Ordering;
+
+use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use shared::Attributes;
+use shared::Relation;
+use shared::messages::{
+    CameraFrame, Explanation, FaultCode, Gripper, MAX_PAIRS, MAX_PLAN_STEPS, Message, MessageError, ObjectTable,
+    PairExplanation, PlanStep, Stamp, TaskOutcome, TaskRequest,
+};
+
+use crate::attempt::{Action, Attempts, Budget};
+use crate::clock::monotonic_ns;
+use crate::config::ClockMode;
+use crate::explain::CapacityError;
+use crate::handoff::Handoff;
+use crate::ipc::{IpcError, PerceptionPorts, send};
+use crate::locate::CameraPose;
+use crate::model::Model;
+use crate::perception::{CycleError, Perception};
+use crate::timings::Timings;
+
+/// Objects a frame may hold for the runtime (4 objects: 12 ordered pairs).
+pub const OBJECTS: usize = 4;
+/// Plan steps kept per frame stream (the explanation message carries the last 32).
+pub const PLAN_STEPS: usize = 256;
+/// How far (m) behind the seen surface an object's centre is taken to be for a regrasp:
+/// half the robot cubes' side (the camera sees their top and near faces).
+const SURFACE_TO_CENTRE: f64 = 0.0125;
+
+/// The perception the runtime runs.
+pub type RuntimePerception<const SIDE: usize, const G: usize> = Perception<SIDE, G, OBJECTS, MAX_PAIRS, PLAN_STEPS>;
+
+/// Why a task request was refused (counted; the arm keeps what it was doing).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TaskError {
+    /// The message failed validation (stamp, length, UTF-8 or grammar).
+    Message(MessageError),
+    /// No frame accepted yet: nothing to resolve the objects against.
+    NoFrame,
+    /// No object in view matches the description, or several do.
+    Ambiguous {
+        /// "target" or "referent".
+        role: &'static str,
+        /// How many objects matched.
+        matches: usize,
+    },
+    /// The instruction names no relation of the model's groups.
+    NoRelation,
+    /// The pose regressor could not give a goal (no regressor, or a non-finite pose).
+    NoGoal,
+}
+
+impl std::fmt::Display for TaskError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TaskError::Message(e) => write!(f, "task request rejected: {e}"),
+            TaskError::NoFrame => write!(f, "task request before any frame was accepted"),
+            TaskError::Ambiguous { role, matches } => {
+                write!(f, "the {role} matches {matches} objects in view, not one")
+            }
+            TaskError::NoRelation => write!(f, "the instruction names no relation this model knows"),
+            TaskError::NoGoal => write!(f, "the pose regressor gave no finite goal"),
+        }
+    }
+}
+
+impl std::error::Error for TaskError {}
+
+fn resolve(table: &ObjectTable, d: &Attributes, role: &'static str) -> Result<u8, TaskError> {
+    let mut found = None;
+    let mut n = 0;
+    for e in table.as_slice() {
+        if e.attributes().is_some_and(|a| d.matches(&a)) {
+            found = Some(e.id);
+            n += 1;
+        }
+    }
+    match (found, n) {
+        (Some(id), 1) => Ok(id),
+        _ => Err(TaskError::Ambiguous { role, matches: n }),
+    }
+}
+
+/// x, y, z, roll, pitch, yaw as an isometry (R = Rz(yaw) Ry(pitch) Rx(roll)).
+pub fn pose_of(p: &[f32; 6]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])),
+        UnitQuaternion::from_euler_angles(f64::from(p[3]), f64::from(p[4]), f64::from(p[5])),
+    )
+}
+
+/// [`pose_of`] for a regressed pose, `None` when any of it is not finite.
+fn finite_pose(p: &[f32; 6]) -> Option<Isometry3<f64>> {
+    p.iter().all(|v| v.is_finite()).then(|| pose_of(p))
+}
+
+/// Frames to explanations, task requests to goals and their attempts.
+pub struct PerceptionHalf<const SIDE: usize, const G: usize> {
+    attempts: Attempts,
+    /// The last placing goal: where the gripper opened, so what it released keeps
+    /// this orientation.
+    placed_at: Isometry3<f64>,
+    /// The head camera, to locate the task's target from depth.
+    camera: CameraPose,
+    /// Where the task's target was seen last (the centroid of its depth).
+    target_at: Option<[f64; 3]>,
+    perception: RuntimePerception<SIDE, G>,
+    objects: Option<ObjectTable>,
+    pairs: heapless::Vec<(u8, u8), MAX_PAIRS>,
+    last_ok_ns: Option<u64>,
+    last_task: Option<Stamp>,
+    frame_timeout_ns: u64,
+    camera_period_ns: u64,
+    explanation: Explanation,
+    sequence: u64,
+}
+
+impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
+    /// Start-up: every buffer is allocated here.
+    pub fn new(
+        model: Model<SIDE, G>,
+        frame_timeout_ns: u64,
+        camera_period_ns: u64,
+        rules: crate::explain::Rules,
+        budget: Budget,
+        camera: CameraPose,
+    ) -> Self {
+        PerceptionHalf {
+            attempts: Attempts::new(budget),
+            placed_at: Isometry3::identity(),
+            camera,
+            target_at: None,
+            perception: Perception::with_rules(model, rules),
+            objects: None,
+            pairs: heapless::Vec::new(),
+            last_ok_ns: None,
+            last_task: None,
+            frame_timeout_ns,
+            camera_period_ns,
+            explanation: Explanation::default(),
+            sequence: 0,
+        }
+    }
+
+    /// One perception cycle on `frame` at `now_ns`. `new_stream` says the frame comes
+    /// from another publisher than the last one (a restarted camera or simulator). A
+    /// rejected frame is counted and never encoded.
+    pub fn on_frame(
+        &mut self,
+        handoff: &Handoff,
+        frame: &CameraFrame<SIDE, SIDE>,
+        new_stream: bool,
+        now_ns: u64,
+    ) -> Result<&Explanation, CycleError> {
+        handoff.perception_cycles.fetch_add(1, Ordering::Relaxed);
+        let stale = self.last_ok_ns.is_none_or(|t| now_ns.saturating_sub(t) > self.frame_timeout_ns);
+        if new_stream || stale {
+            // A new stream numbers its frames afresh and is a new demonstration.
+            self.perception.restart();
+        }
+        self.pairs.clear();
+        let objects = frame.objects.as_slice();
+        for t in objects {
+            for r in objects {
+                if t.id != r.id {
+                    // More than OBJECTS objects is refused by the cycle below.
+                    let _ = self.pairs.push((t.id, r.id));
+                }
+            }
+        }
+        let result = match self.perception.cycle(frame, &self.pairs) {
+            Err(CycleError::Capacity(CapacityError::PlanSteps(_))) => {
+                // The stream's plan is full: start a fresh one (the last 32 steps were
+                // published); the frame itself was good.
+                self.perception.reset();
+                Ok(())
+            }
+            r => r,
+        };
+        if let Err(e) = result {
+            handoff.rejected_frames.fetch_add(1, Ordering::Relaxed);
+            handoff.fault(FaultCode::BadFrame);
+            return Err(e);
+        }
+        self.objects = Some(frame.objects);
+        self.last_ok_ns = Some(now_ns);
+        handoff.last_frame_ns.store(now_ns.max(1), Ordering::Release);
+        handoff.last_frame_stamp_ns.store(frame.stamp.timestamp_ns, Ordering::Release);
+        handoff.frames_accepted.fetch_add(1, Ordering::AcqRel);
+        self.fill_explanation(frame.stamp.sequence, now_ns);
+        if let Some(t) = self.attempts.task() {
+            self.target_at = self.camera.centroid(frame, t.target).or(self.target_at);
+        }
+        self.supervise(handoff);
+        Ok(&self.explanation)
+    }
+
+    /// The task's next step after this frame (see [`crate::attempt`]).
+    fn supervise(&mut self, handoff: &Handoff) {
+        let Some(t) = self.attempts.task().copied() else { return };
+        let holds = self.perception.holds(t.target, t.referent, t.relation);
+        let reached = handoff.reached_goal.load(Ordering::Acquire);
+        let dropped = handoff.dropped_goal.load(Ordering::Acquire);
+        match self.attempts.on_frame(reached, dropped, holds) {
+            Action::Wait | Action::Done(_) => {}
+            Action::Release => handoff.set_gripper(Gripper::Open),
+            Action::Grasp => handoff.set_gripper(Gripper::Closed),
+            Action::Regrasp => {
+                // Where it lies from the depth the camera measured; how it is turned from
+                // how it was let go (a drop or a bump moves it, seldom turns it).
+                let at = self.target_at.map(|p| self.camera.behind(p, SURFACE_TO_CENTRE)).and_then(|p| {
+                    p.iter()
+                        .all(|v| v.is_finite())
+                        .then(|| Isometry3::from_parts(Translation3::new(p[0], p[1], p[2]), self.placed_at.rotation))
+                });
+                self.send(handoff, at);
+            }
+            Action::Place => {
+                let goal =
+                    self.perception.goal_pose(t.target, t.referent, t.relation).ok().and_then(|p| finite_pose(&p));
+                if let Some(g) = goal {
+                    self.placed_at = g;
+                }
+                self.send(handoff, goal);
+            }
+        }
+        self.publish_task(handoff);
+    }
+
+    /// Sends the goal the task asked for, or ends it as failed when there is none.
+    fn send(&mut self, handoff: &Handoff, goal: Option<Isometry3<f64>>) {
+        match goal {
+            Some(g) => self.attempts.moving(handoff.set_goal(g)),
+            None => {
+                self.attempts.end(TaskOutcome::Failed);
+            }
+        }
+    }
+
+    fn publish_task(&self, handoff: &Handoff) {
+        handoff.task_outcome.store(self.attempts.outcome().code(), Ordering::Relaxed);
+        handoff.task_attempts.store(self.attempts.attempts(), Ordering::Relaxed);
+    }
+
+    fn fill_explanation(&mut self, frame_sequence: u64, now_ns: u64) {
+        self.sequence += 1;
+        let e = &mut self.explanation;
+        e.stamp = Stamp::new(self.sequence, now_ns.max(e.stamp.timestamp_ns + 1));
+        e.frame_sequence = frame_sequence;
+        let pairs = self.perception.pairs();
+        e.pair_count = pairs.len().min(MAX_PAIRS) as u8;
+        for (slot, p) in e.pairs.iter_mut().zip(pairs) {
+            *slot = PairExplanation::new(p.target, p.referent, p.moving, &p.symbols);
+        }
+        let plan = self.perception.explainer().plan();
+        let from = plan.len().saturating_sub(MAX_PLAN_STEPS);
+        e.plan_len = (plan.len() - from) as u8;
+        for (slot, s) in e.plan.iter_mut().zip(&plan[from..]) {
+            *slot = PlanStep::new(s.frame, s.target, s.referent, s.from, s.to);
+        }
+    }
+
+    /// A task request: the instruction's objects resolved against the last frame's
+    /// table, the goal pose regressed for its relation (c of the pair, the relation's
+    /// dimension set to K's mean), and handed to the control side. A task starts with
+    /// the target in the closed gripper (the paper's robot holds what it moves).
+    pub fn on_task(&mut self, handoff: &Handoff, request: &TaskRequest) -> Result<Isometry3<f64>, TaskError> {
+        match self.task(request) {
+            Ok((goal, target, referent, relation)) => {
+                handoff.set_gripper(Gripper::Closed);
+                self.placed_at = goal;
+                self.target_at = None;
+                self.attempts.start(target, referent, relation, handoff.set_goal(goal));
+                self.publish_task(handoff);
+                Ok(goal)
+            }
+            Err(e) => {
+                handoff.rejected_tasks.fetch_add(1, Ordering::Relaxed);
+                handoff.fault(FaultCode::BadTask);
+                Err(e)
+            }
+        }
+    }
+
+    fn task(&mut self, request: &TaskRequest) -> Result<(Isometry3<f64>, u8, u8, Relation), TaskError> {
+        request.validate(self.last_task).map_err(TaskError::Message)?;
+        self.last_task = Some(request.stamp);
+        let instruction = request.instruction().map_err(TaskError::Message)?;
+        let table = self.objects.as_ref().ok_or(TaskError::NoFrame)?;
+        let target = resolve(table, &instruction.target, "target")?;
+        let referent = resolve(table, &instruction.referent, "referent")?;
+        let groups = self.perception.model().groups();
+        let relation =
+            instruction.relations.iter().find(|r| groups.contains(&r.group())).ok_or(TaskError::NoRelation)?;
+        let p = self.perception.goal_pose(target, referent, relation).map_err(|_| TaskError::NoGoal)?;
+        Ok((finite_pose(&p).ok_or(TaskError::NoGoal)?, target, referent, relation))
+    }
+}
+
+impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
+    /// One perception cycle, the same under both schedules: the frames queued (every one
+    /// at its stamp in lockstep; the newest at the clock's time in real time, where a new
+    /// publisher anywhere in the backlog still restarts the stream), each explanation
+    /// published, then every task request queued. Returns whether there was work.
+    pub fn process(
+        &mut self,
+        handoff: &Handoff,
+        ports: &mut PerceptionPorts<SIDE>,
+        mode: ClockMode,
+        timings: &mut Timings,
+    ) -> Result<bool, IpcError> {
+        let mut worked = false;
+        match mode {
+            ClockMode::Lockstep => {
+                while let Some((frame, new)) = ports.frames.receive()? {
+                    let t0 = monotonic_ns();
+                    self.publish(handoff, ports, &frame, new, frame.stamp.timestamp_ns)?;
+                    timings.perception.push(monotonic_ns() - t0);
+                    worked = true;
+                }
+            }
+            ClockMode::RealTime => {
+                let (mut newest, mut restarted) = (None, false);
+                while let Some((f, new)) = ports.frames.receive()? {
+                    restarted |= new;
+                    newest = Some(f);
+                }
+                if let Some(frame) = newest {
+                    let t0 = monotonic_ns();
+                    self.publish(handoff, ports, &frame, restarted, t0)?;
+                    let d = monotonic_ns() - t0;
+                    timings.perception.push(d);
+                    if d > self.camera_period_ns {
+                        handoff.note_perception_overrun();
+                        timings.perception_overruns += 1;
+                    }
+                    worked = true;
+                }
+            }
+        }
+        while let Some((task, _)) = ports.tasks.receive()? {
+            let _ = self.on_task(handoff, &task);
+            worked = true;
+        }
+        Ok(worked)
+    }
+
+    fn publish(
+        &mut self,
+        handoff: &Handoff,
+        ports: &PerceptionPorts<SIDE>,
+        frame: &CameraFrame<SIDE, SIDE>,
+        new_stream: bool,
+        now_ns: u64,
+    ) -> Result<(), IpcError> {
+        match self.on_frame(handoff, frame, new_stream, now_ns) {
+            Ok(e) => send(&ports.explanations, e),
+            // Counted in the status; the frame is dropped.
+            Err(_) => Ok(()),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use shared::messages::ObjectEntry;
+    use shared::{Colour, Shape};
+
+    use super::*;
+
+    fn table(objects: &[(u8, Colour, Shape)]) -> ObjectTable {
+        let mut t = ObjectTable::default();
+        for &(id, colour, shape) in objects {
+            let a = Attributes { colour: Some(colour), shape: Some(shape), ..Attributes::default() };
+            t.push(ObjectEntry::new(id, &a)).unwrap();
+        }
+        t
+    }
+
+    #[test]
+    fn a_description_resolves_to_exactly_one_object_in_view() {
+        let t = table(&[(1, Colour::Red, Shape::Cube), (2, Colour::Purple, Shape::Cup), (3, Colour::Red, Shape::Cup)]);
+        let d = |colour, shape| Attributes { colour, shape, ..Attributes::default() };
+        assert_eq!(resolve(&t, &d(Some(Colour::Red), Some(Shape::Cube)), "target"), Ok(1));
+        assert_eq!(resolve(&t, &d(Some(Colour::Purple), None), "referent"), Ok(2));
+        // Two red objects: ambiguous, refused.
+        assert_eq!(
+            resolve(&t, &d(Some(Colour::Red), None), "target"),
+            Err(TaskError::Ambiguous { role: "target", matches: 2 })
+        );
+        assert_eq!(
+            resolve(&t, &d(Some(Colour::Green), None), "referent"),
+            Err(TaskError::Ambiguous { role: "referent", matches: 0 })
+        );
+    }
+}
