@@ -32,8 +32,8 @@ fn main() {
     let mut config = Config { clock: ClockMode::RealTime, ..Config::default() };
     config.services.prefix = format!("xnr-bench-{}", std::process::id());
     config.realtime.lock_memory = false;
-    let model = load_model(std::path::Path::new(hil_sim::demo::SHIPPED_ROBOT_MODEL)).expect("the shipped model");
-    let setups = hil_sim::realtime::setups(&config, seconds).unwrap();
+    let model = load_model(std::path::Path::new(hil_sim::main_job::SHIPPED_ROBOT_MODEL)).expect("the shipped model");
+    let setups = hil_sim::realtime_world::setups(&config, seconds).unwrap();
 
     let stop = Arc::new(AtomicBool::new(false));
     let ready = Arc::new(AtomicBool::new(false));
@@ -49,7 +49,7 @@ fn main() {
         std::thread::sleep(std::time::Duration::from_millis(1));
     }
     eprintln!("real-time closed loop for {seconds} s ({} trials of 5 s)", setups.len());
-    let sim = hil_sim::realtime::run(&config, seconds, &setups).unwrap();
+    let sim = hil_sim::realtime_world::run(&config, seconds, &setups).unwrap();
     stop.store(true, Ordering::Relaxed);
     let t = runtime.join().unwrap();
 

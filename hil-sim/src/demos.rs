@@ -10,7 +10,7 @@
 //!   minimum-jerk Cartesian path with hand tremor; the gripper pose is recorded every
 //!   frame; the first and last 2 s are labelled, the middle is not.
 //!
-//! A set is `frames.bin` (every frame of every demo, see [`crate::frames`]) and
+//! A set is `frames.bin` (every frame of every demo, see [`shared::dataset`]) and
 //! `demos.json`: per demo its frames, target, referent, split and the plan Y (the
 //! changes of label of each moving object, in order). Per frame, `frames.bin` holds S
 //! (which objects move to the next frame) and the symbolic state of every pair.

@@ -28,7 +28,7 @@ enum Command {
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
         /// The robot model (default: the one the repository ships).
-        #[arg(long, default_value = hil_sim::demo::SHIPPED_ROBOT_MODEL)]
+        #[arg(long, default_value = hil_sim::main_job::SHIPPED_ROBOT_MODEL)]
         model: PathBuf,
         /// Repeat trials per task.
         #[arg(long, default_value_t = 20)]
@@ -145,7 +145,7 @@ fn noise_level(level: f32) -> Result<hil_sim::sensor_noise::SensorNoise, String>
 fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Result<(), String> {
     let mut config = hil_sim::closed_loop::lockstep_config(prefix);
     config.clock = runtime::config::ClockMode::RealTime;
-    let setups = hil_sim::realtime::setups(&config, seconds)?;
+    let setups = hil_sim::realtime_world::setups(&config, seconds)?;
     let mut rt = match in_process {
         Some(m) => {
             Some(hil_sim::closed_loop::RuntimeThread::start(&config, hil_sim::repeat::load_model(&m)?, 200_000)?)
@@ -153,7 +153,7 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
         None => None,
     };
     println!("hil-sim run: real time on services {prefix}/* for {seconds} s (runtime: `runtime --prefix {prefix}`)");
-    let r = hil_sim::realtime::run(&config, seconds, &setups)?;
+    let r = hil_sim::realtime_world::run(&config, seconds, &setups)?;
     println!(
         "{} trials, {} commands received and checked ({} dropped by the queue under load), {} limit violations{}",
         r.trials,
@@ -190,7 +190,9 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
 
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
-        Command::Demo { out, model, trials } => hil_sim::demo::run(&hil_sim::demo::Options { out, model, trials }),
+        Command::Demo { out, model, trials } => {
+            hil_sim::main_job::run(&hil_sim::main_job::Options { out, model, trials })
+        }
         Command::Run { prefix, clock, seconds, in_process, trials, seed } => {
             if clock == "real-time" {
                 return run_real_time(&prefix, seconds, in_process);

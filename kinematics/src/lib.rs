@@ -1,12 +1,28 @@
-//! Kinematics of the PR2's right arm.
+//! Kinematics of the PR2's right arm, from its URDF.
 //!
-//! - [`chain`]: a serial chain between two links of a URDF (urdf-rs), fixed joints
-//!   folded, joints held at a value folded the same way.
-//! - [`arm`]: the fixed-size arm: FK and the 6 x N geometric Jacobian, no allocation.
-//! - [`pose`]: the 6-D pose error.
-//! - [`ik`]: one differential IK step as a QP in clarabel, set up once, updated in place.
-//! - [`reach`]: repeated steps until a pose is reached, or the closest pose found.
-//! - [`pr2`]: the project's own PR2 right-arm description, used by default.
+//! | concept | where |
+//! |---|---|
+//! | a serial chain between two URDF links, fixed joints folded, held joints folded the same way | [`SerialChain`] ([`chain`]) |
+//! | the fixed-size arm: forward kinematics and the 6 x N geometric Jacobian, no allocation | [`Arm`] ([`arm`]) |
+//! | a joint, its kind and limits | [`Joint`], [`Limits`] ([`joint`]) |
+//! | the 6-D pose error | [`pose_error`] ([`pose`]) |
+//! | one differential IK step as a QP (clarabel), set up once, updated in place | [`IkSolver`] ([`ik`]) |
+//! | steps repeated until a pose is reached (with seeded restarts), or the closest found | [`Reach`] ([`reach`]) |
+//! | the project's own PR2 right-arm description | [`pr2::right_arm`] ([`pr2`]) |
+//!
+//! IK reaches a pose the arm can take:
+//!
+//! ```
+//! use kinematics::{IkSettings, IkSolver, JointVector, ReachSettings, ReachStatus, pr2};
+//! let arm = pr2::right_arm(pr2::DEFAULT_TORSO)?;
+//! let goal = arm.fk(&JointVector::<7>::from_column_slice(&[-0.4, 0.3, -1.2, -1.0, 0.4, -0.9, 0.1]));
+//! let mut ik = IkSolver::new(&arm, IkSettings::default());
+//! let start = JointVector::<7>::from_column_slice(&[0.0, 0.0, 0.0, -0.5, 0.0, -0.5, 0.0]);
+//! let r = ik.reach(&arm, &start, &goal, &ReachSettings::default());
+//! assert_eq!(r.status, ReachStatus::Reached);
+//! # Ok::<(), kinematics::ChainError>(())
+//! ```
+#![forbid(unsafe_code)]
 
 pub mod arm;
 pub mod chain;

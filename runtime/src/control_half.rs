@@ -78,7 +78,8 @@ impl ControlHalf {
     }
 
     /// One control cycle at `now_ns`, the same under both schedules: `pending` (the
-    /// joint state a lockstep schedule woke on) and every joint state queued, then one
+    /// joint state a lockstep schedule woke on) or, in real time, every joint state
+    /// queued, then one
     /// step, the status every `status_every` cycles (before the command, so whoever has
     /// the command has that cycle's status too), and the command (none until the first
     /// joint state). Returns the cycles run so far.
@@ -95,7 +96,11 @@ impl ControlHalf {
             // A rejected state is counted; the cycle still answers (holding, if stale).
             let _ = self.on_joint_state(handoff, &state, new, now_ns);
         }
-        while let Some((state, new)) = ports.joints.receive()? {
+        // Lockstep is one cycle per joint state (the one it woke on); real time takes
+        // every state that arrived since the last tick.
+        while mode == ClockMode::RealTime
+            && let Some((state, new)) = ports.joints.receive()?
+        {
             let _ = self.on_joint_state(handoff, &state, new, now_ns);
         }
         let cmd = self.cycle(handoff, now_ns);

@@ -1,23 +1,19 @@
-//! The robot-PC runtime's library core.
+//! The robot-PC process around the perception core ([`runtime_core`], re-exported
+//! here): configuration, iceoryx2 services, the two halves and the two schedules that
+//! run them, the control cycle, real-time setup and the allocator pool. Nothing on the
+//! cycles allocates after start-up.
 //!
-//! - [`kernels`]: 3x3 stride-2 convolution + ReLU and dense layers, portable and
-//!   AVX2 / AVX-512 (chosen at run time).
-//! - [`model`]: the forward pass at compile-time shapes, weights loaded once.
-//! - [`input`]: one object's masked input, straight from a camera frame.
-//! - [`explain`]: moving segments, committed symbols, plan steps, online (K's decision is
-//!   the artifact's `GroupGaussians::decide`); [`essence`]: the steps all demonstrations share.
-//! - [`perception`]: one perception cycle, frame to explanation, without allocation.
-//!
-//! - [`attempt`]: a task request's attempts: place, release, judge, regrasp (where
-//!   [`locate`] finds the target from depth).
-//! - [`control`]: the 1 kHz control step (QP IK step + Ruckig), fail-safe hold.
-//! - [`perception_half`] and [`control_half`]: the two halves, each with one `process`
-//!   cycle, joined by a [`handoff`]; the control half's [`watchdog`].
-//! - [`driver`]: the two schedules (lockstep, real time) that run the halves over
-//!   iceoryx2 ([`ipc`]); [`ticker`]: absolute deadlines; [`timings`]: what a run
-//!   measured; [`config`]: the TOML configuration; [`realtime_setup`], [`clock`]:
-//!   real-time hygiene and the monotonic clock.
-//! - [`pool`]: the global allocator that makes the steady state allocation-free.
+//! | concept | where |
+//! |---|---|
+//! | kernels, model forward, input, explanation, essence, perception cycle, locate | [`kernels`], [`model`], [`input`], [`explain`], [`essence`], [`perception`], [`locate`] (from `runtime_core`) |
+//! | the perception half: frames to explanations, tasks to goals and attempts | [`perception_half`], [`attempt`] |
+//! | the control half: joint state and goal to a command (QP IK + Ruckig), under the watchdog | [`control_half`], [`control`], [`watchdog`] |
+//! | what the halves hand each other (lock-free) | [`handoff`] |
+//! | the two schedules (lockstep, real time) over iceoryx2 | [`driver`], [`ipc`] |
+//! | absolute deadlines; what a run measured | [`ticker`], [`timings`] |
+//! | configuration (TOML) | [`config`] |
+//! | real-time hygiene (SCHED_FIFO, affinity, locked memory); the monotonic clock | [`realtime_setup`], [`clock`] |
+//! | the global allocator that makes the steady state allocation-free | [`pool`] |
 
 pub mod attempt;
 pub mod clock;

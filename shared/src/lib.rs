@@ -1,12 +1,41 @@
 //! The contracts between trainer, runtime, kinematics and simulator. `no_std` and free
 //! of heap allocation (the `std` feature adds only conveniences for the offline side).
 //!
-//! - [`concept`] and [`attribute`]: the vocabulary of relations and object attributes.
-//! - [`instruction`]: the `[target relations referent]` sentence grammar.
-//! - [`spec`]: the model's fixed shapes.
-//! - [`artifact`]: the versioned, checksummed model file (trainer -> runtime).
-//! - [`dataset`]: frames files and demo-set indexes (world -> trainer).
-//! - [`messages`]: the IPC messages, fixed-size and `#[repr(C)]`.
+//! | concept | where |
+//! |---|---|
+//! | relational concept groups and their labels; "unknown" as no label | [`ConceptGroup`], [`Relation`], [`RelationSet`] ([`concept`]) |
+//! | object attributes (colour, shape, size, material) | [`Attributes`] ([`attribute`]) |
+//! | the `[target relations referent]` sentence grammar | [`Instruction`] ([`instruction`]) |
+//! | the model's fixed shapes | [`spec`] |
+//! | the model file, trainer to runtime: versioned, checksummed, borrowed in place; K's decision | [`artifact`] |
+//! | frames files and demo-set indexes, world to trainer | [`dataset`] |
+//! | the IPC messages, fixed-size and `#[repr(C)]` | [`messages`] |
+//! | a seeded generator for what needs a repeatable stream | [`SplitMix64`] |
+//!
+//! An instruction parses into its parts and prints back:
+//!
+//! ```
+//! use shared::{Instruction, Relation};
+//! let i = Instruction::parse("put the red cube on the purple cup")?;
+//! assert!(i.relations.iter().any(|r| r == Relation::On));
+//! let text = i.to_string();
+//! assert_eq!(Instruction::parse(&text).ok(), Some(i));
+//! # Ok::<(), shared::ParseError>(())
+//! ```
+//!
+//! An artifact round-trips through its bytes, checked on the way in:
+//!
+//! ```
+//! use shared::artifact::{Artifact, OwnedArtifact};
+//! let owned = OwnedArtifact::random(32, &shared::ROBOT_GROUPS, true, 1);
+//! let bytes = owned.view().encode_to_vec()?;
+//! let back = Artifact::decode(&bytes)?;
+//! assert_eq!(back.vocabulary.groups.as_slice(), &shared::ROBOT_GROUPS[..]);
+//! let mut corrupt = bytes.clone();
+//! corrupt[20] ^= 1;
+//! assert!(Artifact::decode(&corrupt).is_err());
+//! # Ok::<(), shared::artifact::ArtifactError>(())
+//! ```
 #![no_std]
 
 #[cfg(feature = "std")]

@@ -97,8 +97,8 @@ pub type PaperBlocksWorld = Spec<PAPER_SIDE, 6>;
 /// The robot-task model at the paper's resolution.
 pub type PaperRobot = Spec<PAPER_SIDE, 3>;
 
-/// Where each object-attribute head reads `z`: colour z[0], shape z[1], size z[2]
-/// (docs/method.md section 1); material, when trained, z[3].
+/// Where each object-attribute head reads `z`: colour `z[0]`, shape `z[1]`, size `z[2]`
+/// (docs/method.md section 1); material, when trained, `z[3]`.
 pub const fn attribute_dim(attribute: crate::attribute::Attribute) -> usize {
     attribute as usize
 }

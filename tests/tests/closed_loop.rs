@@ -262,8 +262,8 @@ fn the_real_time_clocks_run_over_ipc_within_limits() {
     let mut config = lockstep_config(&prefix("real-time"));
     config.clock = runtime::config::ClockMode::RealTime;
     let mut runtime = RuntimeThread::start(&config, model(), 10_000).unwrap();
-    let setups = hil_sim::realtime::setups(&config, 2.0).unwrap();
-    let r = hil_sim::realtime::run(&config, 2.0, &setups).unwrap();
+    let setups = hil_sim::realtime_world::setups(&config, 2.0).unwrap();
+    let r = hil_sim::realtime_world::run(&config, 2.0, &setups).unwrap();
     let t = runtime.stop_and_join().unwrap();
     assert_eq!(r.violations, 0, "{r:?}");
     assert!(r.commands > 500, "{r:?}");

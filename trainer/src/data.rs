@@ -21,7 +21,7 @@ pub const UNKNOWN: i8 = -1;
 /// losses see it as [`UNKNOWN`]).
 pub const NOT_APPLICABLE: i8 = -2;
 
-/// The attributes the object heads predict, in head order (z[0], z[1], z[2]).
+/// The attributes the object heads predict, in head order (`z[0]`, `z[1]`, `z[2]`).
 pub const OBJECT_HEADS: [Attribute; 3] = [Attribute::Colour, Attribute::Shape, Attribute::Size];
 
 /// Why a dataset could not be read.

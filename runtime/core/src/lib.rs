@@ -12,6 +12,24 @@
 //! | the steps all demonstrations share | [`essence`] |
 //! | one perception cycle, frame to explanation and goal pose, without allocation | [`perception`] |
 //! | where an object is, from depth | [`locate`] |
+//!
+//! A model loaded once from an artifact encodes an object, relates a pair and reads
+//! the symbol K gives it:
+//!
+//! ```
+//! use runtime_core::kernels::Isa;
+//! use runtime_core::model::Model;
+//! use shared::artifact::{Artifact, OwnedArtifact};
+//! let bytes = OwnedArtifact::random(32, &shared::ROBOT_GROUPS, true, 3).view().encode_to_vec()?;
+//! let mut model = Model::<32, 3>::load(&Artifact::decode(&bytes)?, Isa::detect())?;
+//! let input = vec![0.5f32; Model::<32, 3>::INPUT_LEN];
+//! let z = model.encode(&input);
+//! let c = model.relate(&z, &z);
+//! assert!(c.iter().all(|v| v.is_finite()));
+//! let symbol = model.symbol(0, c[0]);
+//! assert!(symbol.is_none_or(|r| r.group() == shared::ConceptGroup::OffOn));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod essence;
 pub mod explain;
