@@ -9,14 +9,14 @@ use shared::BLOCKSWORLD_GROUPS;
 
 use crate::camera::Camera;
 use crate::description::describe;
-use crate::image_io::Canvas;
+use crate::image_io::{Canvas, CanvasError};
 use crate::labeller::{LabelConfig, Labeller};
 use crate::placement::Placement;
 use crate::random::Rng;
 use crate::renderer::{Image, Renderer};
 use crate::scene::{Domain, Scene};
 use crate::sensor_noise::SensorNoise;
-use shared::dataset::{Frame, Kind, ObjectRecord, write_frames};
+use shared::dataset::{Frame, Kind, write_frames};
 
 /// The paper's unknown fractions per BlocksWorld group (percent), in group order.
 pub const PAPER_UNKNOWN: [f64; 6] = [28.0, 31.0, 41.0, 36.0, 32.0, 90.0];
@@ -82,15 +82,7 @@ pub fn frame_of(scene: &Scene, labeller: &Labeller, image: Image) -> Frame {
             describe(t, r, set).unwrap_or_default()
         })
         .collect();
-    Frame {
-        image,
-        objects: scene.objects.iter().map(ObjectRecord::from).collect(),
-        moving: 0,
-        labelled: true,
-        pairs,
-        pose: [0.0; 6],
-        descriptions,
-    }
+    Frame { image, objects: scene.objects.clone(), moving: 0, labelled: true, pairs, pose: [0.0; 6], descriptions }
 }
 
 /// A progress bar with rate and ETA.
@@ -145,7 +137,7 @@ pub fn write_blocksworld(
 }
 
 /// A 4 x 2 grid of the first scenes, masks outlined in white.
-pub fn preview(frames: &[Frame], path: &Path) -> Result<(), String> {
+pub fn preview(frames: &[Frame], path: &Path) -> Result<(), CanvasError> {
     let Some(first) = frames.first() else { return Ok(()) };
     let s = first.image.width;
     let mut canvas = Canvas::new(4 * s, 2 * s, [0, 0, 0]);

@@ -15,6 +15,7 @@
 //! changes of label of each moving object, in order). Per frame, `frames.bin` holds S
 //! (which objects move to the next frame) and the symbolic state of every pair.
 
+use crate::scene::Geometry as _;
 use std::path::Path;
 
 pub use shared::dataset::{Behaviour, DemoIndex, DemoInfo, DemoSet, PlanStep, RobotTask, SetKind, Split};
@@ -71,7 +72,7 @@ impl Script {
 }
 
 fn bw(id: u8, shape: Shape, colour: Colour, size: Size, material: Material, x: f32, y: f32) -> SceneObject {
-    SceneObject::new(Domain::BlocksWorld, id, shape, colour, size, material, x, y)
+    crate::scene::placed(Domain::BlocksWorld, id, shape, colour, size, material, x, y)
 }
 
 const COLOURS: [Colour; 4] = [Colour::Red, Colour::Blue, Colour::Green, Colour::Yellow];
@@ -150,8 +151,8 @@ fn repetitive(behaviour: Behaviour, k: usize, seed: u64) -> Script {
                 let mut o = random_block(&mut rng, id, Size::Small, 2.0 * a.cos(), 2.0 * a.sin());
                 o.shape = if m < 2 { Shape::Cube } else { rng.pick(&[Shape::Cube, Shape::Sphere]) };
                 o.centre[2] = Domain::BlocksWorld.table_z() + o.below_centre(Domain::BlocksWorld);
-                let base = objects.last().expect("referent first").clone();
-                let base_top = if m == 0 { base.clone() } else { final_position(&objects, &steps, objects.len() - 1) };
+                let base = *objects.last().expect("referent first");
+                let base_top = if m == 0 { base } else { final_position(&objects, &steps, objects.len() - 1) };
                 let to = on_top(&o, &base_top, j(&mut rng) * 0.5, j(&mut rng) * 0.5);
                 (o, Motion::Arc(to, 1.0))
             }
@@ -175,7 +176,7 @@ fn repetitive(behaviour: Behaviour, k: usize, seed: u64) -> Script {
 
 /// Where object `k` ends up after the steps so far (its last move's target).
 fn final_position(objects: &[SceneObject], steps: &[Step], k: usize) -> SceneObject {
-    let mut o = objects[k].clone();
+    let mut o = objects[k];
     for s in steps {
         if let Step::Move(i, Motion::Line(to) | Motion::Arc(to, _) | Motion::Turn(to, _), _) = *s
             && i == k
@@ -275,7 +276,7 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
                 o.centre[2] =
                     b.centre[2] + b.top_above_centre(Domain::BlocksWorld) + o.below_centre(Domain::BlocksWorld);
             }
-            below = Some(o.clone());
+            below = Some(o);
             objects.push(o);
         }
     }
@@ -288,7 +289,7 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
 }
 
 fn robot_object(id: u8, shape: Shape, colour: Colour, x: f32, y: f32) -> SceneObject {
-    SceneObject::new(Domain::Robot, id, shape, colour, Size::Large, Material::Rubber, x, y)
+    crate::scene::placed(Domain::Robot, id, shape, colour, Size::Large, Material::Rubber, x, y)
 }
 
 /// A cup lying on its side with its opening toward a horizontal direction.
@@ -479,7 +480,7 @@ fn visible_fractions(scene: &Scene, image: &Image, camera: &Camera, renderer: &m
         .objects
         .iter()
         .map(|o| {
-            let alone = Scene { domain: scene.domain, objects: vec![o.clone()] };
+            let alone = Scene { domain: scene.domain, objects: vec![*o] };
             let mut solo = Image::new(image.width, image.height);
             renderer.render(&alone, camera, &mut solo);
             let full = solo.instance.iter().filter(|&&i| i == o.id).count();
@@ -585,57 +586,111 @@ impl Recorder {
     }
 }
 
-/// One demo of a set, by index (as `write_set` would number it), rendered in memory.
-pub fn record_one(
-    kind: SetKind,
-    index: usize,
-    seed: u64,
-    side: usize,
-    config: &LabelConfig,
-    noise: SensorNoise,
-) -> Result<(Vec<Frame>, DemoInfo), String> {
-    let scripts = scripts(kind, seed, ROBOT_TRAIN);
-    let s = scripts.get(index).ok_or_else(|| format!("{kind:?} has {} demos, not {}", scripts.len(), index + 1))?;
+/// How a demo set is made.
+#[derive(Clone, Debug)]
+pub struct SetOptions {
+    /// Which set.
+    pub kind: SetKind,
+    /// The seed of every random stream.
+    pub seed: u64,
+    /// Image side.
+    pub side: usize,
+    /// The labeller's thresholds.
+    pub labels: LabelConfig,
+    /// Camera noise.
+    pub noise: SensorNoise,
+    /// Training demos per robot task ([`ROBOT_TRAIN`] to [`ROBOT_TRAIN_MAX`]; the pose
+    /// regressor learns from more than the paper's 20; the test demos stay the same).
+    pub robot_train: usize,
+    /// Show a progress bar.
+    pub show_progress: bool,
+}
+
+impl SetOptions {
+    /// A set of `kind` with the default labeller, camera noise, the paper's 20 robot
+    /// training demos per task and no progress bar.
+    pub fn new(kind: SetKind, seed: u64, side: usize) -> SetOptions {
+        SetOptions {
+            kind,
+            seed,
+            side,
+            labels: LabelConfig::default(),
+            noise: SensorNoise::CAMERA,
+            robot_train: ROBOT_TRAIN,
+            show_progress: false,
+        }
+    }
+
+    /// The same with camera noise `noise`.
+    pub fn with_noise(self, noise: SensorNoise) -> SetOptions {
+        SetOptions { noise, ..self }
+    }
+}
+
+/// Why a demo set was not made.
+#[derive(Debug)]
+pub enum DemosError {
+    /// The options ask for what no set holds.
+    Options(String),
+    /// Writing the set failed.
+    Io {
+        /// The file or directory.
+        path: std::path::PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// `frames.bin` was not written.
+    Frames(shared::dataset::FramesError),
+}
+
+impl std::fmt::Display for DemosError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            DemosError::Options(m) => f.write_str(m),
+            DemosError::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            DemosError::Frames(e) => write!(f, "{e}"),
+        }
+    }
+}
+
+impl std::error::Error for DemosError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            DemosError::Options(_) => None,
+            DemosError::Io { source, .. } => Some(source),
+            DemosError::Frames(e) => Some(e),
+        }
+    }
+}
+
+/// One demo of a set, by index (as [`write_set`] would number it), rendered in memory.
+pub fn record_one(o: &SetOptions, index: usize) -> Result<(Vec<Frame>, DemoInfo), DemosError> {
+    let scripts = scripts(o.kind, o.seed, ROBOT_TRAIN);
+    let s = scripts
+        .get(index)
+        .ok_or_else(|| DemosError::Options(format!("{} has {} demos, not {}", o.kind, scripts.len(), index + 1)))?;
     let k = scripts[..index].iter().filter(|x| x.behaviour == s.behaviour).count();
-    let mut rec = Recorder::new(kind, seed, side, config, noise);
+    let mut rec = Recorder::new(o.kind, o.seed, o.side, &o.labels, o.noise);
     Ok(rec.record(index, s, format!("{}-{k}", s.behaviour)))
 }
 
 /// Writes a demo set to `out`; returns its index.
-pub fn write_set(
-    out: &Path,
-    kind: SetKind,
-    seed: u64,
-    side: usize,
-    config: &LabelConfig,
-    noise: SensorNoise,
-    show_progress: bool,
-) -> Result<DemoIndex, String> {
-    write_set_with(out, kind, seed, side, config, noise, ROBOT_TRAIN, show_progress)
-}
-
-/// [`write_set`] with `robot_train` training demos per robot task (the pose regressor
-/// learns from more than the paper's 20; the test demos stay the same).
-#[allow(clippy::too_many_arguments)]
-pub fn write_set_with(
-    out: &Path,
-    kind: SetKind,
-    seed: u64,
-    side: usize,
-    config: &LabelConfig,
-    noise: SensorNoise,
-    robot_train: usize,
-    show_progress: bool,
-) -> Result<DemoIndex, String> {
+pub fn write_set(out: &Path, o: &SetOptions) -> Result<DemoIndex, DemosError> {
+    let robot_train = o.robot_train;
     if !(ROBOT_TRAIN..=ROBOT_TRAIN_MAX).contains(&robot_train) {
-        return Err(format!(
+        return Err(DemosError::Options(format!(
             "--robot-train {robot_train}: between {ROBOT_TRAIN} and {ROBOT_TRAIN_MAX} training demos per task"
-        ));
+        )));
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let mut rec = Recorder::new(kind, seed, side, config, noise);
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| DemosError::Io { path, source }
+    };
+    std::fs::create_dir_all(out).map_err(io(out))?;
+    let (kind, seed, side) = (o.kind, o.seed, o.side);
+    let mut rec = Recorder::new(kind, seed, side, &o.labels, o.noise);
     let scripts = scripts(kind, seed, robot_train);
-    let bar = if show_progress { progress(scripts.len() as u64, "demos") } else { indicatif::ProgressBar::hidden() };
+    let bar = if o.show_progress { progress(scripts.len() as u64, "demos") } else { indicatif::ProgressBar::hidden() };
     let mut all = Vec::new();
     let mut demos: Vec<DemoInfo> = Vec::new();
     for (n, s) in scripts.iter().enumerate() {
@@ -647,10 +702,11 @@ pub fn write_set_with(
         bar.inc(1);
     }
     bar.finish();
-    write_frames(&out.join("frames.bin"), side, Kind::Demos, seed, &all).map_err(|e| e.to_string())?;
+    write_frames(&out.join("frames.bin"), side, Kind::Demos, seed, &all).map_err(DemosError::Frames)?;
     let index = DemoIndex { kind, seed, side, fps: FPS, groups: kind.groups().to_vec(), demos };
-    let json = serde_json::to_string_pretty(&index).map_err(|e| e.to_string())?;
-    std::fs::write(out.join("demos.json"), json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
+    let json = serde_json::to_string_pretty(&index).map_err(|e| DemosError::Options(e.to_string()))?;
+    let path = out.join("demos.json");
+    std::fs::write(&path, json + "\n").map_err(io(&path))?;
     Ok(index)
 }
 

@@ -90,5 +90,5 @@ pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Res
         let f = set.frames.frame(d.start + t);
         canvas.blit(&f.image, (k % cols) * side, (k / cols) * side, f.moving != 0);
     }
-    canvas.save(out)
+    Ok(canvas.save(out)?)
 }

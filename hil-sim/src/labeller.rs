@@ -2,6 +2,7 @@
 //! group, the label that holds, or unknown, by the rules of docs/method.md section 3 with
 //! thresholds from one TOML file (`config/labels.toml`).
 
+use crate::scene::Geometry as _;
 use std::path::Path;
 
 use serde::Deserialize;

@@ -18,11 +18,11 @@
 //!
 //! ```
 //! use hil_sim::labeller::{LabelConfig, Labeller};
-//! use hil_sim::scene::{Domain, SceneObject};
+//! use hil_sim::scene::{Domain, placed};
 //! use shared::{Colour, ConceptGroup, Material, Relation, Shape, Size};
 //! let labeller = Labeller::new(&LabelConfig::default(), Domain::BlocksWorld);
 //! let object = |id, shape, x, y| {
-//!     SceneObject::new(Domain::BlocksWorld, id, shape, Colour::Red, Size::Large, Material::Rubber, x, y)
+//!     placed(Domain::BlocksWorld, id, shape, Colour::Red, Size::Large, Material::Rubber, x, y)
 //! };
 //! let (cube, sphere) = (object(1, Shape::Cube, 0.0, 0.0), object(2, Shape::Sphere, 0.0, 3.5));
 //! assert_eq!(labeller.group(ConceptGroup::FarClose, &sphere, &cube), Some(Relation::Far));

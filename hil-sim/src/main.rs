@@ -258,7 +258,14 @@ fn run(cli: Cli) -> Result<(), String> {
             let k = hil_sim::demos::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
             let (config, noise) = (labels(&l)?, noise_level(noise)?);
-            let index = hil_sim::demos::write_set_with(&out, k, seed, side, &config, noise, robot_train, true)?;
+            let options = hil_sim::demos::SetOptions {
+                labels: config,
+                noise,
+                robot_train,
+                show_progress: true,
+                ..hil_sim::demos::SetOptions::new(k, seed, side)
+            };
+            let index = hil_sim::demos::write_set(&out, &options).map_err(|e| e.to_string())?;
             let frames: usize = index.demos.iter().map(|d| d.frames).sum();
             println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
             Ok(())

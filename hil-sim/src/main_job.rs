@@ -16,13 +16,11 @@ use serde_json::json;
 use shared::Instruction;
 
 use crate::closed_loop::{RuntimeThread, lockstep_config, run_trials, trial_setup};
-use crate::demos::{SetKind, record_one};
+use crate::demos::{SetKind, SetOptions, record_one};
 use crate::hil::Hil;
 use crate::image_io::Canvas;
-use crate::labeller::LabelConfig;
 use crate::repeat::load_model;
 use crate::scene::{Domain, Scene};
-use crate::sensor_noise::SensorNoise;
 use shared::dataset::RobotTask;
 
 /// The robot model the repository ships.
@@ -77,7 +75,7 @@ pub fn run(o: &Options) -> Result<(), String> {
     for (key, text, index) in ROBOT_TASKS {
         let parsed = Instruction::parse(text).map_err(|e| format!("{text:?}: {e}"))?;
         let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
-        let (frames, info) = record_one(SetKind::Robot, index, 0, 64, &LabelConfig::default(), SensorNoise::CAMERA)?;
+        let (frames, info) = record_one(&SetOptions::new(SetKind::Robot, 0, 64), index).map_err(|e| e.to_string())?;
         let strip = o.out.join(format!("{key}-demo.png"));
         let mut canvas = Canvas::new(64 * 10, 64, [0, 0, 0]);
         for (k, t) in (0..frames.len()).step_by(frames.len().div_ceil(10)).enumerate() {

@@ -12,6 +12,7 @@
 //! every object above another touched it, so below-above and off-on were the same
 //! concept in the data, and a demonstration's carried object had no training image.
 
+use crate::scene::Geometry as _;
 use shared::{Colour, Material, Shape, Size};
 
 use crate::camera::Camera;
@@ -102,12 +103,12 @@ impl Placement {
                 let lim = self.extent - dims.tray_half + self.step;
                 let (x, y) = self.grid_point(rng, lim);
                 let mut tray =
-                    SceneObject::new(domain, id, Shape::Tray, Colour::Gray, Size::Large, Material::Rubber, x, y);
+                    crate::scene::placed(domain, id, Shape::Tray, Colour::Gray, Size::Large, Material::Rubber, x, y);
                 tray.yaw = 0.0;
                 objects.push(tray);
                 continue;
             }
-            let mut o = SceneObject::new(
+            let mut o = crate::scene::placed(
                 domain,
                 id,
                 rng.pick(&SHAPES),

@@ -7,6 +7,7 @@
 //! release it drops onto whatever is below its centre (the table, a cube's top, a cup's
 //! top, a bowl's inside).
 
+use crate::scene::Geometry as _;
 use nalgebra::Isometry3;
 use runtime::model::Model;
 use shared::Shape;
@@ -43,7 +44,7 @@ pub fn carry(o: &mut SceneObject, t: &Isometry3<f64>) {
 /// Drops object `k` onto what is below its centre.
 pub(crate) fn settle(scene: &mut Scene, k: usize) {
     let d = scene.domain;
-    let o = scene.objects[k].clone();
+    let o = scene.objects[k];
     let mut z = d.table_z() + o.below_centre(d);
     for (i, s) in scene.objects.iter().enumerate() {
         if i == k || (o.centre[0] - s.centre[0]).abs() >= s.radius || (o.centre[1] - s.centre[1]).abs() >= s.radius {

@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use shared::dataset::ObjectRecord;
-use shared::{Attributes, Colour, Material, Shape, Size};
+use shared::{Colour, Material, Shape, Size};
 
 /// Which world a scene belongs to: units, table height, camera and object sizes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -92,109 +92,62 @@ pub struct Dims {
     pub bowl_radius: f32,
 }
 
-/// One object of a scene.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-pub struct SceneObject {
-    /// Instance id, 1.. (0 is the background in the instance image).
-    pub id: u8,
-    /// Shape.
-    pub shape: Shape,
-    /// Colour.
-    pub colour: Colour,
-    /// Size.
-    pub size: Size,
-    /// Material.
-    pub material: Material,
-    /// Centre (for a tray: the centre of its footprint at half wall height; for a bowl:
-    /// the centre of its rim circle).
-    pub centre: [f32; 3],
-    /// Half-width in x and y (the radius for round shapes).
-    pub radius: f32,
-    /// Rotation about z (rad).
-    pub yaw: f32,
-    /// A cup's opening direction (unit; +z is upright). Unused by other shapes.
-    pub facing: [f32; 3],
-}
-
-impl From<&SceneObject> for ObjectRecord {
-    fn from(o: &SceneObject) -> ObjectRecord {
-        ObjectRecord {
-            id: o.id,
-            shape: o.shape,
-            colour: o.colour,
-            size: o.size,
-            material: o.material,
-            centre: o.centre,
-            radius: o.radius,
-            yaw: o.yaw,
-            facing: o.facing,
-        }
-    }
-}
-
-impl From<&ObjectRecord> for SceneObject {
-    fn from(o: &ObjectRecord) -> SceneObject {
-        SceneObject {
-            id: o.id,
-            shape: o.shape,
-            colour: o.colour,
-            size: o.size,
-            material: o.material,
-            centre: o.centre,
-            radius: o.radius,
-            yaw: o.yaw,
-            facing: o.facing,
-        }
-    }
-}
+/// One object of a scene: the record a frames file stores is the world's object
+/// itself (centre: for a tray the centre of its footprint at half wall height, for a
+/// bowl the centre of its rim circle; radius: half-width in x and y; facing: a cup's
+/// opening, +z upright).
+pub type SceneObject = ObjectRecord;
 
 impl Scene {
     /// The scene a recorded frame shows.
     pub fn of_records(domain: Domain, objects: &[ObjectRecord]) -> Scene {
-        Scene { domain, objects: objects.iter().map(SceneObject::from).collect() }
+        Scene { domain, objects: objects.to_vec() }
     }
 }
 
-impl SceneObject {
-    /// An object of a domain, at rest on the table at (x, y).
-    #[allow(clippy::too_many_arguments)]
-    pub fn new(
-        domain: Domain,
-        id: u8,
-        shape: Shape,
-        colour: Colour,
-        size: Size,
-        material: Material,
-        x: f32,
-        y: f32,
-    ) -> SceneObject {
-        let mut o = SceneObject {
-            id,
-            shape,
-            colour,
-            size,
-            material,
-            centre: [x, y, 0.0],
-            radius: domain.radius(shape, size),
-            yaw: 0.0,
-            facing: [0.0, 0.0, 1.0],
-        };
-        o.centre[2] = domain.table_z() + o.below_centre(domain);
-        o
-    }
+/// An object of a domain, at rest on the table at (x, y).
+#[allow(clippy::too_many_arguments)]
+pub fn placed(
+    domain: Domain,
+    id: u8,
+    shape: Shape,
+    colour: Colour,
+    size: Size,
+    material: Material,
+    x: f32,
+    y: f32,
+) -> SceneObject {
+    let mut o = SceneObject {
+        id,
+        shape,
+        colour,
+        size,
+        material,
+        centre: [x, y, 0.0],
+        radius: domain.radius(shape, size),
+        yaw: 0.0,
+        facing: [0.0, 0.0, 1.0],
+    };
+    o.centre[2] = domain.table_z() + o.below_centre(domain);
+    o
+}
 
-    /// The attributes a description of this object may name.
-    pub fn attributes(&self) -> Attributes {
-        Attributes {
-            colour: Some(self.colour),
-            shape: Some(self.shape),
-            size: Some(self.size),
-            material: Some(self.material),
-        }
-    }
-
+/// What the world knows of an object's geometry beyond its record.
+pub trait Geometry {
     /// Distance from the centre down to the object's lowest point.
-    pub fn below_centre(&self, domain: Domain) -> f32 {
+    fn below_centre(&self, domain: Domain) -> f32;
+    /// Distance from the centre up to the surface something resting on it sits on.
+    fn top_above_centre(&self, domain: Domain) -> f32;
+    /// Lowest z of the object.
+    fn bottom(&self, domain: Domain) -> f32;
+    /// Radius of a sphere around the centre that holds the whole object.
+    fn bounding_radius(&self, domain: Domain) -> f32;
+    /// Is this a container (something goes in it)?
+    fn is_container(&self) -> bool;
+}
+
+impl Geometry for SceneObject {
+    fn below_centre(&self, domain: Domain) -> f32 {
         let d = domain.dims();
         match self.shape {
             Shape::Cube | Shape::Sphere | Shape::Cylinder => self.radius,
@@ -208,8 +161,7 @@ impl SceneObject {
         }
     }
 
-    /// Distance from the centre up to the surface something resting on it sits on.
-    pub fn top_above_centre(&self, domain: Domain) -> f32 {
+    fn top_above_centre(&self, domain: Domain) -> f32 {
         let d = domain.dims();
         match self.shape {
             // A tray holds things on its floor, not on its rim.
@@ -219,13 +171,11 @@ impl SceneObject {
         }
     }
 
-    /// Lowest z of the object.
-    pub fn bottom(&self, domain: Domain) -> f32 {
+    fn bottom(&self, domain: Domain) -> f32 {
         self.centre[2] - self.below_centre(domain)
     }
 
-    /// Radius of a sphere around the centre that holds the whole object.
-    pub fn bounding_radius(&self, domain: Domain) -> f32 {
+    fn bounding_radius(&self, domain: Domain) -> f32 {
         let d = domain.dims();
         match self.shape {
             Shape::Cube => self.radius * 3f32.sqrt(),
@@ -237,8 +187,7 @@ impl SceneObject {
         }
     }
 
-    /// Is this a container (something goes in it)?
-    pub fn is_container(&self) -> bool {
+    fn is_container(&self) -> bool {
         self.shape.is_container()
     }
 }

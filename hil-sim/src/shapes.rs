@@ -2,6 +2,7 @@
 //! floor), capped cylinder (cylinder, cup), hemispherical shell (bowl). Each object is
 //! prepared once per frame (its local frame and bounds), then tested per pixel.
 
+use crate::scene::Geometry as _;
 use shared::Shape;
 
 use crate::camera::V3;

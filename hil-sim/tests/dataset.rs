@@ -1,6 +1,7 @@
 //! The BlocksWorld dataset: determinism, the unknown fractions against the paper's,
 //! descriptions that parse back to their labels, and readers that refuse damaged files.
 
+use hil_sim::scene::Geometry as _;
 use std::path::Path;
 
 use hil_sim::dataset::{PAPER_UNKNOWN, write_blocksworld};
@@ -179,7 +180,7 @@ fn records_round_trip() {
     write(&dir, 3, 4, 32);
     let frames = Frames::open(&dir.join("frames.bin")).unwrap();
     let again = hil_sim::placement::Placement::default().scene(4, 1);
-    let stored: Vec<_> = again.objects.iter().map(shared::dataset::ObjectRecord::from).collect();
+    let stored = again.objects.clone();
     assert_eq!(frames.frame(1).objects, stored, "stored objects are the generated scene");
     let image = hil_sim::renderer::render_scene(&again, 32);
     assert_eq!(frames.frame(1).image, image);

@@ -2,8 +2,7 @@
 //! symbols, plan Y) against what the scripts do, labelling of robot demos, the gripper
 //! pose, occlusion, and determinism.
 
-use hil_sim::demos::{DemoSet, SetKind, Split, write_set};
-use hil_sim::labeller::LabelConfig;
+use hil_sim::demos::{DemoSet, SetKind, SetOptions, Split, write_set};
 use hil_sim::sensor_noise::SensorNoise;
 use shared::{ConceptGroup, Relation};
 
@@ -13,7 +12,7 @@ fn set(kind: SetKind, seed: u64, name: &str) -> (testkit::TempDir, DemoSet) {
 
 fn set_at(kind: SetKind, seed: u64, name: &str, side: usize) -> (testkit::TempDir, DemoSet) {
     let dir = testkit::TempDir::new(name);
-    write_set(&dir, kind, seed, side, &LabelConfig::default(), SensorNoise::CAMERA, false).unwrap();
+    write_set(&dir, &SetOptions::new(kind, seed, side)).unwrap();
     let s = DemoSet::open(&dir).unwrap();
     (dir, s)
 }
@@ -207,8 +206,8 @@ fn demo_sets_are_deterministic() {
 fn more_robot_training_demos_leave_the_test_demos_as_they_were() {
     let write = |n: usize, name: &str| {
         let dir = testkit::TempDir::new(name);
-        let config = LabelConfig::default();
-        hil_sim::demos::write_set_with(&dir, SetKind::Robot, 4, 32, &config, SensorNoise::CLEAN, n, false).unwrap();
+        let o = SetOptions { robot_train: n, ..SetOptions::new(SetKind::Robot, 4, 32).with_noise(SensorNoise::CLEAN) };
+        write_set(&dir, &o).unwrap();
         let set = DemoSet::open(&dir).unwrap();
         std::fs::remove_dir_all(&dir).ok();
         set
@@ -245,9 +244,7 @@ fn more_robot_training_demos_leave_the_test_demos_as_they_were() {
             assert!(x.1 == y.1, "{na} frame {t}: depth");
         }
     }
-    let config = LabelConfig::default();
     let dir = testkit::TempDir::new("robot-bad");
-    let e = hil_sim::demos::write_set_with(&dir, SetKind::Robot, 4, 32, &config, SensorNoise::CLEAN, 91, false)
-        .unwrap_err();
-    assert!(e.contains("--robot-train 91"), "{e}");
+    let e = write_set(&dir, &SetOptions { robot_train: 91, ..SetOptions::new(SetKind::Robot, 4, 32) }).unwrap_err();
+    assert!(e.to_string().contains("--robot-train 91"), "{e}");
 }

@@ -2,13 +2,14 @@
 //! a cube, stacked three high, in and out of the tray, close and far, facing.
 
 use hil_sim::labeller::{LabelConfig, Labeller};
+use hil_sim::scene::Geometry as _;
 use hil_sim::scene::{Domain, SceneObject};
 use shared::{Colour, ConceptGroup as G, Material, Relation as R, Shape, Size};
 
 const D: Domain = Domain::BlocksWorld;
 
 fn obj(id: u8, shape: Shape, size: Size, x: f32, y: f32) -> SceneObject {
-    SceneObject::new(D, id, shape, Colour::Blue, size, Material::Rubber, x, y)
+    hil_sim::scene::placed(D, id, shape, Colour::Blue, size, Material::Rubber, x, y)
 }
 
 fn on_top(o: &mut SceneObject, base: &SceneObject) {
@@ -72,11 +73,11 @@ fn on_a_cube_against_on_a_tray() {
     assert_eq!(l.group(G::OffOn, &top, &cube), Some(R::On));
     assert_eq!(l.group(G::OffOn, &cube, &top), Some(R::Off));
     // Hovering 0.2 above the cube is not resting on it.
-    let mut hover = top.clone();
+    let mut hover = top;
     hover.centre[2] += 0.2;
     assert_eq!(l.group(G::OffOn, &hover, &cube), Some(R::Off));
     // Resting height but outside the footprint (|dx| >= r_i).
-    let mut aside = top.clone();
+    let mut aside = top;
     aside.centre[0] += cube.radius;
     assert_eq!(l.group(G::OffOn, &aside, &cube), Some(R::Off));
     // In a tray: on/off does not apply, in/out does.
@@ -122,7 +123,7 @@ fn in_and_out_of_the_tray() {
     let near = obj(4, Shape::Sphere, Size::Small, tray.radius + t.out_margin - 0.01, 0.0);
     assert_eq!(l.group(G::OutIn, &near, &tray), None);
     // Raised above the tray's floor by more than `raised`.
-    let mut lifted = o.clone();
+    let mut lifted = o;
     lifted.centre[0] = 0.0;
     lifted.centre[2] += t.raised + t.rest_tolerance + 0.01;
     assert_eq!(l.group(G::OutIn, &lifted, &tray), Some(R::Out));
@@ -133,7 +134,7 @@ fn facing_is_about_a_cups_opening() {
     let l = Labeller::new(&LabelConfig::default(), Domain::Robot);
     let mk = |id, x: f32, fx: f32, fy: f32| {
         let mut c =
-            SceneObject::new(Domain::Robot, id, Shape::Cup, Colour::Blue, Size::Large, Material::Rubber, x, 0.0);
+            hil_sim::scene::placed(Domain::Robot, id, Shape::Cup, Colour::Blue, Size::Large, Material::Rubber, x, 0.0);
         c.facing = [fx, fy, 0.0];
         c
     };
@@ -147,7 +148,8 @@ fn facing_is_about_a_cups_opening() {
     let mut up = mk(1, 0.5, 0.0, 0.0);
     up.facing = [0.0, 0.0, 1.0];
     assert_eq!(l.group(G::Facing, &up, &other), Some(R::NotFacing));
-    let cube = SceneObject::new(Domain::Robot, 3, Shape::Cube, Colour::Red, Size::Large, Material::Rubber, 0.5, 0.0);
+    let cube =
+        hil_sim::scene::placed(Domain::Robot, 3, Shape::Cube, Colour::Red, Size::Large, Material::Rubber, 0.5, 0.0);
     assert_eq!(l.group(G::Facing, &cube, &other), None, "only cups face");
 }
 

@@ -14,7 +14,7 @@ fn render(scene: &Scene, camera: &Camera) -> Image {
 }
 
 fn object(id: u8, shape: Shape, size: Size, x: f32, y: f32) -> SceneObject {
-    SceneObject::new(Domain::BlocksWorld, id, shape, Colour::Red, size, Material::Rubber, x, y)
+    hil_sim::scene::placed(Domain::BlocksWorld, id, shape, Colour::Red, size, Material::Rubber, x, y)
 }
 
 #[test]
@@ -37,7 +37,7 @@ fn lone_sphere_mask_matches_its_projected_disc() {
     let camera = Camera::look_at(eye, centre, 40.0, 257, 257);
     let mut s = object(1, Shape::Sphere, Size::Large, 0.0, 0.0);
     s.centre = [centre.x, centre.y, centre.z];
-    let image = render(&Scene { domain: Domain::BlocksWorld, objects: vec![s.clone()] }, &camera);
+    let image = render(&Scene { domain: Domain::BlocksWorld, objects: vec![s] }, &camera);
     let area = image.pixel_counts()[1] as f64;
     let d = (centre - eye).norm() as f64;
     let r = s.radius as f64;
@@ -56,14 +56,14 @@ fn an_object_behind_another_is_hidden() {
     let behind_at = c + (c - eye).normalize() * 1.0;
     let mut back = object(2, Shape::Cube, Size::Small, behind_at.x, behind_at.y);
     back.centre[2] = behind_at.z;
-    let alone = render(&Scene { domain: Domain::BlocksWorld, objects: vec![back.clone()] }, &camera);
+    let alone = render(&Scene { domain: Domain::BlocksWorld, objects: vec![back] }, &camera);
     assert!(alone.pixel_counts()[2] > 50, "visible on its own");
-    let both = render(&Scene { domain: Domain::BlocksWorld, objects: vec![front.clone(), back.clone()] }, &camera);
+    let both = render(&Scene { domain: Domain::BlocksWorld, objects: vec![front, back] }, &camera);
     assert_eq!(both.pixel_counts()[2], 0, "fully hidden behind the large cube");
     // Partly behind: shifted sideways, it keeps some pixels but fewer than alone.
-    let mut side = back.clone();
+    let mut side = back;
     side.centre[0] += 0.55;
-    let alone = render(&Scene { domain: Domain::BlocksWorld, objects: vec![side.clone()] }, &camera).pixel_counts()[2];
+    let alone = render(&Scene { domain: Domain::BlocksWorld, objects: vec![side] }, &camera).pixel_counts()[2];
     let part = render(&Scene { domain: Domain::BlocksWorld, objects: vec![front, side] }, &camera).pixel_counts()[2];
     assert!(part > 0 && part < alone, "partial occlusion: {part} of {alone}");
 }

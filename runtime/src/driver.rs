@@ -108,10 +108,20 @@ pub fn run<const SIDE: usize, const G: usize>(
     let controller = Controller::new(arm, cc, [0.0; JOINTS]);
     let control = ControlHalf::new(controller, dt_ns, frame_timeout_ns, joint_timeout_ns, status_every);
     let halves = Halves { perception, control, handoff: Handoff::default() };
+    let run = Run { config, stop, hooks, record };
     match config.clock {
-        ClockMode::Lockstep => lockstep(config, halves, stop, hooks, record),
-        ClockMode::RealTime => real_time(config, halves, stop, hooks, record),
+        ClockMode::Lockstep => lockstep(&run, halves),
+        ClockMode::RealTime => real_time(&run, halves),
     }
+}
+
+/// What a schedule runs under: the configuration, the stop flag, the caller's hooks and
+/// the capacity of each timing ring.
+struct Run<'a> {
+    config: &'a Config,
+    stop: &'a AtomicBool,
+    hooks: &'a Hooks<'a>,
+    record: usize,
 }
 
 /// The two halves and what they hand each other.
@@ -121,13 +131,8 @@ struct Halves<const SIDE: usize, const G: usize> {
     handoff: Handoff,
 }
 
-fn lockstep<const SIDE: usize, const G: usize>(
-    config: &Config,
-    mut h: Halves<SIDE, G>,
-    stop: &AtomicBool,
-    hooks: &Hooks<'_>,
-    record: usize,
-) -> Result<Timings, RunError> {
+fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE, G>) -> Result<Timings, RunError> {
+    let Run { config, stop, hooks, record } = *run;
     let node = ipc::node("runtime")?;
     let mut perception_ports = PerceptionPorts::<SIDE>::open(&node, config)?;
     let mut control_ports = ControlPorts::open(&node, config)?;
@@ -165,10 +170,8 @@ struct Gates {
 
 /// What every real-time cycle thread shares.
 struct Thread<'a> {
-    config: &'a Config,
+    run: &'a Run<'a>,
     gates: &'a Gates,
-    stop: &'a AtomicBool,
-    record: usize,
 }
 
 impl Thread<'_> {
@@ -189,8 +192,8 @@ impl Thread<'_> {
                 eprintln!("{l}");
             }
         }
-        let mut opened = open(self.config);
-        let mut t = Timings::new(self.record);
+        let mut opened = open(self.run.config);
+        let mut t = Timings::new(self.run.record);
         self.gates.started.wait();
         self.gates.started.wait();
         let r = match &mut opened {
@@ -198,7 +201,7 @@ impl Thread<'_> {
                 .unwrap_or_else(|_| Err(RunError::Setup(format!("the {name} thread panicked")))),
             Err(e) => Err(e.clone().into()),
         };
-        self.stop.store(true, Ordering::Relaxed);
+        self.run.stop.store(true, Ordering::Relaxed);
         self.gates.ended.wait();
         self.gates.ended.wait();
         drop(opened);
@@ -261,15 +264,10 @@ fn joined(r: std::thread::Result<Result<Timings, RunError>>, name: &str) -> Resu
     r.map_err(|_| RunError::Setup(format!("the {name} thread panicked")))?
 }
 
-fn real_time<const SIDE: usize, const G: usize>(
-    config: &Config,
-    h: Halves<SIDE, G>,
-    stop: &AtomicBool,
-    hooks: &Hooks<'_>,
-    record: usize,
-) -> Result<Timings, RunError> {
+fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G>) -> Result<Timings, RunError> {
+    let Run { config, stop, hooks, .. } = *run;
     let gates = Gates { started: Barrier::new(3), ended: Barrier::new(3) };
-    let thread = Thread { config, gates: &gates, stop, record };
+    let thread = Thread { run, gates: &gates };
     let rtc = &config.realtime;
     let Halves { mut perception, mut control, handoff } = h;
     let (handoff, thread) = (&handoff, &thread);

@@ -7,15 +7,14 @@
 
 use std::path::Path;
 
-use hil_sim::demos::{DemoSet, SetKind, write_set};
-use hil_sim::labeller::LabelConfig;
+use hil_sim::demos::{DemoSet, SetKind, SetOptions, write_set};
 use hil_sim::sensor_noise::SensorNoise;
 use trainer::eval::{describe, explain_oracle};
 use trainer::plan_metrics::{ORDERS, essence_of, order};
 
 fn set(dir: &Path, kind: SetKind, seed: u64) -> DemoSet {
     let out = dir.join(format!("{kind:?}-{seed}"));
-    write_set(&out, kind, seed, 32, &LabelConfig::default(), SensorNoise::CLEAN, false).unwrap();
+    write_set(&out, &SetOptions::new(kind, seed, 32).with_noise(SensorNoise::CLEAN)).unwrap();
     DemoSet::open(&out).unwrap()
 }
 

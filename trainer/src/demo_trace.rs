@@ -3,6 +3,7 @@
 //! plots: c per group against time, the moving segments shaded, ground-truth steps as
 //! marks on top and explained steps as marks below.
 
+use canvas::CanvasError;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -69,11 +70,11 @@ pub fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow]) -> Res
 }
 
 /// The figure of one pair's trace: one panel per group.
-pub fn figure(path: &Path, title: &str, groups: &[ConceptGroup], rows: &[TraceRow]) -> Result<(), String> {
+pub fn figure(path: &Path, title: &str, groups: &[ConceptGroup], rows: &[TraceRow]) -> Result<(), CanvasError> {
     let frames = rows.iter().map(|r| r.frame).max().unwrap_or(0) + 1;
     let (w, panel, left, top) = (900usize, 90usize, 60i64, 30i64);
     let h = top as usize + panel * groups.len() + 40;
-    let mut cv = Canvas::new(w, h);
+    let mut cv = Canvas::new(w, h, [255; 3]);
     cv.text(8, 8, title, [0, 0, 0]);
     let x_of = |f: f64| left as f64 + f * (w as f64 - left as f64 - 20.0) / frames.max(2) as f64;
     for (g, group) in groups.iter().enumerate() {

@@ -9,72 +9,7 @@ use std::path::Path;
 pub const PALETTE: [[u8; 3]; 6] =
     [[31, 119, 180], [214, 39, 40], [44, 160, 44], [255, 127, 14], [148, 103, 189], [140, 86, 75]];
 
-/// An RGB raster.
-pub struct Canvas {
-    w: usize,
-    h: usize,
-    px: Vec<[u8; 3]>,
-}
-
-impl Canvas {
-    /// A white canvas.
-    pub fn new(w: usize, h: usize) -> Canvas {
-        Canvas { w, h, px: vec![[255; 3]; w * h] }
-    }
-
-    fn put(&mut self, x: i64, y: i64, c: [u8; 3]) {
-        if x >= 0 && y >= 0 && (x as usize) < self.w && (y as usize) < self.h {
-            self.px[y as usize * self.w + x as usize] = c;
-        }
-    }
-
-    /// A 1-pixel line (Bresenham), `width` pixels thick by offsetting.
-    pub fn line(&mut self, (x0, y0): (f64, f64), (x1, y1): (f64, f64), c: [u8; 3], width: i64) {
-        let steps = ((x1 - x0).abs().max((y1 - y0).abs()).ceil() as i64).max(1);
-        for s in 0..=steps {
-            let t = s as f64 / steps as f64;
-            let (x, y) = ((x0 + t * (x1 - x0)).round() as i64, (y0 + t * (y1 - y0)).round() as i64);
-            for d in 0..width {
-                self.put(x, y + d - width / 2, c);
-                self.put(x + d - width / 2, y, c);
-            }
-        }
-    }
-
-    /// A filled rectangle.
-    pub fn fill(&mut self, x0: i64, y0: i64, x1: i64, y1: i64, c: [u8; 3]) {
-        for y in y0.min(y1)..=y0.max(y1) {
-            for x in x0.min(x1)..=x0.max(x1) {
-                self.put(x, y, c);
-            }
-        }
-    }
-
-    /// Text with its top-left corner at (x, y).
-    pub fn text(&mut self, x: i64, y: i64, s: &str, c: [u8; 3]) {
-        for (i, ch) in s.chars().enumerate() {
-            let glyph = font8x8::legacy::BASIC_LEGACY[if (ch as usize) < 128 { ch as usize } else { b'?' as usize }];
-            for (row, bits) in glyph.iter().enumerate() {
-                for col in 0..8 {
-                    if bits >> col & 1 == 1 {
-                        self.put(x + i as i64 * 8 + col, y + row as i64, c);
-                    }
-                }
-            }
-        }
-    }
-
-    /// Writes the PNG.
-    pub fn save(&self, path: &Path) -> Result<(), String> {
-        let file = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        let mut enc = png::Encoder::new(std::io::BufWriter::new(file), self.w as u32, self.h as u32);
-        enc.set_color(png::ColorType::Rgb);
-        enc.set_depth(png::BitDepth::Eight);
-        let mut w = enc.write_header().map_err(|e| format!("{}: {e}", path.display()))?;
-        let bytes: Vec<u8> = self.px.iter().flatten().copied().collect();
-        w.write_image_data(&bytes).map_err(|e| format!("{}: {e}", path.display()))
-    }
-}
+pub use canvas::{Canvas, CanvasError};
 
 /// One line of a chart.
 pub struct Series {
@@ -104,10 +39,10 @@ pub fn line_chart(
     y_label: &str,
     series: &[Series],
     log_y: bool,
-) -> Result<(), String> {
+) -> Result<(), CanvasError> {
     let (w, h) = (720usize, 420usize);
     let (l, r, t, b) = (80.0, 20.0, 30.0, 50.0);
-    let mut cv = Canvas::new(w, h);
+    let mut cv = Canvas::new(w, h, [255; 3]);
     let fy = |y: f64| if log_y { y.max(1e-12).log10() } else { y };
     let pts: Vec<(f64, f64)> = series
         .iter()
@@ -176,11 +111,11 @@ pub type Panel = (String, Vec<Violin>);
 
 /// Violin plots: one panel per entry of `panels`, each violin a kernel-density outline,
 /// mirrored.
-pub fn violins(path: &Path, title: &str, panels: &[Panel]) -> Result<(), String> {
+pub fn violins(path: &Path, title: &str, panels: &[Panel]) -> Result<(), CanvasError> {
     let (pw, ph) = (240usize, 260usize);
     let cols = panels.len().clamp(1, 3);
     let rows = panels.len().div_ceil(cols).max(1);
-    let mut cv = Canvas::new(pw * cols, ph * rows + 24);
+    let mut cv = Canvas::new(pw * cols, ph * rows + 24, [255; 3]);
     cv.text(8, 6, title, [0; 3]);
     for (p, (name, vs)) in panels.iter().enumerate() {
         let (ox, oy) = ((p % cols * pw) as i64, (p / cols * ph + 24) as i64);

@@ -58,6 +58,8 @@ pub enum TrainError {
     Data(crate::data::DataError),
     /// A file could not be written or read.
     Io(String),
+    /// A plot could not be written.
+    Plot(canvas::CanvasError),
     /// The device asked for is not in this build.
     Device(String),
     /// K could not be fitted (a group lacks a label in the held-out data).
@@ -74,6 +76,7 @@ impl std::fmt::Display for TrainError {
         match self {
             TrainError::Data(e) => write!(f, "{e}"),
             TrainError::Io(m) => write!(f, "{m}"),
+            TrainError::Plot(e) => write!(f, "{e}"),
             TrainError::Device(m) => write!(f, "{m}"),
             TrainError::Gaussians(m) => write!(f, "fitting K: {m}"),
             TrainError::Diverged { step } => write!(f, "the loss is not finite at step {step} (diverged)"),
@@ -81,7 +84,15 @@ impl std::fmt::Display for TrainError {
     }
 }
 
-impl std::error::Error for TrainError {}
+impl std::error::Error for TrainError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            TrainError::Data(e) => Some(e),
+            TrainError::Plot(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 impl From<crate::data::DataError> for TrainError {
     fn from(e: crate::data::DataError) -> Self {
@@ -622,7 +633,7 @@ pub fn loss_plot(csv: &Path, png: &Path) -> Result<(), TrainError> {
         })
         .collect();
     plot::line_chart(png, "training loss terms (unweighted, 20-step mean)", "step", "log10", &series, true)
-        .map_err(TrainError::Io)
+        .map_err(TrainError::Plot)
 }
 
 /// Violin plots of c per group and label (paper appendix C).
@@ -646,5 +657,5 @@ pub fn violin_plot(
             )
         })
         .collect();
-    plot::violins(png, "c per concept group on held-out pairs", &panels).map_err(TrainError::Io)
+    plot::violins(png, "c per concept group on held-out pairs", &panels).map_err(TrainError::Plot)
 }

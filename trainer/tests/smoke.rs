@@ -196,16 +196,7 @@ fn the_split_is_by_scene_and_seeded() {
 fn robot_model_and_pose_regressor_train_on_robot_demos() {
     let dir = scratch("robot");
     let demos = dir.join("robot32");
-    hil_sim::demos::write_set(
-        &demos,
-        hil_sim::demos::SetKind::Robot,
-        0,
-        32,
-        &LabelConfig::default(),
-        hil_sim::sensor_noise::SensorNoise::CAMERA,
-        false,
-    )
-    .unwrap();
+    hil_sim::demos::write_set(&demos, &hil_sim::demos::SetOptions::new(hil_sim::demos::SetKind::Robot, 0, 32)).unwrap();
     let out = dir.join("robot.xnr");
     assert!(matches!(train(&options(&demos, out.clone())).unwrap(), Outcome::Finished(_)));
     let report = trainer::pose::train_pose(&out, &demos, None, 1, 2, trainer::device::DeviceChoice::Cpu).unwrap();
@@ -234,16 +225,7 @@ fn demo_sets() -> &'static Path {
             ("chained", hil_sim::demos::SetKind::Chained),
             ("robot", hil_sim::demos::SetKind::Robot),
         ] {
-            hil_sim::demos::write_set(
-                &dir.join(name),
-                kind,
-                0,
-                32,
-                &LabelConfig::default(),
-                hil_sim::sensor_noise::SensorNoise::CAMERA,
-                false,
-            )
-            .unwrap();
+            hil_sim::demos::write_set(&dir.join(name), &hil_sim::demos::SetOptions::new(kind, 0, 32)).unwrap();
         }
         dir.keep()
     })

@@ -171,8 +171,8 @@ impl Header {
     }
 }
 
-/// One object as a record stores it.
-#[derive(Clone, Copy, Debug, PartialEq)]
+/// One object as a record stores it (and as the simulated world holds it).
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct ObjectRecord {
     /// Instance id (the value of its pixels in the instance image).
     pub id: u8,
