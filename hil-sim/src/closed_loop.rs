@@ -17,6 +17,8 @@ use runtime::driver::{self, Timings};
 use runtime::model::Model;
 use shared::Relation;
 use shared::dataset::RobotTask;
+
+use crate::error::SimError;
 use shared::messages::{FaultCode, RuntimeMode, TaskOutcome};
 
 use crate::hil::{Hil, HilError};
@@ -42,14 +44,14 @@ pub struct TrialSetup {
 
 /// The starting world of trial `stream` of `task`; `Err` if the holding pose is out of
 /// reach.
-pub fn trial_setup(arm: &Arm<JOINTS>, task: RobotTask, stream: u64, seed: u64) -> Result<TrialSetup, String> {
+pub fn trial_setup(arm: &Arm<JOINTS>, task: RobotTask, stream: u64, seed: u64) -> Result<TrialSetup, SimError> {
     let (scene, instruction) = crate::demos::robot_trial_scene(task, stream, seed);
-    let target = scene.objects.iter().position(|o| o.id == 1).ok_or("no target")?;
+    let target = scene.objects.iter().position(|o| o.id == 1).ok_or(SimError::Trial("no target".into()))?;
     let mut ik = IkSolver::new(arm, IkSettings::default());
     let q_nominal = JointVector::<JOINTS>::from_column_slice(&Q_NOMINAL);
     let grasp = ik.reach(arm, &q_nominal, &holding_pose(&scene.objects[target]), &ReachSettings::default());
     if grasp.status != ReachStatus::Reached {
-        return Err(format!("the target's holding pose is out of reach ({})", grasp.status.name()));
+        return Err(SimError::Trial(format!("the target's holding pose is out of reach ({})", grasp.status.name())));
     }
     Ok(TrialSetup { scene, instruction, q0: std::array::from_fn(|d| grasp.q[d]), target })
 }
@@ -65,12 +67,12 @@ pub fn lockstep_config(prefix: &str) -> Config {
 /// The runtime's cycles on a thread of this process, over the same IPC as the binary.
 pub struct RuntimeThread {
     stop: Arc<AtomicBool>,
-    handle: Option<std::thread::JoinHandle<Result<Timings, String>>>,
+    handle: Option<std::thread::JoinHandle<Result<Timings, SimError>>>,
 }
 
 impl RuntimeThread {
     /// Starts the runtime on `model` with `config`; returns once its ports are open.
-    pub fn start(config: &Config, model: Model<SIDE, GROUPS>, record: usize) -> Result<RuntimeThread, String> {
+    pub fn start(config: &Config, model: Model<SIDE, GROUPS>, record: usize) -> Result<RuntimeThread, SimError> {
         let stop = Arc::new(AtomicBool::new(false));
         let ready = Arc::new(AtomicBool::new(false));
         let (c, s, r) = (config.clone(), stop.clone(), ready.clone());
@@ -79,27 +81,30 @@ impl RuntimeThread {
             .spawn(move || {
                 let signal = || r.store(true, Ordering::Release);
                 let hooks = driver::Hooks { ready: &signal, steady: &|| {}, stopping: &|| {} };
-                let out = driver::run::<SIDE, GROUPS>(&c, model, &s, &hooks, record).map_err(|e| e.to_string());
+                let out = driver::run::<SIDE, GROUPS>(&c, model, &s, &hooks, record).map_err(SimError::Run);
                 r.store(true, Ordering::Release);
                 out
             })
-            .map_err(|e| e.to_string())?;
+            .map_err(|e| SimError::Runtime(format!("spawning the runtime thread: {e}")))?;
         while !ready.load(Ordering::Acquire) {
             std::thread::sleep(std::time::Duration::from_millis(1));
         }
         let mut t = RuntimeThread { stop, handle: Some(handle) };
         if t.handle.as_ref().is_some_and(|h| h.is_finished()) {
-            return Err(t.stop_and_join().err().unwrap_or_else(|| "the runtime stopped at start-up".into()));
+            return Err(t
+                .stop_and_join()
+                .err()
+                .unwrap_or_else(|| SimError::Runtime("the runtime stopped at start-up".into())));
         }
         Ok(t)
     }
 
     /// Stops the cycles and returns what they measured.
-    pub fn stop_and_join(&mut self) -> Result<Timings, String> {
+    pub fn stop_and_join(&mut self) -> Result<Timings, SimError> {
         self.stop.store(true, Ordering::Relaxed);
         match self.handle.take() {
-            Some(h) => h.join().map_err(|_| "the runtime thread panicked".to_string())?,
-            None => Err("already stopped".into()),
+            Some(h) => h.join().map_err(|_| SimError::Panicked("runtime"))?,
+            None => Err(SimError::Runtime("already stopped".into())),
         }
     }
 }
@@ -224,7 +229,7 @@ pub fn run_trials(
     trials: usize,
     seed: u64,
     mut progress: impl FnMut(&Trial),
-) -> Result<TrialsAndRates, String> {
+) -> Result<TrialsAndRates, SimError> {
     let arm = hil.arm().clone();
     let mut all = Vec::new();
     let mut rates = Vec::new();
@@ -233,8 +238,8 @@ pub fn run_trials(
         for t in 0..trials {
             let stream = 5000 + 100 * ti as u64 + t as u64;
             let trial = match trial_setup(&arm, task, stream, seed) {
-                Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, 40.0).map_err(|e| e.to_string())?,
-                Err(why) => Trial { failure: Some(why), ..Trial::new(task, stream) },
+                Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, 40.0)?,
+                Err(why) => Trial { failure: Some(why.to_string()), ..Trial::new(task, stream) },
             };
             ok += usize::from(trial.success);
             progress(&trial);

@@ -9,6 +9,7 @@ use shared::BLOCKSWORLD_GROUPS;
 
 use crate::camera::Camera;
 use crate::description::describe;
+use crate::error::SimError;
 use crate::image_io::{Canvas, CanvasError};
 use crate::labeller::{LabelConfig, Labeller};
 use crate::placement::Placement;
@@ -110,8 +111,8 @@ pub fn write_blocksworld(
     config: &LabelConfig,
     noise: SensorNoise,
     show_progress: bool,
-) -> Result<Summary, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+) -> Result<Summary, SimError> {
+    std::fs::create_dir_all(out).map_err(SimError::io(out))?;
     let placement = Placement::default();
     let labeller = Labeller::new(config, Domain::BlocksWorld);
     let camera = Camera::for_domain(Domain::BlocksWorld, side, side);
@@ -127,11 +128,12 @@ pub fn write_blocksworld(
         bar.inc(1);
     }
     bar.finish();
-    write_frames(&out.join("frames.bin"), side, Kind::Dataset, seed, &frames).map_err(|e| e.to_string())?;
+    write_frames(&out.join("frames.bin"), side, Kind::Dataset, seed, &frames)?;
     let all: Vec<_> = frames.iter().flat_map(|f| f.pairs.iter().copied()).collect();
     let summary = Summary::of(&all, scenes, side, seed);
-    let json = serde_json::to_string_pretty(&summary).map_err(|e| e.to_string())?;
-    std::fs::write(out.join("summary.json"), json + "\n").map_err(|e| format!("{}: {e}", out.display()))?;
+    let json = serde_json::to_string_pretty(&summary)?;
+    let path = out.join("summary.json");
+    std::fs::write(&path, json + "\n").map_err(SimError::io(&path))?;
     preview(&frames, &out.join("preview.png"))?;
     Ok(summary)
 }

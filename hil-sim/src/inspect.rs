@@ -6,13 +6,14 @@ use std::path::Path;
 
 use crate::dataset::Summary;
 use crate::demos::DemoSet;
+use crate::error::SimError;
 use crate::image_io::Canvas;
 use shared::dataset::{Frames, Kind};
 
 /// A text report of a dataset directory or a demo set directory.
-pub fn inspect(path: &Path) -> Result<String, String> {
+pub fn inspect(path: &Path) -> Result<String, SimError> {
     let frames_path = if path.is_dir() { path.join("frames.bin") } else { path.to_path_buf() };
-    let frames = Frames::open(&frames_path).map_err(|e| e.to_string())?;
+    let frames = Frames::open(&frames_path)?;
     let mut s = String::new();
     let _ = writeln!(
         s,
@@ -38,7 +39,7 @@ pub fn inspect(path: &Path) -> Result<String, String> {
         }
         Kind::Demos => {
             let dir = frames_path.parent().unwrap_or(Path::new("."));
-            let set = DemoSet::open(dir).map_err(|e| e.to_string())?;
+            let set = DemoSet::open(dir)?;
             let _ = writeln!(
                 s,
                 "{:?} set, {} demos at {} fps, groups {:?}",
@@ -71,8 +72,8 @@ pub fn inspect(path: &Path) -> Result<String, String> {
 }
 
 /// Writes a strip of every `stride`-th frame of demo `name` (or index) to `out`.
-pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Result<(), String> {
-    let set = DemoSet::open(set_dir).map_err(|e| e.to_string())?;
+pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Result<(), SimError> {
+    let set = DemoSet::open(set_dir)?;
     let d = set
         .index
         .demos
@@ -80,7 +81,9 @@ pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Res
         .enumerate()
         .find(|(i, d)| d.name == demo || i.to_string() == demo)
         .map(|(_, d)| d)
-        .ok_or_else(|| format!("no demo {demo:?} in {} (see `hil-sim inspect`)", set_dir.display()))?;
+        .ok_or_else(|| {
+        SimError::NoSuchDemo(format!("{demo:?} in {} (see `hil-sim inspect`)", set_dir.display()))
+    })?;
     let picks: Vec<usize> = (0..d.frames).step_by(stride.max(1)).collect();
     let side = set.frames.side;
     let cols = picks.len().min(10);

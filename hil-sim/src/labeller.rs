@@ -2,6 +2,7 @@
 //! group, the label that holds, or unknown, by the rules of docs/method.md section 3 with
 //! thresholds from one TOML file (`config/labels.toml`).
 
+use crate::error::SimError;
 use crate::scene::Geometry as _;
 use std::path::Path;
 
@@ -58,14 +59,14 @@ impl Default for LabelConfig {
 
 impl LabelConfig {
     /// Parses a thresholds file's text.
-    pub fn parse(text: &str) -> Result<LabelConfig, String> {
-        toml::from_str(text).map_err(|e| e.to_string())
+    pub fn parse(text: &str) -> Result<LabelConfig, SimError> {
+        toml::from_str(text).map_err(|source| SimError::Labels { path: None, source })
     }
 
     /// Reads a thresholds file.
-    pub fn load(path: &Path) -> Result<LabelConfig, String> {
-        let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-        LabelConfig::parse(&text).map_err(|e| format!("{}: {e}", path.display()))
+    pub fn load(path: &Path) -> Result<LabelConfig, SimError> {
+        let text = std::fs::read_to_string(path).map_err(SimError::io(path))?;
+        toml::from_str(&text).map_err(|source| SimError::Labels { path: Some(path.to_path_buf()), source })
     }
 
     /// The thresholds of a domain.

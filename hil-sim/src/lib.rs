@@ -13,6 +13,7 @@
 //! | the world over iceoryx2 in real time | [`realtime_world`] |
 //! | the main job (`hil-sim demo`) | [`main_job`] |
 //! | looking at data: reports, PNG strips | [`inspect`], [`image_io`] |
+//! | why a tool stopped, with its cause | [`error::SimError`] |
 //!
 //! The labeller says what holds between two objects:
 //!
@@ -36,6 +37,7 @@ pub mod closed_loop;
 pub mod dataset;
 pub mod demos;
 pub mod description;
+pub mod error;
 pub mod hil;
 pub mod hull;
 pub mod image_io;

@@ -129,7 +129,7 @@ enum Command {
 
 fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, String> {
     match path {
-        Some(p) => LabelConfig::load(p),
+        Some(p) => Ok(LabelConfig::load(p)?),
         None => Ok(LabelConfig::default()),
     }
 }
@@ -191,7 +191,7 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Demo { out, model, trials } => {
-            hil_sim::main_job::run(&hil_sim::main_job::Options { out, model, trials })
+            Ok(hil_sim::main_job::run(&hil_sim::main_job::Options { out, model, trials })?)
         }
         Command::Run { prefix, clock, seconds, in_process, trials, seed } => {
             if clock == "real-time" {

@@ -17,6 +17,7 @@ use shared::Instruction;
 
 use crate::closed_loop::{RuntimeThread, lockstep_config, run_trials, trial_setup};
 use crate::demos::{SetKind, SetOptions, record_one};
+use crate::error::{ModelFault, SimError};
 use crate::hil::Hil;
 use crate::image_io::Canvas;
 use crate::repeat::load_model;
@@ -46,13 +47,14 @@ pub struct Options {
 }
 
 /// Runs the demo.
-pub fn run(o: &Options) -> Result<(), String> {
-    std::fs::create_dir_all(&o.out).map_err(|e| format!("creating {}: {e}", o.out.display()))?;
+pub fn run(o: &Options) -> Result<(), SimError> {
+    std::fs::create_dir_all(&o.out).map_err(SimError::io(&o.out))?;
     println!("explain-n-repeat in the simulator: runtime and simulator over iceoryx2, lockstep");
     println!("\n[1/3] the robot model: {}", o.model.display());
     let model = load_model(&o.model)?;
-    let bytes = std::fs::read(&o.model).map_err(|e| e.to_string())?;
-    let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| e.to_string())?;
+    let bytes = std::fs::read(&o.model).map_err(SimError::io(&o.model))?;
+    let fault = |e| SimError::Model { path: o.model.clone(), source: ModelFault::Artifact(e) };
+    let art = shared::artifact::Artifact::decode(&bytes).map_err(fault)?;
     println!(
         "  profile {}, ablation {}, {} epochs, seed {}, source {}; groups {:?}; held-out accuracy {:?}",
         art.meta.profile,
@@ -66,16 +68,16 @@ pub fn run(o: &Options) -> Result<(), String> {
     let config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
     // Timing rings large enough for every cycle of the run (about 500,000 control cycles).
     let mut runtime = RuntimeThread::start(&config, model, 1_000_000)?;
-    let arm = config.arm()?;
+    let arm = config.arm().map_err(SimError::Runtime)?;
     let first = trial_setup(&arm, RobotTask::On, 5000, 0)?;
-    let mut hil = Hil::new(&config, first.scene.clone(), first.q0).map_err(|e| e.to_string())?;
+    let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
 
     println!("\n[2/3] explain: one unseen demonstration per task, streamed to the runtime, explained live");
     let mut tasks = serde_json::Map::new();
     for (key, text, index) in ROBOT_TASKS {
-        let parsed = Instruction::parse(text).map_err(|e| format!("{text:?}: {e}"))?;
+        let parsed = Instruction::parse(text).map_err(|e| SimError::Trial(format!("{text:?}: {e}")))?;
         let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
-        let (frames, info) = record_one(&SetOptions::new(SetKind::Robot, 0, 64), index).map_err(|e| e.to_string())?;
+        let (frames, info) = record_one(&SetOptions::new(SetKind::Robot, 0, 64), index)?;
         let strip = o.out.join(format!("{key}-demo.png"));
         let mut canvas = Canvas::new(64 * 10, 64, [0, 0, 0]);
         for (k, t) in (0..frames.len()).step_by(frames.len().div_ceil(10)).enumerate() {
@@ -84,7 +86,7 @@ pub fn run(o: &Options) -> Result<(), String> {
         canvas.save(&strip)?;
         // A new camera stream per demonstration (frame t has sequence t + 1), at rest.
         let scene0 = Scene::of_records(Domain::Robot, &frames[0].objects);
-        hil.reset_world(scene0, first.q0).map_err(|e| e.to_string())?;
+        hil.reset_world(scene0, first.q0)?;
         hil.play(frames.iter().map(|f| (f.image.clone(), Scene::of_records(Domain::Robot, &f.objects))));
         let mut moving_frames = Vec::new();
         let mut seen = hil.explanations;
@@ -94,16 +96,16 @@ pub fn run(o: &Options) -> Result<(), String> {
             if hil.playing() == 0 {
                 tail -= 1;
             }
-            hil.step().map_err(|e| e.to_string())?;
+            hil.step()?;
             if hil.explanations != seen {
                 seen = hil.explanations;
-                let e = hil.explanation.ok_or("no explanation")?;
+                let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
                 if e.pairs().iter().any(|p| p.target == info.target && p.referent == info.referent && p.moving == 1) {
                     moving_frames.push((e.frame_sequence - 1) as usize);
                 }
             }
         }
-        let e = hil.explanation.ok_or("no explanation")?;
+        let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
         let explained: Vec<String> = e
             .plan()
             .iter()
@@ -225,8 +227,8 @@ pub fn run(o: &Options) -> Result<(), String> {
         "timing": {"perception_cycle_ns": perception, "control_cycle_ns": control},
     });
     let path = o.out.join("report.json");
-    let text = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-    std::fs::write(&path, text + "\n").map_err(|e| format!("writing {}: {e}", path.display()))?;
+    let text = serde_json::to_string_pretty(&report)?;
+    std::fs::write(&path, text + "\n").map_err(SimError::io(&path))?;
     println!("wrote {}", path.display());
     Ok(())
 }

@@ -20,6 +20,7 @@ use shared::messages::{CameraFrame, JointCommand, JointState, Stamp, TaskRequest
 use crate::arm_sim::{LimitChecker, SimArm};
 use crate::camera::Camera;
 use crate::closed_loop::{TrialSetup, trial_setup};
+use crate::error::SimError;
 use crate::hil::fill_frame;
 use crate::renderer::{Image, Renderer};
 use crate::repeat::SIDE;
@@ -47,26 +48,25 @@ pub struct RealTimeReport {
 }
 
 /// One trial setup per 5 s window of `seconds`, cycling through the tasks.
-pub fn setups(config: &Config, seconds: f64) -> Result<Vec<TrialSetup>, String> {
-    let arm = config.arm()?;
+pub fn setups(config: &Config, seconds: f64) -> Result<Vec<TrialSetup>, SimError> {
+    let arm = config.arm().map_err(SimError::Runtime)?;
     let windows = (seconds / 5.0).ceil().max(1.0) as usize;
     (0..windows)
         .map(|w| {
             let task = RobotTask::ALL[w % RobotTask::ALL.len()];
             (0..20)
                 .find_map(|k| trial_setup(&arm, task, 6000 + 10 * w as u64 + k, 0).ok())
-                .ok_or_else(|| format!("no reachable {task} trial near stream {}", 6000 + 10 * w))
+                .ok_or_else(|| SimError::Trial(format!("no reachable {task} trial near stream {}", 6000 + 10 * w)))
         })
         .collect()
 }
 
 /// Runs the simulated arm and camera for `seconds` of wall clock against whatever
 /// runtime serves `config`'s services.
-pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealTimeReport, String> {
+pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealTimeReport, SimError> {
     if setups.is_empty() {
-        return Err("no trial to run".into());
+        return Err(SimError::Trial("no trial to run".into()));
     }
-    let e = |x: ipc::IpcError| x.to_string();
     let world = Arc::new(Mutex::new(World { scene: setups[0].scene.clone(), held: None }));
     let generation = Arc::new(AtomicU64::new(0));
     let sim_stop = Arc::new(AtomicBool::new(false));
@@ -74,10 +74,10 @@ pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealT
     // The camera: 30 Hz on absolute deadlines, a new publisher for each new world.
     let camera = {
         let (config, world, generation, stop) = (config.clone(), world.clone(), generation.clone(), sim_stop.clone());
-        std::thread::spawn(move || -> Result<(), String> {
-            let node = ipc::node("sim-camera").map_err(e)?;
+        std::thread::spawn(move || -> Result<(), SimError> {
+            let node = ipc::node("sim-camera")?;
             let name = config.service_name(&config.services.camera);
-            let mut frames = ipc::publisher::<CameraFrame<SIDE, SIDE>>(&node, &name).map_err(e)?;
+            let mut frames = ipc::publisher::<CameraFrame<SIDE, SIDE>>(&node, &name)?;
             let cam = Camera::for_domain(Domain::Robot, SIDE, SIDE);
             let mut renderer = Renderer::default();
             let mut image = Image::new(SIDE, SIDE);
@@ -89,7 +89,7 @@ pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealT
                 ticker.wait();
                 let g = generation.load(Ordering::Acquire);
                 if g != seen {
-                    frames = ipc::publisher(&node, &name).map_err(e)?;
+                    frames = ipc::publisher(&node, &name)?;
                     seen = g;
                     seq = 0;
                 }
@@ -97,7 +97,7 @@ pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealT
                 renderer.render(&scene, &cam, &mut image);
                 seq += 1;
                 fill_frame(&mut frame, &scene, &image, &cam, Stamp::new(seq, monotonic_ns()));
-                send_frame(&frames, &frame).map_err(e)?;
+                send_frame(&frames, &frame)?;
                 ticker.end(monotonic_ns());
             }
             Ok(())
@@ -105,7 +105,7 @@ pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealT
     };
     let arm_side = arm_loop(config, seconds, setups, &world, &generation);
     sim_stop.store(true, Ordering::Relaxed);
-    camera.join().map_err(|_| "the camera thread panicked".to_string())??;
+    camera.join().map_err(|_| SimError::Panicked("camera"))??;
     arm_side
 }
 
@@ -115,18 +115,17 @@ fn arm_loop(
     setups: &[TrialSetup],
     world: &Mutex<World>,
     generation: &AtomicU64,
-) -> Result<RealTimeReport, String> {
-    let arm = config.arm()?;
-    let e = |x: ipc::IpcError| x.to_string();
+) -> Result<RealTimeReport, SimError> {
+    let arm = config.arm().map_err(SimError::Runtime)?;
 
     // The arm: 1 kHz, newest command applied through the actuator lag, every command
     // checked against the limits.
-    let node = ipc::node("sim-arm").map_err(e)?;
+    let node = ipc::node("sim-arm")?;
     let s = &config.services;
     let joint_name = config.service_name(&s.joint_state);
-    let mut joints = ipc::publisher::<JointState>(&node, &joint_name).map_err(e)?;
-    let mut commands = Inbox::new(ipc::subscriber::<JointCommand>(&node, &config.service_name(&s.command)).map_err(e)?);
-    let tasks = ipc::publisher::<TaskRequest>(&node, &config.service_name(&s.task)).map_err(e)?;
+    let mut joints = ipc::publisher::<JointState>(&node, &joint_name)?;
+    let mut commands = Inbox::new(ipc::subscriber::<JointCommand>(&node, &config.service_name(&s.command))?);
+    let tasks = ipc::publisher::<TaskRequest>(&node, &config.service_name(&s.task))?;
     let cc = config.control(&arm);
     let mut violations = 0u64;
     let mut commands_seen = 0u64;
@@ -160,7 +159,7 @@ fn arm_loop(
                 World { scene: setup.scene.clone(), held: Some(setup.target) };
             sim = SimArm::new(&arm, setup.q0, 0.01);
             checker = LimitChecker::new(&arm, cc.max_acceleration, cc.max_jerk, cc.dt);
-            joints = ipc::publisher(&node, &joint_name).map_err(e)?;
+            joints = ipc::publisher(&node, &joint_name)?;
             generation.fetch_add(1, Ordering::AcqRel);
             seq = 0;
             last = None;
@@ -170,10 +169,11 @@ fn arm_loop(
         if (elapsed - 5.0 * w as f64) >= 0.3 && task_seq <= w as u64 {
             task_seq = w as u64 + 1;
             let text = &setups[w.min(setups.len() - 1)].instruction;
-            let request = TaskRequest::new(Stamp::new(task_seq, now), text).map_err(|x| x.to_string())?;
-            send(&tasks, &request).map_err(e)?;
+            let request = TaskRequest::new(Stamp::new(task_seq, now), text)
+                .map_err(|x| SimError::Trial(format!("task {text:?}: {x}")))?;
+            send(&tasks, &request)?;
         }
-        while let Some((c, _)) = commands.receive().map_err(e)? {
+        while let Some((c, _)) = commands.receive()? {
             if !synced {
                 let here = sim.position();
                 synced = (0..JOINTS).all(|d| (c.position[d] - here[d]).abs() < 1e-9);
@@ -214,7 +214,7 @@ fn arm_loop(
             velocity: sim.velocity(),
             effort: [0.0; JOINTS],
         };
-        send(&joints, &st).map_err(e)?;
+        send(&joints, &st)?;
         ticker.end(monotonic_ns());
     }
     bar.finish_and_clear();

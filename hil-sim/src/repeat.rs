@@ -7,6 +7,7 @@
 //! release it drops onto whatever is below its centre (the table, a cube's top, a cup's
 //! top, a bowl's inside).
 
+use crate::error::{ModelFault, SimError};
 use crate::scene::Geometry as _;
 use nalgebra::Isometry3;
 use runtime::model::Model;
@@ -116,13 +117,14 @@ impl Trial {
 }
 
 /// Loads a robot artifact into the runtime model (64 x 64, 3 groups).
-pub fn load_model(path: &std::path::Path) -> Result<Model<SIDE, GROUPS>, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| format!("{}: {e}", path.display()))?;
-    let m = Model::<SIDE, GROUPS>::load(&art, runtime::kernels::Isa::detect())
-        .map_err(|e| format!("{}: {e}", path.display()))?;
+pub fn load_model(path: &std::path::Path) -> Result<Model<SIDE, GROUPS>, SimError> {
+    let fault = |source| SimError::Model { path: path.to_path_buf(), source };
+    let bytes = std::fs::read(path).map_err(|e| fault(ModelFault::Io(e)))?;
+    let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| fault(ModelFault::Artifact(e)))?;
+    let m =
+        Model::<SIDE, GROUPS>::load(&art, runtime::kernels::Isa::detect()).map_err(|e| fault(ModelFault::Load(e)))?;
     if !m.has_pose() {
-        return Err(format!("{}: no pose regressor (run `trainer train-pose`)", path.display()));
+        return Err(fault(ModelFault::NoPose));
     }
     Ok(m)
 }

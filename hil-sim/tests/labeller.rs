@@ -163,7 +163,7 @@ fn thresholds_file_is_required_whole_and_overridable() {
     let b = obj(2, Shape::Cube, Size::Large, 1.0, 0.0);
     assert_eq!(l.group(G::LeftRight, &b, &a), None, "1.0 < the overridden eps");
     let missing = hil_sim::labeller::DEFAULT_CONFIG.replace("raised = 0.3\n", "");
-    assert!(LabelConfig::parse(&missing).unwrap_err().contains("raised"));
+    assert!(LabelConfig::parse(&missing).unwrap_err().to_string().contains("raised"));
     let unknown = format!("{}\n[blocksworld2]\n", hil_sim::labeller::DEFAULT_CONFIG);
     assert!(LabelConfig::parse(&unknown).is_err());
 }

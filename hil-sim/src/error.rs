@@ -1,0 +1,168 @@
+//! Why the simulator's tools stopped: one error type whose variants keep their cause
+//! (`source()`), so a message names the file, the demo or the trial and what went
+//! wrong underneath.
+
+use std::path::{Path, PathBuf};
+
+use shared::artifact::ArtifactError;
+use shared::dataset::{DemoSetError, FramesError};
+
+use crate::demos::DemosError;
+use crate::hil::HilError;
+use crate::image_io::CanvasError;
+
+/// Why a simulator tool stopped.
+#[derive(Debug)]
+pub enum SimError {
+    /// Reading or writing a file failed.
+    Io {
+        /// The file or directory.
+        path: PathBuf,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A labeller thresholds file is not valid TOML for them.
+    Labels {
+        /// The file (`None` for text given directly).
+        path: Option<PathBuf>,
+        /// The parser's error.
+        source: toml::de::Error,
+    },
+    /// A JSON summary could not be written.
+    Json(serde_json::Error),
+    /// A frames file.
+    Frames(FramesError),
+    /// A demo set could not be read.
+    DemoSet(DemoSetError),
+    /// A demo set could not be made.
+    Demos(DemosError),
+    /// A PNG could not be written.
+    Canvas(CanvasError),
+    /// A model file.
+    Model {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        source: ModelFault,
+    },
+    /// The simulated world over IPC.
+    Hil(HilError),
+    /// The runtime's configuration (its robot description, its camera).
+    Runtime(String),
+    /// The runtime run on a thread of this process stopped with an error.
+    Run(runtime::driver::RunError),
+    /// A trial cannot start: its holding pose is out of reach, or its scene lacks an
+    /// object.
+    Trial(String),
+    /// A demo named on the command line is not in the set (the name and the set).
+    NoSuchDemo(String),
+    /// A thread of the simulator panicked.
+    Panicked(&'static str),
+}
+
+/// What is wrong with a model file.
+#[derive(Debug)]
+pub enum ModelFault {
+    /// It could not be read.
+    Io(std::io::Error),
+    /// It is not a valid artifact.
+    Artifact(ArtifactError),
+    /// Its shapes are not the robot model's.
+    Load(runtime::model::LoadError),
+    /// It has no pose regressor (run `trainer train-pose`).
+    NoPose,
+}
+
+impl std::fmt::Display for ModelFault {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ModelFault::Io(e) => write!(f, "{e}"),
+            ModelFault::Artifact(e) => write!(f, "{e}"),
+            ModelFault::Load(e) => write!(f, "{e}"),
+            ModelFault::NoPose => f.write_str("no pose regressor (run `trainer train-pose`)"),
+        }
+    }
+}
+
+impl std::error::Error for ModelFault {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ModelFault::Io(e) => Some(e),
+            ModelFault::Artifact(e) => Some(e),
+            ModelFault::Load(e) => Some(e),
+            ModelFault::NoPose => None,
+        }
+    }
+}
+
+impl SimError {
+    /// An I/O error on `path`.
+    pub fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SimError + '_ {
+        move |source| SimError::Io { path: path.to_path_buf(), source }
+    }
+}
+
+impl std::fmt::Display for SimError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            SimError::Io { path, source } => write!(f, "{}: {source}", path.display()),
+            SimError::Labels { path: Some(p), source } => write!(f, "{}: {source}", p.display()),
+            SimError::Labels { path: None, source } => write!(f, "labeller thresholds: {source}"),
+            SimError::Json(e) => write!(f, "{e}"),
+            SimError::Frames(e) => write!(f, "{e}"),
+            SimError::DemoSet(e) => write!(f, "{e}"),
+            SimError::Demos(e) => write!(f, "{e}"),
+            SimError::Canvas(e) => write!(f, "{e}"),
+            SimError::Model { path, source } => write!(f, "{}: {source}", path.display()),
+            SimError::Hil(e) => write!(f, "{e}"),
+            SimError::Run(e) => write!(f, "the runtime: {e}"),
+            SimError::Runtime(m) | SimError::Trial(m) => f.write_str(m),
+            SimError::NoSuchDemo(d) => write!(f, "no demo {d}"),
+            SimError::Panicked(what) => write!(f, "the {what} thread panicked"),
+        }
+    }
+}
+
+impl std::error::Error for SimError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            SimError::Io { source, .. } => Some(source),
+            SimError::Labels { source, .. } => Some(source),
+            SimError::Json(e) => Some(e),
+            SimError::Frames(e) => Some(e),
+            SimError::DemoSet(e) => Some(e),
+            SimError::Demos(e) => Some(e),
+            SimError::Canvas(e) => Some(e),
+            SimError::Model { source, .. } => Some(source),
+            SimError::Hil(e) => Some(e),
+            SimError::Run(e) => Some(e),
+            _ => None,
+        }
+    }
+}
+
+macro_rules! from {
+    ($($t:ty => $v:ident),+ $(,)?) => {
+        $(impl From<$t> for SimError {
+            fn from(e: $t) -> SimError {
+                SimError::$v(e)
+            }
+        })+
+    };
+}
+
+from!(serde_json::Error => Json, FramesError => Frames, DemoSetError => DemoSet, DemosError => Demos,
+      CanvasError => Canvas, HilError => Hil, runtime::driver::RunError => Run);
+
+impl From<runtime::ipc::IpcError> for SimError {
+    fn from(e: runtime::ipc::IpcError) -> SimError {
+        SimError::Hil(HilError::Ipc(e))
+    }
+}
+
+/// The command line prints errors; a `String` is what its functions return.
+impl From<SimError> for String {
+    fn from(e: SimError) -> String {
+        e.to_string()
+    }
+}
