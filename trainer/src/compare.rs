@@ -6,14 +6,15 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
+use crate::error::EvalError;
 use serde_json::Value;
 use shared::artifact::Ablation;
 
 use crate::eval::{PAPER_CHAINED, PAPER_REPETITIVE};
 
-fn read(path: &Path) -> Result<Value, String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    serde_json::from_str(&text).map_err(|e| format!("{}: {e}", path.display()))
+fn read(path: &Path) -> Result<Value, EvalError> {
+    let text = std::fs::read_to_string(path).map_err(EvalError::io(path))?;
+    serde_json::from_str(&text).map_err(|source| EvalError::Json { path: path.to_path_buf(), source })
 }
 
 fn pairs(v: &Value) -> Vec<(String, f64)> {
@@ -31,7 +32,7 @@ fn cell(v: Option<f64>) -> String {
 }
 
 /// The markdown page for `dir` (subfolders `blocksworld-<ablation>` and `robot-full`).
-pub fn page(dir: &Path) -> Result<String, String> {
+pub fn page(dir: &Path) -> Result<String, EvalError> {
     let mut s = String::new();
     let models: Vec<(Ablation, Value, Value)> = Ablation::ALL
         .iter()
@@ -43,7 +44,7 @@ pub fn page(dir: &Path) -> Result<String, String> {
         })
         .collect();
     if models.is_empty() {
-        return Err(format!("{}: no blocksworld-<ablation>/metrics.json", dir.display()));
+        return Err(EvalError::Missing(dir.to_path_buf(), "blocksworld-<ablation>/metrics.json"));
     }
     let robot = read(&dir.join("robot-full").join("robot-full.xnr.summary.json")).ok();
     let pose = read(&dir.join("robot-full").join("robot-full.xnr.pose.json")).ok();
@@ -219,11 +220,11 @@ fn seeds_table(s: &mut String, dir: &Path) {
     }
 }
 
-fn find_summary(dir: &Path) -> Result<std::path::PathBuf, String> {
+fn find_summary(dir: &Path) -> Result<std::path::PathBuf, EvalError> {
     std::fs::read_dir(dir)
-        .map_err(|e| format!("{}: {e}", dir.display()))?
+        .map_err(EvalError::io(dir))?
         .filter_map(Result::ok)
         .map(|e| e.path())
         .find(|p| p.to_string_lossy().ends_with(".summary.json"))
-        .ok_or_else(|| format!("{}: no *.summary.json", dir.display()))
+        .ok_or_else(|| EvalError::Missing(dir.to_path_buf(), "*.summary.json"))
 }

@@ -4,6 +4,8 @@
 //! marks on top and explained steps as marks below.
 
 use canvas::CanvasError;
+
+use crate::error::EvalError;
 use std::fmt::Write as _;
 use std::path::Path;
 
@@ -45,7 +47,7 @@ fn name(r: Option<Relation>) -> &'static str {
 }
 
 /// Writes the trace as CSV.
-pub fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow]) -> Result<(), String> {
+pub fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow]) -> Result<(), EvalError> {
     let mut s = String::from("frame,target,referent");
     for g in groups {
         let _ = write!(s, ",c_{}", g.word());
@@ -66,7 +68,7 @@ pub fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow]) -> Res
         }
         let _ = writeln!(s, ",{},{},{}", r.visible_px, r.explained.join(" "), r.truth.join(" "));
     }
-    std::fs::write(path, s).map_err(|e| format!("{}: {e}", path.display()))
+    std::fs::write(path, s).map_err(EvalError::io(path))
 }
 
 /// The figure of one pair's trace: one panel per group.

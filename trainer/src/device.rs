@@ -4,6 +4,8 @@
 
 use burn::prelude::Device;
 
+use crate::error::DeviceError;
+
 /// A device named on the command line.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum DeviceChoice {
@@ -18,14 +20,14 @@ pub enum DeviceChoice {
 
 impl DeviceChoice {
     /// Parses `cpu`, `cuda`, `cuda:N` or `wgpu`.
-    pub fn parse(text: &str) -> Result<DeviceChoice, String> {
+    pub fn parse(text: &str) -> Result<DeviceChoice, DeviceError> {
         match text {
             "cpu" => Ok(DeviceChoice::Cpu),
             "cuda" => Ok(DeviceChoice::Cuda(0)),
             "wgpu" => Ok(DeviceChoice::Wgpu),
             _ => match text.strip_prefix("cuda:").map(str::parse::<usize>) {
                 Some(Ok(n)) => Ok(DeviceChoice::Cuda(n)),
-                _ => Err(format!("unknown device \"{text}\" (cpu, cuda, cuda:N or wgpu)")),
+                _ => Err(DeviceError::Unknown(text.into())),
             },
         }
     }
@@ -40,7 +42,7 @@ impl DeviceChoice {
     }
 
     /// The burn device (without autodiff), or why this build has none of that kind.
-    pub fn device(self) -> Result<Device, String> {
+    pub fn device(self) -> Result<Device, DeviceError> {
         match self {
             DeviceChoice::Cpu => Ok(Device::flex()),
             #[cfg(feature = "cuda")]
@@ -48,23 +50,22 @@ impl DeviceChoice {
             #[cfg(feature = "wgpu")]
             DeviceChoice::Wgpu => Ok(Device::wgpu(burn::tensor::DeviceKind::DefaultDevice)),
             #[allow(unreachable_patterns)]
-            other => Err(format!(
-                "device {} needs the trainer built with `--features {}`",
-                other.name(),
-                if matches!(other, DeviceChoice::Wgpu) { "wgpu" } else { "cuda" }
-            )),
+            other => Err(DeviceError::NotBuilt {
+                device: other.name(),
+                feature: if matches!(other, DeviceChoice::Wgpu) { "wgpu" } else { "cuda" },
+            }),
         }
     }
 
     /// The device with autodiff, for training.
-    pub fn training_device(self) -> Result<Device, String> {
+    pub fn training_device(self) -> Result<Device, DeviceError> {
         self.device().map(Device::autodiff)
     }
 }
 
 impl std::str::FromStr for DeviceChoice {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = DeviceError;
+    fn from_str(s: &str) -> Result<Self, DeviceError> {
         DeviceChoice::parse(s)
     }
 }
@@ -80,7 +81,7 @@ mod tests {
         }
         assert_eq!(DeviceChoice::parse("cuda"), Ok(DeviceChoice::Cuda(0)));
         for bad in ["gpu", "cuda:", "cuda:x", "CPU", ""] {
-            let e = DeviceChoice::parse(bad).unwrap_err();
+            let e = DeviceChoice::parse(bad).unwrap_err().to_string();
             assert!(e.contains(&format!("\"{bad}\"")), "{e}");
         }
     }
@@ -89,8 +90,8 @@ mod tests {
     fn a_device_not_built_in_is_refused_by_name() {
         assert!(DeviceChoice::Cpu.device().is_ok());
         #[cfg(not(feature = "cuda"))]
-        assert!(DeviceChoice::Cuda(1).device().unwrap_err().contains("--features cuda"));
+        assert!(DeviceChoice::Cuda(1).device().unwrap_err().to_string().contains("--features cuda"));
         #[cfg(not(feature = "wgpu"))]
-        assert!(DeviceChoice::Wgpu.device().unwrap_err().contains("--features wgpu"));
+        assert!(DeviceChoice::Wgpu.device().unwrap_err().to_string().contains("--features wgpu"));
     }
 }

@@ -28,6 +28,7 @@ use shared::dataset::{Frame, Record, Split};
 use shared::{ConceptGroup, Relation};
 
 use crate::demo_trace::{self, TraceRow};
+use crate::error::EvalError;
 use crate::plan_metrics;
 use crate::plot;
 use crate::runtime_model::fill_input_hwc;
@@ -172,7 +173,7 @@ fn explain_with<const G: usize>(
     p: &mut dyn Perceiver<G>,
     set: &DemoSet,
     split: Option<Split>,
-) -> Result<Vec<DemoOutcome>, String> {
+) -> Result<Vec<DemoOutcome>, EvalError> {
     let keep = |d: &&DemoInfo| split.is_none_or(|s| d.split == s);
     set.index.demos.iter().filter(keep).map(|demo| explain_demo(p, set, demo)).collect()
 }
@@ -199,7 +200,7 @@ fn explain_demo<const G: usize>(
     p: &mut dyn Perceiver<G>,
     set: &DemoSet,
     demo: &DemoInfo,
-) -> Result<DemoOutcome, String> {
+) -> Result<DemoOutcome, EvalError> {
     let groups = p.groups();
     let rules = Rules::DEFAULT;
     let mut explainer: Explainer<12, PLAN_CAPACITY, G> = Explainer::new(rules);
@@ -229,7 +230,7 @@ fn explain_demo<const G: usize>(
             let fired = prev.is_some() && llr > 0.0;
             let state = explainer
                 .observe(t as u64, (id, referent), applies, c, fired, decided)
-                .map_err(|e| format!("demo {}: {e}", demo.name))?;
+                .map_err(|source| EvalError::Capacity { what: format!("demo {}", demo.name), source })?;
             if state.closed {
                 segments[k].extend(state.segment);
             }
@@ -346,15 +347,15 @@ fn mark_steps(
 
 /// Explains every demo of `set` (of `split` only, if given) with the artifact's runtime
 /// model.
-pub fn explain(art: &Artifact<'_>, set: &DemoSet, split: Option<Split>) -> Result<Vec<DemoOutcome>, String> {
+pub fn explain(art: &Artifact<'_>, set: &DemoSet, split: Option<Split>) -> Result<Vec<DemoOutcome>, EvalError> {
     crate::runtime_model::with_model!(
         art,
         Isa::detect(),
         |m| {
-            let mut model = m.map_err(|e| e.to_string())?;
+            let mut model = m?;
             explain_with(&mut ModelPerceiver::new(&mut model), set, split)
         },
-        Err(format!("no runtime build for {0} x {0} images with {1} groups", art.shape.side, art.shape.groups))
+        Err(EvalError::NoRuntimeBuild { side: usize::from(art.shape.side), groups: usize::from(art.shape.groups) })
     )
 }
 
@@ -366,13 +367,9 @@ impl<'m, const S: usize, const G: usize> ModelPerceiver<'m, S, G> {
 
 /// Explains every demo of a BlocksWorld `set` with the oracle (the labeller's strict
 /// labels where visible, the true motion) in place of the model.
-pub fn explain_oracle(set: &DemoSet) -> Result<Vec<DemoOutcome>, String> {
+pub fn explain_oracle(set: &DemoSet) -> Result<Vec<DemoOutcome>, EvalError> {
     if let Some(d) = set.index.demos.iter().find(|d| d.truth_labels.len() != d.frames) {
-        return Err(format!(
-            "{}: demo {} records no strict labels (a set written before they were recorded): regenerate it with `hil-sim demos`",
-            set.frames.path.display(),
-            d.name
-        ));
+        return Err(EvalError::NoTruthLabels { path: set.frames.path.clone(), demo: d.name.clone() });
     }
     let mut p = OraclePerceiver::<6> {
         groups: shared::BLOCKSWORLD_GROUPS,
@@ -421,7 +418,7 @@ fn by_behaviour(outcomes: &[DemoOutcome]) -> BTreeMap<String, Vec<&DemoOutcome>>
 }
 
 /// Per behaviour: the essence over all its demos, explained and ground truth, as text.
-pub fn final_essences(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, [Vec<String>; 2]>, String> {
+pub fn final_essences(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, [Vec<String>; 2]>, EvalError> {
     let mut out = BTreeMap::new();
     for (b, demos) in by_behaviour(outcomes) {
         let plans: Vec<&[StepKey]> = demos.iter().map(|d| d.plan.as_slice()).collect();
@@ -436,12 +433,13 @@ pub fn final_essences(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, [Vec<
 pub type EssencePoint = (f32, f32, usize, usize);
 
 /// Per behaviour: an [`EssencePoint`] for n = 1..=N demos.
-pub fn essence_curves(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, Vec<EssencePoint>>, String> {
+pub fn essence_curves(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, Vec<EssencePoint>>, EvalError> {
     let mut curves = BTreeMap::new();
     for (b, demos) in by_behaviour(outcomes) {
         let plans: Vec<Vec<StepKey>> = demos.iter().map(|d| d.plan.clone()).collect();
         let truths: Vec<Vec<StepKey>> = demos.iter().map(|d| d.truth.clone()).collect();
-        let dist = plan_metrics::curves(&plans, &truths).map_err(|e| format!("{b}: {e}"))?;
+        let dist =
+            plan_metrics::curves(&plans, &truths).map_err(|source| EvalError::Capacity { what: b.clone(), source })?;
         let mut curve = Vec::new();
         for (n, (ed, lev)) in dist.into_iter().enumerate() {
             let p: Vec<&[StepKey]> = plans[..=n].iter().map(Vec::as_slice).collect();
@@ -532,7 +530,11 @@ fn by_set(
 
 /// Segmentation, essence and trace figures of a model's (or the oracle's) outcomes on
 /// the repetitive and chained sets.
-fn explanation_metrics(ablation: &str, repetitive: &[DemoOutcome], chained: &[DemoOutcome]) -> Result<Metrics, String> {
+fn explanation_metrics(
+    ablation: &str,
+    repetitive: &[DemoOutcome],
+    chained: &[DemoOutcome],
+) -> Result<Metrics, EvalError> {
     let sets: [(&str, &[DemoOutcome]); 2] = [("repetitive", repetitive), ("chained", chained)];
     let curves = essence_curves(chained)?;
     Ok(Metrics {
@@ -555,9 +557,9 @@ fn explanation_metrics(ablation: &str, repetitive: &[DemoOutcome], chained: &[De
 
 /// Writes every demo's trace CSV and figure (its moving target against the referent)
 /// under `out/traces/<set>/`.
-fn write_traces(out: &Path, set: &str, groups: &[ConceptGroup], outcomes: &[DemoOutcome]) -> Result<(), String> {
+fn write_traces(out: &Path, set: &str, groups: &[ConceptGroup], outcomes: &[DemoOutcome]) -> Result<(), EvalError> {
     let dir = out.join("traces").join(set);
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+    std::fs::create_dir_all(&dir).map_err(EvalError::io(&dir))?;
     for o in outcomes {
         demo_trace::write_csv(&dir.join(format!("{}.csv", o.name)), groups, &o.rows)?;
         let main = o.truth.first().map(|k| k.target).or_else(|| o.rows.first().map(|r| r.target));
@@ -570,8 +572,8 @@ fn write_traces(out: &Path, set: &str, groups: &[ConceptGroup], outcomes: &[Demo
 }
 
 /// What the rules alone give: the oracle's metrics on the BlocksWorld sets under `demos`.
-pub fn oracle(demos: &Path) -> Result<Metrics, String> {
-    let open = |name: &str| DemoSet::open(&demos.join(name)).map_err(|e| e.to_string());
+pub fn oracle(demos: &Path) -> Result<Metrics, EvalError> {
+    let open = |name: &str| DemoSet::open(&demos.join(name));
     let repetitive = explain_oracle(&open("repetitive")?)?;
     let chained = explain_oracle(&open("chained")?)?;
     explanation_metrics("oracle", &repetitive, &chained)
@@ -579,11 +581,11 @@ pub fn oracle(demos: &Path) -> Result<Metrics, String> {
 
 /// Runs the evaluation and writes `metrics.json`, `results.md`, the plots and the
 /// traces to `out`.
-pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> Result<Metrics, String> {
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
-    let bytes = std::fs::read(artifact).map_err(|e| format!("{}: {e}", artifact.display()))?;
-    let art = Artifact::decode(&bytes).map_err(|e| format!("{}: {e}", artifact.display()))?;
-    let open = |name: &str| -> Result<DemoSet, String> { DemoSet::open(&demos.join(name)).map_err(|e| e.to_string()) };
+pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> Result<Metrics, EvalError> {
+    std::fs::create_dir_all(out).map_err(EvalError::io(out))?;
+    let bytes = std::fs::read(artifact).map_err(EvalError::io(artifact))?;
+    let art = Artifact::decode(&bytes).map_err(|source| EvalError::Artifact { path: artifact.into(), source })?;
+    let open = |name: &str| DemoSet::open(&demos.join(name));
     let repetitive = explain(&art, &open("repetitive")?, None)?;
     let chained = explain(&art, &open("chained")?, None)?;
     let groups: Vec<ConceptGroup> = art.vocabulary.groups.iter().copied().collect();
@@ -596,10 +598,10 @@ pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> R
         metrics.k_unknown.extend(q.group_unknown.get(g).map(|u| (group.word().to_string(), *u)));
     }
     if let Some(robot) = robot {
-        let rb = std::fs::read(robot).map_err(|e| format!("{}: {e}", robot.display()))?;
-        let ra = Artifact::decode(&rb).map_err(|e| format!("{}: {e}", robot.display()))?;
+        let rb = std::fs::read(robot).map_err(EvalError::io(robot))?;
+        let ra = Artifact::decode(&rb).map_err(|source| EvalError::Artifact { path: robot.into(), source })?;
         if ra.pose.is_none() {
-            return Err(format!("{}: no pose regressor (run `trainer train-pose`)", robot.display()));
+            return Err(EvalError::NoPose(robot.into()));
         }
         let set = open("robot")?;
         let robot_outcomes = explain(&ra, &set, Some(Split::Test))?;
@@ -607,21 +609,21 @@ pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> R
         write_traces(out, "robot", &rgroups, &robot_outcomes)?;
         metrics.robot_plans = plans_exact(&robot_outcomes);
         metrics.traces.insert("robot".into(), summary_of(&robot_outcomes));
-        let mut model = crate::runtime_model::load(&ra, None).map_err(|e| e.to_string())?;
+        let mut model = crate::runtime_model::load(&ra, None)?;
         let examples: Vec<_> =
             crate::pose::examples(model.as_mut(), &set, Split::Test).into_iter().filter(|e| e.before).collect();
         metrics.pose_mae = crate::pose::mae(model.as_ref(), &examples);
     }
     let json = serde_json::to_string_pretty(&metrics).expect("json");
     let mp = out.join("metrics.json");
-    std::fs::write(&mp, json).map_err(|e| format!("{}: {e}", mp.display()))?;
+    std::fs::write(&mp, json).map_err(EvalError::io(&mp))?;
     write_plots(&metrics, out)?;
     let md = out.join("results.md");
-    std::fs::write(&md, markdown(&metrics, &art, artifact)).map_err(|e| format!("{}: {e}", md.display()))?;
+    std::fs::write(&md, markdown(&metrics, &art, artifact)).map_err(EvalError::io(&md))?;
     Ok(metrics)
 }
 
-fn write_plots(m: &Metrics, out: &Path) -> Result<(), String> {
+fn write_plots(m: &Metrics, out: &Path) -> Result<(), EvalError> {
     let series = |f: &dyn Fn(&str) -> Vec<(f64, f64)>| -> Vec<plot::Series> {
         m.essence.keys().map(|b| plot::Series { name: b.clone(), points: f(b) }).collect()
     };

@@ -15,6 +15,7 @@
 //! | the artifact written for the runtime | [`export`]; read back: [`inspect`] |
 //! | the model in the runtime's kernels, for evaluation | [`runtime_model`] |
 //! | explanation metrics the paper's way; traces and figures | [`eval`], [`plan_metrics`], [`demo_trace`], [`plot`] |
+//! | why evaluation, a refit or a device choice failed, with the cause | [`error`] |
 //! | the models side by side | [`compare`]; the burn reference forward pass: [`reference`](mod@reference) |
 //!
 //! The paper's edit distance (eq. 3) counts the positions where two plans differ,
@@ -35,6 +36,7 @@ pub mod compare;
 pub mod data;
 pub mod demo_trace;
 pub mod device;
+pub mod error;
 pub mod eval;
 pub mod export;
 pub mod inspect;

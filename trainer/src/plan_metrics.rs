@@ -6,6 +6,7 @@
 //! demonstrations and over seeded orders of the demonstrations.
 
 use runtime_core::essence::{StepKey, essence};
+use runtime_core::explain::CapacityError;
 use runtime_core::explain::Step;
 
 /// Most steps a plan may have here (runtime_core::essence's bound).
@@ -19,11 +20,11 @@ fn steps(keys: &[StepKey]) -> Vec<Step> {
 }
 
 /// The steps every plan shares, in order (runtime's `essence`).
-pub fn essence_of(plans: &[&[StepKey]]) -> Result<Vec<StepKey>, String> {
+pub fn essence_of(plans: &[&[StepKey]]) -> Result<Vec<StepKey>, CapacityError> {
     let owned: Vec<Vec<Step>> = plans.iter().map(|p| steps(p)).collect();
     let refs: Vec<&[Step]> = owned.iter().map(Vec::as_slice).collect();
     let mut out: heapless::Vec<StepKey, CAPACITY> = heapless::Vec::new();
-    essence(&refs, &mut out).map_err(|e| e.to_string())?;
+    essence(&refs, &mut out)?;
     Ok(out.to_vec())
 }
 
@@ -70,7 +71,7 @@ pub fn order(n: usize, k: usize) -> Vec<usize> {
 /// One behaviour's figure-5 curves: for n = 1..=N demonstrations, (eq. 3, Levenshtein),
 /// each averaged over the demonstrations and [`ORDERS`] orders, against the ground-truth
 /// essence of all N demonstrations.
-pub fn curves(plans: &[Vec<StepKey>], truths: &[Vec<StepKey>]) -> Result<Vec<(f32, f32)>, String> {
+pub fn curves(plans: &[Vec<StepKey>], truths: &[Vec<StepKey>]) -> Result<Vec<(f32, f32)>, CapacityError> {
     let n = plans.len();
     let truth_refs: Vec<&[StepKey]> = truths.iter().map(Vec::as_slice).collect();
     let y = essence_of(&truth_refs)?;

@@ -230,7 +230,7 @@ pub fn train_pose(
         (v.sqrt() as f32).max(1e-3)
     });
 
-    let device = device.training_device().map_err(PoseError::Model)?;
+    let device = device.training_device().map_err(|e| PoseError::Model(e.to_string()))?;
     let mut mlp = Mlp::new(inputs, &device, seed);
     let mut optim = AdamConfig::new().init();
     let mut order: Vec<usize> = (0..train.len()).collect();

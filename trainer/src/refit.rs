@@ -5,29 +5,31 @@
 
 use std::path::Path;
 
-use shared::artifact::{Artifact, FORMAT_VERSION, OwnedArtifact, Quality, upgrade};
+use shared::artifact::{Artifact, OwnedArtifact, Quality, upgrade};
 use shared::spec::MAX_GROUPS;
 
 use crate::data::Dataset;
+use crate::error::EvalError;
 use crate::k_fit;
 use crate::latents::Latents;
 use crate::runtime_model::fill_input_hwc;
 
 /// Reads an artifact of this format, or upgrades one of format 2 or 3.
-pub fn read_any(path: &Path) -> Result<OwnedArtifact, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    upgrade(&bytes).map_err(|e| format!("{}: {e} (this build reads formats 2 to {FORMAT_VERSION})", path.display()))
+pub fn read_any(path: &Path) -> Result<OwnedArtifact, EvalError> {
+    let bytes = std::fs::read(path).map_err(EvalError::io(path))?;
+    upgrade(&bytes).map_err(|source| EvalError::Artifact { path: path.to_path_buf(), source })
 }
 
 /// Refits K of `artifact` on `data`'s held-out scenes under `seed`, writes the result to
 /// `out` and returns its quality.
-pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Quality, String> {
+pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Quality, EvalError> {
     let mut owned = read_any(artifact)?;
-    let ds = Dataset::open(data).map_err(|e| e.to_string())?;
+    let ds = Dataset::open(data)?;
     let (_, val) = ds.split(seed);
-    let bytes = owned.view().encode_to_vec().map_err(|e| e.to_string())?;
-    let view = Artifact::decode(&bytes).map_err(|e| e.to_string())?;
-    let mut model = crate::runtime_model::load(&view, None).map_err(|e| e.to_string())?;
+    let invalid = |source| EvalError::Artifact { path: artifact.to_path_buf(), source };
+    let bytes = owned.view().encode_to_vec().map_err(invalid)?;
+    let view = Artifact::decode(&bytes).map_err(invalid)?;
+    let mut model = crate::runtime_model::load(&view, None)?;
     let side = model.side();
     let groups = model.groups();
     let mut buf = vec![0.0f32; side * side * 5];
@@ -54,9 +56,8 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
     let (mut acc, mut unknown) = (heapless::Vec::new(), heapless::Vec::new());
     for (g, group) in groups.iter().enumerate() {
         let (c, l) = fit.group(g);
-        let kg = k_fit::fit(&c, &l).map_err(|m| {
-            format!("group {}: fewer than two held-out pairs labelled \"{}\"", group.word(), group.labels()[m.label])
-        })?;
+        let kg = k_fit::fit(&c, &l)
+            .map_err(|m| EvalError::KFit { group: group.word(), label: group.labels()[m.label].name() })?;
         let (tc, tl) = test.group(g);
         let (a, u) = k_fit::scores(&kg, &tc, &tl);
         let _ = acc.push(a);
@@ -67,6 +68,6 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
     owned.quality.group_accuracy = acc;
     owned.quality.group_unknown = unknown;
     owned.quality.pairs = test.pair_labels.iter().filter(|l| l[..groups.len()].iter().any(|&x| x >= 0)).count() as u32;
-    crate::train::write_artifact(&owned, out).map_err(|e| e.to_string())?;
+    crate::train::write_artifact(&owned, out)?;
     Ok(owned.quality.clone())
 }

@@ -61,7 +61,7 @@ pub enum TrainError {
     /// A plot could not be written.
     Plot(canvas::CanvasError),
     /// The device asked for is not in this build.
-    Device(String),
+    Device(crate::error::DeviceError),
     /// K could not be fitted (a group lacks a label in the held-out data).
     Gaussians(String),
     /// The loss became NaN or infinite.
