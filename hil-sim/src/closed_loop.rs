@@ -14,7 +14,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use kinematics::{Arm, IkSettings, IkSolver, JointVector, ReachSettings, ReachStatus};
 use runtime::config::{ClockMode, Config};
 use runtime::driver::{self, Timings};
-use runtime::model::Model;
+use runtime::Model;
 use shared::Relation;
 use shared::dataset::RobotTask;
 

@@ -68,7 +68,7 @@ pub enum ModelFault {
     /// It is not a valid artifact.
     Artifact(ArtifactError),
     /// Its shapes are not the robot model's.
-    Load(runtime::model::LoadError),
+    Load(runtime::LoadError),
     /// It has no pose regressor (run `trainer train-pose`).
     NoPose,
 }

@@ -10,7 +10,7 @@
 use crate::error::{ModelFault, SimError};
 use crate::scene::Geometry as _;
 use nalgebra::Isometry3;
-use runtime::model::Model;
+use runtime::Model;
 use shared::Shape;
 use shared::dataset::RobotTask;
 
@@ -122,7 +122,7 @@ pub fn load_model(path: &std::path::Path) -> Result<Model<SIDE, GROUPS>, SimErro
     let bytes = std::fs::read(path).map_err(|e| fault(ModelFault::Io(e)))?;
     let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| fault(ModelFault::Artifact(e)))?;
     let m =
-        Model::<SIDE, GROUPS>::load(&art, runtime::kernels::Isa::detect()).map_err(|e| fault(ModelFault::Load(e)))?;
+        Model::<SIDE, GROUPS>::load(&art, runtime::Isa::detect()).map_err(|e| fault(ModelFault::Load(e)))?;
     if !m.has_pose() {
         return Err(fault(ModelFault::NoPose));
     }

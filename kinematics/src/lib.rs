@@ -2,13 +2,13 @@
 //!
 //! | concept | where |
 //! |---|---|
-//! | a serial chain between two URDF links, fixed joints folded, held joints folded the same way | [`SerialChain`] ([`chain`]) |
-//! | the fixed-size arm: forward kinematics and the 6 x N geometric Jacobian, no allocation | [`Arm`] ([`arm`]) |
-//! | a joint, its kind and limits | [`Joint`], [`Limits`] ([`joint`]) |
-//! | the 6-D pose error | [`pose_error`] ([`pose`]) |
-//! | one differential IK step as a QP (clarabel), set up once, updated in place | [`IkSolver`] ([`ik`]) |
-//! | steps repeated until a pose is reached (with seeded restarts), or the closest found | [`Reach`] ([`reach`]) |
-//! | the project's own PR2 right-arm description | [`pr2::right_arm`] ([`pr2`]) |
+//! | a serial chain between two URDF links, fixed joints folded, held joints folded the same way | [`SerialChain`] |
+//! | the fixed-size arm: forward kinematics and the 6 x N geometric Jacobian, no allocation | [`Arm`], [`Jacobian`] |
+//! | a joint, its kind and limits | [`Joint`], [`Limits`] |
+//! | the 6-D pose error | [`pose_error`] |
+//! | one differential IK step as a QP (clarabel), set up once, updated in place | [`IkSolver`], [`Step`] |
+//! | steps repeated until a pose is reached (with seeded restarts), or the closest found | [`Reach`], [`restart_position`] |
+//! | the project's own PR2 right-arm description | [`pr2::right_arm`] |
 //!
 //! IK reaches a pose the arm can take:
 //!
@@ -23,15 +23,16 @@
 //! # Ok::<(), kinematics::ChainError>(())
 //! ```
 #![forbid(unsafe_code)]
+#![deny(unreachable_pub)]
 
-pub mod arm;
-pub mod chain;
-pub mod error;
-pub mod ik;
-pub mod joint;
-pub mod pose;
+mod arm;
+mod chain;
+mod error;
+mod ik;
+mod joint;
+mod pose;
 pub mod pr2;
-pub mod reach;
+mod reach;
 
 pub use arm::{Arm, Jacobian, JointVector};
 pub use chain::SerialChain;
@@ -39,4 +40,4 @@ pub use error::ChainError;
 pub use ik::{IkSettings, IkSolver, Step, StepStatus};
 pub use joint::{Joint, JointKind, Limits, SoftLimits};
 pub use pose::{error_norms, pose_error};
-pub use reach::{Reach, ReachSettings, ReachStatus};
+pub use reach::{Reach, ReachSettings, ReachStatus, restart_position};

@@ -7,8 +7,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use runtime::kernels::Isa;
-use runtime::model::Model;
+use runtime::Isa;
+use runtime::Model;
 use shared::BLOCKSWORLD_GROUPS;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::spec::{ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, Z_DIM, encoder_flat, side_after};
@@ -49,7 +49,7 @@ fn row(name: &str, side: usize, batch: usize, secs: f64) {
 /// Each convolution of the 128 x 128 encoder alone (median of 30), so the table shows
 /// where the time goes.
 fn layers(isa: Isa) {
-    use runtime::kernels::{conv_out_side, conv3x3_s2_relu};
+    use runtime::{conv_out_side, conv3x3_s2_relu};
     let mut side = 128;
     for i in 0..ENCODER_CONVS {
         let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);

@@ -5,9 +5,9 @@
 
 use std::time::Instant;
 
-use runtime::kernels::Isa;
-use runtime::model::Model;
-use runtime::perception::Perception;
+use runtime::Isa;
+use runtime::Model;
+use runtime::Perception;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::{CameraFrame, Intrinsics, ObjectEntry, Stamp};
 use shared::{Attributes, ROBOT_GROUPS, Relation};

@@ -107,8 +107,8 @@ pub struct RobotConfig {
 
 impl RobotConfig {
     /// The head camera's pose.
-    pub fn camera(&self) -> Result<crate::locate::CameraPose, String> {
-        crate::locate::CameraPose::look_at(self.camera_eye, self.camera_target).ok_or_else(|| {
+    pub fn camera(&self) -> Result<runtime_core::CameraPose, String> {
+        runtime_core::CameraPose::look_at(self.camera_eye, self.camera_target).ok_or_else(|| {
             format!(
                 "robot.camera_eye {:?} and robot.camera_target {:?}: the camera must look at another point, not straight up or down",
                 self.camera_eye, self.camera_target
@@ -148,7 +148,7 @@ pub struct Limits {
 }
 
 /// `[explain]`: the explanation rule's parameters, in camera frames
-/// (`runtime::explain::Rules`; the defaults are for 10 frames/s demonstrations).
+/// (`runtime::Rules`; the defaults are for 10 frames/s demonstrations).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Explain {
@@ -162,15 +162,15 @@ pub struct Explain {
 
 impl Default for Explain {
     fn default() -> Self {
-        let r = crate::explain::Rules::DEFAULT;
+        let r = runtime_core::Rules::DEFAULT;
         Explain { dwell_frames: r.dwell, close_frames: r.close_after, reach_frames: r.reach }
     }
 }
 
 impl Explain {
     /// The rule these keys set.
-    pub fn rules(&self) -> crate::explain::Rules {
-        crate::explain::Rules { dwell: self.dwell_frames, close_after: self.close_frames, reach: self.reach_frames }
+    pub fn rules(&self) -> runtime_core::Rules {
+        runtime_core::Rules { dwell: self.dwell_frames, close_after: self.close_frames, reach: self.reach_frames }
     }
 }
 
@@ -499,8 +499,8 @@ mod tests {
     fn the_explain_keys_set_the_rule() {
         let c = Config::parse("[explain]\ndwell_frames = 9\nclose_frames = 9\nreach_frames = 6\n", Path::new("x.toml"))
             .unwrap();
-        assert_eq!(c.explain.rules(), crate::explain::Rules { dwell: 9, close_after: 9, reach: 6 });
-        assert_eq!(Config::default().explain.rules(), crate::explain::Rules::DEFAULT);
+        assert_eq!(c.explain.rules(), runtime_core::Rules { dwell: 9, close_after: 9, reach: 6 });
+        assert_eq!(Config::default().explain.rules(), runtime_core::Rules::DEFAULT);
     }
 
     #[test]

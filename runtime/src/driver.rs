@@ -21,7 +21,7 @@ use crate::control::Controller;
 use crate::control_half::ControlHalf;
 use crate::handoff::Handoff;
 use crate::ipc::{self, ControlPorts, IpcError, PerceptionPorts};
-use crate::model::Model;
+use runtime_core::Model;
 use crate::perception_half::PerceptionHalf;
 use crate::realtime_setup;
 use crate::ticker::Ticker;

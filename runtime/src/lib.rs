@@ -5,7 +5,7 @@
 //!
 //! | concept | where |
 //! |---|---|
-//! | kernels, model forward, input, explanation, essence, perception cycle, locate | [`kernels`], [`model`], [`input`], [`explain`], [`essence`], [`perception`], [`locate`] (from `runtime_core`) |
+//! | kernels, model forward, input, explanation, essence, perception cycle, locate | [`Isa`], [`Model`], [`fill_input`], [`Explainer`], [`essence()`], [`Perception`], [`CameraPose`] (from `runtime_core`) |
 //! | the perception half: frames to explanations, tasks to goals and attempts | [`perception_half`], [`attempt`] |
 //! | the control half: joint state and goal to a command (QP IK + Ruckig), under the watchdog | [`control_half`], [`control`], [`watchdog`] |
 //! | what the halves hand each other (lock-free) | [`handoff`] |
@@ -30,4 +30,7 @@ pub mod ticker;
 pub mod timings;
 pub mod watchdog;
 
-pub use runtime_core::{essence, explain, input, kernels, locate, model, perception};
+pub use runtime_core::{
+    CameraPose, CapacityError, CycleError, Explainer, GoalError, Isa, LoadError, Model, PairState, Perception, Rules,
+    Segment, Step, StepKey, conv_out_side, conv3x3_s2_relu, dense, edit_fraction, essence, fill_input, max_depth,
+};

@@ -12,8 +12,8 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use clap::Parser;
 use runtime::config::Config;
 use runtime::driver::{self, Hooks, Timings};
-use runtime::kernels::Isa;
-use runtime::model::Model;
+use runtime::Isa;
+use runtime::Model;
 use runtime::pool::PoolAllocator;
 use shared::artifact::Artifact;
 

@@ -17,12 +17,12 @@ use shared::messages::{
 use crate::attempt::{Action, Attempts, Budget};
 use crate::clock::monotonic_ns;
 use crate::config::ClockMode;
-use crate::explain::CapacityError;
+use runtime_core::CapacityError;
 use crate::handoff::Handoff;
 use crate::ipc::{IpcError, PerceptionPorts, send};
-use crate::locate::CameraPose;
-use crate::model::Model;
-use crate::perception::{CycleError, Perception};
+use runtime_core::CameraPose;
+use runtime_core::Model;
+use runtime_core::{CycleError, Perception};
 use crate::timings::Timings;
 
 /// Objects a frame may hold for the runtime (4 objects: 12 ordered pairs).
@@ -127,7 +127,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         model: Model<SIDE, G>,
         frame_timeout_ns: u64,
         camera_period_ns: u64,
-        rules: crate::explain::Rules,
+        rules: runtime_core::Rules,
         budget: Budget,
         camera: CameraPose,
     ) -> Self {

@@ -4,7 +4,7 @@
 // The references are written as the textbook index formulas on purpose.
 #![allow(clippy::needless_range_loop)]
 
-use runtime::kernels::{Isa, conv_out_side, conv3x3_s2_relu, dense};
+use runtime::{Isa, conv_out_side, conv3x3_s2_relu, dense};
 
 fn rand_vec(n: usize, seed: u64) -> Vec<f32> {
     let mut s = seed;

@@ -5,9 +5,9 @@
 mod common;
 
 use common::{S, frame};
-use runtime::kernels::Isa;
-use runtime::model::Model;
-use runtime::perception::Perception;
+use runtime::Isa;
+use runtime::Model;
+use runtime::Perception;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::Stamp;
 use shared::{ROBOT_GROUPS, Relation};

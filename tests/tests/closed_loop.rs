@@ -10,8 +10,8 @@ use hil_sim::closed_loop::{RuntimeThread, TrialSetup, lockstep_config, mode, rep
 use hil_sim::hil::{FrameFault, Hil};
 use hil_sim::repeat::{GROUPS, SIDE, load_model};
 use runtime::config::Config;
-use runtime::kernels::Isa;
-use runtime::model::Model;
+use runtime::Isa;
+use runtime::Model;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::dataset::RobotTask;
 use shared::messages::{FaultCode, RuntimeMode};

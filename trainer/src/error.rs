@@ -1,11 +1,11 @@
 //! Why evaluation, refitting or a report stopped, with its cause (`source()`): the file,
 //! demo or group named, and the error underneath. Training's own errors are
-//! [`TrainError`](crate::train::TrainError), data's [`DataError`](crate::data::DataError).
+//! [`TrainError`], data's [`DataError`].
 
 use std::path::PathBuf;
 
-use runtime_core::explain::CapacityError;
-use runtime_core::model::LoadError;
+use runtime_core::CapacityError;
+use runtime_core::LoadError;
 use shared::artifact::ArtifactError;
 use shared::dataset::DemoSetError;
 

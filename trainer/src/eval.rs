@@ -18,10 +18,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use runtime_core::essence::StepKey;
-use runtime_core::explain::{Explainer, PairState, Rules, Segment, Step};
-use runtime_core::kernels::Isa;
-use runtime_core::model::Model;
+use runtime_core::StepKey;
+use runtime_core::{Explainer, PairState, Rules, Segment, Step};
+use runtime_core::Isa;
+use runtime_core::Model;
 use shared::artifact::Artifact;
 use shared::dataset::{DemoInfo, DemoSet, VISIBLE_ENOUGH};
 use shared::dataset::{Frame, Record, Split};

@@ -22,7 +22,7 @@
 //! over the ground truth's length:
 //!
 //! ```
-//! use runtime_core::essence::StepKey;
+//! use runtime_core::StepKey;
 //! use shared::Relation;
 //! let step = |to| StepKey { target: 2, referent: 1, to };
 //! let truth = [step(Relation::Behind), step(Relation::Right), step(Relation::Front)];

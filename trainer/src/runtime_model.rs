@@ -2,8 +2,8 @@
 //! `eval`, the parity test) run exactly the robot's code on an artifact of any of the
 //! supported shapes without naming its const generics.
 
-use runtime_core::kernels::Isa;
-use runtime_core::model::{LoadError, Model};
+use runtime_core::Isa;
+use runtime_core::{LoadError, Model};
 use shared::artifact::Artifact;
 use shared::dataset::Record;
 use shared::spec::{POSE_OUT, Z_DIM};
@@ -73,27 +73,27 @@ macro_rules! with_model {
     ($art:expr, $isa:expr, |$m:ident| $body:expr, $other:expr) => {
         match ($art.shape.side, $art.shape.groups) {
             (32, 3) => {
-                let $m = runtime_core::model::Model::<32, 3>::load($art, $isa);
+                let $m = runtime_core::Model::<32, 3>::load($art, $isa);
                 $body
             }
             (32, 6) => {
-                let $m = runtime_core::model::Model::<32, 6>::load($art, $isa);
+                let $m = runtime_core::Model::<32, 6>::load($art, $isa);
                 $body
             }
             (64, 3) => {
-                let $m = runtime_core::model::Model::<64, 3>::load($art, $isa);
+                let $m = runtime_core::Model::<64, 3>::load($art, $isa);
                 $body
             }
             (64, 6) => {
-                let $m = runtime_core::model::Model::<64, 6>::load($art, $isa);
+                let $m = runtime_core::Model::<64, 6>::load($art, $isa);
                 $body
             }
             (128, 3) => {
-                let $m = runtime_core::model::Model::<128, 3>::load($art, $isa);
+                let $m = runtime_core::Model::<128, 3>::load($art, $isa);
                 $body
             }
             (128, 6) => {
-                let $m = runtime_core::model::Model::<128, 6>::load($art, $isa);
+                let $m = runtime_core::Model::<128, 6>::load($art, $isa);
                 $body
             }
             _ => $other,

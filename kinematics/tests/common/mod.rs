@@ -17,5 +17,5 @@ pub use shared::SplitMix64 as Rng;
 
 /// Uniform in the hard limits shrunk by `margin`; continuous joints in [-pi, pi].
 pub fn random_q<const N: usize>(arm: &Arm<N>, rng: &mut Rng, margin: f64) -> JointVector<N> {
-    kinematics::reach::restart_position(arm, margin, rng)
+    kinematics::restart_position(arm, margin, rng)
 }

@@ -4,7 +4,7 @@
 
 use shared::Relation;
 
-use crate::explain::{CapacityError, Step};
+use crate::{CapacityError, Step};
 
 /// What makes two steps of different demos the same step.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

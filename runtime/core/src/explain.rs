@@ -19,7 +19,7 @@
 
 use shared::Relation;
 
-use crate::model::Model;
+use crate::Model;
 
 /// A bounded capacity was exceeded.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -4,21 +4,20 @@
 //!
 //! | concept | where |
 //! |---|---|
-//! | 3x3 stride-2 convolution + ReLU, dense layers (portable, AVX2, AVX-512; chosen at run time) | [`kernels`] |
-//! | one object's masked input, straight from a camera frame | [`input`] |
-//! | encoder `z`, operator `c`, movement test, pose regressor at compile-time shapes | [`model`] |
+//! | 3x3 stride-2 convolution + ReLU, dense layers (portable, AVX2, AVX-512; chosen at run time) | [`Isa`], [`conv3x3_s2_relu`] |
+//! | one object's masked input, straight from a camera frame | [`fill_input`], [`max_depth`] |
+//! | encoder `z`, operator `c`, movement test, pose regressor at compile-time shapes | [`LoadError`], [`Model`] |
 //! | K's decision: a label or unknown from `c` | `shared::artifact::GroupGaussians::decide` |
-//! | moving segments, committed symbols, plan steps, online | [`explain`] |
-//! | the steps all demonstrations share | [`essence`] |
-//! | one perception cycle, frame to explanation and goal pose, without allocation | [`perception`] |
-//! | where an object is, from depth | [`locate`] |
+//! | moving segments, committed symbols, plan steps, online | [`CapacityError`], [`Explainer`] |
+//! | the steps all demonstrations share | [`StepKey`], [`edit_fraction`] |
+//! | one perception cycle, frame to explanation and goal pose, without allocation | [`CycleError`], [`GoalError`] |
+//! | where an object is, from depth | [`CameraPose`] |
 //!
 //! A model loaded once from an artifact encodes an object, relates a pair and reads
 //! the symbol K gives it:
 //!
 //! ```
-//! use runtime_core::kernels::Isa;
-//! use runtime_core::model::Model;
+//! use runtime_core::{Isa, Model};
 //! use shared::artifact::{Artifact, OwnedArtifact};
 //! let bytes = OwnedArtifact::random(32, &shared::ROBOT_GROUPS, true, 3).view().encode_to_vec()?;
 //! let mut model = Model::<32, 3>::load(&Artifact::decode(&bytes)?, Isa::detect())?;
@@ -31,10 +30,20 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
-pub mod essence;
-pub mod explain;
-pub mod input;
-pub mod kernels;
-pub mod locate;
-pub mod model;
-pub mod perception;
+#![deny(unreachable_pub)]
+
+mod essence;
+mod explain;
+mod input;
+mod kernels;
+mod locate;
+mod model;
+mod perception;
+
+pub use essence::{StepKey, edit_fraction, essence};
+pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
+pub use input::{fill_input, max_depth};
+pub use kernels::{Isa, conv3x3_s2_relu, conv_out_side, dense};
+pub use locate::{CameraPose};
+pub use model::{LoadError, Model};
+pub use perception::{CycleError, GoalError, Perception};

@@ -10,7 +10,7 @@ use shared::spec::{
 };
 use shared::{Attribute, ConceptGroup, Relation};
 
-use crate::kernels::{Isa, conv3x3_s2_relu, dense};
+use crate::{Isa, conv3x3_s2_relu, dense};
 
 /// Why an artifact cannot run in this build.
 #[derive(Clone, Debug, PartialEq)]

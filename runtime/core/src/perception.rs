@@ -7,9 +7,9 @@ use shared::messages::{CameraFrame, Message, MessageError, Stamp};
 use shared::spec::{POSE_OUT, Z_DIM};
 use shared::{Relation, Shape, spec::group_dim};
 
-use crate::explain::{CapacityError, Explainer, PairState, Rules};
-use crate::input::{fill_input, max_depth};
-use crate::model::{LoadError, Model};
+use crate::{CapacityError, Explainer, PairState, Rules};
+use crate::{fill_input, max_depth};
+use crate::{LoadError, Model};
 
 /// Why a cycle did not run (the frame is dropped and counted, never encoded).
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -157,7 +157,7 @@ macro_rules! microkernel {
             /// The whole convolution: padded pixels (the first column, and the last when the
             /// side is odd) one at a time, the rest in blocks.
             #[target_feature(enable = $outer)]
-            pub fn body<const V: usize, const PX: usize>(
+            pub(super) fn body<const V: usize, const PX: usize>(
                 input: &[f32],
                 side: usize,
                 ci: usize,
