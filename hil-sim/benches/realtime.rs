@@ -17,9 +17,10 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
-use hil_sim::repeat::{GROUPS, SIDE, load_model};
+use hil_sim::{MODEL_GROUPS, MODEL_SIDE, load_model};
+use runtime::Summary;
 use runtime::config::{ClockMode, Config};
-use runtime::driver::{self, Hooks, Summary};
+use runtime::driver::{self, Hooks};
 
 fn main() {
     let args: Vec<String> = std::env::args().collect();
@@ -32,8 +33,8 @@ fn main() {
     let mut config = Config { clock: ClockMode::RealTime, ..Config::default() };
     config.services.prefix = format!("xnr-bench-{}", std::process::id());
     config.realtime.lock_memory = false;
-    let model = load_model(std::path::Path::new(hil_sim::main_job::SHIPPED_ROBOT_MODEL)).expect("the shipped model");
-    let setups = hil_sim::realtime_world::setups(&config, seconds).unwrap();
+    let model = load_model(std::path::Path::new(hil_sim::SHIPPED_ROBOT_MODEL)).expect("the shipped model");
+    let setups = hil_sim::realtime_setups(&config, seconds).unwrap();
 
     let stop = Arc::new(AtomicBool::new(false));
     let ready = Arc::new(AtomicBool::new(false));
@@ -42,14 +43,14 @@ fn main() {
         std::thread::spawn(move || {
             let signal = || r.store(true, Ordering::Release);
             let hooks = Hooks { ready: &signal, steady: &|| {}, stopping: &|| {} };
-            driver::run::<SIDE, GROUPS>(&c, model, &s, &hooks, 200_000).unwrap()
+            driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks, 200_000).unwrap()
         })
     };
     while !ready.load(Ordering::Acquire) {
         std::thread::sleep(std::time::Duration::from_millis(1));
     }
     eprintln!("real-time closed loop for {seconds} s ({} trials of 5 s)", setups.len());
-    let sim = hil_sim::realtime_world::run(&config, seconds, &setups).unwrap();
+    let sim = hil_sim::run_realtime_world(&config, seconds, &setups).unwrap();
     stop.store(true, Ordering::Relaxed);
     let t = runtime.join().unwrap();
 

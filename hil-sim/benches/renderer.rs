@@ -5,12 +5,13 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use hil_sim::camera::Camera;
-use hil_sim::placement::Placement;
-use hil_sim::renderer::{Image, Renderer};
-use hil_sim::scene::Domain;
+use hil_sim::Camera;
+use hil_sim::Domain;
+use hil_sim::Placement;
+use hil_sim::Renderer;
+use shared::dataset::Image;
 
-fn fps(renderer: &mut Renderer, scenes: &[hil_sim::scene::Scene], camera: &Camera, rounds: usize) -> f64 {
+fn fps(renderer: &mut Renderer, scenes: &[hil_sim::Scene], camera: &Camera, rounds: usize) -> f64 {
     let mut image = Image::new(camera.width, camera.height);
     let t = Instant::now();
     for _ in 0..rounds {

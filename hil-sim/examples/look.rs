@@ -1,9 +1,9 @@
 //! Renders a few BlocksWorld scenes to `out/look.png` for a person to look at:
 //! `cargo run --release -p hil-sim --example look`.
 
-use hil_sim::image_io::Canvas;
-use hil_sim::placement::Placement;
-use hil_sim::renderer::render_scene;
+use canvas::Canvas;
+use hil_sim::Placement;
+use hil_sim::render_scene;
 
 fn main() {
     let p = Placement::default();

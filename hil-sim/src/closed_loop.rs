@@ -12,9 +12,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use kinematics::{Arm, IkSettings, IkSolver, JointVector, ReachSettings, ReachStatus};
-use runtime::config::{ClockMode, Config};
-use runtime::driver::{self, Timings};
 use runtime::Model;
+use runtime::Timings;
+use runtime::config::{ClockMode, Config};
+use runtime::driver;
 use shared::Relation;
 use shared::dataset::RobotTask;
 
@@ -23,7 +24,7 @@ use shared::messages::{FaultCode, RuntimeMode, TaskOutcome};
 
 use crate::hil::{Hil, HilError};
 use crate::labeller::{LabelConfig, Labeller};
-use crate::repeat::{GROUPS, SIDE, Trial, holding_pose};
+use crate::repeat::{MODEL_GROUPS, MODEL_SIDE, Trial, holding_pose};
 use crate::scene::{Domain, Scene};
 
 /// A nominal arm posture the grasp IK starts from.
@@ -72,7 +73,11 @@ pub struct RuntimeThread {
 
 impl RuntimeThread {
     /// Starts the runtime on `model` with `config`; returns once its ports are open.
-    pub fn start(config: &Config, model: Model<SIDE, GROUPS>, record: usize) -> Result<RuntimeThread, SimError> {
+    pub fn start(
+        config: &Config,
+        model: Model<MODEL_SIDE, MODEL_GROUPS>,
+        record: usize,
+    ) -> Result<RuntimeThread, SimError> {
         let stop = Arc::new(AtomicBool::new(false));
         let ready = Arc::new(AtomicBool::new(false));
         let (c, s, r) = (config.clone(), stop.clone(), ready.clone());
@@ -81,7 +86,7 @@ impl RuntimeThread {
             .spawn(move || {
                 let signal = || r.store(true, Ordering::Release);
                 let hooks = driver::Hooks { ready: &signal, steady: &|| {}, stopping: &|| {} };
-                let out = driver::run::<SIDE, GROUPS>(&c, model, &s, &hooks, record).map_err(SimError::Run);
+                let out = driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks, record).map_err(SimError::Run);
                 r.store(true, Ordering::Release);
                 out
             })
@@ -118,7 +123,7 @@ impl Drop for RuntimeThread {
 }
 
 /// The mode the last status reported.
-pub fn mode(hil: &Hil) -> Option<RuntimeMode> {
+pub fn runtime_mode(hil: &Hil) -> Option<RuntimeMode> {
     hil.status.and_then(|s| s.mode())
 }
 
@@ -158,7 +163,7 @@ pub fn repeat_over_ipc(
     let mut releases = hil.releases;
     while hil.tick - start_tick < max_ticks {
         hil.step()?;
-        moved |= mode(hil) == Some(RuntimeMode::Repeating);
+        moved |= runtime_mode(hil) == Some(RuntimeMode::Repeating);
         if hil.status.is_some_and(|s| s.faults.rejected_tasks > rejected_before) {
             out.failure = Some("the runtime refused the task request".into());
             break;
@@ -193,7 +198,7 @@ pub fn repeat_over_ipc(
     out.seconds = (hil.tick - start_tick) as f64 / 1000.0;
     out.commands = hil.checker.checked();
     let fault = status.and_then(|s| s.last_fault()).unwrap_or(FaultCode::None);
-    out.control = format!("{}; last fault {}", mode(hil).map_or("?", |m| m.word()), fault.word());
+    out.control = format!("{}; last fault {}", runtime_mode(hil).map_or("?", |m| m.word()), fault.word());
     if out.failure.is_some() {
         return Ok(out);
     }
@@ -219,7 +224,7 @@ pub fn repeat_over_ipc(
 }
 
 /// Every trial, and the success rate per task.
-pub type TrialsAndRates = (Vec<Trial>, Vec<(RobotTask, f64)>);
+pub(crate) type TrialsAndRates = (Vec<Trial>, Vec<(RobotTask, f64)>);
 
 /// `trials` seeded trials of each task (streams 5000 + 100 * task + trial, unseen by
 /// the demo sets) through the runtime on the other end of `hil`; returns them and the

@@ -10,13 +10,14 @@ use shared::BLOCKSWORLD_GROUPS;
 use crate::camera::Camera;
 use crate::description::describe;
 use crate::error::SimError;
-use crate::image_io::{Canvas, CanvasError};
 use crate::labeller::{LabelConfig, Labeller};
 use crate::placement::Placement;
 use crate::random::Rng;
-use crate::renderer::{Image, Renderer};
+use crate::renderer::Renderer;
 use crate::scene::{Domain, Scene};
 use crate::sensor_noise::SensorNoise;
+use canvas::{Canvas, CanvasError};
+use shared::dataset::Image;
 use shared::dataset::{Frame, Kind, write_frames};
 
 /// The paper's unknown fractions per BlocksWorld group (percent), in group order.
@@ -24,7 +25,7 @@ pub const PAPER_UNKNOWN: [f64; 6] = [28.0, 31.0, 41.0, 36.0, 32.0, 90.0];
 
 /// What a dataset holds, as `summary.json` says.
 #[derive(Clone, Debug, PartialEq, serde::Serialize)]
-pub struct Summary {
+pub struct DatasetSummary {
     /// Scenes.
     pub scenes: usize,
     /// Ordered (target, referent) pairs.
@@ -39,9 +40,9 @@ pub struct Summary {
     pub seed: u64,
 }
 
-impl Summary {
+impl DatasetSummary {
     /// Counts unknowns over labelled pairs.
-    pub fn of(pairs: &[(u8, u8, shared::RelationSet)], scenes: usize, side: usize, seed: u64) -> Summary {
+    pub fn of(pairs: &[(u8, u8, shared::RelationSet)], scenes: usize, side: usize, seed: u64) -> DatasetSummary {
         let unknown_percent = BLOCKSWORLD_GROUPS
             .iter()
             .zip(PAPER_UNKNOWN)
@@ -50,7 +51,7 @@ impl Summary {
                 (g.word().to_string(), 100.0 * unknown as f64 / pairs.len().max(1) as f64, paper)
             })
             .collect();
-        Summary {
+        DatasetSummary {
             scenes,
             ordered_pairs: pairs.len(),
             relationships: pairs.len() * BLOCKSWORLD_GROUPS.len(),
@@ -74,7 +75,7 @@ impl Summary {
 }
 
 /// Labels and describes a scene's pairs: one [`Frame`] of it.
-pub fn frame_of(scene: &Scene, labeller: &Labeller, image: Image) -> Frame {
+pub(crate) fn frame_of(scene: &Scene, labeller: &Labeller, image: Image) -> Frame {
     let pairs = labeller.label_scene(scene);
     let descriptions = pairs
         .iter()
@@ -87,7 +88,7 @@ pub fn frame_of(scene: &Scene, labeller: &Labeller, image: Image) -> Frame {
 }
 
 /// A progress bar with rate and ETA.
-pub fn progress(len: u64, what: &str) -> ProgressBar {
+pub(crate) fn progress(len: u64, what: &str) -> ProgressBar {
     let bar = ProgressBar::new(len);
     bar.set_style(
         ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {per_sec} ETA {eta}")
@@ -100,7 +101,7 @@ pub fn progress(len: u64, what: &str) -> ProgressBar {
 
 /// The first random stream of the camera noise (one stream per frame, clear of the
 /// scenes' and scripts' streams).
-pub const NOISE_STREAM: u64 = 1 << 40;
+pub(crate) const NOISE_STREAM: u64 = 1 << 40;
 
 /// Writes the BlocksWorld dataset to `out` (camera noise at `noise`); returns its summary.
 pub fn write_blocksworld(
@@ -111,7 +112,7 @@ pub fn write_blocksworld(
     config: &LabelConfig,
     noise: SensorNoise,
     show_progress: bool,
-) -> Result<Summary, SimError> {
+) -> Result<DatasetSummary, SimError> {
     std::fs::create_dir_all(out).map_err(SimError::io(out))?;
     let placement = Placement::default();
     let labeller = Labeller::new(config, Domain::BlocksWorld);
@@ -130,7 +131,7 @@ pub fn write_blocksworld(
     bar.finish();
     write_frames(&out.join("frames.bin"), side, Kind::Dataset, seed, &frames)?;
     let all: Vec<_> = frames.iter().flat_map(|f| f.pairs.iter().copied()).collect();
-    let summary = Summary::of(&all, scenes, side, seed);
+    let summary = DatasetSummary::of(&all, scenes, side, seed);
     let json = serde_json::to_string_pretty(&summary)?;
     let path = out.join("summary.json");
     std::fs::write(&path, json + "\n").map_err(SimError::io(&path))?;
@@ -139,7 +140,7 @@ pub fn write_blocksworld(
 }
 
 /// A 4 x 2 grid of the first scenes, masks outlined in white.
-pub fn preview(frames: &[Frame], path: &Path) -> Result<(), CanvasError> {
+pub(crate) fn preview(frames: &[Frame], path: &Path) -> Result<(), CanvasError> {
     let Some(first) = frames.first() else { return Ok(()) };
     let s = first.image.width;
     let mut canvas = Canvas::new(4 * s, 2 * s, [0, 0, 0]);

@@ -18,7 +18,7 @@
 use crate::scene::Geometry as _;
 use std::path::Path;
 
-pub use shared::dataset::{Behaviour, DemoIndex, DemoInfo, DemoSet, PlanStep, RobotTask, SetKind, Split};
+use shared::dataset::{Behaviour, DemoIndex, DemoInfo, PlanStep, RobotTask, SetKind, Split};
 use shared::dataset::{Frame, Kind, write_frames};
 use shared::{Colour, ConceptGroup, Material, Relation, Shape, Size};
 
@@ -26,13 +26,14 @@ use crate::camera::{Camera, V3};
 use crate::dataset::{NOISE_STREAM, frame_of, progress};
 use crate::labeller::{LabelConfig, Labeller};
 use crate::random::Rng;
-use crate::renderer::{Image, Renderer};
+use crate::renderer::Renderer;
 use crate::scene::{Domain, Scene, SceneObject};
 use crate::script::{Motion, Step, moving_mask, play};
 use crate::sensor_noise::SensorNoise;
+use shared::dataset::Image;
 
 /// Frames per second of every demo.
-pub const FPS: u32 = 10;
+pub(crate) const FPS: u32 = 10;
 
 struct Script {
     behaviour: Behaviour,
@@ -305,7 +306,7 @@ fn lying_cup(id: u8, colour: Colour, x: f32, y: f32, facing: V3) -> SceneObject 
 pub const ROBOT_TRAIN: usize = 20;
 /// The most robot training demos per task a set can have (each demo owns a random stream
 /// in a block of 100 per task; the 10 test demos are numbers 20 to 29).
-pub const ROBOT_TRAIN_MAX: usize = 90;
+pub(crate) const ROBOT_TRAIN_MAX: usize = 90;
 
 /// Robot demo `k` of a task (20 to 29 are the test demos, the rest train; numbers 30 and
 /// up exist only in sets made with more training demos, so the first 30 are the same in
@@ -412,7 +413,7 @@ fn gripper_pose(o: &SceneObject) -> [f32; 6] {
     [o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw]
 }
 
-pub use shared::dataset::{MIN_HOLD, VISIBLE_ENOUGH};
+use shared::dataset::{MIN_HOLD, VISIBLE_ENOUGH};
 
 /// The plan Y of a demo, from `labels` (per frame, every pair's labels by the strict
 /// labeller: [`Labeller::strict`]) and `visible` (per frame, each object's visible
@@ -425,7 +426,7 @@ pub use shared::dataset::{MIN_HOLD, VISIBLE_ENOUGH};
 /// occluder is a step on the frame the mover is seen again, and the labels seen before
 /// the mover's first move are its start, not steps. Steps are in frame order (then
 /// object, then group).
-pub fn plan_of(
+pub(crate) fn plan_of(
     frames: &[Frame],
     labels: &[Vec<(u8, u8, shared::RelationSet)>],
     visible: &[Vec<f32>],
@@ -599,7 +600,7 @@ pub struct SetOptions {
     pub labels: LabelConfig,
     /// Camera noise.
     pub noise: SensorNoise,
-    /// Training demos per robot task ([`ROBOT_TRAIN`] to [`ROBOT_TRAIN_MAX`]; the pose
+    /// Training demos per robot task ([`ROBOT_TRAIN`] to `ROBOT_TRAIN_MAX`; the pose
     /// regressor learns from more than the paper's 20; the test demos stay the same).
     pub robot_train: usize,
     /// Show a progress bar.
@@ -664,7 +665,7 @@ impl std::error::Error for DemosError {
 }
 
 /// One demo of a set, by index (as [`write_set`] would number it), rendered in memory.
-pub fn record_one(o: &SetOptions, index: usize) -> Result<(Vec<Frame>, DemoInfo), DemosError> {
+pub(crate) fn record_one(o: &SetOptions, index: usize) -> Result<(Vec<Frame>, DemoInfo), DemosError> {
     let scripts = scripts(o.kind, o.seed, ROBOT_TRAIN);
     let s = scripts
         .get(index)
@@ -713,7 +714,7 @@ pub fn write_set(out: &Path, o: &SetOptions) -> Result<DemoIndex, DemosError> {
 /// The starting scene of a robot task trial ("on", "facing" or "in"), drawn like the
 /// test demos from random stream `stream` (use streams the demo sets do not, 5000 and
 /// up, for unseen trials); the target is id 1 and the referent id 2.
-pub fn robot_trial_scene(task: RobotTask, stream: u64, seed: u64) -> (Scene, String) {
+pub(crate) fn robot_trial_scene(task: RobotTask, stream: u64, seed: u64) -> (Scene, String) {
     let s = robot(task, 20, stream, seed);
     (s.scene, s.instruction)
 }

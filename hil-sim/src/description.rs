@@ -2,14 +2,14 @@
 //! of and in front of the small blue rubber sphere". Built as a `shared` instruction, so
 //! the parser turns it back into exactly the labels it was made from.
 
-use shared::instruction::Mood;
+use shared::Mood;
 use shared::{Attributes, Instruction, RelationSet, Shape};
 
 use crate::scene::SceneObject;
 
 /// How a description names an object: every attribute, except a tray, which is just
 /// "the gray tray".
-pub fn naming(o: &SceneObject) -> Attributes {
+pub(crate) fn naming(o: &SceneObject) -> Attributes {
     match o.shape {
         Shape::Tray => Attributes { colour: Some(o.colour), shape: Some(o.shape), ..Default::default() },
         _ => o.attributes(),
@@ -17,7 +17,7 @@ pub fn naming(o: &SceneObject) -> Attributes {
 }
 
 /// The statement for a pair's labels, or `None` when no group is known.
-pub fn describe(target: &SceneObject, referent: &SceneObject, labels: &RelationSet) -> Option<String> {
+pub(crate) fn describe(target: &SceneObject, referent: &SceneObject, labels: &RelationSet) -> Option<String> {
     if labels.is_empty() {
         return None;
     }

@@ -9,7 +9,7 @@ use shared::dataset::{DemoSetError, FramesError};
 
 use crate::demos::DemosError;
 use crate::hil::HilError;
-use crate::image_io::CanvasError;
+use canvas::CanvasError;
 
 /// Why a simulator tool stopped.
 #[derive(Debug)]

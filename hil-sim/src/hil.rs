@@ -28,12 +28,13 @@ use shared::messages::{
 
 use crate::arm_sim::{LimitChecker, SimArm, Violation};
 use crate::camera::Camera;
-use crate::renderer::{Image, Renderer};
-use crate::repeat::{SIDE, carry, settle};
+use crate::renderer::Renderer;
+use crate::repeat::{MODEL_SIDE, carry, settle};
+use shared::dataset::Image;
 
 /// How far (m) from the tool origin an object's centre may be for a closing gripper to
 /// take it (about a cube's side).
-pub const GRASP_REACH: f32 = 0.02;
+pub(crate) const GRASP_REACH: f32 = 0.02;
 use crate::scene::{Domain, Scene};
 
 /// A corruption the camera applies to its next frame.
@@ -88,7 +89,13 @@ impl From<IpcError> for HilError {
 }
 
 /// Writes `scene` rendered as `image` into `f`, stamped `stamp`.
-pub fn fill_frame(f: &mut CameraFrame<SIDE, SIDE>, scene: &Scene, image: &Image, camera: &Camera, stamp: Stamp) {
+pub(crate) fn fill_frame(
+    f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>,
+    scene: &Scene,
+    image: &Image,
+    camera: &Camera,
+    stamp: Stamp,
+) {
     f.reset();
     f.stamp = stamp;
     f.intrinsics = camera.intrinsics;
@@ -103,9 +110,9 @@ pub fn fill_frame(f: &mut CameraFrame<SIDE, SIDE>, scene: &Scene, image: &Image,
             let _ = f.objects.push(ObjectEntry::new(o.id, &a));
         }
     }
-    for y in 0..SIDE {
-        for x in 0..SIDE {
-            let i = y * SIDE + x;
+    for y in 0..MODEL_SIDE {
+        for x in 0..MODEL_SIDE {
+            let i = y * MODEL_SIDE + x;
             f.depth[y][x] = image.depth[i];
             f.rgb[y][x] = image.rgb[i];
             f.instance[y][x] = image.instance[i];
@@ -113,9 +120,9 @@ pub fn fill_frame(f: &mut CameraFrame<SIDE, SIDE>, scene: &Scene, image: &Image,
     }
 }
 
-fn corrupt(f: &mut CameraFrame<SIDE, SIDE>, fault: FrameFault) {
+fn corrupt(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, fault: FrameFault) {
     match fault {
-        FrameFault::NanDepth => f.depth[SIDE / 2][SIDE / 2] = f32::NAN,
+        FrameFault::NanDepth => f.depth[MODEL_SIDE / 2][MODEL_SIDE / 2] = f32::NAN,
         FrameFault::UnknownId => f.instance[0][0] = 200,
         FrameFault::EmptyMask => {
             // A well-formed entry (the first object's attributes) that no pixel shows.
@@ -130,7 +137,7 @@ fn corrupt(f: &mut CameraFrame<SIDE, SIDE>, fault: FrameFault) {
 pub struct Hil {
     node: IpcNode,
     config: Config,
-    ports: SimPorts<SIDE>,
+    ports: SimPorts<MODEL_SIDE>,
     arm: Arm<JOINTS>,
     /// The world the camera sees.
     pub scene: Scene,
@@ -149,7 +156,7 @@ pub struct Hil {
     camera: Camera,
     renderer: Renderer,
     image: Image,
-    frame: Box<CameraFrame<SIDE, SIDE>>,
+    frame: Box<CameraFrame<MODEL_SIDE, MODEL_SIDE>>,
     playback: std::collections::VecDeque<(Image, Scene)>,
     /// Control periods simulated.
     pub tick: u64,
@@ -200,9 +207,9 @@ impl Hil {
             gripper: Gripper::Closed,
             releases: 0,
             grasps: 0,
-            camera: Camera::for_domain(Domain::Robot, SIDE, SIDE),
+            camera: Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE),
             renderer: Renderer::default(),
-            image: Image::new(SIDE, SIDE),
+            image: Image::new(MODEL_SIDE, MODEL_SIDE),
             frame: Box::new(CameraFrame::zeroed()),
             playback: Default::default(),
             tick: 0,

@@ -4,7 +4,7 @@
 
 /// A convex polygon of at most [`Hull::CAPACITY`] vertices, counter-clockwise.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Hull {
+pub(crate) struct Hull {
     pts: [(f32, f32); Hull::CAPACITY],
     n: usize,
 }
@@ -15,10 +15,10 @@ fn cross(o: (f32, f32), a: (f32, f32), b: (f32, f32)) -> f32 {
 
 impl Hull {
     /// Room for the monotone chain over up to `CAPACITY / 2` points.
-    pub const CAPACITY: usize = 32;
+    pub(crate) const CAPACITY: usize = 32;
 
     /// The convex hull of up to `CAPACITY / 2` points (Andrew's monotone chain).
-    pub fn of(points: &[(f32, f32)]) -> Hull {
+    pub(crate) fn of(points: &[(f32, f32)]) -> Hull {
         assert!(points.len() <= Hull::CAPACITY / 2, "too many points for a hull");
         let mut p = [(0.0f32, 0.0f32); Hull::CAPACITY / 2];
         p[..points.len()].copy_from_slice(points);
@@ -45,7 +45,7 @@ impl Hull {
     }
 
     /// The x range where the horizontal line at `y` crosses the polygon, if it does.
-    pub fn span(&self, y: f32) -> Option<(f32, f32)> {
+    pub(crate) fn span(&self, y: f32) -> Option<(f32, f32)> {
         let pts = &self.pts[..self.n];
         if pts.is_empty() {
             return None;

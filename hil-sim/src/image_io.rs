@@ -1,4 +1,2 @@
 //! Writing PNG files: frames with their masks outlined, and grids of them (the canvas
 //! is the offline tools' one, `canvas`).
-
-pub use canvas::{Canvas, CanvasError};

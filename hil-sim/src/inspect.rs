@@ -4,10 +4,10 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use crate::dataset::Summary;
-use crate::demos::DemoSet;
+use crate::dataset::DatasetSummary;
 use crate::error::SimError;
-use crate::image_io::Canvas;
+use canvas::Canvas;
+use shared::dataset::DemoSet;
 use shared::dataset::{Frames, Kind};
 
 /// A text report of a dataset directory or a demo set directory.
@@ -28,7 +28,7 @@ pub fn inspect(path: &Path) -> Result<String, SimError> {
     match frames.kind {
         Kind::Dataset => {
             let pairs: Vec<_> = (0..frames.len()).flat_map(|i| frames.frame(i).pairs).collect();
-            s.push_str(&Summary::of(&pairs, frames.len(), frames.side, frames.seed).table());
+            s.push_str(&DatasetSummary::of(&pairs, frames.len(), frames.side, frames.seed).table());
             if !frames.is_empty() {
                 let f = frames.frame(0);
                 let _ = writeln!(s, "scene 0: {} objects", f.objects.len());

@@ -49,11 +49,11 @@ pub struct LabelConfig {
 }
 
 /// The shipped thresholds.
-pub const DEFAULT_CONFIG: &str = include_str!("../config/labels.toml");
+pub const DEFAULT_LABEL_CONFIG: &str = include_str!("../config/labels.toml");
 
 impl Default for LabelConfig {
     fn default() -> Self {
-        LabelConfig::parse(DEFAULT_CONFIG).expect("the shipped thresholds parse")
+        LabelConfig::parse(DEFAULT_LABEL_CONFIG).expect("the shipped thresholds parse")
     }
 }
 

@@ -3,23 +3,25 @@
 //!
 //! | concept | where |
 //! |---|---|
-//! | a scene's objects, their geometry and exact ray casting | [`scene`], [`shapes`], [`hull`] |
-//! | the RGB-D and instance camera | [`camera`], [`renderer`], [`sensor_noise`] |
-//! | BlocksWorld scene generation; seeded streams | [`placement`], [`random`] |
-//! | the relation labeller and the sentences for its labels | [`labeller`], [`description`] |
-//! | the BlocksWorld dataset; scripted demonstrations with their ground truth | [`dataset`], [`demos`], [`script`] |
-//! | the simulated arm and its limit checker | [`arm_sim`] |
-//! | the world over iceoryx2 in lockstep; trials of a task | [`hil`], [`closed_loop`], [`repeat`] |
-//! | the world over iceoryx2 in real time | [`realtime_world`] |
-//! | the main job (`hil-sim demo`) | [`main_job`] |
-//! | looking at data: reports, PNG strips | [`inspect`], [`image_io`] |
-//! | why a tool stopped, with its cause | [`error::SimError`] |
+//! | a scene's objects, their geometry and exact ray casting | [`Scene`], [`SceneObject`], [`Geometry`], [`placed`], [`Prepared`] |
+//! | the RGB-D and instance camera | [`Camera`], [`Renderer`], [`render_scene`], [`SensorNoise`] |
+//! | BlocksWorld scene generation | [`Placement`] |
+//! | the relation labeller | [`Labeller`], [`LabelConfig`] |
+//! | the BlocksWorld dataset; scripted demonstrations with their ground truth | [`write_blocksworld`], [`write_set`], [`SetOptions`] |
+//! | the simulated arm and its limit checker | [`SimArm`], [`LimitChecker`] |
+//! | the world over iceoryx2 in lockstep; trials of a task | [`Hil`], [`RuntimeThread`], [`trial_setup`], [`run_trials`], [`RepeatSummary`] |
+//! | the world over iceoryx2 in real time | [`run_realtime_world`] |
+//! | the main job (`hil-sim demo`) | [`run_main_job`] |
+//! | looking at data: reports, PNG strips | [`inspect()`], [`render_demo`] |
+//! | why a tool stopped, with its cause | [`SimError`] |
+//!
+//! Modules are private; what a user of the simulator needs is re-exported here.
 //!
 //! The labeller says what holds between two objects:
 //!
 //! ```
-//! use hil_sim::labeller::{LabelConfig, Labeller};
-//! use hil_sim::scene::{Domain, placed};
+//! use hil_sim::{LabelConfig, Labeller};
+//! use hil_sim::{Domain, placed};
 //! use shared::{Colour, ConceptGroup, Material, Relation, Shape, Size};
 //! let labeller = Labeller::new(&LabelConfig::default(), Domain::BlocksWorld);
 //! let object = |id, shape, x, y| {
@@ -30,26 +32,49 @@
 //! assert_eq!(labeller.group(ConceptGroup::OutIn, &sphere, &cube), None, "a cube is no container");
 //! ```
 #![forbid(unsafe_code)]
+#![deny(unreachable_pub)]
+#![deny(unnameable_types)]
 
-pub mod arm_sim;
-pub mod camera;
-pub mod closed_loop;
-pub mod dataset;
-pub mod demos;
-pub mod description;
-pub mod error;
-pub mod hil;
-pub mod hull;
-pub mod image_io;
-pub mod inspect;
-pub mod labeller;
-pub mod main_job;
-pub mod placement;
-pub mod random;
-pub mod realtime_world;
-pub mod renderer;
-pub mod repeat;
-pub mod scene;
-pub mod script;
-pub mod sensor_noise;
-pub mod shapes;
+mod arm_sim;
+mod camera;
+mod closed_loop;
+mod dataset;
+mod demos;
+mod description;
+mod error;
+mod hil;
+mod hull;
+mod image_io;
+mod inspect;
+mod labeller;
+mod main_job;
+mod placement;
+mod random;
+mod realtime_world;
+mod renderer;
+mod repeat;
+mod scene;
+mod script;
+mod sensor_noise;
+mod shapes;
+
+pub use arm_sim::{LimitChecker, LimitKind, SimArm, Violation};
+pub use camera::{Camera, V3};
+pub use closed_loop::{
+    RuntimeThread, TrialSetup, lockstep_config, repeat_over_ipc, run_trials, runtime_mode, trial_setup,
+};
+pub use dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
+pub use demos::{DemosError, ROBOT_TRAIN, SetOptions, write_set};
+pub use error::{ModelFault, SimError};
+pub use hil::{FrameFault, Hil, HilError};
+pub use inspect::{inspect, render_demo};
+pub use labeller::{DEFAULT_LABEL_CONFIG, LabelConfig, Labeller, Thresholds};
+pub use main_job::{MainJobOptions, SHIPPED_ROBOT_MODEL, run_main_job};
+pub use placement::Placement;
+pub use random::Rng;
+pub use realtime_world::{RealTimeReport, realtime_setups, run_realtime_world};
+pub use renderer::{Light, Renderer, render_scene};
+pub use repeat::{MODEL_GROUPS, MODEL_SIDE, RepeatSummary, TaskRates, Trial, load_model};
+pub use scene::{Dims, Domain, Geometry, Scene, SceneObject, placed};
+pub use sensor_noise::SensorNoise;
+pub use shapes::{Hit, Origin, Prepared};

@@ -11,7 +11,7 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use hil_sim::labeller::LabelConfig;
+use hil_sim::LabelConfig;
 
 #[derive(Parser)]
 #[command(name = "hil-sim", about = "The simulated table-top world and robot")]
@@ -28,7 +28,7 @@ enum Command {
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
         /// The robot model (default: the one the repository ships).
-        #[arg(long, default_value = hil_sim::main_job::SHIPPED_ROBOT_MODEL)]
+        #[arg(long, default_value = hil_sim::SHIPPED_ROBOT_MODEL)]
         model: PathBuf,
         /// Repeat trials per task.
         #[arg(long, default_value_t = 20)]
@@ -103,7 +103,7 @@ enum Command {
         noise: f32,
         /// Robot set: training demos per task (the paper's 20; up to 90; the 10 test
         /// demos are the same whatever this is).
-        #[arg(long, default_value_t = hil_sim::demos::ROBOT_TRAIN)]
+        #[arg(long, default_value_t = hil_sim::ROBOT_TRAIN)]
         robot_train: usize,
     },
     /// Print what a dataset or demo set holds.
@@ -134,26 +134,24 @@ fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, String> {
     }
 }
 
-fn noise_level(level: f32) -> Result<hil_sim::sensor_noise::SensorNoise, String> {
+fn noise_level(level: f32) -> Result<hil_sim::SensorNoise, String> {
     if level.is_finite() && (0.0..=10.0).contains(&level) {
-        Ok(hil_sim::sensor_noise::SensorNoise { level })
+        Ok(hil_sim::SensorNoise { level })
     } else {
         Err(format!("--noise {level}: expected a level from 0 (clean) to 10"))
     }
 }
 
 fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Result<(), String> {
-    let mut config = hil_sim::closed_loop::lockstep_config(prefix);
+    let mut config = hil_sim::lockstep_config(prefix);
     config.clock = runtime::config::ClockMode::RealTime;
-    let setups = hil_sim::realtime_world::setups(&config, seconds)?;
+    let setups = hil_sim::realtime_setups(&config, seconds)?;
     let mut rt = match in_process {
-        Some(m) => {
-            Some(hil_sim::closed_loop::RuntimeThread::start(&config, hil_sim::repeat::load_model(&m)?, 200_000)?)
-        }
+        Some(m) => Some(hil_sim::RuntimeThread::start(&config, hil_sim::load_model(&m)?, 200_000)?),
         None => None,
     };
     println!("hil-sim run: real time on services {prefix}/* for {seconds} s (runtime: `runtime --prefix {prefix}`)");
-    let r = hil_sim::realtime_world::run(&config, seconds, &setups)?;
+    let r = hil_sim::run_realtime_world(&config, seconds, &setups)?;
     println!(
         "{} trials, {} commands received and checked ({} dropped by the queue under load), {} limit violations{}",
         r.trials,
@@ -191,7 +189,7 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
 fn run(cli: Cli) -> Result<(), String> {
     match cli.command {
         Command::Demo { out, model, trials } => {
-            Ok(hil_sim::main_job::run(&hil_sim::main_job::Options { out, model, trials })?)
+            Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials })?)
         }
         Command::Run { prefix, clock, seconds, in_process, trials, seed } => {
             if clock == "real-time" {
@@ -200,20 +198,18 @@ fn run(cli: Cli) -> Result<(), String> {
             if clock != "lockstep" {
                 return Err(format!("--clock {clock:?}: expected \"lockstep\" or \"real-time\""));
             }
-            let config = hil_sim::closed_loop::lockstep_config(&prefix);
+            let config = hil_sim::lockstep_config(&prefix);
             let _runtime = match in_process {
-                Some(m) => {
-                    Some(hil_sim::closed_loop::RuntimeThread::start(&config, hil_sim::repeat::load_model(&m)?, 16)?)
-                }
+                Some(m) => Some(hil_sim::RuntimeThread::start(&config, hil_sim::load_model(&m)?, 16)?),
                 None => None,
             };
             let arm = config.arm()?;
-            let first = hil_sim::closed_loop::trial_setup(&arm, hil_sim::demos::RobotTask::On, 5000, seed)?;
-            let mut hil = hil_sim::hil::Hil::new(&config, first.scene, first.q0).map_err(|e| e.to_string())?;
+            let first = hil_sim::trial_setup(&arm, shared::dataset::RobotTask::On, 5000, seed)?;
+            let mut hil = hil_sim::Hil::new(&config, first.scene, first.q0).map_err(|e| e.to_string())?;
             println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
             hil.reconnect(600, std::time::Duration::from_millis(100))
                 .map_err(|e| format!("{e} (is `runtime --clock lockstep --prefix {prefix}` running?)"))?;
-            let (all, rates) = hil_sim::closed_loop::run_trials(&mut hil, trials, seed, |t| {
+            let (all, rates) = hil_sim::run_trials(&mut hil, trials, seed, |t| {
                 println!(
                     "{:<7} stream {} success {:<5} first try {:<5} attempts {} runtime says {:<8} {:<32} {:.2} s {} commands{}",
                     t.task,
@@ -228,7 +224,7 @@ fn run(cli: Cli) -> Result<(), String> {
                     t.failure.as_ref().map(|f| format!(" ({f})")).unwrap_or_default()
                 )
             })?;
-            let summary = hil_sim::repeat::RepeatSummary::of(&all);
+            let summary = hil_sim::RepeatSummary::of(&all);
             for (task, r) in rates.iter().zip(&summary.tasks) {
                 println!(
                     "{}: success {:.2} after retries, {:.2} first try, {:.2} attempts a trial",
@@ -249,36 +245,36 @@ fn run(cli: Cli) -> Result<(), String> {
             }
             let t = std::time::Instant::now();
             let summary =
-                hil_sim::dataset::write_blocksworld(&out, scenes, seed, side, &labels(&l)?, noise_level(noise)?, true)?;
+                hil_sim::write_blocksworld(&out, scenes, seed, side, &labels(&l)?, noise_level(noise)?, true)?;
             print!("{}", summary.table());
             println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
             Ok(())
         }
         Command::Demos { kind, seed, out, side, labels: l, noise, robot_train } => {
-            let k = hil_sim::demos::SetKind::from_word(&kind)
+            let k = shared::dataset::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
             let (config, noise) = (labels(&l)?, noise_level(noise)?);
-            let options = hil_sim::demos::SetOptions {
+            let options = hil_sim::SetOptions {
                 labels: config,
                 noise,
                 robot_train,
                 show_progress: true,
-                ..hil_sim::demos::SetOptions::new(k, seed, side)
+                ..hil_sim::SetOptions::new(k, seed, side)
             };
-            let index = hil_sim::demos::write_set(&out, &options).map_err(|e| e.to_string())?;
+            let index = hil_sim::write_set(&out, &options).map_err(|e| e.to_string())?;
             let frames: usize = index.demos.iter().map(|d| d.frames).sum();
             println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
             Ok(())
         }
         Command::Inspect { path } => {
-            print!("{}", hil_sim::inspect::inspect(&path)?);
+            print!("{}", hil_sim::inspect(&path)?);
             Ok(())
         }
         Command::RenderDemo { set, demo, stride, out } => {
             if let Some(dir) = out.parent() {
                 std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             }
-            hil_sim::inspect::render_demo(&set, &demo, &out, stride)?;
+            hil_sim::render_demo(&set, &demo, &out, stride)?;
             println!("wrote {}", out.display());
             Ok(())
         }

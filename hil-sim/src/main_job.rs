@@ -16,20 +16,21 @@ use serde_json::json;
 use shared::Instruction;
 
 use crate::closed_loop::{RuntimeThread, lockstep_config, run_trials, trial_setup};
-use crate::demos::{SetKind, SetOptions, record_one};
+use crate::demos::{SetOptions, record_one};
 use crate::error::{ModelFault, SimError};
 use crate::hil::Hil;
-use crate::image_io::Canvas;
 use crate::repeat::load_model;
 use crate::scene::{Domain, Scene};
+use canvas::Canvas;
 use shared::dataset::RobotTask;
+use shared::dataset::SetKind;
 
 /// The robot model the repository ships.
 pub const SHIPPED_ROBOT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
 
 /// The robot tasks of the paper, as a user would ask for them, with the index of the
 /// first test demo of each in the robot set (20 training demos come first).
-pub const ROBOT_TASKS: [(RobotTask, &str, usize); 3] = [
+pub(crate) const ROBOT_TASKS: [(RobotTask, &str, usize); 3] = [
     (RobotTask::On, "put the red cube on the purple cup", 20),
     (RobotTask::Facing, "turn the blue cup to face the purple cup", 50),
     (RobotTask::In, "put the yellow cube in the purple bowl", 80),
@@ -37,7 +38,7 @@ pub const ROBOT_TASKS: [(RobotTask, &str, usize); 3] = [
 
 /// Command-line options of `demo`.
 #[derive(Debug, Clone)]
-pub struct Options {
+pub struct MainJobOptions {
     /// Where plots and `report.json` go.
     pub out: PathBuf,
     /// The robot model.
@@ -47,7 +48,7 @@ pub struct Options {
 }
 
 /// Runs the demo.
-pub fn run(o: &Options) -> Result<(), SimError> {
+pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     std::fs::create_dir_all(&o.out).map_err(SimError::io(&o.out))?;
     println!("explain-n-repeat in the simulator: runtime and simulator over iceoryx2, lockstep");
     println!("\n[1/3] the robot model: {}", o.model.display());

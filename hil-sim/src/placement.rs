@@ -17,8 +17,9 @@ use shared::{Colour, Material, Shape, Size};
 
 use crate::camera::Camera;
 use crate::random::Rng;
-use crate::renderer::{Image, Renderer};
+use crate::renderer::Renderer;
 use crate::scene::{Domain, Scene, SceneObject};
+use shared::dataset::Image;
 
 /// The generator's parameters.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -11,10 +11,10 @@ use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
 use kinematics::JointVector;
-use runtime::clock::monotonic_ns;
+use runtime::Ticker;
 use runtime::config::Config;
 use runtime::ipc::{self, Inbox, send, send_frame};
-use runtime::ticker::Ticker;
+use runtime::monotonic_ns;
 use shared::messages::{CameraFrame, JointCommand, JointState, Stamp, TaskRequest};
 
 use crate::arm_sim::{LimitChecker, SimArm};
@@ -22,9 +22,10 @@ use crate::camera::Camera;
 use crate::closed_loop::{TrialSetup, trial_setup};
 use crate::error::SimError;
 use crate::hil::fill_frame;
-use crate::renderer::{Image, Renderer};
-use crate::repeat::SIDE;
+use crate::renderer::Renderer;
+use crate::repeat::MODEL_SIDE;
 use crate::scene::{Domain, Scene};
+use shared::dataset::Image;
 use shared::dataset::RobotTask;
 
 struct World {
@@ -48,7 +49,7 @@ pub struct RealTimeReport {
 }
 
 /// One trial setup per 5 s window of `seconds`, cycling through the tasks.
-pub fn setups(config: &Config, seconds: f64) -> Result<Vec<TrialSetup>, SimError> {
+pub fn realtime_setups(config: &Config, seconds: f64) -> Result<Vec<TrialSetup>, SimError> {
     let arm = config.arm().map_err(SimError::Runtime)?;
     let windows = (seconds / 5.0).ceil().max(1.0) as usize;
     (0..windows)
@@ -63,7 +64,7 @@ pub fn setups(config: &Config, seconds: f64) -> Result<Vec<TrialSetup>, SimError
 
 /// Runs the simulated arm and camera for `seconds` of wall clock against whatever
 /// runtime serves `config`'s services.
-pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealTimeReport, SimError> {
+pub fn run_realtime_world(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealTimeReport, SimError> {
     if setups.is_empty() {
         return Err(SimError::Trial("no trial to run".into()));
     }
@@ -77,11 +78,11 @@ pub fn run(config: &Config, seconds: f64, setups: &[TrialSetup]) -> Result<RealT
         std::thread::spawn(move || -> Result<(), SimError> {
             let node = ipc::node("sim-camera")?;
             let name = config.service_name(&config.services.camera);
-            let mut frames = ipc::publisher::<CameraFrame<SIDE, SIDE>>(&node, &name)?;
-            let cam = Camera::for_domain(Domain::Robot, SIDE, SIDE);
+            let mut frames = ipc::publisher::<CameraFrame<MODEL_SIDE, MODEL_SIDE>>(&node, &name)?;
+            let cam = Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE);
             let mut renderer = Renderer::default();
-            let mut image = Image::new(SIDE, SIDE);
-            let mut frame = Box::new(CameraFrame::<SIDE, SIDE>::zeroed());
+            let mut image = Image::new(MODEL_SIDE, MODEL_SIDE);
+            let mut frame = Box::new(CameraFrame::<MODEL_SIDE, MODEL_SIDE>::zeroed());
             let period = (1e9 / config.rates.perception_hz) as u64;
             let (mut seq, mut seen) = (0, 0);
             let mut ticker = Ticker::new(period, monotonic_ns());

@@ -14,9 +14,9 @@ use crate::scene::Scene;
 use crate::shapes::{Hit, Origin, Prepared};
 
 /// Depth written where a ray meets nothing (m): finite, as the messages require.
-pub const FAR_DEPTH: f32 = 100.0;
+pub(crate) const FAR_DEPTH: f32 = 100.0;
 
-pub use shared::dataset::Image;
+use shared::dataset::Image;
 
 /// The scene's light: a direction toward it and how strong the ambient term is.
 #[derive(Clone, Copy, Debug)]
@@ -35,7 +35,7 @@ impl Default for Light {
 }
 
 /// The sRGB value of a base colour.
-pub fn base_rgb(colour: Colour) -> [u8; 3] {
+pub(crate) fn base_rgb(colour: Colour) -> [u8; 3] {
     match colour {
         Colour::Red => [173, 35, 35],
         Colour::Blue => [42, 75, 215],

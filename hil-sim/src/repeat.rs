@@ -17,20 +17,20 @@ use shared::dataset::RobotTask;
 use crate::scene::{Scene, SceneObject};
 
 /// Image side of the robot model.
-pub const SIDE: usize = 64;
+pub const MODEL_SIDE: usize = 64;
 /// The robot model's groups.
-pub const GROUPS: usize = 3;
+pub const MODEL_GROUPS: usize = 3;
 
 /// The tool pose holding `o` (the demos' convention: at its centre, pitch pi/2, yawed
 /// with a cup's opening).
-pub fn holding_pose(o: &SceneObject) -> Isometry3<f64> {
+pub(crate) fn holding_pose(o: &SceneObject) -> Isometry3<f64> {
     let yaw = if o.shape == Shape::Cup { o.facing[1].atan2(o.facing[0]) } else { o.yaw };
-    runtime::perception_half::pose_of(&[o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw])
+    runtime::pose_of(&[o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw])
 }
 
 /// Moves `o` to the tool pose `t`: centre at the tool origin; yaw from the tool z axis
 /// (horizontal when pitch is pi/2, where Euler angles are degenerate).
-pub fn carry(o: &mut SceneObject, t: &Isometry3<f64>) {
+pub(crate) fn carry(o: &mut SceneObject, t: &Isometry3<f64>) {
     let p = t.translation.vector;
     o.centre = [p.x as f32, p.y as f32, p.z as f32];
     let z = t.rotation * nalgebra::Vector3::z();
@@ -117,12 +117,12 @@ impl Trial {
 }
 
 /// Loads a robot artifact into the runtime model (64 x 64, 3 groups).
-pub fn load_model(path: &std::path::Path) -> Result<Model<SIDE, GROUPS>, SimError> {
+pub fn load_model(path: &std::path::Path) -> Result<Model<MODEL_SIDE, MODEL_GROUPS>, SimError> {
     let fault = |source| SimError::Model { path: path.to_path_buf(), source };
     let bytes = std::fs::read(path).map_err(|e| fault(ModelFault::Io(e)))?;
     let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| fault(ModelFault::Artifact(e)))?;
-    let m =
-        Model::<SIDE, GROUPS>::load(&art, runtime::Isa::detect()).map_err(|e| fault(ModelFault::Load(e)))?;
+    let m = Model::<MODEL_SIDE, MODEL_GROUPS>::load(&art, runtime::Isa::detect())
+        .map_err(|e| fault(ModelFault::Load(e)))?;
     if !m.has_pose() {
         return Err(fault(ModelFault::NoPose));
     }

@@ -12,12 +12,12 @@ pub enum Domain {
     /// table at z = 0, objects of radius 0.6 / 0.3.
     BlocksWorld,
     /// The robot tasks: metres in the PR2's `base_link` frame, table at
-    /// [`ROBOT_TABLE_Z`], within the right arm's reach.
+    /// `ROBOT_TABLE_Z`, within the right arm's reach.
     Robot,
 }
 
 /// Height of the robot table's top in `base_link` (m).
-pub const ROBOT_TABLE_Z: f32 = 0.72;
+pub(crate) const ROBOT_TABLE_Z: f32 = 0.72;
 
 impl Domain {
     /// The world a demo set lives in.

@@ -8,7 +8,7 @@ use crate::scene::Scene;
 
 /// How an object moves in one step.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Motion {
+pub(crate) enum Motion {
     /// Straight to a centre.
     Line(V3),
     /// To a centre over a quadratic Bezier whose control point is `lift` above the
@@ -20,7 +20,7 @@ pub enum Motion {
 
 /// One step of a script.
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Step {
+pub(crate) enum Step {
     /// Nothing moves for this many frames.
     Hold(usize),
     /// Object (index into the scene's objects) moves over this many frames.
@@ -28,7 +28,7 @@ pub enum Step {
 }
 
 /// Minimum-jerk timing: 0 -> 1 with zero velocity and acceleration at both ends.
-pub fn min_jerk(t: f32) -> f32 {
+pub(crate) fn min_jerk(t: f32) -> f32 {
     let t = t.clamp(0.0, 1.0);
     t * t * t * (10.0 - 15.0 * t + 6.0 * t * t)
 }
@@ -36,7 +36,7 @@ pub fn min_jerk(t: f32) -> f32 {
 /// The scenes of a script, one per frame: the initial scene, then every step's frames.
 /// `noise` is the standard deviation of hand tremor added to a moving object (0 for
 /// none); it fades in and out with the motion so start and end poses are exact.
-pub fn play(initial: &Scene, steps: &[Step], noise: f32, rng: &mut Rng) -> Vec<Scene> {
+pub(crate) fn play(initial: &Scene, steps: &[Step], noise: f32, rng: &mut Rng) -> Vec<Scene> {
     let mut frames = vec![initial.clone()];
     let mut current = initial.clone();
     for step in steps {
@@ -79,7 +79,7 @@ pub fn play(initial: &Scene, steps: &[Step], noise: f32, rng: &mut Rng) -> Vec<S
 }
 
 /// Bit k set when object k's pose differs between two consecutive scenes.
-pub fn moving_mask(a: &Scene, b: &Scene) -> u8 {
+pub(crate) fn moving_mask(a: &Scene, b: &Scene) -> u8 {
     let mut mask = 0u8;
     for (k, (x, y)) in a.objects.iter().zip(&b.objects).enumerate() {
         if x.centre != y.centre || x.facing != y.facing || x.yaw != y.yaw {

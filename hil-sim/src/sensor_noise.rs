@@ -12,11 +12,11 @@
 //! modelled).
 
 use crate::random::Rng;
-use crate::renderer::Image;
 use crate::scene::Domain;
+use shared::dataset::Image;
 
 /// Colour noise at level 1, in 8-bit levels.
-pub const COLOUR_SIGMA: f32 = 2.0;
+pub(crate) const COLOUR_SIGMA: f32 = 2.0;
 
 /// Noise of the simulated camera.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -2,8 +2,9 @@
 //! symbols, plan Y) against what the scripts do, labelling of robot demos, the gripper
 //! pose, occlusion, and determinism.
 
-use hil_sim::demos::{DemoSet, SetKind, SetOptions, Split, write_set};
-use hil_sim::sensor_noise::SensorNoise;
+use hil_sim::SensorNoise;
+use hil_sim::{SetOptions, write_set};
+use shared::dataset::{DemoSet, SetKind, Split};
 use shared::{ConceptGroup, Relation};
 
 fn set(kind: SetKind, seed: u64, name: &str) -> (testkit::TempDir, DemoSet) {

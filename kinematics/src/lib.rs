@@ -24,6 +24,7 @@
 //! ```
 #![forbid(unsafe_code)]
 #![deny(unreachable_pub)]
+#![deny(unnameable_types)]
 
 mod arm;
 mod chain;

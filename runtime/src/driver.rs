@@ -21,11 +21,11 @@ use crate::control::Controller;
 use crate::control_half::ControlHalf;
 use crate::handoff::Handoff;
 use crate::ipc::{self, ControlPorts, IpcError, PerceptionPorts};
-use runtime_core::Model;
 use crate::perception_half::PerceptionHalf;
 use crate::realtime_setup;
 use crate::ticker::Ticker;
-pub use crate::timings::{Series, Summary, Timings};
+use crate::timings::Timings;
+use runtime_core::Model;
 
 /// Why a run stopped short.
 #[derive(Debug)]

@@ -6,29 +6,46 @@
 //! | concept | where |
 //! |---|---|
 //! | kernels, model forward, input, explanation, essence, perception cycle, locate | [`Isa`], [`Model`], [`fill_input`], [`Explainer`], [`essence()`], [`Perception`], [`CameraPose`] (from `runtime_core`) |
-//! | the perception half: frames to explanations, tasks to goals and attempts | [`perception_half`], [`attempt`] |
-//! | the control half: joint state and goal to a command (QP IK + Ruckig), under the watchdog | [`control_half`], [`control`], [`watchdog`] |
-//! | what the halves hand each other (lock-free) | [`handoff`] |
+//! | the perception half: frames to explanations, tasks to goals and attempts | [`PerceptionHalf`], [`Attempts`] |
+//! | the control half: joint state and goal to a command (QP IK + Ruckig), under the watchdog | [`ControlHalf`], [`Controller`], [`Watchdog`] |
+//! | what the halves hand each other (lock-free) | [`Handoff`] |
 //! | the two schedules (lockstep, real time) over iceoryx2 | [`driver`], [`ipc`] |
-//! | absolute deadlines; what a run measured | [`ticker`], [`timings`] |
+//! | absolute deadlines; what a run measured | [`Ticker`], [`Timings`] |
 //! | configuration (TOML) | [`config`] |
-//! | real-time hygiene (SCHED_FIFO, affinity, locked memory); the monotonic clock | [`realtime_setup`], [`clock`] |
-//! | the global allocator that makes the steady state allocation-free | [`pool`] |
+//! | real-time hygiene (SCHED_FIFO, affinity, locked memory); the monotonic clock | [`lock_memory`], [`monotonic_ns`] |
+//! | the global allocator that makes the steady state allocation-free | [`PoolAllocator`] |
+//!
+//! Three modules are namespaces (`config`: the TOML's sections; `driver`: the
+//! schedules; `ipc`: the services); the rest are private, their items re-exported here.
+#![deny(unreachable_pub)]
+#![deny(unnameable_types)]
 
-pub mod attempt;
-pub mod clock;
+mod attempt;
+mod clock;
 pub mod config;
-pub mod control;
-pub mod control_half;
+mod control;
+mod control_half;
 pub mod driver;
-pub mod handoff;
+mod handoff;
 pub mod ipc;
-pub mod perception_half;
-pub mod pool;
-pub mod realtime_setup;
-pub mod ticker;
-pub mod timings;
-pub mod watchdog;
+mod perception_half;
+mod pool;
+mod realtime_setup;
+mod ticker;
+mod timings;
+mod watchdog;
+
+pub use attempt::{Action, Attempts, Budget, Phase, Task};
+pub use clock::{monotonic_ns, sleep_until};
+pub use control::{Command, ControlConfig, ControlStatus, Controller};
+pub use control_half::ControlHalf;
+pub use handoff::Handoff;
+pub use perception_half::{OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError, pose_of};
+pub use pool::PoolAllocator;
+pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
+pub use ticker::{Tick, Ticker};
+pub use timings::{Series, Summary, Timings};
+pub use watchdog::Watchdog;
 
 pub use runtime_core::{
     CameraPose, CapacityError, CycleError, Explainer, GoalError, Isa, LoadError, Model, PairState, Perception, Rules,

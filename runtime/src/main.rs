@@ -10,11 +10,12 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use clap::Parser;
-use runtime::config::Config;
-use runtime::driver::{self, Hooks, Timings};
 use runtime::Isa;
 use runtime::Model;
-use runtime::pool::PoolAllocator;
+use runtime::PoolAllocator;
+use runtime::Timings;
+use runtime::config::Config;
+use runtime::driver::{self, Hooks};
 use shared::artifact::Artifact;
 
 #[global_allocator]
@@ -123,7 +124,7 @@ fn main() -> ExitCode {
     if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
         eprintln!("warning: no SIGINT/SIGTERM handler ({e}); stop the runtime with SIGKILL");
     }
-    if let Some(l) = runtime::realtime_setup::lock_memory(config.realtime.lock_memory).line() {
+    if let Some(l) = runtime::lock_memory(config.realtime.lock_memory).line() {
         eprintln!("{l}");
     }
     let bytes = match std::fs::read(&config.model.artifact) {

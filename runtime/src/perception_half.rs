@@ -17,13 +17,13 @@ use shared::messages::{
 use crate::attempt::{Action, Attempts, Budget};
 use crate::clock::monotonic_ns;
 use crate::config::ClockMode;
-use runtime_core::CapacityError;
 use crate::handoff::Handoff;
 use crate::ipc::{IpcError, PerceptionPorts, send};
+use crate::timings::Timings;
 use runtime_core::CameraPose;
+use runtime_core::CapacityError;
 use runtime_core::Model;
 use runtime_core::{CycleError, Perception};
-use crate::timings::Timings;
 
 /// Objects a frame may hold for the runtime (4 objects: 12 ordered pairs).
 pub const OBJECTS: usize = 4;

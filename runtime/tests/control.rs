@@ -4,7 +4,7 @@
 
 use kinematics::JointVector;
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-use runtime::control::{Command, ControlConfig, ControlStatus, Controller};
+use runtime::{Command, ControlConfig, ControlStatus, Controller};
 use shared::messages::JOINTS;
 
 fn controller(q0: [f64; JOINTS]) -> Controller {

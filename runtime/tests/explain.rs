@@ -3,10 +3,10 @@
 //! S_stat = 0.1, S_mov = 1), moving segments with hysteresis, committed symbols, plan
 //! steps, applicability, capacities, the essence.
 
-use runtime::{StepKey, edit_fraction, essence};
-use runtime::{CapacityError, Explainer, Rules, Step};
 use runtime::Isa;
 use runtime::Model;
+use runtime::{CapacityError, Explainer, Rules, Step};
+use runtime::{StepKey, edit_fraction, essence};
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::{ROBOT_GROUPS, Relation};
 

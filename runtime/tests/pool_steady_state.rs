@@ -7,11 +7,11 @@ mod common;
 
 use common::{S, frame};
 use kinematics::JointVector;
-use runtime::control::{ControlConfig, Controller};
 use runtime::Isa;
 use runtime::Model;
 use runtime::Perception;
-use runtime::pool::PoolAllocator;
+use runtime::PoolAllocator;
+use runtime::{ControlConfig, Controller};
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::JOINTS;
 use shared::messages::Stamp;

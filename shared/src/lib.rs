@@ -3,9 +3,9 @@
 //!
 //! | concept | where |
 //! |---|---|
-//! | relational concept groups and their labels; "unknown" as no label | [`ConceptGroup`], [`Relation`], [`RelationSet`] ([`concept`]) |
-//! | object attributes (colour, shape, size, material) | [`Attributes`] ([`attribute`]) |
-//! | the `[target relations referent]` sentence grammar | [`Instruction`] ([`instruction`]) |
+//! | relational concept groups and their labels; "unknown" as no label | [`ConceptGroup`], [`Relation`], [`RelationSet`] |
+//! | object attributes (colour, shape, size, material) | [`Attributes`] |
+//! | the `[target relations referent]` sentence grammar | [`Instruction`] |
 //! | the model's fixed shapes | [`spec`] |
 //! | the model file, trainer to runtime: versioned, checksummed, borrowed in place; K's decision | [`artifact`] |
 //! | frames files and demo-set indexes, world to trainer | [`dataset`] |
@@ -37,21 +37,23 @@
 //! # Ok::<(), shared::artifact::ArtifactError>(())
 //! ```
 #![no_std]
+#![deny(unreachable_pub)]
+#![deny(unnameable_types)]
 
 #[cfg(feature = "std")]
 extern crate std;
 
 pub mod artifact;
-pub mod attribute;
-pub mod concept;
+mod attribute;
+mod concept;
 pub mod dataset;
-pub mod instruction;
+mod instruction;
 pub mod messages;
 mod random;
 pub mod spec;
 mod vocab_enum;
 
 pub use attribute::{Attribute, Attributes, Colour, Material, Shape, Size};
-pub use concept::{BLOCKSWORLD_GROUPS, ConceptGroup, ROBOT_GROUPS, Relation, RelationSet};
-pub use instruction::{Instruction, Mood, ParseError, ParseErrorKind, Verb};
+pub use concept::{BLOCKSWORLD_GROUPS, ConceptGroup, GroupConflict, ROBOT_GROUPS, Relation, RelationSet};
+pub use instruction::{Expected, Instruction, Mood, ParseError, ParseErrorKind, Verb};
 pub use random::SplitMix64;

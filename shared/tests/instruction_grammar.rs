@@ -1,8 +1,8 @@
 //! The instruction grammar: accepted sentence forms, rejected ones with their error kind
 //! and byte offset, and `Display` round trips.
 
-use shared::instruction::{Expected, Mood, ParseErrorKind, Verb};
 use shared::{Attributes, Colour, Instruction, Material, Relation, Shape, Size};
+use shared::{Expected, Mood, ParseErrorKind, Verb};
 
 fn obj(colour: Option<Colour>, size: Option<Size>, material: Option<Material>, shape: Option<Shape>) -> Attributes {
     Attributes { colour, shape, size, material }

@@ -6,12 +6,12 @@
 
 use std::path::Path;
 
-use hil_sim::closed_loop::{RuntimeThread, TrialSetup, lockstep_config, mode, repeat_over_ipc, trial_setup};
-use hil_sim::hil::{FrameFault, Hil};
-use hil_sim::repeat::{GROUPS, SIDE, load_model};
-use runtime::config::Config;
+use hil_sim::{FrameFault, Hil};
+use hil_sim::{MODEL_GROUPS, MODEL_SIDE, load_model};
+use hil_sim::{RuntimeThread, TrialSetup, lockstep_config, repeat_over_ipc, runtime_mode, trial_setup};
 use runtime::Isa;
 use runtime::Model;
+use runtime::config::Config;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::dataset::RobotTask;
 use shared::messages::{FaultCode, RuntimeMode};
@@ -22,7 +22,7 @@ fn prefix(name: &str) -> String {
     format!("xnr-test-{}-{name}", std::process::id())
 }
 
-fn model() -> Model<SIDE, GROUPS> {
+fn model() -> Model<MODEL_SIDE, MODEL_GROUPS> {
     load_model(Path::new(MODEL)).unwrap()
 }
 
@@ -65,7 +65,7 @@ fn lockstep_schedule_is_exact() {
     let expected: Vec<u64> = (1..=2000u64).filter(|&t| (t * 30) / 1000 > ((t - 1) * 30) / 1000).collect();
     assert_eq!(hil.frame_ticks.iter().copied().collect::<Vec<_>>(), expected);
     // Holding still: nothing asked, the arm at rest where it started.
-    assert_eq!(mode(&hil), Some(RuntimeMode::Explaining));
+    assert_eq!(runtime_mode(&hil), Some(RuntimeMode::Explaining));
     assert!(hil.at_rest());
 }
 
@@ -118,7 +118,7 @@ fn one_attempt_reports_a_miss_without_retrying() {
 fn until_mode(hil: &mut Hil, want: RuntimeMode, ticks: u64) -> bool {
     for _ in 0..ticks {
         hil.step().unwrap();
-        if mode(hil) == Some(want) {
+        if runtime_mode(hil) == Some(want) {
             return true;
         }
     }
@@ -208,7 +208,7 @@ fn an_unreachable_goal_holds_with_a_status() {
     pose.out_mean = [2.5, 0.0, 0.8, 0.0, std::f32::consts::FRAC_PI_2, 0.0];
     pose.out_std = [1e-6; 6]; // the validator refuses 0; the network's output is O(1)
     let bytes = owned.view().encode_to_vec().unwrap();
-    let far = Model::<SIDE, GROUPS>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
+    let far = Model::<MODEL_SIDE, MODEL_GROUPS>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
     let config = lockstep_config(&prefix("unreachable"));
     let _runtime = RuntimeThread::start(&config, far, 1000).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5002);
@@ -216,7 +216,7 @@ fn an_unreachable_goal_holds_with_a_status() {
     let st = hil.status.unwrap();
     assert_eq!(st.last_fault(), Some(FaultCode::Unreachable), "{trial:?}");
     assert_eq!(st.faults.unreachable_goals, 1);
-    assert_eq!(mode(&hil), Some(RuntimeMode::Holding));
+    assert_eq!(runtime_mode(&hil), Some(RuntimeMode::Holding));
     assert!(hil.at_rest());
     let held = hil.last_command.unwrap().position;
     hil.run(100).unwrap();
@@ -240,7 +240,7 @@ fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
     for d in 0..7 {
         assert!((cmd.position[d] - s2.q0[d]).abs() < 1e-9, "joint {d}: {} vs {}", cmd.position[d], s2.q0[d]);
     }
-    assert_eq!(mode(&hil), Some(RuntimeMode::Explaining));
+    assert_eq!(runtime_mode(&hil), Some(RuntimeMode::Explaining));
     // The runtime restarts: the old one stops, a new one starts on the same services.
     runtime.stop_and_join().unwrap();
     assert!(hil.step().is_err(), "nobody answers while the runtime is down");
@@ -248,7 +248,7 @@ fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
     let tries = hil.reconnect(20, std::time::Duration::from_millis(200)).unwrap();
     assert!(tries <= 2, "{tries}");
     hil.run(300).unwrap();
-    assert_eq!(mode(&hil), Some(RuntimeMode::Explaining));
+    assert_eq!(runtime_mode(&hil), Some(RuntimeMode::Explaining));
     // ... and the task still runs to the end through the new runtime.
     let trial = repeat_over_ipc(&mut hil, &s2, RobotTask::In, 5201, 10.0).unwrap();
     assert!(trial.failure.as_deref().is_none_or(|f| !f.contains("refused")), "{trial:?}");
@@ -262,8 +262,8 @@ fn the_real_time_clocks_run_over_ipc_within_limits() {
     let mut config = lockstep_config(&prefix("real-time"));
     config.clock = runtime::config::ClockMode::RealTime;
     let mut runtime = RuntimeThread::start(&config, model(), 10_000).unwrap();
-    let setups = hil_sim::realtime_world::setups(&config, 2.0).unwrap();
-    let r = hil_sim::realtime_world::run(&config, 2.0, &setups).unwrap();
+    let setups = hil_sim::realtime_setups(&config, 2.0).unwrap();
+    let r = hil_sim::run_realtime_world(&config, 2.0, &setups).unwrap();
     let t = runtime.stop_and_join().unwrap();
     assert_eq!(r.violations, 0, "{r:?}");
     assert!(r.commands > 500, "{r:?}");
@@ -285,7 +285,7 @@ fn task_requests_naming_no_object_in_view_or_not_parsing_are_refused_and_counted
         let st = hil.status.unwrap();
         assert_eq!(st.faults.rejected_tasks, k as u64 + 1, "{text:?}");
         assert_eq!(st.last_fault(), Some(FaultCode::BadTask), "{text:?}");
-        assert_ne!(mode(&hil), Some(RuntimeMode::Repeating), "{text:?}");
+        assert_ne!(runtime_mode(&hil), Some(RuntimeMode::Repeating), "{text:?}");
     }
     // Nothing moved; the valid request that follows is carried out.
     assert_eq!(hil.last_command.unwrap().position, start);

@@ -3,9 +3,9 @@
 //! every one of the commands passes the simulator's limit checker, and the schedule is
 //! exact (one command per simulated millisecond).
 
-use hil_sim::arm_sim::{LimitChecker, SimArm};
+use hil_sim::{LimitChecker, SimArm};
 use kinematics::JointVector;
-use runtime::control::{ControlConfig, ControlStatus, Controller};
+use runtime::{ControlConfig, ControlStatus, Controller};
 use shared::messages::JOINTS;
 
 const Q0: [f64; JOINTS] = [-0.3, 0.2, -0.5, -1.2, 0.3, -0.8, 0.1];

@@ -7,8 +7,9 @@
 
 use std::path::Path;
 
-use hil_sim::demos::{DemoSet, SetKind, SetOptions, write_set};
-use hil_sim::sensor_noise::SensorNoise;
+use hil_sim::SensorNoise;
+use hil_sim::{SetOptions, write_set};
+use shared::dataset::{DemoSet, SetKind};
 use trainer::eval::{describe, explain_oracle};
 use trainer::plan_metrics::{ORDERS, essence_of, order};
 

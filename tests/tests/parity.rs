@@ -8,8 +8,8 @@ use shared::SplitMix64;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::spec::Z_DIM;
 use shared::{BLOCKSWORLD_GROUPS, ROBOT_GROUPS};
-use trainer::reference::Reference;
-use trainer::runtime_model::load;
+use trainer::Reference;
+use trainer::load_runtime_model;
 
 /// The test's inputs need a repeatable stream, not distribution quality.
 struct Rng(SplitMix64);
@@ -81,7 +81,7 @@ fn parity(owned: &OwnedArtifact, seed: u64) {
         (0..INPUTS).map(|i| (z_ref[i], z_ref[(i + 1) % INPUTS])).unzip();
     let c_ref = reference.relate(&targets, &referents);
     for isa in [Isa::Portable, Isa::Avx2, Isa::Avx512].into_iter().filter(|i| i.available()) {
-        let mut model = load(&art, Some(isa)).unwrap();
+        let mut model = load_runtime_model(&art, Some(isa)).unwrap();
         let (mut z, mut c, mut gp, mut op, mut pose) =
             (Worst::new(), Worst::new(), Worst::new(), Worst::new(), Worst::new());
         let len = 5 * side * side;

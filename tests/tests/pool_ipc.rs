@@ -7,10 +7,10 @@
 
 use std::path::Path;
 
-use hil_sim::closed_loop::{RuntimeThread, lockstep_config, trial_setup};
-use hil_sim::hil::Hil;
-use hil_sim::repeat::load_model;
-use runtime::pool::PoolAllocator;
+use hil_sim::Hil;
+use hil_sim::load_model;
+use hil_sim::{RuntimeThread, lockstep_config, trial_setup};
+use runtime::PoolAllocator;
 
 #[global_allocator]
 static POOL: PoolAllocator<{ 16 << 20 }> = PoolAllocator::new();

@@ -19,9 +19,9 @@ use std::time::Instant;
 use burn::optim::{AdamConfig, GradientsParams};
 use burn::prelude::*;
 use burn::tensor::Distribution;
-use trainer::data::Batch;
-use trainer::loss::{Weights, terms};
-use trainer::model::{Net, NetConfig};
+use trainer::Batch;
+use trainer::{Net, NetConfig};
+use trainer::{Weights, loss_terms};
 
 struct Case {
     name: &'static str,
@@ -62,7 +62,7 @@ fn run(case: &Case) -> Vec<f64> {
         );
         let t0 = Instant::now();
         let f = net.forward(x, idx(&batch.target), idx(&batch.referent), Some(step as u64), Some(case.decoder_side));
-        let loss = terms(&f, &batch, Some(t), Weights::paper(shared::artifact::Ablation::Full));
+        let loss = loss_terms(&f, &batch, Some(t), Weights::paper(shared::artifact::Ablation::Full));
         let _ = loss.total.clone().into_scalar::<f32>();
         let grads = GradientsParams::from_grads(loss.total.backward(), &net);
         net = optim.step(1e-3, net, grads);

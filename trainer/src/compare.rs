@@ -32,7 +32,7 @@ fn cell(v: Option<f64>) -> String {
 }
 
 /// The markdown page for `dir` (subfolders `blocksworld-<ablation>` and `robot-full`).
-pub fn page(dir: &Path) -> Result<String, EvalError> {
+pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
     let mut s = String::new();
     let models: Vec<(Ablation, Value, Value)> = Ablation::ALL
         .iter()

@@ -16,13 +16,13 @@ use shared::spec::{CHANNELS, MAX_GROUPS, MAX_OBJECT_HEADS};
 use shared::{Attribute, BLOCKSWORLD_GROUPS, ConceptGroup, ROBOT_GROUPS};
 
 /// A label that is not known (skipped by the classification losses).
-pub const UNKNOWN: i8 = -1;
+pub(crate) const UNKNOWN: i8 = -1;
 /// Label code of a pair a group does not apply to (K's fit and accuracy skip it; the
 /// losses see it as [`UNKNOWN`]).
-pub const NOT_APPLICABLE: i8 = -2;
+pub(crate) const NOT_APPLICABLE: i8 = -2;
 
 /// The attributes the object heads predict, in head order (`z[0]`, `z[1]`, `z[2]`).
-pub const OBJECT_HEADS: [Attribute; 3] = [Attribute::Colour, Attribute::Shape, Attribute::Size];
+pub(crate) const OBJECT_HEADS: [Attribute; 3] = [Attribute::Colour, Attribute::Shape, Attribute::Size];
 
 /// Why a dataset could not be read.
 #[derive(Debug)]
@@ -78,7 +78,7 @@ impl std::error::Error for DataError {
 pub struct ObjectEntry {
     /// Instance id in the frame.
     pub id: u8,
-    /// Label code per object head, [`UNKNOWN`] if not known.
+    /// Label code per object head, `UNKNOWN` if not known.
     pub labels: [i8; MAX_OBJECT_HEADS],
 }
 
@@ -89,7 +89,7 @@ pub struct PairEntry {
     pub target: u8,
     /// Index of the referent within the frame's objects.
     pub referent: u8,
-    /// Label index (0 or 1) per model group, [`UNKNOWN`] if not known.
+    /// Label index (0 or 1) per model group, `UNKNOWN` if not known.
     pub labels: [i8; MAX_GROUPS],
     /// Per model group: whether K takes the pair into its fit: the group applies to the
     /// pair's shapes (`ConceptGroup::applies`) and the frame was labelled. An
@@ -226,7 +226,7 @@ impl Dataset {
 
 /// Builds one object's input (NCHW) from a frames record: what the runtime builds from
 /// a camera frame, channel-major.
-pub fn fill_input(record: &Record<'_>, id: u8, out: &mut [f32]) -> usize {
+pub(crate) fn fill_input(record: &Record<'_>, id: u8, out: &mut [f32]) -> usize {
     let n = record.pixels();
     assert_eq!(out.len(), CHANNELS * n, "input buffer");
     let depth = |i: usize| record.depth(i);
@@ -252,7 +252,7 @@ pub fn fill_input(record: &Record<'_>, id: u8, out: &mut [f32]) -> usize {
 }
 
 /// Box-averages a `CHANNELS x side x side` image down to `CHANNELS x out_side x out_side`.
-pub fn downsample(input: &[f32], side: usize, out_side: usize, out: &mut [f32]) {
+pub(crate) fn downsample(input: &[f32], side: usize, out_side: usize, out: &mut [f32]) {
     let f = side / out_side;
     assert!(f >= 1 && out_side * f == side, "downsample factor");
     let inv = 1.0 / (f * f) as f32;
@@ -311,7 +311,7 @@ fn entry_of(frame: &Frame, record: usize, scene: usize, groups: &[ConceptGroup])
 }
 
 /// Seeded Fisher-Yates shuffle (ChaCha8, so the order is the same on every machine).
-pub fn shuffle<T>(v: &mut [T], seed: u64) {
+pub(crate) fn shuffle<T>(v: &mut [T], seed: u64) {
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     for i in (1..v.len()).rev() {
         let j = (rng.next_u64() % (i as u64 + 1)) as usize;
@@ -321,7 +321,7 @@ pub fn shuffle<T>(v: &mut [T], seed: u64) {
 
 /// What one batch item contributes: a frame, which of its objects, which of its pairs.
 #[derive(Clone, Debug)]
-pub struct Item {
+pub struct BatchItem {
     /// Index into [`Dataset::entries`].
     pub frame: usize,
     /// Pair indices within the frame; their objects are encoded once each.
@@ -360,7 +360,7 @@ impl Batch {
     }
 
     /// Refills this batch from `items`.
-    pub fn fill(&mut self, ds: &Dataset, items: &[Item], recon_side: usize) {
+    pub fn fill(&mut self, ds: &Dataset, items: &[BatchItem], recon_side: usize) {
         let side = ds.side();
         let (len, rlen) = (CHANNELS * side * side, CHANNELS * recon_side * recon_side);
         self.images.clear();
@@ -428,7 +428,13 @@ pub enum Batching {
 
 /// The batches of one epoch: the frames (or pairs) of `frames`, shuffled by
 /// `(seed, epoch)`, cut into batches.
-pub fn epoch_items(ds: &Dataset, frames: &[usize], batching: Batching, seed: u64, epoch: u64) -> Vec<Vec<Item>> {
+pub(crate) fn epoch_items(
+    ds: &Dataset,
+    frames: &[usize],
+    batching: Batching,
+    seed: u64,
+    epoch: u64,
+) -> Vec<Vec<BatchItem>> {
     let s = seed.wrapping_mul(0x9E37_79B9_7F4A_7C15) ^ epoch;
     match batching {
         Batching::Scenes(n) => {
@@ -438,7 +444,11 @@ pub fn epoch_items(ds: &Dataset, frames: &[usize], batching: Batching, seed: u64
                 .chunks(n)
                 .map(|c| {
                     c.iter()
-                        .map(|&f| Item { frame: f, pairs: (0..ds.entries[f].pairs.len()).collect(), all_objects: true })
+                        .map(|&f| BatchItem {
+                            frame: f,
+                            pairs: (0..ds.entries[f].pairs.len()).collect(),
+                            all_objects: true,
+                        })
                         .collect()
                 })
                 .collect()
@@ -448,7 +458,7 @@ pub fn epoch_items(ds: &Dataset, frames: &[usize], batching: Batching, seed: u64
                 frames.iter().flat_map(|&f| (0..ds.entries[f].pairs.len()).map(move |p| (f, p))).collect();
             shuffle(&mut all, s);
             all.chunks(n)
-                .map(|c| c.iter().map(|&(f, p)| Item { frame: f, pairs: vec![p], all_objects: false }).collect())
+                .map(|c| c.iter().map(|&(f, p)| BatchItem { frame: f, pairs: vec![p], all_objects: false }).collect())
                 .collect()
         }
     }

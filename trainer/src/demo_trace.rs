@@ -47,7 +47,7 @@ fn name(r: Option<Relation>) -> &'static str {
 }
 
 /// Writes the trace as CSV.
-pub fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow]) -> Result<(), EvalError> {
+pub(crate) fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow]) -> Result<(), EvalError> {
     let mut s = String::from("frame,target,referent");
     for g in groups {
         let _ = write!(s, ",c_{}", g.word());
@@ -72,7 +72,7 @@ pub fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow]) -> Res
 }
 
 /// The figure of one pair's trace: one panel per group.
-pub fn figure(path: &Path, title: &str, groups: &[ConceptGroup], rows: &[TraceRow]) -> Result<(), CanvasError> {
+pub(crate) fn figure(path: &Path, title: &str, groups: &[ConceptGroup], rows: &[TraceRow]) -> Result<(), CanvasError> {
     let frames = rows.iter().map(|r| r.frame).max().unwrap_or(0) + 1;
     let (w, panel, left, top) = (900usize, 90usize, 60i64, 30i64);
     let h = top as usize + panel * groups.len() + 40;

@@ -9,7 +9,7 @@
 //!   protocol, [`crate::plan_metrics`]);
 //! - per robot task, the fraction of unseen robot demonstrations explained exactly;
 //! - the pose regressor's MAE per axis on the unseen robot demos (figure 6);
-//! - per demonstration, a latent trace (CSV) and its figure ([`crate::demo_trace`]).
+//! - per demonstration, a latent trace (CSV) and its figure (module `demo_trace`).
 //!
 //! The same loop runs on an oracle in place of the model (the labeller's strict labels
 //! on the frames a camera can judge, the true motion): what the rules alone give.
@@ -18,10 +18,10 @@ use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::Path;
 
-use runtime_core::StepKey;
-use runtime_core::{Explainer, PairState, Rules, Segment, Step};
 use runtime_core::Isa;
 use runtime_core::Model;
+use runtime_core::StepKey;
+use runtime_core::{Explainer, PairState, Rules, Segment, Step};
 use shared::artifact::Artifact;
 use shared::dataset::{DemoInfo, DemoSet, VISIBLE_ENOUGH};
 use shared::dataset::{Frame, Record, Split};
@@ -609,7 +609,7 @@ pub fn run(artifact: &Path, robot: Option<&Path>, demos: &Path, out: &Path) -> R
         write_traces(out, "robot", &rgroups, &robot_outcomes)?;
         metrics.robot_plans = plans_exact(&robot_outcomes);
         metrics.traces.insert("robot".into(), summary_of(&robot_outcomes));
-        let mut model = crate::runtime_model::load(&ra, None)?;
+        let mut model = crate::runtime_model::load_runtime_model(&ra, None)?;
         let examples: Vec<_> =
             crate::pose::examples(model.as_mut(), &set, Split::Test).into_iter().filter(|e| e.before).collect();
         metrics.pose_mae = crate::pose::mae(model.as_ref(), &examples);

@@ -12,12 +12,12 @@ use crate::data::OBJECT_HEADS;
 use crate::model::Net;
 
 /// S_stat, the movement test's covariance of `c` for a still object (docs/method.md section 5).
-pub const S_STAT: f32 = 0.1;
+pub(crate) const S_STAT: f32 = 0.1;
 /// S_mov, for a moving object.
-pub const S_MOV: f32 = 1.0;
+pub(crate) const S_MOV: f32 = 1.0;
 
 /// The artifact of a trained network.
-pub fn artifact(
+pub fn export_artifact(
     net: &Net,
     side: usize,
     groups: &[ConceptGroup],
@@ -58,7 +58,7 @@ pub fn artifact(
 }
 
 /// The source revision: `git describe`-style commit, "+dirty" when the tree differs.
-pub fn source_revision() -> String {
+pub(crate) fn source_revision() -> String {
     let run = |args: &[&str]| {
         std::process::Command::new("git")
             .args(args)

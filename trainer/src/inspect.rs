@@ -6,7 +6,7 @@ use std::fmt::Write as _;
 use shared::artifact::Artifact;
 
 /// The report for an encoded artifact, or the decoding error naming what was wrong.
-pub fn report(bytes: &[u8]) -> Result<String, shared::artifact::ArtifactError> {
+pub fn artifact_report(bytes: &[u8]) -> Result<String, shared::artifact::ArtifactError> {
     let a = Artifact::decode(bytes)?;
     let mut s = String::new();
     let m = &a.meta;

@@ -12,18 +12,18 @@ use shared::artifact::{GroupGaussians, Normal};
 use crate::data::UNKNOWN;
 
 /// Smallest standard deviation a component may have.
-pub const MIN_STD: f32 = 1e-3;
+pub(crate) const MIN_STD: f32 = 1e-3;
 
 /// Fewest unknown values for the unknown component to be fitted from data; with
 /// fewer, a narrow component midway between the labels stands in, with weight
 /// [`MIN_WEIGHT`].
-pub const MIN_UNKNOWN: usize = 10;
+pub(crate) const MIN_UNKNOWN: usize = 10;
 
 /// Narrowest a label's normal may be, as a fraction of the gap between the label means.
-pub const LABEL_STD_OF_GAP: f32 = 0.1;
+pub(crate) const LABEL_STD_OF_GAP: f32 = 0.1;
 
 /// Smallest weight a component may have (a label never seen still has a prior).
-pub const MIN_WEIGHT: f32 = 1e-3;
+pub(crate) const MIN_WEIGHT: f32 = 1e-3;
 
 /// Why K could not be fitted for a group.
 #[derive(Clone, Debug, PartialEq, Eq)]
@@ -39,9 +39,9 @@ fn normal_of(v: &[f32], weight: f32) -> Normal {
     Normal { mean: mean as f32, std: (var.sqrt() as f32).max(MIN_STD), weight: weight.max(MIN_WEIGHT) }
 }
 
-/// Fits one group's K from `c` values and their labels (0, 1, [`UNKNOWN`] or
-/// [`crate::data::NOT_APPLICABLE`]).
-pub fn fit(c: &[f32], labels: &[i8]) -> Result<GroupGaussians, MissingLabel> {
+/// Fits one group's K from `c` values and their labels (0, 1, `UNKNOWN` or
+/// `NOT_APPLICABLE`).
+pub fn fit_k(c: &[f32], labels: &[i8]) -> Result<GroupGaussians, MissingLabel> {
     let of = |l: i8| -> Vec<f32> {
         c.iter().zip(labels).filter(|(v, x)| **x == l && v.is_finite()).map(|(v, _)| *v).collect()
     };
@@ -75,7 +75,7 @@ pub fn fit(c: &[f32], labels: &[i8]) -> Result<GroupGaussians, MissingLabel> {
 /// K's accuracy on labelled values (unknown counts as wrong) and its unknown rate
 /// there (the fraction of labelled values it reads as unknown); NaN when none is
 /// labelled. Unknown and not-applicable values are skipped.
-pub fn scores(k: &GroupGaussians, c: &[f32], labels: &[i8]) -> (f32, f32) {
+pub(crate) fn scores(k: &GroupGaussians, c: &[f32], labels: &[i8]) -> (f32, f32) {
     let (mut right, mut unknown, mut known) = (0usize, 0usize, 0usize);
     for (&v, &l) in c.iter().zip(labels) {
         if l >= 0 {
@@ -90,7 +90,7 @@ pub fn scores(k: &GroupGaussians, c: &[f32], labels: &[i8]) -> (f32, f32) {
 
 /// Fraction of the labelled values K decides right (unknown counts as wrong); NaN when
 /// none is labelled.
-pub fn accuracy(k: &GroupGaussians, c: &[f32], labels: &[i8]) -> f32 {
+pub(crate) fn accuracy(k: &GroupGaussians, c: &[f32], labels: &[i8]) -> f32 {
     scores(k, c, labels).0
 }
 
@@ -108,7 +108,7 @@ mod tests {
             c.extend([-2.0 + e, 2.0 + e, e * 0.5]);
             l.extend([0, 1, UNKNOWN]);
         }
-        let k = fit(&c, &l).unwrap();
+        let k = fit_k(&c, &l).unwrap();
         assert!((k.labels[0].mean + 2.0).abs() < 0.05 && (k.labels[1].mean - 2.0).abs() < 0.05);
         assert!((k.labels[0].weight - 1.0 / 3.0).abs() < 1e-3, "the weights are the label frequencies");
         assert_eq!(k.decide(-2.1), Some(0));
@@ -127,7 +127,7 @@ mod tests {
             c.extend([-1.0 + e, 1.0 + e, 0.5 + e]);
             l.extend([0, 1, NOT_APPLICABLE]);
         }
-        let k = fit(&c, &l).unwrap();
+        let k = fit_k(&c, &l).unwrap();
         assert_eq!(k.unknown[0].weight, MIN_WEIGHT, "no unknown values, only not-applicable ones");
         assert_eq!(scores(&k, &c, &l), (1.0, 0.0));
     }
@@ -139,12 +139,12 @@ mod tests {
             0, 0, 1, 1, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN, UNKNOWN,
             UNKNOWN, UNKNOWN,
         ];
-        let k = fit(&c, &l).unwrap();
+        let k = fit_k(&c, &l).unwrap();
         assert!(k.unknown[0].std >= MIN_STD);
     }
 
     #[test]
     fn a_missing_label_is_an_error() {
-        assert_eq!(fit(&[0.0, 1.0, 2.0], &[0, 0, 0]), Err(MissingLabel { label: 1 }));
+        assert_eq!(fit_k(&[0.0, 1.0, 2.0], &[0, 0, 0]), Err(MissingLabel { label: 1 }));
     }
 }

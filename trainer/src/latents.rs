@@ -10,7 +10,7 @@ use crate::model::{Net, host};
 
 /// Latent means and labels.
 #[derive(Default)]
-pub struct Latents {
+pub(crate) struct Latents {
     /// Per object: mean of `z`.
     pub z: Vec<[f32; Z_DIM]>,
     /// Per object: label code per head.
@@ -28,7 +28,7 @@ pub struct Latents {
 impl Latents {
     /// `c` of group `g` and its labels ([`NOT_APPLICABLE`] where the group does not
     /// apply), as two columns.
-    pub fn group(&self, g: usize) -> (Vec<f32>, Vec<i8>) {
+    pub(crate) fn group(&self, g: usize) -> (Vec<f32>, Vec<i8>) {
         let labels = self
             .pair_labels
             .iter()
@@ -39,7 +39,7 @@ impl Latents {
     }
 
     /// Fraction of objects whose head `k` predicts the known label; NaN if none known.
-    pub fn object_accuracy(&self, k: usize) -> f32 {
+    pub(crate) fn object_accuracy(&self, k: usize) -> f32 {
         let mut known = 0;
         let mut right = 0;
         for (l, p) in self.object_labels.iter().zip(&self.object_predicted) {
@@ -53,7 +53,7 @@ impl Latents {
 }
 
 /// Runs `net` (a validation copy, on a plain device) over `frames` of `ds`.
-pub fn latents(net: &Net, ds: &Dataset, frames: &[usize], device: &Device) -> Latents {
+pub(crate) fn latents(net: &Net, ds: &Dataset, frames: &[usize], device: &Device) -> Latents {
     let side = ds.side();
     let groups = net.groups();
     let mut out = Latents::default();

@@ -1,22 +1,25 @@
 //! Offline training of the disentangled relational model (docs/method.md sections 1, 2,
 //! 5 and 6). It reads datasets only through `shared::dataset` and evaluates with the
-//! robot's own perception code (`runtime_core`); burn appears only in [`model`],
-//! [`loss`], [`latents`], [`train`] and [`device`].
+//! robot's own perception code (`runtime_core`); burn appears only in the
+//! modules `model`, `loss`, `latents`, `train` and `device`.
 //!
 //! | concept | where |
 //! |---|---|
-//! | a dataset or demo set as training items, inputs built from records | [`data`] |
-//! | the Siamese beta-VAE: encoder, spatial-broadcast decoder, operators, heads | [`model`] |
-//! | the loss (R, KL, Q_obj, Q_rel), its weights and measured shares | [`loss`] |
-//! | the profiles (cpu, paper) and the four ablations | [`profile`] |
-//! | training: epochs, checkpoints, resume, curves | [`train`]; the device: [`device`] |
-//! | K: one normal per label and the unknown components | [`k_fit`] (refitted on a model: [`refit`]) |
-//! | the pose regressor, concat(z_tar, z_ref, c) to a 6-DoF pose | [`pose`] |
-//! | the artifact written for the runtime | [`export`]; read back: [`inspect`] |
-//! | the model in the runtime's kernels, for evaluation | [`runtime_model`] |
-//! | explanation metrics the paper's way; traces and figures | [`eval`], [`plan_metrics`], [`demo_trace`], [`plot`] |
-//! | why evaluation, a refit or a device choice failed, with the cause | [`error`] |
-//! | the models side by side | [`compare`]; the burn reference forward pass: [`reference`](mod@reference) |
+//! | a dataset or demo set as training items, inputs built from records | [`Dataset`], [`Batch`] |
+//! | the Siamese beta-VAE: encoder, spatial-broadcast decoder, operators, heads | [`Net`], [`NetConfig`] |
+//! | the loss (R, KL, Q_obj, Q_rel), its weights and measured shares | [`loss_terms`], [`Weights`] |
+//! | the profiles (cpu, paper) and the four ablations | [`Profile`] |
+//! | training: epochs, checkpoints, resume, curves; the device | [`train()`], [`TrainOptions`], [`Outcome`]; [`DeviceChoice`] |
+//! | K: one normal per label and the unknown components | [`fit_k`] (refitted on a model: [`refit()`]) |
+//! | the pose regressor, concat(z_tar, z_ref, c) to a 6-DoF pose | [`train_pose`] |
+//! | the artifact written for the runtime; read back | [`export_artifact`]; [`artifact_report`] |
+//! | the model in the runtime's kernels, for evaluation | [`load_runtime_model`] |
+//! | explanation metrics the paper's way; traces and figures | [`eval`], [`plan_metrics`] |
+//! | why evaluation, a refit or a device choice failed, with the cause | [`EvalError`], [`DeviceError`] |
+//! | the models side by side; the burn reference forward pass | [`comparison_page`]; [`Reference`] |
+//!
+//! `eval` and `plan_metrics` are namespaces (their functions read with the module's
+//! name); the other modules are private, their items re-exported here.
 //!
 //! The paper's edit distance (eq. 3) counts the positions where two plans differ,
 //! over the ground truth's length:
@@ -31,24 +34,43 @@
 //! assert_eq!(trainer::plan_metrics::eq3(&truth, &truth), 0.0);
 //! ```
 #![forbid(unsafe_code)]
+#![deny(unreachable_pub)]
+#![deny(unnameable_types)]
 
-pub mod compare;
-pub mod data;
-pub mod demo_trace;
-pub mod device;
-pub mod error;
+mod compare;
+mod data;
+mod demo_trace;
+mod device;
+mod error;
 pub mod eval;
-pub mod export;
-pub mod inspect;
-pub mod k_fit;
-pub mod latents;
-pub mod loss;
-pub mod model;
+mod export;
+mod inspect;
+mod k_fit;
+mod latents;
+mod loss;
+mod model;
 pub mod plan_metrics;
-pub mod plot;
-pub mod pose;
-pub mod profile;
-pub mod reference;
-pub mod refit;
-pub mod runtime_model;
-pub mod train;
+mod plot;
+mod pose;
+mod profile;
+mod reference;
+mod refit;
+mod runtime_model;
+mod train;
+
+pub use compare::comparison_page;
+pub use data::{Batch, BatchItem, Batching, DataError, Dataset, FrameEntry, ObjectEntry, PairEntry};
+pub use demo_trace::TraceRow;
+pub use device::DeviceChoice;
+pub use error::{DeviceError, EvalError};
+pub use export::export_artifact;
+pub use inspect::artifact_report;
+pub use k_fit::{MissingLabel, fit_k};
+pub use loss::{TermValues, Terms, Weights, loss_terms};
+pub use model::{Forward, Net, NetConfig};
+pub use pose::{PoseError, PoseReport, train_pose};
+pub use profile::Profile;
+pub use reference::Reference;
+pub use refit::refit;
+pub use runtime_model::{RuntimeModel, load_runtime_model};
+pub use train::{Outcome, TrainError, TrainOptions, TrainSummary, checkpoint_dir, train, with_suffix};

@@ -110,7 +110,7 @@ impl Terms {
 }
 
 /// The names of the weighted terms, in [`TermValues::shares`] order.
-pub const SHARE_NAMES: [&str; 5] = ["r", "kl_z", "kl_c", "q_obj", "q_rel"];
+pub(crate) const SHARE_NAMES: [&str; 5] = ["r", "kl_z", "kl_c", "q_obj", "q_rel"];
 
 impl TermValues {
     /// Each weighted term's share of the total (R, KL z, KL c, Q_obj, Q_rel under
@@ -130,12 +130,12 @@ impl TermValues {
 }
 
 /// Numerically stable `softplus(l) - x * l` (Bernoulli NLL of `x` under logit `l`).
-pub fn bce_with_logits<const D: usize>(logits: Tensor<D>, x: Tensor<D>) -> Tensor<D> {
+pub(crate) fn bce_with_logits<const D: usize>(logits: Tensor<D>, x: Tensor<D>) -> Tensor<D> {
     logits.clone().clamp_min(0.0) - x * logits.clone() + logits.abs().neg().exp().log1p()
 }
 
 /// R for logits and targets `[n, 5, s, s]` (channel 4 is the mask, weighting RGB-D).
-pub fn reconstruction(logits: Tensor<4>, target: Tensor<4>) -> Tensor<1> {
+pub(crate) fn reconstruction(logits: Tensor<4>, target: Tensor<4>) -> Tensor<1> {
     let [n, c, h, w] = logits.dims();
     let bce = bce_with_logits(logits, target.clone());
     let mask = target.narrow(1, c - 1, 1);
@@ -145,7 +145,7 @@ pub fn reconstruction(logits: Tensor<4>, target: Tensor<4>) -> Tensor<1> {
 }
 
 /// KL(N(mu, exp(ln_var)) || N(0, I)), summed over dimensions, averaged over rows.
-pub fn kl_standard(mu: Tensor<2>, ln_var: Tensor<2>) -> Tensor<1> {
+pub(crate) fn kl_standard(mu: Tensor<2>, ln_var: Tensor<2>) -> Tensor<1> {
     let rows = mu.dims()[0].max(1);
     let kl = (ln_var.clone() + 1.0 - mu.powi_scalar(2) - ln_var.exp()).sum() * -0.5;
     kl / rows as f32
@@ -153,7 +153,7 @@ pub fn kl_standard(mu: Tensor<2>, ln_var: Tensor<2>) -> Tensor<1> {
 
 /// Softmax cross-entropy of `logits` `[rows, k]` against `labels` (one per row,
 /// [`UNKNOWN`] skipped), averaged over the known ones; `None` when none is known.
-pub fn masked_cross_entropy(logits: Tensor<2>, labels: &[i8]) -> Option<Tensor<1>> {
+pub(crate) fn masked_cross_entropy(logits: Tensor<2>, labels: &[i8]) -> Option<Tensor<1>> {
     let [rows, k] = logits.dims();
     assert_eq!(rows, labels.len(), "one label per row");
     let known = labels.iter().filter(|&&l| l != UNKNOWN).count();
@@ -172,7 +172,7 @@ pub fn masked_cross_entropy(logits: Tensor<2>, labels: &[i8]) -> Option<Tensor<1
 }
 
 /// The loss of one batch.
-pub fn terms(f: &Forward, batch: &Batch, targets: Option<Tensor<4>>, w: Weights) -> Terms {
+pub fn loss_terms(f: &Forward, batch: &Batch, targets: Option<Tensor<4>>, w: Weights) -> Terms {
     let device = f.mu_z.device();
     let zero = || Tensor::<1>::zeros([1], &device);
     let r = match (&f.recon, targets) {

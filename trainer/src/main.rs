@@ -5,8 +5,8 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use shared::artifact::Ablation;
-use trainer::profile::Profile;
-use trainer::train::{Outcome, TrainOptions, train};
+use trainer::Profile;
+use trainer::{Outcome, TrainOptions, train};
 
 #[derive(Parser)]
 #[command(about = "Offline trainer for the disentangled relational model")]
@@ -52,7 +52,7 @@ enum Command {
         /// Where to train: cpu (default), cuda[:N] (built with --features cuda) or wgpu
         /// (built with --features wgpu).
         #[arg(long, default_value = "cpu")]
-        device: trainer::device::DeviceChoice,
+        device: trainer::DeviceChoice,
         /// Override gamma_rel.
         #[arg(long)]
         gamma_rel: Option<f32>,
@@ -76,7 +76,7 @@ enum Command {
         epochs: u32,
         /// Where to train: cpu (default), cuda[:N] or wgpu (see `train --help`).
         #[arg(long, default_value = "cpu")]
-        device: trainer::device::DeviceChoice,
+        device: trainer::DeviceChoice,
     },
     /// Evaluate an artifact on the demo sets with the runtime's code (paper Table 2, figures 5 and 6).
     Eval {
@@ -194,10 +194,10 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             }
         }
         Command::TrainPose { artifact, demos, out, seed, epochs, device } => {
-            let report = trainer::pose::train_pose(&artifact, &demos, out.as_deref(), seed, epochs, device)
+            let report = trainer::train_pose(&artifact, &demos, out.as_deref(), seed, epochs, device)
                 .map_err(|e| e.to_string())?;
             let json = serde_json::to_string_pretty(&report).expect("json");
-            let path = trainer::train::with_suffix(&report.artifact, ".pose.json");
+            let path = trainer::with_suffix(&report.artifact, ".pose.json");
             std::fs::write(&path, &json).map_err(|e| format!("{}: {e}", path.display()))?;
             println!("{json}");
             Ok(ExitCode::SUCCESS)
@@ -214,17 +214,17 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
         }
         Command::RefitK { artifact, data, out, seed } => {
             let out = out.unwrap_or_else(|| artifact.clone());
-            let q = trainer::refit::refit(&artifact, &data, seed, &out)?;
+            let q = trainer::refit(&artifact, &data, seed, &out)?;
             println!("{}", serde_json::to_string_pretty(&q).expect("json"));
             Ok(ExitCode::SUCCESS)
         }
         Command::Compare { results } => {
-            print!("{}", trainer::compare::page(&results)?);
+            print!("{}", trainer::comparison_page(&results)?);
             Ok(ExitCode::SUCCESS)
         }
         Command::Inspect { file } => {
             let bytes = std::fs::read(&file).map_err(|e| format!("{}: {e}", file.display()))?;
-            let text = trainer::inspect::report(&bytes).map_err(|e| format!("{}: {e}", file.display()))?;
+            let text = trainer::artifact_report(&bytes).map_err(|e| format!("{}: {e}", file.display()))?;
             print!("{text}");
             Ok(ExitCode::SUCCESS)
         }

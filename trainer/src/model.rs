@@ -248,7 +248,7 @@ impl Net {
 }
 
 /// Sets a dense layer from weight `[out][in]` and bias.
-pub fn set_dense(l: &mut Linear, w: &[f32], b: &[f32]) {
+pub(crate) fn set_dense(l: &mut Linear, w: &[f32], b: &[f32]) {
     let [i, o] = l.weight.val().dims();
     assert_eq!((w.len(), b.len()), (i * o, o), "dense shape");
     let device = l.weight.val().device();
@@ -263,7 +263,7 @@ pub fn set_dense(l: &mut Linear, w: &[f32], b: &[f32]) {
 }
 
 /// A dense layer as (inputs, outputs, weight `[out][in]`, bias); burn stores `[in][out]`.
-pub fn dense_host(l: &Linear) -> (usize, usize, Vec<f32>, Vec<f32>) {
+pub(crate) fn dense_host(l: &Linear) -> (usize, usize, Vec<f32>, Vec<f32>) {
     let [i, o] = l.weight.val().dims();
     let w = host(l.weight.val());
     let mut t = vec![0.0; i * o];
@@ -276,19 +276,19 @@ pub fn dense_host(l: &Linear) -> (usize, usize, Vec<f32>, Vec<f32>) {
 }
 
 /// A tensor's values on the host.
-pub fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
+pub(crate) fn host<const D: usize>(t: Tensor<D>) -> Vec<f32> {
     t.into_data().convert::<f32>().try_to_vec::<f32>().expect("f32 tensor")
 }
 
 /// `mu + exp(ln_var / 2) * eps`, eps ~ N(0, I) drawn on the host from `rng`.
-pub fn reparameterise(mu: Tensor<2>, ln_var: Tensor<2>, rng: &mut ChaCha8Rng) -> Tensor<2> {
+pub(crate) fn reparameterise(mu: Tensor<2>, ln_var: Tensor<2>, rng: &mut ChaCha8Rng) -> Tensor<2> {
     let dims = mu.dims();
     let eps: Tensor<2> = Tensor::from_data(TensorData::new(normals(rng, dims[0] * dims[1]), dims), &mu.device());
     mu + (ln_var * 0.5).exp() * eps
 }
 
 /// `n` standard normal draws (Box-Muller).
-pub fn normals(rng: &mut ChaCha8Rng, n: usize) -> Vec<f32> {
+pub(crate) fn normals(rng: &mut ChaCha8Rng, n: usize) -> Vec<f32> {
     let mut out = Vec::with_capacity(n + 1);
     while out.len() < n {
         let u1 = ((rng.next_u32() >> 8) as f64 + 0.5) / (1u64 << 24) as f64;
@@ -317,7 +317,7 @@ fn init_conv(c: &mut Conv2d, rng: &mut ChaCha8Rng) {
 }
 
 /// Re-initialises a dense layer uniformly in +-sqrt(1 / inputs) from `rng`.
-pub fn init_dense(l: &mut Linear, rng: &mut ChaCha8Rng) {
+pub(crate) fn init_dense(l: &mut Linear, rng: &mut ChaCha8Rng) {
     let [i, o] = l.weight.val().dims();
     let device = l.weight.val().device();
     let k = (1.0 / i as f32).sqrt();
@@ -329,7 +329,7 @@ pub fn init_dense(l: &mut Linear, rng: &mut ChaCha8Rng) {
 mod tests {
     use super::*;
     use crate::data::{Batch, UNKNOWN};
-    use crate::loss::{Weights, terms};
+    use crate::loss::{Weights, loss_terms};
 
     const CFG: NetConfig =
         NetConfig { side: 32, groups: 2, object_heads: Vec::new(), decoder_side: 8, decoder_width: 4 };
@@ -367,7 +367,7 @@ mod tests {
 
     fn loss_with(net: &Net, b: &Batch, device: &Device, w: Weights) -> Tensor<1> {
         let (x, t, ti, ri) = inputs(device);
-        terms(&net.forward(x, ti, ri, None, Some(8)), b, Some(t), w).total
+        loss_terms(&net.forward(x, ti, ri, None, Some(8)), b, Some(t), w).total
     }
 
     fn loss_of(net: &Net, b: &Batch, device: &Device) -> Tensor<1> {

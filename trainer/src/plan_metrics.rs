@@ -5,9 +5,9 @@
 //! normalised Levenshtein distance (edits, over |Y|); both are averaged over the
 //! demonstrations and over seeded orders of the demonstrations.
 
-use runtime_core::{StepKey, essence};
 use runtime_core::CapacityError;
 use runtime_core::Step;
+use runtime_core::{StepKey, essence};
 
 /// Most steps a plan may have here (runtime_core::essence's bound).
 pub const CAPACITY: usize = 128;

@@ -6,13 +6,13 @@
 use std::path::Path;
 
 /// Colours for series, in order.
-pub const PALETTE: [[u8; 3]; 6] =
+pub(crate) const PALETTE: [[u8; 3]; 6] =
     [[31, 119, 180], [214, 39, 40], [44, 160, 44], [255, 127, 14], [148, 103, 189], [140, 86, 75]];
 
-pub use canvas::{Canvas, CanvasError};
+pub(crate) use canvas::{Canvas, CanvasError};
 
 /// One line of a chart.
-pub struct Series {
+pub(crate) struct Series {
     /// Legend.
     pub name: String,
     /// (x, y) points; non-finite ones are skipped.
@@ -32,7 +32,7 @@ fn nice(v: f64) -> String {
 }
 
 /// A line chart; `log_y` plots log10 of positive values.
-pub fn line_chart(
+pub(crate) fn line_chart(
     path: &Path,
     title: &str,
     x_label: &str,
@@ -105,13 +105,13 @@ pub fn line_chart(
 }
 
 /// One violin: its label and values.
-pub type Violin = (String, Vec<f32>);
+pub(crate) type Violin = (String, Vec<f32>);
 /// One panel of violins: its title and violins.
-pub type Panel = (String, Vec<Violin>);
+pub(crate) type Panel = (String, Vec<Violin>);
 
 /// Violin plots: one panel per entry of `panels`, each violin a kernel-density outline,
 /// mirrored.
-pub fn violins(path: &Path, title: &str, panels: &[Panel]) -> Result<(), CanvasError> {
+pub(crate) fn violins(path: &Path, title: &str, panels: &[Panel]) -> Result<(), CanvasError> {
     let (pw, ph) = (240usize, 260usize);
     let cols = panels.len().clamp(1, 3);
     let rows = panels.len().div_ceil(cols).max(1);

@@ -25,11 +25,11 @@ use shared::{ConceptGroup, Relation};
 
 use crate::data::shuffle;
 use crate::model::dense_host;
-use crate::runtime_model::{RuntimeModel, fill_input_hwc, load};
+use crate::runtime_model::{RuntimeModel, fill_input_hwc, load_runtime_model};
 
 /// One example: regressor input and the pose it should give.
 #[derive(Clone, Debug)]
-pub struct Example {
+pub(crate) struct Example {
     /// concat(z_tar, z_ref, c).
     pub x: Vec<f32>,
     /// x, y, z (m), roll, pitch, yaw (rad).
@@ -41,14 +41,14 @@ pub struct Example {
 }
 
 /// The task a demo teaches: its group and the label it ends in.
-pub fn task_of(demo: &DemoInfo, groups: &[ConceptGroup]) -> Option<(usize, Relation)> {
+pub(crate) fn task_of(demo: &DemoInfo, groups: &[ConceptGroup]) -> Option<(usize, Relation)> {
     let step = demo.plan.iter().rev().find(|s| s.target == demo.target && s.referent == demo.referent)?;
     let g = groups.iter().position(|g| *g == step.group)?;
     Some((g, step.to))
 }
 
 /// The examples of the demos of `split` ("train" or "test").
-pub fn examples(model: &mut dyn RuntimeModel, set: &DemoSet, split: Split) -> Vec<Example> {
+pub(crate) fn examples(model: &mut dyn RuntimeModel, set: &DemoSet, split: Split) -> Vec<Example> {
     let side = model.side();
     let groups = model.groups();
     let mut buf = vec![0.0f32; side * side * 5];
@@ -91,7 +91,7 @@ pub fn examples(model: &mut dyn RuntimeModel, set: &DemoSet, split: Split) -> Ve
 
 /// The regressor's network: three dense layers, ReLU between.
 #[derive(Module, Debug)]
-pub struct Mlp {
+pub(crate) struct Mlp {
     /// Input first.
     pub layers: Vec<Linear>,
 }
@@ -99,7 +99,7 @@ pub struct Mlp {
 impl Mlp {
     /// Freshly initialised from `seed` (host-drawn, see [`crate::model::init_dense`]),
     /// `inputs` -> 256 -> 64 -> 6.
-    pub fn new(inputs: usize, device: &Device, seed: u64) -> Mlp {
+    pub(crate) fn new(inputs: usize, device: &Device, seed: u64) -> Mlp {
         let widths = [inputs, POSE_HIDDEN[0], POSE_HIDDEN[1], POSE_OUT];
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
         let mut layers: Vec<Linear> =
@@ -111,7 +111,7 @@ impl Mlp {
     }
 
     /// Standardised outputs for inputs `[n, inputs]`.
-    pub fn forward(&self, x: Tensor<2>) -> Tensor<2> {
+    pub(crate) fn forward(&self, x: Tensor<2>) -> Tensor<2> {
         let mut h = x;
         for (i, l) in self.layers.iter().enumerate() {
             h = l.forward(h);
@@ -180,7 +180,7 @@ fn angle_diff(a: f32, b: f32) -> f32 {
 }
 
 /// Mean absolute error per axis of `model` on `examples` (angles wrapped).
-pub fn mae(model: &dyn RuntimeModel, examples: &[Example]) -> BTreeMap<String, [f32; POSE_OUT]> {
+pub(crate) fn mae(model: &dyn RuntimeModel, examples: &[Example]) -> BTreeMap<String, [f32; POSE_OUT]> {
     let mut sums: BTreeMap<String, ([f64; POSE_OUT], usize)> = BTreeMap::new();
     for e in examples {
         let zt: [f32; Z_DIM] = std::array::from_fn(|i| e.x[i]);
@@ -213,7 +213,8 @@ pub fn train_pose(
     let set = DemoSet::open(demos).map_err(PoseError::DemoSet)?;
     let (train, test) = {
         let view = owned.view();
-        let mut model = load(&view, None).map_err(|e| PoseError::Model(format!("{}: {e}", artifact.display())))?;
+        let mut model =
+            load_runtime_model(&view, None).map_err(|e| PoseError::Model(format!("{}: {e}", artifact.display())))?;
         let train = examples(model.as_mut(), &set, Split::Train);
         let test: Vec<Example> = examples(model.as_mut(), &set, Split::Test).into_iter().filter(|e| e.before).collect();
         (train, test)
@@ -263,7 +264,7 @@ pub fn train_pose(
 
     // Measured by the runtime on the artifact as written.
     let back = Artifact::decode(&encoded).map_err(|e| PoseError::Model(e.to_string()))?;
-    let runtime = load(&back, None).map_err(|e| PoseError::Model(e.to_string()))?;
+    let runtime = load_runtime_model(&back, None).map_err(|e| PoseError::Model(e.to_string()))?;
     Ok(PoseReport {
         train_examples: train.len(),
         test_examples: test.len(),

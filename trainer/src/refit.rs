@@ -15,7 +15,7 @@ use crate::latents::Latents;
 use crate::runtime_model::fill_input_hwc;
 
 /// Reads an artifact of this format, or upgrades one of format 2 or 3.
-pub fn read_any(path: &Path) -> Result<OwnedArtifact, EvalError> {
+pub(crate) fn read_any(path: &Path) -> Result<OwnedArtifact, EvalError> {
     let bytes = std::fs::read(path).map_err(EvalError::io(path))?;
     upgrade(&bytes).map_err(|source| EvalError::Artifact { path: path.to_path_buf(), source })
 }
@@ -29,7 +29,7 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
     let invalid = |source| EvalError::Artifact { path: artifact.to_path_buf(), source };
     let bytes = owned.view().encode_to_vec().map_err(invalid)?;
     let view = Artifact::decode(&bytes).map_err(invalid)?;
-    let mut model = crate::runtime_model::load(&view, None)?;
+    let mut model = crate::runtime_model::load_runtime_model(&view, None)?;
     let side = model.side();
     let groups = model.groups();
     let mut buf = vec![0.0f32; side * side * 5];
@@ -56,7 +56,7 @@ pub fn refit(artifact: &Path, data: &Path, seed: u64, out: &Path) -> Result<Qual
     let (mut acc, mut unknown) = (heapless::Vec::new(), heapless::Vec::new());
     for (g, group) in groups.iter().enumerate() {
         let (c, l) = fit.group(g);
-        let kg = k_fit::fit(&c, &l)
+        let kg = k_fit::fit_k(&c, &l)
             .map_err(|m| EvalError::KFit { group: group.word(), label: group.labels()[m.label].name() })?;
         let (tc, tl) = test.group(g);
         let (a, u) = k_fit::scores(&kg, &tc, &tl);

@@ -104,7 +104,7 @@ pub(crate) use with_model;
 
 /// Loads `artifact` into the runtime model of its shapes, with the best instruction set
 /// of this machine or `isa`.
-pub fn load(artifact: &Artifact<'_>, isa: Option<Isa>) -> Result<Box<dyn RuntimeModel>, LoadError> {
+pub fn load_runtime_model(artifact: &Artifact<'_>, isa: Option<Isa>) -> Result<Box<dyn RuntimeModel>, LoadError> {
     let isa = isa.unwrap_or_else(Isa::detect);
     with_model!(
         artifact,
@@ -116,7 +116,7 @@ pub fn load(artifact: &Artifact<'_>, isa: Option<Isa>) -> Result<Box<dyn Runtime
 }
 
 /// One object's input in the runtime's layout (HWC) from a frames record.
-pub fn fill_input_hwc(record: &Record<'_>, id: u8, out: &mut [f32]) -> usize {
+pub(crate) fn fill_input_hwc(record: &Record<'_>, id: u8, out: &mut [f32]) -> usize {
     let n = record.pixels();
     let mut chw = vec![0.0f32; 5 * n];
     let pixels = crate::data::fill_input(record, id, &mut chw);

@@ -103,7 +103,7 @@ impl From<crate::data::DataError> for TrainError {
 /// How a run ended.
 pub enum Outcome {
     /// Trained and exported.
-    Finished(Box<Summary>),
+    Finished(Box<TrainSummary>),
     /// Stopped early (Ctrl-C or `stop_after`) with a checkpoint to resume from.
     Interrupted {
         /// Global step reached.
@@ -115,7 +115,7 @@ pub enum Outcome {
 
 /// A finished run.
 #[derive(Clone, Debug, serde::Serialize)]
-pub struct Summary {
+pub struct TrainSummary {
     /// Profile.
     pub profile: String,
     /// Ablation.
@@ -226,7 +226,7 @@ fn weights_of(w: &Weights) -> [f32; 4] {
 }
 
 /// The network shapes a profile trains on a dataset.
-pub fn net_config(profile: &Profile, groups: usize) -> NetConfig {
+pub(crate) fn net_config(profile: &Profile, groups: usize) -> NetConfig {
     NetConfig {
         side: profile.side,
         groups,
@@ -249,7 +249,7 @@ fn step_seed(seed: u64, step: u64) -> u64 {
 }
 
 /// One optimisation step's inputs as tensors.
-pub struct StepTensors {
+pub(crate) struct StepTensors {
     /// Images.
     pub images: Tensor<4>,
     /// Reconstruction targets.
@@ -261,7 +261,7 @@ pub struct StepTensors {
 }
 
 /// Moves a batch to `device`.
-pub fn tensors(batch: &Batch, side: usize, recon_side: usize, device: &Device) -> StepTensors {
+pub(crate) fn tensors(batch: &Batch, side: usize, recon_side: usize, device: &Device) -> StepTensors {
     let n = batch.n;
     let idx = |v: &[i64]| {
         let v = if v.is_empty() { vec![0] } else { v.to_vec() };
@@ -375,7 +375,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
             let t = tensors(&batch, p.side, p.decoder_side, &device);
             let noise = step_seed(opts.seed, state.global_step);
             let f = net.forward(t.images, t.target, t.referent, Some(noise), decode.then_some(p.decoder_side));
-            let terms = loss::terms(&f, &batch, decode.then_some(t.targets), opts.weights);
+            let terms = loss::loss_terms(&f, &batch, decode.then_some(t.targets), opts.weights);
             last = terms.values();
             if !last.total.is_finite() {
                 return Err(TrainError::Diverged { step: state.global_step });
@@ -476,9 +476,9 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         source_revision: export::source_revision(),
         loss_weights: Some(opts.weights.into()),
     };
-    let art = export::artifact(&valid, p.side, &ds.groups, k, quality.clone(), meta);
+    let art = export::export_artifact(&valid, p.side, &ds.groups, k, quality.clone(), meta);
     write_artifact(&art, &opts.out)?;
-    let summary = Summary {
+    let summary = TrainSummary {
         profile: p.name.into(),
         ablation: opts.ablation.name().into(),
         seed: opts.seed,
@@ -521,13 +521,13 @@ fn spread(v: &[usize], m: usize) -> Vec<usize> {
 }
 
 /// Encodes and writes an artifact.
-pub fn write_artifact(art: &OwnedArtifact, path: &Path) -> Result<(), TrainError> {
+pub(crate) fn write_artifact(art: &OwnedArtifact, path: &Path) -> Result<(), TrainError> {
     let bytes = art.view().encode_to_vec().map_err(|e| TrainError::Io(format!("{}: {e}", path.display())))?;
     std::fs::write(path, bytes).map_err(io(path))
 }
 
 /// K per group, fitted on `fit`, and its accuracies on `lat` (the held-out latents).
-pub fn fit_k(
+pub(crate) fn fit_k(
     fit: &Latents,
     lat: &Latents,
     groups: &[shared::ConceptGroup],
@@ -538,7 +538,7 @@ pub fn fit_k(
     for (g, group) in groups.iter().enumerate() {
         let (fc, fl) = fit.group(g);
         let (c, labels) = lat.group(g);
-        let kg = k_fit::fit(&fc, &fl).map_err(|m| {
+        let kg = k_fit::fit_k(&fc, &fl).map_err(|m| {
             TrainError::Gaussians(format!(
                 "group {} has fewer than two held-out pairs labelled \"{}\"",
                 group.word(),
@@ -605,7 +605,7 @@ fn write_csv(path: &Path, rows: &[String]) -> Result<(), TrainError> {
 }
 
 /// The loss curves (each term, log scale, smoothed over 20 steps) from the metrics CSV.
-pub fn loss_plot(csv: &Path, png: &Path) -> Result<(), TrainError> {
+pub(crate) fn loss_plot(csv: &Path, png: &Path) -> Result<(), TrainError> {
     let text = std::fs::read_to_string(csv).map_err(io(csv))?;
     let names = ["total", "R", "KL z", "KL c", "Q obj", "Q rel"];
     let mut cols: Vec<Vec<(f64, f64)>> = vec![Vec::new(); names.len()];
@@ -637,7 +637,7 @@ pub fn loss_plot(csv: &Path, png: &Path) -> Result<(), TrainError> {
 }
 
 /// Violin plots of c per group and label (paper appendix C).
-pub fn violin_plot(
+pub(crate) fn violin_plot(
     lat: &Latents,
     groups: &[shared::ConceptGroup],
     k: &[shared::artifact::GroupGaussians],

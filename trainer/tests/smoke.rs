@@ -6,11 +6,11 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use hil_sim::labeller::LabelConfig;
+use hil_sim::LabelConfig;
 use shared::artifact::{Ablation, Artifact};
-use trainer::loss::Weights;
-use trainer::profile::Profile;
-use trainer::train::{Outcome, TrainOptions, train, with_suffix};
+use trainer::Profile;
+use trainer::Weights;
+use trainer::{Outcome, TrainOptions, train, with_suffix};
 
 fn scratch(name: &str) -> testkit::TempDir {
     testkit::TempDir::new(&format!("trainer-{name}"))
@@ -21,16 +21,8 @@ fn blocksworld() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = scratch("bw32");
-        hil_sim::dataset::write_blocksworld(
-            &dir,
-            60,
-            4,
-            32,
-            &LabelConfig::default(),
-            hil_sim::sensor_noise::SensorNoise::CAMERA,
-            false,
-        )
-        .unwrap();
+        hil_sim::write_blocksworld(&dir, 60, 4, 32, &LabelConfig::default(), hil_sim::SensorNoise::CAMERA, false)
+            .unwrap();
         dir.keep()
     })
 }
@@ -47,7 +39,7 @@ fn options(data: &Path, out: PathBuf) -> TrainOptions {
         progress: false,
         stop_after: None,
         epochs: None,
-        device: trainer::device::DeviceChoice::Cpu,
+        device: trainer::DeviceChoice::Cpu,
     }
 }
 
@@ -85,18 +77,18 @@ fn smoke_training_lowers_the_loss_and_exports_a_loadable_artifact() {
     for k in &art.gaussians {
         assert!(k.labels.iter().all(|n| n.std > 0.0 && n.mean.is_finite()));
     }
-    let model = trainer::runtime_model::load(&art, None).expect("the runtime loads it");
+    let model = trainer::load_runtime_model(&art, None).expect("the runtime loads it");
     assert_eq!(model.side(), 32);
     for suffix in [".loss.png", ".violins.png", ".summary.json", ".ckpt/model.bpk"] {
         assert!(with_suffix(&out, suffix).exists(), "{suffix} missing");
     }
-    let text = trainer::inspect::report(&bytes).unwrap();
+    let text = trainer::artifact_report(&bytes).unwrap();
     assert!(text.contains("left-right") && text.contains("profile smoke"), "{text}");
 
     // K refitted on the trained model: weighted components, accuracy and unknown rate
     // per group, the weights and everything else unchanged.
     let refit = dir.join("refit.xnr");
-    let q = trainer::refit::refit(&out, blocksworld(), 1, &refit).unwrap();
+    let q = trainer::refit(&out, blocksworld(), 1, &refit).unwrap();
     assert_eq!((q.group_accuracy.len(), q.group_unknown.len()), (6, 6));
     let rb = std::fs::read(&refit).unwrap();
     let ra = Artifact::decode(&rb).unwrap();
@@ -179,7 +171,7 @@ fn a_dataset_at_another_side_is_refused_by_name() {
 
 #[test]
 fn the_split_is_by_scene_and_seeded() {
-    let ds = trainer::data::Dataset::open(blocksworld()).unwrap();
+    let ds = trainer::Dataset::open(blocksworld()).unwrap();
     let (train_a, val_a) = ds.split(1);
     let (train_b, _) = ds.split(1);
     let (train_c, _) = ds.split(2);
@@ -196,10 +188,10 @@ fn the_split_is_by_scene_and_seeded() {
 fn robot_model_and_pose_regressor_train_on_robot_demos() {
     let dir = scratch("robot");
     let demos = dir.join("robot32");
-    hil_sim::demos::write_set(&demos, &hil_sim::demos::SetOptions::new(hil_sim::demos::SetKind::Robot, 0, 32)).unwrap();
+    hil_sim::write_set(&demos, &hil_sim::SetOptions::new(shared::dataset::SetKind::Robot, 0, 32)).unwrap();
     let out = dir.join("robot.xnr");
     assert!(matches!(train(&options(&demos, out.clone())).unwrap(), Outcome::Finished(_)));
-    let report = trainer::pose::train_pose(&out, &demos, None, 1, 2, trainer::device::DeviceChoice::Cpu).unwrap();
+    let report = trainer::train_pose(&out, &demos, None, 1, 2, trainer::DeviceChoice::Cpu).unwrap();
     assert!(report.train_examples > 100 && report.test_examples > 50);
     assert_eq!(report.test_mae.len(), 3, "one MAE row per task: {:?}", report.test_mae.keys());
     let bytes = std::fs::read(&out).unwrap();
@@ -221,11 +213,11 @@ fn demo_sets() -> &'static Path {
     DIR.get_or_init(|| {
         let dir = scratch("demos32");
         for (name, kind) in [
-            ("repetitive", hil_sim::demos::SetKind::Repetitive),
-            ("chained", hil_sim::demos::SetKind::Chained),
-            ("robot", hil_sim::demos::SetKind::Robot),
+            ("repetitive", shared::dataset::SetKind::Repetitive),
+            ("chained", shared::dataset::SetKind::Chained),
+            ("robot", shared::dataset::SetKind::Robot),
         ] {
-            hil_sim::demos::write_set(&dir.join(name), &hil_sim::demos::SetOptions::new(kind, 0, 32)).unwrap();
+            hil_sim::write_set(&dir.join(name), &hil_sim::SetOptions::new(kind, 0, 32)).unwrap();
         }
         dir.keep()
     })
@@ -295,7 +287,7 @@ fn ctrl_c_leaves_a_checkpoint_that_resumes() {
         .stdout(std::process::Stdio::null())
         .spawn()
         .unwrap();
-    let state = trainer::train::checkpoint_dir(&out).join("state.json");
+    let state = trainer::checkpoint_dir(&out).join("state.json");
     let t0 = std::time::Instant::now();
     while !state.exists() {
         assert!(t0.elapsed().as_secs() < 120, "no checkpoint after the first epoch");

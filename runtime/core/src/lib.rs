@@ -31,6 +31,7 @@
 //! ```
 
 #![deny(unreachable_pub)]
+#![deny(unnameable_types)]
 
 mod essence;
 mod explain;
@@ -43,7 +44,7 @@ mod perception;
 pub use essence::{StepKey, edit_fraction, essence};
 pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
 pub use input::{fill_input, max_depth};
-pub use kernels::{Isa, conv3x3_s2_relu, conv_out_side, dense};
-pub use locate::{CameraPose};
+pub use kernels::{Isa, conv_out_side, conv3x3_s2_relu, dense};
+pub use locate::CameraPose;
 pub use model::{LoadError, Model};
 pub use perception::{CycleError, GoalError, Perception};

@@ -8,8 +8,8 @@ use shared::spec::{POSE_OUT, Z_DIM};
 use shared::{Relation, Shape, spec::group_dim};
 
 use crate::{CapacityError, Explainer, PairState, Rules};
-use crate::{fill_input, max_depth};
 use crate::{LoadError, Model};
+use crate::{fill_input, max_depth};
 
 /// Why a cycle did not run (the frame is dropped and counted, never encoded).
 #[derive(Clone, Copy, Debug, PartialEq)]

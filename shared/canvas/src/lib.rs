@@ -9,6 +9,8 @@
 //! assert_eq!(c.pixels[0], [255, 0, 0]);
 //! ```
 #![forbid(unsafe_code)]
+#![deny(unreachable_pub)]
+#![deny(unnameable_types)]
 
 use std::io::BufWriter;
 use std::path::{Path, PathBuf};

@@ -45,7 +45,7 @@ pub use demo_index::{
 #[cfg(feature = "std")]
 pub use file::{Frames, FramesError, write_frames};
 #[cfg(feature = "std")]
-pub use frame::{Frame, Image};
+pub use frame::{EncodeError, Frame, Image};
 
 use crate::concept::ConceptGroup;
 use crate::messages::INSTRUCTION_CAPACITY;
