@@ -45,31 +45,19 @@ fn conv_matches_the_reference() {
             }
         }
         let os = conv_out_side(side);
-        let mut want = vec![0.0f64; os * os * co];
-        for o in 0..co {
-            for oy in 0..os {
-                for ox in 0..os {
-                    let mut acc = bias[o] as f64;
-                    for c in 0..ci {
-                        for ky in 0..3 {
-                            for kx in 0..3 {
-                                let (iy, ix) = ((2 * oy + ky) as isize - 1, (2 * ox + kx) as isize - 1);
-                                if iy < 0 || ix < 0 || iy >= side as isize || ix >= side as isize {
-                                    continue;
-                                }
-                                let v = input_hwc[(iy as usize * side + ix as usize) * ci + c] as f64;
-                                acc += v * w_art[(o * ci + c) * 9 + ky * 3 + kx] as f64;
-                            }
-                        }
-                    }
-                    want[(oy * os + ox) * co + o] = acc.max(0.0);
-                }
-            }
-        }
+        let want = testkit::conv3x3_s2_relu_f64(
+            side,
+            (ci, co),
+            |c, y, x| input_hwc[(y * side + x) * ci + c] as f64,
+            |o, c, ky, kx| w_art[(o * ci + c) * 9 + ky * 3 + kx] as f64,
+            |o| bias[o] as f64,
+        );
         for isa in isas() {
             let mut out = vec![0.0f32; os * os * co];
             conv3x3_s2_relu(isa, &input_hwc, side, ci, &w, &bias, &mut out);
-            for (k, (a, b)) in out.iter().zip(&want).enumerate() {
+            for (k, a) in out.iter().enumerate() {
+                // The kernel writes HWC; the oracle answers CHW.
+                let b = want[(k % co) * os * os + k / co];
                 assert!((*a as f64 - b).abs() < 1e-4, "{isa:?} side {side} ci {ci}: {k}: {a} vs {b}");
             }
         }

@@ -36,27 +36,14 @@ fn encode64(a: &Artifact<'_>, input_hwc: &[f32]) -> Vec<f64> {
     for (i, c) in a.encoder.convs.iter().enumerate() {
         let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
         let os = side.div_ceil(2);
-        let mut y = vec![0.0f64; co * os * os];
-        for o in 0..co {
-            for oy in 0..os {
-                for ox in 0..os {
-                    let mut s = c.bias.get(o).unwrap() as f64;
-                    for cc in 0..ci {
-                        for ky in 0..3 {
-                            for kx in 0..3 {
-                                let (iy, ix) = ((2 * oy + ky) as isize - 1, (2 * ox + kx) as isize - 1);
-                                if iy < 0 || ix < 0 || iy >= side as isize || ix >= side as isize {
-                                    continue;
-                                }
-                                let v = x[cc * side * side + iy as usize * side + ix as usize];
-                                s += v * c.weight.get(((o * ci + cc) * 3 + ky) * 3 + kx).unwrap() as f64;
-                            }
-                        }
-                    }
-                    y[o * os * os + oy * os + ox] = s.max(0.0);
-                }
-            }
-        }
+        let s = side;
+        let y = testkit::conv3x3_s2_relu_f64(
+            side,
+            (ci, co),
+            |cc, iy, ix| x[(cc * s + iy) * s + ix],
+            |o, cc, ky, kx| c.weight.get(((o * ci + cc) * 3 + ky) * 3 + kx).unwrap() as f64,
+            |o| c.bias.get(o).unwrap() as f64,
+        );
         x = y;
         side = os;
     }

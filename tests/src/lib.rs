@@ -6,6 +6,8 @@
 //! - [`TempDir`]: a fresh directory per test, removed when dropped.
 //! - [`reference_dir`]: `../shared/reference/...` beside the repository, with the skip
 //!   rule for a user's clone (CI turns the skip into a failure).
+//! - [`conv3x3_s2_relu_f64`]: the encoder's convolution written plainly in f64, the
+//!   oracle the kernels and the model forward are checked against.
 //!
 //! ```
 //! let dir = tests::TempDir::new("doc");
@@ -158,4 +160,39 @@ pub fn reference_dir(sub: &str, probe: &str) -> Option<PathBuf> {
     }
     eprintln!("skipping: no reference data at {} (a user's clone has no ../shared)", dir.display());
     None
+}
+
+/// `relu(conv(x))` for a 3x3, stride-2, pad-1 convolution, in f64 and in the plainest
+/// loop order, as the oracle for the runtime's kernels. `input(c, y, x)` reads the
+/// `ci x side x side` input, `weight(o, c, ky, kx)` and `bias(o)` the parameters in the
+/// artifact's order; the result is CHW, `co x os x os` with `os = ceil(side / 2)`.
+pub fn conv3x3_s2_relu_f64(
+    side: usize,
+    (ci, co): (usize, usize),
+    input: impl Fn(usize, usize, usize) -> f64,
+    weight: impl Fn(usize, usize, usize, usize) -> f64,
+    bias: impl Fn(usize) -> f64,
+) -> Vec<f64> {
+    let os = side.div_ceil(2);
+    let mut y = vec![0.0f64; co * os * os];
+    for o in 0..co {
+        for oy in 0..os {
+            for ox in 0..os {
+                let mut s = bias(o);
+                for c in 0..ci {
+                    for ky in 0..3 {
+                        for kx in 0..3 {
+                            let (iy, ix) = ((2 * oy + ky) as isize - 1, (2 * ox + kx) as isize - 1);
+                            if iy < 0 || ix < 0 || iy >= side as isize || ix >= side as isize {
+                                continue;
+                            }
+                            s += input(c, iy as usize, ix as usize) * weight(o, c, ky, kx);
+                        }
+                    }
+                }
+                y[(o * os + oy) * os + ox] = s.max(0.0);
+            }
+        }
+    }
+    y
 }

@@ -9,20 +9,22 @@ pub const fn conv_out_side(side: usize) -> usize {
     side.div_ceil(2)
 }
 
+/// One convolution's operands, checked once by [`conv3x3_s2_relu`] and passed down
+/// the loops whole (`input` HWC `side x side x ci`, `weight` `[3][3][ci][co]`, `bias` `[co]`).
+#[derive(Clone, Copy)]
+struct Operands<'a> {
+    input: &'a [f32],
+    side: usize,
+    ci: usize,
+    weight: &'a [f32],
+    bias: &'a [f32],
+}
+
 /// One output pixel, with the output channels in a fixed-size accumulator, which LLVM
 /// keeps in vector registers across the whole 3x3 x c_in reduction. Handles padding.
 #[inline(always)]
-#[allow(clippy::too_many_arguments)]
-fn pixel<const FMA: bool, const CO: usize>(
-    input: &[f32],
-    side: usize,
-    ci: usize,
-    weight: &[f32],
-    bias: &[f32],
-    out: &mut [f32],
-    oy: usize,
-    ox: usize,
-) {
+fn pixel<const FMA: bool, const CO: usize>(op: Operands<'_>, out: &mut [f32], oy: usize, ox: usize) {
+    let Operands { input, side, ci, weight, bias } = op;
     let os = conv_out_side(side);
     let mut acc = [0.0f32; CO];
     acc.copy_from_slice(bias);
@@ -53,18 +55,11 @@ fn pixel<const FMA: bool, const CO: usize>(
 }
 
 #[inline(always)]
-fn body_fixed<const FMA: bool, const CO: usize>(
-    input: &[f32],
-    side: usize,
-    ci: usize,
-    weight: &[f32],
-    bias: &[f32],
-    out: &mut [f32],
-) {
-    let os = conv_out_side(side);
+fn body_fixed<const FMA: bool, const CO: usize>(op: Operands<'_>, out: &mut [f32]) {
+    let os = conv_out_side(op.side);
     for oy in 0..os {
         for ox in 0..os {
-            pixel::<FMA, CO>(input, side, ci, weight, bias, out, oy, ox);
+            pixel::<FMA, CO>(op, out, oy, ox);
         }
     }
 }
@@ -84,23 +79,14 @@ macro_rules! microkernel {
 
             use std::arch::x86_64::*;
 
-            use super::conv_out_side;
+            use super::{Operands, conv_out_side};
 
             /// `PX` output pixels of row `oy` from `ox` on. A column tap that falls in the
             /// padding for any of them is skipped: callers pass `PX > 1` only away from the
             /// padding, and single pixels next to it.
             #[target_feature(enable = $inner)]
-            #[allow(clippy::too_many_arguments)]
-            fn block<const V: usize, const PX: usize>(
-                input: &[f32],
-                side: usize,
-                ci: usize,
-                weight: &[f32],
-                bias: &[f32],
-                out: &mut [f32],
-                oy: usize,
-                ox: usize,
-            ) {
+            fn block<const V: usize, const PX: usize>(op: Operands<'_>, out: &mut [f32], oy: usize, ox: usize) {
+                let Operands { input, side, ci, weight, bias } = op;
                 let co = L * V;
                 let os = conv_out_side(side);
                 let mut acc: [[$vec; V]; PX] = [[$zero(); V]; PX];
@@ -157,25 +143,18 @@ macro_rules! microkernel {
             /// The whole convolution: padded pixels (the first column, and the last when the
             /// side is odd) one at a time, the rest in blocks.
             #[target_feature(enable = $outer)]
-            pub(super) fn body<const V: usize, const PX: usize>(
-                input: &[f32],
-                side: usize,
-                ci: usize,
-                weight: &[f32],
-                bias: &[f32],
-                out: &mut [f32],
-            ) {
-                let os = conv_out_side(side);
+            pub(super) fn body<const V: usize, const PX: usize>(op: Operands<'_>, out: &mut [f32]) {
+                let os = conv_out_side(op.side);
                 // Interior columns: ox >= 1 and 2 * ox + 1 <= side - 1.
-                let hi = if side >= 2 { (side - 2) / 2 } else { 0 };
+                let hi = if op.side >= 2 { (op.side - 2) / 2 } else { 0 };
                 for oy in 0..os {
                     let mut ox = 0;
                     while ox < os {
                         if ox >= 1 && ox + PX - 1 <= hi {
-                            block::<V, PX>(input, side, ci, weight, bias, out, oy, ox);
+                            block::<V, PX>(op, out, oy, ox);
                             ox += PX;
                         } else {
-                            block::<V, 1>(input, side, ci, weight, bias, out, oy, ox);
+                            block::<V, 1>(op, out, oy, ox);
                             ox += 1;
                         }
                     }
@@ -213,37 +192,29 @@ microkernel!(
 );
 
 #[inline(always)]
-fn dispatch<const FMA: bool>(
-    input: &[f32],
-    side: usize,
-    ci: usize,
-    weight: &[f32],
-    bias: &[f32],
-    co: usize,
-    out: &mut [f32],
-) {
-    match co {
-        32 => body_fixed::<FMA, 32>(input, side, ci, weight, bias, out),
-        _ => body_fixed::<FMA, 64>(input, side, ci, weight, bias, out),
+fn dispatch<const FMA: bool>(op: Operands<'_>, out: &mut [f32]) {
+    match op.bias.len() {
+        32 => body_fixed::<FMA, 32>(op, out),
+        _ => body_fixed::<FMA, 64>(op, out),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-fn body_avx2(input: &[f32], side: usize, ci: usize, weight: &[f32], bias: &[f32], co: usize, out: &mut [f32]) {
+fn body_avx2(op: Operands<'_>, out: &mut [f32]) {
     // 16 ymm registers: 3 pixels x 4 vectors (+ 4 weights) for 32 channels, 1 x 8 for 64.
-    match co {
-        32 => avx2::body::<4, 3>(input, side, ci, weight, bias, out),
-        _ => avx2::body::<8, 1>(input, side, ci, weight, bias, out),
+    match op.bias.len() {
+        32 => avx2::body::<4, 3>(op, out),
+        _ => avx2::body::<8, 1>(op, out),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
-fn body_avx512(input: &[f32], side: usize, ci: usize, weight: &[f32], bias: &[f32], co: usize, out: &mut [f32]) {
-    match co {
-        32 => avx512::body::<2, 12>(input, side, ci, weight, bias, out),
-        _ => avx512::body::<4, 6>(input, side, ci, weight, bias, out),
+fn body_avx512(op: Operands<'_>, out: &mut [f32]) {
+    match op.bias.len() {
+        32 => avx512::body::<2, 12>(op, out),
+        _ => avx512::body::<4, 6>(op, out),
     }
 }
 
@@ -259,17 +230,18 @@ pub fn conv3x3_s2_relu(isa: Isa, input: &[f32], side: usize, ci: usize, weight: 
     assert_eq!(input.len(), side * side * ci, "conv input");
     assert_eq!(weight.len(), 9 * ci * co, "conv weight");
     assert_eq!(out.len(), conv_out_side(side).pow(2) * co, "conv output");
+    let op = Operands { input, side, ci, weight, bias };
     match isa {
         #[cfg(target_arch = "x86_64")]
         Isa::Avx2 if isa.available() => {
             // SAFETY: `available()` checked that this processor has AVX2 and FMA.
-            unsafe { body_avx2(input, side, ci, weight, bias, co, out) }
+            unsafe { body_avx2(op, out) }
         }
         #[cfg(target_arch = "x86_64")]
         Isa::Avx512 if isa.available() => {
             // SAFETY: `available()` checked that this processor has AVX-512F and FMA.
-            unsafe { body_avx512(input, side, ci, weight, bias, co, out) }
+            unsafe { body_avx512(op, out) }
         }
-        _ => dispatch::<false>(input, side, ci, weight, bias, co, out),
+        _ => dispatch::<false>(op, out),
     }
 }
