@@ -10,6 +10,7 @@ use shared::dataset::{DemoSetError, FramesError};
 use crate::demos::DemosError;
 use crate::hil::HilError;
 use canvas::CanvasError;
+use runtime::config::ConfigError;
 
 /// Why a simulator tool stopped.
 #[derive(Debug)]
@@ -47,7 +48,9 @@ pub enum SimError {
     },
     /// The simulated world over IPC.
     Hil(HilError),
-    /// The runtime's configuration (its robot description, its camera).
+    /// The runtime's configuration gives no arm (its robot description).
+    Config(ConfigError),
+    /// The runtime on a thread of this process did not start, or broke the protocol.
     Runtime(String),
     /// The runtime run on a thread of this process stopped with an error.
     Run(runtime::driver::RunError),
@@ -116,6 +119,7 @@ impl std::fmt::Display for SimError {
             SimError::Model { path, source } => write!(f, "{}: {source}", path.display()),
             SimError::Hil(e) => write!(f, "{e}"),
             SimError::Run(e) => write!(f, "the runtime: {e}"),
+            SimError::Config(e) => write!(f, "{e}"),
             SimError::Runtime(m) | SimError::Trial(m) => f.write_str(m),
             SimError::NoSuchDemo(d) => write!(f, "no demo {d}"),
             SimError::Panicked(what) => write!(f, "the {what} thread panicked"),
@@ -136,6 +140,7 @@ impl std::error::Error for SimError {
             SimError::Model { source, .. } => Some(source),
             SimError::Hil(e) => Some(e),
             SimError::Run(e) => Some(e),
+            SimError::Config(e) => Some(e),
             _ => None,
         }
     }
@@ -157,12 +162,5 @@ from!(serde_json::Error => Json, FramesError => Frames, DemoSetError => DemoSet,
 impl From<runtime::ipc::IpcError> for SimError {
     fn from(e: runtime::ipc::IpcError) -> SimError {
         SimError::Hil(HilError::Ipc(e))
-    }
-}
-
-/// The command line prints errors; a `String` is what its functions return.
-impl From<SimError> for String {
-    fn from(e: SimError) -> String {
-        e.to_string()
     }
 }

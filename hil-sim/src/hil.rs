@@ -18,7 +18,7 @@ use shared::messages::JOINTS;
 use std::time::{Duration, Instant};
 
 use kinematics::{Arm, JointVector};
-use runtime::config::Config;
+use runtime::config::{Config, ConfigError};
 use runtime::ipc::{IpcError, IpcNode, SimPorts, node, send, send_frame};
 use shared::Attributes;
 use shared::messages::{
@@ -67,6 +67,8 @@ pub enum HilError {
     },
     /// A command failed validation.
     BadCommand(String),
+    /// The configuration gives no arm (its robot description).
+    Config(ConfigError),
 }
 
 impl std::fmt::Display for HilError {
@@ -76,11 +78,20 @@ impl std::fmt::Display for HilError {
             HilError::RuntimeSilent { tick } => write!(f, "no command from the runtime for period {tick}"),
             HilError::Violation { tick, violation } => write!(f, "period {tick}: {violation}"),
             HilError::BadCommand(e) => write!(f, "invalid command: {e}"),
+            HilError::Config(e) => write!(f, "{e}"),
         }
     }
 }
 
-impl std::error::Error for HilError {}
+impl std::error::Error for HilError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            HilError::Ipc(e) => Some(e),
+            HilError::Config(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 impl From<IpcError> for HilError {
     fn from(e: IpcError) -> Self {
@@ -191,7 +202,7 @@ impl Hil {
     /// A simulator for `config`'s services (its clock must be lockstep for the runtime
     /// to follow), the arm at rest at `q0` in `scene`.
     pub fn new(config: &Config, scene: Scene, q0: [f64; JOINTS]) -> Result<Hil, HilError> {
-        let arm = config.arm().map_err(HilError::BadCommand)?;
+        let arm = config.arm().map_err(HilError::Config)?;
         let cc = config.control(&arm);
         let node = node("hil-sim")?;
         let ports = SimPorts::open(&node, config)?;

@@ -7,6 +7,7 @@
 //! - `inspect PATH`: what a dataset or demo set holds;
 //! - `render-demo`: a PNG strip of one demo.
 
+use std::error::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -127,22 +128,22 @@ enum Command {
     },
 }
 
-fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, String> {
+fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, Box<dyn Error>> {
     match path {
         Some(p) => Ok(LabelConfig::load(p)?),
         None => Ok(LabelConfig::default()),
     }
 }
 
-fn noise_level(level: f32) -> Result<hil_sim::SensorNoise, String> {
+fn noise_level(level: f32) -> Result<hil_sim::SensorNoise, Box<dyn Error>> {
     if level.is_finite() && (0.0..=10.0).contains(&level) {
         Ok(hil_sim::SensorNoise { level })
     } else {
-        Err(format!("--noise {level}: expected a level from 0 (clean) to 10"))
+        Err(format!("--noise {level}: expected a level from 0 (clean) to 10").into())
     }
 }
 
-fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Result<(), String> {
+fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Result<(), Box<dyn Error>> {
     let mut config = hil_sim::lockstep_config(prefix);
     config.clock = runtime::config::ClockMode::RealTime;
     let setups = hil_sim::realtime_setups(&config, seconds)?;
@@ -181,12 +182,12 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
         println!("the runtime's timing figures are in its exit report (stop it with Ctrl-C)");
     }
     if r.violations > 0 {
-        return Err(format!("{} commands broke a limit", r.violations));
+        return Err(format!("{} commands broke a limit", r.violations).into());
     }
     Ok(())
 }
 
-fn run(cli: Cli) -> Result<(), String> {
+fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     match cli.command {
         Command::Demo { out, model, trials } => {
             Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials })?)
@@ -196,7 +197,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 return run_real_time(&prefix, seconds, in_process);
             }
             if clock != "lockstep" {
-                return Err(format!("--clock {clock:?}: expected \"lockstep\" or \"real-time\""));
+                return Err(format!("--clock {clock:?}: expected \"lockstep\" or \"real-time\"").into());
             }
             let config = hil_sim::lockstep_config(&prefix);
             let _runtime = match in_process {
@@ -205,7 +206,7 @@ fn run(cli: Cli) -> Result<(), String> {
             };
             let arm = config.arm()?;
             let first = hil_sim::trial_setup(&arm, shared::dataset::RobotTask::On, 5000, seed)?;
-            let mut hil = hil_sim::Hil::new(&config, first.scene, first.q0).map_err(|e| e.to_string())?;
+            let mut hil = hil_sim::Hil::new(&config, first.scene, first.q0)?;
             println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
             hil.reconnect(600, std::time::Duration::from_millis(100))
                 .map_err(|e| format!("{e} (is `runtime --clock lockstep --prefix {prefix}` running?)"))?;
@@ -241,7 +242,7 @@ fn run(cli: Cli) -> Result<(), String> {
         }
         Command::Dataset { which, scenes, seed, out, side, labels: l, noise } => {
             if which != "blocksworld" {
-                return Err(format!("unknown dataset {which:?} (expected blocksworld)"));
+                return Err(format!("unknown dataset {which:?} (expected blocksworld)").into());
             }
             let t = std::time::Instant::now();
             let summary =
@@ -261,7 +262,7 @@ fn run(cli: Cli) -> Result<(), String> {
                 show_progress: true,
                 ..hil_sim::SetOptions::new(k, seed, side)
             };
-            let index = hil_sim::write_set(&out, &options).map_err(|e| e.to_string())?;
+            let index = hil_sim::write_set(&out, &options)?;
             let frames: usize = index.demos.iter().map(|d| d.frames).sum();
             println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
             Ok(())

@@ -69,7 +69,7 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     let config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
     // Timing rings large enough for every cycle of the run (about 500,000 control cycles).
     let mut runtime = RuntimeThread::start(&config, model, 1_000_000)?;
-    let arm = config.arm().map_err(SimError::Runtime)?;
+    let arm = config.arm().map_err(SimError::Config)?;
     let first = trial_setup(&arm, RobotTask::On, 5000, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
 

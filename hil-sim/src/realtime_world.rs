@@ -50,7 +50,7 @@ pub struct RealTimeReport {
 
 /// One trial setup per 5 s window of `seconds`, cycling through the tasks.
 pub fn realtime_setups(config: &Config, seconds: f64) -> Result<Vec<TrialSetup>, SimError> {
-    let arm = config.arm().map_err(SimError::Runtime)?;
+    let arm = config.arm().map_err(SimError::Config)?;
     let windows = (seconds / 5.0).ceil().max(1.0) as usize;
     (0..windows)
         .map(|w| {
@@ -117,7 +117,7 @@ fn arm_loop(
     world: &Mutex<World>,
     generation: &AtomicU64,
 ) -> Result<RealTimeReport, SimError> {
-    let arm = config.arm().map_err(SimError::Runtime)?;
+    let arm = config.arm().map_err(SimError::Config)?;
 
     // The arm: 1 kHz, newest command applied through the actuator lag, every command
     // checked against the limits.

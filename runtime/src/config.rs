@@ -107,11 +107,14 @@ pub struct RobotConfig {
 
 impl RobotConfig {
     /// The head camera's pose.
-    pub fn camera(&self) -> Result<runtime_core::CameraPose, String> {
+    pub fn camera(&self) -> Result<runtime_core::CameraPose, ConfigError> {
         runtime_core::CameraPose::look_at(self.camera_eye, self.camera_target).ok_or_else(|| {
-            format!(
-                "robot.camera_eye {:?} and robot.camera_target {:?}: the camera must look at another point, not straight up or down",
-                self.camera_eye, self.camera_target
+            ConfigError::Invalid(
+                "robot.camera_target",
+                format!(
+                    "{:?} from robot.camera_eye {:?}: the camera must look at another point, not straight up or down",
+                    self.camera_target, self.camera_eye
+                ),
             )
         })
     }
@@ -311,6 +314,9 @@ pub enum ConfigError {
     Parse(PathBuf, String),
     /// A value out of range.
     Invalid(&'static str, String),
+    /// The robot description does not give the arm (`robot.description`, `robot.base`,
+    /// `robot.tip`).
+    Description(kinematics::ChainError),
 }
 
 impl std::fmt::Display for ConfigError {
@@ -319,11 +325,20 @@ impl std::fmt::Display for ConfigError {
             ConfigError::Read(p, e) => write!(f, "{}: {e}", p.display()),
             ConfigError::Parse(p, e) => write!(f, "{}: {e}", p.display()),
             ConfigError::Invalid(key, why) => write!(f, "configuration key `{key}`: {why}"),
+            ConfigError::Description(e) => write!(f, "robot description: {e}"),
         }
     }
 }
 
-impl std::error::Error for ConfigError {}
+impl std::error::Error for ConfigError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            ConfigError::Read(_, e) => Some(e),
+            ConfigError::Description(e) => Some(e),
+            _ => None,
+        }
+    }
+}
 
 impl Config {
     /// Parses `text` (from `origin`, for messages) and checks every value.
@@ -394,7 +409,7 @@ impl Config {
                 format!("{} is below explain.dwell_frames ({})", self.explain.close_frames, self.explain.dwell_frames),
             ));
         }
-        self.robot.camera().map_err(|e| ConfigError::Invalid("robot.camera_target", e))?;
+        self.robot.camera()?;
         if self.repeat.max_attempts == 0 {
             return Err(ConfigError::Invalid("repeat.max_attempts", "0 is not >= 1".into()));
         }
@@ -432,20 +447,20 @@ impl Config {
     }
 
     /// The arm the configuration names.
-    pub fn arm(&self) -> Result<kinematics::Arm<JOINTS>, String> {
+    pub fn arm(&self) -> Result<kinematics::Arm<JOINTS>, ConfigError> {
         let r = &self.robot;
         let chain = if r.description.as_os_str().is_empty() {
             kinematics::SerialChain::from_urdf_str(kinematics::pr2::URDF, &r.base, &r.tip)
         } else {
             kinematics::SerialChain::from_urdf_file(&r.description, &r.base, &r.tip)
         }
-        .map_err(|e| format!("robot description: {e}"))?;
+        .map_err(ConfigError::Description)?;
         let chain = if chain.joint_names().contains(&kinematics::pr2::TORSO_JOINT) {
-            chain.hold(kinematics::pr2::TORSO_JOINT, r.torso).map_err(|e| format!("robot description: {e}"))?
+            chain.hold(kinematics::pr2::TORSO_JOINT, r.torso).map_err(ConfigError::Description)?
         } else {
             chain
         };
-        chain.into_arm().map_err(|e| format!("robot description: {e}"))
+        chain.into_arm().map_err(ConfigError::Description)
     }
 
     /// The control cycle's limits for `arm`.

@@ -16,7 +16,7 @@ use std::sync::Barrier;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use crate::clock::monotonic_ns;
-use crate::config::{ClockMode, Config};
+use crate::config::{ClockMode, Config, ConfigError};
 use crate::control::Controller;
 use crate::control_half::ControlHalf;
 use crate::handoff::Handoff;
@@ -30,8 +30,17 @@ use runtime_core::Model;
 /// Why a run stopped short.
 #[derive(Debug)]
 pub enum RunError {
-    /// The robot description or configuration.
-    Setup(String),
+    /// The robot description or the camera in the configuration.
+    Config(ConfigError),
+    /// A thread of the real-time schedule could not be started.
+    Spawn {
+        /// Which thread.
+        thread: &'static str,
+        /// The OS error.
+        source: std::io::Error,
+    },
+    /// A half's thread panicked (a bug; the run stops instead of going on without it).
+    Panicked(&'static str),
     /// iceoryx2.
     Ipc(IpcError),
 }
@@ -39,13 +48,24 @@ pub enum RunError {
 impl std::fmt::Display for RunError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
-            RunError::Setup(s) => write!(f, "{s}"),
+            RunError::Config(e) => write!(f, "{e}"),
+            RunError::Spawn { thread, source } => write!(f, "spawning the {thread} thread: {source}"),
+            RunError::Panicked(thread) => write!(f, "the {thread} thread panicked"),
             RunError::Ipc(e) => write!(f, "{e}"),
         }
     }
 }
 
-impl std::error::Error for RunError {}
+impl std::error::Error for RunError {
+    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
+        match self {
+            RunError::Config(e) => Some(e),
+            RunError::Spawn { source, .. } => Some(source),
+            RunError::Panicked(_) => None,
+            RunError::Ipc(e) => Some(e),
+        }
+    }
+}
 
 impl From<IpcError> for RunError {
     fn from(e: IpcError) -> Self {
@@ -94,12 +114,12 @@ pub fn run<const SIDE: usize, const G: usize>(
     hooks: &Hooks<'_>,
     record: usize,
 ) -> Result<Timings, RunError> {
-    let arm = config.arm().map_err(RunError::Setup)?;
+    let arm = config.arm().map_err(RunError::Config)?;
     let cc = config.control(&arm);
     let dt_ns = (1e9 / config.rates.control_hz).round() as u64;
     let frame_timeout_ns = config.timeouts.frame_ms * 1_000_000;
     let joint_timeout_ns = config.timeouts.joint_state_ms * 1_000_000;
-    let camera = config.robot.camera().map_err(RunError::Setup)?;
+    let camera = config.robot.camera().map_err(RunError::Config)?;
     let camera_period_ns = (1e9 / config.rates.perception_hz) as u64;
     let rules = config.explain.rules();
     let perception =
@@ -182,7 +202,7 @@ impl Thread<'_> {
     /// shutdown's frees are not counted as steady state.
     fn run<P>(
         &self,
-        name: &str,
+        name: &'static str,
         (priority, cpu): (i32, i32),
         open: impl FnOnce(&Config) -> Result<P, IpcError>,
         body: impl FnOnce(&mut P, &mut Timings) -> Result<(), RunError>,
@@ -198,7 +218,7 @@ impl Thread<'_> {
         self.gates.started.wait();
         let r = match &mut opened {
             Ok(ports) => std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| body(ports, &mut t)))
-                .unwrap_or_else(|_| Err(RunError::Setup(format!("the {name} thread panicked")))),
+                .unwrap_or(Err(RunError::Panicked(name))),
             Err(e) => Err(e.clone().into()),
         };
         self.run.stop.store(true, Ordering::Relaxed);
@@ -211,7 +231,7 @@ impl Thread<'_> {
 
 /// A half's node and ports, opened on its own thread.
 fn open_half<P>(
-    name: &str,
+    name: &'static str,
     open: impl FnOnce(&ipc::IpcNode) -> Result<P, IpcError>,
 ) -> Result<(ipc::IpcNode, P), IpcError> {
     let node = ipc::node(name)?;
@@ -260,8 +280,8 @@ fn perception_loop<const SIDE: usize, const G: usize>(
     Ok(())
 }
 
-fn joined(r: std::thread::Result<Result<Timings, RunError>>, name: &str) -> Result<Timings, RunError> {
-    r.map_err(|_| RunError::Setup(format!("the {name} thread panicked")))?
+fn joined(r: std::thread::Result<Result<Timings, RunError>>, name: &'static str) -> Result<Timings, RunError> {
+    r.map_err(|_| RunError::Panicked(name))?
 }
 
 fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G>) -> Result<Timings, RunError> {
@@ -272,7 +292,7 @@ fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G
     let Halves { mut perception, mut control, handoff } = h;
     let (handoff, thread) = (&handoff, &thread);
     std::thread::scope(|scope| {
-        let spawn_error = |name: &str, e: std::io::Error| RunError::Setup(format!("spawning the {name} thread: {e}"));
+        let spawn_error = |thread: &'static str, source: std::io::Error| RunError::Spawn { thread, source };
         let control_thread = std::thread::Builder::new()
             .name("control".into())
             .spawn_scoped(scope, move || {

@@ -153,13 +153,6 @@ impl From<CapacityError> for EvalError {
     }
 }
 
-/// The command line prints errors; a `String` is what its functions return.
-impl From<EvalError> for String {
-    fn from(e: EvalError) -> String {
-        e.to_string()
-    }
-}
-
 /// Why a device cannot be had.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub enum DeviceError {

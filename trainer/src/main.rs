@@ -1,5 +1,6 @@
 //! `trainer`: train a model, train its pose regressor, inspect an artifact.
 
+use std::error::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
@@ -141,7 +142,7 @@ fn main() -> ExitCode {
     }
 }
 
-fn run(cli: Cli) -> Result<ExitCode, String> {
+fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
     match cli.command {
         Command::Train {
             data,
@@ -179,7 +180,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
                 epochs,
                 device,
             };
-            match train(&opts).map_err(|e| e.to_string())? {
+            match train(&opts)? {
                 Outcome::Finished(s) => {
                     println!("{}", serde_json::to_string_pretty(&*s).expect("json"));
                     Ok(ExitCode::SUCCESS)
@@ -194,8 +195,7 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             }
         }
         Command::TrainPose { artifact, demos, out, seed, epochs, device } => {
-            let report = trainer::train_pose(&artifact, &demos, out.as_deref(), seed, epochs, device)
-                .map_err(|e| e.to_string())?;
+            let report = trainer::train_pose(&artifact, &demos, out.as_deref(), seed, epochs, device)?;
             let json = serde_json::to_string_pretty(&report).expect("json");
             let path = trainer::with_suffix(&report.artifact, ".pose.json");
             std::fs::write(&path, &json).map_err(|e| format!("{}: {e}", path.display()))?;

@@ -49,12 +49,6 @@ impl std::error::Error for CanvasError {
     }
 }
 
-impl From<CanvasError> for String {
-    fn from(e: CanvasError) -> String {
-        e.to_string()
-    }
-}
-
 impl Canvas {
     /// A canvas filled with one colour.
     pub fn new(width: usize, height: usize, fill: [u8; 3]) -> Canvas {
