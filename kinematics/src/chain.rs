@@ -44,7 +44,13 @@ impl SerialChain {
 
     /// Parses URDF text and extracts the chain from `base` to `tip`.
     pub fn from_urdf_str(text: &str, base: &str, tip: &str) -> Result<SerialChain, ChainError> {
-        let robot = urdf_rs::read_from_string(text).map_err(|e| ChainError::Malformed(e.to_string()))?;
+        // urdf-rs's XML layer (RustyXML 0.3) panics on some malformed documents (an
+        // element with an unbound namespace prefix, found by fuzzing) instead of
+        // returning an error; a bad description file must be refused, not crash the
+        // process that reads it.
+        let parsed = std::panic::catch_unwind(|| urdf_rs::read_from_string(text))
+            .map_err(|_| ChainError::Malformed("the XML parser failed on this document".into()))?;
+        let robot = parsed.map_err(|e| ChainError::Malformed(e.to_string()))?;
         Self::from_robot(&robot, base, tip)
     }
 

@@ -106,3 +106,15 @@ fn dof_mismatch_and_holding() {
     let held = chain.hold("r_wrist_roll_joint", 0.3).unwrap();
     assert_eq!(held.joints.len(), 7);
 }
+
+/// Found by fuzzing (`tests/fuzz`, target `urdf_chain`): urdf-rs's XML layer panics on
+/// this document; the chain builder refuses it with a typed error instead.
+#[test]
+fn a_document_the_xml_layer_panics_on_is_refused() {
+    let bytes = include_bytes!("data/urdf-unbound-namespace.crash");
+    let text = std::str::from_utf8(bytes).expect("the crash input is UTF-8");
+    match kinematics::SerialChain::from_urdf_str(text, "torso_lift_link", "r_wrist_roll_link") {
+        Err(kinematics::ChainError::Malformed(m)) => assert!(m.contains("XML parser"), "{m}"),
+        other => panic!("expected a malformed-URDF error, got {other:?}"),
+    }
+}
