@@ -3,7 +3,7 @@
 //! property-test mirror of 10^4 seeded mutations per target of seeds made here (a
 //! real artifact, instructions, messages, a small dataset and demo set, the default
 //! configuration, a small URDF). The properties are `fuzz_checks`' own; a panic is a
-//! failure, with the input written beside the test's temp dir for replay.
+//! failure, with the input written to the system temp dir for replay.
 
 use std::path::{Path, PathBuf};
 
@@ -20,6 +20,11 @@ fn corpus_dir(target: &str) -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus").join(target)
 }
 
+/// The models the repository ships: the artifact target's seeds (too large to copy).
+fn shipped_models() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/models")
+}
+
 const URDF: &str = r#"<robot name="two">
   <link name="torso_lift_link"/><link name="a"/><link name="r_wrist_roll_link"/>
   <joint name="j1" type="revolute"><parent link="torso_lift_link"/><child link="a"/>
@@ -32,7 +37,7 @@ const URDF: &str = r#"<robot name="two">
 fn seeds(target: &str, dir: &Path) -> Vec<Vec<u8>> {
     let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     match target {
-        "artifact" => vec![read(Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/models/robot-full.xnr"))],
+        "artifact" => vec![read(shipped_models().join("robot-full.xnr"))],
         "instruction" => [
             "[pick the red cube on the blue cup]",
             "put the small rubber sphere left of the cube",
@@ -81,9 +86,10 @@ fn mutate(seed: &[u8], rng: &mut SplitMix64) -> Vec<u8> {
     v
 }
 
-fn run_guarded(target: &str, check: fn(&[u8]), input: &[u8], keep: &Path) {
+/// Runs one check; an input that breaks it is written to the system's temp dir.
+fn run_guarded(target: &str, check: fn(&[u8]), input: &[u8]) {
     if std::panic::catch_unwind(|| check(input)).is_err() {
-        let path = keep.join(format!("crash-{target}"));
+        let path = std::env::temp_dir().join(format!("fuzz-replay-crash-{target}"));
         std::fs::write(&path, input).unwrap();
         panic!("{target}: the input at {} broke a property", path.display());
     }
@@ -91,7 +97,6 @@ fn run_guarded(target: &str, check: fn(&[u8]), input: &[u8], keep: &Path) {
 
 #[test]
 fn every_committed_corpus_input_holds() {
-    let keep = TempDir::new("fuzz-corpus").keep();
     for (target, check) in TARGETS {
         let dir = corpus_dir(target);
         let Ok(entries) = std::fs::read_dir(&dir) else {
@@ -99,13 +104,12 @@ fn every_committed_corpus_input_holds() {
         };
         let mut files: Vec<PathBuf> = entries.map(|e| e.unwrap().path()).collect();
         if target == "artifact" {
-            // The shipped models are the artifact target's seeds (too large to copy).
-            files.extend(std::fs::read_dir(corpus_dir("../../../results/models")).unwrap().map(|e| e.unwrap().path()));
+            files.extend(std::fs::read_dir(shipped_models()).unwrap().map(|e| e.unwrap().path()));
         }
         let mut n = 0;
         for path in files {
             let input = std::fs::read(path).unwrap();
-            run_guarded(target, check, &input, &keep);
+            run_guarded(target, check, &input);
             n += 1;
         }
         assert!(n > 0, "{target}: empty corpus");
@@ -116,17 +120,16 @@ fn every_committed_corpus_input_holds() {
 #[test]
 fn ten_thousand_mutations_per_target_hold() {
     let dir = TempDir::new("fuzz-seeds");
-    let keep = TempDir::new("fuzz-mirror").keep();
     for (i, (target, check)) in TARGETS.into_iter().enumerate() {
         let seeds = seeds(target, dir.path());
         for s in &seeds {
-            run_guarded(target, check, s, &keep);
+            run_guarded(target, check, s);
         }
         let started = std::time::Instant::now();
         let mut rng = SplitMix64::new(0xF022 + i as u64);
         for k in 0..CASES {
             let input = mutate(&seeds[k % seeds.len()], &mut rng);
-            run_guarded(target, check, &input, &keep);
+            run_guarded(target, check, &input);
         }
         println!("{target}: {CASES} mutations hold ({:.1} s)", started.elapsed().as_secs_f64());
     }
