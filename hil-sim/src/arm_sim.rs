@@ -1,7 +1,8 @@
 //! The simulated PR2 arm: joint-level integration of position commands through a
 //! first-order actuator lag, clamped to the URDF limits, and a checker that holds every
-//! command to the position, velocity, acceleration and jerk limits and names the first
-//! violation (the closed-loop tests fail on any).
+//! command to the position, velocity, acceleration and jerk limits, derived from the
+//! commanded positions themselves, and names the first violation (the closed-loop
+//! tests fail on any).
 
 use kinematics::Arm;
 use shared::messages::JOINTS;
@@ -65,8 +66,10 @@ pub enum LimitKind {
     Velocity,
     /// Above the acceleration limit.
     Acceleration,
-    /// Above the jerk limit (from consecutive accelerations).
+    /// Above the jerk limit (from successive positions).
     Jerk,
+    /// The reported velocity or acceleration disagrees with what the positions do.
+    Reported,
     /// Not a finite number.
     NotFinite,
 }
@@ -96,8 +99,14 @@ impl std::fmt::Display for Violation {
     }
 }
 
-/// Checks a stream of joint commands (position, velocity, acceleration) at a fixed
-/// period against the arm's limits.
+/// Checks a stream of joint commands against the arm's limits from what the commands
+/// do, not only what they say: velocity, acceleration and jerk are divided differences
+/// of successive commanded positions at their time stamps (a divided difference is an
+/// average of the derivative it stands for, so a command stream within the limits has
+/// them within the limits too, gaps included), and each command's reported velocity and
+/// acceleration must agree with them. One checker lives across runtime and simulator
+/// restarts; only a move of the simulated arm by the simulator itself (a new world)
+/// re-bases it ([`LimitChecker::rebase`]).
 pub struct LimitChecker {
     dt: f64,
     lower: [f64; JOINTS],
@@ -105,7 +114,9 @@ pub struct LimitChecker {
     velocity: [f64; JOINTS],
     acceleration: [f64; JOINTS],
     jerk: [f64; JOINTS],
-    last_acceleration: Option<[f64; JOINTS]>,
+    /// The last commands' times (s) and positions, oldest first (`len` of them).
+    history: [(f64, [f64; JOINTS]); 3],
+    len: usize,
     count: u64,
     /// Relative slack for rounding (1e-6).
     pub slack: f64,
@@ -123,7 +134,8 @@ impl LimitChecker {
             velocity: std::array::from_fn(|d| j[d].limits.velocity),
             acceleration,
             jerk,
-            last_acceleration: None,
+            history: [(0.0, [0.0; JOINTS]); 3],
+            len: 0,
             count: 0,
             slack: 1e-6,
         }
@@ -134,14 +146,22 @@ impl LimitChecker {
         self.count
     }
 
-    /// Checks one command; the first broken limit is the error.
-    pub fn check(&mut self, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
-        self.check_after(1, p, v, a)
+    /// The arm was put at rest at `q` at time `t` (s) by the simulator (a new world):
+    /// the next command is judged as a motion from rest there.
+    pub fn rebase(&mut self, t: f64, q: [f64; JOINTS]) {
+        self.history = std::array::from_fn(|k| (t - (2 - k) as f64 * self.dt, q));
+        self.len = 3;
     }
 
-    /// Checks a command `periods` periods after the previous one checked (more than 1
-    /// when a subscriber queue dropped some under load): the jerk is then the mean over
-    /// the gap, which a jerk-limited stream also keeps within the limit.
+    /// Checks one command one period after the previous one; the first broken limit is
+    /// the error.
+    pub fn check(&mut self, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
+        let t = self.last_time().map_or(0.0, |t| t + self.dt);
+        self.check_at(t, p, v, a)
+    }
+
+    /// Checks a command `periods` periods after the previous one (more than 1 when a
+    /// subscriber queue dropped some under load, or across a restart).
     pub fn check_after(
         &mut self,
         periods: u64,
@@ -149,37 +169,103 @@ impl LimitChecker {
         v: &[f64; JOINTS],
         a: &[f64; JOINTS],
     ) -> Result<(), Violation> {
-        let gap = self.dt * periods.max(1) as f64;
+        let t = self.last_time().map_or(0.0, |t| t + self.dt * periods.max(1) as f64);
+        self.check_at(t, p, v, a)
+    }
+
+    /// Checks a command for time `t` (s, its stamp).
+    pub fn check_at(
+        &mut self,
+        t: f64,
+        p: &[f64; JOINTS],
+        v: &[f64; JOINTS],
+        a: &[f64; JOINTS],
+    ) -> Result<(), Violation> {
         let n = self.count;
         self.count += 1;
+        let r = self.judge(n, t, p, v, a);
+        if self.len == 3 {
+            self.history.rotate_left(1);
+            self.len = 2;
+        }
+        self.history[self.len] = (t, *p);
+        self.len += 1;
+        r
+    }
+
+    /// The time (s) of the last command checked (0 before any).
+    pub fn time(&self) -> f64 {
+        self.last_time().unwrap_or(0.0)
+    }
+
+    fn last_time(&self) -> Option<f64> {
+        self.len.checked_sub(1).map(|k| self.history[k].0)
+    }
+
+    fn judge(&self, n: u64, t: f64, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
         let s = self.slack;
         let bad = |joint, kind, value: f64, limit: f64| Err(Violation { command: n, joint, kind, value, limit });
+        let over = |x: f64, limit: f64| x.abs() > limit * (1.0 + s) + s;
         for d in 0..JOINTS {
             if !(p[d].is_finite() && v[d].is_finite() && a[d].is_finite()) {
                 return bad(d, LimitKind::NotFinite, p[d] + v[d] + a[d], 0.0);
             }
             if p[d] < self.lower[d] - s || p[d] > self.upper[d] + s {
-                return bad(
-                    d,
-                    LimitKind::Position,
-                    p[d],
-                    if p[d] < self.lower[d] { self.lower[d] } else { self.upper[d] },
-                );
+                let limit = if p[d] < self.lower[d] { self.lower[d] } else { self.upper[d] };
+                return bad(d, LimitKind::Position, p[d], limit);
             }
-            if v[d].abs() > self.velocity[d] * (1.0 + s) + s {
+            if over(v[d], self.velocity[d]) {
                 return bad(d, LimitKind::Velocity, v[d], self.velocity[d]);
             }
-            if a[d].abs() > self.acceleration[d] * (1.0 + s) + s {
+            if over(a[d], self.acceleration[d]) {
                 return bad(d, LimitKind::Acceleration, a[d], self.acceleration[d]);
             }
-            if let Some(last) = self.last_acceleration {
-                let jerk = (a[d] - last[d]) / gap;
-                if jerk.abs() > self.jerk[d] * (1.0 + s) + s {
-                    return bad(d, LimitKind::Jerk, jerk, self.jerk[d]);
+        }
+        // Divided differences over the last commands and this one: times x, positions y.
+        let k = self.len;
+        let mut x = [0.0; 4];
+        let mut y = [[0.0; JOINTS]; 4];
+        for (i, (ti, pi)) in self.history[..k].iter().enumerate() {
+            x[i] = *ti;
+            y[i] = *pi;
+        }
+        x[k] = t;
+        y[k] = *p;
+        let m = k + 1;
+        for d in 0..JOINTS {
+            let f1 = |i: usize| (y[i + 1][d] - y[i][d]) / (x[i + 1] - x[i]);
+            let f2 = |i: usize| (f1(i + 1) - f1(i)) / (x[i + 2] - x[i]);
+            let (dv, da, dj) = (
+                (m >= 2).then(|| f1(m - 2)),
+                (m >= 3).then(|| 2.0 * f2(m - 3)),
+                (m == 4).then(|| 6.0 * (f2(1) - f2(0)) / (x[3] - x[0])),
+            );
+            // What the positions do first, then whether the reports agree with it.
+            for (x_d, limit, kind) in [
+                (dv, self.velocity[d], LimitKind::Velocity),
+                (da, self.acceleration[d], LimitKind::Acceleration),
+                (dj, self.jerk[d], LimitKind::Jerk),
+            ] {
+                if let Some(x_d) = x_d
+                    && over(x_d, limit)
+                {
+                    return bad(d, kind, x_d, limit);
+                }
+            }
+            if let Some(dv) = dv {
+                // The reported velocity is the end of the period the difference averages.
+                let band = self.acceleration[d] * (x[m - 1] - x[m - 2]) / 2.0;
+                if over(v[d] - dv, band) {
+                    return bad(d, LimitKind::Reported, v[d] - dv, band);
+                }
+            }
+            if let Some(da) = da {
+                let band = self.jerk[d] * (x[m - 1] - x[m - 3]);
+                if over(a[d] - da, band) {
+                    return bad(d, LimitKind::Reported, a[d] - da, band);
                 }
             }
         }
-        self.last_acceleration = Some(*a);
         Ok(())
     }
 }
@@ -224,45 +310,92 @@ mod tests {
         assert_eq!(s.position()[3], hi);
     }
 
+    /// A jerk-limited stream: jerk `j` from rest at `p0`, exactly integrated.
+    fn ramp(p0: [f64; JOINTS], j: f64, n: usize) -> Vec<[[f64; JOINTS]; 3]> {
+        let dt = 1e-3;
+        let (mut p, mut v, mut a) = (p0, [0.0; JOINTS], [0.0; JOINTS]);
+        let mut out = vec![[p, v, a]];
+        for _ in 0..n {
+            for d in 0..JOINTS {
+                p[d] += v[d] * dt + a[d] * dt * dt / 2.0 + j * dt * dt * dt / 6.0;
+                v[d] += a[d] * dt + j * dt * dt / 2.0;
+                a[d] += j * dt;
+            }
+            out.push([p, v, a]);
+        }
+        out
+    }
+
+    const P: [f64; JOINTS] = [0.0, 0.2, 0.0, -1.0, 0.0, -0.5, 0.0];
+
     #[test]
-    fn the_checker_names_each_broken_limit() {
-        let a = arm();
-        let mut c = LimitChecker::new(&a, [4.0; JOINTS], [40.0; JOINTS], 1e-3);
-        let p = [0.0, 0.2, 0.0, -1.0, 0.0, -0.5, 0.0];
-        assert!(c.check(&p, &[0.0; JOINTS], &[0.0; JOINTS]).is_ok());
-        let mut v = [0.0; JOINTS];
-        v[2] = 100.0;
-        assert_eq!(c.check(&p, &v, &[0.0; JOINTS]).unwrap_err().kind, LimitKind::Velocity);
-        let mut acc = [0.0; JOINTS];
-        acc[1] = 0.1; // 0.1 per 1 ms = 100 rad/s^3 > 40
-        let e = c.check(&p, &[0.0; JOINTS], &acc).unwrap_err();
-        assert_eq!((e.kind, e.joint), (LimitKind::Jerk, 1));
-        acc[1] = 5.0;
-        assert_eq!(c.check(&p, &[0.0; JOINTS], &acc).unwrap_err().kind, LimitKind::Acceleration);
-        let mut far = p;
-        far[3] = 1.0;
-        assert_eq!(c.check(&far, &[0.0; JOINTS], &[0.0; JOINTS]).unwrap_err().kind, LimitKind::Position);
-        let mut nan = p;
-        nan[0] = f64::NAN;
-        assert_eq!(c.check(&nan, &[0.0; JOINTS], &[0.0; JOINTS]).unwrap_err().kind, LimitKind::NotFinite);
+    fn a_jerk_limited_stream_passes() {
+        let mut c = LimitChecker::new(&arm(), [4.0; JOINTS], [40.0; JOINTS], 1e-3);
+        for [p, v, a] in ramp(P, 40.0, 99) {
+            c.check(&p, &v, &a).unwrap_or_else(|e| panic!("{e}"));
+        }
+        assert_eq!(c.checked(), 100);
     }
 
     #[test]
-    fn a_gap_in_the_stream_is_judged_by_the_mean_jerk_over_it() {
+    fn the_checker_names_each_broken_limit() {
+        let a = arm();
+        let new = || LimitChecker::new(&a, [4.0; JOINTS], [40.0; JOINTS], 1e-3);
+        let zero = [0.0; JOINTS];
+        let mut c = new();
+        let mut v = zero;
+        v[2] = 100.0;
+        assert_eq!(c.check(&P, &v, &zero).unwrap_err().kind, LimitKind::Velocity);
+        let mut acc = zero;
+        acc[1] = 5.0;
+        assert_eq!(new().check(&P, &zero, &acc).unwrap_err().kind, LimitKind::Acceleration);
+        let mut far = P;
+        far[3] = 1.0;
+        assert_eq!(new().check(&far, &zero, &zero).unwrap_err().kind, LimitKind::Position);
+        let mut nan = P;
+        nan[0] = f64::NAN;
+        assert_eq!(new().check(&nan, &zero, &zero).unwrap_err().kind, LimitKind::NotFinite);
+    }
+
+    #[test]
+    fn a_jump_that_reports_rest_is_seen_in_the_positions() {
+        let mut c = LimitChecker::new(&arm(), [4.0; JOINTS], [40.0; JOINTS], 1e-3);
+        c.rebase(0.0, P);
+        // 1 mm in one period at "zero" velocity: the positions move at 1 rad/s from rest.
+        let mut q = P;
+        q[4] += 1e-3;
+        let e = c.check(&q, &[0.0; JOINTS], &[0.0; JOINTS]).unwrap_err();
+        assert_eq!((e.kind, e.joint), (LimitKind::Acceleration, 4));
+        // A tiny step (1e-7 rad) stays under the acceleration limit but not the jerk's.
+        let mut c = LimitChecker::new(&arm(), [4.0; JOINTS], [40.0; JOINTS], 1e-3);
+        c.rebase(0.0, P);
+        q = P;
+        q[4] += 1e-7;
+        assert_eq!(c.check(&q, &[0.0; JOINTS], &[0.0; JOINTS]).unwrap_err().kind, LimitKind::Jerk);
+    }
+
+    #[test]
+    fn reported_motion_must_match_the_positions() {
+        let mut c = LimitChecker::new(&arm(), [4.0; JOINTS], [40.0; JOINTS], 1e-3);
+        c.rebase(0.0, P);
+        let mut v = [0.0; JOINTS];
+        v[1] = 0.5;
+        let e = c.check(&P, &v, &[0.0; JOINTS]).unwrap_err();
+        assert_eq!((e.kind, e.joint), (LimitKind::Reported, 1));
+    }
+
+    #[test]
+    fn a_gap_in_the_stream_is_judged_over_the_gap() {
         let arm = arm();
+        let s = ramp(P, 40.0, 60);
+        // Every third command only: the divided differences span the gaps.
         let mut c = LimitChecker::new(&arm, [4.0; JOINTS], [40.0; JOINTS], 1e-3);
-        let p = [0.0, 0.2, 0.0, -1.0, 0.0, -0.5, 0.0];
-        let a = |x: f64| std::array::from_fn(|_| x);
-        // Acceleration rising at the jerk limit: 0.04 rad/s^2 per 1 ms period.
-        c.check(&p, &[0.0; JOINTS], &a(0.0)).unwrap();
-        c.check(&p, &[0.0; JOINTS], &a(0.04)).unwrap();
-        // Two periods later (one command dropped): 0.08 more is 40 rad/s^3 over the gap...
-        c.check_after(2, &p, &[0.0; JOINTS], &a(0.12)).unwrap();
-        // ...which, as if it were one period, would be twice the limit.
+        for [p, v, a] in s.iter().step_by(3) {
+            c.check_after(3, p, v, a).unwrap_or_else(|e| panic!("{e}"));
+        }
+        // The same commands judged as one period apart are a jerk far over the limit.
         let mut d = LimitChecker::new(&arm, [4.0; JOINTS], [40.0; JOINTS], 1e-3);
-        d.check(&p, &[0.0; JOINTS], &a(0.04)).unwrap();
-        assert_eq!(d.check(&p, &[0.0; JOINTS], &a(0.12)).unwrap_err().kind, LimitKind::Jerk);
-        // A real jump is still caught across a gap.
-        assert_eq!(c.check_after(2, &p, &[0.0; JOINTS], &a(0.3)).unwrap_err().kind, LimitKind::Jerk);
+        let r: Result<Vec<()>, Violation> = s.iter().step_by(3).map(|[p, v, a]| d.check(p, v, a)).collect();
+        assert!(r.is_err());
     }
 }

@@ -46,6 +46,10 @@ pub enum FrameFault {
     UnknownId,
     /// The table lists an object no pixel shows.
     EmptyMask,
+    /// Stamped 200 ms before it was sent (a camera whose frames queue up).
+    Late,
+    /// Stamped 1 s after it was sent (a camera on a wrong clock).
+    Future,
 }
 
 /// Why the simulator stopped.
@@ -135,6 +139,8 @@ fn corrupt(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, fault: FrameFault) {
     match fault {
         FrameFault::NanDepth => f.depth[MODEL_SIDE / 2][MODEL_SIDE / 2] = f32::NAN,
         FrameFault::UnknownId => f.instance[0][0] = 200,
+        FrameFault::Late => f.stamp.timestamp_ns = f.stamp.timestamp_ns.saturating_sub(200_000_000),
+        FrameFault::Future => f.stamp.timestamp_ns = f.stamp.timestamp_ns.saturating_add(1_000_000_000),
         FrameFault::EmptyMask => {
             // A well-formed entry (the first object's attributes) that no pixel shows.
             let mut e = f.objects.as_slice()[0];
@@ -154,8 +160,16 @@ pub struct Hil {
     pub scene: Scene,
     /// The simulated arm.
     pub sim: SimArm,
-    /// Every command is checked here.
+    /// Every command is checked here; one checker for the whole run (move it into the
+    /// next simulator to check across a simulator restart).
     pub checker: LimitChecker,
+    /// Whether the runtime's commands start from where the arm is: after the simulator
+    /// moved the arm itself (a new world), commands for the old posture are ignored
+    /// until one is for the arm where it stands, as a real driver ignores set points
+    /// far from where it is.
+    pub synced: bool,
+    /// Commands ignored while not synced.
+    pub ignored_commands: u64,
     /// Index in `scene.objects` of the object the gripper holds.
     pub held: Option<usize>,
     /// What the gripper last did.
@@ -212,6 +226,8 @@ impl Hil {
             ports,
             sim: SimArm::new(&arm, q0, 0.01),
             checker: LimitChecker::new(&arm, cc.max_acceleration, cc.max_jerk, cc.dt),
+            synced: true,
+            ignored_commands: 0,
             arm,
             scene,
             held: None,
@@ -277,8 +293,10 @@ impl Hil {
         self.held = None;
         self.gripper = Gripper::Closed;
         self.sim = SimArm::new(&self.arm, q0, self.sim.lag);
-        let cc = self.config.control(&self.arm);
-        self.checker = LimitChecker::new(&self.arm, cc.max_acceleration, cc.max_jerk, cc.dt);
+        // The simulator moved the arm, not the runtime: judge the next command from rest
+        // where the arm now is.
+        self.checker.rebase(self.now_ns() as f64 * 1e-9, q0);
+        self.synced = false;
         self.ports.restart_joint_stream(&self.node, &self.config)?;
         self.ports.restart_frame_stream(&self.node, &self.config)?;
         self.joint_seq = 0;
@@ -360,8 +378,18 @@ impl Hil {
         };
         self.drain()?;
         cmd.validate(None).map_err(|e| HilError::BadCommand(e.to_string()))?;
+        if !self.synced {
+            let here = self.sim.position();
+            self.synced = (0..JOINTS).all(|d| (cmd.position[d] - here[d]).abs() < 1e-9);
+        }
+        if !self.synced {
+            self.ignored_commands += 1;
+            self.sim.step(&self.sim.position(), self.dt_ns as f64 * 1e-9);
+            self.drain()?;
+            return Ok(cmd);
+        }
         self.checker
-            .check(&cmd.position, &cmd.velocity, &cmd.acceleration)
+            .check_at(cmd.stamp.timestamp_ns as f64 * 1e-9, &cmd.position, &cmd.velocity, &cmd.acceleration)
             .map_err(|violation| HilError::Violation { tick: self.tick, violation })?;
         self.sim.step(&cmd.position, self.dt_ns as f64 * 1e-9);
         // validate() above refused unknown gripper codes.

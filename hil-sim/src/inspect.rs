@@ -84,6 +84,10 @@ pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Res
         .ok_or_else(|| {
         SimError::NoSuchDemo(format!("{demo:?} in {} (see `hil-sim inspect`)", set_dir.display()))
     })?;
+    if d.frames == 0 {
+        // Nothing to lay out (and no column count to divide by).
+        return Err(SimError::NoSuchDemo(format!("{demo:?} in {}: it has no frames", set_dir.display())));
+    }
     let picks: Vec<usize> = (0..d.frames).step_by(stride.max(1)).collect();
     let side = set.frames.side;
     let cols = picks.len().min(10);

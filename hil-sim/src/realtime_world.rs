@@ -159,7 +159,8 @@ fn arm_loop(
             *world.lock().unwrap_or_else(|p| p.into_inner()) =
                 World { scene: setup.scene.clone(), held: Some(setup.target) };
             sim = SimArm::new(&arm, setup.q0, 0.01);
-            checker = LimitChecker::new(&arm, cc.max_acceleration, cc.max_jerk, cc.dt);
+            // One checker for the run: the simulator moved the arm, so it re-bases.
+            checker.rebase(checker.time(), setup.q0);
             joints = ipc::publisher(&node, &joint_name)?;
             generation.fetch_add(1, Ordering::AcqRel);
             seq = 0;
@@ -186,6 +187,8 @@ fn arm_loop(
             dropped += periods - 1;
             last = Some(*c);
             commands_seen += 1;
+            // By sequence, not stamp: the runtime's trajectory advances one period a cycle
+            // whatever its wake-up jitter puts in the stamps.
             if let Err(v) = checker.check_after(periods, &c.position, &c.velocity, &c.acceleration) {
                 violations += 1;
                 first_violation.get_or_insert_with(|| format!("window {w}: {v}"));

@@ -249,3 +249,21 @@ fn more_robot_training_demos_leave_the_test_demos_as_they_were() {
     let e = write_set(&dir, &SetOptions { robot_train: 91, ..SetOptions::new(SetKind::Robot, 4, 32) }).unwrap_err();
     assert!(e.to_string().contains("--robot-train 91"), "{e}");
 }
+
+/// A demo of no frames used to reach a division by zero in the strip's layout.
+#[test]
+fn a_demo_of_no_frames_is_refused_by_the_strip_renderer() {
+    let (dir, s) = set(SetKind::Repetitive, 3, "empty-demo");
+    let mut index = s.index.clone();
+    let mut empty = index.demos[0].clone();
+    empty.name = "empty".into();
+    empty.start = s.frames.len();
+    empty.frames = 0;
+    empty.visible.clear();
+    empty.truth_labels.clear();
+    index.demos.push(empty);
+    std::fs::write(dir.join("demos.json"), serde_json::to_string(&index).unwrap()).unwrap();
+    let e = hil_sim::render_demo(&dir, "empty", &dir.join("strip.png"), 1).unwrap_err().to_string();
+    assert!(e.contains("no frames"), "{e}");
+    assert!(!dir.join("strip.png").exists());
+}

@@ -98,7 +98,10 @@ impl SerialChain {
             let axis = Vector3::from(*j.axis.xyz);
             let finite = axis.iter().all(|v| v.is_finite())
                 && [j.limit.lower, j.limit.upper, j.limit.velocity, j.limit.effort].iter().all(|v| v.is_finite());
-            if !finite || axis.norm() < 1e-12 {
+            // Inverted position limits (lower above upper) or a velocity limit that is not
+            // positive leave nothing a controller could command; clamping to them panics.
+            let ordered = kind == JointKind::Continuous || j.limit.lower <= j.limit.upper;
+            if !finite || axis.norm() < 1e-12 || !ordered || j.limit.velocity <= 0.0 {
                 return Err(ChainError::BadJoint(j.name.clone()));
             }
             let position = (kind != JointKind::Continuous).then_some((j.limit.lower, j.limit.upper));

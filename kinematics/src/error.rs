@@ -59,7 +59,9 @@ impl fmt::Display for ChainError {
             ChainError::DofMismatch { expected, found } => {
                 write!(f, "chain has {found} movable joints, {expected} expected")
             }
-            ChainError::BadJoint(j) => write!(f, "joint {j:?} has a zero axis or a non-finite value"),
+            ChainError::BadJoint(j) => {
+                write!(f, "joint {j:?} has a zero axis, a non-finite value, inverted position limits or no velocity")
+            }
             ChainError::HeldOutOfLimits { joint, value } => {
                 write!(f, "joint {joint:?} cannot be held at {value}: outside its limits")
             }

@@ -92,6 +92,20 @@ fn zero_axis_is_refused() {
     assert_eq!(SerialChain::from_urdf_str(&text, "a", "c").unwrap_err(), ChainError::BadJoint("j1".into()));
 }
 
+/// Inverted limits used to reach the simulator, whose clamp panics on them.
+#[test]
+fn inverted_limits_and_a_zero_velocity_limit_are_refused() {
+    let inverted =
+        TWO_LINKS.replace("JOINT_TYPE", "revolute").replace(r#"lower="-1" upper="1""#, r#"lower="1" upper="-1""#);
+    assert_eq!(SerialChain::from_urdf_str(&inverted, "a", "c").unwrap_err(), ChainError::BadJoint("j1".into()));
+    let still = TWO_LINKS.replace("JOINT_TYPE", "revolute").replace(r#"velocity="1""#, r#"velocity="0""#);
+    assert_eq!(SerialChain::from_urdf_str(&still, "a", "c").unwrap_err(), ChainError::BadJoint("j1".into()));
+    // A continuous joint has no position range to invert.
+    let spun =
+        TWO_LINKS.replace("JOINT_TYPE", "continuous").replace(r#"lower="-1" upper="1""#, r#"lower="1" upper="-1""#);
+    assert!(SerialChain::from_urdf_str(&spun, "a", "c").is_ok());
+}
+
 #[test]
 fn dof_mismatch_and_holding() {
     let chain = SerialChain::from_urdf_str(pr2::URDF, pr2::BASE, pr2::TIP).unwrap();

@@ -148,6 +148,9 @@ pub struct Limits {
     pub rotation_tolerance: f64,
     /// A goal that stops getting closer for this long (s) is unreachable: hold.
     pub stall_time: f64,
+    /// How far (rad or m) a measured joint may be from its command before the command
+    /// envelope brakes.
+    pub following_error: f64,
 }
 
 /// `[explain]`: the explanation rule's parameters, in camera frames
@@ -176,6 +179,9 @@ impl Explain {
         runtime_core::Rules { dwell: self.dwell_frames, close_after: self.close_frames, reach: self.reach_frames }
     }
 }
+
+/// The longest timeout accepted (ms): an hour.
+pub const MAX_TIMEOUT_MS: u64 = 3_600_000;
 
 /// `[timeouts]`.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
@@ -275,6 +281,7 @@ impl Default for Limits {
             position_tolerance: 2e-3,
             rotation_tolerance: 2e-2,
             stall_time: 0.5,
+            following_error: 0.2,
         }
     }
 }
@@ -380,17 +387,27 @@ impl Config {
         positive("limits.position_tolerance", self.limits.position_tolerance)?;
         positive("limits.rotation_tolerance", self.limits.rotation_tolerance)?;
         positive("limits.stall_time", self.limits.stall_time)?;
+        positive("limits.following_error", self.limits.following_error)?;
+        // Above these the period or the timeouts in nanoseconds stop meaning anything
+        // (a period under 10 us, or a timeout past u64 nanoseconds).
+        if self.rates.control_hz > 100_000.0 {
+            return Err(ConfigError::Invalid("rates.control_hz", format!("{} is above 100000", self.rates.control_hz)));
+        }
+        if self.rates.perception_hz > self.rates.control_hz || self.rates.status_hz > self.rates.control_hz {
+            return Err(ConfigError::Invalid("rates", "perception_hz and status_hz may not exceed control_hz".into()));
+        }
         if !(self.limits.velocity_scale > 0.0 && self.limits.velocity_scale <= 1.0) {
             return Err(ConfigError::Invalid(
                 "limits.velocity_scale",
                 format!("{} is not in (0, 1]", self.limits.velocity_scale),
             ));
         }
-        if self.timeouts.frame_ms == 0 {
-            return Err(ConfigError::Invalid("timeouts.frame_ms", "0 is not > 0".into()));
-        }
-        if self.timeouts.joint_state_ms == 0 {
-            return Err(ConfigError::Invalid("timeouts.joint_state_ms", "0 is not > 0".into()));
+        for (key, ms) in
+            [("timeouts.frame_ms", self.timeouts.frame_ms), ("timeouts.joint_state_ms", self.timeouts.joint_state_ms)]
+        {
+            if !(1..=MAX_TIMEOUT_MS).contains(&ms) {
+                return Err(ConfigError::Invalid(key, format!("{ms} is not in 1..={MAX_TIMEOUT_MS}")));
+            }
         }
         for (key, p) in [
             ("realtime.control_priority", self.realtime.control_priority),
@@ -476,7 +493,19 @@ impl Config {
         c.position_tolerance = l.position_tolerance;
         c.rotation_tolerance = l.rotation_tolerance;
         c.stall_time = l.stall_time;
+        c.following_error = l.following_error;
         c
+    }
+
+    /// The safe-stop bound (s, `docs/closed-loop.md`): the frame timeout, then the
+    /// longest brake from any state within these limits, then `settle` for the arm's
+    /// own lag to die out.
+    pub fn safe_stop_bound(&self, arm: &kinematics::Arm<JOINTS>, settle: f64) -> f64 {
+        let c = self.control(arm);
+        let brake = (0..JOINTS)
+            .map(|d| crate::brake::worst_stop_time(c.max_velocity[d], c.max_acceleration[d], c.max_jerk[d]))
+            .fold(0.0, f64::max);
+        self.timeouts.frame_ms as f64 * 1e-3 + brake + settle
     }
 }
 
@@ -508,6 +537,28 @@ mod tests {
         assert!(e.contains("explain.close_frames"), "{e}");
         let e = Config::parse("[explain]\ndwell_frames = 0\n", Path::new("x.toml")).unwrap_err().to_string();
         assert!(e.contains("explain.dwell_frames"), "{e}");
+    }
+
+    #[test]
+    fn values_that_would_overflow_the_cycles_are_refused_by_key() {
+        // These used to panic on overflow in the driver (period and timeouts in ns).
+        let e = Config::parse("[rates]\ncontrol_hz = 1e300\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("rates.control_hz"), "{e}");
+        let e = Config::parse("[timeouts]\nframe_ms = 100000000000000\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("frame_ms"), "{e}");
+        let e = Config::parse("[timeouts]\njoint_state_ms = 3600001\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("timeouts.joint_state_ms"), "{e}");
+        let e = Config::parse("[limits]\nfollowing_error = -1.0\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("limits.following_error"), "{e}");
+    }
+
+    #[test]
+    fn the_safe_stop_bound_with_the_defaults_is_the_frame_timeout_and_the_longest_brake() {
+        let c = Config::default();
+        let arm = c.arm().unwrap();
+        // Fastest joint 3.6 rad/s at 4 rad/s^2 and 40 rad/s^3: 1.1 s of brake.
+        let t = c.safe_stop_bound(&arm, 0.0);
+        assert!((t - 1.2).abs() < 2e-3, "{t}");
     }
 
     #[test]

@@ -4,9 +4,10 @@
 //! acceleration and jerk limits.
 //!
 //! Fail-safe by construction: without a goal, after [`Controller::stop`], when the goal
-//! proves unreachable, or when the IK or Ruckig fail, the target becomes "here, at
-//! rest", so Ruckig brings the arm to rest within its limits and holds. Every state
-//! change is a [`ControlStatus`], never silent.
+//! proves unreachable, or when the IK fails, the target becomes "here, at rest", so
+//! Ruckig brings the arm to rest within its limits and holds. When Ruckig itself fails,
+//! the command envelope (`crate::envelope`) brakes without it. Every state change is a
+//! [`ControlStatus`], never silent.
 //!
 //! The IK solver's `solve()` allocates once per call (clarabel's timers); the robot
 //! process serves that from [`crate::pool`], so its steady state makes no system
@@ -16,6 +17,8 @@ use kinematics::{Arm, IkSettings, IkSolver, JointVector, StepStatus};
 use nalgebra::Isometry3;
 use rsruckig::prelude::*;
 use shared::messages::JOINTS;
+
+use crate::envelope::EnvelopeLimits;
 
 /// Limits and tolerances of the cycle.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -37,6 +40,9 @@ pub struct ControlConfig {
     pub stall_time: f64,
     /// Smallest error improvement (m + rad) that counts as progress.
     pub progress_epsilon: f64,
+    /// Largest distance (rad or m) of a measured joint from its command before the
+    /// envelope brakes.
+    pub following_error: f64,
 }
 
 impl ControlConfig {
@@ -53,8 +59,32 @@ impl ControlConfig {
             rotation_tolerance: 2e-2,
             stall_time: 0.5,
             progress_epsilon: 1e-4,
+            following_error: 0.2,
         }
     }
+
+    /// The command envelope's limits for `arm` under this configuration.
+    pub fn envelope(&self, arm: &Arm<JOINTS>) -> EnvelopeLimits<JOINTS> {
+        let (lower, upper) = position_limits(arm);
+        EnvelopeLimits {
+            dt: self.dt,
+            lower,
+            upper,
+            velocity: self.max_velocity,
+            acceleration: self.max_acceleration,
+            jerk: self.max_jerk,
+            following: self.following_error,
+        }
+    }
+}
+
+/// The URDF position limits, infinite for a continuous joint.
+pub fn position_limits(arm: &Arm<JOINTS>) -> ([f64; JOINTS], [f64; JOINTS]) {
+    let j = arm.joints();
+    (
+        std::array::from_fn(|d| j[d].limits.position.map_or(f64::NEG_INFINITY, |l| l.0)),
+        std::array::from_fn(|d| j[d].limits.position.map_or(f64::INFINITY, |l| l.1)),
+    )
 }
 
 /// Speed (rad/s) and acceleration (rad/s^2) under which a goal-less arm counts as at
@@ -74,7 +104,7 @@ pub enum ControlStatus {
     Unreachable,
     /// The IK step failed (solver error or non-finite input): holding.
     IkFailed,
-    /// Ruckig refused the limits or state: holding at the last command.
+    /// Ruckig refused the limits or state: the envelope brakes from the last command.
     TrajectoryFailed,
 }
 
@@ -103,6 +133,9 @@ pub struct Controller {
     status: ControlStatus,
     best_error: f64,
     stalled_for: f64,
+    lower: [f64; JOINTS],
+    upper: [f64; JOINTS],
+    fail_next_update: bool,
 }
 
 impl Controller {
@@ -112,6 +145,10 @@ impl Controller {
         // limits over that horizon, and Ruckig follows the moving target it gives.
         let ik = IkSolver::new(&arm, IkSettings { dt: 0.1, ..IkSettings::default() });
         let mut input = InputParameter::new(None);
+        let (lower, upper) = position_limits(&arm);
+        // Ruckig keeps the whole trajectory inside the URDF range, not just its end.
+        input.min_position = Some(DataArrayOrVec::Stack(lower));
+        input.max_position = Some(DataArrayOrVec::Stack(upper));
         for (d, &q) in q0.iter().enumerate() {
             input.current_position[d] = q;
             input.current_velocity[d] = 0.0;
@@ -134,7 +171,21 @@ impl Controller {
             status: ControlStatus::Holding,
             best_error: f64::INFINITY,
             stalled_for: 0.0,
+            lower,
+            upper,
+            fail_next_update: false,
         }
+    }
+
+    /// Fault injection (the fault campaign and its tests): the next Ruckig update is
+    /// treated as refused, as an infeasible state or limits would be.
+    pub fn inject_trajectory_fault(&mut self) {
+        self.fail_next_update = true;
+    }
+
+    /// The limits and tolerances.
+    pub fn config(&self) -> &ControlConfig {
+        &self.config
     }
 
     /// The arm.
@@ -211,7 +262,8 @@ impl Controller {
                         self.hold_here(ControlStatus::Unreachable);
                     } else if !reached {
                         for d in 0..JOINTS {
-                            self.input.target_position[d] = q[d] + step.dq[d];
+                            let t = q[d] + step.dq[d];
+                            self.input.target_position[d] = t.clamp(self.lower[d], self.upper[d]);
                         }
                     }
                     // Within tolerance the target stays where it is: refining further
@@ -255,11 +307,15 @@ impl Controller {
 
     /// One Ruckig update toward the target; a refusal holds at the last command.
     fn ruckig_step(&mut self) {
+        if std::mem::take(&mut self.fail_next_update) {
+            self.hold_here(ControlStatus::TrajectoryFailed);
+            return;
+        }
         match self.otg.update(&self.input, &mut self.output) {
             Ok(RuckigResult::Working | RuckigResult::Finished) => self.output.pass_to_input(&mut self.input),
             _ => {
-                // Keep the last command: position held, motion zeroed only through
-                // Ruckig on the next cycle (an abrupt zero would break the jerk limit).
+                // The state stays the last command's; the envelope brakes from it and
+                // the controller restarts where the brake ends (`reset`).
                 self.hold_here(ControlStatus::TrajectoryFailed);
             }
         }

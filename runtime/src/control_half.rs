@@ -7,21 +7,37 @@
 use std::sync::atomic::Ordering;
 
 use nalgebra::Isometry3;
-use shared::messages::{FaultCode, JointCommand, JointState, Message, MessageError, RuntimeMode, RuntimeStatus, Stamp};
+use shared::messages::{
+    FaultCode, JOINTS, JointCommand, JointState, Message, MessageError, RuntimeMode, RuntimeStatus, Stamp,
+};
 
 use crate::config::ClockMode;
 use crate::control::{ControlStatus, Controller};
+use crate::envelope::{Breach, Envelope};
 use crate::handoff::Handoff;
-use crate::ipc::{ControlPorts, IpcError, Received, send};
+use crate::ipc::{ControlPorts, IpcError, Origin, send};
 use crate::timings::Timings;
 use crate::watchdog::Watchdog;
 
 /// Joint speed (rad/s) under which the commanded arm counts as at rest at a goal.
 const REST_SPEED: f64 = 1e-3;
 
-/// Joint state and goals to joint commands, with the watchdog.
+/// Joint speed (rad/s) under which the measured arm counts as at rest (the safe-stop
+/// definition, `docs/closed-loop.md`).
+pub const MEASURED_REST_SPEED: f64 = 1e-4;
+
+/// How far (rad or m) a measured joint may read outside its URDF range (encoder and
+/// calibration error) before the state is refused.
+const RANGE_MARGIN: f64 = 0.01;
+
+/// A measured position within this distance (rad or m) of the held set point is taken
+/// as the arm being there: a re-synchronisation keeps the set point (no jump).
+const RESYNC_TOLERANCE: f64 = 1e-3;
+
+/// Joint state and goals to joint commands, with the watchdog and the command envelope.
 pub struct ControlHalf {
     controller: Controller,
+    envelope: Envelope<JOINTS>,
     dt_ns: u64,
     frame_timeout_ns: u64,
     joint_timeout_ns: u64,
@@ -29,6 +45,7 @@ pub struct ControlHalf {
     watchdog: Watchdog,
     last_joint: Option<Stamp>,
     last_joint_ns: u64,
+    measured: Option<([f64; JOINTS], bool)>,
     goal: Option<Isometry3<f64>>,
     goal_sequence: u64,
     frames_seen: u64,
@@ -36,6 +53,19 @@ pub struct ControlHalf {
     status: RuntimeStatus,
     sequence: u64,
     last_status: ControlStatus,
+    trips_seen: u64,
+    lost: Option<IpcError>,
+}
+
+/// What became of a joint state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointUse {
+    /// Taken as the arm's state.
+    Accepted,
+    /// From a publisher that does not own the service: counted, not used.
+    Ignored,
+    /// From a new owner: the caller makes it the owner ([`crate::ipc::Inbox::take_over`]).
+    TakenOver,
 }
 
 impl ControlHalf {
@@ -48,8 +78,10 @@ impl ControlHalf {
         joint_timeout_ns: u64,
         status_every: u64,
     ) -> ControlHalf {
+        let envelope = Envelope::new(controller.config().envelope(controller.arm()));
         ControlHalf {
             controller,
+            envelope,
             dt_ns,
             frame_timeout_ns,
             joint_timeout_ns,
@@ -57,6 +89,7 @@ impl ControlHalf {
             watchdog: Watchdog::Unsynced,
             last_joint: None,
             last_joint_ns: 0,
+            measured: None,
             goal: None,
             goal_sequence: 0,
             frames_seen: 0,
@@ -64,6 +97,8 @@ impl ControlHalf {
             status: RuntimeStatus::default(),
             sequence: 0,
             last_status: ControlStatus::Holding,
+            trips_seen: 0,
+            lost: None,
         }
     }
 
@@ -77,31 +112,64 @@ impl ControlHalf {
         self.watchdog
     }
 
+    /// The command envelope.
+    pub fn envelope(&self) -> &Envelope<JOINTS> {
+        &self.envelope
+    }
+
+    /// The controller (fault injection: [`Controller::inject_trajectory_fault`]).
+    pub fn controller_mut(&mut self) -> &mut Controller {
+        &mut self.controller
+    }
+
+    /// Brakes to rest (SIGINT, SIGTERM): the schedule keeps cycling until
+    /// [`ControlHalf::braking`] is false.
+    pub fn request_stop(&mut self) {
+        if self.watchdog.synced() && !self.envelope.at_rest() {
+            self.envelope.trip(Breach::Stop);
+        }
+    }
+
+    /// Whether the envelope's brake is still bringing the arm to rest.
+    pub fn braking(&self) -> bool {
+        self.envelope.braking()
+    }
+
     /// One control cycle at `now_ns`, the same under both schedules: `pending` (the
     /// joint state a lockstep schedule woke on) or, in real time, every joint state
-    /// queued, then one
-    /// step, the status every `status_every` cycles (before the command, so whoever has
-    /// the command has that cycle's status too), and the command (none until the first
-    /// joint state). Returns the cycles run so far.
+    /// queued, then one step, the status every `status_every` cycles (before the
+    /// command, so whoever has the command has that cycle's status too), and the
+    /// command (none until the first joint state). A failed inbound port brakes; its
+    /// error is returned once the arm is at rest. Returns the cycles run so far.
     pub fn process(
         &mut self,
         handoff: &Handoff,
         ports: &mut ControlPorts,
-        pending: Option<(Received<JointState>, bool)>,
+        pending: Option<(JointState, Origin)>,
         now_ns: u64,
         mode: ClockMode,
         timings: &mut Timings,
     ) -> Result<u64, IpcError> {
-        if let Some((state, new)) = pending {
-            // A rejected state is counted; the cycle still answers (holding, if stale).
-            let _ = self.on_joint_state(handoff, &state, new, now_ns);
+        if let Some((state, origin)) = pending {
+            self.take_joint_state(handoff, ports, &state, origin, now_ns);
         }
         // Lockstep is one cycle per joint state (the one it woke on); real time takes
         // every state that arrived since the last tick.
-        while mode == ClockMode::RealTime
-            && let Some((state, new)) = ports.joints.receive()?
-        {
-            let _ = self.on_joint_state(handoff, &state, new, now_ns);
+        while mode == ClockMode::RealTime && self.lost.is_none() {
+            match ports.joints.receive_owned() {
+                Ok(Some((sample, origin))) => {
+                    // Copied out of shared memory first: a peer cannot change it between
+                    // the check and the use.
+                    let state: JointState = *sample;
+                    drop(sample);
+                    self.take_joint_state(handoff, ports, &state, origin, now_ns);
+                }
+                Ok(None) => break,
+                Err(e) => {
+                    self.envelope.trip(Breach::PortLost);
+                    self.lost = Some(e);
+                }
+            }
         }
         let cmd = self.cycle(handoff, now_ns);
         self.cycles += 1;
@@ -117,35 +185,100 @@ impl ControlHalf {
                 timings.frame_to_command.push(crate::clock::monotonic_ns().saturating_sub(stamp));
             }
         }
-        Ok(self.cycles)
+        match &self.lost {
+            Some(e) if !self.envelope.braking() => Err(e.clone()),
+            _ => Ok(self.cycles),
+        }
     }
 
-    /// A joint state at `now_ns`. A new stream (another publisher: a restarted arm or
-    /// simulator) re-synchronises the commanded state to the measured one, at rest,
-    /// and drops the goal.
+    fn take_joint_state(
+        &mut self,
+        handoff: &Handoff,
+        ports: &mut ControlPorts,
+        state: &JointState,
+        origin: Origin,
+        now_ns: u64,
+    ) {
+        // A rejected state is counted; the cycle still answers (holding, if stale).
+        if let Ok(JointUse::TakenOver) =
+            self.on_joint_state(handoff, state, origin, now_ns, ports.joints.owner_present())
+        {
+            ports.joints.take_over();
+        }
+    }
+
+    /// A joint state at `now_ns` from `origin`. The owner's states are checked (stamp
+    /// order, finite, within the URDF range) and taken; a stranger's are ignored and
+    /// counted, unless the owner has gone quiet (past the timeout, or its publisher is
+    /// gone: `owner_present`) and the arm is at rest, when the stranger takes over. A
+    /// new owner re-synchronises the commanded state to the measured one.
     pub fn on_joint_state(
         &mut self,
         handoff: &Handoff,
         state: &JointState,
-        new_stream: bool,
+        origin: Origin,
         now_ns: u64,
-    ) -> Result<(), MessageError> {
-        let previous = if new_stream || self.watchdog == Watchdog::ArmSilent { None } else { self.last_joint };
-        if let Err(e) = state.validate(previous) {
+        owner_present: bool,
+    ) -> Result<JointUse, MessageError> {
+        let owner_quiet = self.watchdog == Watchdog::ArmSilent || !owner_present;
+        let taking_over = origin == Origin::Stranger && owner_quiet && !self.envelope.braking();
+        if origin == Origin::Stranger && !taking_over {
+            self.status.faults.ignored_samples += 1;
+            return Ok(JointUse::Ignored);
+        }
+        let fresh_stream = origin != Origin::Owner;
+        let previous = if fresh_stream || self.watchdog == Watchdog::ArmSilent { None } else { self.last_joint };
+        if let Err(e) = state.validate(previous).and_then(|()| self.in_range(state)) {
             self.status.faults.bad_joint_states += 1;
             handoff.fault(FaultCode::BadJointState);
             return Err(e);
         }
-        if new_stream || !self.watchdog.synced() {
-            self.controller.reset(state.position);
-            self.drop_goal(handoff);
-            self.watchdog = Watchdog::Live;
-        } else if self.watchdog == Watchdog::ArmSilent {
+        let at_rest = state.velocity.iter().all(|v| v.abs() < MEASURED_REST_SPEED);
+        if (fresh_stream || !self.watchdog.synced()) && !self.resync(handoff, &state.position, at_rest) {
+            // Refused: a stranger stays a stranger; a first publisher waits for rest.
+            self.status.faults.ignored_samples += 1;
+            return Ok(JointUse::Ignored);
+        }
+        if self.watchdog == Watchdog::ArmSilent {
             self.watchdog = Watchdog::Live;
         }
+        self.measured = Some((state.position, at_rest));
         self.last_joint = Some(state.stamp);
         self.last_joint_ns = now_ns;
-        Ok(())
+        Ok(if taking_over { JointUse::TakenOver } else { JointUse::Accepted })
+    }
+
+    /// Joint positions outside the URDF range (with a margin for calibration) are
+    /// refused: no re-synchronisation may move the set point there.
+    fn in_range(&self, state: &JointState) -> Result<(), MessageError> {
+        let l = self.envelope.limits();
+        match (0..JOINTS)
+            .find(|&d| state.position[d] < l.lower[d] - RANGE_MARGIN || state.position[d] > l.upper[d] + RANGE_MARGIN)
+        {
+            Some(index) => Err(MessageError::OutOfRange { field: "position", index }),
+            None => Ok(()),
+        }
+    }
+
+    /// Re-synchronises the commanded state to the measured `q`; refused while either
+    /// moves or while the brake runs. Where the arm rests within [`RESYNC_TOLERANCE`]
+    /// of the set point the set point stays, so the command stream has no jump.
+    fn resync(&mut self, handoff: &Handoff, q: &[f64; JOINTS], measured_at_rest: bool) -> bool {
+        if !measured_at_rest || self.envelope.braking() || !self.envelope.at_rest() {
+            return false;
+        }
+        let here = self.envelope.last().map(|[p, _, _]| *p);
+        let close = here.is_some_and(|p| (0..JOINTS).all(|d| (p[d] - q[d]).abs() <= RESYNC_TOLERANCE));
+        let set_point = if close { here.unwrap_or(*q) } else { *q };
+        // A latch whose brake has ended is cleared by the new stream: it re-bases.
+        let _ = self.envelope.clear();
+        if !self.envelope.rebase(&set_point) {
+            return false;
+        }
+        self.controller.reset(set_point);
+        self.drop_goal(handoff);
+        self.watchdog = Watchdog::Live;
+        true
     }
 
     /// Counts a control cycle that overran its period.
@@ -162,46 +295,81 @@ impl ControlHalf {
         })
     }
 
-    /// One step at `now_ns`: `None` until a joint state has been seen.
+    /// One step at `now_ns`: `None` until a joint state has been seen (or when a fault
+    /// latched before any command: nothing to brake from).
     pub fn cycle(&mut self, handoff: &Handoff, now_ns: u64) -> Option<JointCommand> {
         if !self.watchdog.synced() {
             return None;
         }
         self.status.control_cycles += 1;
-        self.watch_joints(handoff, now_ns);
+        self.watch_joints(now_ns);
+        if self.watchdog == Watchdog::Live && self.envelope.latched() == Some(Breach::ArmSilent) {
+            self.resume_if_clear();
+        }
         self.take_goal(handoff);
         let frames_fresh = self.watch_frames(handoff, now_ns);
-        let cmd = self.controller.tick();
-        self.on_status(handoff, cmd.status);
-        if cmd.status == ControlStatus::Reached && cmd.velocity.iter().all(|v| v.abs() < REST_SPEED) {
+        if let Some((m, _)) = self.measured.take() {
+            self.envelope.follow(&m);
+        }
+        let cmd = if self.envelope.latched().is_none() { Some(self.controller.tick()) } else { None };
+        if let Some(c) = &cmd {
+            self.on_status(handoff, c.status);
+        }
+        let [p, v, a] = match &cmd {
+            Some(c) => [c.position, c.velocity, c.acceleration],
+            None => *self.envelope.last()?,
+        };
+        let out = self.envelope.pass(&p, &v, &a);
+        self.on_trips(handoff);
+        let [p, v, a] = out?;
+        if let Some(c) = cmd.filter(|c| c.status == ControlStatus::Reached && self.envelope.latched().is_none())
+            && c.velocity.iter().all(|v| v.abs() < REST_SPEED)
+        {
             // At the goal and at rest: perception may open the gripper.
             handoff.reached_goal.store(self.goal_sequence, Ordering::Release);
         }
-        self.status.mode = self.mode(cmd.status, frames_fresh).code();
+        self.status.mode = self.mode(cmd.map(|c| c.status), frames_fresh).code();
+        self.status.latched = self.envelope.latched().map_or(FaultCode::None, |b| b.code()).code();
         self.sequence += 1;
         // The command is for the end of this cycle.
         Some(JointCommand {
-            stamp: Stamp::new(self.sequence, now_ns + self.dt_ns),
-            position: cmd.position,
-            velocity: cmd.velocity,
-            acceleration: cmd.acceleration,
+            stamp: Stamp::new(self.sequence, now_ns.saturating_add(self.dt_ns)),
+            position: p,
+            velocity: v,
+            acceleration: a,
             gripper: handoff.gripper.load(Ordering::Acquire),
             reserved: [0; 7],
         })
     }
 
-    /// The arm stopped reporting: hold where commanded.
-    fn watch_joints(&mut self, handoff: &Handoff, now_ns: u64) {
-        if self.watchdog != Watchdog::ArmSilent && now_ns.saturating_sub(self.last_joint_ns) > self.joint_timeout_ns {
-            self.watchdog = Watchdog::ArmSilent;
-            self.drop_goal(handoff);
-            self.controller.stop();
-            self.status.faults.bad_joint_states += 1;
-            handoff.fault(FaultCode::BadJointState);
+    /// A new trip of the envelope: counted, reported, the goal dropped.
+    fn on_trips(&mut self, handoff: &Handoff) {
+        let trips = self.envelope.trips();
+        if trips == self.trips_seen {
+            return;
+        }
+        self.trips_seen = trips;
+        if let Some(b) = self.envelope.latched() {
+            self.status.faults.brakes += 1;
+            handoff.fault(b.code());
+            // Frames that return resume the goal (Blind); every other cause ends it.
+            if b != Breach::FrameTimeout {
+                self.drop_goal(handoff);
+            }
         }
     }
 
-    /// A goal perception handed over since the last cycle.
+    /// The arm stopped reporting: brake and hold where commanded.
+    fn watch_joints(&mut self, now_ns: u64) {
+        if self.watchdog != Watchdog::ArmSilent && now_ns.saturating_sub(self.last_joint_ns) > self.joint_timeout_ns {
+            self.watchdog = Watchdog::ArmSilent;
+            self.envelope.trip(Breach::ArmSilent);
+            self.status.faults.bad_joint_states += 1;
+        }
+    }
+
+    /// A goal perception handed over since the last cycle. A latched fault is cleared
+    /// by a new goal once the brake has ended; during the brake the goal is refused.
     fn take_goal(&mut self, handoff: &Handoff) {
         let seq = handoff.goal_sequence.load(Ordering::Acquire);
         if seq == self.goal_sequence {
@@ -209,29 +377,54 @@ impl ControlHalf {
         }
         self.goal_sequence = seq;
         self.goal = handoff.goal();
+        if self.envelope.latched().is_some() {
+            match self.envelope.clear() {
+                Some(rest) if self.watchdog == Watchdog::Live => self.controller.reset(rest),
+                _ => {
+                    self.drop_goal(handoff);
+                    return;
+                }
+            }
+        }
         if let Some(g) = self.goal.filter(|_| self.watchdog != Watchdog::ArmSilent) {
             self.controller.set_goal(g);
             self.watchdog = Watchdog::Live;
         }
     }
 
-    /// Blind: brings the arm to rest and holds until frames return. Returns whether
-    /// frames are fresh.
+    /// Blind: brakes the arm to rest and holds until frames return; then the goal
+    /// resumes from where the brake ended. Returns whether frames are fresh: the last
+    /// valid frame was captured within the timeout of `now_ns`.
     fn watch_frames(&mut self, handoff: &Handoff, now_ns: u64) -> bool {
-        let last_frame = handoff.last_frame_ns.load(Ordering::Acquire);
-        let fresh = last_frame != 0 && now_ns.saturating_sub(last_frame) <= self.frame_timeout_ns;
+        let captured = handoff.last_frame_ns.load(Ordering::Acquire);
+        let fresh = captured != 0 && now_ns.saturating_sub(captured) <= self.frame_timeout_ns;
         if let Some(goal) = self.goal {
             if !fresh && self.watchdog == Watchdog::Live && self.controller.has_goal() {
                 self.watchdog = Watchdog::Blind;
-                self.controller.stop();
+                self.envelope.trip(Breach::FrameTimeout);
                 self.status.faults.frame_timeouts += 1;
-                handoff.fault(FaultCode::FrameTimeout);
-            } else if fresh && self.watchdog == Watchdog::Blind {
+            } else if fresh && self.watchdog == Watchdog::Blind && self.resume_if_clear() {
                 self.watchdog = Watchdog::Live;
                 self.controller.set_goal(goal);
             }
         }
         fresh
+    }
+
+    /// After a watchdog's brake: once the brake has ended and its cause clears itself,
+    /// the latch clears and the controller restarts from where the arm rests. Returns
+    /// whether nothing is latched now.
+    fn resume_if_clear(&mut self) -> bool {
+        match self.envelope.latched() {
+            None => true,
+            Some(b) if b.clears_itself() && !self.envelope.braking() => {
+                if let Some(rest) = self.envelope.clear() {
+                    self.controller.reset(rest);
+                }
+                true
+            }
+            Some(_) => false,
+        }
     }
 
     /// Counts a change of the controller's status; a failed goal is dropped.
@@ -247,8 +440,7 @@ impl ControlHalf {
             }
             ControlStatus::TrajectoryFailed => {
                 self.status.faults.trajectory_errors += 1;
-                handoff.fault(FaultCode::Trajectory);
-                self.drop_goal(handoff);
+                self.envelope.trip(Breach::Trajectory);
             }
             ControlStatus::Reached => self.goal = None,
             _ => {}
@@ -256,7 +448,8 @@ impl ControlHalf {
         self.last_status = status;
     }
 
-    fn mode(&self, status: ControlStatus, frames_fresh: bool) -> RuntimeMode {
+    fn mode(&self, status: Option<ControlStatus>, frames_fresh: bool) -> RuntimeMode {
+        let Some(status) = status.filter(|_| self.envelope.latched().is_none()) else { return RuntimeMode::Holding };
         if self.goal.is_some() && self.watchdog == Watchdog::Live && status == ControlStatus::Tracking {
             RuntimeMode::Repeating
         } else if self.watchdog.holding() || status != ControlStatus::Holding {
@@ -277,7 +470,10 @@ impl ControlHalf {
     /// The status now, both halves' counters included.
     pub fn status(&mut self, handoff: &Handoff, now_ns: u64) -> RuntimeStatus {
         let mut s = self.status;
-        s.stamp = Stamp::new(self.status.stamp.sequence + 1, now_ns.max(self.status.stamp.timestamp_ns + 1));
+        s.stamp = Stamp::new(
+            self.status.stamp.sequence.saturating_add(1),
+            now_ns.max(self.status.stamp.timestamp_ns.saturating_add(1)),
+        );
         self.status.stamp = s.stamp;
         s.perception_cycles = handoff.perception_cycles.load(Ordering::Relaxed);
         s.perception_overruns = handoff.perception_overruns.load(Ordering::Relaxed).min(s.perception_cycles);

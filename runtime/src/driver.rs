@@ -11,7 +11,7 @@
 //!   ([`Ticker`]), a perception thread takes the newest frame as it arrives; each
 //!   applies its real-time settings (SCHED_FIFO, affinity) and counts overruns.
 
-use shared::messages::JOINTS;
+use shared::messages::{JOINTS, JointState};
 use std::sync::Barrier;
 use std::sync::atomic::{AtomicBool, Ordering};
 
@@ -89,6 +89,32 @@ impl Backoff {
     }
 }
 
+/// How long (wall clock) a stopping runtime keeps cycling for its brake: the longest
+/// brake the default limits allow is under a second; in lockstep the simulator must
+/// also go on stepping, which it may not.
+const STOP_GRACE_NS: u64 = 3_000_000_000;
+
+/// A stop request (SIGINT, SIGTERM, a thread that ended) brakes the arm before the
+/// loop ends: the loop goes on until the brake is over or the grace period has passed.
+#[derive(Default)]
+struct Stopping {
+    since: Option<u64>,
+}
+
+impl Stopping {
+    fn done(&mut self, stop: &AtomicBool, control: &mut ControlHalf) -> bool {
+        if !stop.load(Ordering::Relaxed) {
+            return false;
+        }
+        let now = monotonic_ns();
+        let since = *self.since.get_or_insert_with(|| {
+            control.request_stop();
+            now
+        });
+        !control.braking() || now.saturating_sub(since) > STOP_GRACE_NS
+    }
+}
+
 /// Control cycles after which the run is in steady state (connections made, warm-up
 /// allocations freed).
 pub const STEADY_AFTER: u64 = 1000;
@@ -158,18 +184,22 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
     let mut control_ports = ControlPorts::open(&node, config)?;
     let mut t = Timings::new(record);
     let mut wait = Backoff(0);
+    let mut stopping = Stopping::default();
     (hooks.ready)();
-    while !stop.load(Ordering::Relaxed) {
-        let Some((state, new_stream)) = control_ports.joints.receive()? else {
+    while !stopping.done(stop, &mut h.control) {
+        let Some((sample, origin)) = control_ports.joints.receive_owned()? else {
             wait.idle();
             continue;
         };
+        // Copied out of shared memory before anything reads it.
+        let state: JointState = *sample;
+        drop(sample);
         wait = Backoff(0);
         let now = state.stamp.timestamp_ns;
         // What the simulator sent before this joint state is already queued.
-        h.perception.process(&h.handoff, &mut perception_ports, ClockMode::Lockstep, &mut t)?;
+        h.perception.process(&h.handoff, &mut perception_ports, ClockMode::Lockstep, now, &mut t)?;
         let t0 = monotonic_ns();
-        let pending = Some((state, new_stream));
+        let pending = Some((state, origin));
         let cycles = h.control.process(&h.handoff, &mut control_ports, pending, now, ClockMode::Lockstep, &mut t)?;
         if cycles == STEADY_AFTER {
             (hooks.steady)();
@@ -248,7 +278,8 @@ fn control_loop(
     t: &mut Timings,
 ) -> Result<(), RunError> {
     let mut ticker = Ticker::new(control.dt_ns(), monotonic_ns() + control.dt_ns());
-    while !stop.load(Ordering::Relaxed) {
+    let mut stopping = Stopping::default();
+    while !stopping.done(stop, control) {
         let tick = ticker.wait();
         t.control_jitter.push(tick.late_ns);
         let cycles = control.process(handoff, ports, None, tick.start_ns, ClockMode::RealTime, t)?;
@@ -273,7 +304,7 @@ fn perception_loop<const SIDE: usize, const G: usize>(
     t: &mut Timings,
 ) -> Result<(), RunError> {
     while !stop.load(Ordering::Relaxed) {
-        if !perception.process(handoff, ports, ClockMode::RealTime, t)? {
+        if !perception.process(handoff, ports, ClockMode::RealTime, monotonic_ns(), t)? {
             std::thread::sleep(std::time::Duration::from_micros(250));
         }
     }

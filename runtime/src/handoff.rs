@@ -57,7 +57,7 @@ pub struct Handoff {
     goal: GoalSlot,
     /// Sequence of the last goal handed over (0: none yet).
     pub(crate) goal_sequence: AtomicU64,
-    /// `now_ns` of the last accepted frame (0: none yet).
+    /// Capture stamp of the last accepted frame, for the watchdog (0: none yet).
     pub(crate) last_frame_ns: AtomicU64,
     /// Stamp time of the last accepted frame, for frame-to-command latency.
     pub(crate) last_frame_stamp_ns: AtomicU64,
@@ -82,7 +82,7 @@ pub struct Handoff {
 
 impl Handoff {
     /// Hands `goal` to control; returns its sequence.
-    pub(crate) fn set_goal(&self, goal: Isometry3<f64>) -> u64 {
+    pub fn set_goal(&self, goal: Isometry3<f64>) -> u64 {
         self.goal.write(&goal);
         self.goal_sequence.fetch_add(1, Ordering::AcqRel) + 1
     }
@@ -103,6 +103,14 @@ impl Handoff {
     /// Counts a perception cycle that overran the camera period.
     pub fn note_perception_overrun(&self) {
         self.perception_overruns.fetch_add(1, Ordering::Relaxed);
+    }
+
+    /// A valid frame captured at `stamp_ns` was accepted: the watchdog counts from its
+    /// capture.
+    pub fn accept_frame(&self, stamp_ns: u64) {
+        self.last_frame_ns.store(stamp_ns.max(1), Ordering::Release);
+        self.last_frame_stamp_ns.store(stamp_ns, Ordering::Release);
+        self.frames_accepted.fetch_add(1, Ordering::AcqRel);
     }
 
     /// Frames accepted so far.

@@ -135,16 +135,47 @@ pub fn send_frame<const W: usize, const H: usize>(
 /// A received sample (the payload stays in shared memory until it is dropped).
 pub type Received<T> = Sample<ipc::Service, T, ()>;
 
-/// A subscriber that notices when its samples start coming from another publisher.
+/// Where a sample came from, as an [`Inbox`] that keeps an owner sees it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Origin {
+    /// The service's owner.
+    Owner,
+    /// The first publisher heard, now the owner.
+    New,
+    /// Another publisher: ignored unless the caller lets it take over
+    /// ([`Inbox::take_over`]).
+    Stranger,
+}
+
+/// A subscriber that knows which publisher its samples come from: either the last
+/// one heard ([`Inbox::receive`], for streams where a new publisher is a new stream)
+/// or one owner ([`Inbox::receive_owned`], for inputs a stray publisher must not
+/// steer).
 pub struct Inbox<T: Debug + ZeroCopySend + 'static> {
     sub: Sub<T>,
+    service: Option<Factory<T>>,
     origin: Option<UniquePublisherId>,
+    stranger: Option<UniquePublisherId>,
 }
+
+type Factory<T> = iceoryx2::service::port_factory::publish_subscribe::PortFactory<ipc::Service, T, ()>;
 
 impl<T: Debug + ZeroCopySend + 'static> Inbox<T> {
     /// Wraps a subscriber.
     pub fn new(sub: Sub<T>) -> Inbox<T> {
-        Inbox { sub, origin: None }
+        Inbox { sub, service: None, origin: None, stranger: None }
+    }
+
+    /// A subscriber on the service `name` that can tell whether its owner still has a
+    /// publisher there.
+    pub fn owned(node: &IpcNode, name: &str) -> Result<Inbox<T>, IpcError> {
+        let service = service::<T>(node, name)?;
+        let sub = service
+            .subscriber_builder()
+            .buffer_size(BUFFER)
+            .create()
+            .map_err(|e| err(format!("subscriber on {name}"))(&e))?;
+        Ok(Inbox { sub, service: Some(service), origin: None, stranger: None })
     }
 
     /// The next sample, and whether its publisher differs from the previous sample's.
@@ -158,6 +189,48 @@ impl<T: Debug + ZeroCopySend + 'static> Inbox<T> {
                 Ok(Some((s, new)))
             }
         }
+    }
+
+    /// The next sample and where it came from; the first publisher heard becomes the
+    /// owner, and only [`Inbox::take_over`] changes it.
+    pub fn receive_owned(&mut self) -> Result<Option<(Received<T>, Origin)>, IpcError> {
+        match self.sub.receive().map_err(|e| err("receive")(&e))? {
+            None => Ok(None),
+            Some(s) => {
+                let origin = s.origin();
+                let o = match self.origin {
+                    None => {
+                        self.origin = Some(origin);
+                        Origin::New
+                    }
+                    Some(owner) if owner == origin => Origin::Owner,
+                    Some(_) => {
+                        self.stranger = Some(origin);
+                        Origin::Stranger
+                    }
+                };
+                Ok(Some((s, o)))
+            }
+        }
+    }
+
+    /// Makes the publisher of the last stranger's sample the owner.
+    pub fn take_over(&mut self) {
+        if let Some(s) = self.stranger.take() {
+            self.origin = Some(s);
+        }
+    }
+
+    /// Whether the owner still has a publisher on the service (true when unknown: an
+    /// inbox made by [`Inbox::new`], or no owner yet).
+    pub fn owner_present(&self) -> bool {
+        let (Some(service), Some(owner)) = (&self.service, self.origin) else { return true };
+        let mut present = false;
+        service.dynamic_config().list_publishers(|p| {
+            present |= p.publisher_id == owner;
+            CallbackProgression::Continue
+        });
+        present
     }
 }
 
@@ -200,7 +273,7 @@ impl ControlPorts {
         let s = &config.services;
         let n = |x: &str| config.service_name(x);
         Ok(ControlPorts {
-            joints: Inbox::new(subscriber(node, &n(&s.joint_state))?),
+            joints: Inbox::owned(node, &n(&s.joint_state))?,
             commands: publisher(node, &n(&s.command))?,
             status: publisher(node, &n(&s.status))?,
         })

@@ -8,6 +8,7 @@
 //! | kernels, model forward, input, explanation, essence, perception cycle, locate | [`Isa`], [`Model`], [`fill_input`], [`Explainer`], [`essence()`], [`Perception`], [`CameraPose`] (from `runtime_core`) |
 //! | the perception half: frames to explanations, tasks to goals and attempts | [`PerceptionHalf`], [`Attempts`] |
 //! | the control half: joint state and goal to a command (QP IK + Ruckig), under the watchdog | [`ControlHalf`], [`Controller`], [`Watchdog`] |
+//! | the last gate before the command port, and the solver-free brake it falls back on | [`Envelope`], [`Breach`], [`Brake`], [`worst_stop_time`] |
 //! | what the halves hand each other (lock-free) | [`Handoff`] |
 //! | the two schedules (lockstep, real time) over iceoryx2 | [`driver`], [`ipc`] |
 //! | absolute deadlines; what a run measured | [`Ticker`], [`Timings`] |
@@ -21,11 +22,13 @@
 #![deny(unnameable_types)]
 
 mod attempt;
+mod brake;
 mod clock;
 pub mod config;
 mod control;
 mod control_half;
 pub mod driver;
+mod envelope;
 mod handoff;
 pub mod ipc;
 mod perception_half;
@@ -36,11 +39,13 @@ mod timings;
 mod watchdog;
 
 pub use attempt::{Action, Attempts, Budget, Phase, Task};
+pub use brake::{Brake, JointBrake, worst_stop_time};
 pub use clock::{monotonic_ns, sleep_until};
-pub use control::{Command, ControlConfig, ControlStatus, Controller};
-pub use control_half::ControlHalf;
+pub use control::{Command, ControlConfig, ControlStatus, Controller, position_limits};
+pub use control_half::{ControlHalf, JointUse, MEASURED_REST_SPEED};
+pub use envelope::{Breach, Envelope, EnvelopeLimits};
 pub use handoff::Handoff;
-pub use perception_half::{OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError, pose_of};
+pub use perception_half::{FUTURE_SKEW_NS, OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError, pose_of};
 pub use pool::PoolAllocator;
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
 pub use ticker::{Tick, Ticker};

@@ -33,6 +33,10 @@ pub const PLAN_STEPS: usize = 256;
 /// half the robot cubes' side (the camera sees their top and near faces).
 const SURFACE_TO_CENTRE: f64 = 0.0125;
 
+/// How far (ns) a frame's capture stamp may lie ahead of the reader's clock (the
+/// camera's and the runtime's reading of one monotonic clock, taken on other cores).
+pub const FUTURE_SKEW_NS: u64 = 1_000_000;
+
 /// The perception the runtime runs.
 pub type RuntimePerception<const SIDE: usize, const G: usize> = Perception<SIDE, G, OBJECTS, MAX_PAIRS, PLAN_STEPS>;
 
@@ -54,6 +58,10 @@ pub enum TaskError {
     NoRelation,
     /// The pose regressor could not give a goal (no regressor, or a non-finite pose).
     NoGoal,
+    /// A statement ("the red cube is on the cup"), not a command: nothing to do.
+    NotACommand,
+    /// The target and the referent are the same object.
+    SameObject(u8),
 }
 
 impl std::fmt::Display for TaskError {
@@ -66,6 +74,8 @@ impl std::fmt::Display for TaskError {
             }
             TaskError::NoRelation => write!(f, "the instruction names no relation this model knows"),
             TaskError::NoGoal => write!(f, "the pose regressor gave no finite goal"),
+            TaskError::NotACommand => write!(f, "the instruction is a statement, not a command"),
+            TaskError::SameObject(id) => write!(f, "the target and the referent are both object {id}"),
         }
     }
 }
@@ -159,6 +169,11 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         now_ns: u64,
     ) -> Result<&Explanation, CycleError> {
         handoff.perception_cycles.fetch_add(1, Ordering::Relaxed);
+        if let Err(e) = self.check_age(frame.stamp.timestamp_ns, now_ns) {
+            handoff.rejected_frames.fetch_add(1, Ordering::Relaxed);
+            handoff.fault(FaultCode::BadFrame);
+            return Err(e);
+        }
         let stale = self.last_ok_ns.is_none_or(|t| now_ns.saturating_sub(t) > self.frame_timeout_ns);
         if new_stream || stale {
             // A new stream numbers its frames afresh and is a new demonstration.
@@ -190,15 +205,27 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         }
         self.objects = Some(frame.objects);
         self.last_ok_ns = Some(now_ns);
-        handoff.last_frame_ns.store(now_ns.max(1), Ordering::Release);
-        handoff.last_frame_stamp_ns.store(frame.stamp.timestamp_ns, Ordering::Release);
-        handoff.frames_accepted.fetch_add(1, Ordering::AcqRel);
+        // The watchdog counts from the capture, not from when the frame was read.
+        handoff.accept_frame(frame.stamp.timestamp_ns);
         self.fill_explanation(frame.stamp.sequence, now_ns);
         if let Some(t) = self.attempts.task() {
             self.target_at = self.camera.centroid(frame, t.target).or(self.target_at);
         }
         self.supervise(handoff);
         Ok(&self.explanation)
+    }
+
+    /// A frame captured more than the frame timeout before `now_ns`, or stamped after it
+    /// (beyond [`FUTURE_SKEW_NS`]), is refused: neither may keep the watchdog fresh.
+    fn check_age(&self, stamp_ns: u64, now_ns: u64) -> Result<(), CycleError> {
+        if stamp_ns > now_ns.saturating_add(FUTURE_SKEW_NS) {
+            return Err(CycleError::Future { ahead_ns: stamp_ns - now_ns });
+        }
+        let age_ns = now_ns.saturating_sub(stamp_ns);
+        if age_ns > self.frame_timeout_ns {
+            return Err(CycleError::Stale { age_ns });
+        }
+        Ok(())
     }
 
     /// The task's next step after this frame (see [`crate::attempt`]).
@@ -251,7 +278,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
     fn fill_explanation(&mut self, frame_sequence: u64, now_ns: u64) {
         self.sequence += 1;
         let e = &mut self.explanation;
-        e.stamp = Stamp::new(self.sequence, now_ns.max(e.stamp.timestamp_ns + 1));
+        e.stamp = Stamp::new(self.sequence, now_ns.max(e.stamp.timestamp_ns.saturating_add(1)));
         e.frame_sequence = frame_sequence;
         let pairs = self.perception.pairs();
         e.pair_count = pairs.len().min(MAX_PAIRS) as u8;
@@ -292,9 +319,15 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         request.validate(self.last_task).map_err(TaskError::Message)?;
         self.last_task = Some(request.stamp);
         let instruction = request.instruction().map_err(TaskError::Message)?;
+        if !matches!(instruction.mood, shared::Mood::Command(_)) {
+            return Err(TaskError::NotACommand);
+        }
         let table = self.objects.as_ref().ok_or(TaskError::NoFrame)?;
         let target = resolve(table, &instruction.target, "target")?;
         let referent = resolve(table, &instruction.referent, "referent")?;
+        if target == referent {
+            return Err(TaskError::SameObject(target));
+        }
         let groups = self.perception.model().groups();
         let relation =
             instruction.relations.iter().find(|r| groups.contains(&r.group())).ok_or(TaskError::NoRelation)?;
@@ -313,6 +346,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         handoff: &Handoff,
         ports: &mut PerceptionPorts<SIDE>,
         mode: ClockMode,
+        now_ns: u64,
         timings: &mut Timings,
     ) -> Result<bool, IpcError> {
         let mut worked = false;
@@ -320,7 +354,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             ClockMode::Lockstep => {
                 while let Some((frame, new)) = ports.frames.receive()? {
                     let t0 = monotonic_ns();
-                    self.publish(handoff, ports, &frame, new, frame.stamp.timestamp_ns)?;
+                    self.publish(handoff, ports, &frame, new, now_ns)?;
                     timings.perception.push(monotonic_ns() - t0);
                     worked = true;
                 }
@@ -333,7 +367,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
                 }
                 if let Some(frame) = newest {
                     let t0 = monotonic_ns();
-                    self.publish(handoff, ports, &frame, restarted, t0)?;
+                    self.publish(handoff, ports, &frame, restarted, now_ns.max(t0))?;
                     let d = monotonic_ns() - t0;
                     timings.perception.push(d);
                     if d > self.camera_period_ns {
@@ -344,7 +378,14 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
                 }
             }
         }
-        while let Some((task, _)) = ports.tasks.receive()? {
+        while let Some((sample, new)) = ports.tasks.receive()? {
+            // Copied out of shared memory before it is checked; a new publisher (a
+            // restarted operator console or simulator) numbers its requests afresh.
+            let task: TaskRequest = *sample;
+            drop(sample);
+            if new {
+                self.last_task = None;
+            }
             let _ = self.on_task(handoff, &task);
             worked = true;
         }

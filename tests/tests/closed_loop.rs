@@ -164,6 +164,50 @@ fn frames_stop_the_arm_rests_within_limits_and_resumes_when_they_return() {
     assert_eq!(hil.status.unwrap().faults.frame_timeouts, 1);
 }
 
+/// Safe stop (`docs/closed-loop.md`): the camera stops at the fastest point of a task's
+/// motion; the measured arm is at rest (every joint under 1e-4 rad/s) within the bound
+/// the limits impose, counted from the last valid frame's capture, and every command on
+/// the way passes the derivative-checked limits.
+#[test]
+fn safe_stop_from_the_fastest_motion_is_within_the_bound() {
+    let config = lockstep_config(&prefix("safe-stop"));
+    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::In, 5002);
+    hil.reset_world(s.scene.clone(), s.q0).unwrap();
+    hil.held = Some(s.target);
+    hil.run(150).unwrap();
+    hil.request(&s.instruction).unwrap();
+    assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300));
+    let speed = |h: &Hil| h.last_command.unwrap().velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let mut peak = 0.0;
+    for _ in 0..3000 {
+        hil.step().unwrap();
+        let v = speed(&hil);
+        if v < peak * 0.999 {
+            break;
+        }
+        peak = v;
+    }
+    assert!(peak > 0.1, "the arm should be moving fast ({peak} rad/s)");
+    hil.frames_stopped = true;
+    let last_frame = *hil.frame_ticks.back().unwrap();
+    let bound = config.safe_stop_bound(hil.arm(), 0.05);
+    let mut rest_at = None;
+    for _ in 0..((bound * 1000.0) as u64 + 500) {
+        hil.step().unwrap();
+        if hil.at_rest() {
+            rest_at = Some(hil.tick);
+            break;
+        }
+    }
+    let t = (rest_at.expect("the arm came to rest") - last_frame) as f64 * 1e-3;
+    assert!(t <= bound, "at rest {t} s after the last frame, bound {bound} s (peak {peak} rad/s)");
+    eprintln!("safe stop: peak {peak:.3} rad/s, at rest {t:.3} s after the last frame (bound {bound:.3} s)");
+    let st = hil.status.unwrap();
+    assert_eq!(st.last_fault(), Some(FaultCode::FrameTimeout));
+    assert_eq!(st.faults.brakes, 1);
+}
+
 #[test]
 fn corrupt_frames_are_rejected_counted_and_never_encoded() {
     let config = lockstep_config(&prefix("bad-frames"));
@@ -173,7 +217,9 @@ fn corrupt_frames_are_rejected_counted_and_never_encoded() {
     hil.run(200).unwrap();
     let before = hil.status.unwrap();
     assert_eq!(before.faults.rejected_frames, 0);
-    for (k, fault) in [FrameFault::NanDepth, FrameFault::UnknownId, FrameFault::EmptyMask].into_iter().enumerate() {
+    let faults =
+        [FrameFault::NanDepth, FrameFault::UnknownId, FrameFault::EmptyMask, FrameFault::Late, FrameFault::Future];
+    for (k, fault) in faults.into_iter().enumerate() {
         hil.next_fault = Some(fault);
         let explained = hil.explanations;
         let frames = hil.frames_sent;

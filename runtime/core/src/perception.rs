@@ -22,6 +22,16 @@ pub enum CycleError {
     UnknownObject(u8),
     /// A bounded capacity was exceeded.
     Capacity(CapacityError),
+    /// Captured longer ago than the frame timeout (ns).
+    Stale {
+        /// How long ago.
+        age_ns: u64,
+    },
+    /// Stamped after the clock's now: a wrong clock, not a frame to trust.
+    Future {
+        /// By how much.
+        ahead_ns: u64,
+    },
 }
 
 impl std::fmt::Display for CycleError {
@@ -31,6 +41,8 @@ impl std::fmt::Display for CycleError {
             CycleError::TooManyObjects(n) => write!(f, "frame lists more than {n} objects"),
             CycleError::UnknownObject(id) => write!(f, "object {id} is not in the frame"),
             CycleError::Capacity(e) => write!(f, "{e}"),
+            CycleError::Stale { age_ns } => write!(f, "frame captured {} ms ago, past the timeout", age_ns / 1_000_000),
+            CycleError::Future { ahead_ns } => write!(f, "frame stamped {ahead_ns} ns after now"),
         }
     }
 }

@@ -48,7 +48,8 @@ fn conv(layer: Layer, c: &Conv<'_>, inputs: usize, outputs: usize) -> Result<(),
         return Err(ArtifactError::ShapeMismatch {
             tensor: id(layer, Param::Weight),
             expected: inputs * outputs * KERNEL * KERNEL,
-            found: c.in_channels as usize * c.out_channels as usize * KERNEL * KERNEL,
+            // The counts come from the file: saturate rather than overflow on a bad one.
+            found: (c.in_channels as usize).saturating_mul(c.out_channels as usize).saturating_mul(KERNEL * KERNEL),
         });
     }
     values(layer, Param::Weight, c.weight, inputs * outputs * KERNEL * KERNEL)?;

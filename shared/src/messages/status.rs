@@ -37,6 +37,14 @@ vocab_enum! {
         Trajectory = "trajectory",
         /// A task request did not parse or names objects not in view.
         BadTask = "bad-task",
+        /// A command the controller made left the command envelope (a limit or a jump).
+        Envelope = "envelope",
+        /// The measured arm strayed too far from its command.
+        FollowingError = "following-error",
+        /// The process was asked to stop (SIGINT, SIGTERM): braked to rest.
+        Stop = "stop",
+        /// An inbound port failed: braked to rest.
+        PortLost = "port-lost",
     }
 }
 
@@ -72,6 +80,11 @@ pub struct FaultCounters {
     pub trajectory_errors: u64,
     /// Task requests refused.
     pub rejected_tasks: u64,
+    /// Times the command envelope braked (any cause).
+    pub brakes: u64,
+    /// Samples ignored because they came from a publisher that does not own the
+    /// service (or a re-synchronisation refused while the arm moved).
+    pub ignored_samples: u64,
 }
 
 /// Published by the runtime at a fixed rate.
@@ -88,7 +101,9 @@ pub struct RuntimeStatus {
     pub task_outcome: u8,
     /// Attempts made at the last task request (1 + regrasps).
     pub task_attempts: u8,
-    _reserved: [u8; 4],
+    /// The `FaultCode` the command envelope has latched (`none`: passing commands).
+    pub latched: u8,
+    _reserved: [u8; 3],
     /// Perception cycles run.
     pub perception_cycles: u64,
     /// Perception cycles that overran their period.
@@ -109,7 +124,8 @@ impl Default for RuntimeStatus {
             last_fault: FaultCode::None.code(),
             task_outcome: TaskOutcome::None.code(),
             task_attempts: 0,
-            _reserved: [0; 4],
+            latched: FaultCode::None.code(),
+            _reserved: [0; 3],
             perception_cycles: 0,
             perception_overruns: 0,
             control_cycles: 0,
@@ -130,6 +146,11 @@ impl RuntimeStatus {
         FaultCode::from_code(self.last_fault)
     }
 
+    /// The fault the command envelope has latched, if the code is valid.
+    pub fn latched(&self) -> Option<FaultCode> {
+        FaultCode::from_code(self.latched)
+    }
+
     /// The last task's outcome, if the code is valid.
     pub fn task_outcome(&self) -> Option<TaskOutcome> {
         TaskOutcome::from_code(self.task_outcome)
@@ -148,6 +169,9 @@ impl Message for RuntimeStatus {
         }
         if self.last_fault().is_none() {
             return Err(MessageError::OutOfRange { field: "last_fault", index: 0 });
+        }
+        if self.latched().is_none() {
+            return Err(MessageError::OutOfRange { field: "latched", index: 0 });
         }
         if self.task_outcome().is_none() {
             return Err(MessageError::OutOfRange { field: "task_outcome", index: 0 });
