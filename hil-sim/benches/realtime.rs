@@ -42,7 +42,7 @@ fn main() {
         let (c, s, r) = (config.clone(), stop.clone(), ready.clone());
         std::thread::spawn(move || {
             let signal = || r.store(true, Ordering::Release);
-            let hooks = Hooks { ready: &signal, steady: &|| {}, stopping: &|| {} };
+            let hooks = Hooks { ready: &signal, steady: &|| {}, stopping: &|| {}, inject: None };
             driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks, 200_000).unwrap()
         })
     };

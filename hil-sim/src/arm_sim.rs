@@ -240,11 +240,16 @@ impl LimitChecker {
                 (m >= 3).then(|| 2.0 * f2(m - 3)),
                 (m == 4).then(|| 6.0 * (f2(1) - f2(0)) / (x[3] - x[0])),
             );
+            // Rounding of the positions themselves, amplified by each difference: 2^k
+            // terms of k! / h^k (a 1e-15 rad error is 3e-5 rad/s^3 at 1 ms).
+            let scale = 1.0 + y[..m].iter().fold(0.0f64, |a, q| a.max(q[d].abs()));
+            let h = (1..m).map(|i| x[i] - x[i - 1]).fold(f64::INFINITY, f64::min);
+            let rounding = |k: i32, fact: f64| 4.0 * f64::EPSILON * scale * 2f64.powi(k) * fact / h.powi(k);
             // What the positions do first, then whether the reports agree with it.
             for (x_d, limit, kind) in [
-                (dv, self.velocity[d], LimitKind::Velocity),
-                (da, self.acceleration[d], LimitKind::Acceleration),
-                (dj, self.jerk[d], LimitKind::Jerk),
+                (dv, self.velocity[d] + rounding(1, 1.0), LimitKind::Velocity),
+                (da, self.acceleration[d] + rounding(2, 2.0), LimitKind::Acceleration),
+                (dj, self.jerk[d] + rounding(3, 6.0), LimitKind::Jerk),
             ] {
                 if let Some(x_d) = x_d
                     && over(x_d, limit)

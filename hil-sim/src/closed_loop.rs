@@ -12,10 +12,10 @@ use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 
 use kinematics::{Arm, IkSettings, IkSolver, JointVector, ReachSettings, ReachStatus};
-use runtime::Model;
 use runtime::Timings;
 use runtime::config::{ClockMode, Config};
 use runtime::driver;
+use runtime::{FaultInjection, Model};
 use shared::Relation;
 use shared::dataset::RobotTask;
 
@@ -78,6 +78,16 @@ impl RuntimeThread {
         model: Model<MODEL_SIDE, MODEL_GROUPS>,
         record: usize,
     ) -> Result<RuntimeThread, SimError> {
+        RuntimeThread::start_with(config, model, record, Arc::new(FaultInjection::new()))
+    }
+
+    /// [`RuntimeThread::start`] with faults a caller can inject while it runs.
+    pub fn start_with(
+        config: &Config,
+        model: Model<MODEL_SIDE, MODEL_GROUPS>,
+        record: usize,
+        inject: Arc<FaultInjection>,
+    ) -> Result<RuntimeThread, SimError> {
         let stop = Arc::new(AtomicBool::new(false));
         let ready = Arc::new(AtomicBool::new(false));
         let (c, s, r) = (config.clone(), stop.clone(), ready.clone());
@@ -85,7 +95,7 @@ impl RuntimeThread {
             .name("runtime".into())
             .spawn(move || {
                 let signal = || r.store(true, Ordering::Release);
-                let hooks = driver::Hooks { ready: &signal, steady: &|| {}, stopping: &|| {} };
+                let hooks = driver::Hooks { ready: &signal, steady: &|| {}, stopping: &|| {}, inject: Some(&inject) };
                 let out = driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks, record).map_err(SimError::Run);
                 r.store(true, Ordering::Release);
                 out
@@ -102,6 +112,20 @@ impl RuntimeThread {
                 .unwrap_or_else(|| SimError::Runtime("the runtime stopped at start-up".into())));
         }
         Ok(t)
+    }
+
+    /// Asks the cycles to stop (what SIGINT/SIGTERM do to the binary): the runtime
+    /// brakes the arm to rest first, so in lockstep the simulator must go on stepping.
+    pub fn request_stop(&self) {
+        self.stop.store(true, Ordering::Relaxed);
+    }
+
+    /// Waits for the cycles to end and returns what they measured.
+    pub fn join(&mut self) -> Result<Timings, SimError> {
+        match self.handle.take() {
+            Some(h) => h.join().map_err(|_| SimError::Panicked("runtime"))?,
+            None => Err(SimError::Runtime("already stopped".into())),
+        }
     }
 
     /// Stops the cycles and returns what they measured.

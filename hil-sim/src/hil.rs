@@ -50,6 +50,17 @@ pub enum FrameFault {
     Late,
     /// Stamped 1 s after it was sent (a camera on a wrong clock).
     Future,
+    /// Sent twice (the same stamp).
+    Duplicate,
+    /// Numbered before the frame sent before it (a reordering transport).
+    Reorder,
+}
+
+/// A corruption of the next joint state.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointFault {
+    /// The elbow reads 0.5 rad beyond its URDF range.
+    OutOfRange,
 }
 
 /// Why the simulator stopped.
@@ -139,6 +150,8 @@ fn corrupt(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, fault: FrameFault) {
     match fault {
         FrameFault::NanDepth => f.depth[MODEL_SIDE / 2][MODEL_SIDE / 2] = f32::NAN,
         FrameFault::UnknownId => f.instance[0][0] = 200,
+        FrameFault::Duplicate => {}
+        FrameFault::Reorder => f.stamp.sequence = f.stamp.sequence.saturating_sub(2),
         FrameFault::Late => f.stamp.timestamp_ns = f.stamp.timestamp_ns.saturating_sub(200_000_000),
         FrameFault::Future => f.stamp.timestamp_ns = f.stamp.timestamp_ns.saturating_add(1_000_000_000),
         FrameFault::EmptyMask => {
@@ -170,6 +183,16 @@ pub struct Hil {
     pub synced: bool,
     /// Commands ignored while not synced.
     pub ignored_commands: u64,
+    /// Whether a limit violation ends the step with an error (tests); when false it is
+    /// counted in `violations` and the run goes on (the fault campaign).
+    pub stop_on_violation: bool,
+    /// Violations counted while `stop_on_violation` is false.
+    pub violations: u64,
+    /// The first of them.
+    pub first_violation: Option<String>,
+    /// Corrupts the next joint state.
+    pub next_joint_fault: Option<JointFault>,
+    stray_joints: Option<runtime::ipc::Pub<JointState>>,
     /// Index in `scene.objects` of the object the gripper holds.
     pub held: Option<usize>,
     /// What the gripper last did.
@@ -228,6 +251,11 @@ impl Hil {
             checker: LimitChecker::new(&arm, cc.max_acceleration, cc.max_jerk, cc.dt),
             synced: true,
             ignored_commands: 0,
+            stop_on_violation: true,
+            violations: 0,
+            first_violation: None,
+            next_joint_fault: None,
+            stray_joints: None,
             arm,
             scene,
             held: None,
@@ -322,10 +350,15 @@ impl Hil {
             self.renderer.render(&self.scene, &self.camera, &mut self.image);
             fill_frame(&mut self.frame, &self.scene, &self.image, &self.camera, stamp);
         }
-        if let Some(f) = self.next_fault.take() {
+        let fault = self.next_fault.take();
+        let duplicate = fault == Some(FrameFault::Duplicate);
+        if let Some(f) = fault {
             corrupt(&mut self.frame, f);
         }
         send_frame(&self.ports.frames, &self.frame)?;
+        if duplicate {
+            send_frame(&self.ports.frames, &self.frame)?;
+        }
         self.frames_sent += 1;
         if self.frame_ticks.len() == 4096 {
             self.frame_ticks.pop_front();
@@ -354,12 +387,21 @@ impl Hil {
             self.publish_frame()?;
         }
         self.joint_seq += 1;
-        let state = JointState {
+        let mut state = JointState {
             stamp: Stamp::new(self.joint_seq, now),
             position: self.sim.position(),
             velocity: self.sim.velocity(),
             effort: [0.0; JOINTS],
         };
+        if let Some(JointFault::OutOfRange) = self.next_joint_fault.take() {
+            state.position[3] = self.arm.joints()[3].limits.position.map_or(0.0, |l| l.1) + 0.5;
+        }
+        if let Some(stray) = &self.stray_joints {
+            // Another publisher's idea of the arm: 0.3 rad off on every joint.
+            let mut s = state;
+            s.position = std::array::from_fn(|d| state.position[d] + 0.3);
+            send(stray, &s)?;
+        }
         send(&self.ports.joints, &state)?;
         let want = now + self.dt_ns;
         let deadline = Instant::now() + self.reply_timeout;
@@ -388,9 +430,15 @@ impl Hil {
             self.drain()?;
             return Ok(cmd);
         }
-        self.checker
-            .check_at(cmd.stamp.timestamp_ns as f64 * 1e-9, &cmd.position, &cmd.velocity, &cmd.acceleration)
-            .map_err(|violation| HilError::Violation { tick: self.tick, violation })?;
+        if let Err(violation) =
+            self.checker.check_at(cmd.stamp.timestamp_ns as f64 * 1e-9, &cmd.position, &cmd.velocity, &cmd.acceleration)
+        {
+            if self.stop_on_violation {
+                return Err(HilError::Violation { tick: self.tick, violation });
+            }
+            self.violations += 1;
+            self.first_violation.get_or_insert_with(|| format!("period {}: {violation}", self.tick));
+        }
         self.sim.step(&cmd.position, self.dt_ns as f64 * 1e-9);
         // validate() above refused unknown gripper codes.
         let gripper = cmd.gripper().unwrap_or(self.gripper);
@@ -441,6 +489,22 @@ impl Hil {
             self.held = Some(k);
             self.grasps += 1;
         }
+    }
+
+    /// A second joint-state publisher (a stray driver or simulator) that sends, each
+    /// period, a state 0.3 rad off the arm's.
+    pub fn open_stray_joint_publisher(&mut self) -> Result<(), HilError> {
+        let name = self.config.service_name(&self.config.services.joint_state);
+        self.stray_joints = Some(runtime::ipc::publisher(&self.node, &name)?);
+        Ok(())
+    }
+
+    /// One period with nobody commanding (the runtime has ended): the arm holds its
+    /// last set point through its lag.
+    pub fn coast(&mut self) {
+        self.tick += 1;
+        let hold = self.last_command.map_or(self.sim.position(), |c| c.position);
+        self.sim.step(&hold, self.dt_ns as f64 * 1e-9);
     }
 
     /// Steps `n` periods.

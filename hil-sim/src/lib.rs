@@ -9,6 +9,7 @@
 //! | the relation labeller | [`Labeller`], [`LabelConfig`] |
 //! | the BlocksWorld dataset; scripted demonstrations with their ground truth | [`write_blocksworld`], [`write_set`], [`SetOptions`] |
 //! | the simulated arm and its limit checker | [`SimArm`], [`LimitChecker`] |
+//! | the fault campaign (`hil-sim faults`) | [`run_fault_campaign`], [`FaultOutcome`] |
 //! | the world over iceoryx2 in lockstep; trials of a task | [`Hil`], [`RuntimeThread`], [`trial_setup`], [`run_trials`], [`RepeatSummary`] |
 //! | the world over iceoryx2 in real time | [`run_realtime_world`] |
 //! | the main job (`hil-sim demo`) | [`run_main_job`] |
@@ -42,6 +43,7 @@ mod dataset;
 mod demos;
 mod description;
 mod error;
+mod faults;
 mod hil;
 mod hull;
 mod image_io;
@@ -66,7 +68,8 @@ pub use closed_loop::{
 pub use dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
 pub use demos::{DemosError, ROBOT_TRAIN, SetOptions, write_set};
 pub use error::{ModelFault, SimError};
-pub use hil::{FrameFault, Hil, HilError};
+pub use faults::{Counted, FaultOutcome, run_fault_campaign};
+pub use hil::{FrameFault, Hil, HilError, JointFault};
 pub use inspect::{inspect, render_demo};
 pub use labeller::{DEFAULT_LABEL_CONFIG, LabelConfig, Labeller, Thresholds};
 pub use main_job::{MainJobOptions, SHIPPED_ROBOT_MODEL, run_main_job};

@@ -35,6 +35,16 @@ enum Command {
         #[arg(long, default_value_t = 20)]
         trials: usize,
     },
+    /// The fault campaign: each fault of the safety issue, in lockstep over iceoryx2
+    /// against the runtime's cycles on a thread; writes faults.json and faults.md.
+    Faults {
+        /// Where faults.json and faults.md go.
+        #[arg(long, default_value = "out/faults")]
+        out: PathBuf,
+        /// The robot model (default: the one the repository ships).
+        #[arg(long, default_value = hil_sim::SHIPPED_ROBOT_MODEL)]
+        model: PathBuf,
+    },
     /// The simulated arm and camera over iceoryx2, repeating the robot tasks against a
     /// runtime started with the same `--clock` on the same prefix (or, with
     /// `--in-process`, the runtime's cycles on a thread of this one).
@@ -191,6 +201,21 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     match cli.command {
         Command::Demo { out, model, trials } => {
             Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials })?)
+        }
+        Command::Faults { out, model } => {
+            let prefix = format!("xnr-faults-{}", std::process::id());
+            let outcomes = hil_sim::run_fault_campaign(&model, &out, &prefix)?;
+            let bad: Vec<&str> = outcomes.iter().filter(|o| !o.ok).map(|o| o.fault.as_str()).collect();
+            println!(
+                "{} faults, {} as required; {}",
+                outcomes.len(),
+                outcomes.len() - bad.len(),
+                out.join("faults.md").display()
+            );
+            if !bad.is_empty() {
+                return Err(format!("not as required: {}", bad.join(", ")).into());
+            }
+            Ok(())
         }
         Command::Run { prefix, clock, seconds, in_process, trials, seed } => {
             if clock == "real-time" {

@@ -46,6 +46,7 @@ pub struct ControlHalf {
     last_joint: Option<Stamp>,
     last_joint_ns: u64,
     measured: Option<([f64; JOINTS], bool)>,
+    measured_at_rest: bool,
     goal: Option<Isometry3<f64>>,
     goal_sequence: u64,
     frames_seen: u64,
@@ -62,8 +63,13 @@ pub struct ControlHalf {
 pub enum JointUse {
     /// Taken as the arm's state.
     Accepted,
-    /// From a publisher that does not own the service: counted, not used.
+    /// From a publisher that does not own the service while the owner is live:
+    /// counted, not used, and (lockstep) no cycle runs on it.
     Ignored,
+    /// From another publisher while the owner is quiet, refused as the arm's state
+    /// (the arm moves, or the brake runs): counted, but its stamp paces the cycle, so
+    /// the brake can run when the owner has gone.
+    Paced,
     /// From a new owner: the caller makes it the owner ([`crate::ipc::Inbox::take_over`]).
     TakenOver,
 }
@@ -90,6 +96,7 @@ impl ControlHalf {
             last_joint: None,
             last_joint_ns: 0,
             measured: None,
+            measured_at_rest: false,
             goal: None,
             goal_sequence: 0,
             frames_seen: 0,
@@ -150,8 +157,12 @@ impl ControlHalf {
         mode: ClockMode,
         timings: &mut Timings,
     ) -> Result<u64, IpcError> {
-        if let Some((state, origin)) = pending {
-            self.take_joint_state(handoff, ports, &state, origin, now_ns);
+        if let Some((state, origin)) = pending
+            && self.take_joint_state(handoff, ports, &state, origin, now_ns) == Some(JointUse::Ignored)
+        {
+            // A stray publisher beside a live owner does not get a cycle of its own: the
+            // owner's states pace the lockstep schedule.
+            return Ok(self.cycles);
         }
         // Lockstep is one cycle per joint state (the one it woke on); real time takes
         // every state that arrived since the last tick.
@@ -198,13 +209,13 @@ impl ControlHalf {
         state: &JointState,
         origin: Origin,
         now_ns: u64,
-    ) {
+    ) -> Option<JointUse> {
         // A rejected state is counted; the cycle still answers (holding, if stale).
-        if let Ok(JointUse::TakenOver) =
-            self.on_joint_state(handoff, state, origin, now_ns, ports.joints.owner_present())
-        {
+        let used = self.on_joint_state(handoff, state, origin, now_ns, ports.joints.owner_present()).ok();
+        if used == Some(JointUse::TakenOver) {
             ports.joints.take_over();
         }
+        used
     }
 
     /// A joint state at `now_ns` from `origin`. The owner's states are checked (stamp
@@ -224,7 +235,7 @@ impl ControlHalf {
         let taking_over = origin == Origin::Stranger && owner_quiet && !self.envelope.braking();
         if origin == Origin::Stranger && !taking_over {
             self.status.faults.ignored_samples += 1;
-            return Ok(JointUse::Ignored);
+            return Ok(if owner_quiet { JointUse::Paced } else { JointUse::Ignored });
         }
         let fresh_stream = origin != Origin::Owner;
         let previous = if fresh_stream || self.watchdog == Watchdog::ArmSilent { None } else { self.last_joint };
@@ -237,12 +248,13 @@ impl ControlHalf {
         if (fresh_stream || !self.watchdog.synced()) && !self.resync(handoff, &state.position, at_rest) {
             // Refused: a stranger stays a stranger; a first publisher waits for rest.
             self.status.faults.ignored_samples += 1;
-            return Ok(JointUse::Ignored);
+            return Ok(JointUse::Paced);
         }
         if self.watchdog == Watchdog::ArmSilent {
             self.watchdog = Watchdog::Live;
         }
         self.measured = Some((state.position, at_rest));
+        self.measured_at_rest = at_rest;
         self.last_joint = Some(state.stamp);
         self.last_joint_ns = now_ns;
         Ok(if taking_over { JointUse::TakenOver } else { JointUse::Accepted })
@@ -411,13 +423,14 @@ impl ControlHalf {
         fresh
     }
 
-    /// After a watchdog's brake: once the brake has ended and its cause clears itself,
-    /// the latch clears and the controller restarts from where the arm rests. Returns
-    /// whether nothing is latched now.
+    /// After a watchdog's brake: once the brake has ended, the measured arm is at rest
+    /// (a safe stop, not only a commanded one) and the cause clears itself, the latch
+    /// clears and the controller restarts from where the arm rests. Returns whether
+    /// nothing is latched now.
     fn resume_if_clear(&mut self) -> bool {
         match self.envelope.latched() {
             None => true,
-            Some(b) if b.clears_itself() && !self.envelope.braking() => {
+            Some(b) if b.clears_itself() && !self.envelope.braking() && self.measured_at_rest => {
                 if let Some(rest) = self.envelope.clear() {
                     self.controller.reset(rest);
                 }

@@ -20,6 +20,7 @@ use crate::config::{ClockMode, Config, ConfigError};
 use crate::control::Controller;
 use crate::control_half::ControlHalf;
 use crate::handoff::Handoff;
+use crate::injection::FaultInjection;
 use crate::ipc::{self, ControlPorts, IpcError, PerceptionPorts};
 use crate::perception_half::PerceptionHalf;
 use crate::realtime_setup;
@@ -129,6 +130,15 @@ pub struct Hooks<'a> {
     /// The cycles have stopped; ports and buffers are not freed yet (what shutdown
     /// frees is not steady state).
     pub stopping: &'a (dyn Fn() + Sync),
+    /// Faults to inject (the fault campaign); `None` on the robot.
+    pub inject: Option<&'a FaultInjection>,
+}
+
+/// Hands a pending injected fault to the control half.
+fn injected(hooks: &Hooks<'_>, control: &mut ControlHalf) {
+    if hooks.inject.is_some_and(FaultInjection::take_trajectory) {
+        control.controller_mut().inject_trajectory_fault();
+    }
 }
 
 /// Runs the runtime on `model` until `stop` is set; `record` is the capacity of each
@@ -199,6 +209,7 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
         // What the simulator sent before this joint state is already queued.
         h.perception.process(&h.handoff, &mut perception_ports, ClockMode::Lockstep, now, &mut t)?;
         let t0 = monotonic_ns();
+        injected(hooks, &mut h.control);
         let pending = Some((state, origin));
         let cycles = h.control.process(&h.handoff, &mut control_ports, pending, now, ClockMode::Lockstep, &mut t)?;
         if cycles == STEADY_AFTER {
@@ -282,6 +293,7 @@ fn control_loop(
     while !stopping.done(stop, control) {
         let tick = ticker.wait();
         t.control_jitter.push(tick.late_ns);
+        injected(hooks, control);
         let cycles = control.process(handoff, ports, None, tick.start_ns, ClockMode::RealTime, t)?;
         if cycles == STEADY_AFTER {
             (hooks.steady)();

@@ -10,6 +10,7 @@
 //! | the control half: joint state and goal to a command (QP IK + Ruckig), under the watchdog | [`ControlHalf`], [`Controller`], [`Watchdog`] |
 //! | the last gate before the command port, and the solver-free brake it falls back on | [`Envelope`], [`Breach`], [`Brake`], [`worst_stop_time`] |
 //! | what the halves hand each other (lock-free) | [`Handoff`] |
+//! | faults a campaign injects into a running runtime | [`FaultInjection`] |
 //! | the two schedules (lockstep, real time) over iceoryx2 | [`driver`], [`ipc`] |
 //! | absolute deadlines; what a run measured | [`Ticker`], [`Timings`] |
 //! | configuration (TOML) | [`config`] |
@@ -30,6 +31,7 @@ mod control_half;
 pub mod driver;
 mod envelope;
 mod handoff;
+mod injection;
 pub mod ipc;
 mod perception_half;
 mod pool;
@@ -45,6 +47,7 @@ pub use control::{Command, ControlConfig, ControlStatus, Controller, position_li
 pub use control_half::{ControlHalf, JointUse, MEASURED_REST_SPEED};
 pub use envelope::{Breach, Envelope, EnvelopeLimits};
 pub use handoff::Handoff;
+pub use injection::FaultInjection;
 pub use perception_half::{FUTURE_SKEW_NS, OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError, pose_of};
 pub use pool::PoolAllocator;
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};

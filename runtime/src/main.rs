@@ -86,7 +86,7 @@ fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>)
     };
     // Counted before shutdown frees start-up's blocks and the report sorts its samples.
     let stopping = || STEADY_SYSTEM_CALLS.store(POOL.system_calls(), Ordering::SeqCst);
-    let hooks = Hooks { ready: &ready, steady: &steady, stopping: &stopping };
+    let hooks = Hooks { ready: &ready, steady: &steady, stopping: &stopping, inject: None };
     driver::run::<SIDE, G>(config, model, &STOP, &hooks, 120_000).map_err(|e| e.to_string())
 }
 

@@ -102,3 +102,40 @@ unsafe extern "C" {
     #[link_name = "kill"]
     fn libc_kill(pid: i32, sig: i32) -> i32;
 }
+
+/// A corrupt artifact: the binary refuses it by name and exits before opening any
+/// service, so no peer can mistake it for a running robot.
+#[test]
+fn a_corrupt_artifact_is_refused_and_no_service_is_opened() {
+    use iceoryx2::prelude::{MessagingPattern, ServiceName, ipc};
+    use iceoryx2::service::Service as _;
+    let dir = std::env::temp_dir().join(format!("xnr-corrupt-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join("corrupt.xnr");
+    let mut bytes = std::fs::read(MODEL).unwrap();
+    let k = bytes.len() / 2;
+    bytes[k] ^= 0x5a;
+    std::fs::write(&path, &bytes).unwrap();
+    let prefix = format!("xnr-test-{}-corrupt", std::process::id());
+    let out = Command::new(env!("CARGO_BIN_EXE_runtime"))
+        .args(["--clock", "lockstep", "--prefix", &prefix, "--artifact"])
+        .arg(&path)
+        .output()
+        .expect("the runtime binary starts");
+    let _ = std::fs::remove_dir_all(&dir);
+    let log = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "a corrupt artifact must not run: {log}");
+    assert!(log.contains("corrupt.xnr") && log.contains("checksum"), "{log}");
+    let mut config = Config::default();
+    config.services.prefix = prefix;
+    for s in [&config.services.command, &config.services.joint_state, &config.services.status] {
+        let name: ServiceName = config.service_name(s).as_str().try_into().unwrap();
+        let exists = ipc::Service::does_exist(
+            &name,
+            iceoryx2::config::Config::global_config(),
+            MessagingPattern::PublishSubscribe,
+        )
+        .unwrap();
+        assert!(!exists, "{s}: the refused runtime opened a service");
+    }
+}

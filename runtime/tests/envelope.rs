@@ -157,7 +157,8 @@ fn a_second_publisher_is_ignored_and_counted_and_takes_over_only_at_rest() {
     // The owner leaves while the arm moves: no takeover (the set point would jump).
     r.seq += 1;
     let s = JointState { stamp: Stamp::new(r.seq, r.now), position: r.q, velocity: r.v, effort: [0.0; JOINTS] };
-    assert_eq!(r.half.on_joint_state(&r.handoff, &s, Origin::Stranger, r.now, false), Ok(JointUse::Ignored));
+    // (its states still pace the cycles, so the brake can run without the owner)
+    assert_eq!(r.half.on_joint_state(&r.handoff, &s, Origin::Stranger, r.now, false), Ok(JointUse::Paced));
     // Once the arm is at rest, the stranger of a departed owner takes over, with no jump.
     r.half.request_stop();
     r.periods_to_rest(r.worst_brake() + 0.01);

@@ -1,0 +1,28 @@
+//! Fault injection for the fault campaign and its tests: switches a caller can flip
+//! from another thread, read by the control cycle once per period. Without a campaign
+//! nothing flips them, and reading one is a relaxed atomic swap.
+
+use std::sync::atomic::{AtomicBool, Ordering};
+
+/// Faults to inject into a running runtime.
+#[derive(Debug, Default)]
+pub struct FaultInjection {
+    trajectory: AtomicBool,
+}
+
+impl FaultInjection {
+    /// Nothing injected.
+    pub const fn new() -> FaultInjection {
+        FaultInjection { trajectory: AtomicBool::new(false) }
+    }
+
+    /// The next control cycle's Ruckig update fails, as an infeasible state would.
+    pub fn trajectory_fault(&self) {
+        self.trajectory.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether a trajectory fault is pending (and clears it).
+    pub(crate) fn take_trajectory(&self) -> bool {
+        self.trajectory.swap(false, Ordering::Relaxed)
+    }
+}
