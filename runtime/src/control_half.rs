@@ -56,6 +56,7 @@ pub struct ControlHalf {
     last_status: ControlStatus,
     trips_seen: u64,
     lost: Option<IpcError>,
+    pool_calls_seen: u64,
 }
 
 /// What became of a joint state.
@@ -106,6 +107,7 @@ impl ControlHalf {
             last_status: ControlStatus::Holding,
             trips_seen: 0,
             lost: None,
+            pool_calls_seen: 0,
         }
     }
 
@@ -182,8 +184,7 @@ impl ControlHalf {
                 }
             }
         }
-        let cmd = self.cycle(handoff, now_ns);
-        self.cycles += 1;
+        let cmd = self.step(handoff, now_ns);
         if self.cycles.is_multiple_of(self.status_every) {
             send(&ports.status, &self.status(handoff, now_ns))?;
         }
@@ -291,6 +292,30 @@ impl ControlHalf {
         self.drop_goal(handoff);
         self.watchdog = Watchdog::Live;
         true
+    }
+
+    /// One counted cycle without the ports: [`ControlHalf::cycle`], then the cycle
+    /// count and, in steady state, the allocator pool's health.
+    pub fn step(&mut self, handoff: &Handoff, now_ns: u64) -> Option<JointCommand> {
+        let cmd = self.cycle(handoff, now_ns);
+        self.cycles += 1;
+        self.watch_pool(handoff);
+        cmd
+    }
+
+    /// In steady state any system-allocator call is a fault (reported, not braked on:
+    /// the arm is still commanded within its limits, but the cycle's timing is not
+    /// guaranteed any more).
+    fn watch_pool(&mut self, handoff: &Handoff) {
+        if self.cycles <= crate::driver::STEADY_AFTER {
+            return;
+        }
+        if let Some((calls, _)) = crate::pool::pool_health()
+            && calls > self.pool_calls_seen
+        {
+            self.pool_calls_seen = calls;
+            handoff.fault(FaultCode::Allocation);
+        }
     }
 
     /// Counts a control cycle that overran its period.
@@ -495,6 +520,10 @@ impl ControlHalf {
         s.last_fault = handoff.last_fault.load(Ordering::Relaxed);
         s.task_outcome = handoff.task_outcome.load(Ordering::Relaxed);
         s.task_attempts = handoff.task_attempts.load(Ordering::Relaxed);
+        if let Some((calls, carved)) = crate::pool::pool_health() {
+            s.pool_system_calls = calls;
+            s.pool_carved = carved as u64;
+        }
         s
     }
 }

@@ -49,7 +49,7 @@ pub use envelope::{Breach, Envelope, EnvelopeLimits};
 pub use handoff::Handoff;
 pub use injection::FaultInjection;
 pub use perception_half::{FUTURE_SKEW_NS, OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError, pose_of};
-pub use pool::PoolAllocator;
+pub use pool::{PoolAllocator, PoolHealth, report_pool};
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
 pub use ticker::{Tick, Ticker};
 pub use timings::{Series, Summary, Timings};

@@ -78,6 +78,7 @@ fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>)
     }
     let ready = || {
         POOL.arm();
+        runtime::report_pool(&POOL);
         eprintln!("runtime: started ({:?} clock)", config.clock);
     };
     let steady = || {

@@ -38,6 +38,13 @@ fn seeds(target: &str, dir: &Path) -> Vec<Vec<u8>> {
     let read = |p: PathBuf| std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()));
     match target {
         "artifact" => vec![read(shipped_models().join("robot-full.xnr"))],
+        // A small random model (32 x 32): a payload the mutations can
+        // afford to decode 10^4 times.
+        "artifact_sealed" => {
+            let file =
+                shared::artifact::OwnedArtifact::random(32, &shared::ROBOT_GROUPS, true, 3).view().encode_to_vec().unwrap();
+            vec![fuzz_checks::payload_of(&file).to_vec()]
+        }
         "instruction" => [
             "[pick the red cube on the blue cup]",
             "put the small rubber sphere left of the cube",
@@ -141,7 +148,12 @@ fn ten_thousand_mutations_per_target_hold() {
 #[ignore]
 fn write_seed_corpus() {
     let dir = TempDir::new("fuzz-seed-corpus");
+    // FUZZ_SEED_TARGET=<name> writes that target's seeds only.
+    let only = std::env::var("FUZZ_SEED_TARGET").ok();
     for (target, _) in TARGETS {
+        if only.as_deref().is_some_and(|o| o != target) {
+            continue;
+        }
         let out = corpus_dir(target);
         if target == "artifact" {
             // cargo-fuzz takes the shipped models as a second, read-only corpus; the

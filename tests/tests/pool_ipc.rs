@@ -32,6 +32,7 @@ fn ten_thousand_periods_over_ipc_never_call_the_system_allocator() {
     hil.request(&s.instruction).unwrap();
     hil.run(100).unwrap();
     POOL.arm();
+    runtime::report_pool(&POOL);
     // Start-up ends once the armed cycles have freed what warm-up left behind.
     hil.run(100).unwrap();
     let warm = POOL.system_calls();
@@ -45,4 +46,9 @@ fn ten_thousand_periods_over_ipc_never_call_the_system_allocator() {
     assert!(st.control_cycles >= 10_300 && st.perception_cycles >= 10_300, "{st:?}");
     assert!(pooled >= 10_000, "the dependencies allocate on the cycle; the pool served {pooled}");
     assert_eq!(system, 0, "system allocator calls in 10,000 periods (warm-up made {warm})");
+    // The status carries the pool's health: no system call since the reset, blocks carved,
+    // and no allocation fault.
+    assert_eq!(st.pool_system_calls, 0, "{st:?}");
+    assert!(st.pool_carved > 0 && st.pool_carved == POOL.carved() as u64, "{st:?}");
+    assert_ne!(st.last_fault(), Some(shared::messages::FaultCode::Allocation));
 }

@@ -45,6 +45,9 @@ vocab_enum! {
         Stop = "stop",
         /// An inbound port failed: braked to rest.
         PortLost = "port-lost",
+        /// The system allocator was called in steady state (the pool could not serve a
+        /// request): the cycle's timing is no longer guaranteed.
+        Allocation = "allocation",
     }
 }
 
@@ -114,6 +117,11 @@ pub struct RuntimeStatus {
     pub control_overruns: u64,
     /// Fault counters.
     pub faults: FaultCounters,
+    /// The process's allocator pool: system-allocator calls since it was armed (reset
+    /// at steady state; 0 is healthy), and bytes carved into blocks.
+    pub pool_system_calls: u64,
+    /// Pool bytes carved into blocks.
+    pub pool_carved: u64,
 }
 
 impl Default for RuntimeStatus {
@@ -131,6 +139,8 @@ impl Default for RuntimeStatus {
             control_cycles: 0,
             control_overruns: 0,
             faults: FaultCounters::default(),
+            pool_system_calls: 0,
+            pool_carved: 0,
         }
     }
 }

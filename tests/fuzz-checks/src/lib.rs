@@ -6,6 +6,7 @@
 //! | target | reader | property |
 //! |---|---|---|
 //! | `artifact` | [`shared::artifact::Artifact::decode`] | decode, encode, decode gives the same artifact |
+//! | `artifact_sealed` | the same, on bytes given a valid header and checksum | as `artifact`, past the CRC |
 //! | `instruction` | [`shared::Instruction::parse`] | parse, display, parse gives the same instruction |
 //! | `messages` | every IPC message's `validate` over raw bytes | no panic, verdicts repeatable |
 //! | `frames` | [`shared::dataset::FramesView`] and every record | no panic; a record's objects are within the header's count |
@@ -20,8 +21,9 @@ use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, Messa
 pub type Check = fn(&[u8]);
 
 /// The targets by name, as the fuzz crate and the replay test know them.
-pub const TARGETS: [(&str, Check); 7] = [
+pub const TARGETS: [(&str, Check); 8] = [
     ("artifact", artifact),
+    ("artifact_sealed", artifact_sealed),
     ("instruction", instruction),
     ("messages", messages),
     ("frames", frames),
@@ -36,6 +38,27 @@ pub fn artifact(data: &[u8]) {
     let bytes = a.encode_to_vec().expect("a decoded artifact encodes");
     let b = shared::artifact::Artifact::decode(&bytes).expect("what was encoded decodes");
     assert_eq!(format!("{a:?}"), format!("{b:?}"), "decode-encode-decode changed the artifact");
+}
+
+/// The bytes as an artifact's payload, given the header and the CRC trailer a valid
+/// file has, so mutations reach the postcard structure and the shape checks (the CRC
+/// stops almost every mutation of a whole file), then [`artifact`].
+pub fn artifact_sealed(data: &[u8]) {
+    use shared::artifact::{FORMAT_VERSION, MAGIC, crc32};
+    let Ok(len) = u32::try_from(data.len()) else { return };
+    let mut file = Vec::with_capacity(data.len() + 18);
+    file.extend_from_slice(&MAGIC);
+    file.extend_from_slice(&FORMAT_VERSION.to_le_bytes());
+    file.extend_from_slice(&len.to_le_bytes());
+    file.extend_from_slice(data);
+    let crc = crc32(&file);
+    file.extend_from_slice(&crc.to_le_bytes());
+    artifact(&file);
+}
+
+/// The payload of an artifact file (what [`artifact_sealed`] takes).
+pub fn payload_of(file: &[u8]) -> &[u8] {
+    &file[shared::artifact::HEADER_LEN..file.len() - shared::artifact::TRAILER_LEN]
 }
 
 /// Parse, display, parse: the same instruction.
