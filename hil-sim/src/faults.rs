@@ -74,18 +74,18 @@ pub struct Counted {
 }
 
 /// What a fault's injection can reach.
-struct Rig {
-    config: Config,
-    hil: Hil,
-    runtime: Option<RuntimeThread>,
-    inject: Arc<FaultInjection>,
-    model: std::path::PathBuf,
+pub(crate) struct Rig {
+    pub(crate) config: Config,
+    pub(crate) hil: Hil,
+    pub(crate) runtime: Option<RuntimeThread>,
+    pub(crate) inject: Arc<FaultInjection>,
+    pub(crate) model: std::path::PathBuf,
 }
 
-type Inject = fn(&mut Rig) -> Result<(), HilError>;
+pub(crate) type Inject = fn(&mut Rig) -> Result<(), HilError>;
 
 /// The faults, each with its injection and whether it must stop the arm.
-const FAULTS: [(&str, bool, Inject); 18] = [
+pub(crate) const FAULTS: [(&str, bool, Inject); 18] = [
     ("frame-drop/single", false, |r| drop_frames(r, 1)),
     ("frame-drop/burst", true, |r| drop_frames(r, 6)),
     ("frame-drop/sustained", true, |r| {
@@ -149,7 +149,7 @@ fn stop_runtime(r: &mut Rig) -> Result<(), HilError> {
     Ok(())
 }
 
-fn step_until_silent(hil: &mut Hil) -> Result<(), HilError> {
+pub(crate) fn step_until_silent(hil: &mut Hil) -> Result<(), HilError> {
     loop {
         match hil.step() {
             Ok(_) => {}

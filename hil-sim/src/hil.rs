@@ -499,6 +499,11 @@ impl Hil {
         Ok(())
     }
 
+    /// Closes the stray joint-state publisher, if open.
+    pub fn close_stray_joint_publisher(&mut self) {
+        self.stray_joints = None;
+    }
+
     /// One period with nobody commanding (the runtime has ended): the arm holds its
     /// last set point through its lag.
     pub fn coast(&mut self) {

@@ -10,6 +10,7 @@
 //! | the BlocksWorld dataset; scripted demonstrations with their ground truth | [`write_blocksworld`], [`write_set`], [`SetOptions`] |
 //! | the simulated arm and its limit checker | [`SimArm`], [`LimitChecker`] |
 //! | the fault campaign (`hil-sim faults`) | [`run_fault_campaign`], [`FaultOutcome`] |
+//! | the soak (`hil-sim soak`) | [`run_soak`], [`SoakReport`] |
 //! | the world over iceoryx2 in lockstep; trials of a task | [`Hil`], [`RuntimeThread`], [`trial_setup`], [`run_trials`], [`RepeatSummary`] |
 //! | the world over iceoryx2 in real time | [`run_realtime_world`] |
 //! | the main job (`hil-sim demo`) | [`run_main_job`] |
@@ -59,6 +60,7 @@ mod scene;
 mod script;
 mod sensor_noise;
 mod shapes;
+mod soak;
 
 pub use arm_sim::{LimitChecker, LimitKind, SimArm, Violation};
 pub use camera::{Camera, V3};
@@ -81,3 +83,4 @@ pub use repeat::{MODEL_GROUPS, MODEL_SIDE, RepeatSummary, TaskRates, Trial, load
 pub use scene::{Dims, Domain, Geometry, Scene, SceneObject, placed};
 pub use sensor_noise::SensorNoise;
 pub use shapes::{Hit, Origin, Prepared};
+pub use soak::{Minute, SoakReport, run_soak};

@@ -13,6 +13,13 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 use hil_sim::LabelConfig;
+use runtime::PoolAllocator;
+
+/// Forwards to the system allocator until `soak` arms it; the soak then counts what
+/// the system allocator is still asked for (256 MiB of zero pages, touched only as
+/// blocks are carved).
+#[global_allocator]
+static POOL: PoolAllocator<{ 256 << 20 }> = PoolAllocator::new();
 
 #[derive(Parser)]
 #[command(name = "hil-sim", about = "The simulated table-top world and robot")]
@@ -40,6 +47,19 @@ enum Command {
     Faults {
         /// Where faults.json and faults.md go.
         #[arg(long, default_value = "out/faults")]
+        out: PathBuf,
+        /// The robot model (default: the one the repository ships).
+        #[arg(long, default_value = hil_sim::SHIPPED_ROBOT_MODEL)]
+        model: PathBuf,
+    },
+    /// The soak: the closed loop in lockstep for `--minutes` simulated minutes, a task
+    /// every 10 s, a fault each minute; writes soak.json (an hour: `--minutes 60`).
+    Soak {
+        /// Simulated minutes.
+        #[arg(long, default_value_t = 60.0)]
+        minutes: f64,
+        /// Where soak.json goes.
+        #[arg(long, default_value = "out/soak")]
         out: PathBuf,
         /// The robot model (default: the one the repository ships).
         #[arg(long, default_value = hil_sim::SHIPPED_ROBOT_MODEL)]
@@ -201,6 +221,27 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     match cli.command {
         Command::Demo { out, model, trials } => {
             Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials })?)
+        }
+        Command::Soak { minutes, out, model } => {
+            let prefix = format!("xnr-soak-{}", std::process::id());
+            POOL.arm();
+            let r = hil_sim::run_soak(minutes, &model, &out, &prefix, Some(&POOL))?;
+            println!(
+                "{:.0} s simulated, {} periods: {} stamp errors, {} violations, {} tasks; resident memory {:+} KiB and pool {:+} B after minute 1; {} system-allocator calls in steady state; {}",
+                r.simulated_s,
+                r.periods,
+                r.stamp_errors,
+                r.violations,
+                r.tasks,
+                r.rss_growth_kib,
+                r.carved_growth.unwrap_or(0),
+                r.steady_system_calls.unwrap_or(0),
+                out.join("soak.json").display()
+            );
+            if r.stamp_errors > 0 || r.violations > 0 {
+                return Err("the soak broke a stamp or a limit".into());
+            }
+            Ok(())
         }
         Command::Faults { out, model } => {
             let prefix = format!("xnr-faults-{}", std::process::id());

@@ -41,8 +41,10 @@ fn seeds(target: &str, dir: &Path) -> Vec<Vec<u8>> {
         // A small random model (32 x 32): a payload the mutations can
         // afford to decode 10^4 times.
         "artifact_sealed" => {
-            let file =
-                shared::artifact::OwnedArtifact::random(32, &shared::ROBOT_GROUPS, true, 3).view().encode_to_vec().unwrap();
+            let file = shared::artifact::OwnedArtifact::random(32, &shared::ROBOT_GROUPS, true, 3)
+                .view()
+                .encode_to_vec()
+                .unwrap();
             vec![fuzz_checks::payload_of(&file).to_vec()]
         }
         "instruction" => [

@@ -1,0 +1,224 @@
+//! The soak (`hil-sim soak --minutes M --out DIR`): the closed loop in lockstep over
+//! iceoryx2 for `M` simulated minutes (an hour is 3.6 M control cycles), a task every
+//! 10 s on a new scene, and each minute one fault of the campaign (`crate::faults`),
+//! restarts of the runtime and of the simulator included. It checks every command's
+//! stamp (exactly `t + dt`), counts derivative-checked limit violations, and samples
+//! the process's resident memory and, when the binary's pool allocator is armed, its
+//! system-allocator calls and carved bytes each minute; `soak.json` holds the figures.
+//! A fault's own start-up (a restarted runtime or simulator opens nodes and ports) is
+//! start-up, not steady state: the allocator calls during those minutes are counted
+//! apart.
+
+use std::path::Path;
+use std::sync::Arc;
+use std::time::Duration;
+
+use runtime::{FaultInjection, PoolHealth};
+use serde::Serialize;
+use shared::dataset::RobotTask;
+
+use crate::closed_loop::{RuntimeThread, lockstep_config, trial_setup};
+use crate::error::SimError;
+use crate::faults::{FAULTS, Rig};
+use crate::hil::{Hil, HilError};
+
+/// Periods per task window (10 s at 1 kHz).
+const WINDOW: u64 = 10_000;
+
+/// One minute's sample.
+#[derive(Clone, Debug, Serialize)]
+pub struct Minute {
+    /// Minute index (0: the first).
+    pub minute: u64,
+    /// The fault injected at its start (none in minute 0).
+    pub fault: Option<String>,
+    /// Resident memory at its end (KiB).
+    pub rss_kib: u64,
+    /// System-allocator calls during the minute (pool armed only).
+    pub system_calls: Option<u64>,
+    /// Pool bytes carved at its end (pool armed only).
+    pub carved: Option<u64>,
+}
+
+/// What a soak saw.
+#[derive(Clone, Debug, Serialize)]
+pub struct SoakReport {
+    /// Simulated seconds.
+    pub simulated_s: f64,
+    /// Periods simulated (one control cycle each).
+    pub periods: u64,
+    /// Commands whose stamp was not exactly the end of their period.
+    pub stamp_errors: u64,
+    /// Derivative-checked limit violations.
+    pub violations: u64,
+    /// The first of them.
+    pub first_violation: Option<String>,
+    /// Task requests sent.
+    pub tasks: u64,
+    /// Per-minute samples.
+    pub minutes: Vec<Minute>,
+    /// Resident memory growth from the end of minute 1 to the end (KiB).
+    pub rss_growth_kib: i64,
+    /// Pool bytes carved from the end of minute 1 to the end (pool armed only).
+    pub carved_growth: Option<i64>,
+    /// System-allocator calls after minute 1, outside the minutes whose fault restarts
+    /// something (pool armed only).
+    pub steady_system_calls: Option<u64>,
+}
+
+fn rss_kib() -> u64 {
+    std::fs::read_to_string("/proc/self/statm")
+        .ok()
+        .and_then(|s| s.split_whitespace().nth(1).and_then(|p| p.parse::<u64>().ok()))
+        .map_or(0, |pages| pages * 4)
+}
+
+/// Runs the soak; `pool` is the process's armed pool allocator, if any.
+pub fn run_soak(
+    minutes: f64,
+    model: &Path,
+    out: &Path,
+    prefix: &str,
+    pool: Option<&dyn PoolHealth>,
+) -> Result<SoakReport, SimError> {
+    std::fs::create_dir_all(out).map_err(|source| SimError::Io { path: out.into(), source })?;
+    let config = lockstep_config(prefix);
+    let arm = config.arm().map_err(SimError::Config)?;
+    let inject = Arc::new(FaultInjection::new());
+    let runtime = RuntimeThread::start_with(&config, crate::load_model(model)?, 100, inject.clone())?;
+    let first = trial_setup(&arm, RobotTask::On, 7000, 0)?;
+    let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
+    hil.stop_on_violation = false;
+    hil.reply_timeout = Duration::from_millis(500);
+    let mut rig = Rig { config: config.clone(), hil, runtime: Some(runtime), inject, model: model.into() };
+    let total = (minutes * 60_000.0).round() as u64;
+    let faults: Vec<_> =
+        FAULTS.iter().filter(|(n, _, _)| !matches!(*n, "artifact/corrupt" | "ik/target-out-of-reach")).collect();
+    let mut report = SoakReport {
+        simulated_s: 0.0,
+        periods: 0,
+        stamp_errors: 0,
+        violations: 0,
+        first_violation: None,
+        tasks: 0,
+        minutes: Vec::new(),
+        rss_growth_kib: 0,
+        carved_growth: None,
+        steady_system_calls: None,
+    };
+    let bar = crate::dataset::progress(total / 1000, "simulated seconds");
+    let mut calls_before = pool.map(|p| p.system_calls());
+    let mut steady_calls = 0u64;
+    let mut fault_this_minute: Option<String> = None;
+    let mut window = 0u64;
+    while rig.hil.tick < total {
+        // A new task window: a fresh scene at rest, the task requested.
+        let tasks = RobotTask::ALL;
+        let task = tasks[(window % tasks.len() as u64) as usize];
+        let setup = (0..20)
+            .find_map(|k| trial_setup(&arm, task, 7000 + 10 * window + k, 0).ok())
+            .ok_or_else(|| SimError::Trial(format!("no reachable {task} trial near {}", 7000 + 10 * window)))?;
+        rig.hil.frames_stopped = false;
+        rig.hil.next_fault = None;
+        rig.hil.close_stray_joint_publisher();
+        rig.hil.reset_world(setup.scene.clone(), setup.q0)?;
+        rig.hil.held = Some(setup.target);
+        let end = (rig.hil.tick + WINDOW).min(total);
+        let start_tick = rig.hil.tick;
+        let mut requested = false;
+        while rig.hil.tick < end {
+            let t = rig.hil.tick;
+            if t.is_multiple_of(60_000) && t > 0 && fault_this_minute.is_none() {
+                let (name, _, inject) = faults[(t / 60_000 - 1) as usize % faults.len()];
+                fault_this_minute = Some(name.to_string());
+                inject(&mut rig).map_err(SimError::Hil)?;
+                if rig.runtime.is_none() {
+                    // A stop ends the runtime: start the next one, as an operator would.
+                    restart(&mut rig)?;
+                }
+                continue;
+            }
+            if t % 60_000 == 59_999 {
+                let f = fault_this_minute.take();
+                minute_sample(&mut report, &mut rig, pool, &mut calls_before, &mut steady_calls, f);
+            }
+            if !requested && t >= start_tick + 150 {
+                rig.hil.request(&setup.instruction)?;
+                report.tasks += 1;
+                requested = true;
+            }
+            match rig.hil.step() {
+                Ok(cmd) => {
+                    if cmd.stamp.timestamp_ns != (rig.hil.tick + 1) * 1_000_000 {
+                        report.stamp_errors += 1;
+                    }
+                }
+                Err(HilError::RuntimeSilent { .. }) => restart(&mut rig)?,
+                Err(e) => return Err(e.into()),
+            }
+            if rig.hil.tick.is_multiple_of(1000) {
+                bar.set_position(rig.hil.tick / 1000);
+            }
+        }
+        window += 1;
+    }
+    bar.finish_and_clear();
+    if let Some(mut rt) = rig.runtime.take() {
+        rt.request_stop();
+        crate::faults::step_until_silent(&mut rig.hil)?;
+        let _ = rt.join();
+    }
+    report.simulated_s = rig.hil.tick as f64 * 1e-3;
+    report.periods = rig.hil.tick;
+    report.violations = rig.hil.violations;
+    report.first_violation = rig.hil.first_violation.clone();
+    if let (Some(m1), Some(last)) = (report.minutes.get(1), report.minutes.last()) {
+        report.rss_growth_kib = last.rss_kib as i64 - m1.rss_kib as i64;
+        report.carved_growth = m1.carved.zip(last.carved).map(|(a, b)| b as i64 - a as i64);
+    }
+    report.steady_system_calls = pool.map(|_| steady_calls);
+    let path = out.join("soak.json");
+    let json = serde_json::to_string_pretty(&report).map_err(SimError::Json)?;
+    std::fs::write(&path, json).map_err(|source| SimError::Io { path: path.clone(), source })?;
+    Ok(report)
+}
+
+/// A runtime that ended (a stop fault) or went silent: a new one, reconnected.
+fn restart(rig: &mut Rig) -> Result<(), SimError> {
+    if let Some(mut rt) = rig.runtime.take() {
+        rt.request_stop();
+        let _ = rt.join();
+    }
+    let model = crate::load_model(&rig.model)?;
+    rig.runtime = Some(RuntimeThread::start_with(&rig.config, model, 100, rig.inject.clone())?);
+    rig.hil.reconnect(50, Duration::from_millis(100))?;
+    Ok(())
+}
+
+fn minute_sample(
+    report: &mut SoakReport,
+    rig: &mut Rig,
+    pool: Option<&dyn PoolHealth>,
+    calls_before: &mut Option<u64>,
+    steady_calls: &mut u64,
+    fault: Option<String>,
+) {
+    let minute = rig.hil.tick / 60_000;
+    if report.minutes.iter().any(|m| m.minute == minute) {
+        return;
+    }
+    let calls = pool.map(|p| p.system_calls());
+    let during = calls.zip(*calls_before).map(|(c, b)| c.saturating_sub(b));
+    *calls_before = calls;
+    let restarts = fault.as_deref().is_some_and(|f| f.starts_with("restart/") || f.starts_with("stop/"));
+    if minute >= 1 && !restarts {
+        *steady_calls += during.unwrap_or(0);
+    }
+    report.minutes.push(Minute {
+        minute,
+        fault,
+        rss_kib: rss_kib(),
+        system_calls: during,
+        carved: pool.map(|p| p.carved() as u64),
+    });
+}
