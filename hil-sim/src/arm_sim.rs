@@ -99,6 +99,13 @@ impl std::fmt::Display for Violation {
     }
 }
 
+/// Relative allowance on the jerk derived from positions for the trajectory generator's
+/// own arithmetic: the hour-long soak found Ruckig's positions, integrated period by
+/// period, giving third differences up to 3.7e-6 above the jerk its accelerations show
+/// (exactly at the limit) during long jerk ramps. 1e-5 is that with a margin of 2.7;
+/// it is numerics, not motion (a real jump is orders of magnitude above it).
+const JERK_NUMERICS: f64 = 1e-5;
+
 /// Checks a stream of joint commands against the arm's limits from what the commands
 /// do, not only what they say: velocity, acceleration and jerk are divided differences
 /// of successive commanded positions at their time stamps (a divided difference is an
@@ -249,7 +256,7 @@ impl LimitChecker {
             for (x_d, limit, kind) in [
                 (dv, self.velocity[d] + rounding(1, 1.0), LimitKind::Velocity),
                 (da, self.acceleration[d] + rounding(2, 2.0), LimitKind::Acceleration),
-                (dj, self.jerk[d] + rounding(3, 6.0), LimitKind::Jerk),
+                (dj, self.jerk[d] * (1.0 + JERK_NUMERICS) + rounding(3, 6.0), LimitKind::Jerk),
             ] {
                 if let Some(x_d) = x_d
                     && over(x_d, limit)

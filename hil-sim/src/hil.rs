@@ -437,6 +437,9 @@ impl Hil {
                 return Err(HilError::Violation { tick: self.tick, violation });
             }
             self.violations += 1;
+            if self.violations <= 20 && std::env::var_os("XNR_PRINT_VIOLATIONS").is_some() {
+                eprintln!("period {}: {violation} (v {:?} a {:?})", self.tick, cmd.velocity, cmd.acceleration);
+            }
             self.first_violation.get_or_insert_with(|| format!("period {}: {violation}", self.tick));
         }
         self.sim.step(&cmd.position, self.dt_ns as f64 * 1e-9);

@@ -517,6 +517,7 @@ impl ControlHalf {
         s.perception_overruns = handoff.perception_overruns.load(Ordering::Relaxed).min(s.perception_cycles);
         s.faults.rejected_frames = handoff.rejected_frames.load(Ordering::Relaxed);
         s.faults.rejected_tasks = handoff.rejected_tasks.load(Ordering::Relaxed);
+        s.faults.ignored_samples += handoff.ignored_samples.load(Ordering::Relaxed);
         s.last_fault = handoff.last_fault.load(Ordering::Relaxed);
         s.task_outcome = handoff.task_outcome.load(Ordering::Relaxed);
         s.task_attempts = handoff.task_attempts.load(Ordering::Relaxed);

@@ -65,6 +65,8 @@ pub struct Handoff {
     pub(crate) perception_cycles: AtomicU64,
     pub(crate) perception_overruns: AtomicU64,
     pub(crate) rejected_frames: AtomicU64,
+    /// Samples perception ignored (a camera publisher that does not own the service).
+    pub(crate) ignored_samples: AtomicU64,
     pub(crate) rejected_tasks: AtomicU64,
     /// The most recent fault of either half.
     pub(crate) last_fault: AtomicU8,

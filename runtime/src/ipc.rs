@@ -250,7 +250,7 @@ impl<const SIDE: usize> PerceptionPorts<SIDE> {
         let s = &config.services;
         let n = |x: &str| config.service_name(x);
         Ok(PerceptionPorts {
-            frames: Inbox::new(subscriber(node, &n(&s.camera))?),
+            frames: Inbox::owned(node, &n(&s.camera))?,
             tasks: Inbox::new(subscriber(node, &n(&s.task))?),
             explanations: publisher(node, &n(&s.explanation))?,
         })

@@ -18,7 +18,7 @@ use crate::attempt::{Action, Attempts, Budget};
 use crate::clock::monotonic_ns;
 use crate::config::ClockMode;
 use crate::handoff::Handoff;
-use crate::ipc::{IpcError, PerceptionPorts, send};
+use crate::ipc::{IpcError, Origin, PerceptionPorts, send};
 use crate::timings::Timings;
 use runtime_core::CameraPose;
 use runtime_core::CapacityError;
@@ -129,6 +129,9 @@ pub struct PerceptionHalf<const SIDE: usize, const G: usize> {
     camera_period_ns: u64,
     explanation: Explanation,
     sequence: u64,
+    /// Where each frame is copied out of shared memory before it is checked (a peer
+    /// cannot change it between the check and the use); `None` only while in use.
+    inbox: Option<Box<CameraFrame<SIDE, SIDE>>>,
 }
 
 impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
@@ -148,6 +151,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             target_at: None,
             perception: Perception::with_rules(model, rules),
             objects: None,
+            inbox: Some(Box::new(CameraFrame::zeroed())),
             pairs: heapless::Vec::new(),
             last_ok_ns: None,
             last_task: None,
@@ -352,22 +356,24 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         let mut worked = false;
         match mode {
             ClockMode::Lockstep => {
-                while let Some((frame, new)) = ports.frames.receive()? {
+                while let Some((frame, origin)) = ports.frames.receive_owned()? {
+                    let Some(new) = self.admit(handoff, ports, origin, now_ns) else { continue };
                     let t0 = monotonic_ns();
-                    self.publish(handoff, ports, &frame, new, now_ns)?;
+                    self.publish_copy(handoff, ports, &frame, new, now_ns)?;
                     timings.perception.push(monotonic_ns() - t0);
                     worked = true;
                 }
             }
             ClockMode::RealTime => {
                 let (mut newest, mut restarted) = (None, false);
-                while let Some((f, new)) = ports.frames.receive()? {
+                while let Some((f, origin)) = ports.frames.receive_owned()? {
+                    let Some(new) = self.admit(handoff, ports, origin, now_ns) else { continue };
                     restarted |= new;
                     newest = Some(f);
                 }
                 if let Some(frame) = newest {
                     let t0 = monotonic_ns();
-                    self.publish(handoff, ports, &frame, restarted, now_ns.max(t0))?;
+                    self.publish_copy(handoff, ports, &frame, restarted, now_ns.max(t0))?;
                     let d = monotonic_ns() - t0;
                     timings.perception.push(d);
                     if d > self.camera_period_ns {
@@ -390,6 +396,52 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             worked = true;
         }
         Ok(worked)
+    }
+
+    /// Whether a frame from `origin` is taken, and whether it starts a new stream. The
+    /// camera service has one owner: another publisher's frames are ignored and counted
+    /// while the owner is live, and it takes over once the owner has left the service or
+    /// sent nothing valid for the frame timeout.
+    fn admit(
+        &mut self,
+        handoff: &Handoff,
+        ports: &mut PerceptionPorts<SIDE>,
+        origin: Origin,
+        now_ns: u64,
+    ) -> Option<bool> {
+        match origin {
+            Origin::Owner => Some(false),
+            Origin::New => Some(true),
+            Origin::Stranger => {
+                let quiet = self.last_ok_ns.is_none_or(|t| now_ns.saturating_sub(t) > self.frame_timeout_ns);
+                if quiet || !ports.frames.owner_present() {
+                    ports.frames.take_over();
+                    Some(true)
+                } else {
+                    handoff.ignored_samples.fetch_add(1, Ordering::Relaxed);
+                    None
+                }
+            }
+        }
+    }
+
+    /// Copies `frame` out of shared memory, then [`Self::publish`]es the copy.
+    fn publish_copy(
+        &mut self,
+        handoff: &Handoff,
+        ports: &PerceptionPorts<SIDE>,
+        frame: &CameraFrame<SIDE, SIDE>,
+        new_stream: bool,
+        now_ns: u64,
+    ) -> Result<(), IpcError> {
+        let Some(mut copy) = self.inbox.take() else { return Ok(()) };
+        // SAFETY: both are valid, aligned frames that do not overlap (the copy is ours,
+        // the sample is in shared memory); a frame is plain data, so a bitwise copy is
+        // a valid frame.
+        unsafe { std::ptr::copy_nonoverlapping(frame as *const CameraFrame<SIDE, SIDE>, &mut *copy, 1) };
+        let r = self.publish(handoff, ports, &copy, new_stream, now_ns);
+        self.inbox = Some(copy);
+        r
     }
 
     fn publish(

@@ -179,3 +179,20 @@ fn a_joint_state_outside_the_urdf_range_is_refused() {
     assert_eq!(r.half.envelope().last().copied(), held);
     assert_eq!(r.half.status(&r.handoff, r.now).faults.bad_joint_states, 1);
 }
+
+/// Stamps near `u64::MAX` used to overflow (a panic in debug) where the command's stamp
+/// and the status' are made; they saturate.
+#[test]
+fn stamps_near_the_end_of_time_do_not_overflow() {
+    let mut r = Rig::new();
+    r.now = u64::MAX - 10;
+    r.seq = u64::MAX - 10;
+    let s = JointState { stamp: Stamp::new(r.seq, r.now), position: r.q, velocity: r.v, effort: [0.0; JOINTS] };
+    let _ = r.half.on_joint_state(&r.handoff, &s, Origin::Owner, r.now, true);
+    let c = r.half.cycle(&r.handoff, r.now).unwrap();
+    assert_eq!(c.stamp.timestamp_ns, u64::MAX);
+    let st = r.half.status(&r.handoff, u64::MAX);
+    assert_eq!(st.stamp.timestamp_ns, u64::MAX);
+    let again = r.half.status(&r.handoff, u64::MAX);
+    assert_eq!(again.stamp.timestamp_ns, u64::MAX);
+}

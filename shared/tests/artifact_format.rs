@@ -199,3 +199,20 @@ fn payload_starts_after_the_header() {
     let declared = u32::from_le_bytes(bytes[10..14].try_into().unwrap()) as usize;
     assert_eq!(bytes.len(), HEADER_LEN + declared + 4);
 }
+
+/// Channel counts from the file near `u32::MAX` used to overflow the mismatch message's
+/// product (a panic in debug); they are a shape mismatch like any other.
+#[test]
+fn huge_channel_counts_are_a_shape_mismatch_not_an_overflow() {
+    let mut a = small();
+    a.convs[1].inputs = u32::MAX;
+    a.convs[1].outputs = u32::MAX;
+    match a.view().encode_to_vec() {
+        Err(ArtifactError::ShapeMismatch { found, .. }) => assert_eq!(found, usize::MAX),
+        Ok(bytes) => match Artifact::decode(&bytes) {
+            Err(ArtifactError::ShapeMismatch { found, .. }) => assert_eq!(found, usize::MAX),
+            other => panic!("expected a shape mismatch, got {other:?}"),
+        },
+        Err(other) => panic!("expected a shape mismatch, got {other:?}"),
+    }
+}

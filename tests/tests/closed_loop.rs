@@ -338,3 +338,36 @@ fn task_requests_naming_no_object_in_view_or_not_parsing_are_refused_and_counted
     hil.request(&s.instruction).unwrap();
     assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300));
 }
+
+/// The camera service has one owner: frames from a second publisher (a stray camera or
+/// simulator) are ignored and counted while the owner streams, never explained.
+#[test]
+fn a_second_camera_publisher_is_ignored_and_counted() {
+    use shared::messages::CameraFrame;
+    let config = lockstep_config(&prefix("stray-camera"));
+    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::On, 5004);
+    hil.reset_world(s.scene.clone(), s.q0).unwrap();
+    hil.run(200).unwrap();
+    let node = runtime::ipc::node("stray-camera").unwrap();
+    let stray = runtime::ipc::publisher::<CameraFrame<MODEL_SIDE, MODEL_SIDE>>(
+        &node,
+        &config.service_name(&config.services.camera),
+    )
+    .unwrap();
+    let before = hil.status.unwrap();
+    let explained = hil.explanations;
+    let frame = Box::new(CameraFrame::<MODEL_SIDE, MODEL_SIDE>::zeroed());
+    for _ in 0..5 {
+        runtime::ipc::send_frame(&stray, &frame).unwrap();
+        hil.run(40).unwrap();
+    }
+    while hil.tick % 100 != 0 {
+        hil.step().unwrap();
+    }
+    let st = hil.status.unwrap();
+    assert_eq!(st.faults.ignored_samples - before.faults.ignored_samples, 5, "{st:?}");
+    assert_eq!(st.faults.rejected_frames, before.faults.rejected_frames, "the stray frames were not even checked");
+    assert!(hil.explanations >= explained + 5, "the owner's frames are still explained");
+    assert_eq!(runtime_mode(&hil), Some(RuntimeMode::Explaining));
+}
