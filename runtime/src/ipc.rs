@@ -251,7 +251,7 @@ impl<const SIDE: usize> PerceptionPorts<SIDE> {
         let n = |x: &str| config.service_name(x);
         Ok(PerceptionPorts {
             frames: Inbox::owned(node, &n(&s.camera))?,
-            tasks: Inbox::new(subscriber(node, &n(&s.task))?),
+            tasks: Inbox::owned(node, &n(&s.task))?,
             explanations: publisher(node, &n(&s.explanation))?,
         })
     }

@@ -384,13 +384,25 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
                 }
             }
         }
-        while let Some((sample, new)) = ports.tasks.receive()? {
-            // Copied out of shared memory before it is checked; a new publisher (a
-            // restarted operator console or simulator) numbers its requests afresh.
+        while let Some((sample, origin)) = ports.tasks.receive_owned()? {
+            // Copied out of shared memory before it is checked.
             let task: TaskRequest = *sample;
             drop(sample);
-            if new {
-                self.last_task = None;
+            // One owner: another publisher's requests are ignored and counted while the
+            // owner's publisher is on the service (tasks are sporadic, so silence says
+            // nothing); once it has left, the next publisher (a restarted console or
+            // simulator) takes over and numbers its requests afresh.
+            match origin {
+                Origin::Owner => {}
+                Origin::New => self.last_task = None,
+                Origin::Stranger if !ports.tasks.owner_present() => {
+                    ports.tasks.take_over();
+                    self.last_task = None;
+                }
+                Origin::Stranger => {
+                    handoff.ignored_samples.fetch_add(1, Ordering::Relaxed);
+                    continue;
+                }
             }
             let _ = self.on_task(handoff, &task);
             worked = true;

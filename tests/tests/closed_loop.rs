@@ -371,3 +371,32 @@ fn a_second_camera_publisher_is_ignored_and_counted() {
     assert!(hil.explanations >= explained + 5, "the owner's frames are still explained");
     assert_eq!(runtime_mode(&hil), Some(RuntimeMode::Explaining));
 }
+
+/// The task service has one owner: a request from a second publisher (a stray console
+/// or simulator on the same prefix) is ignored and counted, never carried out, while
+/// the owner's publisher is on the service.
+#[test]
+fn a_task_from_a_second_publisher_is_ignored_and_counted() {
+    use shared::messages::{Stamp, TaskRequest};
+    let config = lockstep_config(&prefix("stray-task"));
+    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::On, 5004);
+    hil.reset_world(s.scene.clone(), s.q0).unwrap();
+    hil.held = Some(s.target);
+    hil.run(200).unwrap();
+    // The owner: the simulator's first request (refused: nothing by that name in view).
+    hil.request("put the green sphere on the purple cup").unwrap();
+    hil.run(100).unwrap();
+    let before = hil.status.unwrap();
+    let node = runtime::ipc::node("stray-console").unwrap();
+    let stray = runtime::ipc::publisher::<TaskRequest>(&node, &config.service_name(&config.services.task)).unwrap();
+    let request = TaskRequest::new(Stamp::new(1, hil.now_ns()), &s.instruction).unwrap();
+    runtime::ipc::send(&stray, &request).unwrap();
+    hil.run(300).unwrap();
+    let st = hil.status.unwrap();
+    assert_eq!(st.faults.ignored_samples - before.faults.ignored_samples, 1, "{st:?}");
+    assert_ne!(runtime_mode(&hil), Some(RuntimeMode::Repeating), "the stray request must not move the arm");
+    // The owner's own request is carried out.
+    hil.request(&s.instruction).unwrap();
+    assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300));
+}
