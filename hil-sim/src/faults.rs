@@ -180,6 +180,10 @@ fn restart_simulator(r: &mut Rig) -> Result<(), HilError> {
     new.gripper = old.gripper;
     new.reply_timeout = old.reply_timeout;
     new.stop_on_violation = false;
+    // The driver's state goes with it: a simulator that was waiting for the runtime's
+    // first command at a new posture (a world reset) still ignores the old posture's.
+    new.synced = old.synced;
+    new.ignored_commands = old.ignored_commands;
     // The arm goes on moving through the restart: its state is physics, not the
     // simulator's.
     new.sim = old.sim.clone();

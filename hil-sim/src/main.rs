@@ -58,6 +58,9 @@ enum Command {
         /// Simulated minutes.
         #[arg(long, default_value_t = 60.0)]
         minutes: f64,
+        /// First scene stream (window k uses stream + 10 k).
+        #[arg(long, default_value_t = 7000)]
+        stream: u64,
         /// Where soak.json goes.
         #[arg(long, default_value = "out/soak")]
         out: PathBuf,
@@ -222,10 +225,10 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
         Command::Demo { out, model, trials } => {
             Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials })?)
         }
-        Command::Soak { minutes, out, model } => {
+        Command::Soak { minutes, stream, out, model } => {
             let prefix = format!("xnr-soak-{}", std::process::id());
             POOL.arm();
-            let r = hil_sim::run_soak(minutes, &model, &out, &prefix, Some(&POOL))?;
+            let r = hil_sim::run_soak(minutes, stream, &model, &out, &prefix, Some(&POOL))?;
             println!(
                 "{:.0} s simulated, {} periods: {} stamp errors, {} violations, {} tasks; resident memory {:+} KiB and pool {:+} B after minute 1; {} system-allocator calls in steady state; {}",
                 r.simulated_s,

@@ -73,9 +73,11 @@ fn rss_kib() -> u64 {
         .map_or(0, |pages| pages * 4)
 }
 
-/// Runs the soak; `pool` is the process's armed pool allocator, if any.
+/// Runs the soak on the scenes of streams `stream`, `stream + 10`, ... (one a window);
+/// `pool` is the process's armed pool allocator, if any.
 pub fn run_soak(
     minutes: f64,
+    stream: u64,
     model: &Path,
     out: &Path,
     prefix: &str,
@@ -86,7 +88,7 @@ pub fn run_soak(
     let arm = config.arm().map_err(SimError::Config)?;
     let inject = Arc::new(FaultInjection::new());
     let runtime = RuntimeThread::start_with(&config, crate::load_model(model)?, 100, inject.clone())?;
-    let first = trial_setup(&arm, RobotTask::On, 7000, 0)?;
+    let first = trial_setup(&arm, RobotTask::On, stream, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
     hil.stop_on_violation = false;
     hil.reply_timeout = Duration::from_millis(500);
@@ -116,8 +118,8 @@ pub fn run_soak(
         let tasks = RobotTask::ALL;
         let task = tasks[(window % tasks.len() as u64) as usize];
         let setup = (0..20)
-            .find_map(|k| trial_setup(&arm, task, 7000 + 10 * window + k, 0).ok())
-            .ok_or_else(|| SimError::Trial(format!("no reachable {task} trial near {}", 7000 + 10 * window)))?;
+            .find_map(|k| trial_setup(&arm, task, stream + 10 * window + k, 0).ok())
+            .ok_or_else(|| SimError::Trial(format!("no reachable {task} trial near {}", stream + 10 * window)))?;
         rig.hil.frames_stopped = false;
         rig.hil.next_fault = None;
         rig.hil.close_stray_joint_publisher();

@@ -17,7 +17,7 @@ fn two_simulated_minutes_keep_exact_stamps_the_limits_and_a_flat_pool() {
     let model = Path::new(env!("CARGO_MANIFEST_DIR")).join("../results/models/robot-full.xnr");
     let prefix = format!("xnr-test-{}-soak", std::process::id());
     POOL.arm();
-    let r = hil_sim::run_soak(2.0, &model, out.path(), &prefix, Some(&POOL)).unwrap();
+    let r = hil_sim::run_soak(2.0, 7000, &model, out.path(), &prefix, Some(&POOL)).unwrap();
     assert_eq!(r.periods, 120_002, "{r:?}");
     assert_eq!(r.stamp_errors, 0, "{r:?}");
     assert_eq!(r.violations, 0, "{r:?}");
