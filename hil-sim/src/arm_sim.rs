@@ -99,6 +99,13 @@ impl std::fmt::Display for Violation {
     }
 }
 
+/// How many units in the last place a commanded position may be off by rounding, per
+/// unit of its magnitude: Ruckig integrates the state period by period, and a
+/// continuous joint's angle grows over an hour (the wrist roll past 5 rad). 4 was too
+/// few for the hour-long soak on streams 9000+ (a derived jerk 6.5e-4 above the limit
+/// at that angle); 16 covers it with a margin.
+const ROUNDING_ULPS: f64 = 16.0;
+
 /// Relative allowance on the jerk derived from positions for the trajectory generator's
 /// own arithmetic: the hour-long soak found Ruckig's positions, integrated period by
 /// period, giving third differences up to 3.7e-6 above the jerk its accelerations show
@@ -251,7 +258,7 @@ impl LimitChecker {
             // terms of k! / h^k (a 1e-15 rad error is 3e-5 rad/s^3 at 1 ms).
             let scale = 1.0 + y[..m].iter().fold(0.0f64, |a, q| a.max(q[d].abs()));
             let h = (1..m).map(|i| x[i] - x[i - 1]).fold(f64::INFINITY, f64::min);
-            let rounding = |k: i32, fact: f64| 4.0 * f64::EPSILON * scale * 2f64.powi(k) * fact / h.powi(k);
+            let rounding = |k: i32, fact: f64| ROUNDING_ULPS * f64::EPSILON * scale * 2f64.powi(k) * fact / h.powi(k);
             // What the positions do first, then whether the reports agree with it.
             for (x_d, limit, kind) in [
                 (dv, self.velocity[d] + rounding(1, 1.0), LimitKind::Velocity),
