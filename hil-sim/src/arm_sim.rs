@@ -101,7 +101,7 @@ impl std::fmt::Display for Violation {
 
 /// How many units in the last place a commanded position may be off by rounding, per
 /// unit of its magnitude: Ruckig integrates the state period by period, and a
-/// continuous joint's angle grows over an hour (the wrist roll past 5 rad). 4 was too
+/// continuous joint's angle grows over an hour (to several radians). 4 was too
 /// few for the hour-long soak on streams 9000+ (a derived jerk 6.5e-4 above the limit
 /// at that angle); 16 covers it with a margin.
 const ROUNDING_ULPS: f64 = 16.0;
