@@ -23,12 +23,13 @@ impl SimArm {
     /// An arm at rest at `q0` with actuator lag `lag` (s).
     pub fn new(arm: &Arm<JOINTS>, q0: [f64; JOINTS], lag: f64) -> SimArm {
         let j = arm.joints();
+        let (lower, upper) = runtime::position_limits(arm);
         SimArm {
             position: q0,
             velocity: [0.0; JOINTS],
             lag,
-            lower: std::array::from_fn(|d| j[d].limits.position.map_or(f64::NEG_INFINITY, |l| l.0)),
-            upper: std::array::from_fn(|d| j[d].limits.position.map_or(f64::INFINITY, |l| l.1)),
+            lower,
+            upper,
             max_velocity: std::array::from_fn(|d| j[d].limits.velocity),
         }
     }
@@ -141,10 +142,11 @@ impl LimitChecker {
     /// jerk limits, for commands every `dt` seconds.
     pub fn new(arm: &Arm<JOINTS>, acceleration: [f64; JOINTS], jerk: [f64; JOINTS], dt: f64) -> LimitChecker {
         let j = arm.joints();
+        let (lower, upper) = runtime::position_limits(arm);
         LimitChecker {
             dt,
-            lower: std::array::from_fn(|d| j[d].limits.position.map_or(f64::NEG_INFINITY, |l| l.0)),
-            upper: std::array::from_fn(|d| j[d].limits.position.map_or(f64::INFINITY, |l| l.1)),
+            lower,
+            upper,
             velocity: std::array::from_fn(|d| j[d].limits.velocity),
             acceleration,
             jerk,

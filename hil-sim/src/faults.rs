@@ -170,29 +170,9 @@ fn restart_runtime(r: &mut Rig) -> Result<(), HilError> {
     Ok(())
 }
 
-/// A new simulator process over the same physical arm and clock: new publishers, the
-/// arm where it is, the same checker.
+/// A new simulator process over the same physical arm, clock and checker.
 fn restart_simulator(r: &mut Rig) -> Result<(), HilError> {
-    let old = &r.hil;
-    let mut new = Hil::new(&r.config, old.scene.clone(), old.sim.position())?;
-    new.tick = old.tick;
-    new.held = old.held;
-    new.gripper = old.gripper;
-    new.reply_timeout = old.reply_timeout;
-    new.stop_on_violation = false;
-    // The driver's state goes with it: a simulator that was waiting for the runtime's
-    // first command at a new posture (a world reset) still ignores the old posture's.
-    new.synced = old.synced;
-    new.ignored_commands = old.ignored_commands;
-    // The arm goes on moving through the restart: its state is physics, not the
-    // simulator's.
-    new.sim = old.sim.clone();
-    let old = std::mem::replace(&mut r.hil, new);
-    r.hil.checker = old.checker;
-    r.hil.violations = old.violations;
-    r.hil.first_violation = old.first_violation;
-    // The old simulator's publishers close as `old` goes out of scope here.
-    Ok(())
+    r.hil.restart_process()
 }
 
 /// Runs every fault; `model` is the shipped artifact.

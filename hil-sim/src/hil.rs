@@ -502,6 +502,22 @@ impl Hil {
         Ok(())
     }
 
+    /// The simulator process restarts over the same arm and clock: a new node with new
+    /// publishers and subscribers (their streams numbered afresh), the old ones gone;
+    /// the world, the arm's physical state, the driver's sync state and the checker go
+    /// on as they are.
+    pub fn restart_process(&mut self) -> Result<(), HilError> {
+        let node = node("hil-sim")?;
+        let ports = SimPorts::open(&node, &self.config)?;
+        self.stray_joints = None;
+        self.ports = ports;
+        self.node = node;
+        self.joint_seq = 0;
+        self.frame_seq = 0;
+        self.task_seq = 0;
+        Ok(())
+    }
+
     /// Closes the stray joint-state publisher, if open.
     pub fn close_stray_joint_publisher(&mut self) {
         self.stray_joints = None;

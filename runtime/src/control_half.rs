@@ -45,7 +45,8 @@ pub struct ControlHalf {
     watchdog: Watchdog,
     last_joint: Option<Stamp>,
     last_joint_ns: u64,
-    measured: Option<([f64; JOINTS], bool)>,
+    /// The last accepted joint positions, until the next cycle checks the following error.
+    measured: Option<[f64; JOINTS]>,
     measured_at_rest: bool,
     goal: Option<Isometry3<f64>>,
     goal_sequence: u64,
@@ -212,7 +213,10 @@ impl ControlHalf {
         now_ns: u64,
     ) -> Option<JointUse> {
         // A rejected state is counted; the cycle still answers (holding, if stale).
-        let used = self.on_joint_state(handoff, state, origin, now_ns, ports.joints.owner_present()).ok();
+        // Only a stranger's sample asks whether the owner is still on the service (a scan
+        // of the service's publishers): the owner's, every cycle, need not.
+        let present = origin != Origin::Stranger || ports.joints.owner_present();
+        let used = self.on_joint_state(handoff, state, origin, now_ns, present).ok();
         if used == Some(JointUse::TakenOver) {
             ports.joints.take_over();
         }
@@ -254,7 +258,7 @@ impl ControlHalf {
         if self.watchdog == Watchdog::ArmSilent {
             self.watchdog = Watchdog::Live;
         }
-        self.measured = Some((state.position, at_rest));
+        self.measured = Some(state.position);
         self.measured_at_rest = at_rest;
         self.last_joint = Some(state.stamp);
         self.last_joint_ns = now_ns;
@@ -345,7 +349,7 @@ impl ControlHalf {
         }
         self.take_goal(handoff);
         let frames_fresh = self.watch_frames(handoff, now_ns);
-        if let Some((m, _)) = self.measured.take() {
+        if let Some(m) = self.measured.take() {
             self.envelope.follow(&m);
         }
         let cmd = if self.envelope.latched().is_none() { Some(self.controller.tick()) } else { None };

@@ -359,7 +359,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
                 while let Some((frame, origin)) = ports.frames.receive_owned()? {
                     let Some(new) = self.admit(handoff, ports, origin, now_ns) else { continue };
                     let t0 = monotonic_ns();
-                    self.publish_copy(handoff, ports, &frame, new, now_ns)?;
+                    self.publish(handoff, ports, &frame, new, now_ns)?;
                     timings.perception.push(monotonic_ns() - t0);
                     worked = true;
                 }
@@ -373,7 +373,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
                 }
                 if let Some(frame) = newest {
                     let t0 = monotonic_ns();
-                    self.publish_copy(handoff, ports, &frame, restarted, now_ns.max(t0))?;
+                    self.publish(handoff, ports, &frame, restarted, now_ns.max(t0))?;
                     let d = monotonic_ns() - t0;
                     timings.perception.push(d);
                     if d > self.camera_period_ns {
@@ -437,8 +437,10 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         }
     }
 
-    /// Copies `frame` out of shared memory, then [`Self::publish`]es the copy.
-    fn publish_copy(
+    /// Copies `frame` out of shared memory into the buffer allocated at start-up, then
+    /// runs the cycle on the copy and publishes its explanation; a rejected frame is
+    /// counted in the status and dropped.
+    fn publish(
         &mut self,
         handoff: &Handoff,
         ports: &PerceptionPorts<SIDE>,
@@ -451,24 +453,12 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         // the sample is in shared memory); a frame is plain data, so a bitwise copy is
         // a valid frame.
         unsafe { std::ptr::copy_nonoverlapping(frame as *const CameraFrame<SIDE, SIDE>, &mut *copy, 1) };
-        let r = self.publish(handoff, ports, &copy, new_stream, now_ns);
+        let r = match self.on_frame(handoff, &copy, new_stream, now_ns) {
+            Ok(e) => send(&ports.explanations, e),
+            Err(_) => Ok(()),
+        };
         self.inbox = Some(copy);
         r
-    }
-
-    fn publish(
-        &mut self,
-        handoff: &Handoff,
-        ports: &PerceptionPorts<SIDE>,
-        frame: &CameraFrame<SIDE, SIDE>,
-        new_stream: bool,
-        now_ns: u64,
-    ) -> Result<(), IpcError> {
-        match self.on_frame(handoff, frame, new_stream, now_ns) {
-            Ok(e) => send(&ports.explanations, e),
-            // Counted in the status; the frame is dropped.
-            Err(_) => Ok(()),
-        }
     }
 }
 
