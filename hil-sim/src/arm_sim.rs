@@ -101,36 +101,30 @@ impl std::fmt::Display for Violation {
 }
 
 /// How many units in the last place a commanded position may be off by rounding, per
-/// unit of its magnitude: Ruckig integrates the state period by period, and a
-/// continuous joint's angle grows over an hour (to several radians). 4 was too
-/// few for the hour-long soak on streams 9000+ (a derived jerk 6.5e-4 above the limit
-/// at that angle); 16 covers it with a margin.
-const ROUNDING_ULPS: f64 = 16.0;
-
-/// Relative allowance on the jerk derived from positions for the trajectory generator's
-/// own arithmetic: the hour-long soak found Ruckig's positions, integrated period by
-/// period, giving third differences up to 3.7e-6 above the jerk its accelerations show
-/// (exactly at the limit) during long jerk ramps. 1e-5 is that with a margin of 2.7;
-/// it is numerics, not motion (a real jump is orders of magnitude above it).
-const JERK_NUMERICS: f64 = 1e-5;
+/// unit of its magnitude (Ruckig's few operations per sample).
+const ROUNDING_ULPS: f64 = 4.0;
 
 /// Checks a stream of joint commands against the arm's limits from what the commands
 /// do, not only what they say: velocity, acceleration and jerk are divided differences
 /// of successive commanded positions at their time stamps (a divided difference is an
 /// average of the derivative it stands for, so a command stream within the limits has
 /// them within the limits too, gaps included), and each command's reported velocity and
-/// acceleration must agree with them. One checker lives across runtime and simulator
+/// acceleration must agree with them. Times are integer nanoseconds and the differences
+/// are taken from the oldest of the window: an hour's stamp as f64 seconds has an ulp
+/// of 4.5e-13 s, which a third difference over 1 ms turns into a jerk error of about
+/// 2e-3 rad/s^3 per rad/s of velocity (the hour-long soak's "violations" past 2048 s).
+/// One checker lives across runtime and simulator
 /// restarts; only a move of the simulated arm by the simulator itself (a new world)
 /// re-bases it ([`LimitChecker::rebase`]).
 pub struct LimitChecker {
-    dt: f64,
+    dt_ns: i128,
     lower: [f64; JOINTS],
     upper: [f64; JOINTS],
     velocity: [f64; JOINTS],
     acceleration: [f64; JOINTS],
     jerk: [f64; JOINTS],
-    /// The last commands' times (s) and positions, oldest first (`len` of them).
-    history: [(f64, [f64; JOINTS]); 3],
+    /// The last commands' times (ns) and positions, oldest first (`len` of them).
+    history: [(i128, [f64; JOINTS]); 3],
     len: usize,
     count: u64,
     /// Relative slack for rounding (1e-6).
@@ -144,13 +138,13 @@ impl LimitChecker {
         let j = arm.joints();
         let (lower, upper) = runtime::position_limits(arm);
         LimitChecker {
-            dt,
+            dt_ns: (dt * 1e9).round() as i128,
             lower,
             upper,
             velocity: std::array::from_fn(|d| j[d].limits.velocity),
             acceleration,
             jerk,
-            history: [(0.0, [0.0; JOINTS]); 3],
+            history: [(0, [0.0; JOINTS]); 3],
             len: 0,
             count: 0,
             slack: 1e-6,
@@ -162,18 +156,18 @@ impl LimitChecker {
         self.count
     }
 
-    /// The arm was put at rest at `q` at time `t` (s) by the simulator (a new world):
-    /// the next command is judged as a motion from rest there.
-    pub fn rebase(&mut self, t: f64, q: [f64; JOINTS]) {
-        self.history = std::array::from_fn(|k| (t - (2 - k) as f64 * self.dt, q));
+    /// The arm was put at rest at `q` at time `t_ns` (ns) by the simulator (a new
+    /// world): the next command is judged as a motion from rest there.
+    pub fn rebase(&mut self, t_ns: u64, q: [f64; JOINTS]) {
+        let t = i128::from(t_ns);
+        self.history = std::array::from_fn(|k| (t - (2 - k) as i128 * self.dt_ns, q));
         self.len = 3;
     }
 
     /// Checks one command one period after the previous one; the first broken limit is
     /// the error.
     pub fn check(&mut self, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
-        let t = self.last_time().map_or(0.0, |t| t + self.dt);
-        self.check_at(t, p, v, a)
+        self.check_after(1, p, v, a)
     }
 
     /// Checks a command `periods` periods after the previous one (more than 1 when a
@@ -185,14 +179,24 @@ impl LimitChecker {
         v: &[f64; JOINTS],
         a: &[f64; JOINTS],
     ) -> Result<(), Violation> {
-        let t = self.last_time().map_or(0.0, |t| t + self.dt * periods.max(1) as f64);
-        self.check_at(t, p, v, a)
+        let t = self.last_time().map_or(0, |t| t + self.dt_ns * i128::from(periods.max(1)));
+        self.judge_and_keep(t, p, v, a)
     }
 
-    /// Checks a command for time `t` (s, its stamp).
+    /// Checks a command stamped `t_ns` (ns).
     pub fn check_at(
         &mut self,
-        t: f64,
+        t_ns: u64,
+        p: &[f64; JOINTS],
+        v: &[f64; JOINTS],
+        a: &[f64; JOINTS],
+    ) -> Result<(), Violation> {
+        self.judge_and_keep(i128::from(t_ns), p, v, a)
+    }
+
+    fn judge_and_keep(
+        &mut self,
+        t: i128,
         p: &[f64; JOINTS],
         v: &[f64; JOINTS],
         a: &[f64; JOINTS],
@@ -209,16 +213,16 @@ impl LimitChecker {
         r
     }
 
-    /// The time (s) of the last command checked (0 before any).
-    pub fn time(&self) -> f64 {
-        self.last_time().unwrap_or(0.0)
+    /// The time (ns) of the last command checked (0 before any).
+    pub fn time_ns(&self) -> u64 {
+        self.last_time().map_or(0, |t| u64::try_from(t).unwrap_or(0))
     }
 
-    fn last_time(&self) -> Option<f64> {
+    fn last_time(&self) -> Option<i128> {
         self.len.checked_sub(1).map(|k| self.history[k].0)
     }
 
-    fn judge(&self, n: u64, t: f64, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
+    fn judge(&self, n: u64, t: i128, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
         let s = self.slack;
         let bad = |joint, kind, value: f64, limit: f64| Err(Violation { command: n, joint, kind, value, limit });
         let over = |x: f64, limit: f64| x.abs() > limit * (1.0 + s) + s;
@@ -237,15 +241,18 @@ impl LimitChecker {
                 return bad(d, LimitKind::Acceleration, a[d], self.acceleration[d]);
             }
         }
-        // Divided differences over the last commands and this one: times x, positions y.
+        // Divided differences over the last commands and this one: times x (s from the
+        // oldest, exact for any window under 2^53 ns), positions y.
         let k = self.len;
+        let t0 = if k == 0 { t } else { self.history[0].0 };
+        let secs = |ti: i128| (ti - t0) as f64 * 1e-9;
         let mut x = [0.0; 4];
         let mut y = [[0.0; JOINTS]; 4];
         for (i, (ti, pi)) in self.history[..k].iter().enumerate() {
-            x[i] = *ti;
+            x[i] = secs(*ti);
             y[i] = *pi;
         }
-        x[k] = t;
+        x[k] = secs(t);
         y[k] = *p;
         let m = k + 1;
         for d in 0..JOINTS {
@@ -265,7 +272,7 @@ impl LimitChecker {
             for (x_d, limit, kind) in [
                 (dv, self.velocity[d] + rounding(1, 1.0), LimitKind::Velocity),
                 (da, self.acceleration[d] + rounding(2, 2.0), LimitKind::Acceleration),
-                (dj, self.jerk[d] * (1.0 + JERK_NUMERICS) + rounding(3, 6.0), LimitKind::Jerk),
+                (dj, self.jerk[d] + rounding(3, 6.0), LimitKind::Jerk),
             ] {
                 if let Some(x_d) = x_d
                     && over(x_d, limit)
@@ -333,10 +340,15 @@ mod tests {
 
     /// A jerk-limited stream: jerk `j` from rest at `p0`, exactly integrated.
     fn ramp(p0: [f64; JOINTS], j: f64, n: usize) -> Vec<[[f64; JOINTS]; 3]> {
+        profile(p0, &vec![j; n])
+    }
+
+    /// A stream from rest at `p0` with jerk `jerks[k]` in period `k`.
+    fn profile(p0: [f64; JOINTS], jerks: &[f64]) -> Vec<[[f64; JOINTS]; 3]> {
         let dt = 1e-3;
         let (mut p, mut v, mut a) = (p0, [0.0; JOINTS], [0.0; JOINTS]);
         let mut out = vec![[p, v, a]];
-        for _ in 0..n {
+        for &j in jerks {
             for d in 0..JOINTS {
                 p[d] += v[d] * dt + a[d] * dt * dt / 2.0 + j * dt * dt * dt / 6.0;
                 v[d] += a[d] * dt + j * dt * dt / 2.0;
@@ -356,6 +368,23 @@ mod tests {
             c.check(&p, &v, &a).unwrap_or_else(|e| panic!("{e}"));
         }
         assert_eq!(c.checked(), 100);
+    }
+
+    #[test]
+    fn a_stream_an_hour_in_is_judged_as_at_the_start() {
+        // Jerk at the limit, a long ramp to 0.65 rad/s, jerk at the limit again: stamps
+        // as f64 seconds 3500 s in made this a "violation" of 6e-4 rad/s^3.
+        let jerks: Vec<f64> =
+            [(40.0, 50), (0.0, 300), (-40.0, 50)].iter().flat_map(|&(j, n)| std::iter::repeat_n(j, n)).collect();
+        for start_s in [0, 2050, 3500] {
+            let mut c = LimitChecker::new(&arm(), [4.0; JOINTS], [40.0; JOINTS], 1e-3);
+            c.slack = 0.0;
+            let t0: u64 = start_s * 1_000_000_000;
+            c.rebase(t0, P);
+            for (k, [p, v, a]) in profile(P, &jerks).into_iter().enumerate().skip(1) {
+                c.check_at(t0 + k as u64 * 1_000_000, &p, &v, &a).unwrap_or_else(|e| panic!("{start_s} s in: {e}"));
+            }
+        }
     }
 
     #[test]
@@ -381,7 +410,7 @@ mod tests {
     #[test]
     fn a_jump_that_reports_rest_is_seen_in_the_positions() {
         let mut c = LimitChecker::new(&arm(), [4.0; JOINTS], [40.0; JOINTS], 1e-3);
-        c.rebase(0.0, P);
+        c.rebase(0, P);
         // 1 mm in one period at "zero" velocity: the positions move at 1 rad/s from rest.
         let mut q = P;
         q[4] += 1e-3;
@@ -389,7 +418,7 @@ mod tests {
         assert_eq!((e.kind, e.joint), (LimitKind::Acceleration, 4));
         // A tiny step (1e-7 rad) stays under the acceleration limit but not the jerk's.
         let mut c = LimitChecker::new(&arm(), [4.0; JOINTS], [40.0; JOINTS], 1e-3);
-        c.rebase(0.0, P);
+        c.rebase(0, P);
         q = P;
         q[4] += 1e-7;
         assert_eq!(c.check(&q, &[0.0; JOINTS], &[0.0; JOINTS]).unwrap_err().kind, LimitKind::Jerk);
@@ -398,7 +427,7 @@ mod tests {
     #[test]
     fn reported_motion_must_match_the_positions() {
         let mut c = LimitChecker::new(&arm(), [4.0; JOINTS], [40.0; JOINTS], 1e-3);
-        c.rebase(0.0, P);
+        c.rebase(0, P);
         let mut v = [0.0; JOINTS];
         v[1] = 0.5;
         let e = c.check(&P, &v, &[0.0; JOINTS]).unwrap_err();

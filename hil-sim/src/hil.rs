@@ -241,7 +241,7 @@ impl Hil {
     pub fn new(config: &Config, scene: Scene, q0: [f64; JOINTS]) -> Result<Hil, HilError> {
         let arm = config.arm().map_err(HilError::Config)?;
         let cc = config.control(&arm);
-        let node = node("hil-sim")?;
+        let node = node("hil-sim", &config.services)?;
         let ports = SimPorts::open(&node, config)?;
         Ok(Hil {
             node,
@@ -323,7 +323,7 @@ impl Hil {
         self.sim = SimArm::new(&self.arm, q0, self.sim.lag);
         // The simulator moved the arm, not the runtime: judge the next command from rest
         // where the arm now is.
-        self.checker.rebase(self.now_ns() as f64 * 1e-9, q0);
+        self.checker.rebase(self.now_ns(), q0);
         self.synced = false;
         self.ports.restart_joint_stream(&self.node, &self.config)?;
         self.ports.restart_frame_stream(&self.node, &self.config)?;
@@ -419,6 +419,32 @@ impl Hil {
             std::thread::yield_now();
         };
         self.drain()?;
+        self.apply(cmd)
+    }
+
+    /// The runtime's lockstep pacing is gone (it lost an inbound port and brakes on its
+    /// own clock): every command it sends is checked and applied as it comes, one
+    /// period each, until it has been silent for `quiet` (wall clock). Returns how many
+    /// came.
+    pub fn follow_unpaced(&mut self, quiet: Duration) -> Result<u64, HilError> {
+        let (mut n, mut last) = (0, Instant::now());
+        while last.elapsed() < quiet {
+            let Some((c, _)) = self.ports.commands.receive()? else {
+                std::thread::yield_now();
+                continue;
+            };
+            let cmd = *c;
+            drop(c);
+            self.tick += 1;
+            self.drain()?;
+            self.apply(cmd)?;
+            (n, last) = (n + 1, Instant::now());
+        }
+        Ok(n)
+    }
+
+    /// A command for the period just simulated: validated, checked, integrated.
+    fn apply(&mut self, cmd: JointCommand) -> Result<JointCommand, HilError> {
         cmd.validate(None).map_err(|e| HilError::BadCommand(e.to_string()))?;
         if !self.synced {
             let here = self.sim.position();
@@ -431,7 +457,7 @@ impl Hil {
             return Ok(cmd);
         }
         if let Err(violation) =
-            self.checker.check_at(cmd.stamp.timestamp_ns as f64 * 1e-9, &cmd.position, &cmd.velocity, &cmd.acceleration)
+            self.checker.check_at(cmd.stamp.timestamp_ns, &cmd.position, &cmd.velocity, &cmd.acceleration)
         {
             if self.stop_on_violation {
                 return Err(HilError::Violation { tick: self.tick, violation });
@@ -507,7 +533,7 @@ impl Hil {
     /// the world, the arm's physical state, the driver's sync state and the checker go
     /// on as they are.
     pub fn restart_process(&mut self) -> Result<(), HilError> {
-        let node = node("hil-sim")?;
+        let node = node("hil-sim", &self.config.services)?;
         let ports = SimPorts::open(&node, &self.config)?;
         self.stray_joints = None;
         self.ports = ports;

@@ -76,7 +76,7 @@ pub fn run_realtime_world(config: &Config, seconds: f64, setups: &[TrialSetup]) 
     let camera = {
         let (config, world, generation, stop) = (config.clone(), world.clone(), generation.clone(), sim_stop.clone());
         std::thread::spawn(move || -> Result<(), SimError> {
-            let node = ipc::node("sim-camera")?;
+            let node = ipc::node("sim-camera", &config.services)?;
             let name = config.service_name(&config.services.camera);
             let mut frames = ipc::publisher::<CameraFrame<MODEL_SIDE, MODEL_SIDE>>(&node, &name)?;
             let cam = Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE);
@@ -121,7 +121,7 @@ fn arm_loop(
 
     // The arm: 1 kHz, newest command applied through the actuator lag, every command
     // checked against the limits.
-    let node = ipc::node("sim-arm")?;
+    let node = ipc::node("sim-arm", &config.services)?;
     let s = &config.services;
     let joint_name = config.service_name(&s.joint_state);
     let mut joints = ipc::publisher::<JointState>(&node, &joint_name)?;
@@ -160,7 +160,7 @@ fn arm_loop(
                 World { scene: setup.scene.clone(), held: Some(setup.target) };
             sim = SimArm::new(&arm, setup.q0, 0.01);
             // One checker for the run: the simulator moved the arm, so it re-bases.
-            checker.rebase(checker.time(), setup.q0);
+            checker.rebase(checker.time_ns(), setup.q0);
             joints = ipc::publisher(&node, &joint_name)?;
             generation.fetch_add(1, Ordering::AcqRel);
             seq = 0;

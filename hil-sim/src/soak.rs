@@ -38,6 +38,8 @@ pub struct Minute {
     pub system_calls: Option<u64>,
     /// Pool bytes carved at its end (pool armed only).
     pub carved: Option<u64>,
+    /// Derivative-checked limit violations during the minute.
+    pub violations: u64,
 }
 
 /// What a soak saw.
@@ -111,6 +113,7 @@ pub fn run_soak(
     let bar = crate::dataset::progress(total / 1000, "simulated seconds");
     let mut calls_before = pool.map(|p| p.system_calls());
     let mut steady_calls = 0u64;
+    let mut violations_before = 0u64;
     let mut fault_this_minute: Option<String> = None;
     let mut window = 0u64;
     while rig.hil.tick < total {
@@ -142,7 +145,8 @@ pub fn run_soak(
             }
             if t % 60_000 == 59_999 {
                 let f = fault_this_minute.take();
-                minute_sample(&mut report, &mut rig, pool, &mut calls_before, &mut steady_calls, f);
+                let counters = (&mut calls_before, &mut steady_calls, &mut violations_before);
+                minute_sample(&mut report, &mut rig, pool, counters, f);
             }
             if !requested && t >= start_tick + 150 {
                 rig.hil.request(&setup.instruction)?;
@@ -201,8 +205,7 @@ fn minute_sample(
     report: &mut SoakReport,
     rig: &mut Rig,
     pool: Option<&dyn PoolHealth>,
-    calls_before: &mut Option<u64>,
-    steady_calls: &mut u64,
+    (calls_before, steady_calls, violations_before): (&mut Option<u64>, &mut u64, &mut u64),
     fault: Option<String>,
 ) {
     let minute = rig.hil.tick / 60_000;
@@ -222,5 +225,7 @@ fn minute_sample(
         rss_kib: rss_kib(),
         system_calls: during,
         carved: pool.map(|p| p.carved() as u64),
+        violations: rig.hil.violations - *violations_before,
     });
+    *violations_before = rig.hil.violations;
 }

@@ -198,6 +198,13 @@ pub struct Timeouts {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Services {
+    /// The iceoryx2 domain: the prefix of every file and shared-memory segment iceoryx2
+    /// makes, so two robots, or a stray simulator, on one PC never see each other's
+    /// services ("iox2_" is iceoryx2's own, which its tools use too).
+    pub domain: String,
+    /// iceoryx2's root folder for its service and node files (an absolute path; empty:
+    /// iceoryx2's own, `/tmp/iceoryx2/`).
+    pub root: String,
     /// Prepended to every name (several robots or tests side by side).
     pub prefix: String,
     /// In: camera frames (`CameraFrame<side, side>` of the model's side).
@@ -212,6 +219,30 @@ pub struct Services {
     pub explanation: String,
     /// Out: the runtime's status.
     pub status: String,
+}
+
+/// The longest iceoryx2 domain: it is the start of file names that iceoryx2 lengthens.
+pub const MAX_DOMAIN: usize = 32;
+
+impl Services {
+    fn check_domain(&self) -> Result<(), ConfigError> {
+        let d = &self.domain;
+        let name_char = |c: char| c.is_ascii_alphanumeric() || matches!(c, '_' | '-' | '.');
+        if d.is_empty() || d.len() > MAX_DOMAIN || !d.chars().all(name_char) || d.starts_with('.') {
+            return Err(ConfigError::Invalid(
+                "services.domain",
+                format!("{d:?} is not 1 to {MAX_DOMAIN} of A-Z a-z 0-9 _ - . (not starting with .)"),
+            ));
+        }
+        let r = &self.root;
+        if !r.is_empty() && (!r.starts_with('/') || r.len() > 200 || r.contains(['\0', '\n'])) {
+            return Err(ConfigError::Invalid(
+                "services.root",
+                format!("{r:?} is not an absolute path of at most 200 bytes"),
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// `[realtime]`: applied where the OS allows, a warning where not.
@@ -295,6 +326,8 @@ impl Default for Timeouts {
 impl Default for Services {
     fn default() -> Self {
         Services {
+            domain: "iox2_".into(),
+            root: String::new(),
             prefix: "xnr".into(),
             camera: "camera/frames".into(),
             joint_state: "arm/joint-state".into(),
@@ -455,7 +488,7 @@ impl Config {
                 return Err(ConfigError::Invalid(key, "empty service name".into()));
             }
         }
-        Ok(())
+        s.check_domain()
     }
 
     /// The full iceoryx2 name of a service.

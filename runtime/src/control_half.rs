@@ -145,6 +145,21 @@ impl ControlHalf {
         self.envelope.braking()
     }
 
+    /// An inbound port failed: the envelope brakes from the last good command, and
+    /// [`ControlHalf::process`] returns `e` once the arm's command is at rest. Only the
+    /// first failure counts.
+    pub fn port_lost(&mut self, e: IpcError) {
+        if self.lost.is_none() {
+            self.envelope.trip(Breach::PortLost);
+            self.lost = Some(e);
+        }
+    }
+
+    /// The inbound port failure being braked for, if any.
+    pub fn port_error(&self) -> Option<&IpcError> {
+        self.lost.as_ref()
+    }
+
     /// One control cycle at `now_ns`, the same under both schedules: `pending` (the
     /// joint state a lockstep schedule woke on) or, in real time, every joint state
     /// queued, then one step, the status every `status_every` cycles (before the
@@ -179,10 +194,7 @@ impl ControlHalf {
                     self.take_joint_state(handoff, ports, &state, origin, now_ns);
                 }
                 Ok(None) => break,
-                Err(e) => {
-                    self.envelope.trip(Breach::PortLost);
-                    self.lost = Some(e);
-                }
+                Err(e) => self.port_lost(e),
             }
         }
         let cmd = self.step(handoff, now_ns);

@@ -139,6 +139,9 @@ fn injected(hooks: &Hooks<'_>, control: &mut ControlHalf) {
     if hooks.inject.is_some_and(FaultInjection::take_trajectory) {
         control.controller_mut().inject_trajectory_fault();
     }
+    if hooks.inject.is_some_and(FaultInjection::take_joint_port) {
+        control.port_lost(IpcError { what: "joint-state subscriber".into(), error: "injected fault".into() });
+    }
 }
 
 /// Runs the runtime on `model` until `stop` is set; `record` is the capacity of each
@@ -189,29 +192,46 @@ struct Halves<const SIDE: usize, const G: usize> {
 
 fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE, G>) -> Result<Timings, RunError> {
     let Run { config, stop, hooks, record } = *run;
-    let node = ipc::node("runtime")?;
+    let node = ipc::node("runtime", &config.services)?;
     let mut perception_ports = PerceptionPorts::<SIDE>::open(&node, config)?;
     let mut control_ports = ControlPorts::open(&node, config)?;
     let mut t = Timings::new(record);
     let mut wait = Backoff(0);
     let mut stopping = Stopping::default();
+    let mut last_ns = 0;
     (hooks.ready)();
     while !stopping.done(stop, &mut h.control) {
-        let Some((sample, origin)) = control_ports.joints.receive_owned()? else {
-            wait.idle();
-            continue;
+        injected(hooks, &mut h.control);
+        if h.control.port_error().is_some() {
+            let r = brake_unpaced(&mut h.control, &h.handoff, &mut control_ports, last_ns, &mut t);
+            (hooks.stopping)();
+            return Err(r.into());
+        }
+        let sample = match control_ports.joints.receive_owned() {
+            Ok(Some(sample)) => sample,
+            Ok(None) => {
+                wait.idle();
+                continue;
+            }
+            Err(e) => {
+                h.control.port_lost(e);
+                continue;
+            }
         };
         // Copied out of shared memory before anything reads it.
-        let state: JointState = *sample;
+        let (state, origin): (JointState, _) = (*sample.0, sample.1);
         drop(sample);
         wait = Backoff(0);
         let now = state.stamp.timestamp_ns;
         // What the simulator sent before this joint state is already queued.
-        h.perception.process(&h.handoff, &mut perception_ports, ClockMode::Lockstep, now, &mut t)?;
+        if let Err(e) = h.perception.process(&h.handoff, &mut perception_ports, ClockMode::Lockstep, now, &mut t) {
+            h.control.port_lost(e);
+            continue;
+        }
         let t0 = monotonic_ns();
-        injected(hooks, &mut h.control);
         let pending = Some((state, origin));
         let cycles = h.control.process(&h.handoff, &mut control_ports, pending, now, ClockMode::Lockstep, &mut t)?;
+        last_ns = now;
         if cycles == STEADY_AFTER {
             (hooks.steady)();
         }
@@ -219,6 +239,38 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
     }
     (hooks.stopping)();
     Ok(t)
+}
+
+/// Lockstep with an inbound port lost: no joint state will pace the cycles any more,
+/// so the brake goes out on the wall clock at the control period, stamped on from the
+/// last cycle's `last_ns`, for whoever still listens (the arm, if only its joint-state
+/// publisher failed). Returns the port's error once the brake is over or the grace
+/// period has passed, or the command port's own error.
+fn brake_unpaced(
+    control: &mut ControlHalf,
+    handoff: &Handoff,
+    ports: &mut ControlPorts,
+    last_ns: u64,
+    t: &mut Timings,
+) -> IpcError {
+    let dt = control.dt_ns();
+    let start = monotonic_ns();
+    let mut ticker = Ticker::new(dt, start + dt);
+    let mut now = last_ns;
+    loop {
+        ticker.wait();
+        now = now.saturating_add(dt);
+        match control.process(handoff, ports, None, now, ClockMode::Lockstep, t) {
+            Err(e) => return e,
+            Ok(_) if monotonic_ns().saturating_sub(start) > STOP_GRACE_NS => {
+                return control.port_error().cloned().unwrap_or_else(|| IpcError {
+                    what: "lockstep brake".into(),
+                    error: "the brake outlasted the grace period".into(),
+                });
+            }
+            Ok(_) => {}
+        }
+    }
 }
 
 /// The barriers every real-time cycle thread passes: `started` twice (the caller's
@@ -273,9 +325,10 @@ impl Thread<'_> {
 /// A half's node and ports, opened on its own thread.
 fn open_half<P>(
     name: &'static str,
+    config: &Config,
     open: impl FnOnce(&ipc::IpcNode) -> Result<P, IpcError>,
 ) -> Result<(ipc::IpcNode, P), IpcError> {
-    let node = ipc::node(name)?;
+    let node = ipc::node(name, &config.services)?;
     let ports = open(&node)?;
     Ok((node, ports))
 }
@@ -342,7 +395,7 @@ fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G
                 thread.run(
                     "control",
                     (rtc.control_priority, rtc.control_cpu),
-                    |c| open_half("runtime-control", |n| ControlPorts::open(n, c)),
+                    |c| open_half("runtime-control", c, |n| ControlPorts::open(n, c)),
                     |(_node, ports), t| control_loop(handoff, &mut control, ports, stop, hooks, t),
                 )
             })
@@ -353,7 +406,7 @@ fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G
                 thread.run(
                     "perception",
                     (rtc.perception_priority, rtc.perception_cpu),
-                    |c| open_half("runtime-perception", |n| PerceptionPorts::<SIDE>::open(n, c)),
+                    |c| open_half("runtime-perception", c, |n| PerceptionPorts::<SIDE>::open(n, c)),
                     |(_node, ports), t| perception_loop(handoff, &mut perception, ports, stop, t),
                 )
             })

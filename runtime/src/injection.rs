@@ -8,12 +8,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 #[derive(Debug, Default)]
 pub struct FaultInjection {
     trajectory: AtomicBool,
+    joint_port: AtomicBool,
 }
 
 impl FaultInjection {
     /// Nothing injected.
     pub const fn new() -> FaultInjection {
-        FaultInjection { trajectory: AtomicBool::new(false) }
+        FaultInjection { trajectory: AtomicBool::new(false), joint_port: AtomicBool::new(false) }
     }
 
     /// The next control cycle's Ruckig update fails, as an infeasible state would.
@@ -24,5 +25,16 @@ impl FaultInjection {
     /// Whether a trajectory fault is pending (and clears it).
     pub(crate) fn take_trajectory(&self) -> bool {
         self.trajectory.swap(false, Ordering::Relaxed)
+    }
+
+    /// The joint-state subscriber fails before the next control cycle, as a receive
+    /// error from iceoryx2 would.
+    pub fn joint_port_fault(&self) {
+        self.joint_port.store(true, Ordering::Relaxed);
+    }
+
+    /// Whether a joint-port fault is pending (and clears it).
+    pub(crate) fn take_joint_port(&self) -> bool {
+        self.joint_port.swap(false, Ordering::Relaxed)
     }
 }

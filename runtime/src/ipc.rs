@@ -19,7 +19,7 @@ use iceoryx2::prelude::*;
 use iceoryx2::sample::Sample;
 use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, RuntimeStatus, TaskRequest};
 
-use crate::config::Config;
+use crate::config::{Config, Services};
 
 /// Samples a subscriber queues per publisher (the oldest is dropped beyond this).
 pub const BUFFER: usize = 8;
@@ -57,14 +57,24 @@ pub type Pub<T> = Publisher<ipc::Service, T, ()>;
 /// A subscriber of `T`.
 pub type Sub<T> = Subscriber<ipc::Service, T, ()>;
 
-/// A node named `name`; Ctrl-C is left to the caller (the cycles poll a stop flag).
-pub fn node(name: &str) -> Result<IpcNode, IpcError> {
+/// A node named `name` in the iceoryx2 domain and root folder of `services`; Ctrl-C is
+/// left to the caller (the cycles poll a stop flag).
+pub fn node(name: &str, services: &Services) -> Result<IpcNode, IpcError> {
     // iceoryx2 warns on every start that no config file exists (its defaults are ours);
     // IOX2_LOG_LEVEL still overrides.
     set_log_level_from_env_or(LogLevel::Error);
     let n: NodeName = name.try_into().map_err(|e| err(format!("node name {name:?}"))(&e))?;
+    let mut config = iceoryx2::config::Config::default();
+    config.global.prefix =
+        FileName::new(services.domain.as_bytes()).map_err(|e| err(format!("domain {:?}", services.domain))(&e))?;
+    if !services.root.is_empty() {
+        let root = if services.root.ends_with('/') { services.root.clone() } else { format!("{}/", services.root) };
+        let path = Path::new(root.as_bytes()).map_err(|e| err(format!("root {root:?}"))(&e))?;
+        config.global.set_root_path(&path);
+    }
     NodeBuilder::new()
         .name(&n)
+        .config(&config)
         .signal_handling_mode(SignalHandlingMode::Disabled)
         .create::<ipc::Service>()
         .map_err(|e| err(format!("node {name}"))(&e))

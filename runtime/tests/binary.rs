@@ -67,7 +67,7 @@ fn the_binary_is_reconnected_after_a_kill_and_exits_cleanly_without_steady_state
     let prefix = format!("xnr-test-{}-binary", std::process::id());
     let mut config = Config { clock: ClockMode::Lockstep, ..Config::default() };
     config.services.prefix = prefix.clone();
-    let n = node("binary-test-arm").unwrap();
+    let n = node("binary-test-arm", &config.services).unwrap();
     let mut arm =
         Arm { ports: SimPorts::open(&n, &config).unwrap(), tick: 0, q: [-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0] };
     let start_q = arm.q;

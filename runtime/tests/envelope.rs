@@ -126,6 +126,23 @@ fn a_stop_request_while_moving_brakes_to_rest() {
 }
 
 #[test]
+fn a_lost_inbound_port_brakes_to_rest_and_keeps_its_error() {
+    let mut r = Rig::new();
+    r.moving_fast();
+    let lost = runtime::ipc::IpcError { what: "joint-state subscriber".into(), error: "gone".into() };
+    r.half.port_lost(lost.clone());
+    assert!(r.half.braking());
+    r.periods_to_rest(r.worst_brake() + 0.01);
+    assert!(!r.half.braking());
+    assert_eq!(r.half.status(&r.handoff, r.now).latched(), Some(FaultCode::PortLost));
+    assert_eq!(r.half.port_error(), Some(&lost));
+    // A second failure does not replace the first.
+    r.half.port_lost(runtime::ipc::IpcError { what: "camera".into(), error: "later".into() });
+    assert_eq!(r.half.port_error(), Some(&lost));
+    assert_eq!(r.half.status(&r.handoff, r.now).faults.brakes, 1);
+}
+
+#[test]
 fn an_arm_that_does_not_follow_trips_the_following_error() {
     let mut r = Rig::new();
     r.moving_fast();

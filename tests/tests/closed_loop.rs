@@ -164,34 +164,33 @@ fn frames_stop_the_arm_rests_within_limits_and_resumes_when_they_return() {
     assert_eq!(hil.status.unwrap().faults.frame_timeouts, 1);
 }
 
-/// Safe stop (`docs/closed-loop.md`): the camera stops at the fastest point of a task's
-/// motion; the measured arm is at rest (every joint under 1e-4 rad/s) within the bound
-/// the limits impose, counted from the last valid frame's capture, and every command on
-/// the way passes the derivative-checked limits.
-#[test]
-fn safe_stop_from_the_fastest_motion_is_within_the_bound() {
-    let config = lockstep_config(&prefix("safe-stop"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
-    let (mut hil, s) = setup(&config, RobotTask::In, 5002);
+/// Requests the task and steps until the commanded speed stops rising; the peak
+/// (rad/s, the fastest joint).
+fn to_peak_speed(hil: &mut Hil, s: &TrialSetup) -> f64 {
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.held = Some(s.target);
     hil.run(150).unwrap();
     hil.request(&s.instruction).unwrap();
-    assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300));
+    assert!(until_mode(hil, RuntimeMode::Repeating, 300));
     let speed = |h: &Hil| h.last_command.unwrap().velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut peak = 0.0;
     for _ in 0..3000 {
         hil.step().unwrap();
-        let v = speed(&hil);
+        let v = speed(hil);
         if v < peak * 0.999 {
             break;
         }
         peak = v;
     }
     assert!(peak > 0.1, "the arm should be moving fast ({peak} rad/s)");
+    peak
+}
+
+/// The camera stops now; seconds from the last valid frame's capture until the
+/// measured arm is at rest, which must be within `bound`.
+fn stop_frames_and_time_rest(hil: &mut Hil, bound: f64) -> f64 {
     hil.frames_stopped = true;
     let last_frame = *hil.frame_ticks.back().unwrap();
-    let bound = config.safe_stop_bound(hil.arm(), 0.05);
     let mut rest_at = None;
     for _ in 0..((bound * 1000.0) as u64 + 500) {
         hil.step().unwrap();
@@ -201,11 +200,84 @@ fn safe_stop_from_the_fastest_motion_is_within_the_bound() {
         }
     }
     let t = (rest_at.expect("the arm came to rest") - last_frame) as f64 * 1e-3;
-    assert!(t <= bound, "at rest {t} s after the last frame, bound {bound} s (peak {peak} rad/s)");
-    eprintln!("safe stop: peak {peak:.3} rad/s, at rest {t:.3} s after the last frame (bound {bound:.3} s)");
+    assert!(t <= bound, "at rest {t} s after the last frame, bound {bound} s");
     let st = hil.status.unwrap();
     assert_eq!(st.last_fault(), Some(FaultCode::FrameTimeout));
     assert_eq!(st.faults.brakes, 1);
+    t
+}
+
+/// Safe stop (`docs/closed-loop.md`): the camera stops at the fastest point of a task's
+/// motion; the measured arm is at rest (every joint under 1e-4 rad/s) within the bound
+/// the limits impose, counted from the last valid frame's capture, and every command on
+/// the way passes the derivative-checked limits.
+#[test]
+fn safe_stop_from_the_fastest_motion_is_within_the_bound() {
+    let config = lockstep_config(&prefix("safe-stop"));
+    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::In, 5002);
+    let peak = to_peak_speed(&mut hil, &s);
+    let bound = config.safe_stop_bound(hil.arm(), 0.05);
+    let t = stop_frames_and_time_rest(&mut hil, bound);
+    eprintln!("safe stop: peak {peak:.3} rad/s, at rest {t:.3} s after the last frame (bound {bound:.3} s)");
+}
+
+/// Safe stop at the worst state the limits allow: a joint cruising at its velocity
+/// limit when the camera stops. A task's motion peaks under the default limits, so the
+/// limits are scaled down (`limits.velocity_scale` 0.25) until it runs into them; the
+/// bound is the one those limits impose.
+#[test]
+fn safe_stop_from_the_velocity_limit_is_within_the_bound() {
+    let mut config = lockstep_config(&prefix("safe-stop-vmax"));
+    config.limits.velocity_scale = 0.25;
+    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::In, 5002);
+    let vmax = config.control(hil.arm()).max_velocity;
+    hil.reset_world(s.scene.clone(), s.q0).unwrap();
+    hil.held = Some(s.target);
+    hil.run(150).unwrap();
+    hil.request(&s.instruction).unwrap();
+    assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300));
+    let at_limit = |h: &Hil| {
+        let v = h.last_command.unwrap().velocity;
+        (0..v.len()).find(|&d| v[d].abs() >= vmax[d] * (1.0 - 1e-9))
+    };
+    let mut cruising = 0;
+    for _ in 0..5000 {
+        hil.step().unwrap();
+        cruising = if at_limit(&hil).is_some() { cruising + 1 } else { 0 };
+        if cruising == 20 {
+            break;
+        }
+    }
+    let joint = at_limit(&hil).expect("a joint cruises at its velocity limit");
+    let bound = config.safe_stop_bound(hil.arm(), 0.05);
+    let t = stop_frames_and_time_rest(&mut hil, bound);
+    eprintln!(
+        "safe stop at joint {joint}'s limit {:.3} rad/s: at rest {t:.3} s after the last frame (bound {bound:.3} s)",
+        vmax[joint]
+    );
+}
+
+/// A lost joint-state port in lockstep: no joint state paces the runtime any more, so
+/// it brakes on its own clock (the simulator follows, checking every command), latches
+/// the fault, and ends with the port's error.
+#[test]
+fn a_lost_joint_port_in_lockstep_brakes_then_ends_with_its_error() {
+    let config = lockstep_config(&prefix("port-lost"));
+    let inject = std::sync::Arc::new(runtime::FaultInjection::new());
+    let mut runtime = RuntimeThread::start_with(&config, model(), 1000, inject.clone()).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::In, 5002);
+    let peak = to_peak_speed(&mut hil, &s);
+    inject.joint_port_fault();
+    let n = hil.follow_unpaced(std::time::Duration::from_millis(500)).unwrap();
+    let last = hil.last_command.unwrap();
+    assert!(last.velocity.iter().chain(&last.acceleration).all(|x| *x == 0.0), "the brake ends at rest: {last:?}");
+    let brake = config.safe_stop_bound(hil.arm(), 0.0);
+    assert!(n > 10 && (n as f64) * 1e-3 <= brake, "{n} brake commands from {peak:.3} rad/s (bound {brake:.3} s)");
+    assert_eq!(hil.status.unwrap().latched(), Some(FaultCode::PortLost));
+    let e = runtime.join().unwrap_err().to_string();
+    assert!(e.contains("injected"), "{e}");
 }
 
 #[test]
@@ -349,7 +421,7 @@ fn a_second_camera_publisher_is_ignored_and_counted() {
     let (mut hil, s) = setup(&config, RobotTask::On, 5004);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.run(200).unwrap();
-    let node = runtime::ipc::node("stray-camera").unwrap();
+    let node = runtime::ipc::node("stray-camera", &config.services).unwrap();
     let stray = runtime::ipc::publisher::<CameraFrame<MODEL_SIDE, MODEL_SIDE>>(
         &node,
         &config.service_name(&config.services.camera),
@@ -388,7 +460,7 @@ fn a_task_from_a_second_publisher_is_ignored_and_counted() {
     hil.request("put the green sphere on the purple cup").unwrap();
     hil.run(100).unwrap();
     let before = hil.status.unwrap();
-    let node = runtime::ipc::node("stray-console").unwrap();
+    let node = runtime::ipc::node("stray-console", &config.services).unwrap();
     let stray = runtime::ipc::publisher::<TaskRequest>(&node, &config.service_name(&config.services.task)).unwrap();
     let request = TaskRequest::new(Stamp::new(1, hil.now_ns()), &s.instruction).unwrap();
     runtime::ipc::send(&stray, &request).unwrap();
