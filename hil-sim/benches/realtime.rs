@@ -10,7 +10,9 @@
 //! Prints median / p99 / p99.9 / max of each loop's run time, the control cycle's start
 //! jitter, overruns, and frame-to-command latency (frame stamp on the shared monotonic
 //! clock to the first command published after the frame was explained), and writes
-//! them to `out/bench/realtime.json`, with their histograms in `out/bench/realtime.svg`.
+//! them to `out/bench/realtime.json`, with their histograms in `out/bench/realtime.svg`
+//! and as an HdrHistogram interval log in `out/bench/realtime.hlog`. The figures cover
+//! every sample of the run.
 //!
 //! `cargo bench -p hil-sim --bench realtime [-- --seconds N]`
 
@@ -43,7 +45,7 @@ fn main() {
         std::thread::spawn(move || {
             let signal = || r.store(true, Ordering::Release);
             let hooks = Hooks { ready: &signal, steady: &|| {}, stopping: &|| {}, inject: None };
-            driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks, 200_000).unwrap()
+            driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks).unwrap()
         })
     };
     while !ready.load(Ordering::Acquire) {
@@ -104,18 +106,21 @@ fn main() {
     std::fs::write(out.join("realtime.json"), serde_json::to_string_pretty(&json).unwrap() + "\n").unwrap();
     println!("wrote {}", out.join("realtime.json").display());
     let svg = histograms(&[
-        ("control cycle run time", t.control.values()),
-        ("control cycle start jitter", t.control_jitter.values()),
-        ("perception cycle run time", t.perception.values()),
-        ("frame to command", t.frame_to_command.values()),
+        ("control cycle run time", &t.control),
+        ("control cycle start jitter", &t.control_jitter),
+        ("perception cycle run time", &t.perception),
+        ("frame to command", &t.frame_to_command),
     ]);
     std::fs::write(out.join("realtime.svg"), svg).unwrap();
     println!("wrote {}", out.join("realtime.svg").display());
+    let mut hlog = std::fs::File::create(out.join("realtime.hlog")).unwrap();
+    t.write_log(&mut hlog, std::time::Duration::from_secs_f64(seconds)).unwrap();
+    println!("wrote {} (HdrHistogram interval log)", out.join("realtime.hlog").display());
 }
 
 /// One panel per series: a histogram of the samples (ms) up to their p99.9 (the rest in
 /// the last bin), counts on a log scale, the median and p99 marked.
-fn histograms(series: &[(&str, &[u64])]) -> String {
+fn histograms(series: &[(&str, &runtime::Series)]) -> String {
     const W: f64 = 520.0;
     const H: f64 = 170.0;
     const BINS: usize = 60;
@@ -123,26 +128,25 @@ fn histograms(series: &[(&str, &[u64])]) -> String {
         "<svg xmlns='http://www.w3.org/2000/svg' width='{W}' height='{}' font-family='sans-serif' font-size='11'>\n",
         H * series.len() as f64
     );
-    for (k, (name, values)) in series.iter().enumerate() {
+    for (k, (name, series)) in series.iter().enumerate() {
         let y0 = H * k as f64;
-        let mut v: Vec<u64> = values.to_vec();
-        v.sort_unstable();
-        if v.is_empty() {
+        let h = series.histogram();
+        if h.is_empty() {
             continue;
         }
-        let at = |q: f64| v[((v.len() - 1) as f64 * q).round() as usize] as f64 / 1e6;
+        let at = |q: f64| h.value_at_quantile(q) as f64 / 1e6;
         let top = at(0.999).max(1e-3);
-        let mut bins = [0usize; BINS];
-        for &x in &v {
-            let b = ((x as f64 / 1e6 / top) * BINS as f64) as usize;
-            bins[b.min(BINS - 1)] += 1;
+        let mut bins = [0u64; BINS];
+        for v in h.iter_recorded() {
+            let b = ((v.value_iterated_to() as f64 / 1e6 / top) * BINS as f64) as usize;
+            bins[b.min(BINS - 1)] += v.count_at_value();
         }
         let peak = (*bins.iter().max().unwrap() as f64 + 1.0).log10();
         let (px, pw, ph) = (50.0, W - 70.0, H - 55.0);
         svg += &format!(
             "<text x='{px}' y='{}'>{name} (n = {}, median {:.3} ms, p99 {:.3} ms, max {:.3} ms)</text>\n",
             y0 + 15.0,
-            v.len(),
+            h.len(),
             at(0.5),
             at(0.99),
             at(1.0)

@@ -73,19 +73,14 @@ pub struct RuntimeThread {
 
 impl RuntimeThread {
     /// Starts the runtime on `model` with `config`; returns once its ports are open.
-    pub fn start(
-        config: &Config,
-        model: Model<MODEL_SIDE, MODEL_GROUPS>,
-        record: usize,
-    ) -> Result<RuntimeThread, SimError> {
-        RuntimeThread::start_with(config, model, record, Arc::new(FaultInjection::new()))
+    pub fn start(config: &Config, model: Model<MODEL_SIDE, MODEL_GROUPS>) -> Result<RuntimeThread, SimError> {
+        RuntimeThread::start_with(config, model, Arc::new(FaultInjection::new()))
     }
 
     /// [`RuntimeThread::start`] with faults a caller can inject while it runs.
     pub fn start_with(
         config: &Config,
         model: Model<MODEL_SIDE, MODEL_GROUPS>,
-        record: usize,
         inject: Arc<FaultInjection>,
     ) -> Result<RuntimeThread, SimError> {
         let stop = Arc::new(AtomicBool::new(false));
@@ -96,7 +91,7 @@ impl RuntimeThread {
             .spawn(move || {
                 let signal = || r.store(true, Ordering::Release);
                 let hooks = driver::Hooks { ready: &signal, steady: &|| {}, stopping: &|| {}, inject: Some(&inject) };
-                let out = driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks, record).map_err(SimError::Run);
+                let out = driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks).map_err(SimError::Run);
                 r.store(true, Ordering::Release);
                 out
             })

@@ -163,7 +163,7 @@ fn restart_runtime(r: &mut Rig) -> Result<(), HilError> {
     stop_runtime(r)?;
     let model = crate::load_model(&r.model).map_err(|e| HilError::BadCommand(e.to_string()))?;
     r.runtime = Some(
-        RuntimeThread::start_with(&r.config, model, 100, r.inject.clone())
+        RuntimeThread::start_with(&r.config, model, r.inject.clone())
             .map_err(|e| HilError::BadCommand(e.to_string()))?,
     );
     r.hil.reconnect(50, Duration::from_millis(100))?;
@@ -253,7 +253,7 @@ fn far_model(model: &Path) -> Result<runtime::Model<MODEL_SIDE, MODEL_GROUPS>, S
 fn one_fault(config: &Config, model: &Path, name: &str, stops: bool, inject: Inject) -> Result<FaultOutcome, SimError> {
     let m = if name == "ik/target-out-of-reach" { far_model(model)? } else { crate::load_model(model)? };
     let injection = Arc::new(FaultInjection::new());
-    let runtime = RuntimeThread::start_with(config, m, 100, injection.clone())?;
+    let runtime = RuntimeThread::start_with(config, m, injection.clone())?;
     let s = setup(config)?;
     let mut hil = Hil::new(config, s.scene.clone(), s.q0)?;
     hil.stop_on_violation = false;

@@ -181,7 +181,7 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
     config.clock = runtime::config::ClockMode::RealTime;
     let setups = hil_sim::realtime_setups(&config, seconds)?;
     let mut rt = match in_process {
-        Some(m) => Some(hil_sim::RuntimeThread::start(&config, hil_sim::load_model(&m)?, 200_000)?),
+        Some(m) => Some(hil_sim::RuntimeThread::start(&config, hil_sim::load_model(&m)?)?),
         None => None,
     };
     println!("hil-sim run: real time on services {prefix}/* for {seconds} s (runtime: `runtime --prefix {prefix}`)");
@@ -230,7 +230,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             POOL.arm();
             let r = hil_sim::run_soak(minutes, stream, &model, &out, &prefix, Some(&POOL))?;
             println!(
-                "{:.0} s simulated, {} periods: {} stamp errors, {} violations, {} tasks; resident memory {:+} KiB and pool {:+} B after minute 1; {} system-allocator calls in steady state; {}",
+                "{:.0} s simulated, {} periods: {} stamp errors, {} violations, {} tasks; after minute 1 resident memory {:+} KiB and pool {:+} B, in the steady minutes {:+} KiB and {:+} B (restart minutes: pool {:+} B); {} system-allocator calls in steady state; {}",
                 r.simulated_s,
                 r.periods,
                 r.stamp_errors,
@@ -238,11 +238,20 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 r.tasks,
                 r.rss_growth_kib,
                 r.carved_growth.unwrap_or(0),
+                r.steady_rss_growth_kib,
+                r.steady_carved_growth.unwrap_or(0),
+                r.restart_carved_growth.unwrap_or(0),
                 r.steady_system_calls.unwrap_or(0),
                 out.join("soak.json").display()
             );
             if r.stamp_errors > 0 || r.violations > 0 {
                 return Err("the soak broke a stamp or a limit".into());
+            }
+            if r.steady_system_calls.unwrap_or(0) > 0
+                || r.steady_carved_growth.unwrap_or(0) > 0
+                || r.steady_rss_growth_kib > 0
+            {
+                return Err("the soak's steady minutes called the system allocator or grew".into());
             }
             Ok(())
         }
@@ -270,7 +279,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             }
             let config = hil_sim::lockstep_config(&prefix);
             let _runtime = match in_process {
-                Some(m) => Some(hil_sim::RuntimeThread::start(&config, hil_sim::load_model(&m)?, 16)?),
+                Some(m) => Some(hil_sim::RuntimeThread::start(&config, hil_sim::load_model(&m)?)?),
                 None => None,
             };
             let arm = config.arm()?;

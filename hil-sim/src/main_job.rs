@@ -50,6 +50,7 @@ pub struct MainJobOptions {
 /// Runs the demo.
 pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     std::fs::create_dir_all(&o.out).map_err(SimError::io(&o.out))?;
+    let started = std::time::Instant::now();
     println!("explain-n-repeat in the simulator: runtime and simulator over iceoryx2, lockstep");
     println!("\n[1/3] the robot model: {}", o.model.display());
     let model = load_model(&o.model)?;
@@ -67,8 +68,8 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
         art.quality.group_accuracy.as_slice()
     );
     let config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
-    // Timing rings large enough for every cycle of the run (about 500,000 control cycles).
-    let mut runtime = RuntimeThread::start(&config, model, 1_000_000)?;
+    // Its timings are histograms of every cycle of the run.
+    let mut runtime = RuntimeThread::start(&config, model)?;
     let arm = config.arm().map_err(SimError::Config)?;
     let first = trial_setup(&arm, RobotTask::On, 5000, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
@@ -210,6 +211,10 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
             v.count
         );
     }
+    let hlog = o.out.join("timings.hlog");
+    let mut file = std::fs::File::create(&hlog).map_err(SimError::io(&hlog))?;
+    timings.write_log(&mut file, started.elapsed()).map_err(SimError::io(&hlog))?;
+    println!("  every cycle's run time as an HdrHistogram interval log: {}", hlog.display());
     println!(
         "  real-time figures (start jitter, overruns, frame-to-command latency): `cargo bench -p hil-sim --bench realtime`, docs/closed-loop.md"
     );

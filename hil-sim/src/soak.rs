@@ -66,6 +66,26 @@ pub struct SoakReport {
     /// System-allocator calls after minute 1, outside the minutes whose fault restarts
     /// something (pool armed only).
     pub steady_system_calls: Option<u64>,
+    /// Resident-memory growth (KiB) summed over the steady minutes: after every fault
+    /// has run once (its first run may take a path for the first time), outside the
+    /// minutes whose fault restarts something (new nodes, ports and model buffers).
+    pub steady_rss_growth_kib: i64,
+    /// Pool bytes carved over the same minutes (pool armed only).
+    pub steady_carved_growth: Option<i64>,
+    /// Pool bytes carved in the restart minutes after the first of each kind; the live
+    /// heap across restarts is flat (`tests/tests/restarts.rs`), so this is the pool's
+    /// size classes refilled, not a leak.
+    pub restart_carved_growth: Option<i64>,
+}
+
+/// Whether a minute's fault starts something anew (its allocations are start-up).
+fn restarts(fault: Option<&str>) -> bool {
+    fault.is_some_and(|f| f.starts_with("restart/") || f.starts_with("stop/"))
+}
+
+/// `value`'s growth summed over the minutes after `after` that `keep` selects.
+fn growth(minutes: &[Minute], after: u64, keep: impl Fn(&Minute) -> bool, value: impl Fn(&Minute) -> i64) -> i64 {
+    minutes.windows(2).filter(|w| w[1].minute > after && keep(&w[1])).map(|w| value(&w[1]) - value(&w[0])).sum()
 }
 
 fn rss_kib() -> u64 {
@@ -89,7 +109,7 @@ pub fn run_soak(
     let config = lockstep_config(prefix);
     let arm = config.arm().map_err(SimError::Config)?;
     let inject = Arc::new(FaultInjection::new());
-    let runtime = RuntimeThread::start_with(&config, crate::load_model(model)?, 100, inject.clone())?;
+    let runtime = RuntimeThread::start_with(&config, crate::load_model(model)?, inject.clone())?;
     let first = trial_setup(&arm, RobotTask::On, stream, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
     hil.stop_on_violation = false;
@@ -109,6 +129,9 @@ pub fn run_soak(
         rss_growth_kib: 0,
         carved_growth: None,
         steady_system_calls: None,
+        steady_rss_growth_kib: 0,
+        steady_carved_growth: None,
+        restart_carved_growth: None,
     };
     let bar = crate::dataset::progress(total / 1000, "simulated seconds");
     let mut calls_before = pool.map(|p| p.system_calls());
@@ -183,6 +206,12 @@ pub fn run_soak(
         report.carved_growth = m1.carved.zip(last.carved).map(|(a, b)| b as i64 - a as i64);
     }
     report.steady_system_calls = pool.map(|_| steady_calls);
+    let cycle = faults.len() as u64;
+    let steady = |m: &Minute| !restarts(m.fault.as_deref());
+    let carved = |m: &Minute| m.carved.unwrap_or(0) as i64;
+    report.steady_rss_growth_kib = growth(&report.minutes, cycle, steady, |m| m.rss_kib as i64);
+    report.steady_carved_growth = pool.map(|_| growth(&report.minutes, cycle, steady, carved));
+    report.restart_carved_growth = pool.map(|_| growth(&report.minutes, cycle, |m| !steady(m), carved));
     let path = out.join("soak.json");
     let json = serde_json::to_string_pretty(&report).map_err(SimError::Json)?;
     std::fs::write(&path, json).map_err(|source| SimError::Io { path: path.clone(), source })?;
@@ -196,7 +225,7 @@ fn restart(rig: &mut Rig) -> Result<(), SimError> {
         let _ = rt.join();
     }
     let model = crate::load_model(&rig.model)?;
-    rig.runtime = Some(RuntimeThread::start_with(&rig.config, model, 100, rig.inject.clone())?);
+    rig.runtime = Some(RuntimeThread::start_with(&rig.config, model, rig.inject.clone())?);
     rig.hil.reconnect(50, Duration::from_millis(100))?;
     Ok(())
 }
@@ -215,8 +244,7 @@ fn minute_sample(
     let calls = pool.map(|p| p.system_calls());
     let during = calls.zip(*calls_before).map(|(c, b)| c.saturating_sub(b));
     *calls_before = calls;
-    let restarts = fault.as_deref().is_some_and(|f| f.starts_with("restart/") || f.starts_with("stop/"));
-    if minute >= 1 && !restarts {
+    if minute >= 1 && !restarts(fault.as_deref()) {
         *steady_calls += during.unwrap_or(0);
     }
     report.minutes.push(Minute {

@@ -42,7 +42,7 @@ fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
     let mut frames = [frame::<S>(0), frame::<S>(2)];
     let pairs: Vec<(u8, u8)> =
         (1..=4u8).flat_map(|t| (1..=4u8).filter(move |&r| r != t).map(move |r| (t, r))).collect();
-    let mut times = Vec::with_capacity(300);
+    let mut times = runtime::Series::new();
     for i in 0..320u64 {
         let f = &mut frames[(i % 2) as usize];
         f.stamp = Stamp::new(i + 1, (i + 1) * 33_000_000);
@@ -53,11 +53,11 @@ fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
         p.cycle(f, &pairs).unwrap();
         std::hint::black_box(p.goal_pose(1, 2, Relation::On).unwrap());
         if i >= 20 {
-            times.push(t.elapsed().as_secs_f64() * 1e3);
+            times.push(t.elapsed().as_nanos() as u64);
         }
     }
-    times.sort_by(f64::total_cmp);
-    (times[times.len() / 2], times[times.len() * 99 / 100])
+    let s = times.summary();
+    (s.median as f64 / 1e6, s.p99 as f64 / 1e6)
 }
 
 fn main() {

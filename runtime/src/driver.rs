@@ -144,14 +144,12 @@ fn injected(hooks: &Hooks<'_>, control: &mut ControlHalf) {
     }
 }
 
-/// Runs the runtime on `model` until `stop` is set; `record` is the capacity of each
-/// timing ring.
+/// Runs the runtime on `model` until `stop` is set; returns what it measured.
 pub fn run<const SIDE: usize, const G: usize>(
     config: &Config,
     model: Model<SIDE, G>,
     stop: &AtomicBool,
     hooks: &Hooks<'_>,
-    record: usize,
 ) -> Result<Timings, RunError> {
     let arm = config.arm().map_err(RunError::Config)?;
     let cc = config.control(&arm);
@@ -167,20 +165,18 @@ pub fn run<const SIDE: usize, const G: usize>(
     let controller = Controller::new(arm, cc, [0.0; JOINTS]);
     let control = ControlHalf::new(controller, dt_ns, frame_timeout_ns, joint_timeout_ns, status_every);
     let halves = Halves { perception, control, handoff: Handoff::default() };
-    let run = Run { config, stop, hooks, record };
+    let run = Run { config, stop, hooks };
     match config.clock {
         ClockMode::Lockstep => lockstep(&run, halves),
         ClockMode::RealTime => real_time(&run, halves),
     }
 }
 
-/// What a schedule runs under: the configuration, the stop flag, the caller's hooks and
-/// the capacity of each timing ring.
+/// What a schedule runs under: the configuration, the stop flag and the caller's hooks.
 struct Run<'a> {
     config: &'a Config,
     stop: &'a AtomicBool,
     hooks: &'a Hooks<'a>,
-    record: usize,
 }
 
 /// The two halves and what they hand each other.
@@ -191,11 +187,11 @@ struct Halves<const SIDE: usize, const G: usize> {
 }
 
 fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE, G>) -> Result<Timings, RunError> {
-    let Run { config, stop, hooks, record } = *run;
+    let Run { config, stop, hooks } = *run;
     let node = ipc::node("runtime", &config.services)?;
     let mut perception_ports = PerceptionPorts::<SIDE>::open(&node, config)?;
     let mut control_ports = ControlPorts::open(&node, config)?;
-    let mut t = Timings::new(record);
+    let mut t = Timings::new();
     let mut wait = Backoff(0);
     let mut stopping = Stopping::default();
     let mut last_ns = 0;
@@ -306,7 +302,7 @@ impl Thread<'_> {
             }
         }
         let mut opened = open(self.run.config);
-        let mut t = Timings::new(self.run.record);
+        let mut t = Timings::new();
         self.gates.started.wait();
         self.gates.started.wait();
         let r = match &mut opened {

@@ -52,7 +52,7 @@ pub use perception_half::{FUTURE_SKEW_NS, OBJECTS, PLAN_STEPS, PerceptionHalf, R
 pub use pool::{PoolAllocator, PoolHealth, report_pool};
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
 pub use ticker::{Tick, Ticker};
-pub use timings::{Series, Summary, Timings};
+pub use timings::{DIGITS, LONGEST_NS, Series, Summary, Timings};
 pub use watchdog::Watchdog;
 
 pub use runtime_core::{

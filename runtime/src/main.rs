@@ -43,17 +43,17 @@ struct Cli {
     /// Prints the default configuration and exits.
     #[arg(long)]
     print_config: bool,
+    /// At exit, writes every cycle's timing as an HdrHistogram interval log here (plot
+    /// it with HdrHistogram's HistogramLogAnalyzer or its online plotter).
+    #[arg(long)]
+    histograms: Option<PathBuf>,
 }
 
+/// The exit report: every sample of the run (HDR histograms, within 0.1 %).
 fn report(t: &Timings) {
     let ms = |ns: u64| ns as f64 / 1e6;
-    eprintln!("runtime: exit report (ms)");
-    for (name, s) in [
-        ("control cycle", &t.control),
-        ("control start jitter", &t.control_jitter),
-        ("perception cycle", &t.perception),
-        ("frame to command", &t.frame_to_command),
-    ] {
+    eprintln!("runtime: exit report, the whole run (ms)");
+    for (name, s) in t.named() {
         let s = s.summary();
         if s.count > 0 {
             eprintln!(
@@ -68,6 +68,13 @@ fn report(t: &Timings) {
     }
     eprintln!("  overruns: control {}, perception {}", t.control_overruns, t.perception_overruns);
     eprintln!("  system allocator calls in steady state: {}", STEADY_SYSTEM_CALLS.load(Ordering::SeqCst));
+}
+
+fn write_histograms(t: &Timings, path: &std::path::Path, run: std::time::Duration) -> Result<(), String> {
+    let mut f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
+    t.write_log(&mut f, run).map_err(|e| format!("{}: {e}", path.display()))?;
+    eprintln!("runtime: histograms written to {}", path.display());
+    Ok(())
 }
 
 fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>) -> Result<Timings, String> {
@@ -88,7 +95,7 @@ fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>)
     // Counted before shutdown frees start-up's blocks and the report sorts its samples.
     let stopping = || STEADY_SYSTEM_CALLS.store(POOL.system_calls(), Ordering::SeqCst);
     let hooks = Hooks { ready: &ready, steady: &steady, stopping: &stopping, inject: None };
-    driver::run::<SIDE, G>(config, model, &STOP, &hooks, 120_000).map_err(|e| e.to_string())
+    driver::run::<SIDE, G>(config, model, &STOP, &hooks).map_err(|e| e.to_string())
 }
 
 fn main() -> ExitCode {
@@ -143,6 +150,7 @@ fn main() -> ExitCode {
         }
     };
     let (side, groups) = (art.shape.side, art.shape.groups);
+    let started = std::time::Instant::now();
     let r = match (side, groups) {
         (64, 3) => start::<64, 3>(&config, &art),
         (64, 6) => start::<64, 6>(&config, &art),
@@ -156,7 +164,13 @@ fn main() -> ExitCode {
     match r {
         Ok(t) => {
             report(&t);
-            ExitCode::SUCCESS
+            match cli.histograms.map(|p| write_histograms(&t, &p, started.elapsed())) {
+                Some(Err(e)) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+                _ => ExitCode::SUCCESS,
+            }
         }
         Err(e) => {
             eprintln!("error: {e}");

@@ -13,9 +13,10 @@ use shared::messages::{JointState, Stamp};
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
 
-fn spawn(prefix: &str) -> Child {
+fn spawn(prefix: &str, extra: &[&std::ffi::OsStr]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_runtime"))
         .args(["--clock", "lockstep", "--prefix", prefix, "--artifact", MODEL])
+        .args(extra)
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -72,7 +73,7 @@ fn the_binary_is_reconnected_after_a_kill_and_exits_cleanly_without_steady_state
         Arm { ports: SimPorts::open(&n, &config).unwrap(), tick: 0, q: [-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0] };
     let start_q = arm.q;
 
-    let mut first = spawn(&prefix);
+    let mut first = spawn(&prefix, &[]);
     assert!(arm.until_answered(Duration::from_secs(60)).is_some(), "the runtime never answered");
     for _ in 0..500 {
         assert!(arm.step(Duration::from_secs(2)));
@@ -83,7 +84,8 @@ fn the_binary_is_reconnected_after_a_kill_and_exits_cleanly_without_steady_state
     first.wait().unwrap();
     assert!(!arm.step(Duration::from_millis(200)), "a killed runtime does not answer");
 
-    let second = spawn(&prefix);
+    let hlog = std::env::temp_dir().join(format!("xnr-test-{}-binary.hlog", std::process::id()));
+    let second = spawn(&prefix, &["--histograms".as_ref(), hlog.as_os_str()]);
     assert!(arm.until_answered(Duration::from_secs(60)).is_some(), "the restarted runtime was not reconnected");
     for _ in 0..2000 {
         assert!(arm.step(Duration::from_secs(2)));
@@ -94,8 +96,18 @@ fn the_binary_is_reconnected_after_a_kill_and_exits_cleanly_without_steady_state
     let out = second.wait_with_output().unwrap();
     let log = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{log}");
-    assert!(log.contains("control cycle"), "{log}");
     assert!(log.contains("system allocator calls in steady state: 0"), "{log}");
+    // The report counts every cycle of the run (2000 stepped here, and the start-up's).
+    let cycles: u64 = log
+        .lines()
+        .find_map(|l| {
+            l.trim().strip_prefix("control-cycle")?.trim().strip_prefix("n=")?.split_whitespace().next()?.parse().ok()
+        })
+        .unwrap_or_else(|| panic!("no control-cycle line: {log}"));
+    assert!(cycles >= 2000, "{cycles} cycles in the report: {log}");
+    let histograms = std::fs::read_to_string(&hlog).unwrap_or_default();
+    let _ = std::fs::remove_file(&hlog);
+    assert!(histograms.contains("Tag=control-cycle,"), "the histogram log: {histograms}");
 }
 
 unsafe extern "C" {

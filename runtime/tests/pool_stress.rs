@@ -3,6 +3,9 @@
 //! stall), allocating blocks of every size class, handing them to each other through
 //! shared slots and freeing what the other allocated. Every block holds its size in
 //! every word; a block handed out twice, or freed into the wrong class, breaks that.
+//! This shows the pool correct under preemption; a locked pool would pass it too, so it
+//! does not show the pool lock-free (that is `pool.rs`'s compare-and-swap design:
+//! no thread ever waits on another's progress).
 
 use std::alloc::{GlobalAlloc, Layout};
 use std::sync::atomic::{AtomicPtr, Ordering};
@@ -54,7 +57,7 @@ fn worker(seed: u64) {
 }
 
 #[test]
-fn two_threads_on_one_core_share_the_pool_without_a_lock() {
+fn two_threads_preempting_each_other_on_one_core_keep_every_block_intact() {
     POOL.arm();
     let a = std::thread::spawn(|| worker(1));
     let b = std::thread::spawn(|| worker(2));

@@ -36,7 +36,7 @@ fn setup(config: &Config, task: RobotTask, stream: u64) -> (Hil, TrialSetup) {
 #[test]
 fn lockstep_schedule_is_exact() {
     let config = lockstep_config(&prefix("schedule"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5000);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     let mut frames = 0;
@@ -72,7 +72,7 @@ fn lockstep_schedule_is_exact() {
 #[test]
 fn explain_and_repeat_a_task_over_ipc() {
     let config = lockstep_config(&prefix("repeat"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::In, 5200);
     let trial = repeat_over_ipc(&mut hil, &s, RobotTask::In, 5200, 10.0).unwrap();
     assert!(trial.commands > 1000, "{trial:?}");
@@ -89,7 +89,7 @@ fn explain_and_repeat_a_task_over_ipc() {
 #[test]
 fn a_missed_placing_is_seen_regrasped_and_placed_again() {
     let config = lockstep_config(&prefix("retry"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5001);
     // The first release drops the cube 6 cm sideways of the cup, onto the table.
     hil.nudge_next_release = Some([0.0, 0.06]);
@@ -106,7 +106,7 @@ fn a_missed_placing_is_seen_regrasped_and_placed_again() {
 fn one_attempt_reports_a_miss_without_retrying() {
     let mut config = lockstep_config(&prefix("no-retry"));
     config.repeat.max_attempts = 1;
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5001);
     hil.nudge_next_release = Some([0.0, 0.06]);
     let trial = repeat_over_ipc(&mut hil, &s, RobotTask::On, 5001, 20.0).unwrap();
@@ -128,7 +128,7 @@ fn until_mode(hil: &mut Hil, want: RuntimeMode, ticks: u64) -> bool {
 #[test]
 fn frames_stop_the_arm_rests_within_limits_and_resumes_when_they_return() {
     let config = lockstep_config(&prefix("frames-stop"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5001);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.held = Some(s.target);
@@ -214,7 +214,7 @@ fn stop_frames_and_time_rest(hil: &mut Hil, bound: f64) -> f64 {
 #[test]
 fn safe_stop_from_the_fastest_motion_is_within_the_bound() {
     let config = lockstep_config(&prefix("safe-stop"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::In, 5002);
     let peak = to_peak_speed(&mut hil, &s);
     let bound = config.safe_stop_bound(hil.arm(), 0.05);
@@ -230,7 +230,7 @@ fn safe_stop_from_the_fastest_motion_is_within_the_bound() {
 fn safe_stop_from_the_velocity_limit_is_within_the_bound() {
     let mut config = lockstep_config(&prefix("safe-stop-vmax"));
     config.limits.velocity_scale = 0.25;
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::In, 5002);
     let vmax = config.control(hil.arm()).max_velocity;
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
@@ -266,7 +266,7 @@ fn safe_stop_from_the_velocity_limit_is_within_the_bound() {
 fn a_lost_joint_port_in_lockstep_brakes_then_ends_with_its_error() {
     let config = lockstep_config(&prefix("port-lost"));
     let inject = std::sync::Arc::new(runtime::FaultInjection::new());
-    let mut runtime = RuntimeThread::start_with(&config, model(), 1000, inject.clone()).unwrap();
+    let mut runtime = RuntimeThread::start_with(&config, model(), inject.clone()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::In, 5002);
     let peak = to_peak_speed(&mut hil, &s);
     inject.joint_port_fault();
@@ -283,7 +283,7 @@ fn a_lost_joint_port_in_lockstep_brakes_then_ends_with_its_error() {
 #[test]
 fn corrupt_frames_are_rejected_counted_and_never_encoded() {
     let config = lockstep_config(&prefix("bad-frames"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::Facing, 5100);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.run(200).unwrap();
@@ -328,7 +328,7 @@ fn an_unreachable_goal_holds_with_a_status() {
     let bytes = owned.view().encode_to_vec().unwrap();
     let far = Model::<MODEL_SIDE, MODEL_GROUPS>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
     let config = lockstep_config(&prefix("unreachable"));
-    let _runtime = RuntimeThread::start(&config, far, 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, far).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5002);
     let trial = repeat_over_ipc(&mut hil, &s, RobotTask::On, 5002, 5.0).unwrap();
     let st = hil.status.unwrap();
@@ -344,7 +344,7 @@ fn an_unreachable_goal_holds_with_a_status() {
 #[test]
 fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
     let config = lockstep_config(&prefix("restart"));
-    let mut runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let mut runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5003);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.run(300).unwrap();
@@ -362,7 +362,7 @@ fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
     // The runtime restarts: the old one stops, a new one starts on the same services.
     runtime.stop_and_join().unwrap();
     assert!(hil.step().is_err(), "nobody answers while the runtime is down");
-    let mut runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let mut runtime = RuntimeThread::start(&config, model()).unwrap();
     let tries = hil.reconnect(20, std::time::Duration::from_millis(200)).unwrap();
     assert!(tries <= 2, "{tries}");
     hil.run(300).unwrap();
@@ -379,7 +379,7 @@ fn the_real_time_clocks_run_over_ipc_within_limits() {
     // Wall clock: only what does not depend on this machine's timing is asserted.
     let mut config = lockstep_config(&prefix("real-time"));
     config.clock = runtime::config::ClockMode::RealTime;
-    let mut runtime = RuntimeThread::start(&config, model(), 10_000).unwrap();
+    let mut runtime = RuntimeThread::start(&config, model()).unwrap();
     let setups = hil_sim::realtime_setups(&config, 2.0).unwrap();
     let r = hil_sim::run_realtime_world(&config, 2.0, &setups).unwrap();
     let t = runtime.stop_and_join().unwrap();
@@ -392,7 +392,7 @@ fn the_real_time_clocks_run_over_ipc_within_limits() {
 #[test]
 fn task_requests_naming_no_object_in_view_or_not_parsing_are_refused_and_counted() {
     let config = lockstep_config(&prefix("bad-task"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5004);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.run(200).unwrap();
@@ -417,7 +417,7 @@ fn task_requests_naming_no_object_in_view_or_not_parsing_are_refused_and_counted
 fn a_second_camera_publisher_is_ignored_and_counted() {
     use shared::messages::CameraFrame;
     let config = lockstep_config(&prefix("stray-camera"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5004);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.run(200).unwrap();
@@ -451,7 +451,7 @@ fn a_second_camera_publisher_is_ignored_and_counted() {
 fn a_task_from_a_second_publisher_is_ignored_and_counted() {
     use shared::messages::{Stamp, TaskRequest};
     let config = lockstep_config(&prefix("stray-task"));
-    let _runtime = RuntimeThread::start(&config, model(), 1000).unwrap();
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5004);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.held = Some(s.target);

@@ -23,7 +23,7 @@ fn ten_thousand_periods_over_ipc_never_call_the_system_allocator() {
     // A frame every period: both loops run 10,000 times.
     config.rates.perception_hz = config.rates.control_hz;
     let model = load_model(Path::new(MODEL)).unwrap();
-    let _runtime = RuntimeThread::start(&config, model, 16).unwrap();
+    let _runtime = RuntimeThread::start(&config, model).unwrap();
     let s = trial_setup(&config.arm().unwrap(), shared::dataset::RobotTask::In, 5202, 0).unwrap();
     let mut hil = Hil::new(&config, s.scene.clone(), s.q0).unwrap();
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
