@@ -185,14 +185,14 @@ pub fn run_fault_campaign(model: &Path, out: &Path, prefix: &str) -> Result<Vec<
             "artifact/corrupt" => corrupt_artifact(&config, model)?,
             _ => one_fault(&config, model, name, *stops, *inject)?,
         };
-        eprintln!(
-            "{:<34} {:<10} latched {:<16} rest {:<5} violations {} {}",
-            o.fault,
-            o.final_mode,
-            o.latched,
-            o.time_to_rest_s.map_or("never".into(), |t| format!("{t:.3}s")),
-            o.violations,
-            if o.ok { "ok" } else { "NOT OK" }
+        tracing::info!(
+            fault = %o.fault,
+            mode = %o.final_mode,
+            latched = %o.latched,
+            rest_s = o.time_to_rest_s,
+            violations = o.violations,
+            ok = o.ok,
+            "fault done"
         );
         outcomes.push(o);
     }

@@ -463,8 +463,8 @@ impl Hil {
                 return Err(HilError::Violation { tick: self.tick, violation });
             }
             self.violations += 1;
-            if self.violations <= 20 && std::env::var_os("XNR_PRINT_VIOLATIONS").is_some() {
-                eprintln!("period {}: {violation} (v {:?} a {:?})", self.tick, cmd.velocity, cmd.acceleration);
+            if self.violations <= 20 {
+                tracing::warn!(period = self.tick, velocity = ?cmd.velocity, acceleration = ?cmd.acceleration, "{violation}");
             }
             self.first_violation.get_or_insert_with(|| format!("period {}: {violation}", self.tick));
         }

@@ -48,6 +48,8 @@ fn demos_inspect_and_render() {
     assert_eq!(&bytes[1..4], b"PNG");
     let (ok, _, stderr) = hil(&["render-demo", o, "--demo", "no-such-demo"]);
     assert!(!ok && stderr.contains("no-such-demo"), "{stderr}");
+    // Not a terminal: the error is a JSON-lines log event.
+    assert!(stderr.lines().any(|l| l.starts_with('{') && l.contains(r#""level":"ERROR""#)), "{stderr}");
     std::fs::remove_dir_all(out).ok();
 }
 

@@ -4,6 +4,7 @@
 //! at each joint state's stamp, real time at each tick. Nothing here allocates after
 //! construction.
 
+use crate::events::RtEvent;
 use std::sync::atomic::Ordering;
 
 use nalgebra::Isometry3;
@@ -57,6 +58,8 @@ pub struct ControlHalf {
     last_status: ControlStatus,
     trips_seen: u64,
     lost: Option<IpcError>,
+    /// The latch the log last heard of.
+    logged: Option<Breach>,
     pool_calls_seen: u64,
 }
 
@@ -108,6 +111,7 @@ impl ControlHalf {
             last_status: ControlStatus::Holding,
             trips_seen: 0,
             lost: None,
+            logged: None,
             pool_calls_seen: 0,
         }
     }
@@ -216,6 +220,19 @@ impl ControlHalf {
         }
     }
 
+    /// Tells the log (through the handoff's event ring: no allocation, no waiting) when
+    /// the envelope latches or clears.
+    fn report_latch(&mut self, handoff: &Handoff, at_ns: u64) {
+        let latched = self.envelope.latched();
+        if latched.map(|b| b.code()) != self.logged.map(|b| b.code()) {
+            handoff.events.push(match latched {
+                Some(b) => RtEvent::Latched { cause: b.code(), at_ns },
+                None => RtEvent::Cleared { at_ns },
+            });
+        }
+        self.logged = latched;
+    }
+
     fn take_joint_state(
         &mut self,
         handoff: &Handoff,
@@ -316,6 +333,7 @@ impl ControlHalf {
         let cmd = self.cycle(handoff, now_ns);
         self.cycles += 1;
         self.watch_pool(handoff);
+        self.report_latch(handoff, now_ns);
         cmd
     }
 

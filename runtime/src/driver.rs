@@ -195,11 +195,14 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
     let mut wait = Backoff(0);
     let mut stopping = Stopping::default();
     let mut last_ns = 0;
+    let mut dropped = 0;
     (hooks.ready)();
     while !stopping.done(stop, &mut h.control) {
         injected(hooks, &mut h.control);
         if h.control.port_error().is_some() {
             let r = brake_unpaced(&mut h.control, &h.handoff, &mut control_ports, last_ns, &mut t);
+            h.handoff.events.log_all(&mut dropped);
+            tracing::error!(error = %r, "an inbound port failed: braked to rest, stopping");
             (hooks.stopping)();
             return Err(r.into());
         }
@@ -228,11 +231,16 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
         let pending = Some((state, origin));
         let cycles = h.control.process(&h.handoff, &mut control_ports, pending, now, ClockMode::Lockstep, &mut t)?;
         last_ns = now;
+        if h.handoff.events.pending() {
+            // Lockstep's thread is paced by the simulator, not a deadline: it may log.
+            h.handoff.events.log_all(&mut dropped);
+        }
         if cycles == STEADY_AFTER {
             (hooks.steady)();
         }
         t.control.push(monotonic_ns() - t0);
     }
+    h.handoff.events.log_all(&mut dropped);
     (hooks.stopping)();
     Ok(t)
 }
@@ -297,9 +305,7 @@ impl Thread<'_> {
         body: impl FnOnce(&mut P, &mut Timings) -> Result<(), RunError>,
     ) -> Result<Timings, RunError> {
         for a in [realtime_setup::set_fifo(name, priority), realtime_setup::pin(name, cpu)] {
-            if let Some(l) = a.line() {
-                eprintln!("{l}");
-            }
+            a.log(name);
         }
         let mut opened = open(self.run.config);
         let mut t = Timings::new();
@@ -410,8 +416,16 @@ fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G
         gates.started.wait();
         (hooks.ready)();
         gates.started.wait();
+        // This thread is not real-time: it writes what the control cycle reports until
+        // a thread ends or the stop is asked.
+        let mut dropped = 0;
+        while !stop.load(Ordering::Relaxed) {
+            handoff.events.log_all(&mut dropped);
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
         // Both threads have left their loops (and hold their ports) between the two waits.
         gates.ended.wait();
+        handoff.events.log_all(&mut dropped);
         (hooks.stopping)();
         gates.ended.wait();
         let c = joined(control_thread.join(), "control")?;

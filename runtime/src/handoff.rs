@@ -5,6 +5,7 @@
 //! is a sequence lock (one writer, perception; one reader, control), which a preempted
 //! writer cannot stall the way a mutex would stall the 1 kHz loop under SCHED_FIFO.
 
+use crate::events::EventRing;
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering, fence};
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
@@ -80,6 +81,8 @@ pub struct Handoff {
     /// (perception writes).
     pub(crate) task_outcome: AtomicU8,
     pub(crate) task_attempts: AtomicU8,
+    /// What the control cycle reports to the log.
+    pub events: EventRing,
 }
 
 impl Handoff {

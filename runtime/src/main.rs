@@ -43,37 +43,47 @@ struct Cli {
     /// Prints the default configuration and exits.
     #[arg(long)]
     print_config: bool,
+    /// More log detail (-v debug, -vv trace); `RUST_LOG` overrides.
+    #[arg(short, long, action = clap::ArgAction::Count)]
+    verbose: u8,
+    /// Less log detail (-q warnings, -qq errors only).
+    #[arg(short, long, action = clap::ArgAction::Count)]
+    quiet: u8,
     /// At exit, writes every cycle's timing as an HdrHistogram interval log here (plot
     /// it with HdrHistogram's HistogramLogAnalyzer or its online plotter).
     #[arg(long)]
     histograms: Option<PathBuf>,
 }
 
-/// The exit report: every sample of the run (HDR histograms, within 0.1 %).
+/// The exit report: every sample of the run (HDR histograms, within 0.1 %), one log
+/// event per series.
 fn report(t: &Timings) {
     let ms = |ns: u64| ns as f64 / 1e6;
-    eprintln!("runtime: exit report, the whole run (ms)");
     for (name, s) in t.named() {
         let s = s.summary();
         if s.count > 0 {
-            eprintln!(
-                "  {name:22} n={:7} median {:.3} p99 {:.3} p99.9 {:.3} max {:.3}",
-                s.count,
-                ms(s.median),
-                ms(s.p99),
-                ms(s.p999),
-                ms(s.max)
+            tracing::info!(
+                series = name,
+                count = s.count,
+                median_ms = ms(s.median),
+                p99_ms = ms(s.p99),
+                p999_ms = ms(s.p999),
+                max_ms = ms(s.max),
+                "exit report, the whole run"
             );
         }
     }
-    eprintln!("  overruns: control {}, perception {}", t.control_overruns, t.perception_overruns);
-    eprintln!("  system allocator calls in steady state: {}", STEADY_SYSTEM_CALLS.load(Ordering::SeqCst));
+    tracing::info!(control = t.control_overruns, perception = t.perception_overruns, "exit report: overruns");
+    tracing::info!(
+        system_allocator_calls = STEADY_SYSTEM_CALLS.load(Ordering::SeqCst),
+        "exit report: system-allocator calls in steady state"
+    );
 }
 
 fn write_histograms(t: &Timings, path: &std::path::Path, run: std::time::Duration) -> Result<(), String> {
     let mut f = std::fs::File::create(path).map_err(|e| format!("{}: {e}", path.display()))?;
     t.write_log(&mut f, run).map_err(|e| format!("{}: {e}", path.display()))?;
-    eprintln!("runtime: histograms written to {}", path.display());
+    tracing::info!(path = %path.display(), "histograms written (HdrHistogram interval log)");
     Ok(())
 }
 
@@ -81,16 +91,16 @@ fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>)
     let model =
         Model::<SIDE, G>::load(art, Isa::detect()).map_err(|e| format!("{}: {e}", config.model.artifact.display()))?;
     if !model.has_pose() {
-        eprintln!("warning: {} has no pose regressor: task requests will be refused", config.model.artifact.display());
+        tracing::warn!(artifact = %config.model.artifact.display(), "no pose regressor: task requests will be refused");
     }
     let ready = || {
         POOL.arm();
         runtime::report_pool(&POOL);
-        eprintln!("runtime: started ({:?} clock)", config.clock);
+        tracing::info!(clock = ?config.clock, "started");
     };
     let steady = || {
         POOL.reset_counters();
-        eprintln!("runtime: steady state after {} control cycles", driver::STEADY_AFTER);
+        tracing::info!(cycles = driver::STEADY_AFTER, "steady state");
     };
     // Counted before shutdown frees start-up's blocks and the report sorts its samples.
     let stopping = || STEADY_SYSTEM_CALLS.store(POOL.system_calls(), Ordering::SeqCst);
@@ -100,6 +110,7 @@ fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>)
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
+    logging::init(cli.verbose, cli.quiet);
     if cli.print_config {
         print!("{}", Config::default_toml());
         return ExitCode::SUCCESS;
@@ -108,7 +119,7 @@ fn main() -> ExitCode {
         Some(p) => match Config::load(p) {
             Ok(c) => c,
             Err(e) => {
-                eprintln!("error: {e}");
+                tracing::error!("{e}");
                 return ExitCode::from(2);
             }
         },
@@ -124,28 +135,26 @@ fn main() -> ExitCode {
         match Config::parse(&format!("clock = {c:?}\n"), std::path::Path::new("--clock")) {
             Ok(parsed) => config.clock = parsed.clock,
             Err(e) => {
-                eprintln!("error: {e}");
+                tracing::error!("{e}");
                 return ExitCode::from(2);
             }
         }
     }
     if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
-        eprintln!("warning: no SIGINT/SIGTERM handler ({e}); stop the runtime with SIGKILL");
+        tracing::warn!("no SIGINT/SIGTERM handler ({e}); stop the runtime with SIGKILL");
     }
-    if let Some(l) = runtime::lock_memory(config.realtime.lock_memory).line() {
-        eprintln!("{l}");
-    }
+    runtime::lock_memory(config.realtime.lock_memory).log("process");
     let bytes = match std::fs::read(&config.model.artifact) {
         Ok(b) => b,
         Err(e) => {
-            eprintln!("error: model artifact {}: {e}", config.model.artifact.display());
+            tracing::error!(artifact = %config.model.artifact.display(), "model artifact: {e}");
             return ExitCode::from(2);
         }
     };
     let art = match Artifact::decode(&bytes) {
         Ok(a) => a,
         Err(e) => {
-            eprintln!("error: model artifact {}: {e}", config.model.artifact.display());
+            tracing::error!(artifact = %config.model.artifact.display(), "model artifact: {e}");
             return ExitCode::from(2);
         }
     };
@@ -166,14 +175,14 @@ fn main() -> ExitCode {
             report(&t);
             match cli.histograms.map(|p| write_histograms(&t, &p, started.elapsed())) {
                 Some(Err(e)) => {
-                    eprintln!("error: {e}");
+                    tracing::error!("{e}");
                     ExitCode::FAILURE
                 }
                 _ => ExitCode::SUCCESS,
             }
         }
         Err(e) => {
-            eprintln!("error: {e}");
+            tracing::error!("{e}");
             ExitCode::FAILURE
         }
     }

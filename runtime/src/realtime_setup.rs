@@ -23,6 +23,16 @@ impl Applied {
             Applied::Refused(s) => Some(format!("warning: real-time: {s}")),
         }
     }
+
+    /// Writes the outcome to the log (start-up only: it allocates): done at info,
+    /// refused as a warning; `what` names the thread or process.
+    pub fn log(&self, what: &str) {
+        match self {
+            Applied::Done(s) => tracing::info!(what, "real-time: {s}"),
+            Applied::Skipped => {}
+            Applied::Refused(s) => tracing::warn!(what, "real-time setting refused, running without it: {s}"),
+        }
+    }
 }
 
 fn os_error() -> String {

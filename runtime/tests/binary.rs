@@ -17,6 +17,8 @@ fn spawn(prefix: &str, extra: &[&std::ffi::OsStr]) -> Child {
     Command::new(env!("CARGO_BIN_EXE_runtime"))
         .args(["--clock", "lockstep", "--prefix", prefix, "--artifact", MODEL])
         .args(extra)
+        .env_remove("RUST_LOG")
+        .env_remove("XNR_LOG_FORMAT")
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
@@ -74,6 +76,7 @@ fn the_binary_is_reconnected_after_a_kill_and_exits_cleanly_without_steady_state
     let start_q = arm.q;
 
     let mut first = spawn(&prefix, &[]);
+    // (The first runtime is killed: its log is not read.)
     assert!(arm.until_answered(Duration::from_secs(60)).is_some(), "the runtime never answered");
     for _ in 0..500 {
         assert!(arm.step(Duration::from_secs(2)));
@@ -96,14 +99,19 @@ fn the_binary_is_reconnected_after_a_kill_and_exits_cleanly_without_steady_state
     let out = second.wait_with_output().unwrap();
     let log = String::from_utf8_lossy(&out.stderr);
     assert!(out.status.success(), "{log}");
-    assert!(log.contains("system allocator calls in steady state: 0"), "{log}");
+    // Not a terminal: the log is JSON lines, one event each.
+    assert!(log.lines().all(|l| l.starts_with('{') && l.ends_with('}')), "not JSON lines: {log}");
+    assert!(log.contains(r#""system_allocator_calls":0"#), "{log}");
     // The report counts every cycle of the run (2000 stepped here, and the start-up's).
-    let cycles: u64 = log
+    let field = |line: &str, key: &str| -> Option<u64> {
+        let rest = &line[line.find(&format!("\"{key}\":"))? + key.len() + 3..];
+        rest.split(|c: char| !c.is_ascii_digit()).next()?.parse().ok()
+    };
+    let cycles = log
         .lines()
-        .find_map(|l| {
-            l.trim().strip_prefix("control-cycle")?.trim().strip_prefix("n=")?.split_whitespace().next()?.parse().ok()
-        })
-        .unwrap_or_else(|| panic!("no control-cycle line: {log}"));
+        .find(|l| l.contains(r#""series":"control-cycle""#))
+        .and_then(|l| field(l, "count"))
+        .unwrap_or_else(|| panic!("no control-cycle report: {log}"));
     assert!(cycles >= 2000, "{cycles} cycles in the report: {log}");
     let histograms = std::fs::read_to_string(&hlog).unwrap_or_default();
     let _ = std::fs::remove_file(&hlog);
@@ -129,15 +137,25 @@ fn a_corrupt_artifact_is_refused_and_no_service_is_opened() {
     bytes[k] ^= 0x5a;
     std::fs::write(&path, &bytes).unwrap();
     let prefix = format!("xnr-test-{}-corrupt", std::process::id());
-    let out = Command::new(env!("CARGO_BIN_EXE_runtime"))
-        .args(["--clock", "lockstep", "--prefix", &prefix, "--artifact"])
-        .arg(&path)
-        .output()
-        .expect("the runtime binary starts");
-    let _ = std::fs::remove_dir_all(&dir);
+    let run = |rust_log: &str| {
+        Command::new(env!("CARGO_BIN_EXE_runtime"))
+            .args(["--clock", "lockstep", "--prefix", &prefix, "--artifact"])
+            .arg(&path)
+            .env("RUST_LOG", rust_log)
+            .env_remove("XNR_LOG_FORMAT")
+            .output()
+            .expect("the runtime binary starts")
+    };
+    let out = run("");
     let log = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success(), "a corrupt artifact must not run: {log}");
     assert!(log.contains("corrupt.xnr") && log.contains("checksum"), "{log}");
+    assert!(log.contains(r#""level":"ERROR""#), "the refusal is an error event: {log}");
+    // RUST_LOG decides what is written: nothing at all with "off".
+    let quiet = run("off");
+    let _ = std::fs::remove_dir_all(&dir);
+    assert!(!quiet.status.success());
+    assert!(quiet.stderr.is_empty(), "{}", String::from_utf8_lossy(&quiet.stderr));
     let mut config = Config::default();
     config.services.prefix = prefix;
     for s in [&config.services.command, &config.services.joint_state, &config.services.status] {

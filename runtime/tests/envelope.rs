@@ -51,7 +51,7 @@ impl Rig {
         self.now += DT_NS;
         self.handoff.accept_frame(self.now);
         self.state(Origin::Owner).unwrap();
-        let c = self.half.cycle(&self.handoff, self.now).expect("a synced half commands");
+        let c = self.half.step(&self.handoff, self.now).expect("a synced half commands");
         if self.oracle.latched().is_none() {
             self.oracle.pass(&c.position, &c.velocity, &c.acceleration);
         }
@@ -112,6 +112,14 @@ fn a_ruckig_failure_brakes_to_rest_within_the_limits_and_latches_until_a_new_goa
     // A new goal once at rest clears the latch and the arm moves again.
     r.moving_fast();
     assert_eq!(r.half.status(&r.handoff, r.now).latched(), Some(FaultCode::None));
+    let events: Vec<_> = std::iter::from_fn(|| r.handoff.events.pop()).collect();
+    assert!(
+        matches!(
+            events[..],
+            [runtime::RtEvent::Latched { cause: FaultCode::Trajectory, at_ns: a }, runtime::RtEvent::Cleared { at_ns: b }] if a < b
+        ),
+        "{events:?}"
+    );
 }
 
 #[test]
@@ -136,6 +144,9 @@ fn a_lost_inbound_port_brakes_to_rest_and_keeps_its_error() {
     assert!(!r.half.braking());
     assert_eq!(r.half.status(&r.handoff, r.now).latched(), Some(FaultCode::PortLost));
     assert_eq!(r.half.port_error(), Some(&lost));
+    // The log heard of it once, through the allocation-free event ring.
+    let events: Vec<_> = std::iter::from_fn(|| r.handoff.events.pop()).collect();
+    assert!(matches!(events[..], [runtime::RtEvent::Latched { cause: FaultCode::PortLost, .. }]), "{events:?}");
     // A second failure does not replace the first.
     r.half.port_lost(runtime::ipc::IpcError { what: "camera".into(), error: "later".into() });
     assert_eq!(r.half.port_error(), Some(&lost));

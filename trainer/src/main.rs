@@ -14,6 +14,12 @@ use trainer::{Outcome, TrainOptions, train};
 struct Cli {
     #[command(subcommand)]
     command: Command,
+    /// More log detail (-v debug, -vv trace); `RUST_LOG` overrides.
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    verbose: u8,
+    /// Less log detail (-q warnings, -qq errors only).
+    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
+    quiet: u8,
 }
 
 #[derive(Subcommand)]
@@ -133,10 +139,12 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    match run(Cli::parse()) {
+    let cli = Cli::parse();
+    logging::init(cli.verbose, cli.quiet);
+    match run(cli) {
         Ok(code) => code,
         Err(e) => {
-            eprintln!("error: {e}");
+            tracing::error!("{e}");
             ExitCode::FAILURE
         }
     }
@@ -186,10 +194,7 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
                     Ok(ExitCode::SUCCESS)
                 }
                 Outcome::Interrupted { step, checkpoint } => {
-                    eprintln!(
-                        "interrupted at step {step}; checkpoint in {}; continue with --resume",
-                        checkpoint.display()
-                    );
+                    tracing::warn!(step, checkpoint = %checkpoint.display(), "interrupted; continue with --resume");
                     Ok(ExitCode::from(130))
                 }
             }

@@ -291,12 +291,12 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         val_frames = spread(&val_frames, (m / 2).max(8));
     }
     if opts.progress {
-        eprintln!(
-            "{}: {} training and {} held-out frames; labels per group (train) {:?}",
-            ds.path.display(),
-            train_frames.len(),
-            val_frames.len(),
-            ds.groups.iter().map(|g| g.word()).zip(ds.label_counts(&train_frames)).collect::<Vec<_>>()
+        tracing::info!(
+            dataset = %ds.path.display(),
+            training = train_frames.len(),
+            held_out = val_frames.len(),
+            labels = ?ds.groups.iter().map(|g| g.word()).zip(ds.label_counts(&train_frames)).collect::<Vec<_>>(),
+            "frames"
         );
     }
     let cfg = net_config(p, ds.groups.len());
@@ -426,7 +426,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
             if opts.progress && !stderr_is_terminal && state.global_step.is_multiple_of(25) {
                 let done = (state.global_step - first_step) as f64;
                 let eta = started.elapsed().as_secs_f64() / done.max(1.0) * (total - state.global_step) as f64;
-                eprintln!("step {}/{total} {msg} ETA {:.0} s", state.global_step, eta);
+                tracing::info!(step = state.global_step, total, eta_s = eta.round(), "{msg}");
             }
             bar.set_message(msg);
             let stop = INTERRUPTED.load(Ordering::SeqCst) || opts.stop_after.is_some_and(|s| state.global_step >= s);
