@@ -164,14 +164,19 @@ fn frames_stop_the_arm_rests_within_limits_and_resumes_when_they_return() {
     assert_eq!(hil.status.unwrap().faults.frame_timeouts, 1);
 }
 
-/// Requests the task and steps until the commanded speed stops rising; the peak
-/// (rad/s, the fastest joint).
-fn to_peak_speed(hil: &mut Hil, s: &TrialSetup) -> f64 {
+/// The trial's world, a few frames of it, then its task requested and under way.
+fn start_task(hil: &mut Hil, s: &TrialSetup) {
     hil.reset_world(s.scene.clone(), s.q0).unwrap();
     hil.held = Some(s.target);
     hil.run(150).unwrap();
     hil.request(&s.instruction).unwrap();
     assert!(until_mode(hil, RuntimeMode::Repeating, 300));
+}
+
+/// Requests the task and steps until the commanded speed stops rising; the peak
+/// (rad/s, the fastest joint).
+fn to_peak_speed(hil: &mut Hil, s: &TrialSetup) -> f64 {
+    start_task(hil, s);
     let speed = |h: &Hil| h.last_command.unwrap().velocity.iter().fold(0.0f64, |m, v| m.max(v.abs()));
     let mut peak = 0.0;
     for _ in 0..3000 {
@@ -233,11 +238,7 @@ fn safe_stop_from_the_velocity_limit_is_within_the_bound() {
     let _runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::In, 5002);
     let vmax = config.control(hil.arm()).max_velocity;
-    hil.reset_world(s.scene.clone(), s.q0).unwrap();
-    hil.held = Some(s.target);
-    hil.run(150).unwrap();
-    hil.request(&s.instruction).unwrap();
-    assert!(until_mode(&mut hil, RuntimeMode::Repeating, 300));
+    start_task(&mut hil, &s);
     let at_limit = |h: &Hil| {
         let v = h.last_command.unwrap().velocity;
         (0..v.len()).find(|&d| v[d].abs() >= vmax[d] * (1.0 - 1e-9))
