@@ -225,8 +225,10 @@ impl ControlHalf {
     fn report_latch(&mut self, handoff: &Handoff, at_ns: u64) {
         let latched = self.envelope.latched();
         if latched.map(|b| b.code()) != self.logged.map(|b| b.code()) {
+            // The brake runs from the last good command: moving unless that was at rest.
+            let moving = self.envelope.braking();
             handoff.events.push(match latched {
-                Some(b) => RtEvent::Latched { cause: b.code(), at_ns },
+                Some(b) => RtEvent::Latched { cause: b.code(), at_ns, moving },
                 None => RtEvent::Cleared { at_ns },
             });
         }

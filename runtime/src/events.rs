@@ -19,6 +19,8 @@ pub enum RtEvent {
         cause: FaultCode,
         /// The cycle's time (ns).
         at_ns: u64,
+        /// Whether the arm was commanded to move (a brake to run), or already at rest.
+        moving: bool,
     },
     /// The latch cleared: the arm may move again.
     Cleared {
@@ -30,26 +32,34 @@ pub enum RtEvent {
 impl RtEvent {
     fn pack(self) -> (u64, u64) {
         match self {
-            RtEvent::Latched { cause, at_ns } => (1 << 8 | u64::from(cause.code()), at_ns),
+            RtEvent::Latched { cause, at_ns, moving } => {
+                (u64::from(moving) << 16 | 1 << 8 | u64::from(cause.code()), at_ns)
+            }
             RtEvent::Cleared { at_ns } => (2 << 8, at_ns),
         }
     }
 
     fn unpack(word: u64, at_ns: u64) -> Option<RtEvent> {
-        match word >> 8 {
-            1 => Some(RtEvent::Latched { cause: FaultCode::from_code((word & 0xff) as u8)?, at_ns }),
+        let moving = word >> 16 & 1 == 1;
+        match word >> 8 & 0xff {
+            1 => Some(RtEvent::Latched { cause: FaultCode::from_code((word & 0xff) as u8)?, at_ns, moving }),
             2 => Some(RtEvent::Cleared { at_ns }),
             _ => None,
         }
     }
 
-    /// Writes the event to the log.
+    /// Writes the event to the log: a brake while the arm moves is a warning; a latch
+    /// on an arm already at rest (a restarted arm stream re-synchronising, a camera
+    /// timeout while holding) and its clearing are routine, at debug.
     pub fn log(self) {
         match self {
-            RtEvent::Latched { cause, at_ns } => {
-                tracing::warn!(cause = cause.word(), at_ns, "brake: latched, bringing the arm to rest")
+            RtEvent::Latched { cause, at_ns, moving: true } => {
+                tracing::warn!(cause = cause.word(), at_ns, "brake: latched while moving, bringing the arm to rest")
             }
-            RtEvent::Cleared { at_ns } => tracing::info!(at_ns, "brake: latch cleared, the arm may move"),
+            RtEvent::Latched { cause, at_ns, moving: false } => {
+                tracing::debug!(cause = cause.word(), at_ns, "latched at rest: holding")
+            }
+            RtEvent::Cleared { at_ns } => tracing::debug!(at_ns, "latch cleared, the arm may move"),
         }
     }
 }
@@ -140,11 +150,13 @@ mod tests {
     fn events_come_out_in_order_and_a_full_ring_drops_and_counts() {
         let r = EventRing::default();
         assert!(!r.pending() && r.pop().is_none());
-        r.push(RtEvent::Latched { cause: FaultCode::FrameTimeout, at_ns: 5 });
+        r.push(RtEvent::Latched { cause: FaultCode::FrameTimeout, at_ns: 5, moving: true });
         r.push(RtEvent::Cleared { at_ns: 9 });
+        r.push(RtEvent::Latched { cause: FaultCode::BadJointState, at_ns: 11, moving: false });
         assert!(r.pending());
-        assert_eq!(r.pop(), Some(RtEvent::Latched { cause: FaultCode::FrameTimeout, at_ns: 5 }));
+        assert_eq!(r.pop(), Some(RtEvent::Latched { cause: FaultCode::FrameTimeout, at_ns: 5, moving: true }));
         assert_eq!(r.pop(), Some(RtEvent::Cleared { at_ns: 9 }));
+        assert_eq!(r.pop(), Some(RtEvent::Latched { cause: FaultCode::BadJointState, at_ns: 11, moving: false }));
         assert_eq!(r.pop(), None);
         for k in 0..EVENTS as u64 + 3 {
             r.push(RtEvent::Cleared { at_ns: k });

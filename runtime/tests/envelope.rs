@@ -116,7 +116,7 @@ fn a_ruckig_failure_brakes_to_rest_within_the_limits_and_latches_until_a_new_goa
     assert!(
         matches!(
             events[..],
-            [runtime::RtEvent::Latched { cause: FaultCode::Trajectory, at_ns: a }, runtime::RtEvent::Cleared { at_ns: b }] if a < b
+            [runtime::RtEvent::Latched { cause: FaultCode::Trajectory, at_ns: a, moving: true }, runtime::RtEvent::Cleared { at_ns: b }] if a < b
         ),
         "{events:?}"
     );
@@ -146,7 +146,10 @@ fn a_lost_inbound_port_brakes_to_rest_and_keeps_its_error() {
     assert_eq!(r.half.port_error(), Some(&lost));
     // The log heard of it once, through the allocation-free event ring.
     let events: Vec<_> = std::iter::from_fn(|| r.handoff.events.pop()).collect();
-    assert!(matches!(events[..], [runtime::RtEvent::Latched { cause: FaultCode::PortLost, .. }]), "{events:?}");
+    assert!(
+        matches!(events[..], [runtime::RtEvent::Latched { cause: FaultCode::PortLost, moving: true, .. }]),
+        "{events:?}"
+    );
     // A second failure does not replace the first.
     r.half.port_lost(runtime::ipc::IpcError { what: "camera".into(), error: "later".into() });
     assert_eq!(r.half.port_error(), Some(&lost));
