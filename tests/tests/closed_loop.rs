@@ -270,12 +270,21 @@ fn a_lost_joint_port_in_lockstep_brakes_then_ends_with_its_error() {
     let mut runtime = RuntimeThread::start_with(&config, model(), inject.clone()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::In, 5002);
     let peak = to_peak_speed(&mut hil, &s);
+    let paced = hil.last_command.unwrap().stamp.timestamp_ns;
     inject.joint_port_fault();
+    // The simulator may miss commands under load (its queue keeps the newest 8); the
+    // checker judges across such gaps by the stamps, and the stamps time the brake.
     let n = hil.follow_unpaced(std::time::Duration::from_millis(500)).unwrap();
     let last = hil.last_command.unwrap();
+    assert!(n >= 1, "no command after the port was lost");
     assert!(last.velocity.iter().chain(&last.acceleration).all(|x| *x == 0.0), "the brake ends at rest: {last:?}");
-    let brake = config.safe_stop_bound(hil.arm(), 0.0);
-    assert!(n > 10 && (n as f64) * 1e-3 <= brake, "{n} brake commands from {peak:.3} rad/s (bound {brake:.3} s)");
+    let braked = (last.stamp.timestamp_ns - paced) as f64 * 1e-9;
+    let bound = config.safe_stop_bound(hil.arm(), 0.0);
+    // From 1.4 rad/s no jerk-limited brake within these limits is shorter than 0.1 s.
+    assert!(
+        braked > 0.1 && braked <= bound,
+        "braked {braked:.3} s from {peak:.3} rad/s (bound {bound:.3} s, {n} commands seen)"
+    );
     assert_eq!(hil.status.unwrap().latched(), Some(FaultCode::PortLost));
     let e = runtime.join().unwrap_err().to_string();
     assert!(e.contains("injected"), "{e}");
