@@ -425,9 +425,9 @@ impl Hil {
     /// The runtime's lockstep pacing is gone (it lost an inbound port and brakes on its
     /// own clock): every command it sends is checked and applied as it comes, one
     /// period each, until it has been silent for `quiet` (wall clock). Returns how many
-    /// came.
-    pub fn follow_unpaced(&mut self, quiet: Duration) -> Result<u64, HilError> {
-        let (mut n, mut last) = (0, Instant::now());
+    /// came, and the wall-clock time from the first to the last.
+    pub fn follow_unpaced(&mut self, quiet: Duration) -> Result<(u64, Duration), HilError> {
+        let (mut n, mut first, mut last) = (0, None, Instant::now());
         while last.elapsed() < quiet {
             let Some((c, _)) = self.ports.commands.receive()? else {
                 std::thread::yield_now();
@@ -439,8 +439,9 @@ impl Hil {
             self.drain()?;
             self.apply(cmd)?;
             (n, last) = (n + 1, Instant::now());
+            first.get_or_insert(last);
         }
-        Ok(n)
+        Ok((n, first.map_or(Duration::ZERO, |f| last - f)))
     }
 
     /// A command for the period just simulated: validated, checked, integrated.

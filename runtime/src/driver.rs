@@ -264,7 +264,10 @@ fn brake_unpaced(
     loop {
         ticker.wait();
         now = now.saturating_add(dt);
-        match control.process(handoff, ports, None, now, ClockMode::Lockstep, t) {
+        let r = control.process(handoff, ports, None, now, ClockMode::Lockstep, t);
+        // Paced at the control period: the arm is to execute the brake as stamped.
+        ticker.end(monotonic_ns());
+        match r {
             Err(e) => return e,
             Ok(_) if monotonic_ns().saturating_sub(start) > STOP_GRACE_NS => {
                 return control.port_error().cloned().unwrap_or_else(|| IpcError {

@@ -274,7 +274,7 @@ fn a_lost_joint_port_in_lockstep_brakes_then_ends_with_its_error() {
     inject.joint_port_fault();
     // The simulator may miss commands under load (its queue keeps the newest 8); the
     // checker judges across such gaps by the stamps, and the stamps time the brake.
-    let n = hil.follow_unpaced(std::time::Duration::from_millis(500)).unwrap();
+    let (n, span) = hil.follow_unpaced(std::time::Duration::from_millis(500)).unwrap();
     let last = hil.last_command.unwrap();
     assert!(n >= 1, "no command after the port was lost");
     assert!(last.velocity.iter().chain(&last.acceleration).all(|x| *x == 0.0), "the brake ends at rest: {last:?}");
@@ -285,6 +285,9 @@ fn a_lost_joint_port_in_lockstep_brakes_then_ends_with_its_error() {
         braked > 0.1 && braked <= bound,
         "braked {braked:.3} s from {peak:.3} rad/s (bound {bound:.3} s, {n} commands seen)"
     );
+    // Published at the control period, not as fast as it could: the arm executes a
+    // command when it comes, so the brake must take the wall-clock time its stamps say.
+    assert!(span.as_secs_f64() >= 0.5 * braked, "a {braked:.3} s brake arrived within {span:?} ({n} commands)");
     assert_eq!(hil.status.unwrap().latched(), Some(FaultCode::PortLost));
     let e = runtime.join().unwrap_err().to_string();
     assert!(e.contains("injected"), "{e}");
