@@ -5,7 +5,7 @@
 //! the same file runs.
 //!
 //! ```sh
-//! runtime-ctl task "put the red cube on the blue cup"   # exit 0 holds, 1 failed, 2 refused
+//! runtime-ctl task "put the red cube on the purple cup"   # exit 0 holds, 1 failed, 2 refused
 //! runtime-ctl status --json --count 5
 //! runtime-ctl explain
 //! runtime-ctl services
@@ -47,7 +47,7 @@ enum Command {
     /// Sends a task request and waits for its outcome (exit 0: the relation holds;
     /// 1: failed or aborted; 2: refused, or no answer in time).
     Task {
-        /// The instruction, e.g. "put the red cube on the blue cup".
+        /// The instruction, e.g. "put the red cube on the purple cup".
         text: String,
         /// Seconds to wait for the outcome.
         #[arg(long, default_value_t = 60.0)]
