@@ -206,21 +206,9 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
             (hooks.stopping)();
             return Err(r.into());
         }
-        let sample = match control_ports.joints.receive_owned() {
-            Ok(Some(sample)) => sample,
-            Ok(None) => {
-                wait.idle();
-                continue;
-            }
-            Err(e) => {
-                h.control.port_lost(e);
-                continue;
-            }
+        let Some((state, origin)) = next_joint_state(&mut control_ports, &mut h.control, &mut wait) else {
+            continue;
         };
-        // Copied out of shared memory before anything reads it.
-        let (state, origin): (JointState, _) = (*sample.0, sample.1);
-        drop(sample);
-        wait = Backoff(0);
         let now = state.stamp.timestamp_ns;
         // What the simulator sent before this joint state is already queued.
         if let Err(e) = h.perception.process(&h.handoff, &mut perception_ports, ClockMode::Lockstep, now, &mut t) {
@@ -243,6 +231,31 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
     h.handoff.events.log_all(&mut dropped);
     (hooks.stopping)();
     Ok(t)
+}
+
+/// The joint state lockstep wakes on, copied out of shared memory before anything
+/// reads it; `None` when none is queued (after a back-off) or the port failed (the
+/// control half then brakes).
+fn next_joint_state(
+    ports: &mut ControlPorts,
+    control: &mut ControlHalf,
+    wait: &mut Backoff,
+) -> Option<(JointState, ipc::Origin)> {
+    match ports.joints.receive_owned() {
+        Ok(Some((sample, origin))) => {
+            let state: JointState = *sample;
+            *wait = Backoff(0);
+            Some((state, origin))
+        }
+        Ok(None) => {
+            wait.idle();
+            None
+        }
+        Err(e) => {
+            control.port_lost(e);
+            None
+        }
+    }
 }
 
 /// Lockstep with an inbound port lost: no joint state will pace the cycles any more,
