@@ -491,6 +491,13 @@ impl Config {
         s.check_domain()
     }
 
+    /// FNV-1a (64 bit) of the configuration as TOML: equal for equal configurations,
+    /// carried in every status so a client can tell whether a file is what runs.
+    pub fn fingerprint(&self) -> u64 {
+        let text = toml::to_string(self).unwrap_or_default();
+        text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+    }
+
     /// The full iceoryx2 name of a service.
     pub fn service_name(&self, name: &str) -> String {
         if self.services.prefix.is_empty() { name.to_string() } else { format!("{}/{name}", self.services.prefix) }

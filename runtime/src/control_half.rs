@@ -541,6 +541,11 @@ impl ControlHalf {
         handoff.dropped_goal.store(self.goal_sequence, Ordering::Release);
     }
 
+    /// Every status from now on carries `fingerprint` ([`crate::config::Config::fingerprint`]).
+    pub fn set_config_fingerprint(&mut self, fingerprint: u64) {
+        self.status.config_fingerprint = fingerprint;
+    }
+
     /// The status now, both halves' counters included.
     pub fn status(&mut self, handoff: &Handoff, now_ns: u64) -> RuntimeStatus {
         let mut s = self.status;

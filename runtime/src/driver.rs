@@ -163,7 +163,8 @@ pub fn run<const SIDE: usize, const G: usize>(
         PerceptionHalf::new(model, frame_timeout_ns, camera_period_ns, rules, config.repeat.budget(), camera);
     let status_every = ((config.rates.control_hz / config.rates.status_hz).round() as u64).max(1);
     let controller = Controller::new(arm, cc, [0.0; JOINTS]);
-    let control = ControlHalf::new(controller, dt_ns, frame_timeout_ns, joint_timeout_ns, status_every);
+    let mut control = ControlHalf::new(controller, dt_ns, frame_timeout_ns, joint_timeout_ns, status_every);
+    control.set_config_fingerprint(config.fingerprint());
     let halves = Halves { perception, control, handoff: Handoff::default() };
     let run = Run { config, stop, hooks };
     match config.clock {

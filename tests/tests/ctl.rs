@@ -1,6 +1,7 @@
 //! `runtime-ctl` against a lockstep runtime: the simulator steps the world on this
 //! thread while the client, a separate process, sends a task as text and waits for its
-//! outcome, echoes the status as JSON lines, and lists the services with their nodes.
+//! outcome, echoes the status as JSON lines, tells whether a configuration file is what
+//! the robot runs, and lists the services with their nodes.
 
 use std::path::PathBuf;
 use std::process::{Child, Command, Output, Stdio};
@@ -48,7 +49,11 @@ fn step_until_exit(hil: &mut Hil, child: Child, limit: Duration) -> Output {
 #[test]
 fn the_client_sends_a_task_waits_for_its_outcome_echoes_status_and_lists_services() {
     let prefix = format!("xnr-test-{}-ctl", std::process::id());
-    let config = lockstep_config(&prefix);
+    let mut config = lockstep_config(&prefix);
+    // Absolute, so the file below loads to the same configuration.
+    config.model.artifact = MODEL.into();
+    let file = std::env::temp_dir().join(format!("xnr-test-{}-ctl.toml", std::process::id()));
+    std::fs::write(&file, toml::to_string(&config).unwrap()).unwrap();
     let _runtime = RuntimeThread::start(&config, load_model(std::path::Path::new(MODEL)).unwrap()).unwrap();
     let s = trial_setup(&config.arm().unwrap(), RobotTask::On, 5000, 0).unwrap();
     let mut hil = Hil::new(&config, s.scene.clone(), s.q0).unwrap();
@@ -75,6 +80,19 @@ fn the_client_sends_a_task_waits_for_its_outcome_echoes_status_and_lists_service
     let out = step_until_exit(&mut hil, refused, Duration::from_secs(60));
     assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stdout));
     assert!(String::from_utf8_lossy(&out.stdout).contains("refused"));
+
+    // The file is what runs; the defaults (real-time clock) are not.
+    let same = step_until_exit(
+        &mut hil,
+        spawn(&prefix, &["--config", file.to_str().unwrap(), "config"]),
+        Duration::from_secs(60),
+    );
+    let text = String::from_utf8_lossy(&same.stdout);
+    assert_eq!(same.status.code(), Some(0), "{text}");
+    assert!(text.contains("runs this configuration") && text.contains("clock = \"lockstep\""), "{text}");
+    let other = step_until_exit(&mut hil, spawn(&prefix, &["config"]), Duration::from_secs(60));
+    assert_eq!(other.status.code(), Some(1), "{}", String::from_utf8_lossy(&other.stdout));
+    let _ = std::fs::remove_file(&file);
 
     let list = spawn(&prefix, &["services"]).wait_with_output().unwrap();
     let text = String::from_utf8_lossy(&list.stdout);

@@ -1,8 +1,8 @@
 //! `runtime-ctl`: a command line for a running robot, over the same iceoryx2 services
 //! as the simulator: send a task as text and wait for its outcome, echo the status or
 //! the live explanation (text, or JSON lines with `--json`), list the services of the
-//! domain and the nodes on each, and print the configuration a runtime started with
-//! the same file runs.
+//! domain and the nodes on each, and print a configuration with whether the running
+//! robot runs exactly it (its status carries the fingerprint of its configuration).
 //!
 //! ```sh
 //! runtime-ctl task "put the red cube on the purple cup"   # exit 0 holds, 1 failed, 2 refused
@@ -67,7 +67,9 @@ enum Command {
     },
     /// Lists the services of the domain and the nodes on each.
     Services,
-    /// Prints the configuration (the file's, with defaults filled in).
+    /// Prints the configuration (the file's, with the defaults filled in) and whether
+    /// the runtime on these services runs exactly it (exit 0), something else (1), or
+    /// did not answer (2).
     Config,
 }
 
@@ -101,10 +103,7 @@ fn run(cli: &Cli) -> Result<ExitCode, String> {
             echo::<Explanation>(&node, &config, &config.services.explanation, *count, |e| explanation(e, cli.json))
         }
         Command::Services => services(&config, cli.json),
-        Command::Config => {
-            print!("{}", toml::to_string_pretty(&config).map_err(|e| e.to_string())?);
-            Ok(ExitCode::SUCCESS)
-        }
+        Command::Config => show_config(&node, &config),
     }
     .map_err(|e| e.to_string())
 }
@@ -257,6 +256,27 @@ fn explanation(e: &Explanation, json: bool) -> String {
         format!(r#"{{"frame":{},"pairs":{},"plan":[{}]}}"#, e.frame_sequence, e.pair_count, steps.join(","))
     } else {
         format!("explanation at frame {} ({} pairs): {}", e.frame_sequence, e.pair_count, steps.join("; "))
+    }
+}
+
+/// The configuration, then whether the runtime's status carries its fingerprint.
+fn show_config(node: &ipc::IpcNode, config: &Config) -> Result<ExitCode, Error> {
+    print!("{}", toml::to_string_pretty(config).map_err(|e| Error::Text(e.to_string()))?);
+    let status = subscriber::<RuntimeStatus>(node, config, &config.services.status)?;
+    let mine = config.fingerprint();
+    let Some(s) = next(&status, Instant::now() + Duration::from_secs(5))? else {
+        println!("# no runtime answered on these services");
+        return Ok(ExitCode::from(2));
+    };
+    if s.config_fingerprint == mine {
+        println!("# the runtime on these services runs this configuration (fingerprint {mine:016x})");
+        Ok(ExitCode::SUCCESS)
+    } else {
+        println!(
+            "# the runtime on these services runs another configuration (its fingerprint {:016x}, this one {mine:016x})",
+            s.config_fingerprint
+        );
+        Ok(ExitCode::from(1))
     }
 }
 

@@ -122,6 +122,9 @@ pub struct RuntimeStatus {
     pub pool_system_calls: u64,
     /// Pool bytes carved into blocks.
     pub pool_carved: u64,
+    /// Fingerprint of the configuration the runtime runs (FNV-1a of its TOML; 0:
+    /// unknown), so a client can tell whether a file is what the robot runs.
+    pub config_fingerprint: u64,
 }
 
 impl Default for RuntimeStatus {
@@ -141,6 +144,7 @@ impl Default for RuntimeStatus {
             faults: FaultCounters::default(),
             pool_system_calls: 0,
             pool_carved: 0,
+            config_fingerprint: 0,
         }
     }
 }
