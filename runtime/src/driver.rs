@@ -202,8 +202,8 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
         injected(hooks, &mut h.control);
         if h.control.port_error().is_some() {
             let r = brake_unpaced(&mut h.control, &h.handoff, &mut control_ports, last_ns, &mut t);
+            // The error itself is the run's result: the caller reports it, once.
             h.handoff.events.log_all(&mut dropped);
-            tracing::error!(error = %r, "an inbound port failed: braked to rest, stopping");
             (hooks.stopping)();
             return Err(r.into());
         }

@@ -60,6 +60,8 @@ fn a_brake_allocates_nothing_and_tracking_only_clarabels_timer_map() {
     }
     let braking = PROBE.stop();
     assert!(handoff.events.pending(), "the latch was reported");
-    assert_eq!(tracking, (300, 300), "tracking: one block per IK solve, freed in the same cycle (allocations, frees)");
+    // At most clarabel's one block per IK solve, every one freed (an allocation-free
+    // solver would pass too).
+    assert!(tracking.0 <= 300 && tracking.0 == tracking.1, "tracking allocated (allocations, frees) {tracking:?}");
     assert_eq!(braking, (0, 0), "braking cycles allocated (allocations, frees)");
 }

@@ -102,7 +102,7 @@ fn run(cli: &Cli) -> Result<ExitCode, String> {
         Command::Explain { count } => {
             echo::<Explanation>(&node, &config, &config.services.explanation, *count, |e| explanation(e, cli.json))
         }
-        Command::Services => services(&config, cli.json),
+        Command::Services => services(&node, cli.json),
         Command::Config => show_config(&node, &config),
     }
     .map_err(|e| e.to_string())
@@ -281,8 +281,7 @@ fn show_config(node: &ipc::IpcNode, config: &Config) -> Result<ExitCode, Error> 
 }
 
 /// Every service of the domain, with the nodes on it.
-fn services(config: &Config, json: bool) -> Result<ExitCode, Error> {
-    let node = ipc::node("runtime-ctl-list", &config.services)?;
+fn services(node: &ipc::IpcNode, json: bool) -> Result<ExitCode, Error> {
     let mut rows = Vec::new();
     iceoryx2::prelude::ipc::Service::list(node.config(), |s| {
         let nodes: Vec<String> = s
