@@ -44,7 +44,7 @@ fn main() {
         let (c, s, r) = (config.clone(), stop.clone(), ready.clone());
         std::thread::spawn(move || {
             let signal = || r.store(true, Ordering::Release);
-            let hooks = Hooks { ready: &signal, steady: &|| {}, stopping: &|| {}, inject: None };
+            let hooks = Hooks { ready: &signal, steady: &|| {}, stopping: &|| {}, inject: None, record: None };
             driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks).unwrap()
         })
     };

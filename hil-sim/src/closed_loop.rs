@@ -15,7 +15,7 @@ use kinematics::{Arm, IkSettings, IkSolver, JointVector, ReachSettings, ReachSta
 use runtime::Timings;
 use runtime::config::{ClockMode, Config};
 use runtime::driver;
-use runtime::{FaultInjection, Model};
+use runtime::{FaultInjection, Model, Recorder};
 use shared::Relation;
 use shared::dataset::RobotTask;
 
@@ -65,6 +65,30 @@ pub fn lockstep_config(prefix: &str) -> Config {
     c
 }
 
+/// A recorder of the runtime's cycles to `file` (MCAP), for a run of the artifact at
+/// `artifact` (`config.model.artifact` is set to it: the recording names it).
+pub fn recorder(
+    config: &mut Config,
+    artifact: &std::path::Path,
+    model: &Model<MODEL_SIDE, MODEL_GROUPS>,
+    file: &std::path::Path,
+) -> Result<Arc<Recorder>, SimError> {
+    config.model.artifact = artifact.to_path_buf();
+    let bytes = std::fs::read(artifact).map_err(SimError::io(artifact))?;
+    if let Some(dir) = file.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(SimError::io(dir))?;
+    }
+    let options = runtime::RecordOptions {
+        mcap: Some(file.to_path_buf()),
+        live: None,
+        metadata: runtime::replay_metadata(config, &bytes, model.isa()),
+        arm: config.arm().ok(),
+        groups: MODEL_GROUPS,
+    };
+    let r = Recorder::start::<MODEL_SIDE>(options).map_err(|e| SimError::Runtime(e.to_string()))?;
+    Ok(Arc::new(r))
+}
+
 /// The runtime's cycles on a thread of this process, over the same IPC as the binary.
 pub struct RuntimeThread {
     stop: Arc<AtomicBool>,
@@ -83,6 +107,17 @@ impl RuntimeThread {
         model: Model<MODEL_SIDE, MODEL_GROUPS>,
         inject: Arc<FaultInjection>,
     ) -> Result<RuntimeThread, SimError> {
+        RuntimeThread::start_recorded(config, model, inject, None)
+    }
+
+    /// [`RuntimeThread::start_with`], its cycles recorded by `record` (finish it after
+    /// [`RuntimeThread::join`]).
+    pub fn start_recorded(
+        config: &Config,
+        model: Model<MODEL_SIDE, MODEL_GROUPS>,
+        inject: Arc<FaultInjection>,
+        record: Option<Arc<Recorder>>,
+    ) -> Result<RuntimeThread, SimError> {
         let stop = Arc::new(AtomicBool::new(false));
         let ready = Arc::new(AtomicBool::new(false));
         let (c, s, r) = (config.clone(), stop.clone(), ready.clone());
@@ -90,7 +125,13 @@ impl RuntimeThread {
             .name("runtime".into())
             .spawn(move || {
                 let signal = || r.store(true, Ordering::Release);
-                let hooks = driver::Hooks { ready: &signal, steady: &|| {}, stopping: &|| {}, inject: Some(&inject) };
+                let hooks = driver::Hooks {
+                    ready: &signal,
+                    steady: &|| {},
+                    stopping: &|| {},
+                    inject: Some(&inject),
+                    record: record.as_deref(),
+                };
                 let out = driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks).map_err(SimError::Run);
                 r.store(true, Ordering::Release);
                 out

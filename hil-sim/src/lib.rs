@@ -65,7 +65,7 @@ mod soak;
 pub use arm_sim::{LimitChecker, LimitKind, SimArm, Violation};
 pub use camera::{Camera, V3};
 pub use closed_loop::{
-    RuntimeThread, TrialSetup, lockstep_config, repeat_over_ipc, run_trials, runtime_mode, trial_setup,
+    RuntimeThread, TrialSetup, lockstep_config, recorder, repeat_over_ipc, run_trials, runtime_mode, trial_setup,
 };
 pub use dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
 pub use demos::{DemosError, ROBOT_TRAIN, SetOptions, write_set};

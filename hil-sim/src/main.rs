@@ -47,6 +47,10 @@ enum Command {
         /// Repeat trials per task.
         #[arg(long, default_value_t = 20)]
         trials: usize,
+        /// Records the runtime's whole run (every message in and out, and viewer
+        /// channels) to this MCAP file.
+        #[arg(long)]
+        record: Option<PathBuf>,
     },
     /// The fault campaign: each fault of the safety issue, in lockstep over iceoryx2
     /// against the runtime's cycles on a thread; writes faults.json and faults.md.
@@ -98,6 +102,10 @@ enum Command {
         /// Seed of the scenes.
         #[arg(long, default_value_t = 0)]
         seed: u64,
+        /// Records the in-process runtime's run to this MCAP file (with a runtime
+        /// process, use its own `--record`).
+        #[arg(long)]
+        record: Option<PathBuf>,
     },
     /// Write a dataset.
     Dataset {
@@ -182,14 +190,55 @@ fn noise_level(level: f32) -> Result<hil_sim::SensorNoise, Box<dyn Error>> {
     }
 }
 
-fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Result<(), Box<dyn Error>> {
+type InProcess = (Option<hil_sim::RuntimeThread>, Option<std::sync::Arc<runtime::Recorder>>);
+
+/// The runtime's cycles on a thread, on the model at `model`, recorded to `record`.
+fn start_in_process(
+    config: &mut runtime::config::Config,
+    model: Option<PathBuf>,
+    record: Option<&std::path::Path>,
+) -> Result<InProcess, Box<dyn Error>> {
+    let Some(path) = model else { return Ok((None, None)) };
+    let m = hil_sim::load_model(&path)?;
+    let recorder = match record {
+        Some(file) => Some(hil_sim::recorder(config, &path, &m, file)?),
+        None => None,
+    };
+    let inject = std::sync::Arc::new(runtime::FaultInjection::new());
+    Ok((Some(hil_sim::RuntimeThread::start_recorded(config, m, inject, recorder.clone())?), recorder))
+}
+
+/// Stops the in-process runtime and closes its recording.
+fn finish_in_process(
+    runtime: Option<&mut hil_sim::RuntimeThread>,
+    recorder: Option<std::sync::Arc<runtime::Recorder>>,
+    record: Option<&std::path::Path>,
+) -> Result<(), Box<dyn Error>> {
+    if let Some(r) = runtime {
+        r.stop_and_join()?;
+    }
+    if let (Some(r), Some(file)) = (recorder, record) {
+        let report = r.finish()?;
+        println!(
+            "recorded {} messages ({} dropped) to {}",
+            report.per_channel.iter().sum::<u64>(),
+            report.dropped,
+            file.display()
+        );
+    }
+    Ok(())
+}
+
+fn run_real_time(
+    prefix: &str,
+    seconds: f64,
+    in_process: Option<PathBuf>,
+    record: Option<PathBuf>,
+) -> Result<(), Box<dyn Error>> {
     let mut config = hil_sim::lockstep_config(prefix);
     config.clock = runtime::config::ClockMode::RealTime;
     let setups = hil_sim::realtime_setups(&config, seconds)?;
-    let mut rt = match in_process {
-        Some(m) => Some(hil_sim::RuntimeThread::start(&config, hil_sim::load_model(&m)?)?),
-        None => None,
-    };
+    let (mut rt, recorder) = start_in_process(&mut config, in_process, record.as_deref())?;
     println!("hil-sim run: real time on services {prefix}/* for {seconds} s (runtime: `runtime --prefix {prefix}`)");
     let r = hil_sim::run_realtime_world(&config, seconds, &setups)?;
     println!(
@@ -220,6 +269,7 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
     } else {
         println!("the runtime's timing figures are in its exit report (stop it with Ctrl-C)");
     }
+    finish_in_process(None, recorder, record.as_deref())?;
     if r.violations > 0 {
         return Err(format!("{} commands broke a limit", r.violations).into());
     }
@@ -228,8 +278,8 @@ fn run_real_time(prefix: &str, seconds: f64, in_process: Option<PathBuf>) -> Res
 
 fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     match cli.command {
-        Command::Demo { out, model, trials } => {
-            Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials })?)
+        Command::Demo { out, model, trials, record } => {
+            Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials, record })?)
         }
         Command::Soak { minutes, stream, out, model } => {
             let prefix = format!("xnr-soak-{}", std::process::id());
@@ -276,18 +326,18 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             }
             Ok(())
         }
-        Command::Run { prefix, clock, seconds, in_process, trials, seed } => {
+        Command::Run { prefix, clock, seconds, in_process, trials, seed, record } => {
+            if record.is_some() && in_process.is_none() {
+                return Err("--record records the in-process runtime (--in-process MODEL); a runtime process records with its own --record".into());
+            }
             if clock == "real-time" {
-                return run_real_time(&prefix, seconds, in_process);
+                return run_real_time(&prefix, seconds, in_process, record);
             }
             if clock != "lockstep" {
                 return Err(format!("--clock {clock:?}: expected \"lockstep\" or \"real-time\"").into());
             }
-            let config = hil_sim::lockstep_config(&prefix);
-            let _runtime = match in_process {
-                Some(m) => Some(hil_sim::RuntimeThread::start(&config, hil_sim::load_model(&m)?)?),
-                None => None,
-            };
+            let mut config = hil_sim::lockstep_config(&prefix);
+            let (mut runtime, recorder) = start_in_process(&mut config, in_process, record.as_deref())?;
             let arm = config.arm()?;
             let first = hil_sim::trial_setup(&arm, shared::dataset::RobotTask::On, 5000, seed)?;
             let mut hil = hil_sim::Hil::new(&config, first.scene, first.q0)?;
@@ -322,7 +372,8 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 summary.judgements,
                 summary.agreement()
             );
-            Ok(())
+            drop(hil);
+            finish_in_process(runtime.as_mut(), recorder, record.as_deref())
         }
         Command::Dataset { which, scenes, seed, out, side, labels: l, noise } => {
             if which != "blocksworld" {

@@ -45,6 +45,8 @@ pub struct MainJobOptions {
     pub model: PathBuf,
     /// Repeat trials per task.
     pub trials: usize,
+    /// Records the runtime's whole run to this MCAP file.
+    pub record: Option<PathBuf>,
 }
 
 /// Runs the demo.
@@ -67,9 +69,14 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
         art.vocabulary.groups.iter().map(|g| g.word()).collect::<Vec<_>>(),
         art.quality.group_accuracy.as_slice()
     );
-    let config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
+    let mut config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
+    let recorder = match &o.record {
+        Some(file) => Some(crate::closed_loop::recorder(&mut config, &o.model, &model, file)?),
+        None => None,
+    };
     // Its timings are histograms of every cycle of the run.
-    let mut runtime = RuntimeThread::start(&config, model)?;
+    let inject = std::sync::Arc::new(runtime::FaultInjection::new());
+    let mut runtime = RuntimeThread::start_recorded(&config, model, inject, recorder.clone())?;
     let arm = config.arm().map_err(SimError::Config)?;
     let first = trial_setup(&arm, RobotTask::On, 5000, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
@@ -177,6 +184,17 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     drop(hil);
     let timings = runtime.stop_and_join()?;
     bar.finish_and_clear();
+    if let (Some(r), Some(file)) = (recorder, &o.record) {
+        let report = r.finish().map_err(|e| SimError::Runtime(e.to_string()))?;
+        println!(
+            "  recorded {} messages in, {} out ({} dropped) to {}: open it in Foxglove, or `runtime replay {}`",
+            report.per_channel[..4].iter().sum::<u64>(),
+            report.per_channel[4..].iter().sum::<u64>(),
+            report.dropped,
+            file.display(),
+            file.display()
+        );
+    }
     let mut success = serde_json::Map::new();
     let summary = crate::repeat::RepeatSummary::of(&trials);
     for ((task, rate), r) in rates.iter().zip(&summary.tasks) {

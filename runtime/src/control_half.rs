@@ -16,7 +16,8 @@ use crate::config::ClockMode;
 use crate::control::{ControlStatus, Controller};
 use crate::envelope::{Breach, Envelope};
 use crate::handoff::Handoff;
-use crate::ipc::{ControlPorts, IpcError, Origin, send};
+use crate::ipc::{IpcError, Origin};
+use crate::link::{Arrival, ControlLink};
 use crate::timings::Timings;
 use crate::watchdog::Watchdog;
 
@@ -170,17 +171,17 @@ impl ControlHalf {
     /// command, so whoever has the command has that cycle's status too), and the
     /// command (none until the first joint state). A failed inbound port brakes; its
     /// error is returned once the arm is at rest. Returns the cycles run so far.
-    pub fn process(
+    pub fn process<L: ControlLink>(
         &mut self,
         handoff: &Handoff,
-        ports: &mut ControlPorts,
-        pending: Option<(JointState, Origin)>,
+        link: &mut L,
+        pending: Option<(JointState, Arrival)>,
         now_ns: u64,
         mode: ClockMode,
         timings: &mut Timings,
     ) -> Result<u64, IpcError> {
-        if let Some((state, origin)) = pending
-            && self.take_joint_state(handoff, ports, &state, origin, now_ns) == Some(JointUse::Ignored)
+        if let Some((state, arrival)) = pending
+            && self.take_joint_state(handoff, link, &state, arrival, now_ns) == Some(JointUse::Ignored)
         {
             // A stray publisher beside a live owner does not get a cycle of its own: the
             // owner's states pace the lockstep schedule.
@@ -189,13 +190,9 @@ impl ControlHalf {
         // Lockstep is one cycle per joint state (the one it woke on); real time takes
         // every state that arrived since the last tick.
         while mode == ClockMode::RealTime && self.lost.is_none() {
-            match ports.joints.receive_owned() {
-                Ok(Some((sample, origin))) => {
-                    // Copied out of shared memory first: a peer cannot change it between
-                    // the check and the use.
-                    let state: JointState = *sample;
-                    drop(sample);
-                    self.take_joint_state(handoff, ports, &state, origin, now_ns);
+            match link.joint_state(now_ns) {
+                Ok(Some((state, arrival))) => {
+                    self.take_joint_state(handoff, link, &state, arrival, now_ns);
                 }
                 Ok(None) => break,
                 Err(e) => self.port_lost(e),
@@ -203,10 +200,11 @@ impl ControlHalf {
         }
         let cmd = self.step(handoff, now_ns);
         if self.cycles.is_multiple_of(self.status_every) {
-            send(&ports.status, &self.status(handoff, now_ns))?;
+            let status = self.status(handoff, now_ns);
+            link.status(now_ns, &status)?;
         }
         if let Some(cmd) = cmd {
-            send(&ports.commands, &cmd)?;
+            link.command(now_ns, &cmd)?;
             if let Some(stamp) = self.new_frame(handoff)
                 && mode == ClockMode::RealTime
             {
@@ -235,21 +233,18 @@ impl ControlHalf {
         self.logged = latched;
     }
 
-    fn take_joint_state(
+    fn take_joint_state<L: ControlLink>(
         &mut self,
         handoff: &Handoff,
-        ports: &mut ControlPorts,
+        link: &mut L,
         state: &JointState,
-        origin: Origin,
+        arrival: Arrival,
         now_ns: u64,
     ) -> Option<JointUse> {
         // A rejected state is counted; the cycle still answers (holding, if stale).
-        // Only a stranger's sample asks whether the owner is still on the service (a scan
-        // of the service's publishers): the owner's, every cycle, need not.
-        let present = origin != Origin::Stranger || ports.joints.owner_present();
-        let used = self.on_joint_state(handoff, state, origin, now_ns, present).ok();
+        let used = self.on_joint_state(handoff, state, arrival.origin, now_ns, arrival.owner_present).ok();
         if used == Some(JointUse::TakenOver) {
-            ports.joints.take_over();
+            link.take_over_joints();
         }
         used
     }

@@ -22,8 +22,11 @@ use crate::control_half::ControlHalf;
 use crate::handoff::Handoff;
 use crate::injection::FaultInjection;
 use crate::ipc::{self, ControlPorts, IpcError, PerceptionPorts};
+use crate::link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, PerceptionLink};
 use crate::perception_half::PerceptionHalf;
 use crate::realtime_setup;
+use crate::recorded::Recorded;
+use crate::recorder::Recorder;
 use crate::ticker::Ticker;
 use crate::timings::Timings;
 use runtime_core::Model;
@@ -132,14 +135,25 @@ pub struct Hooks<'a> {
     pub stopping: &'a (dyn Fn() + Sync),
     /// Faults to inject (the fault campaign); `None` on the robot.
     pub inject: Option<&'a FaultInjection>,
+    /// Where the cycles record what they take in and send out; `None`: no recording.
+    pub record: Option<&'a Recorder>,
 }
 
-/// Hands a pending injected fault to the control half.
-fn injected(hooks: &Hooks<'_>, control: &mut ControlHalf) {
+/// Hands a pending injected fault to the control half (the campaign's, or in a replay
+/// the recording's, through the link).
+fn injected<C: ControlLink>(hooks: &Hooks<'_>, control: &mut ControlHalf, link: &mut C, now_ns: u64) {
+    let mut live = 0;
     if hooks.inject.is_some_and(FaultInjection::take_trajectory) {
-        control.controller_mut().inject_trajectory_fault();
+        live |= INJECT_TRAJECTORY;
     }
     if hooks.inject.is_some_and(FaultInjection::take_joint_port) {
+        live |= INJECT_JOINT_PORT;
+    }
+    let fault = link.injection(now_ns, live);
+    if fault & INJECT_TRAJECTORY != 0 {
+        control.controller_mut().inject_trajectory_fault();
+    }
+    if fault & INJECT_JOINT_PORT != 0 {
         control.port_lost(IpcError { what: "joint-state subscriber".into(), error: "injected fault".into() });
     }
 }
@@ -151,6 +165,19 @@ pub fn run<const SIDE: usize, const G: usize>(
     stop: &AtomicBool,
     hooks: &Hooks<'_>,
 ) -> Result<Timings, RunError> {
+    let halves = halves(config, model)?;
+    let run = Run { config, stop, hooks };
+    match config.clock {
+        ClockMode::Lockstep => lockstep(&run, halves),
+        ClockMode::RealTime => real_time(&run, halves),
+    }
+}
+
+/// Both halves as `config` sets them up, on `model` (start-up: every buffer allocated).
+pub(crate) fn halves<const SIDE: usize, const G: usize>(
+    config: &Config,
+    model: Model<SIDE, G>,
+) -> Result<Halves<SIDE, G>, RunError> {
     let arm = config.arm().map_err(RunError::Config)?;
     let cc = config.control(&arm);
     let dt_ns = (1e9 / config.rates.control_hz).round() as u64;
@@ -165,60 +192,71 @@ pub fn run<const SIDE: usize, const G: usize>(
     let controller = Controller::new(arm, cc, [0.0; JOINTS]);
     let mut control = ControlHalf::new(controller, dt_ns, frame_timeout_ns, joint_timeout_ns, status_every);
     control.set_config_fingerprint(config.fingerprint());
-    let halves = Halves { perception, control, handoff: Handoff::default() };
-    let run = Run { config, stop, hooks };
-    match config.clock {
-        ClockMode::Lockstep => lockstep(&run, halves),
-        ClockMode::RealTime => real_time(&run, halves),
-    }
+    Ok(Halves { perception, control, handoff: Handoff::default() })
 }
 
 /// What a schedule runs under: the configuration, the stop flag and the caller's hooks.
-struct Run<'a> {
-    config: &'a Config,
-    stop: &'a AtomicBool,
-    hooks: &'a Hooks<'a>,
+pub(crate) struct Run<'a> {
+    pub(crate) config: &'a Config,
+    pub(crate) stop: &'a AtomicBool,
+    pub(crate) hooks: &'a Hooks<'a>,
 }
 
 /// The two halves and what they hand each other.
-struct Halves<const SIDE: usize, const G: usize> {
-    perception: PerceptionHalf<SIDE, G>,
-    control: ControlHalf,
-    handoff: Handoff,
+pub(crate) struct Halves<const SIDE: usize, const G: usize> {
+    pub(crate) perception: PerceptionHalf<SIDE, G>,
+    pub(crate) control: ControlHalf,
+    pub(crate) handoff: Handoff,
 }
 
 fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE, G>) -> Result<Timings, RunError> {
-    let Run { config, stop, hooks } = *run;
-    let node = ipc::node("runtime", &config.services)?;
-    let mut perception_ports = PerceptionPorts::<SIDE>::open(&node, config)?;
-    let mut control_ports = ControlPorts::open(&node, config)?;
+    let node = ipc::node("runtime", &run.config.services)?;
+    let mut perception = PerceptionPorts::<SIDE>::open(&node, run.config)?;
+    let mut control = ControlPorts::open(&node, run.config)?;
+    match run.hooks.record {
+        Some(rec) => {
+            let mut p = Recorded::new(&mut perception, rec.frames_ring(), rec.order());
+            let mut c = Recorded::new(&mut control, rec.cycles_ring(), rec.order());
+            lockstep_over(run, &mut h, &mut p, &mut c)
+        }
+        None => lockstep_over(run, &mut h, &mut perception, &mut control),
+    }
+}
+
+/// The lockstep schedule over any links: the bus's, the bus's recorded, or a replay's.
+pub(crate) fn lockstep_over<const SIDE: usize, const G: usize, P: PerceptionLink<SIDE>, C: ControlLink>(
+    run: &Run<'_>,
+    h: &mut Halves<SIDE, G>,
+    perception: &mut P,
+    control: &mut C,
+) -> Result<Timings, RunError> {
+    let Run { stop, hooks, .. } = *run;
     let mut t = Timings::new();
     let mut wait = Backoff(0);
     let mut stopping = Stopping::default();
     let mut last_ns = 0;
     let mut dropped = 0;
     (hooks.ready)();
-    while !stopping.done(stop, &mut h.control) {
-        injected(hooks, &mut h.control);
+    while !stopping.done(stop, &mut h.control) && !control.ended() {
+        injected(hooks, &mut h.control, control, last_ns);
         if h.control.port_error().is_some() {
-            let r = brake_unpaced(&mut h.control, &h.handoff, &mut control_ports, last_ns, &mut t);
+            let r = brake_unpaced(&mut h.control, &h.handoff, control, last_ns, &mut t);
             // The error itself is the run's result: the caller reports it, once.
             h.handoff.events.log_all(&mut dropped);
             (hooks.stopping)();
             return Err(r.into());
         }
-        let Some((state, origin)) = next_joint_state(&mut control_ports, &mut h.control, &mut wait) else {
+        let Some(pending) = next_joint_state(control, &mut h.control, &mut wait, last_ns) else {
             continue;
         };
-        let now = state.stamp.timestamp_ns;
+        let now = pending.0.stamp.timestamp_ns;
         // What the simulator sent before this joint state is already queued.
-        if let Err(e) = h.perception.process(&h.handoff, &mut perception_ports, ClockMode::Lockstep, now, &mut t) {
+        if let Err(e) = h.perception.process(&h.handoff, perception, ClockMode::Lockstep, now, &mut t) {
             h.control.port_lost(e);
             continue;
         }
         let t0 = monotonic_ns();
-        let pending = Some((state, origin));
-        let cycles = h.control.process(&h.handoff, &mut control_ports, pending, now, ClockMode::Lockstep, &mut t)?;
+        let cycles = h.control.process(&h.handoff, control, Some(pending), now, ClockMode::Lockstep, &mut t)?;
         last_ns = now;
         if h.handoff.events.pending() {
             // Lockstep's thread is paced by the simulator, not a deadline: it may log.
@@ -237,16 +275,16 @@ fn lockstep<const SIDE: usize, const G: usize>(run: &Run<'_>, mut h: Halves<SIDE
 /// The joint state lockstep wakes on, copied out of shared memory before anything
 /// reads it; `None` when none is queued (after a back-off) or the port failed (the
 /// control half then brakes).
-fn next_joint_state(
-    ports: &mut ControlPorts,
+fn next_joint_state<C: ControlLink>(
+    link: &mut C,
     control: &mut ControlHalf,
     wait: &mut Backoff,
-) -> Option<(JointState, ipc::Origin)> {
-    match ports.joints.receive_owned() {
-        Ok(Some((sample, origin))) => {
-            let state: JointState = *sample;
+    last_ns: u64,
+) -> Option<(JointState, Arrival)> {
+    match link.joint_state(last_ns) {
+        Ok(Some(pending)) => {
             *wait = Backoff(0);
-            Some((state, origin))
+            Some(pending)
         }
         Ok(None) => {
             wait.idle();
@@ -264,10 +302,10 @@ fn next_joint_state(
 /// last cycle's `last_ns`, for whoever still listens (the arm, if only its joint-state
 /// publisher failed). Returns the port's error once the brake is over or the grace
 /// period has passed, or the command port's own error.
-fn brake_unpaced(
+fn brake_unpaced<C: ControlLink>(
     control: &mut ControlHalf,
     handoff: &Handoff,
-    ports: &mut ControlPorts,
+    ports: &mut C,
     last_ns: u64,
     t: &mut Timings,
 ) -> IpcError {
@@ -352,10 +390,10 @@ fn open_half<P>(
     Ok((node, ports))
 }
 
-fn control_loop(
+fn control_loop<C: ControlLink>(
     handoff: &Handoff,
     control: &mut ControlHalf,
-    ports: &mut ControlPorts,
+    ports: &mut C,
     stop: &AtomicBool,
     hooks: &Hooks<'_>,
     t: &mut Timings,
@@ -365,7 +403,7 @@ fn control_loop(
     while !stopping.done(stop, control) {
         let tick = ticker.wait();
         t.control_jitter.push(tick.late_ns);
-        injected(hooks, control);
+        injected(hooks, control, ports, tick.start_ns);
         let cycles = control.process(handoff, ports, None, tick.start_ns, ClockMode::RealTime, t)?;
         if cycles == STEADY_AFTER {
             (hooks.steady)();
@@ -380,10 +418,10 @@ fn control_loop(
     Ok(())
 }
 
-fn perception_loop<const SIDE: usize, const G: usize>(
+fn perception_loop<const SIDE: usize, const G: usize, P: PerceptionLink<SIDE>>(
     handoff: &Handoff,
     perception: &mut PerceptionHalf<SIDE, G>,
-    ports: &mut PerceptionPorts<SIDE>,
+    ports: &mut P,
     stop: &AtomicBool,
     t: &mut Timings,
 ) -> Result<(), RunError> {
@@ -415,7 +453,13 @@ fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G
                     "control",
                     (rtc.control_priority, rtc.control_cpu),
                     |c| open_half("runtime-control", c, |n| ControlPorts::open(n, c)),
-                    |(_node, ports), t| control_loop(handoff, &mut control, ports, stop, hooks, t),
+                    |(_node, ports), t| match hooks.record {
+                        Some(rec) => {
+                            let mut link = Recorded::new(ports, rec.cycles_ring(), rec.order());
+                            control_loop(handoff, &mut control, &mut link, stop, hooks, t)
+                        }
+                        None => control_loop(handoff, &mut control, ports, stop, hooks, t),
+                    },
                 )
             })
             .map_err(|e| spawn_error("control", e))?;
@@ -426,7 +470,13 @@ fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G
                     "perception",
                     (rtc.perception_priority, rtc.perception_cpu),
                     |c| open_half("runtime-perception", c, |n| PerceptionPorts::<SIDE>::open(n, c)),
-                    |(_node, ports), t| perception_loop(handoff, &mut perception, ports, stop, t),
+                    |(_node, ports), t| match hooks.record {
+                        Some(rec) => {
+                            let mut link = Recorded::new(ports, rec.frames_ring(), rec.order());
+                            perception_loop(handoff, &mut perception, &mut link, stop, t)
+                        }
+                        None => perception_loop(handoff, &mut perception, ports, stop, t),
+                    },
                 )
             })
             .map_err(|e| spawn_error("perception", e))?;

@@ -20,6 +20,7 @@ use iceoryx2::sample::Sample;
 use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, RuntimeStatus, TaskRequest};
 
 use crate::config::{Config, Services};
+use crate::link::{Arrival, ControlLink, PerceptionLink};
 
 /// Samples a subscriber queues per publisher (the oldest is dropped beyond this).
 pub const BUFFER: usize = 8;
@@ -333,5 +334,73 @@ impl<const SIDE: usize> SimPorts<SIDE> {
         let name = config.service_name(&config.services.camera);
         self.frames = publisher(node, &name)?;
         Ok(())
+    }
+}
+
+impl<T: Debug + ZeroCopySend + Copy + 'static> Inbox<T> {
+    /// The next sample, copied out of shared memory, and how it arrived.
+    pub fn receive_copy(&mut self) -> Result<Option<(T, Arrival)>, IpcError> {
+        match self.receive_owned()? {
+            None => Ok(None),
+            Some((sample, origin)) => {
+                let value: T = *sample;
+                drop(sample);
+                Ok(Some((value, self.arrival(origin))))
+            }
+        }
+    }
+}
+
+impl<T: Debug + ZeroCopySend + 'static> Inbox<T> {
+    /// A stranger's arrival asks whether the owner is still on the service (a scan of its
+    /// publishers); the owner's, every cycle, need not.
+    fn arrival(&self, origin: Origin) -> Arrival {
+        Arrival { origin, owner_present: origin != Origin::Stranger || self.owner_present() }
+    }
+}
+
+impl<const SIDE: usize> PerceptionLink<SIDE> for PerceptionPorts<SIDE> {
+    fn frame(&mut self, _now_ns: u64, into: &mut CameraFrame<SIDE, SIDE>) -> Result<Option<Arrival>, IpcError> {
+        let Some((sample, origin)) = self.frames.receive_owned()? else { return Ok(None) };
+        // SAFETY: both are valid, aligned frames that do not overlap (`into` is ours, the
+        // sample is in shared memory); a frame is plain data, so a bitwise copy is a
+        // valid frame.
+        unsafe { std::ptr::copy_nonoverlapping(&*sample as *const CameraFrame<SIDE, SIDE>, into, 1) };
+        drop(sample);
+        Ok(Some(self.frames.arrival(origin)))
+    }
+
+    fn take_over_frames(&mut self) {
+        self.frames.take_over();
+    }
+
+    fn task(&mut self, _now_ns: u64) -> Result<Option<(TaskRequest, Arrival)>, IpcError> {
+        self.tasks.receive_copy()
+    }
+
+    fn take_over_tasks(&mut self) {
+        self.tasks.take_over();
+    }
+
+    fn explanation(&mut self, _now_ns: u64, e: &Explanation) -> Result<(), IpcError> {
+        send(&self.explanations, e)
+    }
+}
+
+impl ControlLink for ControlPorts {
+    fn joint_state(&mut self, _now_ns: u64) -> Result<Option<(JointState, Arrival)>, IpcError> {
+        self.joints.receive_copy()
+    }
+
+    fn take_over_joints(&mut self) {
+        self.joints.take_over();
+    }
+
+    fn status(&mut self, _now_ns: u64, s: &RuntimeStatus) -> Result<(), IpcError> {
+        send(&self.status, s)
+    }
+
+    fn command(&mut self, _now_ns: u64, c: &JointCommand) -> Result<(), IpcError> {
+        send(&self.commands, c)
     }
 }

@@ -12,13 +12,16 @@
 //! | what the halves hand each other (lock-free) | [`Handoff`] |
 //! | faults a campaign injects into a running runtime | [`FaultInjection`] |
 //! | the two schedules (lockstep, real time) over iceoryx2 | [`driver`], [`ipc`] |
+//! | what a half takes in and sends out, apart from how (the bus, a recording, a replay) | [`PerceptionLink`], [`ControlLink`], [`Arrival`] |
+//! | recording (MCAP) and the live view (Foxglove WebSocket) off the cycles | [`Recorder`], [`Recorded`], [`RecordRing`] |
+//! | a lockstep recording replayed bit for bit | [`replay`] |
 //! | absolute deadlines; what a run measured | [`Ticker`], [`Timings`] |
 //! | configuration (TOML) | [`config`] |
 //! | real-time hygiene (SCHED_FIFO, affinity, locked memory); the monotonic clock | [`lock_memory`], [`monotonic_ns`] |
 //! | the global allocator that makes the steady state allocation-free | [`PoolAllocator`] |
 //!
-//! Three modules are namespaces (`config`: the TOML's sections; `driver`: the
-//! schedules; `ipc`: the services); the rest are private, their items re-exported here.
+//! Four modules are namespaces (`config`: the TOML's sections; `driver`: the
+//! schedules; `ipc`: the services; `replay`: reading a recording back); the rest are private, their items re-exported here.
 #![deny(unreachable_pub)]
 #![deny(unnameable_types)]
 
@@ -34,11 +37,17 @@ mod events;
 mod handoff;
 mod injection;
 pub mod ipc;
+mod link;
 mod perception_half;
 mod pool;
 mod realtime_setup;
+mod record_ring;
+mod recorded;
+mod recorder;
+pub mod replay;
 mod ticker;
 mod timings;
+mod viewer;
 mod watchdog;
 
 pub use attempt::{Action, Attempts, Budget, Phase, Task};
@@ -50,9 +59,16 @@ pub use envelope::{Breach, Envelope, EnvelopeLimits};
 pub use events::{EVENTS, EventRing, RtEvent};
 pub use handoff::Handoff;
 pub use injection::FaultInjection;
+pub use link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, PerceptionLink};
 pub use perception_half::{FUTURE_SKEW_NS, OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError, pose_of};
-pub use pool::{PoolAllocator, PoolHealth, report_pool};
+pub use pool::{PoolAllocator, PoolHealth, off_cycle, report_pool};
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
+pub use record_ring::RecordRing;
+pub use recorded::Recorded;
+pub use recorder::{
+    CYCLE_SLOTS, FRAME_SLOTS, RecordError, RecordOptions, RecordReport, Recorder, isa_name, isa_named, replay_metadata,
+    revision,
+};
 pub use ticker::{Tick, Ticker};
 pub use timings::{DIGITS, LONGEST_NS, Series, Summary, Timings};
 pub use watchdog::Watchdog;

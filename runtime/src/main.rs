@@ -53,6 +53,33 @@ struct Cli {
     /// it with HdrHistogram's HistogramLogAnalyzer or its online plotter).
     #[arg(long)]
     histograms: Option<PathBuf>,
+    /// Records every message in and out, and the viewer channels, to this MCAP file
+    /// (open it in Foxglove; replay it with `runtime replay`).
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// Serves the viewer channels live over the Foxglove WebSocket protocol (default
+    /// 127.0.0.1:8765; connect Foxglove to ws://ADDR).
+    #[arg(long, num_args = 0..=1, default_missing_value = "127.0.0.1:8765", value_name = "ADDR")]
+    live: Option<String>,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(clap::Subcommand, Debug)]
+enum Command {
+    /// Replays a lockstep recording without IPC and compares every output bit for bit;
+    /// exits 0 when identical, 1 at the first difference (reported), 2 on bad input.
+    Replay {
+        /// The MCAP file `--record` wrote.
+        file: PathBuf,
+        /// The instruction set to run the kernels on (portable, avx2, avx512); default
+        /// the recorded one.
+        #[arg(long)]
+        isa: Option<String>,
+        /// The artifact, where it is no longer at the recorded path (its hash must match).
+        #[arg(long)]
+        artifact: Option<PathBuf>,
+    },
 }
 
 /// The exit report: every sample of the run (HDR histograms, within 0.1 %), one log
@@ -87,9 +114,36 @@ fn write_histograms(t: &Timings, path: &std::path::Path, run: std::time::Duratio
     Ok(())
 }
 
-fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>) -> Result<Timings, String> {
-    let model =
-        Model::<SIDE, G>::load(art, Isa::detect()).map_err(|e| format!("{}: {e}", config.model.artifact.display()))?;
+/// What to record, from the command line.
+struct Recording<'a> {
+    file: Option<&'a std::path::Path>,
+    live: Option<(String, u16)>,
+    artifact: &'a [u8],
+}
+
+fn start<const SIDE: usize, const G: usize>(
+    config: &Config,
+    art: &Artifact<'_>,
+    rec: &Recording<'_>,
+) -> Result<Timings, String> {
+    let isa = Isa::detect();
+    let model = Model::<SIDE, G>::load(art, isa).map_err(|e| format!("{}: {e}", config.model.artifact.display()))?;
+    let recorder = if rec.file.is_some() || rec.live.is_some() {
+        let options = runtime::RecordOptions {
+            mcap: rec.file.map(Into::into),
+            live: rec.live.clone(),
+            metadata: runtime::replay_metadata(config, rec.artifact, isa),
+            arm: config.arm().ok(),
+            groups: G,
+        };
+        let r = runtime::Recorder::start::<SIDE>(options).map_err(|e| e.to_string())?;
+        if let Some(port) = r.live_port() {
+            tracing::info!(url = %format!("ws://{}:{port}", rec.live.as_ref().map_or("", |l| l.0.as_str())), "live view");
+        }
+        Some(r)
+    } else {
+        None
+    };
     if !model.has_pose() {
         tracing::warn!(artifact = %config.model.artifact.display(), "no pose regressor: task requests will be refused");
     }
@@ -104,8 +158,87 @@ fn start<const SIDE: usize, const G: usize>(config: &Config, art: &Artifact<'_>)
     };
     // Counted before shutdown frees start-up's blocks and the report sorts its samples.
     let stopping = || STEADY_SYSTEM_CALLS.store(POOL.system_calls(), Ordering::SeqCst);
-    let hooks = Hooks { ready: &ready, steady: &steady, stopping: &stopping, inject: None };
-    driver::run::<SIDE, G>(config, model, &STOP, &hooks).map_err(|e| e.to_string())
+    let hooks = Hooks { ready: &ready, steady: &steady, stopping: &stopping, inject: None, record: recorder.as_ref() };
+    let r = driver::run::<SIDE, G>(config, model, &STOP, &hooks).map_err(|e| e.to_string());
+    if let Some(recorder) = recorder {
+        let report = recorder.finish().map_err(|e| e.to_string())?;
+        tracing::info!(
+            records = report.per_channel.iter().sum::<u64>(),
+            dropped = report.dropped,
+            file = %rec.file.map_or(String::new(), |f| f.display().to_string()),
+            "recording closed"
+        );
+    }
+    r
+}
+
+/// `--live`'s address as (host, port).
+fn live_address(addr: &str) -> Result<(String, u16), String> {
+    let (host, port) = addr.rsplit_once(':').ok_or_else(|| format!("--live {addr:?}: expected HOST:PORT"))?;
+    let port = port.parse().map_err(|e| format!("--live {addr:?}: port: {e}"))?;
+    Ok((host.to_string(), port))
+}
+
+/// `runtime replay`: exit 0 identical, 1 different, 2 bad input.
+fn replay(file: &std::path::Path, isa: Option<&str>, artifact: Option<&std::path::Path>) -> Result<bool, String> {
+    let recording = runtime::replay::Recording::read(file).map_err(|e| e.to_string())?;
+    let mut config = recording.config().map_err(|e| e.to_string())?;
+    let (recorded_path, hash) = recording.artifact().map_err(|e| e.to_string())?;
+    let path = artifact.map_or(recorded_path, Into::into);
+    let bytes = std::fs::read(&path).map_err(|e| format!("artifact {}: {e}", path.display()))?;
+    if runtime::replay::fnv1a64(&bytes) != hash {
+        return Err(format!("artifact {}: not the one recorded (FNV-1a {hash:016x})", path.display()));
+    }
+    config.model.artifact = path.clone();
+    let isa_name = isa.unwrap_or(recording.isa().map_err(|e| e.to_string())?).to_string();
+    let isa = runtime::isa_named(&isa_name)
+        .ok_or_else(|| format!("instruction set {isa_name:?}: not one of portable, avx2, avx512"))?;
+    if !isa.available() {
+        return Err(format!("instruction set {isa_name}: this processor lacks it"));
+    }
+    let art = Artifact::decode(&bytes).map_err(|e| format!("artifact {}: {e}", path.display()))?;
+    let counts = recording.counts.clone();
+    let report = match (art.shape.side, art.shape.groups) {
+        (64, 3) => replay_on::<64, 3>(&config, &art, isa, recording),
+        (64, 6) => replay_on::<64, 6>(&config, &art, isa, recording),
+        (128, 3) => replay_on::<128, 3>(&config, &art, isa, recording),
+        (128, 6) => replay_on::<128, 6>(&config, &art, isa, recording),
+        (side, groups) => Err(format!("a {side}x{side} model with {groups} groups is not built in")),
+    }?;
+    let topics = shared::recording::RAW_CHANNELS;
+    for (topic, n) in topics.iter().zip(report.compared) {
+        if n > 0 {
+            tracing::info!(topic, compared = n, recorded = counts.get(*topic).copied().unwrap_or(0), "replayed");
+        }
+    }
+    match &report.first_difference {
+        None => {
+            println!(
+                "bit-identical: {} inbound messages replayed on {isa_name}, {} outputs compared",
+                report.inbound,
+                report.compared.iter().sum::<usize>()
+            );
+            Ok(true)
+        }
+        Some(d) => {
+            println!(
+                "differs: {d} ({} outputs differ of {})",
+                report.differences,
+                report.compared.iter().sum::<usize>()
+            );
+            Ok(false)
+        }
+    }
+}
+
+fn replay_on<const SIDE: usize, const G: usize>(
+    config: &Config,
+    art: &Artifact<'_>,
+    isa: Isa,
+    recording: runtime::replay::Recording,
+) -> Result<runtime::replay::ReplayReport, String> {
+    let model = Model::<SIDE, G>::load(art, isa).map_err(|e| e.to_string())?;
+    runtime::replay::replay(config, model, recording).map_err(|e| e.to_string())
 }
 
 fn main() -> ExitCode {
@@ -115,6 +248,23 @@ fn main() -> ExitCode {
         print!("{}", Config::default_toml());
         return ExitCode::SUCCESS;
     }
+    if let Some(Command::Replay { file, isa, artifact }) = &cli.command {
+        return match replay(file, isa.as_deref(), artifact.as_deref()) {
+            Ok(true) => ExitCode::SUCCESS,
+            Ok(false) => ExitCode::FAILURE,
+            Err(e) => {
+                tracing::error!("{e}");
+                ExitCode::from(2)
+            }
+        };
+    }
+    let live = match cli.live.as_deref().map(live_address).transpose() {
+        Ok(l) => l,
+        Err(e) => {
+            tracing::error!("{e}");
+            return ExitCode::from(2);
+        }
+    };
     let mut config = match &cli.config {
         Some(p) => match Config::load(p) {
             Ok(c) => c,
@@ -160,11 +310,12 @@ fn main() -> ExitCode {
     };
     let (side, groups) = (art.shape.side, art.shape.groups);
     let started = std::time::Instant::now();
+    let rec = Recording { file: cli.record.as_deref(), live, artifact: &bytes };
     let r = match (side, groups) {
-        (64, 3) => start::<64, 3>(&config, &art),
-        (64, 6) => start::<64, 6>(&config, &art),
-        (128, 3) => start::<128, 3>(&config, &art),
-        (128, 6) => start::<128, 6>(&config, &art),
+        (64, 3) => start::<64, 3>(&config, &art, &rec),
+        (64, 6) => start::<64, 6>(&config, &art, &rec),
+        (128, 3) => start::<128, 3>(&config, &art, &rec),
+        (128, 6) => start::<128, 6>(&config, &art, &rec),
         _ => Err(format!(
             "{}: a {side}x{side} model with {groups} groups; the runtime is built for 64 or 128 and 3 or 6",
             config.model.artifact.display()

@@ -18,7 +18,8 @@ use crate::attempt::{Action, Attempts, Budget};
 use crate::clock::monotonic_ns;
 use crate::config::ClockMode;
 use crate::handoff::Handoff;
-use crate::ipc::{IpcError, Origin, PerceptionPorts, send};
+use crate::ipc::{IpcError, Origin};
+use crate::link::{Arrival, PerceptionLink};
 use crate::timings::Timings;
 use runtime_core::CameraPose;
 use runtime_core::CapacityError;
@@ -132,6 +133,8 @@ pub struct PerceptionHalf<const SIDE: usize, const G: usize> {
     /// Where each frame is copied out of shared memory before it is checked (a peer
     /// cannot change it between the check and the use); `None` only while in use.
     inbox: Option<Box<CameraFrame<SIDE, SIDE>>>,
+    /// Where real time reads a backlog's next frame while `inbox` holds the newest.
+    scratch: Option<Box<CameraFrame<SIDE, SIDE>>>,
 }
 
 impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
@@ -152,6 +155,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             perception: Perception::with_rules(model, rules),
             objects: None,
             inbox: Some(Box::new(CameraFrame::zeroed())),
+            scratch: Some(Box::new(CameraFrame::zeroed())),
             pairs: heapless::Vec::new(),
             last_ok_ns: None,
             last_task: None,
@@ -287,7 +291,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         let pairs = self.perception.pairs();
         e.pair_count = pairs.len().min(MAX_PAIRS) as u8;
         for (slot, p) in e.pairs.iter_mut().zip(pairs) {
-            *slot = PairExplanation::new(p.target, p.referent, p.moving, &p.symbols);
+            *slot = PairExplanation::new(p.target, p.referent, p.moving, &p.symbols).with_c(&p.c);
         }
         let plan = self.perception.explainer().plan();
         let from = plan.len().saturating_sub(MAX_PLAN_STEPS);
@@ -345,58 +349,31 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
     /// at its stamp in lockstep; the newest at the clock's time in real time, where a new
     /// publisher anywhere in the backlog still restarts the stream), each explanation
     /// published, then every task request queued. Returns whether there was work.
-    pub fn process(
+    pub fn process<L: PerceptionLink<SIDE>>(
         &mut self,
         handoff: &Handoff,
-        ports: &mut PerceptionPorts<SIDE>,
+        link: &mut L,
         mode: ClockMode,
         now_ns: u64,
         timings: &mut Timings,
     ) -> Result<bool, IpcError> {
-        let mut worked = false;
-        match mode {
-            ClockMode::Lockstep => {
-                while let Some((frame, origin)) = ports.frames.receive_owned()? {
-                    let Some(new) = self.admit(handoff, ports, origin, now_ns) else { continue };
-                    let t0 = monotonic_ns();
-                    self.publish(handoff, ports, &frame, new, now_ns)?;
-                    timings.perception.push(monotonic_ns() - t0);
-                    worked = true;
-                }
-            }
-            ClockMode::RealTime => {
-                let (mut newest, mut restarted) = (None, false);
-                while let Some((f, origin)) = ports.frames.receive_owned()? {
-                    let Some(new) = self.admit(handoff, ports, origin, now_ns) else { continue };
-                    restarted |= new;
-                    newest = Some(f);
-                }
-                if let Some(frame) = newest {
-                    let t0 = monotonic_ns();
-                    self.publish(handoff, ports, &frame, restarted, now_ns.max(t0))?;
-                    let d = monotonic_ns() - t0;
-                    timings.perception.push(d);
-                    if d > self.camera_period_ns {
-                        handoff.note_perception_overrun();
-                        timings.perception_overruns += 1;
-                    }
-                    worked = true;
-                }
-            }
-        }
-        while let Some((sample, origin)) = ports.tasks.receive_owned()? {
-            // Copied out of shared memory before it is checked.
-            let task: TaskRequest = *sample;
-            drop(sample);
+        let (Some(mut frame), Some(mut scratch)) = (self.inbox.take(), self.scratch.take()) else { return Ok(false) };
+        let r = match mode {
+            ClockMode::Lockstep => self.every_frame(handoff, link, now_ns, timings, &mut frame),
+            ClockMode::RealTime => self.newest_frame(handoff, link, now_ns, timings, &mut frame, &mut scratch),
+        };
+        (self.inbox, self.scratch) = (Some(frame), Some(scratch));
+        let mut worked = r?;
+        while let Some((task, arrival)) = link.task(now_ns)? {
             // One owner: another publisher's requests are ignored and counted while the
             // owner's publisher is on the service (tasks are sporadic, so silence says
             // nothing); once it has left, the next publisher (a restarted console or
             // simulator) takes over and numbers its requests afresh.
-            match origin {
+            match arrival.origin {
                 Origin::Owner => {}
                 Origin::New => self.last_task = None,
-                Origin::Stranger if !ports.tasks.owner_present() => {
-                    ports.tasks.take_over();
+                Origin::Stranger if !arrival.owner_present => {
+                    link.take_over_tasks();
                     self.last_task = None;
                 }
                 Origin::Stranger => {
@@ -410,24 +387,77 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         Ok(worked)
     }
 
-    /// Whether a frame from `origin` is taken, and whether it starts a new stream. The
-    /// camera service has one owner: another publisher's frames are ignored and counted
-    /// while the owner is live, and it takes over once the owner has left the service or
-    /// sent nothing valid for the frame timeout.
-    fn admit(
+    /// Lockstep: every frame queued, each at the cycle's time, copied into `frame` (the
+    /// buffer allocated at start-up) before anything reads it.
+    fn every_frame<L: PerceptionLink<SIDE>>(
         &mut self,
         handoff: &Handoff,
-        ports: &mut PerceptionPorts<SIDE>,
-        origin: Origin,
+        link: &mut L,
+        now_ns: u64,
+        timings: &mut Timings,
+        frame: &mut CameraFrame<SIDE, SIDE>,
+    ) -> Result<bool, IpcError> {
+        let mut worked = false;
+        while let Some(arrival) = link.frame(now_ns, frame)? {
+            let Some(new) = self.admit(handoff, link, arrival, now_ns) else { continue };
+            let t0 = monotonic_ns();
+            self.publish(handoff, link, frame, new, now_ns)?;
+            timings.perception.push(monotonic_ns() - t0);
+            worked = true;
+        }
+        Ok(worked)
+    }
+
+    /// Real time: the backlog read into `scratch`, each admitted frame swapped into
+    /// `frame` (the boxes, not the pixels), then the newest one run.
+    fn newest_frame<L: PerceptionLink<SIDE>>(
+        &mut self,
+        handoff: &Handoff,
+        link: &mut L,
+        now_ns: u64,
+        timings: &mut Timings,
+        frame: &mut Box<CameraFrame<SIDE, SIDE>>,
+        scratch: &mut Box<CameraFrame<SIDE, SIDE>>,
+    ) -> Result<bool, IpcError> {
+        let (mut newest, mut restarted) = (false, false);
+        while let Some(arrival) = link.frame(now_ns, scratch)? {
+            let Some(new) = self.admit(handoff, link, arrival, now_ns) else { continue };
+            restarted |= new;
+            newest = true;
+            std::mem::swap(frame, scratch);
+        }
+        if !newest {
+            return Ok(false);
+        }
+        let t0 = monotonic_ns();
+        self.publish(handoff, link, frame, restarted, now_ns.max(t0))?;
+        let d = monotonic_ns() - t0;
+        timings.perception.push(d);
+        if d > self.camera_period_ns {
+            handoff.note_perception_overrun();
+            timings.perception_overruns += 1;
+        }
+        Ok(true)
+    }
+
+    /// Whether a frame that arrived as `arrival` is taken, and whether it starts a new
+    /// stream. The camera service has one owner: another publisher's frames are ignored
+    /// and counted while the owner is live, and it takes over once the owner has left the
+    /// service or sent nothing valid for the frame timeout.
+    fn admit<L: PerceptionLink<SIDE>>(
+        &mut self,
+        handoff: &Handoff,
+        link: &mut L,
+        arrival: Arrival,
         now_ns: u64,
     ) -> Option<bool> {
-        match origin {
+        match arrival.origin {
             Origin::Owner => Some(false),
             Origin::New => Some(true),
             Origin::Stranger => {
                 let quiet = self.last_ok_ns.is_none_or(|t| now_ns.saturating_sub(t) > self.frame_timeout_ns);
-                if quiet || !ports.frames.owner_present() {
-                    ports.frames.take_over();
+                if quiet || !arrival.owner_present {
+                    link.take_over_frames();
                     Some(true)
                 } else {
                     handoff.ignored_samples.fetch_add(1, Ordering::Relaxed);
@@ -437,28 +467,20 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         }
     }
 
-    /// Copies `frame` out of shared memory into the buffer allocated at start-up, then
-    /// runs the cycle on the copy and publishes its explanation; a rejected frame is
-    /// counted in the status and dropped.
-    fn publish(
+    /// Runs the cycle on `frame` (already copied out of shared memory) and publishes its
+    /// explanation; a rejected frame is counted in the status and dropped.
+    fn publish<L: PerceptionLink<SIDE>>(
         &mut self,
         handoff: &Handoff,
-        ports: &PerceptionPorts<SIDE>,
+        link: &mut L,
         frame: &CameraFrame<SIDE, SIDE>,
         new_stream: bool,
         now_ns: u64,
     ) -> Result<(), IpcError> {
-        let Some(mut copy) = self.inbox.take() else { return Ok(()) };
-        // SAFETY: both are valid, aligned frames that do not overlap (the copy is ours,
-        // the sample is in shared memory); a frame is plain data, so a bitwise copy is
-        // a valid frame.
-        unsafe { std::ptr::copy_nonoverlapping(frame as *const CameraFrame<SIDE, SIDE>, &mut *copy, 1) };
-        let r = match self.on_frame(handoff, &copy, new_stream, now_ns) {
-            Ok(e) => send(&ports.explanations, e),
+        match self.on_frame(handoff, frame, new_stream, now_ns) {
+            Ok(e) => link.explanation(now_ns, e),
             Err(_) => Ok(()),
-        };
-        self.inbox = Some(copy);
-        r
+        }
     }
 }
 

@@ -36,6 +36,24 @@ pub trait PoolHealth: Sync {
 
 static HEALTH: OnceLock<&'static dyn PoolHealth> = OnceLock::new();
 
+thread_local! {
+    // Const-initialised and without `Drop`: reading it never allocates, so the
+    // allocator itself may.
+    static OFF_CYCLE: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+/// Marks the calling thread as off the cycles (the recording's writer, the live
+/// view's server): from now on its allocations go to the system allocator and are
+/// not counted, since neither its timing nor its memory is the cycles'. A cycle
+/// thread must never call it.
+pub fn off_cycle() {
+    OFF_CYCLE.with(|c| c.set(true));
+}
+
+fn is_off_cycle() -> bool {
+    OFF_CYCLE.try_with(std::cell::Cell::get).unwrap_or(false)
+}
+
 /// Registers the process's pool, so the status carries its health (first call wins).
 pub fn report_pool(pool: &'static dyn PoolHealth) {
     let _ = HEALTH.set(pool);
@@ -231,7 +249,7 @@ impl<const BYTES: usize> PoolHealth for PoolAllocator<BYTES> {
 // made it (pool range or system).
 unsafe impl<const BYTES: usize> GlobalAlloc for PoolAllocator<BYTES> {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
-        let armed = self.armed.load(Ordering::Relaxed);
+        let armed = self.armed.load(Ordering::Relaxed) && !is_off_cycle();
         if armed && let Some(class) = Self::class(layout) {
             let p = self.pop(class).unwrap_or_else(|| self.carve(class));
             if !p.is_null() {
@@ -256,7 +274,7 @@ unsafe impl<const BYTES: usize> GlobalAlloc for PoolAllocator<BYTES> {
             }
             return;
         }
-        if self.armed.load(Ordering::Relaxed) {
+        if self.armed.load(Ordering::Relaxed) && !is_off_cycle() {
             self.system_calls.fetch_add(1, Ordering::Relaxed);
         }
         // SAFETY: `p` came from the system allocator with this layout.

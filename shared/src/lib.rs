@@ -10,6 +10,7 @@
 //! | the model file, trainer to runtime: versioned, checksummed, borrowed in place; K's decision | [`artifact`] |
 //! | frames files and demo-set indexes, world to trainer | [`dataset`] |
 //! | the IPC messages, fixed-size and `#[repr(C)]` | [`messages`] |
+//! | a run's recording: the raw channels a replay reads, their header, the metadata keys | [`recording`] |
 //! | a seeded generator for what needs a repeatable stream | [`SplitMix64`] |
 //!
 //! An instruction parses into its parts and prints back:
@@ -50,6 +51,7 @@ pub mod dataset;
 mod instruction;
 pub mod messages;
 mod random;
+pub mod recording;
 pub mod spec;
 mod vocab_enum;
 

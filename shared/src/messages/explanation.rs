@@ -6,7 +6,7 @@ use crate::concept::Relation;
 use crate::spec::MAX_GROUPS;
 
 /// One ordered pair's state in the current frame.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct PairExplanation {
     /// Target instance id.
@@ -19,6 +19,9 @@ pub struct PairExplanation {
     /// One `Relation` code per `c` dimension, [`NONE_CODE`] where unknown.
     pub symbols: [u8; MAX_GROUPS],
     _reserved2: [u8; 2],
+    /// The relational latent `c`, one value per group (0 beyond the model's groups):
+    /// what the symbols were decided from, for plots.
+    pub c: [f32; MAX_GROUPS],
 }
 
 impl PairExplanation {
@@ -28,7 +31,23 @@ impl PairExplanation {
         for (c, s) in codes.iter_mut().zip(symbols) {
             *c = s.map_or(NONE_CODE, Relation::code);
         }
-        PairExplanation { target, referent, moving: u8::from(moving), _reserved: 0, symbols: codes, _reserved2: [0; 2] }
+        PairExplanation {
+            target,
+            referent,
+            moving: u8::from(moving),
+            _reserved: 0,
+            symbols: codes,
+            _reserved2: [0; 2],
+            c: [0.0; MAX_GROUPS],
+        }
+    }
+
+    /// The pair with its latent `c` (the first `MAX_GROUPS` values).
+    pub fn with_c(mut self, c: &[f32]) -> PairExplanation {
+        for (slot, v) in self.c.iter_mut().zip(c) {
+            *slot = *v;
+        }
+        self
     }
 }
 
@@ -71,12 +90,13 @@ const EMPTY_PAIR: PairExplanation = PairExplanation {
     _reserved: 0,
     symbols: [NONE_CODE; MAX_GROUPS],
     _reserved2: [0; 2],
+    c: [0.0; MAX_GROUPS],
 };
 const EMPTY_STEP: PlanStep =
     PlanStep { frame_sequence: 0, target: 0, referent: 0, from: NONE_CODE, to: NONE_CODE, _reserved: [0; 4] };
 
 /// The explanation published once per perception cycle.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(C)]
 pub struct Explanation {
     /// Sequence and publish time.
@@ -146,6 +166,9 @@ impl Message for Explanation {
             }
             if p.moving > 1 {
                 return Err(MessageError::OutOfRange { field: "pairs.moving", index });
+            }
+            if !p.c.iter().all(|v| v.is_finite()) {
+                return Err(MessageError::NonFinite { field: "pairs.c", index });
             }
             let mut groups = [false; crate::concept::ConceptGroup::COUNT];
             for &code in &p.symbols {

@@ -4,6 +4,7 @@
 //!
 //! With the `zero-copy` feature each type implements iceoryx2's `ZeroCopySend`.
 
+mod bytes;
 mod camera;
 mod error;
 mod explanation;
@@ -12,6 +13,7 @@ mod stamp;
 mod status;
 mod task;
 
+pub use bytes::{LengthError, Plain};
 pub use camera::{CameraFrame, Frame64, Frame128, Intrinsics, ObjectEntry, ObjectTable};
 pub use error::MessageError;
 pub use explanation::{Explanation, PairExplanation, PlanStep};

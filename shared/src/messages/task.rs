@@ -49,6 +49,13 @@ impl TaskRequest {
     }
 }
 
+impl Default for TaskRequest {
+    /// An empty request (no text: it does not validate).
+    fn default() -> TaskRequest {
+        TaskRequest { stamp: Stamp::default(), len: 0, _reserved: [0; 6], text: [0; INSTRUCTION_CAPACITY] }
+    }
+}
+
 impl Message for TaskRequest {
     fn stamp(&self) -> Stamp {
         self.stamp

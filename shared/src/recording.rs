@@ -1,0 +1,104 @@
+//! The layout of a run's recording (an MCAP file): the channels that carry every
+//! message the runtime took in and sent out, exactly as it saw them, and the metadata a
+//! replay needs. The runtime writes it, `runtime replay` and the tests read it; viewer
+//! channels (Foxglove's well-known schemas) sit beside these and are the runtime's own.
+//!
+//! Each message on a raw channel is a [`RecordHeader`] followed by the message's bytes
+//! ([`crate::messages::Plain`]), both in little-endian order.
+
+/// The message encoding of the raw channels.
+pub const RAW_ENCODING: &str = "xnr.repr-c-le";
+/// The schema encoding of the raw channels' schemas (their names are the message types).
+pub const RAW_SCHEMA_ENCODING: &str = "xnr.repr-c-le";
+
+/// Camera frames in.
+pub const FRAMES: &str = "/runtime/in/camera";
+/// Joint states in.
+pub const JOINT_STATES: &str = "/runtime/in/joint_state";
+/// Task requests in.
+pub const TASKS: &str = "/runtime/in/task";
+/// Joint commands out.
+pub const COMMANDS: &str = "/runtime/out/command";
+/// Explanations out.
+pub const EXPLANATIONS: &str = "/runtime/out/explanation";
+/// Status out.
+pub const STATUS: &str = "/runtime/out/status";
+/// Faults the run injected into itself (a campaign's): replayed at the same place.
+pub const INJECTED: &str = "/runtime/in/injected";
+
+/// Every raw channel, inbound first.
+pub const RAW_CHANNELS: [&str; 7] = [FRAMES, JOINT_STATES, TASKS, INJECTED, COMMANDS, EXPLANATIONS, STATUS];
+
+/// The name of the metadata record a replay reads.
+pub const METADATA: &str = "xnr.replay";
+/// Metadata keys: the configuration as TOML.
+pub const KEY_CONFIG: &str = "config_toml";
+/// The artifact's path as the runtime was given it.
+pub const KEY_ARTIFACT: &str = "artifact_path";
+/// The artifact file's FNV-1a 64 hash, 16 hex digits.
+pub const KEY_ARTIFACT_HASH: &str = "artifact_fnv1a64";
+/// The instruction set the kernels ran on.
+pub const KEY_ISA: &str = "isa";
+/// The source revision the runtime was built from.
+pub const KEY_REVISION: &str = "revision";
+/// The schedule (`lockstep` or `real-time`).
+pub const KEY_CLOCK: &str = "clock";
+
+/// Where a sample came from, as the runtime's inbox classified it.
+pub const ARRIVAL_OWNER: u8 = 0;
+/// The first publisher heard (a new stream).
+pub const ARRIVAL_NEW: u8 = 1;
+/// Another publisher while the owner's was on the service.
+pub const ARRIVAL_STRANGER: u8 = 2;
+/// Another publisher after the owner's had left the service.
+pub const ARRIVAL_STRANGER_OWNER_GONE: u8 = 3;
+/// Not an inbound message.
+pub const ARRIVAL_NONE: u8 = 0xFF;
+
+/// What precedes each raw message.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct RecordHeader {
+    /// The record's place in the run: one count across every raw channel.
+    pub order: u64,
+    /// The cycle's time (ns) when the runtime took or sent it.
+    pub now_ns: u64,
+    /// An `ARRIVAL_*` code.
+    pub arrival: u8,
+}
+
+impl RecordHeader {
+    /// Its size in bytes.
+    pub const LEN: usize = 24;
+
+    /// The header's bytes.
+    pub fn to_bytes(&self) -> [u8; Self::LEN] {
+        let mut b = [0u8; Self::LEN];
+        b[..8].copy_from_slice(&self.order.to_le_bytes());
+        b[8..16].copy_from_slice(&self.now_ns.to_le_bytes());
+        b[16] = self.arrival;
+        b
+    }
+
+    /// The header at the start of `bytes` and the message after it; `None` when too short.
+    pub fn split(bytes: &[u8]) -> Option<(RecordHeader, &[u8])> {
+        if bytes.len() < Self::LEN {
+            return None;
+        }
+        let word = |i: usize| u64::from_le_bytes([0, 1, 2, 3, 4, 5, 6, 7].map(|k| bytes[i + k]));
+        Some((RecordHeader { order: word(0), now_ns: word(8), arrival: bytes[16] }, &bytes[Self::LEN..]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_header_comes_back_from_its_bytes() {
+        let h = RecordHeader { order: 9, now_ns: u64::MAX - 3, arrival: ARRIVAL_STRANGER };
+        let mut b = h.to_bytes().to_vec();
+        b.extend_from_slice(&[1, 2]);
+        assert_eq!(RecordHeader::split(&b), Some((h, &[1u8, 2][..])));
+        assert_eq!(RecordHeader::split(&b[..10]), None);
+    }
+}
