@@ -162,6 +162,9 @@ fn start<const SIDE: usize, const G: usize>(
     let r = driver::run::<SIDE, G>(config, model, &STOP, &hooks).map_err(|e| e.to_string());
     if let Some(recorder) = recorder {
         let report = recorder.finish().map_err(|e| e.to_string())?;
+        if report.dropped > 0 {
+            tracing::warn!(dropped = report.dropped, "the recording's rings were full: records dropped");
+        }
         tracing::info!(
             records = report.per_channel.iter().sum::<u64>(),
             dropped = report.dropped,
