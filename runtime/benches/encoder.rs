@@ -1,8 +1,10 @@
 //! `cargo bench -p runtime --bench encoder`: the encoder at batch 1 and batch 4 (one
 //! frame of four objects) at 128 x 128 x 5 and 64 x 64 x 5, on the detected instruction
 //! set and on the portable kernels (the baseline, same run); GFLOP/s and the fraction
-//! of this machine's FMA peak (141 GFLOP/s per core, as measured for the issue).
-//! ONNX Runtime here, one thread, 128 x 128 x 5: 0.44 ms at batch 1, 1.43 ms at batch 4.
+//! of this machine's FMA peak, measured in the same run by a loop of independent FMAs;
+//! each layer alone at both sides; and, when `../shared/anchors/ort_encoder.py` and
+//! Python's `onnxruntime` are at hand, ONNX Runtime on the same network, one thread,
+//! in the same run, as a ratio (skipped with the reason otherwise).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -13,7 +15,75 @@ use shared::BLOCKSWORLD_GROUPS;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::spec::{ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, Z_DIM, encoder_flat, side_after};
 
-const PEAK_GFLOPS: f64 = 141.0;
+/// Independent accumulator chains: more than FMA latency x issue width (4 x 2) needs.
+const CHAINS: usize = 12;
+
+/// The single-core FMA peak (GFLOP/s) with `isa`'s widest vectors: `CHAINS` independent
+/// chains of fused multiply-adds, best of five 100-million-FMA runs after one to warm
+/// the clock up.
+fn fma_peak(isa: Isa) -> f64 {
+    let mut best = f64::MAX;
+    let iters = 100_000_000 / CHAINS;
+    for _ in 0..6 {
+        let t = Instant::now();
+        let lanes = match isa {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `available()` checked AVX-512F and FMA.
+            Isa::Avx512 if isa.available() => unsafe { peak::avx512(iters) },
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `available()` checked AVX2 and FMA.
+            Isa::Avx2 if isa.available() => unsafe { peak::avx2(iters) },
+            _ => peak::scalar(iters),
+        };
+        best = best.min(t.elapsed().as_secs_f64());
+        black_box(lanes);
+    }
+    let lanes = match isa {
+        Isa::Avx512 => 16.0,
+        Isa::Avx2 => 8.0,
+        Isa::Portable => 1.0,
+    };
+    2.0 * lanes * (iters * CHAINS) as f64 / best / 1e9
+}
+
+mod peak {
+    #[cfg(target_arch = "x86_64")]
+    use std::arch::x86_64::*;
+
+    use super::CHAINS;
+
+    macro_rules! chains {
+        ($name:ident, $feat:literal, $vec:ty, $set1:ident, $fmadd:ident, $lanes:ident) => {
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = $feat)]
+            pub(super) fn $name(iters: usize) -> f32 {
+                let (a, b) = ($set1(0.999_99), $set1(1e-7));
+                let mut acc: [$vec; CHAINS] = [$set1(1.0); CHAINS];
+                for _ in 0..iters {
+                    for x in acc.iter_mut() {
+                        *x = $fmadd(*x, a, b);
+                    }
+                }
+                let mut out = [0.0f32; 16];
+                // SAFETY: `out` holds 16 floats, at least one vector's lanes.
+                unsafe { $lanes(out.as_mut_ptr(), acc.iter().fold($set1(0.0), |s, x| $fmadd(*x, a, s))) };
+                out[0]
+            }
+        };
+    }
+    chains!(avx512, "avx512f,fma", __m512, _mm512_set1_ps, _mm512_fmadd_ps, _mm512_storeu_ps);
+    chains!(avx2, "avx2,fma", __m256, _mm256_set1_ps, _mm256_fmadd_ps, _mm256_storeu_ps);
+
+    pub(super) fn scalar(iters: usize) -> f32 {
+        let mut acc = [1.0f32; CHAINS];
+        for _ in 0..iters {
+            for x in acc.iter_mut() {
+                *x = std::hint::black_box(*x).mul_add(0.999_99, 1e-7);
+            }
+        }
+        acc.iter().sum()
+    }
+}
 
 fn flops(side: usize) -> f64 {
     let mut f = 0.0;
@@ -24,76 +94,155 @@ fn flops(side: usize) -> f64 {
     f + 2.0 * (encoder_flat(side) * ENCODER_FC + ENCODER_FC * Z_DIM) as f64
 }
 
+fn median(mut t: Vec<f64>) -> f64 {
+    t.sort_by(f64::total_cmp);
+    t[t.len() / 2]
+}
+
 fn bench<const S: usize>(isa: Isa, batch: usize) -> f64 {
     let bytes = OwnedArtifact::random(S, &BLOCKSWORLD_GROUPS, false, 1).view().encode_to_vec().unwrap();
     let mut m = Model::<S, 6>::load(&Artifact::decode(&bytes).unwrap(), isa).unwrap();
     let inputs: Vec<Vec<f32>> =
         (0..batch).map(|k| (0..S * S * 5).map(|i| ((i * 7 + k) % 13) as f32 / 13.0).collect()).collect();
-    let mut times = Vec::new();
-    for _ in 0..30 {
-        let t = Instant::now();
-        for x in &inputs {
-            black_box(m.encode(black_box(x)));
-        }
-        times.push(t.elapsed().as_secs_f64());
-    }
-    times.sort_by(f64::total_cmp);
-    times[times.len() / 2]
+    let runs = if S == 128 { 60 } else { 200 };
+    median(
+        (0..runs)
+            .map(|_| {
+                let t = Instant::now();
+                for x in &inputs {
+                    black_box(m.encode(black_box(x)));
+                }
+                t.elapsed().as_secs_f64()
+            })
+            .collect(),
+    )
 }
 
-fn row(name: &str, side: usize, batch: usize, secs: f64) {
+fn row(name: &str, side: usize, batch: usize, secs: f64, peak: f64) {
     let gflops = flops(side) * batch as f64 / secs / 1e9;
-    println!("{name:<34} {:>9.3} ms {gflops:>8.1} GFLOP/s {:>6.1} % of peak", secs * 1e3, 100.0 * gflops / PEAK_GFLOPS);
+    println!("  {name:<34} {:>9.3} ms {gflops:>8.1} GFLOP/s {:>6.1} % of peak", secs * 1e3, 100.0 * gflops / peak);
 }
 
-/// Each convolution of the 128 x 128 encoder alone (median of 30), so the table shows
-/// where the time goes.
-fn layers(isa: Isa) {
-    use runtime::{conv_out_side, conv3x3_s2_relu};
-    let mut side = 128;
+/// Each layer of the encoder at `side` alone (median of 50), so the table shows where
+/// the time goes and how far each is from the peak.
+fn layers(isa: Isa, side: usize, peak: f64) {
+    use runtime::{conv_out_side, conv3x3_s2_relu, dense};
+    let mut s = side;
+    let timed = |f: &mut dyn FnMut()| {
+        median(
+            (0..50)
+                .map(|_| {
+                    let t = Instant::now();
+                    f();
+                    t.elapsed().as_secs_f64()
+                })
+                .collect(),
+        )
+    };
     for i in 0..ENCODER_CONVS {
         let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
-        let input: Vec<f32> = (0..side * side * ci).map(|k| (k % 11) as f32 / 11.0).collect();
+        let input: Vec<f32> = (0..s * s * ci).map(|k| (k % 11) as f32 / 11.0).collect();
         let w: Vec<f32> = (0..9 * ci * co).map(|k| ((k % 7) as f32 - 3.0) / 30.0).collect();
         let b = vec![0.01f32; co];
-        let os = conv_out_side(side);
+        let os = conv_out_side(s);
         let mut out = vec![0.0f32; os * os * co];
-        let mut t = Vec::new();
-        for _ in 0..30 {
-            let t0 = Instant::now();
-            conv3x3_s2_relu(isa, black_box(&input), side, ci, &w, &b, &mut out);
-            t.push(t0.elapsed().as_secs_f64());
-        }
-        t.sort_by(f64::total_cmp);
-        let f = 2.0 * (os * os * co * ci * 9) as f64;
+        let t = timed(&mut || conv3x3_s2_relu(isa, black_box(&input), s, ci, &w, &b, &mut out));
+        let g = 2.0 * (os * os * co * ci * 9) as f64 / t / 1e9;
         println!(
-            "  conv{} {side:>3}x{side:<3} {ci:>2}->{co:<2} {:>7.3} ms {:>6.1} GFLOP/s",
+            "  conv{} {s:>3}x{s:<3} {ci:>2}->{co:<2} {:>8.4} ms {g:>7.1} GFLOP/s {:>5.1} % of peak",
             i + 1,
-            t[15] * 1e3,
-            f / t[15] / 1e9
+            t * 1e3,
+            100.0 * g / peak
         );
-        side = os;
+        s = os;
     }
+    for (name, n_in, n_out, relu) in [("fc1", encoder_flat(side), ENCODER_FC, true), ("fc2", ENCODER_FC, Z_DIM, false)]
+    {
+        let x: Vec<f32> = (0..n_in).map(|k| (k % 5) as f32 / 5.0).collect();
+        let w: Vec<f32> = (0..n_in * n_out).map(|k| ((k % 9) as f32 - 4.0) / 90.0).collect();
+        let b = vec![0.0f32; n_out];
+        let mut y = vec![0.0f32; n_out];
+        let t = timed(&mut || dense(isa, &w, &b, black_box(&x), relu, &mut y));
+        let g = 2.0 * (n_in * n_out) as f64 / t / 1e9;
+        let mib = (n_in * n_out * 4) as f64 / t / (1u64 << 30) as f64;
+        println!(
+            "  {name}  {n_in:>5} -> {n_out:<4}      {:>8.4} ms {g:>7.1} GFLOP/s {:>5.1} % of peak ({mib:.1} GiB/s of weights)",
+            t * 1e3,
+            100.0 * g / peak
+        );
+    }
+}
+
+/// ONNX Runtime's medians (ms) at `side`, batch 1 and 4, from the shared script; or why not.
+fn onnx_runtime(side: usize) -> Result<[f64; 2], String> {
+    let script = concat!(env!("CARGO_MANIFEST_DIR"), "/../../shared/anchors/ort_encoder.py");
+    if !std::path::Path::new(script).exists() {
+        return Err(format!("no {script} (a clone without ../shared)"));
+    }
+    let runs = if side == 128 { "300" } else { "1000" };
+    let out = std::process::Command::new("python3")
+        .args([script, &side.to_string(), runs])
+        .output()
+        .map_err(|e| format!("python3: {e}"))?;
+    if !out.status.success() {
+        let err = String::from_utf8_lossy(&out.stderr);
+        return Err(format!(
+            "the script failed (pip install onnxruntime onnx numpy?): {}",
+            err.lines().last().unwrap_or("")
+        ));
+    }
+    let text = String::from_utf8_lossy(&out.stdout);
+    let pick = |batch: usize| {
+        text.lines()
+            .find(|l| l.starts_with(&format!("ort {side}x{side} batch {batch}:")))
+            .and_then(|l| l.split("median ").nth(1))
+            .and_then(|r| r.split(' ').next())
+            .and_then(|v| v.parse::<f64>().ok())
+            .ok_or_else(|| format!("no batch-{batch} figure in the script's output: {text}"))
+    };
+    Ok([pick(1)?, pick(4)?])
 }
 
 fn main() {
     let isa = Isa::detect();
-    println!("encoder, one thread, detected {isa:?}; {:.1} MFLOP per object at 128", flops(128) / 1e6);
-    for batch in [1, 4] {
-        let fast = bench::<128>(isa, batch);
-        let base = bench::<128>(Isa::Portable, batch);
-        row(&format!("128x128 batch {batch}, {isa:?}"), 128, batch, fast);
-        row(&format!("128x128 batch {batch}, portable (baseline)"), 128, batch, base);
-        println!("  speed-up over portable, same run: {:.2}x", base / fast);
+    let mut peak = fma_peak(isa);
+    println!(
+        "encoder, one thread, detected {isa:?}; FMA peak of this core, measured now: {peak:.1} GFLOP/s; {:.1} MFLOP per object at 128, {:.1} at 64",
+        flops(128) / 1e6,
+        flops(64) / 1e6
+    );
+    let mut ours = [[0.0; 2]; 2];
+    for (k, side) in [128usize, 64].into_iter().enumerate() {
+        for (j, batch) in [1, 4].into_iter().enumerate() {
+            let fast = if side == 128 { bench::<128>(isa, batch) } else { bench::<64>(isa, batch) };
+            let base = if side == 128 { bench::<128>(Isa::Portable, batch) } else { bench::<64>(Isa::Portable, batch) };
+            ours[k][j] = fast;
+            row(&format!("{side}x{side} batch {batch}, {isa:?}"), side, batch, fast, peak);
+            row(&format!("{side}x{side} batch {batch}, portable (baseline)"), side, batch, base, peak);
+            println!("    speed-up over portable, same run: {:.2}x", base / fast);
+        }
     }
-    if isa == Isa::Avx512 && Isa::Avx2.available() {
-        let t = bench::<128>(Isa::Avx2, 1);
-        row("128x128 batch 1, Avx2", 128, 1, t);
+    // Measured again after the encoder runs (a clock that ramped up meanwhile): the best.
+    peak = peak.max(fma_peak(isa));
+    println!("FMA peak again, after the runs: the best of both, {peak:.1} GFLOP/s, is the peak below");
+    for side in [128usize, 64] {
+        println!("each layer alone at {side} x {side}, {isa:?}:");
+        layers(isa, side, peak);
     }
-    for batch in [1, 4] {
-        let fast = bench::<64>(isa, batch);
-        row(&format!("64x64 batch {batch}, {isa:?}"), 64, batch, fast);
+    println!("ONNX Runtime, one thread, same network, same run (runtime / ONNX Runtime; below 1 is faster):");
+    for (k, side) in [128usize, 64].into_iter().enumerate() {
+        match onnx_runtime(side) {
+            Ok(ort) => {
+                for (j, batch) in [1, 4].into_iter().enumerate() {
+                    println!(
+                        "  {side}x{side} batch {batch}: runtime {:.3} ms, ONNX Runtime {:.3} ms, ratio {:.2}x",
+                        ours[k][j] * 1e3,
+                        ort[j],
+                        ours[k][j] * 1e3 / ort[j]
+                    );
+                }
+            }
+            Err(why) => println!("  skipped at {side}: {why}"),
+        }
     }
-    println!("per convolution at 128 x 128, {isa:?}:");
-    layers(isa);
 }

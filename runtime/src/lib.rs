@@ -67,7 +67,6 @@ pub use record_ring::RecordRing;
 pub use recorded::Recorded;
 pub use recorder::{
     CYCLE_SLOTS, FRAME_SLOTS, RecordError, RecordOptions, RecordReport, Recorder, isa_name, isa_named, replay_metadata,
-    revision,
 };
 pub use ticker::{Tick, Ticker};
 pub use timings::{DIGITS, LONGEST_NS, Series, Summary, Timings};

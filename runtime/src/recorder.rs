@@ -275,31 +275,6 @@ fn write_loop(
     Ok(report)
 }
 
-/// The source revision: `XNR_REVISION` when the build set it, else what `git` says of
-/// the checkout this binary was built from (a rebuild on every commit only to stamp it
-/// would cost more than it tells), else "unknown".
-pub fn revision() -> String {
-    if let Some(r) = option_env!("XNR_REVISION") {
-        return r.to_string();
-    }
-    let git = |args: &[&str]| {
-        std::process::Command::new("git")
-            .args(args)
-            .current_dir(env!("CARGO_MANIFEST_DIR"))
-            .output()
-            .ok()
-            .filter(|o| o.status.success())
-            .map(|o| String::from_utf8_lossy(&o.stdout).trim().to_string())
-    };
-    match git(&["rev-parse", "--short=12", "HEAD"]) {
-        Some(r) if git(&["status", "--porcelain", "--untracked-files=no"]).is_some_and(|s| !s.is_empty()) => {
-            format!("{r}-dirty")
-        }
-        Some(r) => r,
-        None => "unknown".into(),
-    }
-}
-
 /// What a replay needs to know of a run ([`recording::METADATA`]): its configuration,
 /// the artifact's path and hash, the kernels' instruction set, the source revision.
 pub fn replay_metadata(
@@ -312,7 +287,7 @@ pub fn replay_metadata(
     m.insert(recording::KEY_ARTIFACT.into(), config.model.artifact.display().to_string());
     m.insert(recording::KEY_ARTIFACT_HASH.into(), format!("{:016x}", crate::replay::fnv1a64(artifact)));
     m.insert(recording::KEY_ISA.into(), isa_name(isa).into());
-    m.insert(recording::KEY_REVISION.into(), revision());
+    m.insert(recording::KEY_REVISION.into(), shared::source_revision());
     let clock = match config.clock {
         crate::config::ClockMode::Lockstep => "lockstep",
         crate::config::ClockMode::RealTime => "real-time",

@@ -11,6 +11,7 @@
 //! | frames files and demo-set indexes, world to trainer | [`dataset`] |
 //! | the IPC messages, fixed-size and `#[repr(C)]` | [`messages`] |
 //! | a run's recording: the raw channels a replay reads, their header, the metadata keys | [`recording`] |
+//! | the source revision a tool was built from (`std`) | [`source_revision`] |
 //! | a seeded generator for what needs a repeatable stream | [`SplitMix64`] |
 //!
 //! An instruction parses into its parts and prints back:
@@ -52,6 +53,8 @@ mod instruction;
 pub mod messages;
 mod random;
 pub mod recording;
+#[cfg(feature = "std")]
+mod revision;
 pub mod spec;
 mod vocab_enum;
 
@@ -59,3 +62,5 @@ pub use attribute::{Attribute, Attributes, Colour, Material, Shape, Size};
 pub use concept::{BLOCKSWORLD_GROUPS, ConceptGroup, GroupConflict, ROBOT_GROUPS, Relation, RelationSet};
 pub use instruction::{Expected, Instruction, Mood, ParseError, ParseErrorKind, Verb};
 pub use random::SplitMix64;
+#[cfg(feature = "std")]
+pub use revision::source_revision;

@@ -473,7 +473,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         ablation: opts.ablation,
         epochs,
         profile: p.name.into(),
-        source_revision: export::source_revision(),
+        source_revision: shared::source_revision(),
         loss_weights: Some(opts.weights.into()),
     };
     let art = export::export_artifact(&valid, p.side, &ds.groups, k, quality.clone(), meta);
@@ -484,7 +484,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         seed: opts.seed,
         loss_weights: weights_of(&opts.weights),
         loss_shares: second_half_shares(&rows),
-        source_revision: export::source_revision(),
+        source_revision: shared::source_revision(),
         device: opts.device.name(),
         dataset: ds.id.clone(),
         epochs,
