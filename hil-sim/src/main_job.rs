@@ -188,8 +188,8 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
         let report = r.finish().map_err(|e| SimError::Runtime(e.to_string()))?;
         println!(
             "  recorded {} messages in, {} out ({} dropped) to {}: open it in Foxglove, or `runtime replay {}`",
-            report.per_channel[..4].iter().sum::<u64>(),
-            report.per_channel[4..].iter().sum::<u64>(),
+            report.per_channel[..shared::recording::INBOUND.len()].iter().sum::<u64>(),
+            report.per_channel[shared::recording::INBOUND.len()..].iter().sum::<u64>(),
             report.dropped,
             file.display(),
             file.display()

@@ -62,6 +62,8 @@ pub struct ControlHalf {
     /// The latch the log last heard of.
     logged: Option<Breach>,
     pool_calls_seen: u64,
+    /// The allocator health this cycle read (from the link).
+    pool: Option<(u64, u64)>,
 }
 
 /// What became of a joint state.
@@ -114,6 +116,7 @@ impl ControlHalf {
             lost: None,
             logged: None,
             pool_calls_seen: 0,
+            pool: None,
         }
     }
 
@@ -198,6 +201,7 @@ impl ControlHalf {
                 Err(e) => self.port_lost(e),
             }
         }
+        self.pool = link.pool_health(now_ns);
         let cmd = self.step(handoff, now_ns);
         if self.cycles.is_multiple_of(self.status_every) {
             let status = self.status(handoff, now_ns);
@@ -341,7 +345,7 @@ impl ControlHalf {
         if self.cycles <= crate::driver::STEADY_AFTER {
             return;
         }
-        if let Some((calls, _)) = crate::pool::pool_health()
+        if let Some((calls, _)) = self.pool
             && calls > self.pool_calls_seen
         {
             self.pool_calls_seen = calls;
@@ -557,9 +561,9 @@ impl ControlHalf {
         s.last_fault = handoff.last_fault.load(Ordering::Relaxed);
         s.task_outcome = handoff.task_outcome.load(Ordering::Relaxed);
         s.task_attempts = handoff.task_attempts.load(Ordering::Relaxed);
-        if let Some((calls, carved)) = crate::pool::pool_health() {
+        if let Some((calls, carved)) = self.pool {
             s.pool_system_calls = calls;
-            s.pool_carved = carved as u64;
+            s.pool_carved = carved;
         }
         s
     }

@@ -21,12 +21,14 @@ pub struct Recorded<'a, L> {
     link: &'a mut L,
     ring: &'a RecordRing,
     order: &'a AtomicU64,
+    /// The allocator health last recorded (`None`: none yet).
+    pool: Option<Option<(u64, u64)>>,
 }
 
 impl<'a, L> Recorded<'a, L> {
     /// Wraps `link`; `order` is the count both halves number their records from.
     pub fn new(link: &'a mut L, ring: &'a RecordRing, order: &'a AtomicU64) -> Self {
-        Recorded { link, ring, order }
+        Recorded { link, ring, order, pool: None }
     }
 
     fn put(&self, topic: &str, now_ns: u64, arrival: u8, bytes: &[u8]) {
@@ -95,6 +97,16 @@ impl<L: ControlLink> ControlLink for Recorded<'_, L> {
             self.put(recording::INJECTED, now_ns, ARRIVAL_NONE, &[fault]);
         }
         fault
+    }
+
+    fn pool_health(&mut self, now_ns: u64) -> Option<(u64, u64)> {
+        let health = self.link.pool_health(now_ns);
+        if self.pool != Some(health) {
+            // On change only: in steady state it does not change.
+            self.pool = Some(health);
+            self.put(recording::POOL, now_ns, ARRIVAL_NONE, &recording::pool_bytes(health));
+        }
+        health
     }
 
     fn ended(&self) -> bool {

@@ -210,18 +210,23 @@ impl Drop for Recorder {
     }
 }
 
+/// The message type of each raw channel, in [`RAW_CHANNELS`] order (the length is the
+/// type's: a channel added there without its type here does not build).
+const RAW_TYPES: [&str; RAW_CHANNELS.len()] = [
+    "CameraFrame",
+    "JointState",
+    "TaskRequest",
+    "InjectedFault",
+    "PoolHealth",
+    "JointCommand",
+    "Explanation",
+    "RuntimeStatus",
+];
+
 fn raw_channels(ctx: &Arc<Context>) -> Result<Vec<Arc<RawChannel>>, RecordError> {
     RAW_CHANNELS
         .iter()
-        .zip([
-            "CameraFrame",
-            "JointState",
-            "TaskRequest",
-            "InjectedFault",
-            "JointCommand",
-            "Explanation",
-            "RuntimeStatus",
-        ])
+        .zip(RAW_TYPES)
         .map(|(topic, ty)| {
             let schema = Schema::new(format!("xnr.{ty}"), recording::RAW_SCHEMA_ENCODING, Vec::new());
             ChannelBuilder::new(*topic)

@@ -160,6 +160,7 @@ pub struct ReplayReport {
 
 struct State {
     inbound: VecDeque<RawRecord>,
+    pool: Option<(u64, u64)>,
     expected: Vec<VecDeque<RawRecord>>,
     report: ReplayReport,
 }
@@ -324,6 +325,14 @@ impl ControlLink for ControlReplay<'_> {
         self.0.borrow_mut().take(recording::INJECTED).and_then(|r| r.payload.first().copied()).unwrap_or(0)
     }
 
+    fn pool_health(&mut self, _now_ns: u64) -> Option<(u64, u64)> {
+        let mut state = self.0.borrow_mut();
+        if let Some(health) = state.take(recording::POOL).and_then(|r| recording::pool_from_bytes(&r.payload)) {
+            state.pool = health;
+        }
+        state.pool
+    }
+
     fn ended(&self) -> bool {
         self.0.borrow().inbound.is_empty()
     }
@@ -343,14 +352,13 @@ pub fn replay<const SIDE: usize, const G: usize>(
     let mut expected = vec![VecDeque::new(); RAW_CHANNELS.len()];
     let mut inbound = VecDeque::new();
     for r in recording.records {
-        match RAW_CHANNELS[r.channel] {
-            recording::FRAMES | recording::JOINT_STATES | recording::TASKS | recording::INJECTED => {
-                inbound.push_back(r)
-            }
-            _ => expected[r.channel].push_back(r),
+        if recording::INBOUND.contains(&RAW_CHANNELS[r.channel]) {
+            inbound.push_back(r);
+        } else {
+            expected[r.channel].push_back(r);
         }
     }
-    let state = RefCell::new(State { inbound, expected, report: ReplayReport::default() });
+    let state = RefCell::new(State { inbound, pool: None, expected, report: ReplayReport::default() });
     let stop = AtomicBool::new(false);
     let hooks = Hooks { ready: &|| {}, steady: &|| {}, stopping: &|| {}, inject: None, record: None };
     let run = Run { config, stop: &stop, hooks: &hooks };

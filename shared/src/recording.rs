@@ -26,8 +26,39 @@ pub const STATUS: &str = "/runtime/out/status";
 /// Faults the run injected into itself (a campaign's): replayed at the same place.
 pub const INJECTED: &str = "/runtime/in/injected";
 
+/// The process's allocator health as the control cycle read it (system-allocator calls
+/// and pool bytes carved, the status reports them), recorded when it changes: what the
+/// machine says, not the messages, so a replay reads it back like a message.
+pub const POOL: &str = "/runtime/in/pool";
+
 /// Every raw channel, inbound first.
-pub const RAW_CHANNELS: [&str; 7] = [FRAMES, JOINT_STATES, TASKS, INJECTED, COMMANDS, EXPLANATIONS, STATUS];
+pub const RAW_CHANNELS: [&str; 8] = [FRAMES, JOINT_STATES, TASKS, INJECTED, POOL, COMMANDS, EXPLANATIONS, STATUS];
+
+/// Inbound raw channels (what a replay feeds the halves).
+pub const INBOUND: [&str; 5] = [FRAMES, JOINT_STATES, TASKS, INJECTED, POOL];
+
+/// A [`POOL`] record's payload: 1 (read) or 0 (no pool registered), then the calls and
+/// the carved bytes, little-endian.
+pub fn pool_bytes(health: Option<(u64, u64)>) -> [u8; 17] {
+    let mut b = [0u8; 17];
+    if let Some((calls, carved)) = health {
+        b[0] = 1;
+        b[1..9].copy_from_slice(&calls.to_le_bytes());
+        b[9..].copy_from_slice(&carved.to_le_bytes());
+    }
+    b
+}
+
+/// The health a [`POOL`] payload holds; `None` when it is not one.
+pub fn pool_from_bytes(b: &[u8]) -> Option<Option<(u64, u64)>> {
+    let b: &[u8; 17] = b.try_into().ok()?;
+    let word = |i: usize| u64::from_le_bytes([0, 1, 2, 3, 4, 5, 6, 7].map(|k| b[i + k]));
+    match b[0] {
+        0 => Some(None),
+        1 => Some(Some((word(1), word(9)))),
+        _ => None,
+    }
+}
 
 /// The name of the metadata record a replay reads.
 pub const METADATA: &str = "xnr.replay";
@@ -100,5 +131,14 @@ mod tests {
         b.extend_from_slice(&[1, 2]);
         assert_eq!(RecordHeader::split(&b), Some((h, &[1u8, 2][..])));
         assert_eq!(RecordHeader::split(&b[..10]), None);
+    }
+
+    #[test]
+    fn a_pool_reading_comes_back_from_its_bytes() {
+        for h in [None, Some((3, 1 << 40))] {
+            assert_eq!(pool_from_bytes(&pool_bytes(h)), Some(h));
+        }
+        assert_eq!(pool_from_bytes(&[2; 17]), None);
+        assert_eq!(pool_from_bytes(&[0; 3]), None);
     }
 }
