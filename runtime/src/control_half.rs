@@ -201,7 +201,7 @@ impl ControlHalf {
                 Err(e) => self.port_lost(e),
             }
         }
-        self.pool = link.pool_health(now_ns);
+        self.set_pool_health(link.pool_health(now_ns));
         let cmd = self.step(handoff, now_ns);
         if self.cycles.is_multiple_of(self.status_every) {
             let status = self.status(handoff, now_ns);
@@ -351,6 +351,13 @@ impl ControlHalf {
             self.pool_calls_seen = calls;
             handoff.fault(FaultCode::Allocation);
         }
+    }
+
+    /// The allocator health the next [`ControlHalf::step`] judges and reports
+    /// ([`ControlHalf::process`] takes it from its link; a caller driving `step` itself
+    /// gives it here, e.g. [`crate::pool_reading`]).
+    pub fn set_pool_health(&mut self, health: Option<(u64, u64)>) {
+        self.pool = health;
     }
 
     /// Counts a control cycle that overran its period.

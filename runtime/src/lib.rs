@@ -61,7 +61,7 @@ pub use handoff::Handoff;
 pub use injection::FaultInjection;
 pub use link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, PerceptionLink};
 pub use perception_half::{FUTURE_SKEW_NS, OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError, pose_of};
-pub use pool::{PoolAllocator, PoolHealth, off_cycle, report_pool};
+pub use pool::{PoolAllocator, PoolHealth, off_cycle, pool_reading, report_pool};
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
 pub use record_ring::RecordRing;
 pub use recorded::Recorded;

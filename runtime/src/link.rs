@@ -86,7 +86,7 @@ pub trait ControlLink {
     /// The process's allocator health now (system-allocator calls, pool bytes carved):
     /// the registered pool's on the bus, recorded on change, the recorded one in a replay.
     fn pool_health(&mut self, _now_ns: u64) -> Option<(u64, u64)> {
-        crate::pool::pool_health().map(|(calls, carved)| (calls, carved as u64))
+        crate::pool::pool_reading()
     }
     /// Whether the inputs have ended (a replay's recording is used up); never on the bus.
     fn ended(&self) -> bool {

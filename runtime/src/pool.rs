@@ -64,6 +64,12 @@ pub(crate) fn pool_health() -> Option<(u64, usize)> {
     HEALTH.get().map(|p| (p.system_calls(), p.carved()))
 }
 
+/// The registered pool's reading as the control cycle takes it (system-allocator calls,
+/// bytes carved); `None` when no pool is registered.
+pub fn pool_reading() -> Option<(u64, u64)> {
+    pool_health().map(|(calls, carved)| (calls, carved as u64))
+}
+
 /// Smallest block: 16 bytes (class 0).
 const MIN_SHIFT: usize = 4;
 /// Size classes: 16 B .. 64 KiB.

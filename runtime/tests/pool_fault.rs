@@ -37,6 +37,8 @@ fn a_system_allocator_call_in_steady_state_is_reported() {
         };
         let origin = if k == 1 { Origin::New } else { Origin::Owner };
         half.on_joint_state(&handoff, &s, origin, k * 1_000_000, true).unwrap();
+        // The pool's reading, as the cycle's link takes it on the robot.
+        half.set_pool_health(runtime::pool_reading());
         half.step(&handoff, k * 1_000_000);
     };
     // Start-up may call the system allocator: not a fault.
