@@ -495,7 +495,7 @@ impl Config {
     /// carried in every status so a client can tell whether a file is what runs.
     pub fn fingerprint(&self) -> u64 {
         let text = toml::to_string(self).unwrap_or_default();
-        text.bytes().fold(0xcbf2_9ce4_8422_2325, |h, b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+        crate::replay::fnv1a64(text.as_bytes())
     }
 
     /// The full iceoryx2 name of a service.

@@ -11,10 +11,15 @@ use crate::ipc::IpcError;
 use crate::link::{Arrival, ControlLink, PerceptionLink};
 use crate::record_ring::RecordRing;
 
-/// The index of `topic` among [`recording::RAW_CHANNELS`].
-pub(crate) fn channel_index(topic: &str) -> u8 {
-    recording::RAW_CHANNELS.iter().position(|t| *t == topic).map_or(u8::MAX, |i| i as u8)
-}
+// Each raw channel's index, fixed at compile time: a push does no lookup.
+const FRAMES: u8 = recording::channel(recording::FRAMES);
+const JOINT_STATES: u8 = recording::channel(recording::JOINT_STATES);
+const TASKS: u8 = recording::channel(recording::TASKS);
+const INJECTED: u8 = recording::channel(recording::INJECTED);
+const POOL: u8 = recording::channel(recording::POOL);
+const COMMANDS: u8 = recording::channel(recording::COMMANDS);
+const EXPLANATIONS: u8 = recording::channel(recording::EXPLANATIONS);
+const STATUS: u8 = recording::channel(recording::STATUS);
 
 /// `link`, teeing into `ring`.
 pub struct Recorded<'a, L> {
@@ -31,9 +36,9 @@ impl<'a, L> Recorded<'a, L> {
         Recorded { link, ring, order, pool: None }
     }
 
-    fn put(&self, topic: &str, now_ns: u64, arrival: u8, bytes: &[u8]) {
+    fn put(&self, channel: u8, now_ns: u64, arrival: u8, bytes: &[u8]) {
         let order = self.order.fetch_add(1, Ordering::Relaxed);
-        self.ring.push(channel_index(topic), &RecordHeader { order, now_ns, arrival }, bytes);
+        self.ring.push(channel, &RecordHeader { order, now_ns, arrival }, bytes);
     }
 }
 
@@ -41,7 +46,7 @@ impl<const SIDE: usize, L: PerceptionLink<SIDE>> PerceptionLink<SIDE> for Record
     fn frame(&mut self, now_ns: u64, into: &mut CameraFrame<SIDE, SIDE>) -> Result<Option<Arrival>, IpcError> {
         let r = self.link.frame(now_ns, into)?;
         if let Some(a) = r {
-            self.put(recording::FRAMES, now_ns, a.code(), into.as_bytes());
+            self.put(FRAMES, now_ns, a.code(), into.as_bytes());
         }
         Ok(r)
     }
@@ -53,7 +58,7 @@ impl<const SIDE: usize, L: PerceptionLink<SIDE>> PerceptionLink<SIDE> for Record
     fn task(&mut self, now_ns: u64) -> Result<Option<(TaskRequest, Arrival)>, IpcError> {
         let r = self.link.task(now_ns)?;
         if let Some((t, a)) = &r {
-            self.put(recording::TASKS, now_ns, a.code(), t.as_bytes());
+            self.put(TASKS, now_ns, a.code(), t.as_bytes());
         }
         Ok(r)
     }
@@ -63,7 +68,7 @@ impl<const SIDE: usize, L: PerceptionLink<SIDE>> PerceptionLink<SIDE> for Record
     }
 
     fn explanation(&mut self, now_ns: u64, e: &Explanation) -> Result<(), IpcError> {
-        self.put(recording::EXPLANATIONS, now_ns, ARRIVAL_NONE, e.as_bytes());
+        self.put(EXPLANATIONS, now_ns, ARRIVAL_NONE, e.as_bytes());
         self.link.explanation(now_ns, e)
     }
 }
@@ -72,7 +77,7 @@ impl<L: ControlLink> ControlLink for Recorded<'_, L> {
     fn joint_state(&mut self, now_ns: u64) -> Result<Option<(JointState, Arrival)>, IpcError> {
         let r = self.link.joint_state(now_ns)?;
         if let Some((s, a)) = &r {
-            self.put(recording::JOINT_STATES, now_ns, a.code(), s.as_bytes());
+            self.put(JOINT_STATES, now_ns, a.code(), s.as_bytes());
         }
         Ok(r)
     }
@@ -82,19 +87,19 @@ impl<L: ControlLink> ControlLink for Recorded<'_, L> {
     }
 
     fn status(&mut self, now_ns: u64, s: &RuntimeStatus) -> Result<(), IpcError> {
-        self.put(recording::STATUS, now_ns, ARRIVAL_NONE, s.as_bytes());
+        self.put(STATUS, now_ns, ARRIVAL_NONE, s.as_bytes());
         self.link.status(now_ns, s)
     }
 
     fn command(&mut self, now_ns: u64, c: &JointCommand) -> Result<(), IpcError> {
-        self.put(recording::COMMANDS, now_ns, ARRIVAL_NONE, c.as_bytes());
+        self.put(COMMANDS, now_ns, ARRIVAL_NONE, c.as_bytes());
         self.link.command(now_ns, c)
     }
 
     fn injection(&mut self, now_ns: u64, live: u8) -> u8 {
         let fault = self.link.injection(now_ns, live);
         if fault != 0 {
-            self.put(recording::INJECTED, now_ns, ARRIVAL_NONE, &[fault]);
+            self.put(INJECTED, now_ns, ARRIVAL_NONE, &[fault]);
         }
         fault
     }
@@ -104,7 +109,7 @@ impl<L: ControlLink> ControlLink for Recorded<'_, L> {
         if self.pool != Some(health) {
             // On change only: in steady state it does not change.
             self.pool = Some(health);
-            self.put(recording::POOL, now_ns, ARRIVAL_NONE, &recording::pool_bytes(health));
+            self.put(POOL, now_ns, ARRIVAL_NONE, &recording::pool_bytes(health));
         }
         health
     }

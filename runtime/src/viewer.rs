@@ -14,7 +14,7 @@ use foxglove::messages::{
 use foxglove::{Channel, ChannelBuilder, Context, PartialMetadata, RawChannel, Schema};
 use nalgebra::Isometry3;
 use shared::messages::{
-    Explanation, FaultCode, JOINTS, JointCommand, JointState, MAX_OBJECTS, ObjectTable, Plain, RuntimeStatus,
+    Explanation, FaultCode, Frame64, JOINTS, JointCommand, JointState, MAX_OBJECTS, ObjectTable, Plain, RuntimeStatus,
 };
 use shared::recording::{self, RecordHeader};
 use shared::{Colour, Relation, Shape};
@@ -116,8 +116,9 @@ impl Viewer {
     }
 
     fn frame(&mut self, now: u64, bytes: &[u8]) {
-        // Stamp, intrinsics, table (104 bytes), then depth (f32), rgb (3 x u8), instance.
-        let head = 104;
+        // Stamp, intrinsics, table, then depth (f32), rgb (3 x u8), instance: the same
+        // offsets for every side.
+        let head = Frame64::PIXELS_AT;
         let pixels = bytes.len().saturating_sub(head) / 8;
         let side = (pixels as f64).sqrt() as usize;
         if side == 0 || side * side * 8 + head != bytes.len() {
@@ -141,7 +142,7 @@ impl Viewer {
         let ids = instance.iter().map(|&i| i.saturating_mul(32)).collect();
         self.mask.log_with_meta(&image("mono8", 1, ids), at(now));
         // The table's bytes sit after the stamp and intrinsics.
-        let table = table_from(&bytes[32..head]).unwrap_or_default();
+        let table = table_from(&bytes[Frame64::TABLE_AT..head]).unwrap_or_default();
         self.objects.log_with_meta(&annotations(ts, side, instance, &table), at(now));
     }
 

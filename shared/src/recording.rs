@@ -34,6 +34,26 @@ pub const POOL: &str = "/runtime/in/pool";
 /// Every raw channel, inbound first.
 pub const RAW_CHANNELS: [&str; 8] = [FRAMES, JOINT_STATES, TASKS, INJECTED, POOL, COMMANDS, EXPLANATIONS, STATUS];
 
+/// The index of `topic` in [`RAW_CHANNELS`] (`u8::MAX` for another topic), computed at
+/// compile time where `topic` is a constant, so a cycle that records pays nothing for it.
+pub const fn channel(topic: &str) -> u8 {
+    let mut i = 0;
+    while i < RAW_CHANNELS.len() {
+        let (a, b) = (RAW_CHANNELS[i].as_bytes(), topic.as_bytes());
+        if a.len() == b.len() {
+            let mut k = 0;
+            while k < a.len() && a[k] == b[k] {
+                k += 1;
+            }
+            if k == a.len() {
+                return i as u8;
+            }
+        }
+        i += 1;
+    }
+    u8::MAX
+}
+
 /// Inbound raw channels (what a replay feeds the halves).
 pub const INBOUND: [&str; 5] = [FRAMES, JOINT_STATES, TASKS, INJECTED, POOL];
 
@@ -131,6 +151,14 @@ mod tests {
         b.extend_from_slice(&[1, 2]);
         assert_eq!(RecordHeader::split(&b), Some((h, &[1u8, 2][..])));
         assert_eq!(RecordHeader::split(&b[..10]), None);
+    }
+
+    #[test]
+    fn every_raw_channel_has_its_own_index() {
+        for (i, t) in RAW_CHANNELS.iter().enumerate() {
+            assert_eq!(channel(t), i as u8);
+        }
+        assert_eq!(channel("/camera/rgb"), u8::MAX);
     }
 
     #[test]

@@ -42,9 +42,13 @@ impl std::error::Error for LengthError {}
 pub unsafe trait Plain: Sized {
     /// The type's name, for errors and a recording's schema.
     const NAME: &'static str;
+    /// A compile-time check of the type's layout, evaluated by every method (a generic
+    /// type whose padding depends on its parameters asserts it here).
+    const NO_PADDING: () = ();
 
     /// The message's bytes (native byte order; recordings say which).
     fn as_bytes(&self) -> &[u8] {
+        let () = Self::NO_PADDING;
         // SAFETY: `Self` has no padding and only plain fields (the trait's contract), so
         // all `size_of::<Self>()` bytes behind `self` are initialised and borrowed with it.
         unsafe { core::slice::from_raw_parts((self as *const Self).cast::<u8>(), size_of::<Self>()) }
@@ -52,6 +56,7 @@ pub unsafe trait Plain: Sized {
 
     /// Overwrites `self` with `bytes` (in place: a frame is too large for the stack).
     fn copy_from_bytes(&mut self, bytes: &[u8]) -> Result<(), LengthError> {
+        let () = Self::NO_PADDING;
         if bytes.len() != size_of::<Self>() {
             return Err(LengthError { message: Self::NAME, expected: size_of::<Self>(), found: bytes.len() });
         }
@@ -108,36 +113,21 @@ unsafe impl Plain for RuntimeStatus {
     const NAME: &'static str = "RuntimeStatus";
 }
 
-impl<const W: usize, const H: usize> CameraFrame<W, H> {
-    /// Stamp, intrinsics and table (104 bytes, a multiple of 8), then 8 bytes a pixel:
-    /// nothing between or after the fields for any `W`, `H`.
-    const NO_PADDING: () = assert!(
-        size_of::<Self>()
-            == size_of::<Stamp>() + size_of::<Intrinsics>() + size_of::<ObjectTable>() + W * H * (4 + 3 + 1),
-        "padding in CameraFrame"
-    );
-}
-
-// SAFETY: `NO_PADDING` (evaluated for each `W`, `H` used, by `as_bytes` and
-// `copy_from_bytes` below) checks there is none; integers, floats and arrays of them.
+// SAFETY: `NO_PADDING` (evaluated for each `W`, `H` used, by every method) checks
+// there is none; integers, floats and arrays of them.
 unsafe impl<const W: usize, const H: usize> Plain for CameraFrame<W, H> {
     const NAME: &'static str = "CameraFrame";
+    /// Stamp, intrinsics and table (104 bytes, a multiple of 8), then 8 bytes a pixel:
+    /// nothing between or after the fields for any `W`, `H`.
+    const NO_PADDING: () =
+        assert!(size_of::<Self>() == CameraFrame::<W, H>::PIXELS_AT + W * H * (4 + 3 + 1), "padding in CameraFrame");
+}
 
-    fn as_bytes(&self) -> &[u8] {
-        let () = Self::NO_PADDING;
-        // SAFETY: as the trait's default: no padding (just checked), plain fields.
-        unsafe { core::slice::from_raw_parts((self as *const Self).cast::<u8>(), size_of::<Self>()) }
-    }
-
-    fn copy_from_bytes(&mut self, bytes: &[u8]) -> Result<(), LengthError> {
-        let () = Self::NO_PADDING;
-        if bytes.len() != size_of::<Self>() {
-            return Err(LengthError { message: Self::NAME, expected: size_of::<Self>(), found: bytes.len() });
-        }
-        // SAFETY: as the trait's default: the sizes match, no overlap, any bits valid.
-        unsafe { core::ptr::copy_nonoverlapping(bytes.as_ptr(), (self as *mut Self).cast::<u8>(), bytes.len()) };
-        Ok(())
-    }
+impl<const W: usize, const H: usize> CameraFrame<W, H> {
+    /// Where the table's bytes start (after the stamp and intrinsics).
+    pub const TABLE_AT: usize = size_of::<Stamp>() + size_of::<Intrinsics>();
+    /// Where the pixels' bytes start (depth, then rgb, then instance ids).
+    pub const PIXELS_AT: usize = Self::TABLE_AT + size_of::<ObjectTable>();
 }
 
 #[cfg(test)]
