@@ -194,7 +194,12 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
     let move_frames = 12;
     let hold = 5;
     let j = |rng: &mut Rng| rng.range(-0.2, 0.2);
-    let mut referent = random_block(&mut rng, 1, Size::Large, 0.0, 0.0);
+    // Off-on-off's referent is the mover's size, so that beside it the mover is neither
+    // below nor above it (level, clear of the labeller's threshold): a small mover
+    // beside a large block is "below" it by size alone, within a hair of the
+    // threshold, and its last move would end on that hair.
+    let size = if behaviour == Behaviour::OffOnOff { Size::Small } else { Size::Large };
+    let mut referent = random_block(&mut rng, 1, size, 0.0, 0.0);
     referent.shape = Shape::Cube;
     let (mover, waypoints): (SceneObject, Vec<Motion>) = match behaviour {
         Behaviour::CShape => {
@@ -251,8 +256,10 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
         // A block or two-block stack near the path. The camera is at -y looking down at
         // about 35 degrees, so a block hides what is low behind it: c-shape, one large
         // block in front of the move across (right of the referent) hides the mover for
-        // a few frames mid-move; off-on-off, a two-block stack in front of the first
-        // arc's rise hides it partly at the start of that arc. A jump-over mover
+        // a few frames mid-move; off-on-off, one large block in front of the mover's
+        // start and to its right hides a third of it at rest and half of it as the
+        // first arc rises, and leaves the small referent in view (a taller stack there
+        // hides the referent, a small block, behind it). A jump-over mover
         // crosses 2.4 units up, higher than the tallest stack the frame format's four
         // objects allow can hide without hiding its rest positions or the referent, so
         // there the stack stands behind the referent as a distractor that the mover
@@ -265,7 +272,7 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
         };
         let (p, height) = match behaviour {
             Behaviour::CShape => (V3::new(0.5, back - 0.9, 0.0), 1),
-            Behaviour::OffOnOff => (V3::new(m.x + 1.4, m.y - 1.25, 0.0), 2),
+            Behaviour::OffOnOff => (V3::new(m.x + 1.0, m.y - 0.35, 0.0), 1),
             _ => (V3::new(0.0, 1.5, 0.0), 2),
         };
         let mut below: Option<SceneObject> = None;
@@ -424,8 +431,10 @@ use shared::dataset::{MIN_HOLD, VISIBLE_ENOUGH};
 /// that differs from the one seen before, dated to its first frame.
 /// So a label that drops to unknown and returns is no step, a change made behind an
 /// occluder is a step on the frame the mover is seen again, and the labels seen before
-/// the mover's first move are its start, not steps. Steps are in frame order (then
-/// object, then group).
+/// the mover's first move are its start, not steps. Steps are in the order of the moves
+/// they belong to (a step belongs to its mover's last move that began at or before its
+/// frame), and within one move in group order: a move's effects are one set, as the
+/// runtime's explainer keeps them (`runtime_core::explain`).
 pub(crate) fn plan_of(
     frames: &[Frame],
     labels: &[Vec<(u8, u8, shared::RelationSet)>],
@@ -467,8 +476,10 @@ pub(crate) fn plan_of(
         }
     }
     let order = |p: &PlanStep| {
-        let k = first.objects.iter().position(|o| o.id == p.target);
-        (p.frame, k, groups.iter().position(|g| *g == p.group))
+        let k = first.objects.iter().position(|o| o.id == p.target).unwrap_or(0);
+        let moving = |t: usize| frames[t].moving >> k & 1 == 1;
+        let began = (0..=p.frame.min(frames.len() - 1)).rev().find(|&t| moving(t) && (t == 0 || !moving(t - 1)));
+        (began, k, groups.iter().position(|g| *g == p.group))
     };
     plan.sort_by_key(order);
     plan

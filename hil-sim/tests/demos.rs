@@ -48,7 +48,18 @@ fn repetitive_behaviours_move_one_object_at_a_time_along_their_group() {
             // referent (the tower of off-on: only the first lands on the referent itself).
             let want = if behaviour == "off-on" { 1 } else { 3 };
             assert_eq!(reached.len(), want, "{}: plan {:?}", d.name, d.plan);
-            assert!(d.plan.windows(2).all(|w| w[0].frame <= w[1].frame));
+            // Moves in time order; within a move (one target), group order.
+            let group = |p: &shared::dataset::PlanStep| s.index.groups.iter().position(|g| *g == p.group);
+            assert!(
+                d.plan.windows(2).all(|w| if w[0].target == w[1].target {
+                    group(&w[0]) < group(&w[1]) || w[0].frame < w[1].frame
+                } else {
+                    w[0].frame <= w[1].frame
+                }),
+                "{}: {:?}",
+                d.name,
+                d.plan
+            );
         }
     }
     std::fs::remove_dir_all(dir).ok();
@@ -82,8 +93,8 @@ fn chained_plans_and_occlusion() {
         }
     }
     // Three of every eight have an occluder. c-shape: the mover is all but hidden for a
-    // moment mid-move (under 15 % of its pixels); off-on-off: partly hidden at the start
-    // of its first arc; jump-over: a distractor behind the referent, hiding nothing. In
+    // moment mid-move (under 15 % of its pixels); off-on-off: partly hidden at rest and at
+    // the start of its first arc; jump-over: a distractor behind the referent, hiding nothing. In
     // every demo the mover is seen at its first and last frame, at rest.
     for b in ["c-shape", "off-on-off", "jump-over"] {
         let demos: Vec<_> = s.index.demos.iter().filter(|d| d.behaviour.word() == b).collect();

@@ -164,19 +164,26 @@ pub struct Explain {
     pub close_frames: u8,
     /// Frames before a segment opens and after it closes that still belong to it.
     pub reach_frames: u8,
+    /// The change of `c` between frames that extends a moving segment next to it.
+    pub creep: f32,
 }
 
 impl Default for Explain {
     fn default() -> Self {
         let r = runtime_core::Rules::DEFAULT;
-        Explain { dwell_frames: r.dwell, close_frames: r.close_after, reach_frames: r.reach }
+        Explain { dwell_frames: r.dwell, close_frames: r.close_after, reach_frames: r.reach, creep: r.creep }
     }
 }
 
 impl Explain {
     /// The rule these keys set.
     pub fn rules(&self) -> runtime_core::Rules {
-        runtime_core::Rules { dwell: self.dwell_frames, close_after: self.close_frames, reach: self.reach_frames }
+        runtime_core::Rules {
+            dwell: self.dwell_frames,
+            close_after: self.close_frames,
+            reach: self.reach_frames,
+            creep: self.creep,
+        }
     }
 }
 
@@ -450,6 +457,12 @@ impl Config {
                 return Err(ConfigError::Invalid(key, format!("{p} is not in 0..=99")));
             }
         }
+        if !(self.explain.creep.is_finite() && self.explain.creep > 0.0) {
+            return Err(ConfigError::Invalid(
+                "explain.creep",
+                format!("{} is not a positive number", self.explain.creep),
+            ));
+        }
         if self.explain.dwell_frames == 0 {
             return Err(ConfigError::Invalid("explain.dwell_frames", "0 is not >= 1".into()));
         }
@@ -603,9 +616,11 @@ mod tests {
 
     #[test]
     fn the_explain_keys_set_the_rule() {
-        let c = Config::parse("[explain]\ndwell_frames = 9\nclose_frames = 9\nreach_frames = 6\n", Path::new("x.toml"))
-            .unwrap();
-        assert_eq!(c.explain.rules(), runtime_core::Rules { dwell: 9, close_after: 9, reach: 6 });
+        let text = "[explain]\ndwell_frames = 9\nclose_frames = 9\nreach_frames = 6\ncreep = 0.15\n";
+        let c = Config::parse(text, Path::new("x.toml")).unwrap();
+        assert_eq!(c.explain.rules(), runtime_core::Rules { dwell: 9, close_after: 9, reach: 6, creep: 0.15 });
+        let e = Config::parse("[explain]\ncreep = -1.0\n", Path::new("x.toml")).unwrap_err().to_string();
+        assert!(e.contains("explain.creep"), "{e}");
         assert_eq!(Config::default().explain.rules(), runtime_core::Rules::DEFAULT);
     }
 

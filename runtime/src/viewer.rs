@@ -14,7 +14,8 @@ use foxglove::messages::{
 use foxglove::{Channel, ChannelBuilder, Context, PartialMetadata, RawChannel, Schema};
 use nalgebra::Isometry3;
 use shared::messages::{
-    Explanation, FaultCode, Frame64, JOINTS, JointCommand, JointState, MAX_OBJECTS, ObjectTable, Plain, RuntimeStatus,
+    Explanation, FaultCode, Frame64, JOINTS, JointCommand, JointState, MAX_OBJECTS, ObjectTable, Plain, PlanStep,
+    RuntimeStatus,
 };
 use shared::recording::{self, RecordHeader};
 use shared::{Colour, Relation, Shape};
@@ -42,7 +43,9 @@ pub(crate) struct Viewer {
     arm: Option<kinematics::Arm<JOINTS>>,
     groups: usize,
     last_tf_ns: Option<u64>,
-    plan_logged: usize,
+    /// The plan steps logged so far (a step can be inserted before the last ones: a
+    /// move's steps stand in group order, whichever committed first).
+    plan_logged: Vec<PlanStep>,
     fault_seen: (u8, u8),
 }
 
@@ -76,7 +79,7 @@ impl Viewer {
             arm,
             groups,
             last_tf_ns: None,
-            plan_logged: 0,
+            plan_logged: Vec::new(),
             fault_seen: (0, 0),
         }
     }
@@ -177,11 +180,11 @@ impl Viewer {
             channel.log_with_meta(json.as_bytes(), at(now));
         }
         let plan = e.plan();
-        if plan.len() < self.plan_logged {
+        if plan.len() < self.plan_logged.len() {
             // A new demonstration: its plan starts afresh.
-            self.plan_logged = 0;
+            self.plan_logged.clear();
         }
-        for s in &plan[self.plan_logged..] {
+        for s in plan.iter().filter(|s| !self.plan_logged.contains(s)) {
             let name = |code: u8| Relation::from_code(code).map_or("unknown".to_string(), |r| r.to_string());
             let message = format!(
                 "frame {}: object {} is now {} object {} (was {})",
@@ -193,7 +196,8 @@ impl Viewer {
             );
             self.plan.log_with_meta(&log(now, 2, "plan", message), at(now));
         }
-        self.plan_logged = plan.len();
+        self.plan_logged.clear();
+        self.plan_logged.extend_from_slice(plan);
     }
 
     fn status(&mut self, now: u64, s: &RuntimeStatus) {

@@ -99,6 +99,42 @@ fn a_group_that_does_not_apply_makes_no_step_and_no_symbol() {
 }
 
 #[test]
+fn a_moves_steps_stand_in_group_order_and_moves_in_time_order() {
+    // ROBOT_GROUPS = [off-on, facing, out-in]. In the first move out-in (group 2)
+    // commits two frames before off-on (group 0); in the second, facing (group 1)
+    // commits first. Each move's steps stand in group order, the moves in time order.
+    let mut e: Explainer<4, 16, 3> = Explainer::default();
+    let mut t = 0u64;
+    let mut feed = |e: &mut Explainer<4, 16, 3>, fired, d: [Option<Relation>; 3]| {
+        e.observe(t, (2, 1), ALL, [0.0; 3], fired, d).unwrap();
+        t += 1;
+    };
+    let start = [Some(Off), Some(NotFacing), Some(Out)];
+    for _ in 0..6 {
+        feed(&mut e, false, start);
+    }
+    for k in 0..6 {
+        let d = [if k < 3 { Some(Off) } else { Some(On) }, Some(NotFacing), Some(In)];
+        feed(&mut e, true, d);
+    }
+    let placed = [Some(On), Some(NotFacing), Some(In)];
+    for _ in 0..8 {
+        feed(&mut e, false, placed);
+    }
+    for k in 0..6 {
+        let d = [if k < 3 { Some(On) } else { Some(Off) }, Some(Facing), Some(In)];
+        feed(&mut e, true, d);
+    }
+    for _ in 0..8 {
+        feed(&mut e, false, [Some(Off), Some(Facing), Some(In)]);
+    }
+    let plan: Vec<Relation> = e.plan().iter().map(|s| s.to).collect();
+    assert_eq!(plan, [On, In, Off, Facing]);
+    let frames: Vec<u64> = e.plan().iter().map(|s| s.frame).collect();
+    assert!(frames[1] < frames[0] && frames[3] < frames[2], "the later group committed first: {frames:?}");
+}
+
+#[test]
 fn segments_open_on_a_fire_bridge_short_gaps_and_close_after_still_frames() {
     let mut e: Explainer<4, 16, 3> = Explainer::default();
     let fires = [false, true, false, true, true, false, false, false, false];
@@ -114,6 +150,30 @@ fn segments_open_on_a_fire_bridge_short_gaps_and_close_after_still_frames() {
     assert_eq!(moving, [false, true, true, true, true, true, true, false, false]);
     let seg = closed.expect("the segment closed");
     assert_eq!((seg.first, seg.last), (1, 4));
+}
+
+#[test]
+fn creeping_frames_extend_a_segment_but_never_open_one() {
+    // c creeps by 0.5 a frame (above Rules::DEFAULT.creep, 0.45) on frames 3-4 and
+    // 9-10 around fires on 5-8; alone, on frames 20-23, it opens nothing.
+    let mut e: Explainer<4, 16, 3> = Explainer::default();
+    let mut c = 0.0f32;
+    let mut segments = Vec::new();
+    for t in 0..30u64 {
+        let fired = (5..=8).contains(&t);
+        c += match t {
+            3 | 4 | 9 | 10 | 20..=23 => 0.5,
+            5..=8 => 2.0,
+            _ => 0.0,
+        };
+        let s = e.observe(t, (2, 1), ALL, [c, 0.0, 0.0], fired, [None; 3]).unwrap();
+        if s.closed {
+            segments.extend(s.segment);
+        }
+        assert!(!(s.moving && t >= 20), "frame {t}: creep alone opened a segment");
+    }
+    let seg: Vec<(u64, u64)> = segments.iter().map(|s| (s.first, s.last)).collect();
+    assert_eq!(seg, [(3, 10)]);
 }
 
 #[test]

@@ -1,9 +1,12 @@
 //! Online explanation, per (target, referent) pair and per frame:
 //!
 //! 1. **Moving segments with hysteresis.** The movement test (a likelihood ratio on the
-//!    change of `c`) opens a segment when it fires and closes it after
-//!    [`Rules::close_after`] frames without a fire, so a move's slow start and end and a
-//!    frame where the test misses stay inside one segment.
+//!    change of `c`) opens a segment when it fires. A weaker test keeps it open and
+//!    reaches it back: a frame whose `c` changed by at least [`Rules::creep`] (a slow
+//!    start or end of a move, which the likelihood ratio with the paper's S_stat and
+//!    S_mov misses) is part of a segment next to it, never the start of one. The
+//!    segment closes after [`Rules::close_after`] frames with neither, so a frame where
+//!    the test misses mid-move stays inside it.
 //! 2. **Committed symbols.** K decides a symbol per group and frame; a label is
 //!    *committed* once K has decided it on [`Rules::dwell`] consecutive frames (a delay
 //!    of `dwell - 1` frames). Unknown is never committed: the committed label stays
@@ -13,6 +16,12 @@
 //!    (before it opens or after it closes). A change with no movement near it (noise at
 //!    a boundary, the first sight of a pair) is absorbed without a step. A step's frame
 //!    is the first frame K decided the new label.
+//! 4. **One move, one set of effects.** The steps one segment of a pair makes are the
+//!    effects of one move, and the order in which they commit says nothing the
+//!    demonstrator meant: it is where K's boundaries sit on each group's trace (a move
+//!    onto a block crosses "close" and "on" within a frame or two, in either order).
+//!    So a segment's steps stand in the plan in group order (the model's group order),
+//!    whenever they commit; the ground truth orders a move's steps the same way.
 //!
 //! Fixed memory: capacities are const generics, exceeding one is a typed error, never
 //! an allocation.
@@ -42,7 +51,7 @@ impl std::fmt::Display for CapacityError {
 impl std::error::Error for CapacityError {}
 
 /// The explanation rule's parameters, in frames of the camera stream.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Rules {
     /// Consecutive frames a label must be decided to be committed (>= 1).
     pub dwell: u8,
@@ -50,15 +59,23 @@ pub struct Rules {
     /// decided on a move's last frame commits before its segment closes).
     pub close_after: u8,
     /// Frames before a segment opens and after it closes in which a committed change
-    /// still belongs to it.
+    /// still belongs to it (and for segmentation, frames it reaches beyond its first
+    /// and last movement).
     pub reach: u8,
+    /// The change of `c` between two frames (Euclidean, over the groups) that extends
+    /// a segment next to it: a move's slow start before the test fires, its slow end
+    /// after. It never opens a segment, so it can sit close to the still frames' noise.
+    pub creep: f32,
 }
 
 impl Rules {
     /// The defaults, chosen for 10 frames/s demonstrations (moves of about a second):
     /// a label commits after 3 frames (0.2 s delay), a segment closes after 3 still
-    /// frames and reaches 2 frames either side.
-    pub const DEFAULT: Rules = Rules { dwell: 3, close_after: 3, reach: 2 };
+    /// frames and reaches 1 frame either side; a change of 0.45 in `c` extends it
+    /// (the committed BlocksWorld model's still frames under camera noise change by
+    /// 0.31 at most, a move's frames between its first and last by 0.3-4; chosen on
+    /// the seed-0 demo sets, docs/explanation.md has the figures on other seeds).
+    pub const DEFAULT: Rules = Rules { dwell: 3, close_after: 3, reach: 1, creep: 0.45 };
 }
 
 impl Default for Rules {
@@ -141,6 +158,8 @@ enum Motion {
 struct Track<const G: usize> {
     primed: bool,
     motion: Motion,
+    /// Frames in a row, up to the last, whose `c` crept (while still).
+    creeping: u8,
     groups: [Symbol; G],
 }
 
@@ -150,6 +169,17 @@ pub struct Explainer<const P: usize, const S: usize, const G: usize> {
     tracks: heapless::Vec<Track<G>, P>,
     pairs: heapless::Vec<PairState<G>, P>,
     plan: heapless::Vec<Step, S>,
+    /// Per plan step (same index): its pair, the first fire of its segment and its
+    /// group, which place a later step of the same segment among it.
+    moves: heapless::Vec<MoveKey, S>,
+}
+
+/// Which move of which pair a plan step belongs to, and its group.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+struct MoveKey {
+    pair: (u8, u8),
+    segment: u64,
+    group: usize,
 }
 
 impl<const P: usize, const S: usize, const G: usize> Default for Explainer<P, S, G> {
@@ -163,8 +193,14 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
     /// minimums: 1, and `dwell`).
     pub fn new(rules: Rules) -> Self {
         let dwell = rules.dwell.max(1);
-        let rules = Rules { dwell, close_after: rules.close_after.max(dwell), reach: rules.reach };
-        Explainer { rules, tracks: heapless::Vec::new(), pairs: heapless::Vec::new(), plan: heapless::Vec::new() }
+        let rules = Rules { dwell, close_after: rules.close_after.max(dwell), ..rules };
+        Explainer {
+            rules,
+            tracks: heapless::Vec::new(),
+            pairs: heapless::Vec::new(),
+            plan: heapless::Vec::new(),
+            moves: heapless::Vec::new(),
+        }
     }
 
     /// Forgets every pair and the plan (a new demonstration).
@@ -172,9 +208,11 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
         self.tracks.clear();
         self.pairs.clear();
         self.plan.clear();
+        self.moves.clear();
     }
 
-    /// The plan so far: committed steps only.
+    /// The plan so far: committed steps only, a segment's steps in group order (a step
+    /// that commits after another of its segment in a later group stands before it).
     pub fn plan(&self) -> &[Step] {
         &self.plan
     }
@@ -231,7 +269,7 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
             decided: [None; G],
             symbols: [None; G],
         };
-        let track = Track { primed: false, motion: Motion::Still(None), groups: [Symbol::default(); G] };
+        let track = Track { primed: false, motion: Motion::Still(None), creeping: 0, groups: [Symbol::default(); G] };
         self.tracks.push(track).map_err(|_| CapacityError::Pairs(P))?;
         self.pairs.push(state).map_err(|_| CapacityError::Pairs(P))?;
         Ok(self.tracks.len() - 1)
@@ -249,7 +287,12 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
         let rules = self.rules;
         let t = &mut self.tracks[i];
         let fired = fired && t.primed;
-        let (motion, closed) = advance(t.motion, frame, fired, rules.close_after);
+        let crept = t.primed && distance(&self.pairs[i].c, &c) >= rules.creep;
+        let (motion, closed) = advance(t.motion, frame, (fired, crept), t.creeping, rules.close_after);
+        t.creeping = match motion {
+            Motion::Still(_) if crept => t.creeping.saturating_add(1),
+            _ => 0,
+        };
         t.motion = motion;
         t.primed = true;
         let near = match motion {
@@ -266,8 +309,9 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
                 continue;
             }
             commit(s, decided[g], frame, rules.dwell);
-            if let Some(step) = step_of(s, frame, near, rules.reach, target, referent) {
-                self.plan.push(step).map_err(|_| CapacityError::PlanSteps(S))?;
+            if let Some((step, segment)) = step_of(s, frame, near, rules.reach, target, referent) {
+                let key = MoveKey { pair: (target, referent), segment, group: g };
+                place(&mut self.plan, &mut self.moves, step, key)?;
             }
         }
         let groups = &self.tracks[i].groups;
@@ -289,15 +333,32 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
     }
 }
 
-/// The movement state after a frame, and the segment that closed on it, if any.
-fn advance(motion: Motion, frame: u64, fired: bool, close_after: u8) -> (Motion, Option<Segment>) {
-    match (motion, fired) {
-        (Motion::Still(_), true) => (Motion::Moving(Segment { first: frame, last: frame }, 0), None),
-        (Motion::Still(end), false) => (Motion::Still(end), None),
-        (Motion::Moving(seg, _), true) => (Motion::Moving(Segment { last: frame, ..seg }, 0), None),
-        (Motion::Moving(seg, quiet), false) if quiet + 1 >= close_after => (Motion::Still(Some(seg)), Some(seg)),
-        (Motion::Moving(seg, quiet), false) => (Motion::Moving(seg, quiet + 1), None),
+/// The movement state after a frame (`fired`: the movement test; `crept`: the weaker
+/// one; `creeping`: the frames in a row before this one that crept while still), and
+/// the segment that closed on it, if any. A segment opens on a fire and starts at the
+/// creeping frames before it.
+fn advance(
+    motion: Motion,
+    frame: u64,
+    (fired, crept): (bool, bool),
+    creeping: u8,
+    close_after: u8,
+) -> (Motion, Option<Segment>) {
+    match (motion, fired, fired || crept) {
+        (Motion::Still(_), true, _) => {
+            let first = frame.saturating_sub(u64::from(creeping));
+            (Motion::Moving(Segment { first, last: frame }, 0), None)
+        }
+        (Motion::Still(end), false, _) => (Motion::Still(end), None),
+        (Motion::Moving(seg, _), _, true) => (Motion::Moving(Segment { last: frame, ..seg }, 0), None),
+        (Motion::Moving(seg, quiet), _, false) if quiet + 1 >= close_after => (Motion::Still(Some(seg)), Some(seg)),
+        (Motion::Moving(seg, quiet), _, false) => (Motion::Moving(seg, quiet + 1), None),
     }
+}
+
+/// Euclidean distance between two latents.
+fn distance<const G: usize>(a: &[f32; G], b: &[f32; G]) -> f32 {
+    a.iter().zip(b).map(|(x, y)| (x - y) * (x - y)).sum::<f32>().sqrt()
 }
 
 /// Updates a group's candidate and committed label with this frame's decision.
@@ -321,10 +382,26 @@ fn commit(s: &mut Symbol, decided: Option<Relation>, frame: u64, dwell: u8) {
     }
 }
 
-/// The step a group's committed change makes on this frame, if any. `near` is the first
-/// fire of the segment open on this frame or closed at most `reach` frames ago. A
-/// change far from movement waits `reach` frames for a segment, then is absorbed.
-fn step_of(s: &mut Symbol, frame: u64, near: Option<u64>, reach: u8, target: u8, referent: u8) -> Option<Step> {
+/// Puts `step` in the plan: before the first step of the same move in a later group,
+/// else at the end.
+fn place<const S: usize>(
+    plan: &mut heapless::Vec<Step, S>,
+    moves: &mut heapless::Vec<MoveKey, S>,
+    step: Step,
+    key: MoveKey,
+) -> Result<(), CapacityError> {
+    let later = |m: &MoveKey| m.pair == key.pair && m.segment == key.segment && m.group > key.group;
+    let at = moves.iter().position(later).unwrap_or(moves.len());
+    plan.insert(at, step).map_err(|_| CapacityError::PlanSteps(S))?;
+    // Both vectors hold the same number of steps, so this one has room too.
+    moves.insert(at, key).map_err(|_| CapacityError::PlanSteps(S))
+}
+
+/// The step a group's committed change makes on this frame, if any, with the first
+/// fire of its segment. `near` is the first fire of the segment open on this frame or
+/// closed at most `reach` frames ago. A change far from movement waits `reach` frames
+/// for a segment, then is absorbed.
+fn step_of(s: &mut Symbol, frame: u64, near: Option<u64>, reach: u8, target: u8, referent: u8) -> Option<(Step, u64)> {
     let (to, since) = s.committed?;
     if s.anchor == Some(to) {
         s.pending = None;
@@ -333,8 +410,8 @@ fn step_of(s: &mut Symbol, frame: u64, near: Option<u64>, reach: u8, target: u8,
     if let Some(first) = near {
         // A label K settled on well before the movement began was the pair's state
         // before it (the first sight of a pair just before it moves), not a step.
-        let step =
-            (since + u64::from(reach) >= first).then_some(Step { frame: since, target, referent, from: s.anchor, to });
+        let step = (since + u64::from(reach) >= first)
+            .then_some((Step { frame: since, target, referent, from: s.anchor, to }, first));
         s.anchor = Some(to);
         s.pending = None;
         return step;
