@@ -194,12 +194,11 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
     let move_frames = 12;
     let hold = 5;
     let j = |rng: &mut Rng| rng.range(-0.2, 0.2);
-    // Off-on-off's referent is the mover's size, so that beside it the mover is neither
-    // below nor above it (level, clear of the labeller's threshold): a small mover
-    // beside a large block is "below" it by size alone, within a hair of the
-    // threshold, and its last move would end on that hair.
-    let size = if behaviour == Behaviour::OffOnOff { Size::Small } else { Size::Large };
-    let mut referent = random_block(&mut rng, 1, size, 0.0, 0.0);
+    // The referent is the mover's size, so that beside it the mover is neither below
+    // nor above it (level, clear of the labeller's threshold): a small mover beside a
+    // large block is "below" it by size alone, within a hair of the threshold, which
+    // the model reads at some moments and not at others.
+    let mut referent = random_block(&mut rng, 1, Size::Small, 0.0, 0.0);
     referent.shape = Shape::Cube;
     let (mover, waypoints): (SceneObject, Vec<Motion>) = match behaviour {
         Behaviour::CShape => {
@@ -234,18 +233,22 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
             (o, vec![Motion::Arc(top, 1.0), Motion::Arc(away, 1.0)])
         }
         _ => {
-            // jump over: up, across, down.
+            // jump over: up, across, down, beside a referent of the mover's size. Rests
+            // 1.6 +- 0.1 left and right of it, level with it and 0.1 at most off its
+            // front-behind line (the thresholds are 0.25); across 1.6 +- 0.05 above it.
+            // The far/close unknown band (1.3 to 2.7) holds the whole path with 0.25 to
+            // spare: 1.5-1.7 at rest, 1.55-1.65 over the top, 2.4 at most at the high
+            // corners (2.0 out and 1.9 up, as before, came within 0.2 of "far").
             let o = {
-                let (x, y) = (-2.0 + j(&mut rng), j(&mut rng));
+                let (x, y) = (-1.6 + 0.5 * j(&mut rng), 0.5 * j(&mut rng));
                 random_block(&mut rng, 2, Size::Small, x, y)
             };
-            // Over the referent's top with the mover 1.6 +- 0.2 above it: above, and
-            // clear of the far/close thresholds (2.0 +- 0.7) at every point of the path.
-            let h = 1.9 + j(&mut rng);
+            let h = 1.6 + 0.25 * j(&mut rng);
+            let across = -2.0 * o.centre[0];
             let path = vec![
                 Motion::Line(at(&o, 0.0, 0.0, h)),
-                Motion::Line(at(&o, 4.0, 0.0, h)),
-                Motion::Line(at(&o, 4.0, 0.0, 0.0)),
+                Motion::Line(at(&o, across, 0.0, h)),
+                Motion::Line(at(&o, across, 0.0, 0.0)),
             ];
             (o, path)
         }
@@ -260,10 +263,10 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
         // start and to its right hides a third of it at rest and half of it as the
         // first arc rises, and leaves the small referent in view (a taller stack there
         // hides the referent, a small block, behind it). A jump-over mover
-        // crosses 2.4 units up, higher than the tallest stack the frame format's four
-        // objects allow can hide without hiding its rest positions or the referent, so
-        // there the stack stands behind the referent as a distractor that the mover
-        // passes in front of. The visible fractions the ground truth uses are checked in
+        // crosses 1.6 units above its rests, too close beside the referent for a stack
+        // in front to hide the path without hiding the rests or the referent, so there
+        // the stack stands behind the referent as a distractor that the mover passes in
+        // front of. The visible fractions the ground truth uses are checked in
         // hil-sim/tests/demos.rs.
         let m = V3::from(objects[1].centre);
         let back = match waypoints.first() {

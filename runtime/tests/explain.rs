@@ -222,6 +222,23 @@ fn step(frame: u64, to: Relation) -> Step {
 }
 
 #[test]
+fn the_essence_keeps_the_steps_more_demonstrations_share_whatever_their_order() {
+    // Two demonstrations share [behind, right, front] and [behind, above, front]; only
+    // the first is in all three, and every order of the three must find it.
+    let a = [step(1, Behind), step(2, Right), step(3, Above), step(4, Front)];
+    let b = [step(1, Behind), step(2, Above), step(3, Right), step(4, Front)];
+    let c = [step(1, Behind), step(2, Right), step(3, Front)];
+    let plans: [&[Step]; 3] = [&a, &b, &c];
+    for order in [[0, 1, 2], [1, 0, 2], [0, 2, 1], [2, 1, 0], [1, 2, 0], [2, 0, 1]] {
+        let ordered = order.map(|i| plans[i]);
+        let mut out: heapless::Vec<StepKey, 16> = heapless::Vec::new();
+        essence(&ordered, &mut out).unwrap();
+        let to: Vec<Relation> = out.iter().map(|k| k.to).collect();
+        assert_eq!(to, [Behind, Right, Front], "order {order:?}");
+    }
+}
+
+#[test]
 fn essence_keeps_the_steps_every_demo_shares_in_order() {
     let a = [step(1, Above), step(2, Close), step(3, On), step(9, Left)];
     let b = [step(4, Above), step(5, Close), step(6, On)];

@@ -1,6 +1,13 @@
 //! The task essence over N demonstrations: the plan steps all of them share, in order
 //! (a longest common subsequence, folded demo by demo), on (target, referent, new
 //! symbol), with bounded capacities.
+//!
+//! A fold can choose between common subsequences of one length, and a wrong choice is
+//! lost for good: [behind, right, above, front] and [behind, above, right, front] share
+//! [behind, right, front] and [behind, above, front], and if a third demonstration has
+//! no "above", only the first survives it. So where the choice is open, the fold keeps
+//! the step more of all the demonstrations have (its *support*), which makes the
+//! essence the same whatever order the demonstrations come in, for such cases.
 
 use shared::Relation;
 
@@ -23,8 +30,14 @@ impl From<&Step> for StepKey {
     }
 }
 
-/// The longest common subsequence of `a` and `b` (each at most `N` long) into `out`.
-fn lcs<const N: usize>(a: &[StepKey], b: &[StepKey], out: &mut heapless::Vec<StepKey, N>) -> Result<(), CapacityError> {
+/// The longest common subsequence of `a` and `b` (each at most `N` long) into `out`;
+/// between subsequences of one length, the one whose steps have more `support`.
+fn lcs<const N: usize>(
+    a: &[StepKey],
+    b: &[StepKey],
+    support: impl Fn(&StepKey) -> usize,
+    out: &mut heapless::Vec<StepKey, N>,
+) -> Result<(), CapacityError> {
     if a.len() > N || b.len() > N {
         return Err(CapacityError::PlanSteps(N));
     }
@@ -42,7 +55,9 @@ fn lcs<const N: usize>(a: &[StepKey], b: &[StepKey], out: &mut heapless::Vec<Ste
             out.push(a[i]).map_err(|_| CapacityError::PlanSteps(N))?;
             i += 1;
             j += 1;
-        } else if t[i + 1][j] >= t[i][j + 1] {
+        } else if t[i + 1][j] > t[i][j + 1] || (t[i + 1][j] == t[i][j + 1] && support(&a[i]) <= support(&b[j])) {
+            // Skip a[i]: the longer rest is without it, or both are as long and b[j] is
+            // the step more demonstrations share.
             i += 1;
         } else {
             j += 1;
@@ -66,7 +81,8 @@ pub fn essence<const N: usize>(plans: &[&[Step]], out: &mut heapless::Vec<StepKe
         for s in plan.iter() {
             keys.push(StepKey::from(s)).map_err(|_| CapacityError::PlanSteps(N))?;
         }
-        lcs(out, &keys, &mut next)?;
+        let support = |k: &StepKey| plans.iter().filter(|p| p.iter().any(|s| StepKey::from(s) == *k)).count();
+        lcs(out, &keys, support, &mut next)?;
         std::mem::swap(out, &mut next);
     }
     Ok(())
