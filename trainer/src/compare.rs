@@ -193,7 +193,9 @@ fn seeds_table(s: &mut String, dir: &Path) {
     }
     let _ = writeln!(
         s,
-        "\n## The full model on other demo sets (seeds nobody tuned on; clean = no camera noise)\n\n\
+        "\n## The full model on other demo sets\n\n\
+         The rules were chosen on the seed-0 sets; seeds 101-105 were checked while choosing them, \
+         seeds 106-110 never were (clean: the seed-0 sets without camera noise).\n\n\
          | set | seg c-shape | seg off-on-off | seg jump-over | ed@3 c / o / j | ed@8 c / o / j | robot on / facing / in |\n\
          |---|---|---|---|---|---|---|"
     );
