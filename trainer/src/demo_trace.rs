@@ -26,8 +26,13 @@ pub struct TraceRow {
     pub c: Vec<f32>,
     /// The movement test's log-likelihood ratio against the pair's previous frame.
     pub llr: f32,
-    /// Whether a moving segment is open.
+    /// Whether a moving segment is open on this frame, as the online rule knew it
+    /// then (it opens on the test's fire, after a move's slow start).
     pub moving: bool,
+    /// Whether the segmentation counts the target as moving to the next frame: within a
+    /// finished segment (reached back over creeping frames) widened by `reach`, the S^
+    /// that Acc(S, S^) scores.
+    pub segment: bool,
     /// Whether the target moves to the next frame (ground truth S).
     pub truth_moving: bool,
     /// K's symbol per group on this frame.
@@ -52,7 +57,7 @@ pub(crate) fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow])
     for g in groups {
         let _ = write!(s, ",c_{}", g.word());
     }
-    s.push_str(",llr,moving,truth_moving");
+    s.push_str(",llr,moving,segment,truth_moving");
     for g in groups {
         let _ = write!(s, ",decided_{0},committed_{0}", g.word());
     }
@@ -62,7 +67,7 @@ pub(crate) fn write_csv(path: &Path, groups: &[ConceptGroup], rows: &[TraceRow])
         for c in &r.c {
             let _ = write!(s, ",{c:.4}");
         }
-        let _ = write!(s, ",{:.3},{},{}", r.llr, u8::from(r.moving), u8::from(r.truth_moving));
+        let _ = write!(s, ",{:.3},{},{},{}", r.llr, u8::from(r.moving), u8::from(r.segment), u8::from(r.truth_moving));
         for (d, c) in r.decided.iter().zip(&r.committed) {
             let _ = write!(s, ",{},{}", name(*d), name(*c));
         }
@@ -90,7 +95,7 @@ pub(crate) fn figure(path: &Path, title: &str, groups: &[ConceptGroup], rows: &[
         let y_of = |v: f32| y0 as f64 + panel as f64 - 12.0 - f64::from(v - lo) / span * (panel as f64 - 24.0);
         for r in rows {
             let (xa, xb) = (x_of(r.frame as f64) as i64, x_of(r.frame as f64 + 1.0) as i64);
-            if r.moving {
+            if r.segment {
                 cv.fill(xa, y0 + 4, xb, y0 + panel as i64 - 4, [225, 225, 240]);
             }
             if r.truth_moving {
@@ -120,7 +125,7 @@ pub(crate) fn figure(path: &Path, title: &str, groups: &[ConceptGroup], rows: &[
         cv.line((left as f64, (y0 + panel as i64) as f64), ((w - 20) as f64, (y0 + panel as i64) as f64), [200; 3], 1);
     }
     let yb = (top as usize + panel * groups.len()) as i64 + 8;
-    cv.text(left, yb, "shaded: explained moving segment; grey bar: true motion", [0, 0, 0]);
+    cv.text(left, yb, "shaded: explained moving segment (as scored); grey bar: true motion", [0, 0, 0]);
     cv.text(left, yb + 12, "black marks (top): ground-truth steps; red marks (bottom): explained steps", [0, 0, 0]);
     cv.save(path)
 }

@@ -243,6 +243,7 @@ fn explain_demo<const G: usize>(
                 c: c.to_vec(),
                 llr,
                 moving: state.moving,
+                segment: false,
                 truth_moving: truth_s[k][t],
                 decided: state.decided.to_vec(),
                 committed: state.symbols.to_vec(),
@@ -261,7 +262,13 @@ fn explain_demo<const G: usize>(
     }
     let mut out =
         DemoOutcome { behaviour: demo.behaviour.word().into(), name: demo.name.clone(), ..Default::default() };
-    score_segments(&mut out, &segments, &truth_s, &movers, demo.frames, u64::from(rules.reach));
+    let reach = u64::from(rules.reach);
+    score_segments(&mut out, &segments, &truth_s, &movers, demo.frames, reach);
+    for r in &mut rows {
+        let u = r.frame as u64 + 1;
+        let k = targets.iter().position(|&id| id == r.target);
+        r.segment = k.is_some_and(|k| spans(&segments[k], u, reach));
+    }
     out.steps = explainer.plan().to_vec();
     out.plan = out.steps.iter().map(StepKey::from).collect();
     out.truth = truth_plan(demo);
@@ -269,6 +276,11 @@ fn explain_demo<const G: usize>(
     mark_steps(&mut out, &mut rows, demo, &targets, &order, &segments, rules);
     out.rows = rows;
     Ok(out)
+}
+
+/// Whether a segment widened by `reach` holds segment frame `u`.
+fn spans(segments: &[Segment], u: u64, reach: u64) -> bool {
+    segments.iter().any(|s| s.first.saturating_sub(reach) <= u && u <= s.last + reach)
 }
 
 // A frame index addresses S at t and the segments' frames at t + 1.
@@ -286,7 +298,7 @@ fn score_segments(
     for k in (0..truth.len()).filter(|&k| movers[k]) {
         for t in 0..n.saturating_sub(1) {
             let u = t as u64 + 1;
-            let predicted = segments[k].iter().any(|s| s.first.saturating_sub(reach) <= u && u <= s.last + reach);
+            let predicted = spans(&segments[k], u, reach);
             let right = predicted == truth[k][t];
             out.correct += usize::from(right);
             out.total += 1;
