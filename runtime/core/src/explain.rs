@@ -286,21 +286,9 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
     ) -> Result<PairState<G>, CapacityError> {
         let rules = self.rules;
         let t = &mut self.tracks[i];
-        let fired = fired && t.primed;
         let crept = t.primed && distance(&self.pairs[i].c, &c) >= rules.creep;
-        let (motion, closed) = advance(t.motion, frame, (fired, crept), t.creeping, rules.close_after);
-        t.creeping = match motion {
-            Motion::Still(_) if crept => t.creeping.saturating_add(1),
-            _ => 0,
-        };
-        t.motion = motion;
-        t.primed = true;
-        let near = match motion {
-            Motion::Moving(seg, _) => Some(seg.first),
-            Motion::Still(end) => {
-                end.filter(|e| frame <= e.last + u64::from(rules.close_after + rules.reach)).map(|e| e.first)
-            }
-        };
+        let (motion, closed) = t.step_motion(frame, fired, crept, rules);
+        let near = near_segment(motion, frame, rules);
         let (target, referent) = (self.pairs[i].target, self.pairs[i].referent);
         for g in 0..G {
             let s = &mut t.groups[g];
@@ -330,6 +318,34 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
             symbols: core::array::from_fn(|g| groups[g].committed.map(|(r, _)| r)),
         };
         Ok(self.pairs[i])
+    }
+}
+
+impl<const G: usize> Track<G> {
+    /// Moves the pair's movement state on by one frame; returns it with the segment that
+    /// closed on this frame, if any. The test needs a previous frame, so a pair's first
+    /// frame neither fires nor creeps.
+    fn step_motion(&mut self, frame: u64, fired: bool, crept: bool, rules: Rules) -> (Motion, Option<Segment>) {
+        let fired = fired && self.primed;
+        let (motion, closed) = advance(self.motion, frame, (fired, crept), self.creeping, rules.close_after);
+        self.creeping = match motion {
+            Motion::Still(_) if crept => self.creeping.saturating_add(1),
+            _ => 0,
+        };
+        self.motion = motion;
+        self.primed = true;
+        (motion, closed)
+    }
+}
+
+/// The first frame of the segment a change on `frame` belongs to: the open one, or one
+/// that closed at most `reach` frames ago.
+fn near_segment(motion: Motion, frame: u64, rules: Rules) -> Option<u64> {
+    match motion {
+        Motion::Moving(seg, _) => Some(seg.first),
+        Motion::Still(end) => {
+            end.filter(|e| frame <= e.last + u64::from(rules.close_after + rules.reach)).map(|e| e.first)
+        }
     }
 }
 
