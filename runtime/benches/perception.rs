@@ -1,7 +1,8 @@
 //! `cargo bench -p runtime --bench perception`: the whole perception cycle (validate the
 //! frame, four objects' masked inputs, four encodings, twelve pairs' relations, the
 //! explanation and a goal pose) at 128 x 128 and 64 x 64, median and p99 over 300
-//! cycles, with the detected instruction set and the portable kernels in the same run.
+//! cycles, with the detected instruction set and the portable kernels in the same run;
+//! then where a cycle's time goes with the detected set (each part alone, median).
 
 use std::time::Instant;
 
@@ -9,7 +10,7 @@ use runtime::Isa;
 use runtime::Model;
 use runtime::Perception;
 use shared::artifact::{Artifact, OwnedArtifact};
-use shared::messages::{CameraFrame, Intrinsics, ObjectEntry, Stamp};
+use shared::messages::{CameraFrame, Intrinsics, Message, ObjectEntry, Stamp};
 use shared::{Attributes, ROBOT_GROUPS, Relation};
 
 fn frame<const S: usize>(shift: usize) -> Box<CameraFrame<S, S>> {
@@ -60,6 +61,62 @@ fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
     (s.median as f64 / 1e6, s.p99 as f64 / 1e6)
 }
 
+/// The median of `n` runs of `f`, in microseconds.
+fn median_us(n: usize, mut f: impl FnMut()) -> f64 {
+    let mut t: Vec<f64> = (0..n)
+        .map(|_| {
+            let t0 = Instant::now();
+            f();
+            t0.elapsed().as_secs_f64() * 1e6
+        })
+        .collect();
+    t.sort_by(f64::total_cmp);
+    t[n / 2]
+}
+
+/// Each part of a cycle alone: the frame check, the largest depth, four masked inputs,
+/// four encodings, twelve relations (the explainer and goal pose are the rest).
+fn parts<const S: usize>(isa: Isa) {
+    let bytes = OwnedArtifact::random(S, &ROBOT_GROUPS, true, 5).view().encode_to_vec().unwrap();
+    let mut model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), isa).unwrap();
+    let mut f = frame::<S>(0);
+    f.stamp = Stamp::new(1, 33_000_000);
+    let mut inputs = vec![vec![0.0f32; Model::<S, 3>::INPUT_LEN]; 4];
+    let md = runtime::max_depth(&f);
+    let z: Vec<_> = (0..4)
+        .map(|k| {
+            runtime::fill_input(&f, k as u8 + 1, md, &mut inputs[k]);
+            model.encode(&inputs[k])
+        })
+        .collect();
+    let n = 200;
+    let validate = median_us(n, || std::hint::black_box(f.validate(None)).unwrap());
+    let depth = median_us(n, || {
+        std::hint::black_box(runtime::max_depth(&f));
+    });
+    let fill = median_us(n, || {
+        for (k, input) in inputs.iter_mut().enumerate() {
+            std::hint::black_box(runtime::fill_input(&f, k as u8 + 1, md, input));
+        }
+    });
+    let encode = median_us(n, || {
+        for input in &inputs {
+            std::hint::black_box(model.encode(input));
+        }
+    });
+    let relate = median_us(n, || {
+        for t in 0..4 {
+            for r in (0..4).filter(|&r| r != t) {
+                std::hint::black_box(model.relate(&z[t], &z[r]));
+            }
+        }
+    });
+    println!(
+        "  {S}x{S}, {isa:?}: frame check {validate:.0} us, largest depth {depth:.0} us, 4 inputs {fill:.0} us, \
+         4 encodings {encode:.0} us, 12 relations {relate:.0} us"
+    );
+}
+
 fn main() {
     let isa = Isa::detect();
     println!("perception cycle (4 objects, 12 pairs, explanation, goal pose), one thread");
@@ -72,4 +129,7 @@ fn main() {
         println!("  {name:<32} median {med:7.3} ms   p99 {p99:7.3} ms");
     }
     println!("  budget at the 30 Hz camera rate: 33.3 ms");
+    println!("where a cycle's time goes (each part alone, median of 200):");
+    parts::<128>(isa);
+    parts::<64>(isa);
 }
