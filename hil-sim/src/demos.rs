@@ -484,7 +484,7 @@ pub(crate) fn plan_of(
         let began = (0..=p.frame.min(frames.len() - 1)).rev().find(|&t| moving(t) && (t == 0 || !moving(t - 1)));
         (began, k, groups.iter().position(|g| *g == p.group))
     };
-    plan.sort_by_key(order);
+    plan.sort_by_cached_key(order);
     plan
 }
 

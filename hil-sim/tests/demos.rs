@@ -67,7 +67,14 @@ fn repetitive_behaviours_move_one_object_at_a_time_along_their_group() {
 
 #[test]
 fn chained_plans_and_occlusion() {
-    let (dir, s) = set_at(SetKind::Chained, 0, "chained", 64);
+    // Seed 7 beside seed 0: the occluders were placed looking at a few seeds' visibility.
+    for seed in [0, 7] {
+        chained_plans_and_occlusion_of(seed);
+    }
+}
+
+fn chained_plans_and_occlusion_of(seed: u64) {
+    let (dir, s) = set_at(SetKind::Chained, seed, "chained", 64);
     assert_eq!(s.index.demos.len(), 24);
     for d in &s.index.demos {
         let steps: Vec<(&str, &str)> = d.plan.iter().map(|p| (p.group.word(), p.to.name())).collect();
@@ -81,11 +88,18 @@ fn chained_plans_and_occlusion() {
             "off-on-off" => {
                 let (on, off) = (has("off-on", "on"), has("off-on", "off"));
                 assert!(on.is_some() && on < off, "{}: {steps:?}", d.name);
+                // The second move lifts the mover off first and reaches right and behind
+                // after, but its steps stand in group order: off (off-on) last.
+                let (right, behind) = (has("left-right", "right"), has("front-behind", "behind"));
+                assert!(right.is_some() && behind.is_some() && right < off && behind < off, "{}: {steps:?}", d.name);
+                let frame = |k: Option<usize>| k.map(|k| d.plan[k].frame);
+                assert!(frame(off) < frame(right), "{}: off is seen before right: {:?}", d.name, d.plan);
+                // It rests beside a referent of its size, level with it: no "below".
+                assert_eq!(has("below-above", "below"), None, "{}: {steps:?}", d.name);
             }
             _ => {
-                // Up and across; the way down ends beside the referent, where "below"
-                // holds only by the objects' sizes (within a hair of the threshold), so
-                // the ground truth's strict labeller reads it as unknown: no step.
+                // Up and across; the way down ends beside the referent, level with it
+                // (the same size): no "below".
                 let (up, across) = (has("below-above", "above"), has("left-right", "right"));
                 assert!(up.is_some() && up < across, "{}: {steps:?}", d.name);
                 assert_eq!(has("below-above", "below"), None, "{}: {steps:?}", d.name);

@@ -63,15 +63,13 @@ fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
 
 /// The median of `n` runs of `f`, in microseconds.
 fn median_us(n: usize, mut f: impl FnMut()) -> f64 {
-    let mut t: Vec<f64> = (0..n)
-        .map(|_| {
-            let t0 = Instant::now();
-            f();
-            t0.elapsed().as_secs_f64() * 1e6
-        })
-        .collect();
-    t.sort_by(f64::total_cmp);
-    t[n / 2]
+    let mut times = runtime::Series::new();
+    for _ in 0..n {
+        let t0 = Instant::now();
+        f();
+        times.push(t0.elapsed().as_nanos() as u64);
+    }
+    times.summary().median as f64 / 1e3
 }
 
 /// Each part of a cycle alone: the frame check, the largest depth, four masked inputs,

@@ -243,6 +243,7 @@ fn explain_demo<const G: usize>(
                 c: c.to_vec(),
                 llr,
                 moving: state.moving,
+                // Known once the demonstration's segments are finished (below).
                 segment: false,
                 truth_moving: truth_s[k][t],
                 decided: state.decided.to_vec(),
@@ -262,12 +263,11 @@ fn explain_demo<const G: usize>(
     }
     let mut out =
         DemoOutcome { behaviour: demo.behaviour.word().into(), name: demo.name.clone(), ..Default::default() };
-    let reach = u64::from(rules.reach);
-    score_segments(&mut out, &segments, &truth_s, &movers, demo.frames, reach);
+    let scored = scored_segments(&segments, demo.frames, u64::from(rules.reach));
+    score_segments(&mut out, &scored, &truth_s, &movers);
     for r in &mut rows {
-        let u = r.frame as u64 + 1;
         let k = targets.iter().position(|&id| id == r.target);
-        r.segment = k.is_some_and(|k| spans(&segments[k], u, reach));
+        r.segment = k.is_some_and(|k| scored[k][r.frame]);
     }
     out.steps = explainer.plan().to_vec();
     out.plan = out.steps.iter().map(StepKey::from).collect();
@@ -278,27 +278,23 @@ fn explain_demo<const G: usize>(
     Ok(out)
 }
 
-/// Whether a segment widened by `reach` holds segment frame `u`.
-fn spans(segments: &[Segment], u: u64, reach: u64) -> bool {
-    segments.iter().any(|s| s.first.saturating_sub(reach) <= u && u <= s.last + reach)
+/// S^ per target and frame t (`n` frames): a segment, reaching `reach` frames beyond
+/// its first and last frame (a move's slow start and end), spans t + 1 (a frame index
+/// addresses S at t and the segments' frames at t + 1).
+fn scored_segments(segments: &[Vec<Segment>], n: usize, reach: u64) -> Vec<Vec<bool>> {
+    let spans =
+        |segs: &[Segment], u: u64| segs.iter().any(|s| s.first.saturating_sub(reach) <= u && u <= s.last + reach);
+    segments.iter().map(|segs| (0..n).map(|t| spans(segs, t as u64 + 1)).collect()).collect()
 }
 
-// A frame index addresses S at t and the segments' frames at t + 1.
+// Targets and frames index `scored` and `truth` alike.
 #[allow(clippy::needless_range_loop)]
-/// Acc(S, S^) over the movers' frames: S^ at t when a segment, reaching `reach` frames
-/// beyond its first and last fire (a move's slow start and end), spans t + 1.
-fn score_segments(
-    out: &mut DemoOutcome,
-    segments: &[Vec<Segment>],
-    truth: &[Vec<bool>],
-    movers: &[bool],
-    n: usize,
-    reach: u64,
-) {
+/// Acc(S, S^) over the movers' frames, S^ from [`scored_segments`]; the last frame
+/// (no move to a next one) is not scored.
+fn score_segments(out: &mut DemoOutcome, scored: &[Vec<bool>], truth: &[Vec<bool>], movers: &[bool]) {
     for k in (0..truth.len()).filter(|&k| movers[k]) {
-        for t in 0..n.saturating_sub(1) {
-            let u = t as u64 + 1;
-            let predicted = spans(&segments[k], u, reach);
+        for t in 0..truth[k].len().saturating_sub(1) {
+            let predicted = scored[k][t];
             let right = predicted == truth[k][t];
             out.correct += usize::from(right);
             out.total += 1;

@@ -76,12 +76,12 @@ pub fn essence<const N: usize>(plans: &[&[Step]], out: &mut heapless::Vec<StepKe
     }
     let mut next: heapless::Vec<StepKey, N> = heapless::Vec::new();
     let mut keys: heapless::Vec<StepKey, N> = heapless::Vec::new();
+    let support = |k: &StepKey| plans.iter().filter(|p| p.iter().any(|s| StepKey::from(s) == *k)).count();
     for plan in &plans[1..] {
         keys.clear();
         for s in plan.iter() {
             keys.push(StepKey::from(s)).map_err(|_| CapacityError::PlanSteps(N))?;
         }
-        let support = |k: &StepKey| plans.iter().filter(|p| p.iter().any(|s| StepKey::from(s) == *k)).count();
         lcs(out, &keys, support, &mut next)?;
         std::mem::swap(out, &mut next);
     }

@@ -169,15 +169,15 @@ pub struct Explainer<const P: usize, const S: usize, const G: usize> {
     tracks: heapless::Vec<Track<G>, P>,
     pairs: heapless::Vec<PairState<G>, P>,
     plan: heapless::Vec<Step, S>,
-    /// Per plan step (same index): its pair, the first fire of its segment and its
-    /// group, which place a later step of the same segment among it.
+    /// Per plan step (same index): the first frame of its segment and its group, which
+    /// with the step's pair place a later step of the same move among it.
     moves: heapless::Vec<MoveKey, S>,
 }
 
-/// Which move of which pair a plan step belongs to, and its group.
+/// Which move of its pair a plan step belongs to (its segment's first frame), and its
+/// group.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 struct MoveKey {
-    pair: (u8, u8),
     segment: u64,
     group: usize,
 }
@@ -286,7 +286,7 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
     ) -> Result<PairState<G>, CapacityError> {
         let rules = self.rules;
         let t = &mut self.tracks[i];
-        let crept = t.primed && distance(&self.pairs[i].c, &c) >= rules.creep;
+        let crept = distance(&self.pairs[i].c, &c) >= rules.creep;
         let (motion, closed) = t.step_motion(frame, fired, crept, rules);
         let near = near_segment(motion, frame, rules);
         let (target, referent) = (self.pairs[i].target, self.pairs[i].referent);
@@ -298,8 +298,7 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
             }
             commit(s, decided[g], frame, rules.dwell);
             if let Some((step, segment)) = step_of(s, frame, near, rules.reach, target, referent) {
-                let key = MoveKey { pair: (target, referent), segment, group: g };
-                place(&mut self.plan, &mut self.moves, step, key)?;
+                place(&mut self.plan, &mut self.moves, step, MoveKey { segment, group: g })?;
             }
         }
         let groups = &self.tracks[i].groups;
@@ -326,7 +325,7 @@ impl<const G: usize> Track<G> {
     /// closed on this frame, if any. The test needs a previous frame, so a pair's first
     /// frame neither fires nor creeps.
     fn step_motion(&mut self, frame: u64, fired: bool, crept: bool, rules: Rules) -> (Motion, Option<Segment>) {
-        let fired = fired && self.primed;
+        let (fired, crept) = (fired && self.primed, crept && self.primed);
         let (motion, closed) = advance(self.motion, frame, (fired, crept), self.creeping, rules.close_after);
         self.creeping = match motion {
             Motion::Still(_) if crept => self.creeping.saturating_add(1),
@@ -406,8 +405,9 @@ fn place<const S: usize>(
     step: Step,
     key: MoveKey,
 ) -> Result<(), CapacityError> {
-    let later = |m: &MoveKey| m.pair == key.pair && m.segment == key.segment && m.group > key.group;
-    let at = moves.iter().position(later).unwrap_or(moves.len());
+    let same_pair = |p: &Step| p.target == step.target && p.referent == step.referent;
+    let later = |(p, m): (&Step, &MoveKey)| same_pair(p) && m.segment == key.segment && m.group > key.group;
+    let at = plan.iter().zip(moves.iter()).position(later).unwrap_or(moves.len());
     plan.insert(at, step).map_err(|_| CapacityError::PlanSteps(S))?;
     // Both vectors hold the same number of steps, so this one has room too.
     moves.insert(at, key).map_err(|_| CapacityError::PlanSteps(S))
