@@ -3,7 +3,7 @@
 # Per ablation: the evaluation on the seed-0 demo sets with camera noise (metrics.json,
 # results.md, plots; the full model's per-demo traces), the training summary, loss curve
 # and violin plots, inspect.txt. The full model also on the seed-0 sets without noise and
-# on sets of seeds 101-110 (results/blocksworld-full/sets/); the oracle (the rules on
+# on sets of seeds 101-120 (results/blocksworld-full/sets/); the oracle (the rules on
 # perfect perception) on the same sets; results/README.md comparing all with the paper.
 # Usage: scripts/eval-all.sh [MODELS] (default out/models: what scripts/train-cpu.sh
 # wrote; the full and robot models default to the shipped results/models/ when MODELS
@@ -24,7 +24,7 @@ sets() { # dir, seed, noise
 }
 sets data/demos64 0 1
 sets data/demos64-clean 0 0
-for s in 101 102 103 104 105 106 107 108 109 110; do sets data/demos64-seed$s $s 1; done
+for s in $(seq 101 120); do sets data/demos64-seed$s $s 1; done
 mkdir -p out/refit results/models results/robot-full
 model() { [ -f "$MODELS/$1.xnr" ] && echo "$MODELS/$1.xnr" || echo "results/models/$1.xnr"; }
 $TRAINER refit-k --artifact "$(model robot-full)" --data data/robot64 --out out/refit/robot-full.xnr > /dev/null
@@ -53,7 +53,7 @@ for a in full no-r no-qobj no-r-no-qobj; do
   done
   $TRAINER inspect "$r" > "$d/inspect.txt"
 done
-for s in clean seed101 seed102 seed103 seed104 seed105 seed106 seed107 seed108 seed109 seed110; do
+for s in clean $(seq -f seed%g 101 120); do
   src=data/demos64-$s
   [ $s = clean ] && src=data/demos64-clean
   o=results/blocksworld-full/sets/$s

@@ -195,12 +195,24 @@ fn seeds_table(s: &mut String, dir: &Path) {
         s,
         "\n## The full model on other demo sets\n\n\
          The rules were chosen on the seed-0 sets; seeds 101-105 were checked while choosing them, \
-         seeds 106-110 never were (clean: the seed-0 sets without camera noise).\n\n\
-         | set | seg c-shape | seg off-on-off | seg jump-over | ed@3 c / o / j | ed@8 c / o / j | robot on / facing / in |\n\
-         |---|---|---|---|---|---|---|"
+         seeds 106-120 never were (clean: the seed-0 sets without camera noise). Segmentation: \
+         Acc(S, S^), in brackets with a move's edges forgiven (`segmentation_within_a_frame`); \
+         edge errors: the chained segmentation errors on a move's first or last frame or the \
+         still frame beside it, of all.\n\n\
+         | set | seg c-shape | seg off-on-off | seg jump-over | edge errors | ed@3 c / o / j | ed@8 c / o / j | robot on / facing / in |\n\
+         |---|---|---|---|---|---|---|---|"
     );
     for (name, m) in &sets {
-        let seg = |b: &str| cell(m["segmentation"]["chained"][b].as_f64());
+        let seg = |b: &str| {
+            let within = cell(m["segmentation_within_a_frame"]["chained"][b].as_f64());
+            format!("{} ({within})", cell(m["segmentation"]["chained"][b].as_f64()))
+        };
+        let traces = &m["traces"]["chained"];
+        let edges = format!(
+            "{} / {}",
+            traces["segmentation_errors_on_move_edges"].as_u64().unwrap_or(0),
+            traces["segmentation_errors"].as_u64().unwrap_or(0)
+        );
         let ed = |k: usize| -> String {
             ["c-shape", "off-on-off", "jump-over"]
                 .iter()
@@ -211,7 +223,7 @@ fn seeds_table(s: &mut String, dir: &Path) {
         let robot: Vec<String> = ["on", "facing", "in"].iter().map(|t| cell(m["robot_plans"][*t].as_f64())).collect();
         let _ = writeln!(
             s,
-            "| {name} | {} | {} | {} | {} | {} | {} |",
+            "| {name} | {} | {} | {} | {edges} | {} | {} | {} |",
             seg("c-shape"),
             seg("off-on-off"),
             seg("jump-over"),

@@ -65,6 +65,9 @@ pub struct DemoOutcome {
     pub still_correct: usize,
     /// Moving frames decided moving.
     pub moving_correct: usize,
+    /// Wrong decisions on a move's edge: a frame where S changes from or to the next
+    /// or the previous frame (a move's first or last frame, or the still frame beside it).
+    pub edge_errors: usize,
     /// The plan the runtime explained (committed steps).
     pub plan: Vec<StepKey>,
     /// The same steps with their frames and previous labels.
@@ -296,6 +299,9 @@ fn score_segments(out: &mut DemoOutcome, scored: &[Vec<bool>], truth: &[Vec<bool
         for t in 0..truth[k].len().saturating_sub(1) {
             let predicted = scored[k][t];
             let right = predicted == truth[k][t];
+            let edge =
+                (t > 0 && truth[k][t - 1] != truth[k][t]) || truth[k].get(t + 1).is_some_and(|&n| n != truth[k][t]);
+            out.edge_errors += usize::from(!right && edge);
             out.correct += usize::from(right);
             out.total += 1;
             if truth[k][t] {
@@ -477,7 +483,11 @@ pub struct TraceSummary {
     pub explained_reentries: usize,
     /// Explained steps dated to frames where the target is mostly hidden.
     pub explained_steps_on_hidden_frames: usize,
-    /// Ground-truth steps and explained steps in all.
+    /// Wrong segmentation decisions (mover, frame) in all.
+    pub segmentation_errors: usize,
+    /// Those on a move's edge (its first or last frame, or the still frame beside it).
+    pub segmentation_errors_on_move_edges: usize,
+    /// Ground-truth steps in all.
     pub truth_steps: usize,
     /// Explained steps in all.
     pub explained_steps: usize,
@@ -489,6 +499,8 @@ fn summary_of(outcomes: &[DemoOutcome]) -> TraceSummary {
         s.truth_steps_on_still_frames += o.truth_on_still;
         s.explained_reentries += o.reentries;
         s.explained_steps_on_hidden_frames += o.on_hidden;
+        s.segmentation_errors += o.total - o.correct;
+        s.segmentation_errors_on_move_edges += o.edge_errors;
         s.truth_steps += o.truth.len();
         s.explained_steps += o.plan.len();
     }
@@ -506,6 +518,9 @@ pub struct Metrics {
     pub segmentation_moving: BTreeMap<String, BTreeMap<String, f32>>,
     /// The same over the frames where the mover is still.
     pub segmentation_still: BTreeMap<String, BTreeMap<String, f32>>,
+    /// The same with a move's edges forgiven: a wrong frame beside a change of S counts
+    /// as right (how far the segments are from the moves beyond a frame's timing).
+    pub segmentation_within_a_frame: BTreeMap<String, BTreeMap<String, f32>>,
     /// The same for the trivial answer "never moving" (what the accuracy must beat).
     pub segmentation_baseline: BTreeMap<String, BTreeMap<String, f32>>,
     /// Per chained behaviour, for 1..N demos: eq. 3 over |Y|, figure 5 protocol.
@@ -550,6 +565,7 @@ fn explanation_metrics(
         segmentation: by_set(&sets, |o| accuracy(o, false)),
         segmentation_moving: by_set(&sets, |o| rate(o, |d| (d.moving_correct, d.total - d.still))),
         segmentation_still: by_set(&sets, |o| rate(o, |d| (d.still_correct, d.still))),
+        segmentation_within_a_frame: by_set(&sets, |o| rate(o, |d| (d.correct + d.edge_errors, d.total))),
         segmentation_baseline: by_set(&sets, |o| accuracy(o, true)),
         essence: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0).collect())).collect(),
         essence_levenshtein: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.1).collect())).collect(),
@@ -727,4 +743,38 @@ fn markdown(m: &Metrics, art: &Artifact<'_>, path: &Path) -> String {
         if m.pose_mae.is_empty() { "" } else { ", pose_mae.png" }
     );
     s
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn frames(s: &str) -> Vec<bool> {
+        s.bytes().map(|b| b == b'1').collect()
+    }
+
+    #[test]
+    fn errors_beside_a_change_of_s_are_edge_errors_and_others_are_not() {
+        // The move is frames 3-6; the first segment starts a frame late and ends a frame
+        // late (two edge errors), the second fires in a still stretch (two that are not).
+        let truth = vec![frames("000111100000000")];
+        let scored = vec![frames("000011110001100")];
+        let mut out = DemoOutcome::default();
+        score_segments(&mut out, &scored, &truth, &[true]);
+        // The last frame is not scored.
+        assert_eq!(out.total, 14);
+        assert_eq!(out.total - out.correct, 4);
+        assert_eq!(out.edge_errors, 2);
+        let m = rate(&[out], |d| (d.correct + d.edge_errors, d.total));
+        assert!((m[0].1 - 12.0 / 14.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn a_target_that_does_not_move_is_not_scored() {
+        let truth = vec![frames("0000"), frames("0110")];
+        let scored = vec![frames("1111"), frames("0110")];
+        let mut out = DemoOutcome::default();
+        score_segments(&mut out, &scored, &truth, &[false, true]);
+        assert_eq!((out.total, out.correct, out.edge_errors), (3, 3, 0));
+    }
 }
