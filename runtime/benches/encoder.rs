@@ -39,7 +39,7 @@ fn fma_peak(isa: Isa) -> f64 {
         black_box(lanes);
     }
     let lanes = match isa {
-        Isa::Avx512 => 16.0,
+        Isa::Avx512 | Isa::Avx512Bf16 => 16.0,
         Isa::Avx2 => 8.0,
         Isa::Portable => 1.0,
     };
@@ -73,6 +73,23 @@ mod peak {
     }
     chains!(avx512, "avx512f,fma", __m512, _mm512_set1_ps, _mm512_fmadd_ps, _mm512_storeu_ps);
     chains!(avx2, "avx2,fma", __m256, _mm256_set1_ps, _mm256_fmadd_ps, _mm256_storeu_ps);
+
+    /// `CHAINS` independent chains of `vdpbf16ps` (32 multiply-adds each).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx512f,avx512bf16")]
+    pub(super) fn avx512bf16(iters: usize) -> f32 {
+        let a = _mm512_cvtne2ps_pbh(_mm512_set1_ps(0.5), _mm512_set1_ps(0.5));
+        let b = _mm512_cvtne2ps_pbh(_mm512_set1_ps(1e-3), _mm512_set1_ps(1e-3));
+        // Opaque operands, or LLVM folds the chains away.
+        let (a, b) = (std::hint::black_box(a), std::hint::black_box(b));
+        let mut acc = std::hint::black_box([_mm512_set1_ps(1.0); CHAINS]);
+        for _ in 0..std::hint::black_box(iters) {
+            for x in acc.iter_mut() {
+                *x = _mm512_dpbf16_ps(*x, a, b);
+            }
+        }
+        _mm512_reduce_add_ps(acc.iter().fold(_mm512_setzero_ps(), |s, x| _mm512_add_ps(s, *x)))
+    }
 
     pub(super) fn scalar(iters: usize) -> f32 {
         let mut acc = [1.0f32; CHAINS];
@@ -203,6 +220,44 @@ fn onnx_runtime(side: usize) -> Result<[f64; 2], String> {
     Ok([pick(1)?, pick(4)?])
 }
 
+/// The encoder with bf16 convolutions ([`Isa::Avx512Bf16`], opt-in) at both sides and
+/// batches, against the f32 figures `f32s` of the same run; `None` where the processor
+/// lacks the instruction (said so).
+fn bf16_rows(f32s: &[[f64; 2]; 2]) -> Option<[[f64; 2]; 2]> {
+    if !Isa::Avx512Bf16.available() {
+        println!("bf16 convolutions: skipped: this processor has no AVX-512 BF16");
+        return None;
+    }
+    #[cfg(target_arch = "x86_64")]
+    {
+        let iters = 100_000_000 / CHAINS;
+        let mut best = f64::MAX;
+        for _ in 0..6 {
+            let t = Instant::now();
+            // SAFETY: `available()` checked AVX-512F and AVX-512 BF16.
+            black_box(unsafe { peak::avx512bf16(iters) });
+            best = best.min(t.elapsed().as_secs_f64());
+        }
+        let g = 2.0 * 32.0 * (iters * CHAINS) as f64 / best / 1e9;
+        println!("vdpbf16ps peak of this core, measured now: {g:.1} GFLOP/s (as 32 multiply-adds an instruction)");
+    }
+    println!("bf16 convolutions (AVX-512 BF16, f32 sums; opt-in: docs/runtime.md), same run:");
+    let mut out = [[0.0; 2]; 2];
+    for (k, side) in [128usize, 64].into_iter().enumerate() {
+        for (j, batch) in [1, 4].into_iter().enumerate() {
+            let isa = Isa::Avx512Bf16;
+            out[k][j] = if side == 128 { bench::<128>(isa, batch) } else { bench::<64>(isa, batch) };
+            println!(
+                "  {side}x{side} batch {batch}: {:.3} ms, f32 {:.3} ms: {:.2}x faster",
+                out[k][j] * 1e3,
+                f32s[k][j] * 1e3,
+                f32s[k][j] / out[k][j]
+            );
+        }
+    }
+    Some(out)
+}
+
 fn main() {
     let isa = Isa::detect();
     let mut peak = fma_peak(isa);
@@ -222,6 +277,7 @@ fn main() {
             println!("    speed-up over portable, same run: {:.2}x", base / fast);
         }
     }
+    let bf16 = bf16_rows(&ours);
     // Measured again after the encoder runs (a clock that ramped up meanwhile): the best.
     peak = peak.max(fma_peak(isa));
     println!("FMA peak again, after the runs: the best of both, {peak:.1} GFLOP/s, is the peak below");
@@ -240,6 +296,9 @@ fn main() {
                         ort[j],
                         ours[k][j] * 1e3 / ort[j]
                     );
+                    if let Some(b) = bf16 {
+                        println!("    bf16 convolutions {:.3} ms, ratio {:.2}x", b[k][j] * 1e3, b[k][j] * 1e3 / ort[j]);
+                    }
                 }
             }
             Err(why) => println!("  skipped at {side}: {why}"),

@@ -118,12 +118,20 @@ fn parts<const S: usize>(isa: Isa) {
 fn main() {
     let isa = Isa::detect();
     println!("perception cycle (4 objects, 12 pairs, explanation, goal pose), one thread");
-    for (name, (med, p99)) in [
+    let mut rows = vec![
         (format!("128x128, {isa:?}"), cycle::<128>(isa)),
         ("128x128, portable (baseline)".to_string(), cycle::<128>(Isa::Portable)),
         (format!("64x64, {isa:?}"), cycle::<64>(isa)),
         ("64x64, portable (baseline)".to_string(), cycle::<64>(Isa::Portable)),
-    ] {
+    ];
+    // The opt-in bf16 convolutions, where the processor has them.
+    if Isa::Avx512Bf16.available() {
+        rows.push(("128x128, Avx512Bf16 (opt-in)".to_string(), cycle::<128>(Isa::Avx512Bf16)));
+        rows.push(("64x64, Avx512Bf16 (opt-in)".to_string(), cycle::<64>(Isa::Avx512Bf16)));
+    } else {
+        println!("  bf16 rows skipped: this processor has no AVX-512 BF16");
+    }
+    for (name, (med, p99)) in rows {
         println!("  {name:<32} median {med:7.3} ms   p99 {p99:7.3} ms");
     }
     println!("  budget at the 30 Hz camera rate: 33.3 ms");

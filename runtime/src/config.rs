@@ -84,6 +84,29 @@ pub struct ModelConfig {
     /// The model artifact (`.xnr`, made by `trainer train` + `train-pose`). Relative
     /// paths are taken from the configuration file's folder.
     pub artifact: PathBuf,
+    /// The kernels' instruction set: `auto` (the best f32 set this processor has) or
+    /// one by name (`portable`, `avx2`, `avx512`, `avx512-bf16`). `avx512-bf16` runs the
+    /// convolutions in bf16; it is never chosen by `auto` (docs/runtime.md: its `c`
+    /// is 2.6e-2 off f32 and one demonstration's plan changes).
+    pub isa: String,
+}
+
+impl ModelConfig {
+    /// The instruction set `isa` names, if this processor has it.
+    pub fn isa(&self) -> Result<runtime_core::Isa, ConfigError> {
+        if self.isa == "auto" {
+            return Ok(runtime_core::Isa::detect());
+        }
+        let all: Vec<&str> = runtime_core::Isa::ALL.iter().map(|i| i.name()).collect();
+        match runtime_core::Isa::named(&self.isa) {
+            Some(isa) if isa.available() => Ok(isa),
+            Some(_) => Err(ConfigError::Invalid("model.isa", format!("this processor has no {}", self.isa))),
+            None => Err(ConfigError::Invalid(
+                "model.isa",
+                format!("`{}` is not auto or one of {}", self.isa, all.join(", ")),
+            )),
+        }
+    }
 }
 
 /// `[robot]`.
@@ -287,7 +310,7 @@ impl Default for Config {
 
 impl Default for ModelConfig {
     fn default() -> Self {
-        ModelConfig { artifact: PathBuf::from("results/models/robot-full.xnr") }
+        ModelConfig { artifact: PathBuf::from("results/models/robot-full.xnr"), isa: "auto".into() }
     }
 }
 
@@ -419,6 +442,7 @@ impl Config {
         let positive = |key, v: f64| {
             if v.is_finite() && v > 0.0 { Ok(()) } else { Err(ConfigError::Invalid(key, format!("{v} is not > 0"))) }
         };
+        self.model.isa()?;
         positive("rates.perception_hz", self.rates.perception_hz)?;
         positive("rates.control_hz", self.rates.control_hz)?;
         positive("rates.status_hz", self.rates.status_hz)?;
@@ -590,6 +614,21 @@ mod tests {
         assert!(e.contains("explain.close_frames"), "{e}");
         let e = Config::parse("[explain]\ndwell_frames = 0\n", Path::new("x.toml")).unwrap_err().to_string();
         assert!(e.contains("explain.dwell_frames"), "{e}");
+    }
+
+    #[test]
+    fn the_instruction_set_is_auto_or_one_this_processor_has() {
+        let parse = |isa: &str| Config::parse(&format!("[model]\nisa = \"{isa}\"\n"), Path::new("x.toml"));
+        assert_eq!(Config::default().model.isa().unwrap(), runtime_core::Isa::detect());
+        assert_eq!(parse("portable").unwrap().model.isa().unwrap(), runtime_core::Isa::Portable);
+        let e = parse("sse9").unwrap_err().to_string();
+        assert!(e.contains("model.isa") && e.contains("avx512-bf16"), "{e}");
+        let bf16 = parse("avx512-bf16");
+        if runtime_core::Isa::Avx512Bf16.available() {
+            assert_eq!(bf16.unwrap().model.isa().unwrap(), runtime_core::Isa::Avx512Bf16);
+        } else {
+            assert!(bf16.unwrap_err().to_string().contains("this processor has no avx512-bf16"));
+        }
     }
 
     #[test]

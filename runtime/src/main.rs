@@ -126,7 +126,7 @@ fn start<const SIDE: usize, const G: usize>(
     art: &Artifact<'_>,
     rec: &Recording<'_>,
 ) -> Result<Timings, String> {
-    let isa = Isa::detect();
+    let isa = config.model.isa().map_err(|e| e.to_string())?;
     let model = Model::<SIDE, G>::load(art, isa).map_err(|e| format!("{}: {e}", config.model.artifact.display()))?;
     let recorder = if rec.file.is_some() || rec.live.is_some() {
         let options = runtime::RecordOptions {

@@ -303,16 +303,10 @@ pub fn replay_metadata(
 
 /// An instruction set's name in recordings and on the command line.
 pub fn isa_name(isa: runtime_core::Isa) -> &'static str {
-    match isa {
-        runtime_core::Isa::Portable => "portable",
-        runtime_core::Isa::Avx2 => "avx2",
-        runtime_core::Isa::Avx512 => "avx512",
-    }
+    isa.name()
 }
 
 /// The instruction set `name` names.
 pub fn isa_named(name: &str) -> Option<runtime_core::Isa> {
-    [runtime_core::Isa::Portable, runtime_core::Isa::Avx2, runtime_core::Isa::Avx512]
-        .into_iter()
-        .find(|i| isa_name(*i) == name)
+    runtime_core::Isa::named(name)
 }

@@ -362,9 +362,19 @@ fn mark_steps(
 /// Explains every demo of `set` (of `split` only, if given) with the artifact's runtime
 /// model.
 pub fn explain(art: &Artifact<'_>, set: &DemoSet, split: Option<Split>) -> Result<Vec<DemoOutcome>, EvalError> {
+    explain_on(art, set, split, Isa::detect())
+}
+
+/// [`explain`] with the runtime model on instruction set `isa`.
+pub fn explain_on(
+    art: &Artifact<'_>,
+    set: &DemoSet,
+    split: Option<Split>,
+    isa: Isa,
+) -> Result<Vec<DemoOutcome>, EvalError> {
     crate::runtime_model::with_model!(
         art,
-        Isa::detect(),
+        isa,
         |m| {
             let mut model = m?;
             explain_with(&mut ModelPerceiver::new(&mut model), set, split)

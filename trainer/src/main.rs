@@ -100,6 +100,27 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// A reduced-precision instruction set against f32 on the runtime model: the
+    /// largest relative gap of z and c over every object and pair of the sets' frames,
+    /// and the demonstrations whose explained plan changes (JSON on stdout).
+    Precision {
+        /// The model's artifact.
+        #[arg(long)]
+        artifact: PathBuf,
+        /// Folder holding the demo sets.
+        #[arg(long)]
+        demos: PathBuf,
+        /// The sets under `demos` to run (a BlocksWorld model: repetitive, chained; the
+        /// robot model: robot).
+        #[arg(long, value_delimiter = ',', default_value = "repetitive,chained")]
+        sets: Vec<String>,
+        /// The set measured.
+        #[arg(long, default_value = "avx512-bf16")]
+        isa: String,
+        /// The f32 set it is measured against.
+        #[arg(long, default_value = "avx512")]
+        baseline: String,
+    },
     /// The explanation rules on perfect perception: the labeller's strict labels where a
     /// camera can judge them and the true motion, in place of the model (no network).
     EvalOracle {
@@ -210,6 +231,27 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
         Command::Eval { artifact, robot_artifact, demos, out } => {
             let m = trainer::eval::run(&artifact, robot_artifact.as_deref(), &demos, &out)?;
             println!("{}", serde_json::to_string_pretty(&m).expect("json"));
+            Ok(ExitCode::SUCCESS)
+        }
+        Command::Precision { artifact, demos, sets, isa, baseline } => {
+            let named = |n: &str| {
+                runtime_core::Isa::named(n).ok_or_else(|| {
+                    let all: Vec<&str> = runtime_core::Isa::ALL.iter().map(|i| i.name()).collect();
+                    format!("no instruction set `{n}` (one of {})", all.join(", "))
+                })
+            };
+            let (isa, baseline) = (named(&isa)?, named(&baseline)?);
+            let bytes = std::fs::read(&artifact).map_err(|e| format!("{}: {e}", artifact.display()))?;
+            let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| format!("{}: {e}", artifact.display()))?;
+            let opened: Vec<shared::dataset::DemoSet> =
+                sets.iter().map(|s| shared::dataset::DemoSet::open(&demos.join(s))).collect::<Result<_, _>>()?;
+            let refs: Vec<&shared::dataset::DemoSet> = opened.iter().collect();
+            if !isa.available() {
+                eprintln!("note: this processor lacks {}; its portable emulation runs (slowly)", isa.name());
+            }
+            let r = trainer::compare_precision(&art, &refs, isa, baseline)?;
+            println!("{}", serde_json::to_string_pretty(&r).expect("json"));
+            eprintln!("agrees within 1e-2 with no plan changed: {}", if r.agrees(1e-2) { "yes" } else { "no" });
             Ok(ExitCode::SUCCESS)
         }
         Command::EvalOracle { demos } => {

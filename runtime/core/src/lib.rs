@@ -45,6 +45,12 @@ pub use essence::{StepKey, edit_fraction, essence};
 pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
 pub use input::{fill_input, max_depth};
 pub use kernels::{Isa, conv_out_side, conv3x3_s2_relu, dense};
+/// The bf16 convolution and its packing ([`Isa::Avx512Bf16`]).
+pub mod bf16 {
+    pub use crate::kernels::{
+        bf16_available, bf16_bits, bf16_value, conv3x3_s2_relu_bf16, pack_activations, pack_weights, pairs,
+    };
+}
 pub use locate::CameraPose;
 pub use model::{LoadError, Model};
 pub use perception::{CycleError, GoalError, Perception};

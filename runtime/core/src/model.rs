@@ -10,6 +10,7 @@ use shared::spec::{
 };
 use shared::{Attribute, ConceptGroup, Relation};
 
+use crate::kernels::{conv3x3_s2_relu_bf16, pack_activations, pack_weights, pairs};
 use crate::{Isa, conv3x3_s2_relu, dense};
 
 /// Why an artifact cannot run in this build.
@@ -75,6 +76,26 @@ pub struct Model<const SIDE: usize, const G: usize> {
     s_mov: [f32; G],
     ping: Box<[f32]>,
     pong: Box<[f32]>,
+    bf16: Option<Bf16Convs>,
+}
+
+/// The convolutions' weights in bf16 pairs and the packed input of the layer at hand,
+/// for [`Isa::Avx512Bf16`].
+struct Bf16Convs {
+    weights: Vec<Box<[u32]>>,
+    packed: Box<[u32]>,
+}
+
+impl Bf16Convs {
+    fn new(convs: &[Layer], side: usize) -> Bf16Convs {
+        let weights = convs
+            .iter()
+            .enumerate()
+            .map(|(i, l)| pack_weights(&l.weight, ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]))
+            .collect();
+        let largest = (0..ENCODER_CONVS).map(|i| side_after(side, i).pow(2) * pairs(ENCODER_CHANNELS[i])).max();
+        Bf16Convs { weights, packed: vec![0; largest.unwrap_or(0)].into() }
+    }
 }
 
 impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
@@ -86,7 +107,7 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         artifact.check_spec::<SIDE, G>()?;
         let groups = std::array::from_fn(|g| artifact.vocabulary.groups[g]);
         let e = &artifact.encoder;
-        let convs = e
+        let convs: Vec<Layer> = e
             .convs
             .iter()
             .enumerate()
@@ -136,7 +157,6 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         Ok(Model {
             isa,
             groups,
-            convs,
             fc,
             mu: Layer::from(&e.mu),
             ops,
@@ -148,6 +168,8 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
             s_mov,
             ping: vec![0.0; largest.max(ENCODER_FC)].into(),
             pong: vec![0.0; largest.max(ENCODER_FC)].into(),
+            bf16: (isa == Isa::Avx512Bf16).then(|| Bf16Convs::new(&convs, SIDE)),
+            convs,
         })
     }
 
@@ -169,7 +191,15 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
             let os = side.div_ceil(2);
             let n_out = os * os * co;
             let src: &[f32] = if i == 0 { input } else { &self.ping[..side * side * ci] };
-            conv3x3_s2_relu(self.isa, src, side, ci, &layer.weight, &layer.bias, &mut self.pong[..n_out]);
+            let out = &mut self.pong[..n_out];
+            match &mut self.bf16 {
+                Some(b) => {
+                    let packed = &mut b.packed[..side * side * pairs(ci)];
+                    pack_activations(src, ci, packed);
+                    conv3x3_s2_relu_bf16(true, packed, side, ci, &b.weights[i], &layer.bias, out);
+                }
+                None => conv3x3_s2_relu(self.isa, src, side, ci, &layer.weight, &layer.bias, out),
+            }
             std::mem::swap(&mut self.ping, &mut self.pong);
             side = os;
         }

@@ -231,6 +231,7 @@ pub fn conv3x3_s2_relu(isa: Isa, input: &[f32], side: usize, ci: usize, weight: 
     assert_eq!(weight.len(), 9 * ci * co, "conv weight");
     assert_eq!(out.len(), conv_out_side(side).pow(2) * co, "conv output");
     let op = Operands { input, side, ci, weight, bias };
+    let isa = isa.f32_part();
     match isa {
         #[cfg(target_arch = "x86_64")]
         Isa::Avx2 if isa.available() => {

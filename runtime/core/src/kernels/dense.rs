@@ -46,6 +46,7 @@ fn body_avx512(weight: &[f32], bias: &[f32], x: &[f32], relu: bool, y: &mut [f32
 pub fn dense(isa: Isa, weight: &[f32], bias: &[f32], x: &[f32], relu: bool, y: &mut [f32]) {
     assert_eq!(bias.len(), y.len(), "dense bias");
     assert_eq!(weight.len(), x.len() * y.len(), "dense weight");
+    let isa = isa.f32_part();
     match isa {
         #[cfg(target_arch = "x86_64")]
         Isa::Avx2 if isa.available() => {

@@ -2,12 +2,17 @@
 //! activations, and fully connected layers. Each has a portable version (always
 //! compiled, always tested) and AVX2+FMA / AVX-512 versions chosen once at run time;
 //! the SIMD versions are the same loops compiled with those target features, so LLVM
-//! vectorises them with fused multiply-adds.
+//! vectorises them with fused multiply-adds. The convolution also has a bf16 version
+//! (AVX-512 BF16), which is never chosen unless asked for.
 
 mod conv;
+mod conv_bf16;
 mod dense;
 
 pub use conv::{conv_out_side, conv3x3_s2_relu};
+pub use conv_bf16::{
+    bf16_available, bf16_bits, bf16_value, conv3x3_s2_relu_bf16, pack_activations, pack_weights, pairs,
+};
 pub use dense::dense;
 
 /// Which instruction set the kernels use.
@@ -19,6 +24,11 @@ pub enum Isa {
     Avx2,
     /// AVX-512F with FMA.
     Avx512,
+    /// AVX-512 with the convolutions in bf16 (AVX-512 BF16; f32 sums, the dense layers
+    /// in f32). Reduced precision, so [`Isa::detect`] never picks it: it is asked for
+    /// by name. Without the instruction the model runs the portable bf16 convolution,
+    /// which gives the same sums slowly.
+    Avx512Bf16,
 }
 
 impl Isa {
@@ -44,8 +54,38 @@ impl Isa {
             Isa::Avx2 => std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma"),
             #[cfg(target_arch = "x86_64")]
             Isa::Avx512 => std::arch::is_x86_feature_detected!("avx512f") && std::arch::is_x86_feature_detected!("fma"),
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx512Bf16 => Isa::Avx512.available() && bf16_available(),
             #[cfg(not(target_arch = "x86_64"))]
             _ => false,
+        }
+    }
+}
+
+impl Isa {
+    /// Every set, in the order of preference of [`Isa::detect`] reversed.
+    pub const ALL: [Isa; 4] = [Isa::Portable, Isa::Avx2, Isa::Avx512, Isa::Avx512Bf16];
+
+    /// The set's name in configurations, recordings and on the command line.
+    pub fn name(self) -> &'static str {
+        match self {
+            Isa::Portable => "portable",
+            Isa::Avx2 => "avx2",
+            Isa::Avx512 => "avx512",
+            Isa::Avx512Bf16 => "avx512-bf16",
+        }
+    }
+
+    /// The set `name` names.
+    pub fn named(name: &str) -> Option<Isa> {
+        Isa::ALL.into_iter().find(|i| i.name() == name)
+    }
+
+    /// The f32 set the dense layers (and, but for bf16, the convolutions) run on.
+    pub(crate) fn f32_part(self) -> Isa {
+        match self {
+            Isa::Avx512Bf16 => Isa::Avx512,
+            other => other,
         }
     }
 }
