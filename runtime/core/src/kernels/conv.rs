@@ -81,12 +81,20 @@ macro_rules! microkernel {
 
             use super::{Operands, conv_out_side};
 
-            /// `PX` output pixels of row `oy` from `ox` on. A column tap that falls in the
-            /// padding for any of them is skipped: callers pass `PX > 1` only away from the
-            /// padding, and single pixels next to it.
+            /// `PX` output pixels of row `oy` from `ox` on. `LEFT` (only with `ox` 0):
+            /// pixel 0's left column tap falls in the padding and is skipped for it alone.
+            /// Callers keep the block's last pixel clear of the right padding (single
+            /// pixels there skip the tap for themselves).
             #[target_feature(enable = $inner)]
-            fn block<const V: usize, const PX: usize>(op: Operands<'_>, out: &mut [f32], oy: usize, ox: usize) {
-                let Operands { input, side, ci, weight, bias } = op;
+            fn block<const V: usize, const PX: usize, const CI: usize, const LEFT: bool>(
+                op: Operands<'_>,
+                out: &mut [f32],
+                oy: usize,
+                ox: usize,
+            ) {
+                let Operands { input, side, weight, bias, .. } = op;
+                // A known channel count makes every input offset below an immediate.
+                let ci = if CI > 0 { CI } else { op.ci };
                 let co = L * V;
                 let os = conv_out_side(side);
                 let mut acc: [[$vec; V]; PX] = [[$zero(); V]; PX];
@@ -103,26 +111,33 @@ macro_rules! microkernel {
                         continue;
                     }
                     for kx in 0..3 {
-                        let (first, last) = (2 * ox + kx, 2 * (ox + PX - 1) + kx);
+                        // The first pixel that has this tap.
+                        let p0 = usize::from(LEFT && kx == 0);
+                        if p0 >= PX {
+                            continue;
+                        }
+                        let (first, last) = (2 * (ox + p0) + kx, 2 * (ox + PX - 1) + kx);
                         if first == 0 || last > side {
                             continue;
                         }
                         let x0 = (iy as usize * side + first - 1) * ci;
-                        let xs = &input[x0..x0 + (2 * (PX - 1)) * ci + ci];
+                        let xs = &input[x0..x0 + (2 * (PX - 1 - p0)) * ci + ci];
                         let wk = &weight[(ky * 3 + kx) * ci * co..(ky * 3 + kx + 1) * ci * co];
                         // The slices above were bounds-checked once; the reduction reads through
-                        // their pointers so no check runs per multiply-add.
-                        let (wp, xp) = (wk.as_ptr(), xs.as_ptr());
+                        // their pointers so no check runs per multiply-add. Pixel p's channel c
+                        // is at 2 * (p - p0) * ci + c of `xs`.
+                        let (wp, xp) = (wk.as_ptr(), xs.as_ptr().wrapping_sub(2 * p0 * ci));
                         for c in 0..ci {
                             let mut w: [$vec; V] = [$zero(); V];
                             for (v, wv) in w.iter_mut().enumerate() {
                                 // SAFETY: c < ci and v < V, so c * co + L * v + L <= ci * co = wk.len().
                                 *wv = unsafe { $load(wp.add(c * co + L * v)) };
                             }
-                            for (p, row) in acc.iter_mut().enumerate() {
-                                // SAFETY: p < PX and c < ci, so 2 * p * ci + c < (2 * (PX - 1) + 1) * ci
-                                // = xs.len().
-                                let x = $set1(unsafe { *xp.add(2 * p * ci + c) });
+                            for (p, row) in acc.iter_mut().enumerate().skip(p0) {
+                                // SAFETY: p0 <= p < PX and c < ci, so the offset from `xs`'s start,
+                                // 2 * (p - p0) * ci + c, is below (2 * (PX - 1 - p0) + 1) * ci =
+                                // xs.len().
+                                let x = $set1(unsafe { *xp.wrapping_add(2 * p * ci + c) });
                                 for (a, wv) in row.iter_mut().zip(&w) {
                                     *a = $fmadd(x, *wv, *a);
                                 }
@@ -140,23 +155,51 @@ macro_rules! microkernel {
                 }
             }
 
-            /// The whole convolution: padded pixels (the first column, and the last when the
-            /// side is odd) one at a time, the rest in blocks.
+            /// `N` pixels from `ox`, with the left-padding variant at the row's start.
+            #[inline(always)]
+            fn run<const V: usize, const N: usize, const CI: usize>(
+                op: Operands<'_>,
+                out: &mut [f32],
+                oy: usize,
+                ox: usize,
+            ) {
+                // SAFETY: the callers are compiled with this block's target features.
+                unsafe {
+                    if ox == 0 {
+                        block::<V, N, CI, true>(op, out, oy, ox)
+                    } else {
+                        block::<V, N, CI, false>(op, out, oy, ox)
+                    }
+                }
+            }
+
+            /// The whole convolution: each row in blocks of `PX` pixels, then of 4, 2 and 1
+            /// (so small late layers and a row's last pixels keep enough independent
+            /// accumulator chains); a block never reaches the right padding (the last pixel
+            /// when the side is odd goes alone).
             #[target_feature(enable = $outer)]
-            pub(super) fn body<const V: usize, const PX: usize>(op: Operands<'_>, out: &mut [f32]) {
+            pub(super) fn body<const V: usize, const PX: usize, const CI: usize>(op: Operands<'_>, out: &mut [f32]) {
                 let os = conv_out_side(op.side);
-                // Interior columns: ox >= 1 and 2 * ox + 1 <= side - 1.
+                // Pixels clear of the right padding: 2 * ox + 1 <= side - 1.
                 let hi = if op.side >= 2 { (op.side - 2) / 2 } else { 0 };
+                let fits = |ox: usize, n: usize| ox + n - 1 <= hi;
                 for oy in 0..os {
                     let mut ox = 0;
                     while ox < os {
-                        if ox >= 1 && ox + PX - 1 <= hi {
-                            block::<V, PX>(op, out, oy, ox);
-                            ox += PX;
+                        let n = if fits(ox, PX) {
+                            run::<V, PX, CI>(op, out, oy, ox);
+                            PX
+                        } else if PX > 4 && fits(ox, 4) {
+                            run::<V, 4, CI>(op, out, oy, ox);
+                            4
+                        } else if PX > 2 && fits(ox, 2) {
+                            run::<V, 2, CI>(op, out, oy, ox);
+                            2
                         } else {
-                            block::<V, 1>(op, out, oy, ox);
-                            ox += 1;
-                        }
+                            run::<V, 1, CI>(op, out, oy, ox);
+                            1
+                        };
+                        ox += n;
                     }
                 }
             }
@@ -204,17 +247,23 @@ fn dispatch<const FMA: bool>(op: Operands<'_>, out: &mut [f32]) {
 fn body_avx2(op: Operands<'_>, out: &mut [f32]) {
     // 16 ymm registers: 3 pixels x 4 vectors (+ 4 weights) for 32 channels, 1 x 8 for 64.
     match op.bias.len() {
-        32 => avx2::body::<4, 3>(op, out),
-        _ => avx2::body::<8, 1>(op, out),
+        32 => avx2::body::<4, 3, 0>(op, out),
+        _ => avx2::body::<8, 1, 0>(op, out),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn body_avx512(op: Operands<'_>, out: &mut [f32]) {
-    match op.bias.len() {
-        32 => avx512::body::<2, 12>(op, out),
-        _ => avx512::body::<4, 6>(op, out),
+    // The encoder's layers with their channel counts known; other shapes (tests) read
+    // the count at run time.
+    match (op.bias.len(), op.ci) {
+        (32, 5) => avx512::body::<2, 12, 5>(op, out),
+        (32, 32) => avx512::body::<2, 12, 32>(op, out),
+        (32, _) => avx512::body::<2, 12, 0>(op, out),
+        (_, 32) => avx512::body::<4, 6, 32>(op, out),
+        (_, 64) => avx512::body::<4, 6, 64>(op, out),
+        _ => avx512::body::<4, 6, 0>(op, out),
     }
 }
 
