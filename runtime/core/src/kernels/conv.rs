@@ -86,15 +86,13 @@ macro_rules! microkernel {
             /// Callers keep the block's last pixel clear of the right padding (single
             /// pixels there skip the tap for themselves).
             #[target_feature(enable = $inner)]
-            fn block<const V: usize, const PX: usize, const CI: usize, const LEFT: bool>(
+            fn block<const V: usize, const PX: usize, const LEFT: bool>(
                 op: Operands<'_>,
                 out: &mut [f32],
                 oy: usize,
                 ox: usize,
             ) {
-                let Operands { input, side, weight, bias, .. } = op;
-                // A known channel count makes every input offset below an immediate.
-                let ci = if CI > 0 { CI } else { op.ci };
+                let Operands { input, side, ci, weight, bias } = op;
                 let co = L * V;
                 let os = conv_out_side(side);
                 let mut acc: [[$vec; V]; PX] = [[$zero(); V]; PX];
@@ -108,6 +106,31 @@ macro_rules! microkernel {
                 for ky in 0..3 {
                     let iy = (2 * oy + ky) as isize - 1;
                     if iy < 0 || iy >= side as isize {
+                        continue;
+                    }
+                    // Away from both paddings a row's three column taps are 3 * ci contiguous
+                    // inputs per pixel against 3 * ci contiguous weight rows: one reduction.
+                    if !LEFT && 2 * (ox + PX - 1) + 2 <= side {
+                        let n = 3 * ci;
+                        let x0 = (iy as usize * side + 2 * ox - 1) * ci;
+                        let xs = &input[x0..x0 + (2 * (PX - 1)) * ci + n];
+                        let wk = &weight[ky * n * co..(ky + 1) * n * co];
+                        let (wp, xp) = (wk.as_ptr(), xs.as_ptr());
+                        for j in 0..n {
+                            let mut w: [$vec; V] = [$zero(); V];
+                            for (v, wv) in w.iter_mut().enumerate() {
+                                // SAFETY: j < n and v < V, so j * co + L * v + L <= n * co = wk.len().
+                                *wv = unsafe { $load(wp.add(j * co + L * v)) };
+                            }
+                            for (p, row) in acc.iter_mut().enumerate() {
+                                // SAFETY: p < PX and j < n, so 2 * p * ci + j < 2 * (PX - 1) * ci + n
+                                // = xs.len().
+                                let x = $set1(unsafe { *xp.add(2 * p * ci + j) });
+                                for (a, wv) in row.iter_mut().zip(&w) {
+                                    *a = $fmadd(x, *wv, *a);
+                                }
+                            }
+                        }
                         continue;
                     }
                     for kx in 0..3 {
@@ -157,7 +180,7 @@ macro_rules! microkernel {
 
             /// `N` pixels from `ox`, with the left-padding variant at the row's start.
             #[inline(always)]
-            fn run<const V: usize, const N: usize, const CI: usize>(
+            fn run<const V: usize, const N: usize>(
                 op: Operands<'_>,
                 out: &mut [f32],
                 oy: usize,
@@ -166,9 +189,9 @@ macro_rules! microkernel {
                 // SAFETY: the callers are compiled with this block's target features.
                 unsafe {
                     if ox == 0 {
-                        block::<V, N, CI, true>(op, out, oy, ox)
+                        block::<V, N, true>(op, out, oy, ox)
                     } else {
-                        block::<V, N, CI, false>(op, out, oy, ox)
+                        block::<V, N, false>(op, out, oy, ox)
                     }
                 }
             }
@@ -178,7 +201,7 @@ macro_rules! microkernel {
             /// accumulator chains); a block never reaches the right padding (the last pixel
             /// when the side is odd goes alone).
             #[target_feature(enable = $outer)]
-            pub(super) fn body<const V: usize, const PX: usize, const CI: usize>(op: Operands<'_>, out: &mut [f32]) {
+            pub(super) fn body<const V: usize, const PX: usize>(op: Operands<'_>, out: &mut [f32]) {
                 let os = conv_out_side(op.side);
                 // Pixels clear of the right padding: 2 * ox + 1 <= side - 1.
                 let hi = if op.side >= 2 { (op.side - 2) / 2 } else { 0 };
@@ -187,16 +210,16 @@ macro_rules! microkernel {
                     let mut ox = 0;
                     while ox < os {
                         let n = if fits(ox, PX) {
-                            run::<V, PX, CI>(op, out, oy, ox);
+                            run::<V, PX>(op, out, oy, ox);
                             PX
                         } else if PX > 4 && fits(ox, 4) {
-                            run::<V, 4, CI>(op, out, oy, ox);
+                            run::<V, 4>(op, out, oy, ox);
                             4
                         } else if PX > 2 && fits(ox, 2) {
-                            run::<V, 2, CI>(op, out, oy, ox);
+                            run::<V, 2>(op, out, oy, ox);
                             2
                         } else {
-                            run::<V, 1, CI>(op, out, oy, ox);
+                            run::<V, 1>(op, out, oy, ox);
                             1
                         };
                         ox += n;
@@ -247,23 +270,17 @@ fn dispatch<const FMA: bool>(op: Operands<'_>, out: &mut [f32]) {
 fn body_avx2(op: Operands<'_>, out: &mut [f32]) {
     // 16 ymm registers: 3 pixels x 4 vectors (+ 4 weights) for 32 channels, 1 x 8 for 64.
     match op.bias.len() {
-        32 => avx2::body::<4, 3, 0>(op, out),
-        _ => avx2::body::<8, 1, 0>(op, out),
+        32 => avx2::body::<4, 3>(op, out),
+        _ => avx2::body::<8, 1>(op, out),
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx512f,avx2,fma")]
 fn body_avx512(op: Operands<'_>, out: &mut [f32]) {
-    // The encoder's layers with their channel counts known; other shapes (tests) read
-    // the count at run time.
-    match (op.bias.len(), op.ci) {
-        (32, 5) => avx512::body::<2, 12, 5>(op, out),
-        (32, 32) => avx512::body::<2, 12, 32>(op, out),
-        (32, _) => avx512::body::<2, 12, 0>(op, out),
-        (_, 32) => avx512::body::<4, 6, 32>(op, out),
-        (_, 64) => avx512::body::<4, 6, 64>(op, out),
-        _ => avx512::body::<4, 6, 0>(op, out),
+    match op.bias.len() {
+        32 => avx512::body::<2, 12>(op, out),
+        _ => avx512::body::<4, 6>(op, out),
     }
 }
 
