@@ -4,7 +4,8 @@
 //! of this machine's FMA peak, measured in the same run by a loop of independent FMAs;
 //! each layer alone at both sides; and, when `../shared/anchors/ort_encoder.py` and
 //! Python's `onnxruntime` are at hand, ONNX Runtime on the same network, one thread,
-//! in the same run, as a ratio (skipped with the reason otherwise).
+//! in the same run, interleaved with ours, best of three, as a ratio (skipped with the
+//! reason otherwise).
 
 use std::hint::black_box;
 use std::time::Instant;
@@ -221,12 +222,12 @@ fn onnx_runtime(side: usize) -> Result<[f64; 2], String> {
 }
 
 /// The encoder with bf16 convolutions ([`Isa::Avx512Bf16`], opt-in) at both sides and
-/// batches, against the f32 figures `f32s` of the same run; `None` where the processor
-/// lacks the instruction (said so).
-fn bf16_rows(f32s: &[[f64; 2]; 2]) -> Option<[[f64; 2]; 2]> {
+/// batches, against the f32 figures `f32s` of the same run; skipped (said so) where the
+/// processor lacks the instruction.
+fn bf16_rows(f32s: &[[f64; 2]; 2]) {
     if !Isa::Avx512Bf16.available() {
         println!("bf16 convolutions: skipped: this processor has no AVX-512 BF16");
-        return None;
+        return;
     }
     #[cfg(target_arch = "x86_64")]
     {
@@ -255,7 +256,52 @@ fn bf16_rows(f32s: &[[f64; 2]; 2]) -> Option<[[f64; 2]; 2]> {
             );
         }
     }
-    Some(out)
+}
+
+/// Rounds of the ONNX Runtime comparison: each round times ours and then ONNX
+/// Runtime at a side, back to back, and the best of each is compared, so a drift of the
+/// machine's speed between them (tens of percent here) cannot make the ratio.
+const ROUNDS: usize = 3;
+
+/// The encoder against ONNX Runtime, interleaved, best of [`ROUNDS`], f32 and bf16.
+fn onnx_comparison(isa: Isa) {
+    println!(
+        "ONNX Runtime, one thread, same network, same run, interleaved, best of {ROUNDS} (runtime / ONNX Runtime; below 1 is faster):"
+    );
+    let bf16 = Isa::Avx512Bf16.available();
+    for side in [128usize, 64] {
+        let (mut ours, mut half, mut ort) = ([f64::MAX; 2], [f64::MAX; 2], [f64::MAX; 2]);
+        for _ in 0..ROUNDS {
+            for (j, batch) in [1, 4].into_iter().enumerate() {
+                let run = |i: Isa| if side == 128 { bench::<128>(i, batch) } else { bench::<64>(i, batch) };
+                ours[j] = ours[j].min(run(isa) * 1e3);
+                if bf16 {
+                    half[j] = half[j].min(run(Isa::Avx512Bf16) * 1e3);
+                }
+            }
+            match onnx_runtime(side) {
+                Ok(o) => (0..2).for_each(|j| ort[j] = ort[j].min(o[j])),
+                Err(why) => {
+                    println!("  skipped at {side}: {why}");
+                    break;
+                }
+            }
+        }
+        if ort[0] == f64::MAX {
+            continue;
+        }
+        for (j, batch) in [1, 4].into_iter().enumerate() {
+            println!(
+                "  {side}x{side} batch {batch}: runtime {:.3} ms, ONNX Runtime {:.3} ms, ratio {:.2}x",
+                ours[j],
+                ort[j],
+                ours[j] / ort[j]
+            );
+            if bf16 {
+                println!("    bf16 convolutions {:.3} ms, ratio {:.2}x", half[j], half[j] / ort[j]);
+            }
+        }
+    }
 }
 
 fn main() {
@@ -277,7 +323,7 @@ fn main() {
             println!("    speed-up over portable, same run: {:.2}x", base / fast);
         }
     }
-    let bf16 = bf16_rows(&ours);
+    bf16_rows(&ours);
     // Measured again after the encoder runs (a clock that ramped up meanwhile): the best.
     peak = peak.max(fma_peak(isa));
     println!("FMA peak again, after the runs: the best of both, {peak:.1} GFLOP/s, is the peak below");
@@ -285,23 +331,5 @@ fn main() {
         println!("each layer alone at {side} x {side}, {isa:?}:");
         layers(isa, side, peak);
     }
-    println!("ONNX Runtime, one thread, same network, same run (runtime / ONNX Runtime; below 1 is faster):");
-    for (k, side) in [128usize, 64].into_iter().enumerate() {
-        match onnx_runtime(side) {
-            Ok(ort) => {
-                for (j, batch) in [1, 4].into_iter().enumerate() {
-                    println!(
-                        "  {side}x{side} batch {batch}: runtime {:.3} ms, ONNX Runtime {:.3} ms, ratio {:.2}x",
-                        ours[k][j] * 1e3,
-                        ort[j],
-                        ours[k][j] * 1e3 / ort[j]
-                    );
-                    if let Some(b) = bf16 {
-                        println!("    bf16 convolutions {:.3} ms, ratio {:.2}x", b[k][j] * 1e3, b[k][j] * 1e3 / ort[j]);
-                    }
-                }
-            }
-            Err(why) => println!("  skipped at {side}: {why}"),
-        }
-    }
+    onnx_comparison(isa);
 }

@@ -1,29 +1,61 @@
 //! Fully connected layers: `y = W x + b` with `W` row-major `[outputs][inputs]`, and
 //! an optional ReLU. Eight partial sums per row let LLVM vectorise the dot product
-//! without reordering a single reduction.
+//! without reordering a single reduction; eight rows at a time keep eight such chains
+//! in flight.
 
 use super::{Isa, madd};
+
+/// Output rows summed together: one chain of eight partial sums per row waits on the
+/// multiply-add latency every step, so `ROWS` rows share each load of `x` and keep
+/// that many chains in flight. Each row's sums are still the same ones in the same
+/// order as a row alone.
+const ROWS: usize = 8;
+
+/// Row `o`'s result from its eight partial sums: the remainder past the last full
+/// chunk of eight, the bias, the pairwise total, the ReLU.
+#[inline(always)]
+fn finish<const FMA: bool>(row: &[f32], bias: f32, x: &[f32], lanes: &[f32; 8], relu: bool) -> f32 {
+    let full = x.len() / 8 * 8;
+    let mut s = bias;
+    for (w, v) in row[full..].iter().zip(&x[full..]) {
+        s = madd::<FMA>(*w, *v, s);
+    }
+    let total = ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7]));
+    let v = s + total;
+    if relu { v.max(0.0) } else { v }
+}
 
 #[inline(always)]
 fn body<const FMA: bool>(weight: &[f32], bias: &[f32], x: &[f32], relu: bool, y: &mut [f32]) {
     let n = x.len();
-    for (o, out) in y.iter_mut().enumerate() {
+    let full = n / 8 * 8;
+    let groups = y.len() / ROWS;
+    for g in 0..groups {
+        let o0 = g * ROWS;
+        let rows: [&[f32]; ROWS] = std::array::from_fn(|r| &weight[(o0 + r) * n..(o0 + r + 1) * n]);
+        let mut lanes = [[0.0f32; 8]; ROWS];
+        for k in (0..full).step_by(8) {
+            let x8: &[f32; 8] = x[k..k + 8].try_into().expect("8 inputs");
+            for (l, row) in lanes.iter_mut().zip(&rows) {
+                let w8: &[f32; 8] = row[k..k + 8].try_into().expect("8 weights");
+                for i in 0..8 {
+                    l[i] = madd::<FMA>(w8[i], x8[i], l[i]);
+                }
+            }
+        }
+        for (r, (l, row)) in lanes.iter().zip(&rows).enumerate() {
+            y[o0 + r] = finish::<FMA>(row, bias[o0 + r], x, l, relu);
+        }
+    }
+    for o in groups * ROWS..y.len() {
         let row = &weight[o * n..(o + 1) * n];
         let mut lanes = [0.0f32; 8];
-        let mut chunks_w = row.chunks_exact(8);
-        let mut chunks_x = x.chunks_exact(8);
-        for (w8, x8) in (&mut chunks_w).zip(&mut chunks_x) {
+        for (w8, x8) in row.chunks_exact(8).zip(x.chunks_exact(8)) {
             for k in 0..8 {
                 lanes[k] = madd::<FMA>(w8[k], x8[k], lanes[k]);
             }
         }
-        let mut s = bias[o];
-        for (w, v) in chunks_w.remainder().iter().zip(chunks_x.remainder()) {
-            s = madd::<FMA>(*w, *v, s);
-        }
-        let total = ((lanes[0] + lanes[1]) + (lanes[2] + lanes[3])) + ((lanes[4] + lanes[5]) + (lanes[6] + lanes[7]));
-        let v = s + total;
-        *out = if relu { v.max(0.0) } else { v };
+        y[o] = finish::<FMA>(row, bias[o], x, &lanes, relu);
     }
 }
 
