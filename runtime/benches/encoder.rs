@@ -118,18 +118,30 @@ fn median(mut t: Vec<f64>) -> f64 {
 }
 
 fn bench<const S: usize>(isa: Isa, batch: usize) -> f64 {
+    bench_as::<S>(isa, batch, true)
+}
+
+/// The encoder on `batch` objects, together (`Model::encode_many`, as the perception
+/// cycle runs a frame) or one by one (`Model::encode`).
+fn bench_as<const S: usize>(isa: Isa, batch: usize, together: bool) -> f64 {
     let bytes = OwnedArtifact::random(S, &BLOCKSWORLD_GROUPS, false, 1).view().encode_to_vec().unwrap();
     let mut m = Model::<S, 6>::load(&Artifact::decode(&bytes).unwrap(), isa).unwrap();
     let inputs: Vec<Vec<f32>> =
         (0..batch).map(|k| (0..S * S * 5).map(|i| ((i * 7 + k) % 13) as f32 / 13.0).collect()).collect();
     let runs = if S == 128 { 60 } else { 200 };
+    let mut z = vec![[0.0f32; Z_DIM]; batch];
     median(
         (0..runs)
             .map(|_| {
                 let t = Instant::now();
-                for x in &inputs {
-                    black_box(m.encode(black_box(x)));
+                if together {
+                    m.encode_many(black_box(&inputs), &mut z);
+                } else {
+                    for (x, zk) in inputs.iter().zip(z.iter_mut()) {
+                        *zk = m.encode(black_box(x));
+                    }
                 }
+                black_box(&z);
                 t.elapsed().as_secs_f64()
             })
             .collect(),
@@ -321,6 +333,12 @@ fn main() {
             row(&format!("{side}x{side} batch {batch}, {isa:?}"), side, batch, fast, peak);
             row(&format!("{side}x{side} batch {batch}, portable (baseline)"), side, batch, base, peak);
             println!("    speed-up over portable, same run: {:.2}x", base / fast);
+            if batch > 1 {
+                let alone =
+                    if side == 128 { bench_as::<128>(isa, batch, false) } else { bench_as::<64>(isa, batch, false) };
+                row(&format!("{side}x{side} batch {batch}, one by one"), side, batch, alone, peak);
+                println!("    together against one by one, same run: {:.2}x", alone / fast);
+            }
         }
     }
     bf16_rows(&ours);

@@ -75,6 +75,7 @@ pub use watchdog::Watchdog;
 /// The bf16 convolution and its packing ([`Isa::Avx512Bf16`]).
 pub use runtime_core::bf16;
 pub use runtime_core::{
-    CameraPose, CapacityError, CycleError, Explainer, GoalError, Isa, LoadError, Model, PairState, Perception, Rules,
-    Segment, Step, StepKey, conv_out_side, conv3x3_s2_relu, dense, edit_fraction, essence, fill_input, max_depth,
+    CameraPose, CapacityError, CycleError, DENSE_BATCH, Explainer, GoalError, Isa, LoadError, Model, PairState,
+    Perception, Rules, Segment, Step, StepKey, conv_out_side, conv3x3_s2_relu, dense, dense_batch, edit_fraction,
+    essence, fill_input, max_depth,
 };

@@ -4,7 +4,7 @@
 // The references are written as the textbook index formulas on purpose.
 #![allow(clippy::needless_range_loop)]
 
-use runtime::{Isa, conv_out_side, conv3x3_s2_relu, dense};
+use runtime::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};
 
 fn rand_vec(n: usize, seed: u64) -> Vec<f32> {
     let mut s = seed;
@@ -17,7 +17,7 @@ fn rand_vec(n: usize, seed: u64) -> Vec<f32> {
 }
 
 fn isas() -> Vec<Isa> {
-    [Isa::Portable, Isa::Avx2, Isa::Avx512].into_iter().filter(|i| i.available()).collect()
+    Isa::ALL.into_iter().filter(|i| i.available()).collect()
 }
 
 #[test]
@@ -91,4 +91,30 @@ fn dense_matches_the_reference() {
 fn detect_picks_an_available_set() {
     assert!(Isa::detect().available());
     assert!(Isa::Portable.available());
+}
+
+#[test]
+fn a_batched_dense_layer_is_each_input_alone_bit_for_bit() {
+    // Row counts with and without a remainder of the row groups, inputs with and
+    // without a remainder of the chunks of eight.
+    for (n, m) in [(1024usize, 256usize), (256, 256), (19, 7), (5, 3), (16, 9)] {
+        let w = rand_vec(n * m, 4);
+        let b = rand_vec(m, 5);
+        let x = rand_vec(n * DENSE_BATCH, 6);
+        for isa in isas() {
+            for count in 1..=DENSE_BATCH {
+                for relu in [false, true] {
+                    let mut y = vec![0.0f32; count * m];
+                    dense_batch(isa, &w, &b, &x[..count * n], count, relu, &mut y);
+                    for k in 0..count {
+                        let mut alone = vec![0.0f32; m];
+                        dense(isa, &w, &b, &x[k * n..(k + 1) * n], relu, &mut alone);
+                        let got: Vec<u32> = y[k * m..(k + 1) * m].iter().map(|v| v.to_bits()).collect();
+                        let want: Vec<u32> = alone.iter().map(|v| v.to_bits()).collect();
+                        assert_eq!(got, want, "{isa:?} {n}->{m} batch {count}, input {k}");
+                    }
+                }
+            }
+        }
+    }
 }

@@ -115,3 +115,24 @@ fn an_artifact_for_other_shapes_is_refused() {
     let m = Model::<64, 3>::load(&art, Isa::Portable).unwrap();
     assert!(m.pose(&[0.0; Z_DIM], &[0.0; Z_DIM], &[0.0; 3]).is_err(), "no pose regressor: a typed error");
 }
+
+#[test]
+fn a_frame_encoded_together_is_each_object_encoded_alone_bit_for_bit() {
+    let owned = OwnedArtifact::random(SIDE, &ROBOT_GROUPS, true, 8);
+    let bytes = owned.view().encode_to_vec().unwrap();
+    let art = Artifact::decode(&bytes).unwrap();
+    for isa in Isa::ALL.into_iter().filter(|i| i.available()) {
+        let mut m = Model::<SIDE, G>::load(&art, isa).unwrap();
+        // Six objects: one batch of four and one of two.
+        let inputs: Vec<Vec<f32>> =
+            (0..6).map(|k| (0..SIDE * SIDE * 5).map(|i| ((i * 7 + k * 3) % 11) as f32 / 11.0).collect()).collect();
+        for n in 1..=inputs.len() {
+            let mut z = vec![[0.0f32; Z_DIM]; n];
+            m.encode_many(&inputs[..n], &mut z);
+            for (k, input) in inputs[..n].iter().enumerate() {
+                let alone = m.encode(input);
+                assert_eq!(z[k].map(f32::to_bits), alone.map(f32::to_bits), "{isa:?}, {n} objects, object {k}");
+            }
+        }
+    }
+}

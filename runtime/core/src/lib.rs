@@ -44,7 +44,7 @@ mod perception;
 pub use essence::{StepKey, edit_fraction, essence};
 pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
 pub use input::{fill_input, max_depth};
-pub use kernels::{Isa, conv_out_side, conv3x3_s2_relu, dense};
+pub use kernels::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};
 /// The bf16 convolution and its packing ([`Isa::Avx512Bf16`]).
 pub mod bf16 {
     pub use crate::kernels::{

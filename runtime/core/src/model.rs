@@ -6,11 +6,12 @@
 
 use shared::artifact::{Artifact, ArtifactError, Dense, F32s, GroupGaussians};
 use shared::spec::{
-    ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, OPERATOR_HIDDEN, POSE_HIDDEN, POSE_OUT, Spec, Z_DIM, side_after,
+    ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, OPERATOR_HIDDEN, POSE_HIDDEN, POSE_OUT, Spec, Z_DIM, encoder_flat,
+    side_after,
 };
 use shared::{Attribute, ConceptGroup, Relation};
 
-use crate::kernels::{conv3x3_s2_relu_bf16, pack_activations, pack_weights, pairs};
+use crate::kernels::{DENSE_BATCH, conv3x3_s2_relu_bf16, dense_batch, pack_activations, pack_weights, pairs};
 use crate::{Isa, conv3x3_s2_relu, dense};
 
 /// Why an artifact cannot run in this build.
@@ -76,6 +77,8 @@ pub struct Model<const SIDE: usize, const G: usize> {
     s_mov: [f32; G],
     ping: Box<[f32]>,
     pong: Box<[f32]>,
+    /// The last convolution's output of up to `DENSE_BATCH` objects, for `encode_many`.
+    flats: Box<[f32]>,
     bf16: Option<Bf16Convs>,
 }
 
@@ -168,6 +171,7 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
             s_mov,
             ping: vec![0.0; largest.max(ENCODER_FC)].into(),
             pong: vec![0.0; largest.max(ENCODER_FC)].into(),
+            flats: vec![0.0; DENSE_BATCH * encoder_flat(SIDE)].into(),
             bf16: (isa == Isa::Avx512Bf16).then(|| Bf16Convs::new(&convs, SIDE)),
             convs,
         })
@@ -185,6 +189,51 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
 
     /// The mean of `z` for one object's input (`INPUT_LEN` floats, HWC).
     pub fn encode(&mut self, input: &[f32]) -> [f32; Z_DIM] {
+        let flat = self.convolve(input);
+        let mut hidden = [0.0f32; ENCODER_FC];
+        self.fc.run(self.isa, &self.ping[..flat], true, &mut hidden);
+        let mut z = [0.0f32; Z_DIM];
+        self.mu.run(self.isa, &hidden, false, &mut z);
+        z
+    }
+
+    /// The means of `z` for a frame's objects, `z[k]` for `inputs[k]`: each object
+    /// through the convolutions alone (their blocking keeps each at the FMA peak:
+    /// docs/runtime.md), then up to [`DENSE_BATCH`] objects through the first dense
+    /// layer together, so its weights are read once for them. Each `z[k]` is
+    /// [`Model::encode`]'s bit for bit.
+    ///
+    /// # Panics
+    /// If `z` is shorter than `inputs` or an input has the wrong length (a caller bug).
+    pub fn encode_many<T: AsRef<[f32]>>(&mut self, inputs: &[T], z: &mut [[f32; Z_DIM]]) {
+        assert!(z.len() >= inputs.len(), "a z for every input");
+        let flat = encoder_flat(SIDE);
+        for (chunk, zs) in inputs.chunks(DENSE_BATCH).zip(z.chunks_mut(DENSE_BATCH)) {
+            for (b, input) in chunk.iter().enumerate() {
+                self.convolve(input.as_ref());
+                self.flats[b * flat..(b + 1) * flat].copy_from_slice(&self.ping[..flat]);
+            }
+            let n = chunk.len();
+            let mut hidden = [0.0f32; ENCODER_FC * DENSE_BATCH];
+            let fc = &self.fc;
+            dense_batch(
+                self.isa,
+                &fc.weight,
+                &fc.bias,
+                &self.flats[..n * flat],
+                n,
+                true,
+                &mut hidden[..n * ENCODER_FC],
+            );
+            for (b, zb) in zs.iter_mut().take(n).enumerate() {
+                self.mu.run(self.isa, &hidden[b * ENCODER_FC..(b + 1) * ENCODER_FC], false, zb);
+            }
+        }
+    }
+
+    /// The convolutions on one input; returns the length of the result (HWC,
+    /// flattened), which is at the start of `ping`.
+    fn convolve(&mut self, input: &[f32]) -> usize {
         let mut side = SIDE;
         for (i, layer) in self.convs.iter().enumerate() {
             let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
@@ -203,12 +252,7 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
             std::mem::swap(&mut self.ping, &mut self.pong);
             side = os;
         }
-        let flat = side * side * ENCODER_CHANNELS[ENCODER_CONVS];
-        let mut hidden = [0.0f32; ENCODER_FC];
-        self.fc.run(self.isa, &self.ping[..flat], true, &mut hidden);
-        let mut z = [0.0f32; Z_DIM];
-        self.mu.run(self.isa, &hidden, false, &mut z);
-        z
+        side * side * ENCODER_CHANNELS[ENCODER_CONVS]
     }
 
     /// The mean of `c` for (target, referent).

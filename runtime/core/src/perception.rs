@@ -135,8 +135,8 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
             self.ids[k] = o.id;
             self.shapes[k] = o.attributes().and_then(|a| a.shape);
             fill_input(frame, o.id, md, &mut self.inputs[k]);
-            self.z[k] = self.model.encode(&self.inputs[k]);
         }
+        self.model.encode_many(&self.inputs[..objects.len()], &mut self.z);
         for &(t, r) in pairs {
             let zt = *self.z(t).ok_or(CycleError::UnknownObject(t))?;
             let zr = *self.z(r).ok_or(CycleError::UnknownObject(r))?;

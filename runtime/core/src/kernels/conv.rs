@@ -180,19 +180,10 @@ macro_rules! microkernel {
 
             /// `N` pixels from `ox`, with the left-padding variant at the row's start.
             #[inline(always)]
-            fn run<const V: usize, const N: usize>(
-                op: Operands<'_>,
-                out: &mut [f32],
-                oy: usize,
-                ox: usize,
-            ) {
+            fn run<const V: usize, const N: usize>(op: Operands<'_>, out: &mut [f32], oy: usize, ox: usize) {
                 // SAFETY: the callers are compiled with this block's target features.
                 unsafe {
-                    if ox == 0 {
-                        block::<V, N, true>(op, out, oy, ox)
-                    } else {
-                        block::<V, N, false>(op, out, oy, ox)
-                    }
+                    if ox == 0 { block::<V, N, true>(op, out, oy, ox) } else { block::<V, N, false>(op, out, oy, ox) }
                 }
             }
 

@@ -13,7 +13,7 @@ pub use conv::{conv_out_side, conv3x3_s2_relu};
 pub use conv_bf16::{
     bf16_available, bf16_bits, bf16_value, conv3x3_s2_relu_bf16, pack_activations, pack_weights, pairs,
 };
-pub use dense::dense;
+pub use dense::{DENSE_BATCH, dense, dense_batch};
 
 /// Which instruction set the kernels use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
