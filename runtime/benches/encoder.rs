@@ -261,7 +261,7 @@ fn bf16_rows(f32s: &[[f64; 2]; 2]) {
             let isa = Isa::Avx512Bf16;
             out[k][j] = if side == 128 { bench::<128>(isa, batch) } else { bench::<64>(isa, batch) };
             println!(
-                "  {side}x{side} batch {batch}: {:.3} ms, f32 {:.3} ms: {:.2}x faster",
+                "  {side}x{side} batch {batch}: {:.3} ms, f32 {:.3} ms: f32 / bf16 {:.2}x (above 1: bf16 is faster)",
                 out[k][j] * 1e3,
                 f32s[k][j] * 1e3,
                 f32s[k][j] / out[k][j]

@@ -130,8 +130,10 @@ mod avx512bf16 {
         unsafe { std::mem::transmute::<__m512i, __m512bh>(v) }
     }
 
+    /// `PX` pixels from `ox`; `LEFT` (only with `ox` 0) skips pixel 0's left column
+    /// tap, which falls in the padding. As the f32 microkernel's block.
     #[target_feature(enable = "avx512f,avx512bf16")]
-    fn block<const V: usize, const PX: usize>(op: Packed<'_>, out: &mut [f32], oy: usize, ox: usize) {
+    fn block<const V: usize, const PX: usize, const LEFT: bool>(op: Packed<'_>, out: &mut [f32], oy: usize, ox: usize) {
         let Packed { input, side, cp, weight, bias } = op;
         let co = L * V;
         let os = conv_out_side(side);
@@ -148,23 +150,28 @@ mod avx512bf16 {
                 continue;
             }
             for kx in 0..3 {
-                let (first, last) = (2 * ox + kx, 2 * (ox + PX - 1) + kx);
+                let p0 = usize::from(LEFT && kx == 0);
+                if p0 >= PX {
+                    continue;
+                }
+                let (first, last) = (2 * (ox + p0) + kx, 2 * (ox + PX - 1) + kx);
                 if first == 0 || last > side {
                     continue;
                 }
                 let x0 = (iy as usize * side + first - 1) * cp;
-                let xs = &input[x0..x0 + (2 * (PX - 1)) * cp + cp];
+                let xs = &input[x0..x0 + (2 * (PX - 1 - p0)) * cp + cp];
                 let wk = &weight[(ky * 3 + kx) * cp * co..(ky * 3 + kx + 1) * cp * co];
-                let (wp, xp) = (wk.as_ptr(), xs.as_ptr());
+                // Pixel p's pair c is at 2 * (p - p0) * cp + c of `xs`.
+                let (wp, xp) = (wk.as_ptr(), xs.as_ptr().wrapping_sub(2 * p0 * cp));
                 for c in 0..cp {
                     let mut w = [bh(_mm512_setzero_si512()); V];
                     for (v, wv) in w.iter_mut().enumerate() {
                         // SAFETY: c < cp and v < V, so c * co + L * v + L <= cp * co = wk.len().
                         *wv = bh(unsafe { _mm512_loadu_si512(wp.add(c * co + L * v).cast()) });
                     }
-                    for (p, row) in acc.iter_mut().enumerate() {
-                        // SAFETY: p < PX and c < cp, so 2 * p * cp + c < xs.len().
-                        let x = bh(_mm512_set1_epi32(unsafe { *xp.add(2 * p * cp + c) } as i32));
+                    for (p, row) in acc.iter_mut().enumerate().skip(p0) {
+                        // SAFETY: p0 <= p < PX and c < cp, so 2 * (p - p0) * cp + c < xs.len().
+                        let x = bh(_mm512_set1_epi32(unsafe { *xp.wrapping_add(2 * p * cp + c) } as i32));
                         for (a, wv) in row.iter_mut().zip(&w) {
                             *a = _mm512_dpbf16_ps(*a, x, *wv);
                         }
@@ -182,20 +189,35 @@ mod avx512bf16 {
         }
     }
 
+    #[inline(always)]
+    fn pixels<const V: usize, const N: usize>(op: Packed<'_>, out: &mut [f32], oy: usize, ox: usize) {
+        // SAFETY: the caller is compiled with this block's target features.
+        unsafe { if ox == 0 { block::<V, N, true>(op, out, oy, ox) } else { block::<V, N, false>(op, out, oy, ox) } }
+    }
+
+    /// Rows in blocks of `PX`, then 4, 2, 1 pixels, as the f32 microkernel.
     #[target_feature(enable = "avx512f,avx512bf16")]
     fn body<const V: usize, const PX: usize>(op: Packed<'_>, out: &mut [f32]) {
         let os = conv_out_side(op.side);
         let hi = if op.side >= 2 { (op.side - 2) / 2 } else { 0 };
+        let fits = |ox: usize, n: usize| ox + n - 1 <= hi;
         for oy in 0..os {
             let mut ox = 0;
             while ox < os {
-                if ox >= 1 && ox + PX - 1 <= hi {
-                    block::<V, PX>(op, out, oy, ox);
-                    ox += PX;
+                let n = if fits(ox, PX) {
+                    pixels::<V, PX>(op, out, oy, ox);
+                    PX
+                } else if PX > 4 && fits(ox, 4) {
+                    pixels::<V, 4>(op, out, oy, ox);
+                    4
+                } else if PX > 2 && fits(ox, 2) {
+                    pixels::<V, 2>(op, out, oy, ox);
+                    2
                 } else {
-                    block::<V, 1>(op, out, oy, ox);
-                    ox += 1;
-                }
+                    pixels::<V, 1>(op, out, oy, ox);
+                    1
+                };
+                ox += n;
             }
         }
     }
