@@ -8,15 +8,7 @@ use runtime::bf16::{
 };
 use runtime::{Isa, conv_out_side, conv3x3_s2_relu};
 
-fn rand_vec(n: usize, seed: u64) -> Vec<f32> {
-    let mut s = seed;
-    (0..n)
-        .map(|_| {
-            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
-            ((s >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
-        })
-        .collect()
-}
+use testkit::rand_vec;
 
 fn round(v: &[f32]) -> Vec<f32> {
     v.iter().map(|&x| bf16_value(bf16_bits(x))).collect()

@@ -162,6 +162,18 @@ pub fn reference_dir(sub: &str, probe: &str) -> Option<PathBuf> {
     None
 }
 
+/// `n` floats in [-1, 1) from a linear congruential generator seeded with `seed`: the
+/// kernels' tests' operands (the same sequence everywhere, no dependency).
+pub fn rand_vec(n: usize, seed: u64) -> Vec<f32> {
+    let mut s = seed;
+    (0..n)
+        .map(|_| {
+            s = s.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((s >> 40) as f32 / (1u64 << 24) as f32) * 2.0 - 1.0
+        })
+        .collect()
+}
+
 /// `relu(conv(x))` for a 3x3, stride-2, pad-1 convolution, in f64 and in the plainest
 /// loop order, as the oracle for the runtime's kernels. `input(c, y, x)` reads the
 /// `ci x side x side` input, `weight(o, c, ky, kx)` and `bias(o)` the parameters in the

@@ -187,35 +187,15 @@ macro_rules! microkernel {
                 }
             }
 
-            /// The whole convolution: each row in blocks of `PX` pixels, then of 4, 2 and 1
-            /// (so small late layers and a row's last pixels keep enough independent
-            /// accumulator chains); a block never reaches the right padding (the last pixel
-            /// when the side is odd goes alone).
+            /// The whole convolution, in the blocks of [`super::row_blocks`].
             #[target_feature(enable = $outer)]
             pub(super) fn body<const V: usize, const PX: usize>(op: Operands<'_>, out: &mut [f32]) {
-                let os = conv_out_side(op.side);
-                // Pixels clear of the right padding: 2 * ox + 1 <= side - 1.
-                let hi = if op.side >= 2 { (op.side - 2) / 2 } else { 0 };
-                let fits = |ox: usize, n: usize| ox + n - 1 <= hi;
-                for oy in 0..os {
-                    let mut ox = 0;
-                    while ox < os {
-                        let n = if fits(ox, PX) {
-                            run::<V, PX>(op, out, oy, ox);
-                            PX
-                        } else if PX > 4 && fits(ox, 4) {
-                            run::<V, 4>(op, out, oy, ox);
-                            4
-                        } else if PX > 2 && fits(ox, 2) {
-                            run::<V, 2>(op, out, oy, ox);
-                            2
-                        } else {
-                            run::<V, 1>(op, out, oy, ox);
-                            1
-                        };
-                        ox += n;
-                    }
-                }
+                super::row_blocks(op.side, PX, |oy, ox, n| match n {
+                    4 if PX != 4 => run::<V, 4>(op, out, oy, ox),
+                    2 if PX != 2 => run::<V, 2>(op, out, oy, ox),
+                    1 if PX != 1 => run::<V, 1>(op, out, oy, ox),
+                    _ => run::<V, PX>(op, out, oy, ox),
+                });
             }
         }
     };
@@ -247,6 +227,26 @@ microkernel!(
     _mm256_fmadd_ps,
     _mm256_max_ps
 );
+
+/// How the SIMD kernels cover an output row: blocks of `px` pixels from the first,
+/// then of 4, 2 and 1 (so small late layers and a row's last pixels keep enough
+/// independent accumulator chains); a block never reaches the right padding, so the
+/// last pixel of an odd side goes alone. Calls `block(oy, ox, n)` for each.
+#[inline(always)]
+pub(super) fn row_blocks(side: usize, px: usize, mut block: impl FnMut(usize, usize, usize)) {
+    let os = conv_out_side(side);
+    // Pixels clear of the right padding: 2 * ox + 1 <= side - 1.
+    let hi = if side >= 2 { (side - 2) / 2 } else { 0 };
+    let fits = |ox: usize, n: usize| ox + n - 1 <= hi;
+    for oy in 0..os {
+        let mut ox = 0;
+        while ox < os {
+            let n = [px, 4, 2].into_iter().find(|&n| n <= px && fits(ox, n)).unwrap_or(1);
+            block(oy, ox, n);
+            ox += n;
+        }
+    }
+}
 
 #[inline(always)]
 fn dispatch<const FMA: bool>(op: Operands<'_>, out: &mut [f32]) {

@@ -195,31 +195,15 @@ mod avx512bf16 {
         unsafe { if ox == 0 { block::<V, N, true>(op, out, oy, ox) } else { block::<V, N, false>(op, out, oy, ox) } }
     }
 
-    /// Rows in blocks of `PX`, then 4, 2, 1 pixels, as the f32 microkernel.
+    /// The blocks of [`crate::kernels::conv::row_blocks`], as the f32 microkernel.
     #[target_feature(enable = "avx512f,avx512bf16")]
     fn body<const V: usize, const PX: usize>(op: Packed<'_>, out: &mut [f32]) {
-        let os = conv_out_side(op.side);
-        let hi = if op.side >= 2 { (op.side - 2) / 2 } else { 0 };
-        let fits = |ox: usize, n: usize| ox + n - 1 <= hi;
-        for oy in 0..os {
-            let mut ox = 0;
-            while ox < os {
-                let n = if fits(ox, PX) {
-                    pixels::<V, PX>(op, out, oy, ox);
-                    PX
-                } else if PX > 4 && fits(ox, 4) {
-                    pixels::<V, 4>(op, out, oy, ox);
-                    4
-                } else if PX > 2 && fits(ox, 2) {
-                    pixels::<V, 2>(op, out, oy, ox);
-                    2
-                } else {
-                    pixels::<V, 1>(op, out, oy, ox);
-                    1
-                };
-                ox += n;
-            }
-        }
+        crate::kernels::conv::row_blocks(op.side, PX, |oy, ox, n| match n {
+            4 if PX != 4 => pixels::<V, 4>(op, out, oy, ox),
+            2 if PX != 2 => pixels::<V, 2>(op, out, oy, ox),
+            1 if PX != 1 => pixels::<V, 1>(op, out, oy, ox),
+            _ => pixels::<V, PX>(op, out, oy, ox),
+        });
     }
 
     /// The whole convolution (the register blocking of the f32 AVX-512 path).
