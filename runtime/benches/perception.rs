@@ -97,10 +97,11 @@ fn parts<const S: usize>(isa: Isa) {
             std::hint::black_box(runtime::fill_input(&f, k as u8 + 1, md, input));
         }
     });
+    // Together, as the cycle encodes a frame (`Model::encode_many`).
+    let mut zs = [[0.0f32; shared::spec::Z_DIM]; 4];
     let encode = median_us(n, || {
-        for input in &inputs {
-            std::hint::black_box(model.encode(input));
-        }
+        model.encode_many(&inputs, &mut zs);
+        std::hint::black_box(&zs);
     });
     let relate = median_us(n, || {
         for t in 0..4 {
