@@ -114,23 +114,7 @@ macro_rules! microkernel {
                         let n = 3 * ci;
                         let x0 = (iy as usize * side + 2 * ox - 1) * ci;
                         let xs = &input[x0..x0 + (2 * (PX - 1)) * ci + n];
-                        let wk = &weight[ky * n * co..(ky + 1) * n * co];
-                        let (wp, xp) = (wk.as_ptr(), xs.as_ptr());
-                        for j in 0..n {
-                            let mut w: [$vec; V] = [$zero(); V];
-                            for (v, wv) in w.iter_mut().enumerate() {
-                                // SAFETY: j < n and v < V, so j * co + L * v + L <= n * co = wk.len().
-                                *wv = unsafe { $load(wp.add(j * co + L * v)) };
-                            }
-                            for (p, row) in acc.iter_mut().enumerate() {
-                                // SAFETY: p < PX and j < n, so 2 * p * ci + j < 2 * (PX - 1) * ci + n
-                                // = xs.len().
-                                let x = $set1(unsafe { *xp.add(2 * p * ci + j) });
-                                for (a, wv) in row.iter_mut().zip(&w) {
-                                    *a = $fmadd(x, *wv, *a);
-                                }
-                            }
-                        }
+                        reduce::<V, PX>(&mut acc, &weight[ky * n * co..(ky + 1) * n * co], xs, n, 2 * ci, 0);
                         continue;
                     }
                     for kx in 0..3 {
@@ -146,26 +130,7 @@ macro_rules! microkernel {
                         let x0 = (iy as usize * side + first - 1) * ci;
                         let xs = &input[x0..x0 + (2 * (PX - 1 - p0)) * ci + ci];
                         let wk = &weight[(ky * 3 + kx) * ci * co..(ky * 3 + kx + 1) * ci * co];
-                        // The slices above were bounds-checked once; the reduction reads through
-                        // their pointers so no check runs per multiply-add. Pixel p's channel c
-                        // is at 2 * (p - p0) * ci + c of `xs`.
-                        let (wp, xp) = (wk.as_ptr(), xs.as_ptr().wrapping_sub(2 * p0 * ci));
-                        for c in 0..ci {
-                            let mut w: [$vec; V] = [$zero(); V];
-                            for (v, wv) in w.iter_mut().enumerate() {
-                                // SAFETY: c < ci and v < V, so c * co + L * v + L <= ci * co = wk.len().
-                                *wv = unsafe { $load(wp.add(c * co + L * v)) };
-                            }
-                            for (p, row) in acc.iter_mut().enumerate().skip(p0) {
-                                // SAFETY: p0 <= p < PX and c < ci, so the offset from `xs`'s start,
-                                // 2 * (p - p0) * ci + c, is below (2 * (PX - 1 - p0) + 1) * ci =
-                                // xs.len().
-                                let x = $set1(unsafe { *xp.wrapping_add(2 * p * ci + c) });
-                                for (a, wv) in row.iter_mut().zip(&w) {
-                                    *a = $fmadd(x, *wv, *a);
-                                }
-                            }
-                        }
+                        reduce::<V, PX>(&mut acc, wk, xs, ci, 2 * ci, p0);
                     }
                 }
                 let zero = $zero();
@@ -174,6 +139,40 @@ macro_rules! microkernel {
                     for (v, a) in row.iter().enumerate() {
                         // SAFETY: `o` holds `L * V` floats, so L from `L * v` are in it.
                         unsafe { $store(o.as_mut_ptr().add(L * v), $max(*a, zero)) };
+                    }
+                }
+            }
+
+            /// `acc[p] += x_p . W` over `n` inputs for the pixels `p0..PX`: pixel p's inputs
+            /// start at `(p - p0) * stride` of `xs`, input j's weights (one vector per V) at
+            /// `j * L * V` of `wk`. The slices are checked once here; the loop reads through
+            /// their pointers so no check runs per multiply-add.
+            #[target_feature(enable = $inner)]
+            #[inline]
+            fn reduce<const V: usize, const PX: usize>(
+                acc: &mut [[$vec; V]; PX],
+                wk: &[f32],
+                xs: &[f32],
+                n: usize,
+                stride: usize,
+                p0: usize,
+            ) {
+                let co = L * V;
+                assert!(p0 < PX && wk.len() >= n * co && xs.len() >= (PX - 1 - p0) * stride + n, "reduce operands");
+                let (wp, xp) = (wk.as_ptr(), xs.as_ptr().wrapping_sub(p0 * stride));
+                for j in 0..n {
+                    let mut w: [$vec; V] = [$zero(); V];
+                    for (v, wv) in w.iter_mut().enumerate() {
+                        // SAFETY: j < n and v < V, so j * co + L * v + L <= n * co <= wk.len().
+                        *wv = unsafe { $load(wp.add(j * co + L * v)) };
+                    }
+                    for (p, row) in acc.iter_mut().enumerate().skip(p0) {
+                        // SAFETY: p0 <= p < PX and j < n, so the offset from `xs`'s start,
+                        // (p - p0) * stride + j, is below (PX - 1 - p0) * stride + n <= xs.len().
+                        let x = $set1(unsafe { *xp.wrapping_add(p * stride + j) });
+                        for (a, wv) in row.iter_mut().zip(&w) {
+                            *a = $fmadd(x, *wv, *a);
+                        }
                     }
                 }
             }
