@@ -68,6 +68,7 @@ fn the_avx512_bf16_kernel_gives_the_portable_sums() {
         eprintln!("skipped: this processor has no AVX-512 BF16 (the portable bf16 path is tested above)");
         return;
     }
+    let (mut outputs, mut bitwise) = (0usize, 0usize);
     for (side, ci, co) in SHAPES {
         let (input, w, bias) = case(side, ci, co);
         let os = conv_out_side(side);
@@ -81,6 +82,9 @@ fn the_avx512_bf16_kernel_gives_the_portable_sums() {
             // The same products in the same order: bit-identical on the AMD machine this was
             // written on; the instruction flushes denormals, which the portable one does not.
             assert!((a - b).abs() <= 1e-6 * b.abs().max(1.0), "{side}x{side} {ci}->{co} [{k}]: {a} vs {b}");
+            outputs += 1;
+            bitwise += usize::from(a.to_bits() == b.to_bits());
         }
     }
+    eprintln!("the AVX-512 BF16 kernel against the portable one: {bitwise} of {outputs} outputs bit for bit");
 }

@@ -77,7 +77,8 @@ pub struct Model<const SIDE: usize, const G: usize> {
     s_mov: [f32; G],
     ping: Box<[f32]>,
     pong: Box<[f32]>,
-    /// The last convolution's output of up to `DENSE_BATCH` objects, for `encode_many`.
+    /// The last convolution's output of up to `DENSE_BATCH` objects (slot 0 for
+    /// `encode`), the first dense layer's input.
     flats: Box<[f32]>,
     bf16: Option<Bf16Convs>,
 }
@@ -189,9 +190,9 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
 
     /// The mean of `z` for one object's input (`INPUT_LEN` floats, HWC).
     pub fn encode(&mut self, input: &[f32]) -> [f32; Z_DIM] {
-        let flat = self.convolve(input);
+        self.convolve(input, 0);
         let mut hidden = [0.0f32; ENCODER_FC];
-        self.fc.run(self.isa, &self.ping[..flat], true, &mut hidden);
+        self.fc.run(self.isa, &self.flats[..encoder_flat(SIDE)], true, &mut hidden);
         let mut z = [0.0f32; Z_DIM];
         self.mu.run(self.isa, &hidden, false, &mut z);
         z
@@ -210,8 +211,7 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         let flat = encoder_flat(SIDE);
         for (chunk, zs) in inputs.chunks(DENSE_BATCH).zip(z.chunks_mut(DENSE_BATCH)) {
             for (b, input) in chunk.iter().enumerate() {
-                self.convolve(input.as_ref());
-                self.flats[b * flat..(b + 1) * flat].copy_from_slice(&self.ping[..flat]);
+                self.convolve(input.as_ref(), b);
             }
             let n = chunk.len();
             let mut hidden = [0.0f32; ENCODER_FC * DENSE_BATCH];
@@ -231,16 +231,20 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         }
     }
 
-    /// The convolutions on one input; returns the length of the result (HWC,
-    /// flattened), which is at the start of `ping`.
-    fn convolve(&mut self, input: &[f32]) -> usize {
+    /// The convolutions on one input; the last one writes its result (HWC, flattened)
+    /// into slot `slot` of `flats`, where the dense layers read it.
+    fn convolve(&mut self, input: &[f32], slot: usize) {
+        let flat = encoder_flat(SIDE);
         let mut side = SIDE;
         for (i, layer) in self.convs.iter().enumerate() {
             let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
             let os = side.div_ceil(2);
-            let n_out = os * os * co;
             let src: &[f32] = if i == 0 { input } else { &self.ping[..side * side * ci] };
-            let out = &mut self.pong[..n_out];
+            let out = if i + 1 == ENCODER_CONVS {
+                &mut self.flats[slot * flat..(slot + 1) * flat]
+            } else {
+                &mut self.pong[..os * os * co]
+            };
             match &mut self.bf16 {
                 Some(b) => {
                     let packed = &mut b.packed[..side * side * pairs(ci)];
@@ -252,7 +256,6 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
             std::mem::swap(&mut self.ping, &mut self.pong);
             side = os;
         }
-        side * side * ENCODER_CHANNELS[ENCODER_CONVS]
     }
 
     /// The mean of `c` for (target, referent).

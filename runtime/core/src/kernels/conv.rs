@@ -73,7 +73,7 @@ macro_rules! microkernel {
     ($name:ident, $inner:literal, $outer:literal, $lanes:literal, $vec:ty, $zero:ident, $load:ident, $store:ident,
      $set1:ident, $fmadd:ident, $max:ident) => {
         #[cfg(target_arch = "x86_64")]
-        mod $name {
+        pub(super) mod $name {
             /// Lanes per vector.
             const L: usize = $lanes;
 
@@ -95,14 +95,7 @@ macro_rules! microkernel {
                 let Operands { input, side, ci, weight, bias } = op;
                 let co = L * V;
                 let os = conv_out_side(side);
-                let mut acc: [[$vec; V]; PX] = [[$zero(); V]; PX];
-                for row in acc.iter_mut() {
-                    for (v, a) in row.iter_mut().enumerate() {
-                        let b = &bias[L * v..L * v + L];
-                        // SAFETY: `b` holds L floats; unaligned loads are allowed.
-                        *a = unsafe { $load(b.as_ptr()) };
-                    }
-                }
+                let mut acc = bias_rows::<V, PX>(bias);
                 for ky in 0..3 {
                     let iy = (2 * oy + ky) as isize - 1;
                     if iy < 0 || iy >= side as isize {
@@ -133,9 +126,34 @@ macro_rules! microkernel {
                         reduce::<V, PX>(&mut acc, wk, xs, ci, 2 * ci, p0);
                     }
                 }
+                store_relu(&acc, &mut out[(oy * os + ox) * co..(oy * os + ox + PX) * co]);
+            }
+
+            /// Every pixel's accumulators set to the bias (`L * V` floats).
+            #[target_feature(enable = $inner)]
+            #[inline]
+            pub(in crate::kernels) fn bias_rows<const V: usize, const PX: usize>(bias: &[f32]) -> [[$vec; V]; PX] {
+                let bias = &bias[..L * V];
+                let mut acc: [[$vec; V]; PX] = [[$zero(); V]; PX];
+                for row in acc.iter_mut() {
+                    for (v, a) in row.iter_mut().enumerate() {
+                        // SAFETY: `bias` holds L * V floats, so L from L * v are in it.
+                        *a = unsafe { $load(bias.as_ptr().add(L * v)) };
+                    }
+                }
+                acc
+            }
+
+            /// `relu(acc)` into `out`, pixel after pixel (`PX * L * V` floats).
+            #[target_feature(enable = $inner)]
+            #[inline]
+            pub(in crate::kernels) fn store_relu<const V: usize, const PX: usize>(
+                acc: &[[$vec; V]; PX],
+                out: &mut [f32],
+            ) {
+                let co = L * V;
                 let zero = $zero();
-                for (p, row) in acc.iter().enumerate() {
-                    let o = &mut out[(oy * os + ox + p) * co..(oy * os + ox + p + 1) * co];
+                for (row, o) in acc.iter().zip(out[..PX * co].chunks_exact_mut(co)) {
                     for (v, a) in row.iter().enumerate() {
                         // SAFETY: `o` holds `L * V` floats, so L from `L * v` are in it.
                         unsafe { $store(o.as_mut_ptr().add(L * v), $max(*a, zero)) };

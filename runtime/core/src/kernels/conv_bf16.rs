@@ -120,6 +120,8 @@ mod avx512bf16 {
     use std::arch::x86_64::*;
 
     use super::Packed;
+    // The accumulators are f32 vectors as in the f32 AVX-512 microkernel.
+    use crate::kernels::conv::avx512::{bias_rows, store_relu};
     use crate::kernels::conv_out_side;
 
     const L: usize = 16;
@@ -137,13 +139,7 @@ mod avx512bf16 {
         let Packed { input, side, cp, weight, bias } = op;
         let co = L * V;
         let os = conv_out_side(side);
-        let mut acc: [[__m512; V]; PX] = [[_mm512_setzero_ps(); V]; PX];
-        for row in acc.iter_mut() {
-            for (v, a) in row.iter_mut().enumerate() {
-                // SAFETY: `bias` holds `co` = L * V floats, so L from L * v are in it.
-                *a = unsafe { _mm512_loadu_ps(bias.as_ptr().add(L * v)) };
-            }
-        }
+        let mut acc = bias_rows::<V, PX>(bias);
         for ky in 0..3 {
             let iy = (2 * oy + ky) as isize - 1;
             if iy < 0 || iy >= side as isize {
@@ -179,14 +175,7 @@ mod avx512bf16 {
                 }
             }
         }
-        let zero = _mm512_setzero_ps();
-        for (p, row) in acc.iter().enumerate() {
-            let o = &mut out[(oy * os + ox + p) * co..(oy * os + ox + p + 1) * co];
-            for (v, a) in row.iter().enumerate() {
-                // SAFETY: `o` holds L * V floats, so L from L * v are in it.
-                unsafe { _mm512_storeu_ps(o.as_mut_ptr().add(L * v), _mm512_max_ps(*a, zero)) };
-            }
-        }
+        store_relu(&acc, &mut out[(oy * os + ox) * co..(oy * os + ox + PX) * co]);
     }
 
     #[inline(always)]
@@ -236,7 +225,6 @@ pub fn bf16_available() -> bool {
 ///
 /// # Panics
 /// If a slice has the wrong length (a caller bug: the model sizes every buffer at load).
-#[allow(clippy::too_many_arguments)]
 pub fn conv3x3_s2_relu_bf16(
     simd: bool,
     input: &[u32],

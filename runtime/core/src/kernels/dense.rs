@@ -5,11 +5,13 @@
 
 use super::{Isa, madd};
 
-/// Output rows summed together: one chain of eight partial sums per row waits on the
-/// multiply-add latency every step, so `ROWS` rows share each load of `x` and keep
-/// that many chains in flight. Each row's sums are still the same ones in the same
-/// order as a row alone.
+/// Output rows summed together for one input: one chain of eight partial sums per row
+/// waits on the multiply-add latency every step, so `ROWS` rows share each load of `x`
+/// and keep that many chains in flight.
 const ROWS: usize = 8;
+
+/// Rows summed together for a batch of inputs (times the inputs: the chains in flight).
+const BATCH_ROWS: usize = 4;
 
 /// Row `o`'s result from its eight partial sums: the remainder past the last full
 /// chunk of eight, the bias, the pairwise total, the ReLU.
@@ -25,94 +27,73 @@ fn finish<const FMA: bool>(row: &[f32], bias: f32, x: &[f32], lanes: &[f32; 8], 
     if relu { v.max(0.0) } else { v }
 }
 
+/// Rows `o0..o0 + R` of the layer for the `B` inputs `xs`, into `y` (`B` outputs of `m`
+/// stacked). Each row's and input's sums are the same ones in the same order whatever
+/// `R` and `B`: eight partial sums over the full chunks of eight, then [`finish`].
 #[inline(always)]
-fn body<const FMA: bool>(weight: &[f32], bias: &[f32], x: &[f32], relu: bool, y: &mut [f32]) {
-    let n = x.len();
-    let full = n / 8 * 8;
-    let groups = y.len() / ROWS;
-    for g in 0..groups {
-        let o0 = g * ROWS;
-        let rows: [&[f32]; ROWS] = std::array::from_fn(|r| &weight[(o0 + r) * n..(o0 + r + 1) * n]);
-        let mut lanes = [[0.0f32; 8]; ROWS];
-        for k in (0..full).step_by(8) {
-            let x8: &[f32; 8] = x[k..k + 8].try_into().expect("8 inputs");
-            for (l, row) in lanes.iter_mut().zip(&rows) {
-                let w8: &[f32; 8] = row[k..k + 8].try_into().expect("8 weights");
+fn rows<const FMA: bool, const R: usize, const B: usize>(
+    weight: &[f32],
+    bias: &[f32],
+    xs: &[&[f32]; B],
+    o0: usize,
+    relu: bool,
+    y: &mut [f32],
+) {
+    let (n, m) = (xs[0].len(), bias.len());
+    let rows: [&[f32]; R] = std::array::from_fn(|r| &weight[(o0 + r) * n..(o0 + r + 1) * n]);
+    let mut lanes = [[[0.0f32; 8]; B]; R];
+    for k in (0..n / 8 * 8).step_by(8) {
+        let x8: [&[f32; 8]; B] = std::array::from_fn(|b| xs[b][k..k + 8].try_into().expect("8 inputs"));
+        for (lr, row) in lanes.iter_mut().zip(&rows) {
+            let w8: &[f32; 8] = row[k..k + 8].try_into().expect("8 weights");
+            for (l, xb) in lr.iter_mut().zip(&x8) {
                 for i in 0..8 {
-                    l[i] = madd::<FMA>(w8[i], x8[i], l[i]);
+                    l[i] = madd::<FMA>(w8[i], xb[i], l[i]);
                 }
             }
         }
-        for (r, (l, row)) in lanes.iter().zip(&rows).enumerate() {
-            y[o0 + r] = finish::<FMA>(row, bias[o0 + r], x, l, relu);
-        }
     }
-    for o in groups * ROWS..y.len() {
-        let row = &weight[o * n..(o + 1) * n];
-        let mut lanes = [0.0f32; 8];
-        for (w8, x8) in row.chunks_exact(8).zip(x.chunks_exact(8)) {
-            for k in 0..8 {
-                lanes[k] = madd::<FMA>(w8[k], x8[k], lanes[k]);
-            }
+    for (r, (lr, row)) in lanes.iter().zip(&rows).enumerate() {
+        for (b, (l, xb)) in lr.iter().zip(xs).enumerate() {
+            y[b * m + o0 + r] = finish::<FMA>(row, bias[o0 + r], xb, l, relu);
         }
-        y[o] = finish::<FMA>(row, bias[o], x, &lanes, relu);
     }
 }
 
-/// Rows a batch step sums together (times the batch's inputs: the chains in flight).
-const BATCH_ROWS: usize = 4;
-
-/// `B` inputs stacked in `x` through the layer, each weight row loaded once for all of
-/// them: what a frame's objects share in the encoder's first dense layer (1 MiB of
-/// weights at 128 x 128, streamed from beyond L2 once per object otherwise). Each
-/// input's sums are those of [`body`], in the same order: bit for bit its result.
+/// The whole layer for the `B` inputs stacked in `x`: rows `R` at a time, the rest one
+/// by one.
 #[inline(always)]
-fn body_batch<const FMA: bool, const B: usize>(weight: &[f32], bias: &[f32], x: &[f32], relu: bool, y: &mut [f32]) {
+fn layer<const FMA: bool, const R: usize, const B: usize>(
+    weight: &[f32],
+    bias: &[f32],
+    x: &[f32],
+    relu: bool,
+    y: &mut [f32],
+) {
     let (n, m) = (x.len() / B, bias.len());
-    let full = n / 8 * 8;
     let xs: [&[f32]; B] = std::array::from_fn(|b| &x[b * n..(b + 1) * n]);
-    let groups = m / BATCH_ROWS;
-    for g in 0..groups {
-        let o0 = g * BATCH_ROWS;
-        let rows: [&[f32]; BATCH_ROWS] = std::array::from_fn(|r| &weight[(o0 + r) * n..(o0 + r + 1) * n]);
-        let mut lanes = [[[0.0f32; 8]; B]; BATCH_ROWS];
-        for k in (0..full).step_by(8) {
-            let x8: [&[f32; 8]; B] = std::array::from_fn(|b| xs[b][k..k + 8].try_into().expect("8 inputs"));
-            for (lr, row) in lanes.iter_mut().zip(&rows) {
-                let w8: &[f32; 8] = row[k..k + 8].try_into().expect("8 weights");
-                for (l, xb) in lr.iter_mut().zip(&x8) {
-                    for i in 0..8 {
-                        l[i] = madd::<FMA>(w8[i], xb[i], l[i]);
-                    }
-                }
-            }
-        }
-        for (r, (lr, row)) in lanes.iter().zip(&rows).enumerate() {
-            for (b, (l, xb)) in lr.iter().zip(&xs).enumerate() {
-                y[b * m + o0 + r] = finish::<FMA>(row, bias[o0 + r], xb, l, relu);
-            }
-        }
+    let grouped = m / R * R;
+    for o0 in (0..grouped).step_by(R) {
+        rows::<FMA, R, B>(weight, bias, &xs, o0, relu, y);
     }
-    for o in groups * BATCH_ROWS..m {
-        let row = &weight[o * n..(o + 1) * n];
-        for (b, xb) in xs.iter().enumerate() {
-            let mut lanes = [0.0f32; 8];
-            for (w8, x8) in row.chunks_exact(8).zip(xb.chunks_exact(8)) {
-                for k in 0..8 {
-                    lanes[k] = madd::<FMA>(w8[k], x8[k], lanes[k]);
-                }
-            }
-            y[b * m + o] = finish::<FMA>(row, bias[o], xb, &lanes, relu);
-        }
+    for o in grouped..m {
+        rows::<FMA, 1, B>(weight, bias, &xs, o, relu, y);
     }
+}
+
+#[inline(always)]
+fn body<const FMA: bool>(weight: &[f32], bias: &[f32], x: &[f32], relu: bool, y: &mut [f32]) {
+    layer::<FMA, ROWS, 1>(weight, bias, x, relu, y)
 }
 
 #[inline(always)]
 fn batch_of<const FMA: bool>(weight: &[f32], bias: &[f32], x: &[f32], count: usize, relu: bool, y: &mut [f32]) {
     match count {
-        4 => body_batch::<FMA, 4>(weight, bias, x, relu, y),
-        3 => body_batch::<FMA, 3>(weight, bias, x, relu, y),
-        2 => body_batch::<FMA, 2>(weight, bias, x, relu, y),
+        // Each weight row loaded once for all of them: what a frame's objects share in the
+        // encoder's first dense layer (1 MiB of weights at 128 x 128).
+        4 => layer::<FMA, BATCH_ROWS, 4>(weight, bias, x, relu, y),
+        3 => layer::<FMA, BATCH_ROWS, 3>(weight, bias, x, relu, y),
+        2 => layer::<FMA, BATCH_ROWS, 2>(weight, bias, x, relu, y),
         _ => body::<FMA>(weight, bias, x, relu, y),
     }
 }
