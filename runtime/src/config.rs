@@ -97,13 +97,12 @@ impl ModelConfig {
         if self.isa == "auto" {
             return Ok(runtime_core::Isa::detect());
         }
-        let all: Vec<&str> = runtime_core::Isa::ALL.iter().map(|i| i.name()).collect();
         match runtime_core::Isa::named(&self.isa) {
             Some(isa) if isa.available() => Ok(isa),
             Some(_) => Err(ConfigError::Invalid("model.isa", format!("this processor has no {}", self.isa))),
             None => Err(ConfigError::Invalid(
                 "model.isa",
-                format!("`{}` is not auto or one of {}", self.isa, all.join(", ")),
+                format!("`{}` is not auto or one of {}", self.isa, runtime_core::Isa::names()),
             )),
         }
     }

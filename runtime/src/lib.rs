@@ -65,9 +65,7 @@ pub use pool::{PoolAllocator, PoolHealth, off_cycle, pool_reading, report_pool};
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
 pub use record_ring::RecordRing;
 pub use recorded::Recorded;
-pub use recorder::{
-    CYCLE_SLOTS, FRAME_SLOTS, RecordError, RecordOptions, RecordReport, Recorder, isa_name, isa_named, replay_metadata,
-};
+pub use recorder::{CYCLE_SLOTS, FRAME_SLOTS, RecordError, RecordOptions, RecordReport, Recorder, replay_metadata};
 pub use ticker::{Tick, Ticker};
 pub use timings::{DIGITS, LONGEST_NS, Series, Summary, Timings};
 pub use watchdog::Watchdog;

@@ -72,7 +72,7 @@ enum Command {
     Replay {
         /// The MCAP file `--record` wrote.
         file: PathBuf,
-        /// The instruction set to run the kernels on (portable, avx2, avx512); default
+        /// The instruction set to run the kernels on (portable, avx2, avx512, avx512-bf16); default
         /// the recorded one.
         #[arg(long)]
         isa: Option<String>,
@@ -194,8 +194,8 @@ fn replay(file: &std::path::Path, isa: Option<&str>, artifact: Option<&std::path
     }
     config.model.artifact = path.clone();
     let isa_name = isa.unwrap_or(recording.isa().map_err(|e| e.to_string())?).to_string();
-    let isa = runtime::isa_named(&isa_name)
-        .ok_or_else(|| format!("instruction set {isa_name:?}: not one of portable, avx2, avx512"))?;
+    let isa =
+        Isa::named(&isa_name).ok_or_else(|| format!("instruction set {isa_name:?}: not one of {}", Isa::names()))?;
     if !isa.available() {
         return Err(format!("instruction set {isa_name}: this processor lacks it"));
     }

@@ -291,7 +291,7 @@ pub fn replay_metadata(
     m.insert(recording::KEY_CONFIG.into(), toml::to_string(config).unwrap_or_default());
     m.insert(recording::KEY_ARTIFACT.into(), config.model.artifact.display().to_string());
     m.insert(recording::KEY_ARTIFACT_HASH.into(), format!("{:016x}", crate::replay::fnv1a64(artifact)));
-    m.insert(recording::KEY_ISA.into(), isa_name(isa).into());
+    m.insert(recording::KEY_ISA.into(), isa.name().into());
     m.insert(recording::KEY_REVISION.into(), shared::source_revision());
     let clock = match config.clock {
         crate::config::ClockMode::Lockstep => "lockstep",
@@ -299,14 +299,4 @@ pub fn replay_metadata(
     };
     m.insert(recording::KEY_CLOCK.into(), clock.into());
     m
-}
-
-/// An instruction set's name in recordings and on the command line.
-pub fn isa_name(isa: runtime_core::Isa) -> &'static str {
-    isa.name()
-}
-
-/// The instruction set `name` names.
-pub fn isa_named(name: &str) -> Option<runtime_core::Isa> {
-    runtime_core::Isa::named(name)
 }

@@ -51,7 +51,7 @@ fn the_pool_readings_a_status_reports_are_recorded_and_replayed() {
     recorder.finish().unwrap();
 
     let r = Recording::read(&file).unwrap();
-    let isa = runtime::isa_named(r.isa().unwrap()).unwrap();
+    let isa = runtime::Isa::named(r.isa().unwrap()).unwrap();
     let load = || {
         let bytes = std::fs::read(MODEL).unwrap();
         Model::<MODEL_SIDE, MODEL_GROUPS>::load(&shared::artifact::Artifact::decode(&bytes).unwrap(), isa).unwrap()

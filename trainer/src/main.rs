@@ -235,10 +235,8 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
         }
         Command::Precision { artifact, demos, sets, isa, baseline } => {
             let named = |n: &str| {
-                runtime_core::Isa::named(n).ok_or_else(|| {
-                    let all: Vec<&str> = runtime_core::Isa::ALL.iter().map(|i| i.name()).collect();
-                    format!("no instruction set `{n}` (one of {})", all.join(", "))
-                })
+                runtime_core::Isa::named(n)
+                    .ok_or_else(|| format!("no instruction set `{n}` (one of {})", runtime_core::Isa::names()))
             };
             let (isa, baseline) = (named(&isa)?, named(&baseline)?);
             let bytes = std::fs::read(&artifact).map_err(|e| format!("{}: {e}", artifact.display()))?;

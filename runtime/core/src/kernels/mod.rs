@@ -81,6 +81,11 @@ impl Isa {
         Isa::ALL.into_iter().find(|i| i.name() == name)
     }
 
+    /// Every set's name, for messages that list the choices ("portable, avx2, ...").
+    pub fn names() -> String {
+        Isa::ALL.map(Isa::name).join(", ")
+    }
+
     /// The f32 set the dense layers (and, but for bf16, the convolutions) run on.
     pub(crate) fn f32_part(self) -> Isa {
         match self {
