@@ -406,6 +406,12 @@ pub fn explain_oracle(set: &DemoSet) -> Result<Vec<DemoOutcome>, EvalError> {
     explain_with(&mut p, set, None)
 }
 
+/// Segmentation accuracy per behaviour with a move's edges forgiven: a wrong frame
+/// beside a change of S counts as right.
+fn within_a_frame(outcomes: &[DemoOutcome]) -> Vec<(String, f32)> {
+    rate(outcomes, |d| (d.correct + d.edge_errors, d.total))
+}
+
 /// Accuracy per behaviour, in first-seen order, over `pick(outcome) -> (right, total)`.
 fn rate(outcomes: &[DemoOutcome], pick: impl Fn(&DemoOutcome) -> (usize, usize)) -> Vec<(String, f32)> {
     let mut acc: Vec<(String, usize, usize)> = Vec::new();
@@ -575,7 +581,7 @@ fn explanation_metrics(
         segmentation: by_set(&sets, |o| accuracy(o, false)),
         segmentation_moving: by_set(&sets, |o| rate(o, |d| (d.moving_correct, d.total - d.still))),
         segmentation_still: by_set(&sets, |o| rate(o, |d| (d.still_correct, d.still))),
-        segmentation_within_a_frame: by_set(&sets, |o| rate(o, |d| (d.correct + d.edge_errors, d.total))),
+        segmentation_within_a_frame: by_set(&sets, within_a_frame),
         segmentation_baseline: by_set(&sets, |o| accuracy(o, true)),
         essence: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0).collect())).collect(),
         essence_levenshtein: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.1).collect())).collect(),
@@ -775,7 +781,9 @@ mod tests {
         assert_eq!(out.total, 14);
         assert_eq!(out.total - out.correct, 4);
         assert_eq!(out.edge_errors, 2);
-        let m = rate(&[out], |d| (d.correct + d.edge_errors, d.total));
+        let plain = accuracy(std::slice::from_ref(&out), false);
+        assert!((plain[0].1 - 10.0 / 14.0).abs() < 1e-6);
+        let m = within_a_frame(&[out]);
         assert!((m[0].1 - 12.0 / 14.0).abs() < 1e-6);
     }
 
