@@ -23,28 +23,33 @@ const CHAINS: usize = 12;
 /// chains of fused multiply-adds, best of five 100-million-FMA runs after one to warm
 /// the clock up.
 fn fma_peak(isa: Isa) -> f64 {
-    let mut best = f64::MAX;
     let iters = 100_000_000 / CHAINS;
-    for _ in 0..6 {
-        let t = Instant::now();
-        let lanes = match isa {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `available()` checked AVX-512F and FMA.
-            Isa::Avx512 if isa.available() => unsafe { peak::avx512(iters) },
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `available()` checked AVX2 and FMA.
-            Isa::Avx2 if isa.available() => unsafe { peak::avx2(iters) },
-            _ => peak::scalar(iters),
-        };
-        best = best.min(t.elapsed().as_secs_f64());
-        black_box(lanes);
-    }
-    let lanes = match isa {
-        Isa::Avx512 | Isa::Avx512Bf16 => 16.0,
-        Isa::Avx2 => 8.0,
-        Isa::Portable => 1.0,
+    let (lanes, best) = match isa {
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `available()` checked AVX-512F and FMA (bf16's dense layers are f32).
+        Isa::Avx512 | Isa::Avx512Bf16 if isa.available() => (16.0, best_secs(|| unsafe { peak::avx512(iters) })),
+        #[cfg(target_arch = "x86_64")]
+        // SAFETY: `available()` checked AVX2 and FMA.
+        Isa::Avx2 if isa.available() => (8.0, best_secs(|| unsafe { peak::avx2(iters) })),
+        _ => (1.0, best_secs(|| peak::scalar(iters))),
     };
     2.0 * lanes * (iters * CHAINS) as f64 / best / 1e9
+}
+
+/// The best of five timed runs of a peak loop, after one to warm the clock up.
+fn best_secs(mut run: impl FnMut() -> f32) -> f64 {
+    (0..6)
+        .map(|_| {
+            let t = Instant::now();
+            black_box(run());
+            t.elapsed().as_secs_f64()
+        })
+        .fold(f64::MAX, f64::min)
+}
+
+/// [`bench_as`] at side 128 or 64.
+fn bench_side(side: usize, isa: Isa, batch: usize, together: bool) -> f64 {
+    if side == 128 { bench_as::<128>(isa, batch, together) } else { bench_as::<64>(isa, batch, together) }
 }
 
 mod peak {
@@ -58,9 +63,10 @@ mod peak {
             #[cfg(target_arch = "x86_64")]
             #[target_feature(enable = $feat)]
             pub(super) fn $name(iters: usize) -> f32 {
-                let (a, b) = ($set1(0.999_99), $set1(1e-7));
-                let mut acc: [$vec; CHAINS] = [$set1(1.0); CHAINS];
-                for _ in 0..iters {
+                // Opaque operands, or LLVM folds the chains away.
+                let (a, b) = (std::hint::black_box($set1(0.999_99)), std::hint::black_box($set1(1e-7)));
+                let mut acc: [$vec; CHAINS] = std::hint::black_box([$set1(1.0); CHAINS]);
+                for _ in 0..std::hint::black_box(iters) {
                     for x in acc.iter_mut() {
                         *x = $fmadd(*x, a, b);
                     }
@@ -115,10 +121,6 @@ fn flops(side: usize) -> f64 {
 fn median(mut t: Vec<f64>) -> f64 {
     t.sort_by(f64::total_cmp);
     t[t.len() / 2]
-}
-
-fn bench<const S: usize>(isa: Isa, batch: usize) -> f64 {
-    bench_as::<S>(isa, batch, true)
 }
 
 /// The encoder on `batch` objects, together (`Model::encode_many`, as the perception
@@ -244,27 +246,20 @@ fn bf16_rows(f32s: &[[f64; 2]; 2]) {
     #[cfg(target_arch = "x86_64")]
     {
         let iters = 100_000_000 / CHAINS;
-        let mut best = f64::MAX;
-        for _ in 0..6 {
-            let t = Instant::now();
-            // SAFETY: `available()` checked AVX-512F and AVX-512 BF16.
-            black_box(unsafe { peak::avx512bf16(iters) });
-            best = best.min(t.elapsed().as_secs_f64());
-        }
+        // SAFETY: `available()` checked AVX-512F and AVX-512 BF16.
+        let best = best_secs(|| unsafe { peak::avx512bf16(iters) });
         let g = 2.0 * 32.0 * (iters * CHAINS) as f64 / best / 1e9;
         println!("vdpbf16ps peak of this core, measured now: {g:.1} GFLOP/s (as 32 multiply-adds an instruction)");
     }
     println!("bf16 convolutions (AVX-512 BF16, f32 sums; opt-in: docs/runtime.md), same run:");
-    let mut out = [[0.0; 2]; 2];
     for (k, side) in [128usize, 64].into_iter().enumerate() {
         for (j, batch) in [1, 4].into_iter().enumerate() {
-            let isa = Isa::Avx512Bf16;
-            out[k][j] = if side == 128 { bench::<128>(isa, batch) } else { bench::<64>(isa, batch) };
+            let t = bench_side(side, Isa::Avx512Bf16, batch, true);
             println!(
                 "  {side}x{side} batch {batch}: {:.3} ms, f32 {:.3} ms: f32 / bf16 {:.2}x (above 1: bf16 is faster)",
-                out[k][j] * 1e3,
+                t * 1e3,
                 f32s[k][j] * 1e3,
-                f32s[k][j] / out[k][j]
+                f32s[k][j] / t
             );
         }
     }
@@ -285,7 +280,7 @@ fn onnx_comparison(isa: Isa) {
         let (mut ours, mut half, mut ort) = ([f64::MAX; 2], [f64::MAX; 2], [f64::MAX; 2]);
         for _ in 0..ROUNDS {
             for (j, batch) in [1, 4].into_iter().enumerate() {
-                let run = |i: Isa| if side == 128 { bench::<128>(i, batch) } else { bench::<64>(i, batch) };
+                let run = |i: Isa| bench_side(side, i, batch, true);
                 ours[j] = ours[j].min(run(isa) * 1e3);
                 if bf16 {
                     half[j] = half[j].min(run(Isa::Avx512Bf16) * 1e3);
@@ -327,15 +322,14 @@ fn main() {
     let mut ours = [[0.0; 2]; 2];
     for (k, side) in [128usize, 64].into_iter().enumerate() {
         for (j, batch) in [1, 4].into_iter().enumerate() {
-            let fast = if side == 128 { bench::<128>(isa, batch) } else { bench::<64>(isa, batch) };
-            let base = if side == 128 { bench::<128>(Isa::Portable, batch) } else { bench::<64>(Isa::Portable, batch) };
+            let fast = bench_side(side, isa, batch, true);
+            let base = bench_side(side, Isa::Portable, batch, true);
             ours[k][j] = fast;
             row(&format!("{side}x{side} batch {batch}, {isa:?}"), side, batch, fast, peak);
             row(&format!("{side}x{side} batch {batch}, portable (baseline)"), side, batch, base, peak);
             println!("    speed-up over portable, same run: {:.2}x", base / fast);
             if batch > 1 {
-                let alone =
-                    if side == 128 { bench_as::<128>(isa, batch, false) } else { bench_as::<64>(isa, batch, false) };
+                let alone = bench_side(side, isa, batch, false);
                 row(&format!("{side}x{side} batch {batch}, one by one"), side, batch, alone, peak);
                 println!("    together against one by one, same run: {:.2}x", alone / fast);
             }
