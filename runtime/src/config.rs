@@ -87,7 +87,7 @@ pub struct ModelConfig {
     /// The kernels' instruction set: `auto` (the best f32 set this processor has) or
     /// one by name (`portable`, `avx2`, `avx512`, `avx512-bf16`). `avx512-bf16` runs the
     /// convolutions in bf16; it is never chosen by `auto` (docs/runtime.md: its `c`
-    /// is 2.6e-2 off f32 and one demonstration's plan changes).
+    /// is 2.6e-2 to 3.9e-2 off f32 and a demonstration's plan changes).
     pub isa: String,
 }
 
