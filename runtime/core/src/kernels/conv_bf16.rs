@@ -133,7 +133,12 @@ mod avx512bf16 {
     }
 
     /// `PX` pixels from `ox`; `LEFT` (only with `ox` 0) skips pixel 0's left column
-    /// tap, which falls in the padding. As the f32 microkernel's block.
+    /// tap, which falls in the padding. As the f32 microkernel's block, whose tap loop
+    /// this one repeats on purpose: shared through a closure or a table of taps, the
+    /// first pixel that has a tap stops being a constant, the accumulator loop is no
+    /// longer unrolled and its vectors leave the registers (tried: the f32 conv3 fell
+    /// from 100 % to 56 % of the peak through a closure, every layer to 30 % through a
+    /// table).
     #[target_feature(enable = "avx512f,avx512bf16")]
     fn block<const V: usize, const PX: usize, const LEFT: bool>(op: Packed<'_>, out: &mut [f32], oy: usize, ox: usize) {
         let Packed { input, side, cp, weight, bias } = op;
