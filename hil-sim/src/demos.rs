@@ -25,10 +25,12 @@ use shared::{Colour, ConceptGroup, Material, Relation, Shape, Size};
 use crate::camera::{Camera, V3};
 use crate::dataset::{NOISE_STREAM, frame_of, progress};
 use crate::labeller::{LabelConfig, Labeller};
+use crate::natural;
 use crate::random::Rng;
 use crate::renderer::Renderer;
 use crate::scene::{Domain, Scene, SceneObject};
-use crate::script::{Motion, Step, moving_mask, play};
+use crate::script::{Motion, Step, Timing, moving_mask, play};
+use crate::script_file::DemoSpec;
 use crate::sensor_noise::SensorNoise;
 use shared::dataset::Image;
 
@@ -50,6 +52,9 @@ struct Script {
     labelled_ends: Option<usize>,
     /// Robot demos: the held object's index, whose pose the gripper follows.
     held: Option<usize>,
+    /// The designed plan of a natural or file script (the truth Y); `None` reads Y from
+    /// the labels.
+    designed: Option<Vec<Relation>>,
 }
 
 impl Script {
@@ -68,7 +73,22 @@ impl Script {
             noise: 0.0,
             labelled_ends: None,
             held: None,
+            designed: None,
         }
+    }
+
+    /// A natural or file script: its mover runs its path, holding between segments.
+    fn from_spec(spec: &DemoSpec) -> Script {
+        let mut steps = vec![Step::Hold(spec.hold)];
+        for (m, &n) in spec.path.iter().zip(&spec.frames) {
+            steps.push(Step::Move(spec.mover, *m, n, spec.timing.law()));
+            steps.push(Step::Hold(spec.hold));
+        }
+        let mut s = Script::blocksworld(spec.behaviour, spec.objects.clone(), steps, spec.occluded);
+        s.target = spec.objects[spec.mover].id;
+        s.referent = spec.referent;
+        s.designed = Some(spec.plan.clone());
+        s
     }
 }
 
@@ -169,7 +189,7 @@ fn repetitive(behaviour: Behaviour, k: usize, seed: u64) -> Script {
             }
         };
         objects.push(o);
-        steps.push(Step::Move(usize::from(m) + 1, motion, move_frames));
+        steps.push(Step::Move(usize::from(m) + 1, motion, move_frames, Timing::MinJerk));
         steps.push(Step::Hold(hold));
     }
     Script::blocksworld(behaviour, objects, steps, false)
@@ -179,7 +199,7 @@ fn repetitive(behaviour: Behaviour, k: usize, seed: u64) -> Script {
 fn final_position(objects: &[SceneObject], steps: &[Step], k: usize) -> SceneObject {
     let mut o = objects[k];
     for s in steps {
-        if let Step::Move(i, Motion::Line(to) | Motion::Arc(to, _) | Motion::Turn(to, _), _) = *s
+        if let Step::Move(i, Motion::Line(to) | Motion::Arc(to, _) | Motion::Turn(to, _), _, _) = *s
             && i == k
         {
             o.centre = [to.x, to.y, to.z];
@@ -293,7 +313,7 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
     }
     let mut steps = vec![Step::Hold(hold)];
     for w in waypoints {
-        steps.push(Step::Move(1, w, move_frames));
+        steps.push(Step::Move(1, w, move_frames, Timing::MinJerk));
         steps.push(Step::Hold(hold));
     }
     Script::blocksworld(behaviour, objects, steps, occluded)
@@ -369,7 +389,7 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64) -> Script {
         behaviour: task.into(),
         split: if (ROBOT_TRAIN..ROBOT_TRAIN + 10).contains(&k) { Split::Test } else { Split::Train },
         scene: Scene { domain: d, objects },
-        steps: vec![Step::Hold(ends), Step::Move(held, motion, motion_frames), Step::Hold(ends)],
+        steps: vec![Step::Hold(ends), Step::Move(held, motion, motion_frames, Timing::MinJerk), Step::Hold(ends)],
         target: 1,
         referent: 2,
         occluded: false,
@@ -377,11 +397,58 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64) -> Script {
         noise: 0.002,
         labelled_ends: Some(ends),
         held: Some(held),
+        designed: None,
+    }
+}
+
+/// The natural chained demonstrations of a seed, as scripts (what a chained set of
+/// that seed records).
+pub fn natural_chained(seed: u64) -> Vec<DemoSpec> {
+    let mut out = Vec::new();
+    for (bi, &b) in CHAINED.iter().enumerate() {
+        for k in 0..8 {
+            out.push(natural::chained(b, k, 2000 + 100 * bi as u64 + k as u64, seed));
+        }
+    }
+    out
+}
+
+/// The chained behaviours, in a set's order.
+const CHAINED: [Behaviour; 3] = [Behaviour::CShape, Behaviour::OffOnOff, Behaviour::JumpOver];
+
+/// How a set's demonstrations are drawn.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum Style {
+    /// The authors' setting (`natural.rs`); the truth is the designed plan. Chained sets
+    /// only: the repetitive and robot sets have one style, their scripts.
+    #[default]
+    Natural,
+    /// The scripts the project's figures before natural demonstrations came from,
+    /// every rest placed clear of every threshold; the truth is read from the labels.
+    Scripted,
+}
+
+impl Style {
+    /// Its command-line word.
+    pub fn word(self) -> &'static str {
+        match self {
+            Style::Natural => "natural",
+            Style::Scripted => "scripted",
+        }
+    }
+
+    /// The style a word names.
+    pub fn from_word(w: &str) -> Option<Style> {
+        [Style::Natural, Style::Scripted].into_iter().find(|s| s.word() == w)
     }
 }
 
 /// The scripts of a set.
-fn scripts(kind: SetKind, seed: u64, robot_train: usize) -> Vec<Script> {
+fn scripts(o: &SetOptions, robot_train: usize) -> Vec<Script> {
+    let (kind, seed) = (o.kind, o.seed);
+    if let Some(specs) = &o.specs {
+        return specs.iter().map(Script::from_spec).collect();
+    }
     let mut out = Vec::new();
     match kind {
         SetKind::Repetitive => {
@@ -393,9 +460,13 @@ fn scripts(kind: SetKind, seed: u64, robot_train: usize) -> Vec<Script> {
             }
         }
         SetKind::Chained => {
-            for (bi, &b) in [Behaviour::CShape, Behaviour::OffOnOff, Behaviour::JumpOver].iter().enumerate() {
+            for (bi, &b) in CHAINED.iter().enumerate() {
                 for k in 0..8 {
-                    out.push(chained(b, k, 2000 + 100 * bi as u64 + k as u64, seed));
+                    let stream = 2000 + 100 * bi as u64 + k as u64;
+                    out.push(match o.style {
+                        Style::Natural => Script::from_spec(&natural::chained(b, k, stream, seed)),
+                        Style::Scripted => chained(b, k, stream, seed),
+                    });
                 }
             }
         }
@@ -425,8 +496,8 @@ fn gripper_pose(o: &SceneObject) -> [f32; 6] {
 
 use shared::dataset::{MIN_HOLD, VISIBLE_ENOUGH};
 
-/// The plan Y of a demo, from `labels` (per frame, every pair's labels by the strict
-/// labeller: [`Labeller::strict`]) and `visible` (per frame, each object's visible
+/// The plan Y of a demo, from `labels` (per frame, every pair's labels by the set's
+/// [`Labeller`], the one the training labels come from) and `visible` (per frame, each object's visible
 /// fraction of its unoccluded mask). For every mover (an object other than the referent
 /// that moves in the demo) and every group that applies to (mover, referent): the label
 /// last *seen* is the last known label on a frame where the mover was visible enough
@@ -488,6 +559,32 @@ pub(crate) fn plan_of(
     plan
 }
 
+/// A designed plan as steps of `target`, each dated as the labels read it (the first
+/// read step to that label after the previous one's), no earlier than the step before;
+/// a step the labels never read (hidden behind an occluder) takes the previous step's
+/// frame, or the mover's first moving frame.
+fn dated(designed: &[Relation], read: &[PlanStep], frames: &[Frame], target: u8, referent: u8) -> Vec<PlanStep> {
+    let k = frames.first().and_then(|f| f.objects.iter().position(|o| o.id == target)).unwrap_or(0);
+    let mut at = frames.iter().position(|f| f.moving >> k & 1 == 1).unwrap_or(0);
+    let mut from = 0;
+    designed
+        .iter()
+        .map(|&to| {
+            let hit = read[from.min(read.len())..].iter().position(|p| p.target == target && p.to == to);
+            let prev = match hit {
+                Some(i) => {
+                    let p = &read[from + i];
+                    from += i + 1;
+                    at = at.max(p.frame);
+                    p.from
+                }
+                None => None,
+            };
+            PlanStep { frame: at, target, referent, group: to.group(), from: prev, to }
+        })
+        .collect()
+}
+
 /// Each object's visible fraction in `image`: its mask's pixels over those it has when
 /// rendered alone (1 where it has none alone: off screen counts as nothing to judge).
 fn visible_fractions(scene: &Scene, image: &Image, camera: &Camera, renderer: &mut Renderer) -> Vec<f32> {
@@ -529,7 +626,6 @@ struct Recorder {
     side: usize,
     noise: SensorNoise,
     labeller: Labeller,
-    strict: Labeller,
     camera: Camera,
     renderer: Renderer,
 }
@@ -543,7 +639,6 @@ impl Recorder {
             side,
             noise,
             labeller: Labeller::new(config, domain),
-            strict: Labeller::strict(config, domain),
             camera: Camera::for_domain(domain, side, side),
             renderer: Renderer::default(),
         }
@@ -577,10 +672,15 @@ impl Recorder {
             }
             frames.push(f);
         }
-        // The plan is read from the strict labels of every frame, labelled or not.
-        let strict: Vec<_> = scenes.iter().map(|scene| self.strict.label_scene(scene)).collect();
-        let plan = plan_of(&frames, &strict, &visible, self.kind.groups(), s.referent);
-        let truth_labels = strict.iter().map(|l| DemoInfo::pack_labels(l)).collect();
+        // The plan is read from the labels of every frame, labelled or not, by the
+        // labeller the training labels come from.
+        let truth: Vec<_> = scenes.iter().map(|scene| self.labeller.label_scene(scene)).collect();
+        let read = plan_of(&frames, &truth, &visible, self.kind.groups(), s.referent);
+        let plan = match &s.designed {
+            Some(designed) => dated(designed, &read, &frames, s.target, s.referent),
+            None => read,
+        };
+        let truth_labels = truth.iter().map(|l| DemoInfo::pack_labels(l)).collect();
         let instruction =
             if s.instruction.is_empty() { instruction_from(&plan, &s.scene) } else { s.instruction.clone() };
         let info = DemoInfo {
@@ -617,6 +717,10 @@ pub struct SetOptions {
     /// Training demos per robot task ([`ROBOT_TRAIN`] to `ROBOT_TRAIN_MAX`; the pose
     /// regressor learns from more than the paper's 20; the test demos stay the same).
     pub robot_train: usize,
+    /// How the chained demonstrations are drawn.
+    pub style: Style,
+    /// Demonstrations from a scripts file (`script_file`), in place of drawn ones.
+    pub specs: Option<Vec<DemoSpec>>,
     /// Show a progress bar.
     pub show_progress: bool,
 }
@@ -632,6 +736,8 @@ impl SetOptions {
             labels: LabelConfig::default(),
             noise: SensorNoise::CAMERA,
             robot_train: ROBOT_TRAIN,
+            style: Style::Natural,
+            specs: None,
             show_progress: false,
         }
     }
@@ -680,7 +786,7 @@ impl std::error::Error for DemosError {
 
 /// One demo of a set, by index (as [`write_set`] would number it), rendered in memory.
 pub(crate) fn record_one(o: &SetOptions, index: usize) -> Result<(Vec<Frame>, DemoInfo), DemosError> {
-    let scripts = scripts(o.kind, o.seed, ROBOT_TRAIN);
+    let scripts = scripts(o, ROBOT_TRAIN);
     let s = scripts
         .get(index)
         .ok_or_else(|| DemosError::Options(format!("{} has {} demos, not {}", o.kind, scripts.len(), index + 1)))?;
@@ -704,7 +810,10 @@ pub fn write_set(out: &Path, o: &SetOptions) -> Result<DemoIndex, DemosError> {
     std::fs::create_dir_all(out).map_err(io(out))?;
     let (kind, seed, side) = (o.kind, o.seed, o.side);
     let mut rec = Recorder::new(kind, seed, side, &o.labels, o.noise);
-    let scripts = scripts(kind, seed, robot_train);
+    if o.specs.is_some() && kind != SetKind::Chained {
+        return Err(DemosError::Options(format!("--scripts makes chained sets, not {kind}")));
+    }
+    let scripts = scripts(o, robot_train);
     let bar = if o.show_progress { progress(scripts.len() as u64, "demos") } else { indicatif::ProgressBar::hidden() };
     let mut all = Vec::new();
     let mut demos: Vec<DemoInfo> = Vec::new();

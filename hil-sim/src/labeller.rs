@@ -1,6 +1,8 @@
 //! The relation labeller: for an ordered pair (target j, referent i) and each concept
 //! group, the label that holds, or unknown, by the rules of docs/method.md section 3 with
-//! thresholds from one TOML file (`config/labels.toml`).
+//! thresholds from one TOML file (`config/labels.toml`). It is the one definition of
+//! each relation: the training labels and the demonstrations' ground truth are both read
+//! with it, so an unknown margin, where the file sets one, applies to both alike.
 
 use crate::error::SimError;
 use crate::scene::Geometry as _;
@@ -107,26 +109,6 @@ impl Labeller {
             right: camera.right_on_table(),
             behind: camera.behind_on_table(),
         }
-    }
-
-    /// The labeller the ground-truth plans are read with: the same rules with every
-    /// threshold moved away from its boundary by a margin (0.1 units or 5 mm on the
-    /// directional and distance groups, 5 degrees on facing), so a label that holds only
-    /// within a hair of a threshold (a small object "below" a large one beside it by
-    /// its size alone) reads as unknown and makes no step. Contact rules (on, in) keep
-    /// their tolerances.
-    pub fn strict(config: &LabelConfig, domain: Domain) -> Labeller {
-        let mut l = Labeller::new(config, domain);
-        let m = match domain {
-            Domain::BlocksWorld => 0.1,
-            Domain::Robot => 0.005,
-        };
-        l.t.eps += m;
-        l.t.eps_vertical += m;
-        l.t.close_band += m;
-        l.t.facing_deg -= 5.0;
-        l.t.not_facing_deg += 5.0;
-        l
     }
 
     /// Every group's label for target `j` with respect to referent `i`.

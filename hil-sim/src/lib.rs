@@ -7,7 +7,7 @@
 //! | the RGB-D and instance camera | [`Camera`], [`Renderer`], [`render_scene`], [`SensorNoise`] |
 //! | BlocksWorld scene generation | [`Placement`] |
 //! | the relation labeller | [`Labeller`], [`LabelConfig`] |
-//! | the BlocksWorld dataset; scripted demonstrations with their ground truth | [`write_blocksworld`], [`write_set`], [`SetOptions`] |
+//! | the BlocksWorld dataset; demonstrations (natural, scripted or from a scripts file) with their ground truth | [`write_blocksworld`], [`write_set`], [`SetOptions`], [`Style`], [`natural_chained`], [`parse_scripts`], [`DemoSpec`] |
 //! | the simulated arm and its limit checker | [`SimArm`], [`LimitChecker`] |
 //! | the fault campaign (`hil-sim faults`) | [`run_fault_campaign`], [`FaultOutcome`] |
 //! | the soak (`hil-sim soak`) | [`run_soak`], [`SoakReport`] |
@@ -51,6 +51,7 @@ mod image_io;
 mod inspect;
 mod labeller;
 mod main_job;
+mod natural;
 mod placement;
 mod random;
 mod realtime_world;
@@ -58,6 +59,7 @@ mod renderer;
 mod repeat;
 mod scene;
 mod script;
+mod script_file;
 mod sensor_noise;
 mod shapes;
 mod soak;
@@ -68,7 +70,7 @@ pub use closed_loop::{
     RuntimeThread, TrialSetup, lockstep_config, recorder, repeat_over_ipc, run_trials, runtime_mode, trial_setup,
 };
 pub use dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
-pub use demos::{DemosError, ROBOT_TRAIN, SetOptions, write_set};
+pub use demos::{DemosError, ROBOT_TRAIN, SetOptions, Style, natural_chained, write_set};
 pub use error::{ModelFault, SimError};
 pub use faults::{Counted, FaultOutcome, run_fault_campaign};
 pub use hil::{FrameFault, Hil, HilError, JointFault};
@@ -81,6 +83,10 @@ pub use realtime_world::{RealTimeReport, realtime_setups, run_realtime_world};
 pub use renderer::{Light, Renderer, render_scene};
 pub use repeat::{MODEL_GROUPS, MODEL_SIDE, RepeatSummary, TaskRates, Trial, load_model};
 pub use scene::{Dims, Domain, Geometry, Scene, SceneObject, placed};
+pub use script_file::{
+    DemoJson, DemoSpec, MAX_FRAMES, MAX_OBJECTS, MAX_SEGMENTS, ObjectJson, ScriptError, ScriptFile, SegmentJson,
+    TimingJson, load as load_scripts, parse as parse_scripts, to_json as script_json,
+};
 pub use sensor_noise::SensorNoise;
 pub use shapes::{Hit, Origin, Prepared};
 pub use soak::{Minute, SoakReport, run_soak};

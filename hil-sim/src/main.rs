@@ -153,6 +153,17 @@ enum Command {
         /// demos are the same whatever this is).
         #[arg(long, default_value_t = hil_sim::ROBOT_TRAIN)]
         robot_train: usize,
+        /// Chained set: natural (the authors' setting, the default) or scripted (every
+        /// rest clear of every threshold, the project's earlier scripts).
+        #[arg(long, default_value = "natural")]
+        style: String,
+        /// Chained set: the demonstrations of a scripts file (docs/world.md, "Scripts
+        /// of your own") in place of drawn ones.
+        #[arg(long)]
+        scripts: Option<PathBuf>,
+        /// Chained set: also write the drawn demonstrations as a scripts file.
+        #[arg(long)]
+        write_scripts: Option<PathBuf>,
     },
     /// Print what a dataset or demo set holds.
     Inspect {
@@ -180,6 +191,27 @@ fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, Box<dyn Error>> {
         Some(p) => Ok(LabelConfig::load(p)?),
         None => Ok(LabelConfig::default()),
     }
+}
+
+/// Writes the chained demonstrations a set would draw (or was given) as a scripts file.
+fn write_scripts_file(
+    path: &std::path::Path,
+    kind: shared::dataset::SetKind,
+    seed: u64,
+    style: hil_sim::Style,
+    given: Option<&[hil_sim::DemoSpec]>,
+) -> Result<(), Box<dyn Error>> {
+    if kind != shared::dataset::SetKind::Chained || (given.is_none() && style != hil_sim::Style::Natural) {
+        return Err("--write-scripts writes natural chained demonstrations or a --scripts file's".into());
+    }
+    let specs = match given {
+        Some(g) => g.to_vec(),
+        None => hil_sim::natural_chained(seed),
+    };
+    let file = hil_sim::ScriptFile { demos: specs.iter().map(hil_sim::script_json).collect() };
+    let text = serde_json::to_string_pretty(&file)?;
+    std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
+    Ok(())
 }
 
 fn noise_level(level: f32) -> Result<hil_sim::SensorNoise, Box<dyn Error>> {
@@ -386,14 +418,22 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
             Ok(())
         }
-        Command::Demos { kind, seed, out, side, labels: l, noise, robot_train } => {
+        Command::Demos { kind, seed, out, side, labels: l, noise, robot_train, style, scripts, write_scripts } => {
             let k = shared::dataset::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
             let (config, noise) = (labels(&l)?, noise_level(noise)?);
+            let style = hil_sim::Style::from_word(&style)
+                .ok_or_else(|| format!("--style {style:?}: expected natural or scripted"))?;
+            let specs = scripts.as_deref().map(hil_sim::load_scripts).transpose()?;
+            if let Some(path) = &write_scripts {
+                write_scripts_file(path, k, seed, style, specs.as_deref())?;
+            }
             let options = hil_sim::SetOptions {
                 labels: config,
                 noise,
                 robot_train,
+                style,
+                specs,
                 show_progress: true,
                 ..hil_sim::SetOptions::new(k, seed, side)
             };

@@ -1,6 +1,7 @@
 //! Scripted motion: a demonstration is an initial scene and a list of steps (hold, or
 //! move one object along a line, an arc through a high point, or a turn), played out
-//! frame by frame with minimum-jerk timing and optional hand-like noise.
+//! frame by frame with a timing law (minimum jerk, or constant speed as the authors'
+//! chained generator moves objects) and optional hand-like noise.
 
 use crate::camera::V3;
 use crate::random::Rng;
@@ -18,13 +19,32 @@ pub(crate) enum Motion {
     Turn(V3, V3),
 }
 
+/// How a move's progress runs over its frames.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) enum Timing {
+    /// [`min_jerk`]: a hand's reach, slow at both ends.
+    MinJerk,
+    /// The same distance every frame.
+    Constant,
+}
+
+impl Timing {
+    /// The fraction of the path covered at fraction `t` of the move's time.
+    fn progress(self, t: f32) -> f32 {
+        match self {
+            Timing::MinJerk => min_jerk(t),
+            Timing::Constant => t.clamp(0.0, 1.0),
+        }
+    }
+}
+
 /// One step of a script.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub(crate) enum Step {
     /// Nothing moves for this many frames.
     Hold(usize),
     /// Object (index into the scene's objects) moves over this many frames.
-    Move(usize, Motion, usize),
+    Move(usize, Motion, usize, Timing),
 }
 
 /// Minimum-jerk timing: 0 -> 1 with zero velocity and acceleration at both ends.
@@ -46,12 +66,12 @@ pub(crate) fn play(initial: &Scene, steps: &[Step], noise: f32, rng: &mut Rng) -
                     frames.push(current.clone());
                 }
             }
-            Step::Move(k, motion, n) => {
+            Step::Move(k, motion, n, timing) => {
                 let start = V3::from(current.objects[k].centre);
                 let start_facing = V3::from(current.objects[k].facing);
                 for f in 1..=n {
                     let tau = f as f32 / n as f32;
-                    let s = min_jerk(tau);
+                    let s = timing.progress(tau);
                     let o = &mut current.objects[k];
                     let mut p = match motion {
                         Motion::Line(to) | Motion::Turn(to, _) => start + (to - start) * s,

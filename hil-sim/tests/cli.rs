@@ -54,6 +54,32 @@ fn demos_inspect_and_render() {
 }
 
 #[test]
+fn scripts_files_round_trip_and_a_bad_one_is_refused_by_field_with_nothing_written() {
+    let out = tmp("scripts");
+    let file = out.join("drawn.json");
+    let (a, b) = (out.join("drawn"), out.join("again"));
+    let f = file.to_str().unwrap();
+    let (ok, _, stderr) =
+        hil(&["demos", "chained", "--seed", "2", "--side", "32", "--out", a.to_str().unwrap(), "--write-scripts", f]);
+    assert!(ok, "{stderr}");
+    let (ok, _, stderr) =
+        hil(&["demos", "chained", "--seed", "2", "--side", "32", "--out", b.to_str().unwrap(), "--scripts", f]);
+    assert!(ok, "{stderr}");
+    assert!(std::fs::read(a.join("frames.bin")).unwrap() == std::fs::read(b.join("frames.bin")).unwrap());
+    let text = std::fs::read_to_string(&file).unwrap().replacen("\"jump-over\"", "\"jump-under\"", 1);
+    let bad = out.join("bad.json");
+    std::fs::write(&bad, text).unwrap();
+    let never = out.join("never");
+    let (ok, _, stderr) =
+        hil(&["demos", "chained", "--out", never.to_str().unwrap(), "--scripts", bad.to_str().unwrap()]);
+    assert!(!ok && stderr.contains("demos[16].behaviour") && stderr.contains("jump-under"), "{stderr}");
+    assert!(!never.exists(), "nothing of a refused file is recorded");
+    let (ok, _, stderr) = hil(&["demos", "chained", "--style", "wavy", "--out", never.to_str().unwrap()]);
+    assert!(!ok && stderr.contains("wavy"), "{stderr}");
+    std::fs::remove_dir_all(out).ok();
+}
+
+#[test]
 fn bad_arguments_name_what_is_wrong() {
     let (ok, _, stderr) = hil(&["dataset", "clevr", "--out", "/tmp/never"]);
     assert!(!ok && stderr.contains("clevr"), "{stderr}");

@@ -184,12 +184,14 @@ fn records_round_trip() {
     assert_eq!(frames.frame(1).objects, stored, "stored objects are the generated scene");
     let image = hil_sim::render_scene(&again, 32);
     assert_eq!(frames.frame(1).image, image);
-    // With camera noise (the default of `hil-sim dataset`) colour and depth differ from
-    // the exact render, the masks do not.
+    // With camera noise (the default of `hil-sim dataset`) colour, depth and masks
+    // differ from the exact render; the masks in a pixel here and there.
     let noisy = tmp("roundtrip-noisy");
     write_blocksworld(&noisy, 3, 4, 32, &LabelConfig::default(), SensorNoise::CAMERA, false).unwrap();
     let n = Frames::open(&noisy.join("frames.bin")).unwrap().frame(1).image;
-    assert_eq!(n.instance, image.instance);
+    let differ = n.instance.iter().zip(&image.instance).filter(|(a, b)| a != b).count();
+    let objects = image.instance.iter().filter(|&&i| i != 0).count();
+    assert!(differ > 0 && differ * 4 < objects, "{differ} mask pixels of {objects} differ");
     assert_ne!(n.depth, image.depth);
     assert_ne!(n.rgb, image.rgb);
     std::fs::remove_dir_all(dir).ok();

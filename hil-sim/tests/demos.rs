@@ -74,7 +74,10 @@ fn chained_plans_and_occlusion() {
 }
 
 fn chained_plans_and_occlusion_of(seed: u64) {
-    let (dir, s) = set_at(SetKind::Chained, seed, "chained", 64);
+    let dir = testkit::TempDir::new("chained");
+    let o = SetOptions { style: hil_sim::Style::Scripted, ..SetOptions::new(SetKind::Chained, seed, 64) };
+    write_set(&dir, &o).unwrap();
+    let s = DemoSet::open(&dir).unwrap();
     assert_eq!(s.index.demos.len(), 24);
     for d in &s.index.demos {
         let steps: Vec<(&str, &str)> = d.plan.iter().map(|p| (p.group.word(), p.to.name())).collect();

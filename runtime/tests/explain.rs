@@ -6,7 +6,7 @@
 use runtime::Isa;
 use runtime::Model;
 use runtime::{CapacityError, Explainer, Rules, Step};
-use runtime::{StepKey, edit_fraction, essence};
+use runtime::{StepKey, essence};
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::{ROBOT_GROUPS, Relation};
 
@@ -221,38 +221,76 @@ fn step(frame: u64, to: Relation) -> Step {
     Step { frame, target: 1, referent: 2, from: None, to }
 }
 
+fn essence_of(plans: &[&[Step]]) -> Vec<Relation> {
+    let mut out: heapless::Vec<StepKey, 16> = heapless::Vec::new();
+    essence(plans, &mut out).unwrap();
+    out.iter().map(|k| k.to).collect()
+}
+
+/// Every order of `0..n`.
+fn permutations(n: usize) -> Vec<Vec<usize>> {
+    if n == 0 {
+        return vec![Vec::new()];
+    }
+    let mut out = Vec::new();
+    for p in permutations(n - 1) {
+        for at in 0..=p.len() {
+            let mut q = p.clone();
+            q.insert(at, n - 1);
+            out.push(q);
+        }
+    }
+    out
+}
+
+fn plan(to: &[Relation]) -> Vec<Step> {
+    to.iter().enumerate().map(|(i, &r)| step(i as u64 + 1, r)).collect()
+}
+
 #[test]
-fn the_essence_keeps_the_steps_more_demonstrations_share_whatever_their_order() {
-    // Two demonstrations share [behind, right, front] and [behind, above, front]; only
-    // the first is in all three, and every order of the three must find it.
-    let a = [step(1, Behind), step(2, Right), step(3, Above), step(4, Front)];
-    let b = [step(1, Behind), step(2, Above), step(3, Right), step(4, Front)];
-    let c = [step(1, Behind), step(2, Right), step(3, Front)];
-    let plans: [&[Step]; 3] = [&a, &b, &c];
-    for order in [[0, 1, 2], [1, 0, 2], [0, 2, 1], [2, 1, 0], [1, 2, 0], [2, 0, 1]] {
-        let ordered = order.map(|i| plans[i]);
-        let mut out: heapless::Vec<StepKey, 16> = heapless::Vec::new();
-        essence(&ordered, &mut out).unwrap();
-        let to: Vec<Relation> = out.iter().map(|k| k.to).collect();
-        assert_eq!(to, [Behind, Right, Front], "order {order:?}");
+fn one_missing_and_one_extra_step_do_not_decide_the_essence_in_any_order() {
+    // Five demonstrations of [above, on, off]: one misses "above", one has an extra
+    // "left" in the middle, one an extra "far" first. The paper's rule (steps in all of
+    // them) would lose "above"; the consensus keeps the three steps, in every one of the
+    // 120 orders.
+    let truth = [Above, On, Off];
+    let plans =
+        [plan(&truth), plan(&[On, Off]), plan(&[Above, Left, On, Off]), plan(&[Far, Above, On, Off]), plan(&truth)];
+    for order in permutations(plans.len()) {
+        let ordered: Vec<&[Step]> = order.iter().map(|&i| plans[i].as_slice()).collect();
+        assert_eq!(essence_of(&ordered), truth, "order {order:?}");
     }
 }
 
 #[test]
-fn essence_keeps_the_steps_every_demo_shares_in_order() {
+fn the_essence_orders_steps_as_most_plans_do() {
+    // Two plans put "right" before "above", one puts it after: right comes first. An
+    // order of the plans changes nothing.
+    let a = plan(&[Behind, Right, Above, Front]);
+    let b = plan(&[Behind, Above, Right, Front]);
+    let c = plan(&[Behind, Right, Above, Front]);
+    let plans: [&[Step]; 3] = [&a, &b, &c];
+    for order in permutations(3) {
+        let ordered: Vec<&[Step]> = order.iter().map(|&i| plans[i]).collect();
+        assert_eq!(essence_of(&ordered), [Behind, Right, Above, Front], "order {order:?}");
+    }
+}
+
+#[test]
+fn the_essence_keeps_what_more_than_half_share_and_counts_repeats_apart() {
+    // One plan: all of it. Two: what both share. The second "off" of off-on-off is a
+    // step of its own.
     let a = [step(1, Above), step(2, Close), step(3, On), step(9, Left)];
     let b = [step(4, Above), step(5, Close), step(6, On)];
     let c = [step(1, Above), step(2, On), step(3, Right)];
-    let mut out: heapless::Vec<StepKey, 16> = heapless::Vec::new();
-    essence(&[&a, &b, &c], &mut out).unwrap();
-    let to: Vec<Relation> = out.iter().map(|k| k.to).collect();
-    assert_eq!(to, [Above, On]);
-    essence(&[&a], &mut out).unwrap();
-    assert_eq!(out.len(), 4);
+    assert_eq!(essence_of(&[&a]), [Above, Close, On, Left]);
+    assert_eq!(essence_of(&[&a, &c]), [Above, On]);
+    assert_eq!(essence_of(&[&a, &b, &c]), [Above, Close, On]);
+    let twice = plan(&[Off, On, Off]);
+    let once = plan(&[On, Off]);
+    assert_eq!(essence_of(&[&twice, &twice, &once]), [Off, On, Off]);
+    assert_eq!(essence_of(&[&twice, &once, &once]), [On, Off]);
+    assert_eq!(essence_of(&[]), []);
     let mut small: heapless::Vec<StepKey, 2> = heapless::Vec::new();
     assert_eq!(essence(&[&a], &mut small).unwrap_err(), CapacityError::PlanSteps(2));
-    let ka: Vec<StepKey> = a.iter().map(StepKey::from).collect();
-    let kc: Vec<StepKey> = c.iter().map(StepKey::from).collect();
-    assert_eq!(edit_fraction(&ka, &ka), 0.0);
-    assert_eq!(edit_fraction(&ka, &kc), 0.75);
 }

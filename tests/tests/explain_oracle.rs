@@ -1,22 +1,49 @@
-//! The explanation rules without the network: the oracle (the labeller's strict labels
+//! The explanation rules without the network: the oracle (the labeller's labels
 //! on the frames a camera can judge, and the true motion) in place of the model, through
 //! the runtime's explainer and essence, on every repetitive and chained demonstration of
-//! sets of several seeds. The explained plans must equal the ground truth, and the task
-//! essence must be exact for every behaviour and every demonstration order: whatever a
-//! model's figures miss then comes from its latent, not from the rules.
+//! sets of several seeds. Where the truth is read from the labels (repetitive and
+//! scripted chained sets) the explained plans must equal it and the task essence must
+//! be exact for every behaviour and every demonstration order: whatever a model's
+//! figures miss then comes from its latent, not from the rules. Where the truth is the
+//! designed plan (natural chained sets), the labels must read every designed step in
+//! order (an occluder may hide one): the one labeller says the demos do what they were
+//! designed to.
 
 use std::path::Path;
 
 use hil_sim::SensorNoise;
-use hil_sim::{SetOptions, write_set};
+use hil_sim::{SetOptions, Style, write_set};
 use shared::dataset::{DemoSet, SetKind};
 use trainer::eval::{describe, explain_oracle};
 use trainer::plan_metrics::{ORDERS, essence_of, order};
 
-fn set(dir: &Path, kind: SetKind, seed: u64) -> DemoSet {
-    let out = dir.join(format!("{kind:?}-{seed}"));
-    write_set(&out, &SetOptions::new(kind, seed, 32).with_noise(SensorNoise::CLEAN)).unwrap();
+fn set(dir: &Path, kind: SetKind, seed: u64, style: Style) -> DemoSet {
+    let out = dir.join(format!("{kind:?}-{seed}-{}", style.word()));
+    let o = SetOptions { style, ..SetOptions::new(kind, seed, 32).with_noise(SensorNoise::CLEAN) };
+    write_set(&out, &o).unwrap();
     DemoSet::open(&out).unwrap()
+}
+
+#[test]
+fn the_labels_read_every_designed_step_of_a_natural_demonstration() {
+    let dir = tests::TempDir::new("oracle-natural");
+    for seed in [3, 41] {
+        let s = set(&dir, SetKind::Chained, seed, Style::Natural);
+        for (o, d) in explain_oracle(&s).unwrap().iter().zip(&s.index.demos) {
+            let mut rest = o.plan.iter();
+            let found = o.truth.iter().filter(|step| rest.any(|p| p == *step)).count();
+            let why = format!("seed {seed}, {}: {:?} within {:?}", o.name, describe(&o.truth), describe(&o.plan));
+            if d.occluded {
+                // An occluder may hide a whole designed step (the rise of a jump over
+                // behind a stack): the truth keeps it, no camera sees it. The mover is
+                // seen again at rest, so the plan's last step is read.
+                assert!(o.truth.last().is_some_and(|l| o.plan.contains(l)), "{why}");
+            } else {
+                assert_eq!(found, o.truth.len(), "{why}");
+            }
+        }
+    }
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 #[test]
@@ -24,7 +51,7 @@ fn the_oracle_explains_every_demonstration_exactly() {
     let dir = tests::TempDir::new("oracle");
     for seed in [3, 41] {
         for kind in [SetKind::Repetitive, SetKind::Chained] {
-            let s = set(&dir, kind, seed);
+            let s = set(&dir, kind, seed, Style::Scripted);
             let outcomes = explain_oracle(&s).unwrap();
             assert_eq!(outcomes.len(), s.index.demos.len());
             for o in &outcomes {

@@ -108,25 +108,30 @@ pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
         let _ = writeln!(s, "\nRobot model (held-out demos): {}.", acc.join(", "));
     }
 
-    let _ = writeln!(s, "\n## Plan segmentation accuracy Acc(S, S^) (paper Table 2)\n");
-    let _ = writeln!(
-        s,
-        "| behaviour | {} | \"never moving\" | paper (full) |\n|---|{}---|---|",
-        header.join(" | "),
-        "---|".repeat(header.len())
-    );
-    for (key, paper) in [("repetitive", &PAPER_REPETITIVE[..]), ("chained", &PAPER_CHAINED[..])] {
-        for (b, p) in paper {
-            let cells: Vec<String> = models.iter().map(|(_, m, _)| cell(m["segmentation"][key][*b].as_f64())).collect();
-            let base = cell(models[0].1["segmentation_baseline"][key][*b].as_f64());
-            let _ = writeln!(s, "| {b} | {} | {base} | {p:.2} |", cells.join(" | "));
+    for (metric, title) in [
+        ("segmentation_alg1", "the paper's Algorithm 1 per frame (`segmentation_alg1`)"),
+        ("segmentation", "the project's segment rule (`segmentation`)"),
+    ] {
+        let _ = writeln!(s, "\n## Plan segmentation accuracy Acc(S, S^) (paper Table 2): {title}\n");
+        let _ = writeln!(
+            s,
+            "| behaviour | {} | \"never moving\" | paper (full) |\n|---|{}---|---|",
+            header.join(" | "),
+            "---|".repeat(header.len())
+        );
+        for (key, paper) in [("repetitive", &PAPER_REPETITIVE[..]), ("chained", &PAPER_CHAINED[..])] {
+            for (b, p) in paper {
+                let cells: Vec<String> = models.iter().map(|(_, m, _)| cell(m[metric][key][*b].as_f64())).collect();
+                let base = cell(models[0].1["segmentation_baseline"][key][*b].as_f64());
+                let _ = writeln!(s, "| {b} | {} | {base} | {p:.2} |", cells.join(" | "));
+            }
         }
     }
 
     let _ = writeln!(
         s,
-        "\n## Task essence distance after 1, 3 and all 8 demonstrations (figure 5 protocol)\n\nEq. 3 over \
-         |Y| (in brackets: normalised Levenshtein), the essence of the first n demonstrations filtering \
+        "\n## Task essence distance after 1, 3 and all 8 demonstrations (figure 5 protocol)\n\nEq. 3 \
+         (in brackets: normalised Levenshtein; in square brackets: `plan_exact` after all 8), the essence of the first n demonstrations filtering \
          each demonstration's plan, averaged over the demonstrations and 10 seeded orders.\n"
     );
     let _ = writeln!(s, "| behaviour | {} |\n|---|{}", header.join(" | "), "---|".repeat(header.len()));
@@ -136,15 +141,17 @@ pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
             .map(|(_, m, _)| {
                 let v = m["essence"][b].as_array().cloned().unwrap_or_default();
                 let l = m["essence_levenshtein"][b].as_array().cloned().unwrap_or_default();
+                let x = m["plan_exact"][b].as_array().cloned().unwrap_or_default();
                 let f = |x: Option<&Value>| cell(x.and_then(Value::as_f64));
                 format!(
-                    "{} ({}) / {} ({}) / {} ({})",
+                    "{} ({}) / {} ({}) / {} ({}) [{}]",
                     f(v.first()),
                     f(l.first()),
                     f(v.get(2)),
                     f(l.get(2)),
                     f(v.last()),
-                    f(l.last())
+                    f(l.last()),
+                    f(x.last())
                 )
             })
             .collect();
@@ -159,16 +166,27 @@ pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
     seeds_table(&mut s, dir);
 
     if let Some(p) = &pose {
-        let _ = writeln!(s, "\n## Pose regression on the unseen robot demos (figure 6)\n");
+        let _ = writeln!(
+            s,
+            "\n## Pose regression on the unseen robot demos (figure 6)\n\nMAE per axis; in brackets, where \
+             the regressor's report has it, the mean-pose baseline's.\n"
+        );
         let _ =
             writeln!(s, "| task | x (m) | y (m) | z (m) | roll | pitch | yaw (rad) |\n|---|---|---|---|---|---|---|");
+        let axes = |v: &Value| -> Vec<f64> {
+            v.as_array().into_iter().flatten().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()
+        };
         if let Some(obj) = p["test_mae"].as_object() {
             for (task, v) in obj {
-                let e: Vec<String> = v
-                    .as_array()
-                    .into_iter()
-                    .flatten()
-                    .map(|x| format!("{:.3}", x.as_f64().unwrap_or(f64::NAN)))
+                // In brackets: the mean-pose baseline (each task's mean training pose).
+                let base = axes(&p["baseline_mae"][task]);
+                let e: Vec<String> = axes(v)
+                    .iter()
+                    .enumerate()
+                    .map(|(a, x)| match base.get(a) {
+                        Some(b) => format!("{x:.3} ({b:.3})"),
+                        None => format!("{x:.3}"),
+                    })
                     .collect();
                 let _ = writeln!(s, "| {task} | {} |", e.join(" | "));
             }

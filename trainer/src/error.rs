@@ -51,7 +51,7 @@ pub enum EvalError {
     DemoSet(DemoSetError),
     /// A dataset was refused.
     Data(DataError),
-    /// A demo set records no strict labels (written before they were recorded).
+    /// A demo set records no truth labels (written before they were recorded).
     NoTruthLabels {
         /// The set's frames file.
         path: PathBuf,
@@ -95,7 +95,7 @@ impl std::fmt::Display for EvalError {
             EvalError::Data(e) => write!(f, "{e}"),
             EvalError::NoTruthLabels { path, demo } => write!(
                 f,
-                "{}: demo {demo} records no strict labels (a set written before they were recorded): \
+                "{}: demo {demo} records no truth labels (a set written before they were recorded): \
                  regenerate it with `hil-sim demos`",
                 path.display()
             ),

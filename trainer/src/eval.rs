@@ -11,7 +11,7 @@
 //! - the pose regressor's MAE per axis on the unseen robot demos (figure 6);
 //! - per demonstration, a latent trace (CSV) and its figure (module `demo_trace`).
 //!
-//! The same loop runs on an oracle in place of the model (the labeller's strict labels
+//! The same loop runs on an oracle in place of the model (the labeller's labels
 //! on the frames a camera can judge, the true motion): what the rules alone give.
 
 use std::collections::BTreeMap;
@@ -65,6 +65,8 @@ pub struct DemoOutcome {
     pub still_correct: usize,
     /// Moving frames decided moving.
     pub moving_correct: usize,
+    /// Algorithm 1's (mover, frame) decisions that matched S (of `total`).
+    pub alg1_correct: usize,
     /// Wrong decisions on a move's edge: a frame where S changes from or to the next
     /// or the previous frame (a move's first or last frame, or the still frame beside it).
     pub edge_errors: usize,
@@ -102,6 +104,28 @@ trait Perceiver<const G: usize> {
     fn frame(&mut self, raw: &Record<'_>, demo: &DemoInfo, t: usize) -> bool;
     /// The pair's perception on the readied frame; `None` when the target is hidden.
     fn pair(&mut self, raw: &Record<'_>, frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>>;
+    /// Algorithm 1's decision between the pair's previous latent and this one (`llr`:
+    /// what [`Perceiver::pair`] gave): the paper's test with its own covariances.
+    fn alg1(&self, prev: &[f32; G], c: &[f32; G], _llr: f32) -> bool {
+        alg1_moving(prev, c)
+    }
+}
+
+/// The paper's movement covariances (Algorithm 1, appendix: diagonal, 1 and 0.1).
+const ALG1_S_MOV: f32 = 1.0;
+/// See [`ALG1_S_MOV`].
+const ALG1_S_STAT: f32 = 0.1;
+
+/// Algorithm 1's test: N(c1 | c0, S_mov) > N(c1 | c0, S_stat) over every dimension of c.
+pub fn alg1_moving<const G: usize>(c0: &[f32; G], c1: &[f32; G]) -> bool {
+    let log_n = |d2: f32, s: f32| -0.5 * (d2 / s + s.ln());
+    let llr: f32 = (0..G)
+        .map(|g| {
+            let d2 = (c1[g] - c0[g]) * (c1[g] - c0[g]);
+            log_n(d2, ALG1_S_MOV) - log_n(d2, ALG1_S_STAT)
+        })
+        .sum();
+    llr > 0.0
 }
 
 /// The runtime's model: encoder, operators, the movement test and K.
@@ -133,11 +157,11 @@ impl<const S: usize, const G: usize> Perceiver<G> for ModelPerceiver<'_, S, G> {
     }
 }
 
-/// Perfect perception: the strict labels the ground truth was read from (recorded in
+/// Perfect perception: the labels the ground truth was read from (recorded in
 /// the set's index) where the target is visible enough, and the true motion.
 struct OraclePerceiver<const G: usize> {
     groups: [ConceptGroup; G],
-    /// The readied frame's strict labels, one entry per ordered pair.
+    /// The readied frame's labels, one entry per ordered pair.
     labels: DemoInfo,
     referent: u8,
     visible: Vec<f32>,
@@ -167,6 +191,10 @@ impl<const G: usize> Perceiver<G> for OraclePerceiver<G> {
         let decided = std::array::from_fn(|g| self.labels.truth_label(0, target, self.referent, self.groups[g]));
         let c = std::array::from_fn(|g| decided[g].map_or(0.0, |d: Relation| if d.index() == 0 { -1.0 } else { 1.0 }));
         Some((c, if fired { 1.0 } else { -1.0 }, decided))
+    }
+    fn alg1(&self, _prev: &[f32; G], _c: &[f32; G], llr: f32) -> bool {
+        // The oracle's latents are symbols; its test is the true motion.
+        llr > 0.0
     }
 }
 
@@ -211,6 +239,7 @@ fn explain_demo<const G: usize>(
     let (targets, movers) = targets_of(set, demo);
     let mut segments: Vec<Vec<Segment>> = vec![Vec::new(); targets.len()];
     let mut truth_s: Vec<Vec<bool>> = vec![vec![false; demo.frames]; targets.len()];
+    let mut alg1_s: Vec<Vec<bool>> = vec![vec![false; demo.frames]; targets.len()];
     let mut rows = Vec::new();
     let mut last: Vec<Option<PairState<G>>> = vec![None; targets.len()];
     for t in 0..demo.frames {
@@ -229,6 +258,12 @@ fn explain_demo<const G: usize>(
         for (k, &id) in targets.iter().enumerate() {
             let prev = explainer.pairs().iter().find(|s| s.target == id && s.referent == referent).map(|s| s.c);
             let Some((c, llr, decided)) = p.pair(&raw, &frame, id, prev.as_ref()) else { continue };
+            if let Some(prev) = &prev
+                && t > 0
+            {
+                // The test on (c_{t-1}, c_t) decides S^ at t - 1.
+                alg1_s[k][t - 1] = p.alg1(prev, &c, llr);
+            }
             let applies = std::array::from_fn(|g| groups[g].applies_to(shape(id), shape(referent)));
             let fired = prev.is_some() && llr > 0.0;
             let state = explainer
@@ -268,6 +303,9 @@ fn explain_demo<const G: usize>(
         DemoOutcome { behaviour: demo.behaviour.word().into(), name: demo.name.clone(), ..Default::default() };
     let scored = scored_segments(&segments, demo.frames, u64::from(rules.reach));
     score_segments(&mut out, &scored, &truth_s, &movers);
+    let mut alg1 = DemoOutcome::default();
+    score_segments(&mut alg1, &alg1_s, &truth_s, &movers);
+    out.alg1_correct = alg1.correct;
     for r in &mut rows {
         let k = targets.iter().position(|&id| id == r.target);
         r.segment = k.is_some_and(|k| scored[k][r.frame]);
@@ -389,7 +427,7 @@ impl<'m, const S: usize, const G: usize> ModelPerceiver<'m, S, G> {
     }
 }
 
-/// Explains every demo of a BlocksWorld `set` with the oracle (the labeller's strict
+/// Explains every demo of a BlocksWorld `set` with the oracle (the labeller's
 /// labels where visible, the true motion) in place of the model.
 pub fn explain_oracle(set: &DemoSet) -> Result<Vec<DemoOutcome>, EvalError> {
     if let Some(d) = set.index.demos.iter().find(|d| d.truth_labels.len() != d.frames) {
@@ -410,6 +448,12 @@ pub fn explain_oracle(set: &DemoSet) -> Result<Vec<DemoOutcome>, EvalError> {
 /// beside a change of S counts as right.
 fn within_a_frame(outcomes: &[DemoOutcome]) -> Vec<(String, f32)> {
     rate(outcomes, |d| (d.correct + d.edge_errors, d.total))
+}
+
+/// Algorithm 1's segmentation accuracy per behaviour (Acc(S, S^), eq. 2, S^ from
+/// [`alg1_moving`] per frame).
+fn segmentation_alg1(outcomes: &[DemoOutcome]) -> Vec<(String, f32)> {
+    rate(outcomes, |d| (d.alg1_correct, d.total))
 }
 
 /// Accuracy per behaviour, in first-seen order, over `pick(outcome) -> (right, total)`.
@@ -458,9 +502,9 @@ pub fn final_essences(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, [Vec<
     Ok(out)
 }
 
-/// For n demos: (eq. 3, Levenshtein, explained essence length, ground-truth essence
-/// length), the distances by the figure 5 protocol, the lengths in the recorded order.
-pub type EssencePoint = (f32, f32, usize, usize);
+/// For n demos: the distances by the figure 5 protocol, then the explained and the
+/// ground-truth essence's length in the recorded order.
+pub type EssencePoint = (plan_metrics::CurvePoint, usize, usize);
 
 /// Per behaviour: an [`EssencePoint`] for n = 1..=N demos.
 pub fn essence_curves(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, Vec<EssencePoint>>, EvalError> {
@@ -471,11 +515,11 @@ pub fn essence_curves(outcomes: &[DemoOutcome]) -> Result<BTreeMap<String, Vec<E
         let dist =
             plan_metrics::curves(&plans, &truths).map_err(|source| EvalError::Capacity { what: b.clone(), source })?;
         let mut curve = Vec::new();
-        for (n, (ed, lev)) in dist.into_iter().enumerate() {
+        for (n, point) in dist.into_iter().enumerate() {
             let p: Vec<&[StepKey]> = plans[..=n].iter().map(Vec::as_slice).collect();
             let t: Vec<&[StepKey]> = truths[..=n].iter().map(Vec::as_slice).collect();
             let (ours, theirs) = (plan_metrics::essence_of(&p)?, plan_metrics::essence_of(&t)?);
-            curve.push((ed, lev, ours.len(), theirs.len()));
+            curve.push((point, ours.len(), theirs.len()));
         }
         curves.insert(b, curve);
     }
@@ -539,10 +583,18 @@ pub struct Metrics {
     pub segmentation_within_a_frame: BTreeMap<String, BTreeMap<String, f32>>,
     /// The same for the trivial answer "never moving" (what the accuracy must beat).
     pub segmentation_baseline: BTreeMap<String, BTreeMap<String, f32>>,
-    /// Per chained behaviour, for 1..N demos: eq. 3 over |Y|, figure 5 protocol.
+    /// Algorithm 1's S^ per frame: the paper's movement test alone (S_mov = I, S_stat =
+    /// 0.1 I) between a pair's consecutive latents, in the shape of `segmentation`; the
+    /// figure the comparison with the paper's Table 2 uses.
+    pub segmentation_alg1: BTreeMap<String, BTreeMap<String, f32>>,
+    /// Per chained behaviour, for 1..N demos: paper eq. 3 (positions i <= |Y|, over
+    /// |Y|), figure 5 protocol.
     pub essence: BTreeMap<String, Vec<f32>>,
     /// The same with the normalised Levenshtein distance.
     pub essence_levenshtein: BTreeMap<String, Vec<f32>>,
+    /// Per chained behaviour, for 1..N demos: the fraction of demos whose plan (filtered
+    /// by the essence of the first n) equals Y.
+    pub plan_exact: BTreeMap<String, Vec<f32>>,
     /// Per chained behaviour: (explained, ground-truth) essence length for 1..N demos.
     pub plan_length: BTreeMap<String, Vec<(usize, usize)>>,
     /// Per chained behaviour: [explained, ground-truth] essence over all its demos.
@@ -583,9 +635,14 @@ fn explanation_metrics(
         segmentation_still: by_set(&sets, |o| rate(o, |d| (d.still_correct, d.still))),
         segmentation_within_a_frame: by_set(&sets, within_a_frame),
         segmentation_baseline: by_set(&sets, |o| accuracy(o, true)),
-        essence: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0).collect())).collect(),
-        essence_levenshtein: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.1).collect())).collect(),
-        plan_length: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| (x.2, x.3)).collect())).collect(),
+        segmentation_alg1: by_set(&sets, segmentation_alg1),
+        essence: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0.eq3).collect())).collect(),
+        essence_levenshtein: curves
+            .iter()
+            .map(|(b, c)| (b.clone(), c.iter().map(|x| x.0.levenshtein).collect()))
+            .collect(),
+        plan_exact: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0.exact).collect())).collect(),
+        plan_length: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| (x.1, x.2)).collect())).collect(),
         essence_steps: final_essences(chained)?,
         robot_plans: BTreeMap::new(),
         pose_mae: BTreeMap::new(),
@@ -785,6 +842,18 @@ mod tests {
         assert!((plain[0].1 - 10.0 / 14.0).abs() < 1e-6);
         let m = within_a_frame(&[out]);
         assert!((m[0].1 - 12.0 / 14.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn algorithm_1_is_the_papers_test_with_its_covariances() {
+        // ln N(d | 0, 1) > ln N(d | 0, 0.1) per dimension summed: moving once
+        // 4.5 sum(d^2) > 3 ln 10 for six dimensions (sum(d^2) > 1.535).
+        let z = [0.0f32; 6];
+        assert!(!alg1_moving(&z, &[0.1; 6]));
+        assert!(alg1_moving(&z, &[1.0; 6]));
+        assert!(!alg1_moving(&z, &[1.2, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(alg1_moving(&z, &[1.3, 0.0, 0.0, 0.0, 0.0, 0.0]));
+        assert!(alg1_moving(&[0.5; 6], &[-0.5; 6]), "only the change counts");
     }
 
     #[test]

@@ -121,7 +121,7 @@ enum Command {
         #[arg(long, default_value = "avx512")]
         baseline: String,
     },
-    /// The explanation rules on perfect perception: the labeller's strict labels where a
+    /// The explanation rules on perfect perception: the labeller's labels where a
     /// camera can judge them and the true motion, in place of the model (no network).
     EvalOracle {
         /// Folder holding the `repetitive` and `chained` demo sets.

@@ -1,9 +1,10 @@
 //! How close an explained plan is to the ground truth, the paper's way (figure 5): the
-//! task essence of the first n demonstrations (the steps all of them share, in order)
+//! task essence of the first n demonstrations (their consensus, `runtime_core::essence`)
 //! filters each demonstration's explained plan; each filtered plan is compared with the
-//! ground-truth essence Y by eq. 3 (positions that differ, over |Y|) and by the
-//! normalised Levenshtein distance (edits, over |Y|); both are averaged over the
-//! demonstrations and over seeded orders of the demonstrations.
+//! ground-truth essence Y by eq. 3 ([`eq3`]: positions i <= |Y| that differ, over |Y|),
+//! by the normalised Levenshtein distance ([`levenshtein`]: edits, over |Y|) and by
+//! equality ([`exact`]); each is averaged over the demonstrations and over seeded orders
+//! of the demonstrations.
 
 use runtime_core::CapacityError;
 use runtime_core::Step;
@@ -28,12 +29,20 @@ pub fn essence_of(plans: &[&[StepKey]]) -> Result<Vec<StepKey>, CapacityError> {
     Ok(out.to_vec())
 }
 
-/// Paper eq. 3: positions where `y_hat` differs from `y` (a missing or extra position
-/// differs), over |Y|; 0 for two empty plans, 1 for a plan against an empty Y.
+/// Paper eq. 3 exactly: (1 / |Y|) times the number of positions i <= |Y| where Y^_i
+/// differs from Y_i (a position Y^ lacks differs; steps of Y^ beyond |Y| are not
+/// counted), so it lies in [0, 1]; 0 for an empty Y.
 pub fn eq3(y: &[StepKey], y_hat: &[StepKey]) -> f32 {
-    let n = y.len().max(y_hat.len());
-    let differ = (0..n).filter(|&k| y.get(k) != y_hat.get(k)).count();
-    normalised(differ, y.len())
+    if y.is_empty() {
+        return 0.0;
+    }
+    let differ = (0..y.len()).filter(|&k| y_hat.get(k) != Some(&y[k])).count();
+    differ as f32 / y.len() as f32
+}
+
+/// Whether the explained plan is the ground truth, step for step.
+pub fn exact(y: &[StepKey], y_hat: &[StepKey]) -> bool {
+    y == y_hat
 }
 
 /// Levenshtein distance (insertions, deletions, substitutions) over |Y|.
@@ -68,14 +77,25 @@ pub fn order(n: usize, k: usize) -> Vec<usize> {
     v
 }
 
-/// One behaviour's figure-5 curves: for n = 1..=N demonstrations, (eq. 3, Levenshtein),
-/// each averaged over the demonstrations and [`ORDERS`] orders, against the ground-truth
-/// essence of all N demonstrations.
-pub fn curves(plans: &[Vec<StepKey>], truths: &[Vec<StepKey>]) -> Result<Vec<(f32, f32)>, CapacityError> {
+/// One point of a behaviour's figure-5 curves: after n demonstrations, each metric
+/// averaged over the demonstrations and [`ORDERS`] orders.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct CurvePoint {
+    /// [`eq3`].
+    pub eq3: f32,
+    /// [`levenshtein`].
+    pub levenshtein: f32,
+    /// The fraction of [`exact`] plans.
+    pub exact: f32,
+}
+
+/// One behaviour's figure-5 curves: for n = 1..=N demonstrations, each filtered plan
+/// against the ground-truth essence of all N demonstrations.
+pub fn curves(plans: &[Vec<StepKey>], truths: &[Vec<StepKey>]) -> Result<Vec<CurvePoint>, CapacityError> {
     let n = plans.len();
     let truth_refs: Vec<&[StepKey]> = truths.iter().map(Vec::as_slice).collect();
     let y = essence_of(&truth_refs)?;
-    let mut sums = vec![(0.0f64, 0.0f64); n];
+    let mut sums = vec![[0.0f64; 3]; n];
     for k in 0..ORDERS {
         let ord = order(n, k);
         for m in 1..=n {
@@ -83,13 +103,15 @@ pub fn curves(plans: &[Vec<StepKey>], truths: &[Vec<StepKey>]) -> Result<Vec<(f3
             let e = essence_of(&first)?;
             for p in plans {
                 let filtered = essence_of(&[p.as_slice(), e.as_slice()])?;
-                sums[m - 1].0 += f64::from(eq3(&y, &filtered));
-                sums[m - 1].1 += f64::from(levenshtein(&y, &filtered));
+                sums[m - 1][0] += f64::from(eq3(&y, &filtered));
+                sums[m - 1][1] += f64::from(levenshtein(&y, &filtered));
+                sums[m - 1][2] += f64::from(u8::from(exact(&y, &filtered)));
             }
         }
     }
     let d = (ORDERS * n.max(1)) as f64;
-    Ok(sums.into_iter().map(|(a, b)| ((a / d) as f32, (b / d) as f32)).collect())
+    let mean = |v: f64| (v / d) as f32;
+    Ok(sums.into_iter().map(|[a, b, c]| CurvePoint { eq3: mean(a), levenshtein: mean(b), exact: mean(c) }).collect())
 }
 
 #[cfg(test)]
@@ -109,6 +131,14 @@ mod tests {
         let short = keys(&[Right, Front]);
         assert_eq!(eq3(&y, &short), 1.0);
         assert!((levenshtein(&y, &short) - 1.0 / 3.0).abs() < 1e-6);
+        // Eq. 3 reads positions up to |Y| only: extra steps after them cost nothing
+        // there, and however long Y^ is the figure stays at most 1.
+        let longer = keys(&[Behind, Right, Front, Left, Far]);
+        assert_eq!(eq3(&y, &longer), 0.0);
+        assert!(!exact(&y, &longer));
+        let wrong = keys(&[Left, Far, Below, Above, Left, Right, Front]);
+        assert_eq!(eq3(&y, &wrong), 1.0);
+        assert!((eq3(&y, &keys(&[Behind, Left, Front])) - 1.0 / 3.0).abs() < 1e-6);
         assert_eq!(eq3(&[], &[]), 0.0);
         assert_eq!(levenshtein(&[], &short), 1.0);
     }
@@ -120,8 +150,13 @@ mod tests {
         let truths = vec![truth.clone(); 3];
         let c = curves(&noisy, &truths).unwrap();
         assert_eq!(c.len(), 3);
-        assert!(c[0].0 > 0.0, "one demonstration keeps its own extra steps");
-        assert_eq!(c[2], (0.0, 0.0), "the essence of all three is the truth");
+        assert!(c[0].levenshtein > 0.0, "one demonstration keeps its own extra steps");
+        assert!(c[0].exact < 1.0);
+        assert_eq!(
+            c[2],
+            CurvePoint { eq3: 0.0, levenshtein: 0.0, exact: 1.0 },
+            "the essence of all three is the truth"
+        );
     }
 
     #[test]

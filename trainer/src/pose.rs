@@ -137,6 +137,10 @@ pub struct PoseReport {
     /// Per task: MAE per axis (x, y, z in m; roll, pitch, yaw in rad) of the goal pose
     /// predicted, by the runtime, from the unseen demos' first frames.
     pub test_mae: BTreeMap<String, [f32; POSE_OUT]>,
+    /// The same for the mean-pose baseline: per task, the training demos' mean goal
+    /// pose (angles as circular means), whatever the scene; the regressor must beat it
+    /// on every axis that varies.
+    pub baseline_mae: BTreeMap<String, [f32; POSE_OUT]>,
     /// The artifact written.
     pub artifact: PathBuf,
 }
@@ -188,6 +192,45 @@ pub(crate) fn mae(model: &dyn RuntimeModel, examples: &[Example]) -> BTreeMap<St
         let Ok(p) = model.pose(&zt, &zr, &e.x[2 * Z_DIM..]) else { continue };
         let entry = sums.entry(e.task.clone()).or_insert(([0.0; POSE_OUT], 0));
         for (a, (sum, (&got, &want))) in entry.0.iter_mut().zip(p.iter().zip(&e.y)).enumerate() {
+            let d = if a < 3 { got - want } else { angle_diff(got, want) };
+            *sum += f64::from(d.abs());
+        }
+        entry.1 += 1;
+    }
+    sums.into_iter().map(|(k, (s, n))| (k, std::array::from_fn(|a| (s[a] / n.max(1) as f64) as f32))).collect()
+}
+
+/// Per task, the training examples' mean pose (angles as circular means).
+fn mean_poses(train: &[Example]) -> BTreeMap<String, [f32; POSE_OUT]> {
+    let mut sums: BTreeMap<String, ([f64; POSE_OUT], [f64; POSE_OUT], usize)> = BTreeMap::new();
+    for e in train {
+        let entry = sums.entry(e.task.clone()).or_insert(([0.0; POSE_OUT], [0.0; POSE_OUT], 0));
+        for a in 0..POSE_OUT {
+            let y = f64::from(e.y[a]);
+            if a < 3 {
+                entry.0[a] += y;
+            } else {
+                entry.0[a] += y.sin();
+                entry.1[a] += y.cos();
+            }
+        }
+        entry.2 += 1;
+    }
+    sums.into_iter()
+        .map(|(k, (s, c, n))| {
+            let m = std::array::from_fn(|a| if a < 3 { (s[a] / n as f64) as f32 } else { s[a].atan2(c[a]) as f32 });
+            (k, m)
+        })
+        .collect()
+}
+
+/// Mean absolute error per axis of the mean-pose baseline on `examples`.
+fn baseline_mae(means: &BTreeMap<String, [f32; POSE_OUT]>, examples: &[Example]) -> BTreeMap<String, [f32; POSE_OUT]> {
+    let mut sums: BTreeMap<String, ([f64; POSE_OUT], usize)> = BTreeMap::new();
+    for e in examples {
+        let Some(m) = means.get(&e.task) else { continue };
+        let entry = sums.entry(e.task.clone()).or_insert(([0.0; POSE_OUT], 0));
+        for (a, (sum, (&got, &want))) in entry.0.iter_mut().zip(m.iter().zip(&e.y)).enumerate() {
             let d = if a < 3 { got - want } else { angle_diff(got, want) };
             *sum += f64::from(d.abs());
         }
@@ -271,6 +314,7 @@ pub fn train_pose(
         epochs,
         train_mse: last,
         test_mae: mae(runtime.as_ref(), &test),
+        baseline_mae: baseline_mae(&mean_poses(&train), &test),
         artifact: target,
     })
 }

@@ -238,6 +238,17 @@ fn eval_writes_the_papers_metrics_and_they_respond_to_the_movement_test() {
     for b in ["c-shape", "off-on-off", "jump-over"] {
         assert!(json["segmentation"]["chained"][b].is_number(), "{b}");
         assert_eq!(json["essence"][b].as_array().unwrap().len(), 8, "one edit distance per number of demos");
+        assert_eq!(json["plan_exact"][b].as_array().unwrap().len(), 8, "one exact fraction per number of demos");
+        assert!(json["segmentation_alg1"]["chained"][b].is_number(), "{b}");
+        for n in 0..8 {
+            let e = json["essence"][b][n].as_f64().unwrap();
+            let x = json["plan_exact"][b][n].as_f64().unwrap();
+            assert!((0.0..=1.0).contains(&e) && (0.0..=1.0).contains(&x), "{b} after {}: {e} {x}", n + 1);
+        }
+    }
+    for g in ["left-right", "front-behind", "below-above", "far-close", "off-on", "out-in"] {
+        let a = json["segmentation_alg1"]["repetitive"][g].as_f64().unwrap_or(-1.0);
+        assert!((0.0..=1.0).contains(&a), "alg1 {g}: {a}");
     }
     assert!(json["pose_mae"].is_object());
     for f in ["results.md", "essence_edit_distance.png", "plan_length.png"] {

@@ -9,7 +9,7 @@
 //! | encoder `z`, operator `c`, movement test, pose regressor at compile-time shapes | [`LoadError`], [`Model`] |
 //! | K's decision: a label or unknown from `c` | `shared::artifact::GroupGaussians::decide` |
 //! | moving segments, committed symbols, plan steps, online | [`CapacityError`], [`Explainer`] |
-//! | the steps all demonstrations share | [`StepKey`], [`edit_fraction`] |
+//! | the task essence: a consensus of the demonstrations' plans | [`StepKey`], [`essence()`] |
 //! | one perception cycle, frame to explanation and goal pose, without allocation | [`CycleError`], [`GoalError`] |
 //! | where an object is, from depth | [`CameraPose`] |
 //!
@@ -41,7 +41,7 @@ mod locate;
 mod model;
 mod perception;
 
-pub use essence::{StepKey, edit_fraction, essence};
+pub use essence::{StepKey, essence};
 pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
 pub use input::{fill_input, max_depth};
 pub use kernels::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};

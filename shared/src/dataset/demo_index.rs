@@ -363,7 +363,7 @@ pub struct DemoInfo {
     /// unoccluded mask, what the ground truth judges visibility by.
     #[serde(default)]
     pub visible: Vec<Vec<f32>>,
-    /// Per frame, the strict labels the plan was read from (the labeller's rules with
+    /// Per frame, the labels the plan was read from (the labeller's rules with
     /// every threshold moved a margin away from its boundary): one entry per ordered
     /// pair, (target, referent, one relation code per group, 0xFF unknown), as a record
     /// stores its pairs; in JSON one string per frame, each pair as 18 hex digits).
@@ -373,13 +373,13 @@ pub struct DemoInfo {
 }
 
 impl DemoInfo {
-    /// The strict label of (target, referent) in `group` at frame `t` of the demo.
+    /// The label of (target, referent) in `group` at frame `t` of the demo.
     pub fn truth_label(&self, t: usize, target: u8, referent: u8, group: ConceptGroup) -> Option<Relation> {
         let p = self.truth_labels.get(t)?.iter().find(|p| p[0] == target && p[1] == referent)?;
         Relation::from_code(p[2 + usize::from(group.code())]).filter(|r| r.group() == group)
     }
 
-    /// The compact form of one frame's strict labels, for [`DemoInfo::truth_labels`].
+    /// The compact form of one frame's labels, for [`DemoInfo::truth_labels`].
     pub fn pack_labels(labels: &[(u8, u8, RelationSet)]) -> Vec<[u8; 2 + ConceptGroup::COUNT]> {
         labels
             .iter()
