@@ -34,8 +34,10 @@ def main():
     root = pathlib.Path(sys.argv[1])
     sets = sorted(p.parent for p in root.glob("*/metrics.json"))
     print("# The committed models on demonstrations nobody shaped\n")
-    print("Made by `scripts/eval-natural.sh` with the committed `results/models/` (full BlocksWorld "
-          "model and robot model, unchanged). Every set here is of a seed nobody looked at while "
+    print("Made by `scripts/eval-natural.sh`. Models: `shipped` and `clean` are the committed "
+          "`results/models/` (the BlocksWorld model as before #25, trained on clean images; the robot "
+          "model retrained on noise-1 robot demos); `noise-trained` is a BlocksWorld model trained on "
+          "noise-1 images with the same robot model (`results/natural/models/`). Every set here is of a seed nobody looked at while "
           "choosing a rule, weight or threshold. Columns, per chained behaviour c-shape / "
           "off-on-off / jump-over: `essence` (eq. 3) after 8 demos; its largest rise from n to "
           "n + 1; `plan_exact` after 8; repetitive `segmentation_alg1` (groups at or above the "
