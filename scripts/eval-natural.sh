@@ -5,7 +5,8 @@
 # noise 1 and at 3, the scripted chained set at noise 1, and the hand-written scripts
 # file at noise 1 and 3; seeds never looked at while choosing anything. Writes
 # $OUT/<set>/metrics.json and $OUT/README.md (default results/natural/shipped).
-# Usage: scripts/eval-natural.sh [SEED...] (default 201 to 205)
+# Usage: scripts/eval-natural.sh [SEED...] (default 201 to 205). The committed pages were
+# made with the robot model results/natural/models/robot-full-noise1.xnr in MODELS.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 SEEDS=${*:-201 202 203 204 205}

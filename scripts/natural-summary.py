@@ -35,9 +35,10 @@ def main():
     sets = sorted(p.parent for p in root.glob("*/metrics.json"))
     print("# The committed models on demonstrations nobody shaped\n")
     print("Made by `scripts/eval-natural.sh`. Models: `shipped` and `clean` are the committed "
-          "`results/models/` (the BlocksWorld model as before #25, trained on clean images; the robot "
-          "model retrained on noise-1 robot demos); `noise-trained` is a BlocksWorld model trained on "
-          "noise-1 images with the same robot model (`results/natural/models/`). Every set here is of a seed nobody looked at while "
+          "BlocksWorld model `results/models/blocksworld-full.xnr` (as before #25, trained on clean "
+          "images); the robot figures of every page come from a robot model retrained on noise-1 robot "
+          "demos (`results/natural/models/robot-full-noise1.xnr`, not shipped); `noise-trained` is a "
+          "BlocksWorld model trained on noise-1 images (not shipped). Every set here is of a seed nobody looked at while "
           "choosing a rule, weight or threshold. Columns, per chained behaviour c-shape / "
           "off-on-off / jump-over: `essence` (eq. 3) after 8 demos; its largest rise from n to "
           "n + 1; `plan_exact` after 8; repetitive `segmentation_alg1` (groups at or above the "

@@ -216,7 +216,7 @@ fn write_scripts_file(
 
 fn noise_level(level: f32) -> Result<hil_sim::SensorNoise, Box<dyn Error>> {
     if level.is_finite() && (0.0..=10.0).contains(&level) {
-        Ok(hil_sim::SensorNoise { level })
+        Ok(hil_sim::SensorNoise { level, masks: true })
     } else {
         Err(format!("--noise {level}: expected a level from 0 (clean) to 10").into())
     }

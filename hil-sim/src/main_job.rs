@@ -86,7 +86,10 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     for (key, text, index) in ROBOT_TASKS {
         let parsed = Instruction::parse(text).map_err(|e| SimError::Trial(format!("{text:?}: {e}")))?;
         let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
-        let (frames, info) = record_one(&SetOptions::new(SetKind::Robot, 0, 64), index)?;
+        // The shown demonstration streams as the live camera sees (exact masks until the
+        // robot segments its own frames, #26), as the repeats after it do.
+        let options = SetOptions::new(SetKind::Robot, 0, 64).with_noise(crate::SensorNoise::LIVE);
+        let (frames, info) = record_one(&options, index)?;
         let strip = o.out.join(format!("{key}-demo.png"));
         let mut canvas = Canvas::new(64 * 10, 64, [0, 0, 0]);
         for (k, t) in (0..frames.len()).step_by(frames.len().div_ceil(10)).enumerate() {

@@ -36,21 +36,29 @@ pub(crate) const COLOUR_SIGMA: f32 = 2.0;
 pub struct SensorNoise {
     /// Scale of both sigmas (0: a clean, noise-free image).
     pub level: f32,
+    /// Whether the masks and the depth edges get their noise too (false: depth and
+    /// colour only, the live camera's model until the raw RGB-D issue).
+    pub masks: bool,
 }
 
 impl SensorNoise {
     /// The default: a consumer RGB-D camera.
-    pub const CAMERA: SensorNoise = SensorNoise { level: 1.0 };
+    pub const CAMERA: SensorNoise = SensorNoise { level: 1.0, masks: true };
     /// No noise.
-    pub const CLEAN: SensorNoise = SensorNoise { level: 0.0 };
+    pub const CLEAN: SensorNoise = SensorNoise { level: 0.0, masks: true };
+    /// Depth and colour noise at level 1 with exact masks: what the main job's live
+    /// camera path sees until the robot segments its own frames.
+    pub const LIVE: SensorNoise = SensorNoise { level: 1.0, masks: false };
 
     /// Adds the noise to `image` with draws from `rng`.
     pub fn apply(&self, image: &mut Image, domain: Domain, rng: &mut Rng) {
         if self.level <= 0.0 {
             return;
         }
-        self.masks(image, rng);
-        self.edge_dropout(image, rng);
+        if self.masks {
+            self.masks(image, rng);
+            self.edge_dropout(image, rng);
+        }
         let metres_per_unit = match domain {
             Domain::BlocksWorld => 0.1,
             Domain::Robot => 1.0,
@@ -183,7 +191,7 @@ mod tests {
         let mut worse = Vec::new();
         for level in [1.0, 3.0] {
             let mut img = clean.clone();
-            SensorNoise { level }.apply(&mut img, Domain::BlocksWorld, &mut Rng::new(3, 3));
+            SensorNoise { level, masks: true }.apply(&mut img, Domain::BlocksWorld, &mut Rng::new(3, 3));
             let i = iou(&clean, &img, 5);
             assert!(i < 0.99 && i > 0.5, "level {level}: IoU {i}");
             // Missing depth lies on the far side of an edge only: the background beside
@@ -232,7 +240,7 @@ mod tests {
             let mut clean = Image::new(64, 64);
             renderer.render(&scene, &camera, &mut clean);
             let mut img = clean.clone();
-            SensorNoise { level }.apply(&mut img, Domain::BlocksWorld, &mut rng);
+            SensorNoise { level, masks: true }.apply(&mut img, Domain::BlocksWorld, &mut rng);
             for id in 1..=4u8 {
                 if clean.instance.contains(&id) {
                     sum += iou(&clean, &img, id);
