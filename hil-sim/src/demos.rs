@@ -449,6 +449,9 @@ fn scripts(o: &SetOptions, robot_train: usize) -> Vec<Script> {
     if let Some(specs) = &o.specs {
         return specs.iter().map(Script::from_spec).collect();
     }
+    if kind == SetKind::Chained && o.style == Style::Natural {
+        return natural_chained(seed).iter().map(Script::from_spec).collect();
+    }
     let mut out = Vec::new();
     match kind {
         SetKind::Repetitive => {
@@ -462,11 +465,7 @@ fn scripts(o: &SetOptions, robot_train: usize) -> Vec<Script> {
         SetKind::Chained => {
             for (bi, &b) in CHAINED.iter().enumerate() {
                 for k in 0..8 {
-                    let stream = 2000 + 100 * bi as u64 + k as u64;
-                    out.push(match o.style {
-                        Style::Natural => Script::from_spec(&natural::chained(b, k, stream, seed)),
-                        Style::Scripted => chained(b, k, stream, seed),
-                    });
+                    out.push(chained(b, k, 2000 + 100 * bi as u64 + k as u64, seed));
                 }
             }
         }

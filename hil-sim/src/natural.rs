@@ -155,21 +155,8 @@ fn samples(spec: &DemoSpec) -> Vec<V3> {
     let mut at = V3::from(spec.objects[spec.mover].centre);
     let mut out = vec![at];
     for m in &spec.path {
-        let (to, lift) = match *m {
-            Motion::Line(to) | Motion::Turn(to, _) => (to, None),
-            Motion::Arc(to, lift) => (to, Some(lift)),
-        };
-        for i in 1..=24 {
-            let s = i as f32 / 24.0;
-            out.push(match lift {
-                None => at + (to - at) * s,
-                Some(lift) => {
-                    let c = V3::new((at.x + to.x) / 2.0, (at.y + to.y) / 2.0, at.z.max(to.z) + lift);
-                    at * (1.0 - s) * (1.0 - s) + c * 2.0 * s * (1.0 - s) + to * s * s
-                }
-            });
-        }
-        at = to;
+        out.extend((1..=24).map(|i| m.point(at, i as f32 / 24.0)));
+        at = m.end();
     }
     out
 }
@@ -216,10 +203,7 @@ fn seen_at_rest(spec: &DemoSpec, camera: &Camera) -> bool {
     use crate::renderer::Renderer;
     use crate::scene::Scene;
     use shared::dataset::Image;
-    let end = match spec.path.last() {
-        Some(Motion::Line(to) | Motion::Arc(to, _) | Motion::Turn(to, _)) => *to,
-        None => return true,
-    };
+    let Some(end) = spec.path.last().map(Motion::end) else { return true };
     let mut renderer = Renderer::default();
     let id = spec.objects[spec.mover].id;
     let mut pixels = |objects: Vec<SceneObject>| {

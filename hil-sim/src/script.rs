@@ -19,6 +19,27 @@ pub(crate) enum Motion {
     Turn(V3, V3),
 }
 
+impl Motion {
+    /// The centre at path fraction `s` (0 at `start`, 1 at the end).
+    pub(crate) fn point(&self, start: V3, s: f32) -> V3 {
+        match *self {
+            Motion::Line(to) | Motion::Turn(to, _) => start + (to - start) * s,
+            Motion::Arc(to, lift) => {
+                let top = start.z.max(to.z) + lift;
+                let c = V3::new((start.x + to.x) / 2.0, (start.y + to.y) / 2.0, top);
+                start * (1.0 - s) * (1.0 - s) + c * 2.0 * s * (1.0 - s) + to * s * s
+            }
+        }
+    }
+
+    /// Where the motion ends.
+    pub(crate) fn end(&self) -> V3 {
+        match *self {
+            Motion::Line(to) | Motion::Arc(to, _) | Motion::Turn(to, _) => to,
+        }
+    }
+}
+
 /// How a move's progress runs over its frames.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub(crate) enum Timing {
@@ -73,14 +94,7 @@ pub(crate) fn play(initial: &Scene, steps: &[Step], noise: f32, rng: &mut Rng) -
                     let tau = f as f32 / n as f32;
                     let s = timing.progress(tau);
                     let o = &mut current.objects[k];
-                    let mut p = match motion {
-                        Motion::Line(to) | Motion::Turn(to, _) => start + (to - start) * s,
-                        Motion::Arc(to, lift) => {
-                            let top = start.z.max(to.z) + lift;
-                            let c = V3::new((start.x + to.x) / 2.0, (start.y + to.y) / 2.0, top);
-                            start * (1.0 - s) * (1.0 - s) + c * 2.0 * s * (1.0 - s) + to * s * s
-                        }
-                    };
+                    let mut p = motion.point(start, s);
                     if let Motion::Turn(_, facing) = motion {
                         let a = (start_facing * (1.0 - s) + facing * s).normalize();
                         o.facing = [a.x, a.y, a.z];

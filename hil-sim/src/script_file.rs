@@ -239,9 +239,7 @@ pub(crate) fn segment_frames(start: V3, path: &[Motion], timing: TimingJson) -> 
                 TimingJson::Constant { speed } => ((segment_length(at, m) / speed).ceil() as usize).max(2),
                 TimingJson::MinJerk { frames } => frames,
             };
-            at = match *m {
-                Motion::Line(to) | Motion::Arc(to, _) | Motion::Turn(to, _) => to,
-            };
+            at = m.end();
             n
         })
         .collect()
