@@ -259,4 +259,66 @@ mod tests {
         assert!((0.87..=0.93).contains(&one), "level 1: mean IoU {one:.3}");
         assert!(three < one - 0.05, "level 3: mean IoU {three:.3}");
     }
+
+    #[test]
+    fn the_runtimes_mask_clean_up_mends_noisy_masks_and_spares_clean_ones() {
+        use crate::camera::Camera;
+        use crate::renderer::Renderer;
+        use crate::scene::{Scene, placed};
+        use shared::{Colour, Material, Shape, Size};
+        let camera = Camera::for_domain(Domain::BlocksWorld, 64, 64);
+        let mut renderer = Renderer::default();
+        let iou = |a: &[bool], b: &[bool]| {
+            let both = a.iter().zip(b).filter(|(x, y)| **x && **y).count();
+            both as f32 / a.iter().zip(b).filter(|(x, y)| **x || **y).count() as f32
+        };
+        let (mut raw, mut cleaned, mut n, mut spared, mut pixels, mut specks) = (0.0, 0.0, 0, 0, 0, 0);
+        for k in 0..40u64 {
+            let mut rng = Rng::new(12, k);
+            let shapes = [Shape::Cube, Shape::Sphere, Shape::Cup, Shape::Bowl];
+            let objects = (1..=4u8)
+                .map(|id| {
+                    let size = if rng.chance(0.5) { Size::Small } else { Size::Large };
+                    let (x, y) = (rng.range(-2.5, 2.5), rng.range(-2.5, 2.5));
+                    placed(
+                        Domain::BlocksWorld,
+                        id,
+                        shapes[usize::from(id) % 4],
+                        Colour::Red,
+                        size,
+                        Material::Rubber,
+                        x,
+                        y,
+                    )
+                })
+                .collect();
+            let mut clean = Image::new(64, 64);
+            renderer.render(&Scene { domain: Domain::BlocksWorld, objects }, &camera, &mut clean);
+            let mut img = clean.clone();
+            SensorNoise::CAMERA.apply(&mut img, Domain::BlocksWorld, &mut rng);
+            let mut scratch = vec![false; 64 * 64];
+            for id in (1..=4u8).filter(|id| clean.instance.contains(id)) {
+                let truth: Vec<bool> = clean.instance.iter().map(|&i| i == id).collect();
+                let mut mask: Vec<bool> = img.instance.iter().map(|&i| i == id).collect();
+                raw += iou(&truth, &mask);
+                runtime::clean_mask(&mut mask, &mut scratch, 64);
+                cleaned += iou(&truth, &mask);
+                specks += (0..mask.len()).filter(|&i| mask[i] && neighbours(i, 64, 64).all(|j| !mask[j])).count();
+                let mut kept = truth.clone();
+                runtime::clean_mask(&mut kept, &mut scratch, 64);
+                spared += kept.iter().zip(&truth).filter(|(a, b)| a != b).count();
+                pixels += truth.iter().filter(|&&t| t).count();
+                n += 1;
+            }
+        }
+        let (raw, cleaned) = (raw / n as f32, cleaned / n as f32);
+        // The figures docs/explanation.md quotes (`-- --nocapture` shows them).
+        eprintln!("mean IoU {raw:.3} -> {cleaned:.3}; {spared} of {pixels} clean pixels moved");
+        // The IoU gains little (the boundary's flips are mended only where a pixel's
+        // neighbours outvote it); what the clean-up is for is the specks and holes.
+        assert!(cleaned > raw + 0.005, "mean IoU {raw:.3} before the clean-up, {cleaned:.3} after");
+        assert_eq!(specks, 0, "isolated pixels left in the cleaned masks");
+        // A clean mask's one-pixel details (a cup's handle, a sphere's outline) may move.
+        assert!(spared * 50 < pixels, "the clean-up changed {spared} of {pixels} clean pixels");
+    }
 }

@@ -188,12 +188,20 @@ pub struct Explain {
     pub reach_frames: u8,
     /// The change of `c` between frames that extends a moving segment next to it.
     pub creep: f32,
+    /// The weight of a frame's own `c` in the smoothed one, in (0, 1] (1: no smoothing).
+    pub smoothing: f32,
 }
 
 impl Default for Explain {
     fn default() -> Self {
         let r = runtime_core::Rules::DEFAULT;
-        Explain { dwell_frames: r.dwell, close_frames: r.close_after, reach_frames: r.reach, creep: r.creep }
+        Explain {
+            dwell_frames: r.dwell,
+            close_frames: r.close_after,
+            reach_frames: r.reach,
+            creep: r.creep,
+            smoothing: r.smoothing,
+        }
     }
 }
 
@@ -205,6 +213,7 @@ impl Explain {
             close_after: self.close_frames,
             reach: self.reach_frames,
             creep: self.creep,
+            smoothing: self.smoothing,
         }
     }
 }
@@ -486,6 +495,10 @@ impl Config {
                 format!("{} is not a positive number", self.explain.creep),
             ));
         }
+        let w = self.explain.smoothing;
+        if !(w > 0.0 && w <= 1.0) {
+            return Err(ConfigError::Invalid("explain.smoothing", format!("{w} is not in (0, 1]")));
+        }
         if self.explain.dwell_frames == 0 {
             return Err(ConfigError::Invalid("explain.dwell_frames", "0 is not >= 1".into()));
         }
@@ -654,9 +667,17 @@ mod tests {
 
     #[test]
     fn the_explain_keys_set_the_rule() {
-        let text = "[explain]\ndwell_frames = 9\nclose_frames = 9\nreach_frames = 6\ncreep = 0.15\n";
+        let text = "[explain]\ndwell_frames = 9\nclose_frames = 9\nreach_frames = 6\ncreep = 0.15\nsmoothing = 0.7\n";
         let c = Config::parse(text, Path::new("x.toml")).unwrap();
-        assert_eq!(c.explain.rules(), runtime_core::Rules { dwell: 9, close_after: 9, reach: 6, creep: 0.15 });
+        assert_eq!(
+            c.explain.rules(),
+            runtime_core::Rules { dwell: 9, close_after: 9, reach: 6, creep: 0.15, smoothing: 0.7 }
+        );
+        for bad in ["0.0", "1.5", "nan"] {
+            let e =
+                Config::parse(&format!("[explain]\nsmoothing = {bad}\n"), Path::new("x.toml")).unwrap_err().to_string();
+            assert!(e.contains("explain.smoothing"), "{bad}: {e}");
+        }
         let e = Config::parse("[explain]\ncreep = -1.0\n", Path::new("x.toml")).unwrap_err().to_string();
         assert!(e.contains("explain.creep"), "{e}");
         assert_eq!(Config::default().explain.rules(), runtime_core::Rules::DEFAULT);

@@ -154,9 +154,9 @@ fn segments_open_on_a_fire_bridge_short_gaps_and_close_after_still_frames() {
 
 #[test]
 fn creeping_frames_extend_a_segment_but_never_open_one() {
-    // c creeps by 0.5 a frame (above Rules::DEFAULT.creep, 0.45) on frames 3-4 and
-    // 9-10 around fires on 5-8; alone, on frames 20-23, it opens nothing.
-    let mut e: Explainer<4, 16, 3> = Explainer::default();
+    // c creeps by 0.5 a frame (above a creep of 0.45) on frames 3-4 and 9-10 around
+    // fires on 5-8; alone, on frames 20-23, it opens nothing.
+    let mut e: Explainer<4, 16, 3> = Explainer::new(Rules { creep: 0.45, ..Rules::DEFAULT });
     let mut c = 0.0f32;
     let mut segments = Vec::new();
     for t in 0..30u64 {
@@ -179,7 +179,8 @@ fn creeping_frames_extend_a_segment_but_never_open_one() {
 #[test]
 fn the_model_path_commits_a_move_from_off_to_on() {
     let m = model();
-    let mut e: Explainer<4, 8, 3> = Explainer::default();
+    // Unsmoothed: the jumps below are sized against the test itself.
+    let mut e: Explainer<4, 8, 3> = Explainer::new(Rules { smoothing: 1.0, ..Rules::DEFAULT });
     let mut trace = vec![[-1.0, -1.0, -1.0]; 5];
     // Jumps of 1.3 in one dimension fire the test (the two still dimensions count
     // against it), the last 0.6 does not.
@@ -190,6 +191,38 @@ fn the_model_path_commits_a_move_from_off_to_on() {
     }
     let plan: Vec<(Option<Relation>, Relation)> = e.plan().iter().map(|s| (s.from, s.to)).collect();
     assert_eq!(plan, [(Some(Off), On)]);
+}
+
+/// Frames on which the model's movement test fires for a pair whose `c` is `trace`.
+fn fires(rules: Rules, trace: &[[f32; 3]]) -> Vec<bool> {
+    let m = model();
+    let mut e: Explainer<4, 8, 3> = Explainer::new(rules);
+    let mut prev: Option<[f32; 3]> = None;
+    let mut out = Vec::new();
+    for (t, c) in trace.iter().enumerate() {
+        let s = e.update(&m, t as u64, (1, 2), ALL, *c).unwrap();
+        out.push(prev.is_some_and(|p| m.moving(&p, &s.c)));
+        prev = Some(s.c);
+    }
+    out
+}
+
+#[test]
+fn smoothing_quiets_a_jittering_still_pair_and_keeps_a_steady_move() {
+    // A still pair whose c jumps by 1.4 in one dimension every other frame (a mask
+    // changing by a pixel here and there): each jump fires the raw test.
+    let jitter: Vec<[f32; 3]> = (0..12).map(|t| [if t % 2 == 0 { -1.0 } else { 0.4 }, -1.0, -1.0]).collect();
+    let raw = Rules { smoothing: 1.0, ..Rules::DEFAULT };
+    assert!(fires(raw, &jitter).iter().skip(1).all(|&f| f), "{:?}", fires(raw, &jitter));
+    let smooth = fires(Rules::DEFAULT, &jitter);
+    assert!(smooth.iter().skip(3).all(|&f| !f), "smoothed still frames fired: {smooth:?}");
+    // A steady move of 3 per frame fires once under way, smoothed or not.
+    let ramp: Vec<[f32; 3]> = (0..12).map(|t| [-10.0 + 3.0 * t as f32, -1.0, -1.0]).collect();
+    let smooth = fires(Rules::DEFAULT, &ramp);
+    assert!(smooth.iter().skip(2).all(|&f| f), "a steady move was missed: {smooth:?}");
+    let r = Rules::DEFAULT;
+    assert_eq!(r.smoothed(Some(&[1.0f32]), [2.0]), [r.smoothing * 2.0 + (1.0 - r.smoothing)]);
+    assert_eq!(r.smoothed(None, [2.0f32]), [2.0], "a pair's first frame is its own");
 }
 
 #[test]

@@ -233,9 +233,12 @@ pub(crate) fn fill_input(record: &Record<'_>, id: u8, out: &mut [f32]) -> usize 
     let max_depth = (0..n).map(depth).fold(0.0f32, f32::max);
     let inv = if max_depth > 0.0 { 1.0 / max_depth } else { 0.0 };
     let (instance, rgb) = (record.instance(), record.rgb());
+    // The runtime's clean-up of the mask, so training sees what the robot encodes.
+    let (mut mask, mut scratch) = (vec![false; n], vec![false; n]);
+    runtime_core::object_mask(instance, id, n.isqrt(), &mut mask, &mut scratch);
     let mut pixels = 0;
     for i in 0..n {
-        if instance[i] == id {
+        if mask[i] {
             for c in 0..3 {
                 out[c * n + i] = f32::from(rgb[3 * i + c]) / 255.0;
             }

@@ -131,6 +131,8 @@ pub fn alg1_moving<const G: usize>(c0: &[f32; G], c1: &[f32; G]) -> bool {
 /// The runtime's model: encoder, operators, the movement test and K.
 struct ModelPerceiver<'m, const S: usize, const G: usize> {
     model: &'m mut Model<S, G>,
+    /// The explainer's rule, for its smoothing of `c` ([`Rules::smoothed`]).
+    rules: Rules,
     buf: Vec<f32>,
     zr: [f32; shared::spec::Z_DIM],
 }
@@ -151,7 +153,9 @@ impl<const S: usize, const G: usize> Perceiver<G> for ModelPerceiver<'_, S, G> {
             return None;
         }
         let zt = self.model.encode(&self.buf);
-        let c = self.model.relate(&zt, &self.zr);
+        // Smoothed as the runtime's explainer smooths it: `prev` is the pair's last
+        // smoothed `c`, so Algorithm 1 and K read the runtime's own trace.
+        let c = self.rules.smoothed(prev, self.model.relate(&zt, &self.zr));
         let llr = prev.map_or(0.0, |p| self.model.movement_llr(p, &c));
         Some((c, llr, std::array::from_fn(|g| self.model.symbol(g, c[g]))))
     }
@@ -423,7 +427,12 @@ pub fn explain_on(
 
 impl<'m, const S: usize, const G: usize> ModelPerceiver<'m, S, G> {
     fn new(model: &'m mut Model<S, G>) -> Self {
-        ModelPerceiver { model, buf: vec![0.0; Model::<S, G>::INPUT_LEN], zr: [0.0; shared::spec::Z_DIM] }
+        ModelPerceiver {
+            model,
+            rules: Rules::DEFAULT,
+            buf: vec![0.0; Model::<S, G>::INPUT_LEN],
+            zr: [0.0; shared::spec::Z_DIM],
+        }
     }
 }
 

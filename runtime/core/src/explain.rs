@@ -1,5 +1,13 @@
 //! Online explanation, per (target, referent) pair and per frame:
 //!
+//! 0. **A smoothed latent.** A pair's `c` is smoothed over frames before anything reads
+//!    it: `c_t = w c_raw + (1 - w) c_{t-1}` ([`Rules::smoothing`] is `w`, and the
+//!    pair's last state holds `c_{t-1}`), since a camera's masks differ from frame to
+//!    frame by a pixel here and there and an encoder reads each as a change of the
+//!    object. A steady move changes the smoothed `c` by as much per frame as the raw
+//!    one once it is under way; a still object's jitter shrinks to
+//!    sqrt(w / (2 - w)) of its raw size (0.5 at w = 0.4), and a move's first and
+//!    last frames lag by a frame or two.
 //! 1. **Moving segments with hysteresis.** The movement test (a likelihood ratio on the
 //!    change of `c`) opens a segment when it fires. A weaker test keeps it open and
 //!    reaches it back: a frame whose `c` changed by at least [`Rules::creep`] (a slow
@@ -66,16 +74,27 @@ pub struct Rules {
     /// a segment next to it: a move's slow start before the test fires, its slow end
     /// after. It never opens a segment, so it can sit close to the still frames' noise.
     pub creep: f32,
+    /// The weight of a frame's own `c` in the smoothed one (1: no smoothing).
+    pub smoothing: f32,
 }
 
 impl Rules {
     /// The defaults, chosen for 10 frames/s demonstrations (moves of about a second):
     /// a label commits after 3 frames (0.2 s delay), a segment closes after 3 still
-    /// frames and reaches 1 frame either side; a change of 0.45 in `c` extends it
-    /// (the committed BlocksWorld model's still frames under camera noise change by
-    /// 0.31 at most, a move's frames between its first and last by 0.3-4; chosen on
-    /// the seed-0 demo sets, docs/explanation.md has the figures on other seeds).
-    pub const DEFAULT: Rules = Rules { dwell: 3, close_after: 3, reach: 1, creep: 0.45 };
+    /// frames and reaches 1 frame either side (chosen on the seed-0 demo sets); a
+    /// frame's own `c` weighs 0.4 in the smoothed one and a smoothed change of 1.5
+    /// extends a segment (chosen on the seed-7 sets at camera noise 1, where masks
+    /// differ by a pixel here and there between frames: a still frame's smoothed `c`
+    /// changes by 0.38 at the median and 1.13 at the 90th percentile, against 1.04
+    /// and 3.3 unsmoothed; `results/natural/smoothed/` has the figures on seeds
+    /// nobody looked at).
+    pub const DEFAULT: Rules = Rules { dwell: 3, close_after: 3, reach: 1, creep: 1.5, smoothing: 0.4 };
+
+    /// A pair's smoothed `c` from its previous smoothed one (`None` on its first frame).
+    pub fn smoothed<const G: usize>(&self, previous: Option<&[f32; G]>, c: [f32; G]) -> [f32; G] {
+        let w = self.smoothing;
+        previous.map_or(c, |p| core::array::from_fn(|g| w * c[g] + (1.0 - w) * p[g]))
+    }
 }
 
 impl Default for Rules {
@@ -222,8 +241,10 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
         &self.pairs
     }
 
-    /// Feeds one pair's `c` for frame `frame`, with the groups that apply to the pair;
-    /// the movement test and K come from `model`. Returns the pair's new state.
+    /// Feeds one pair's `c` for frame `frame` (as the operator gave it: it is smoothed
+    /// here, [`Rules::smoothing`]), with the groups that apply to the pair; the movement
+    /// test and K come from `model` and read the smoothed `c`. Returns the pair's new
+    /// state.
     pub fn update<const SIDE: usize>(
         &mut self,
         model: &Model<SIDE, G>,
@@ -233,13 +254,15 @@ impl<const P: usize, const S: usize, const G: usize> Explainer<P, S, G> {
         c: [f32; G],
     ) -> Result<PairState<G>, CapacityError> {
         let i = self.track(target, referent, c)?;
+        let c = self.rules.smoothed(self.tracks[i].primed.then_some(&self.pairs[i].c), c);
         let fired = self.tracks[i].primed && model.moving(&self.pairs[i].c, &c);
         let decided = core::array::from_fn(|g| if applies[g] { model.symbol(g, c[g]) } else { None });
         self.observe_at(i, frame, applies, c, fired, decided)
     }
 
-    /// Feeds one pair's frame with the movement test and K's symbols already decided
-    /// (by a model, or by an oracle in tests). `fired` on a pair's first frame is
+    /// Feeds one pair's frame with `c` already smoothed ([`Rules::smoothed`]) and the
+    /// movement test and K's symbols already decided on it (by a model, or by an oracle
+    /// in tests). `fired` on a pair's first frame is
     /// ignored: the test needs a previous frame.
     pub fn observe(
         &mut self,

@@ -6,6 +6,7 @@
 //! |---|---|
 //! | 3x3 stride-2 convolution + ReLU, dense layers (portable, AVX2, AVX-512; chosen at run time) | [`Isa`], [`conv3x3_s2_relu`] |
 //! | one object's masked input, straight from a camera frame | [`fill_input`], [`max_depth`] |
+//! | the clean-up of a mask before it is encoded (holes, specks, notches) | [`clean_mask`], [`object_mask`] |
 //! | encoder `z`, operator `c`, movement test, pose regressor at compile-time shapes | [`LoadError`], [`Model`] |
 //! | K's decision: a label or unknown from `c` | `shared::artifact::GroupGaussians::decide` |
 //! | moving segments, committed symbols, plan steps, online | [`CapacityError`], [`Explainer`] |
@@ -38,6 +39,7 @@ mod explain;
 mod input;
 mod kernels;
 mod locate;
+mod mask_cleanup;
 mod model;
 mod perception;
 
@@ -52,5 +54,6 @@ pub mod bf16 {
     };
 }
 pub use locate::CameraPose;
+pub use mask_cleanup::{clean_mask, object_mask};
 pub use model::{LoadError, Model};
 pub use perception::{CycleError, GoalError, Perception};
