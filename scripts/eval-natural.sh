@@ -29,7 +29,10 @@ make_set() { # kind, seed, noise, out, extra...
 for s in $SEEDS; do
   for noise in 1 3; do
     d=data/natural/seed$s-noise$noise
-    for set in repetitive chained robot; do make_set $set "$s" $noise "$d/$set"; done
+    # Repetitive: the scripted sets these pages came from (natural repetitive sets:
+    # scripts/eval-natural-repetitive.sh).
+    make_set repetitive "$s" $noise "$d/repetitive" --style scripted
+    for set in chained robot; do make_set $set "$s" $noise "$d/$set"; done
     ev "seed$s-noise$noise" "$d"
   done
   d=data/natural/seed$s-scripted

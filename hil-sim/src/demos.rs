@@ -26,6 +26,7 @@ use crate::camera::{Camera, V3};
 use crate::dataset::{NOISE_STREAM, frame_of, progress};
 use crate::labeller::{LabelConfig, Labeller};
 use crate::natural;
+use crate::natural_repetitive::{self, RepetitiveSpec};
 use crate::random::Rng;
 use crate::renderer::Renderer;
 use crate::scene::{Domain, Scene, SceneObject};
@@ -52,9 +53,9 @@ struct Script {
     labelled_ends: Option<usize>,
     /// Robot demos: the held object's index, whose pose the gripper follows.
     held: Option<usize>,
-    /// The designed plan of a natural or file script (the truth Y); `None` reads Y from
-    /// the labels.
-    designed: Option<Vec<Relation>>,
+    /// The designed plan of a natural or file script (the truth Y), per mover id in the
+    /// order they move; `None` reads Y from the labels.
+    designed: Option<Vec<(u8, Vec<Relation>)>>,
 }
 
 impl Script {
@@ -87,6 +88,18 @@ impl Script {
         let mut s = Script::blocksworld(spec.behaviour, spec.objects.clone(), steps, spec.occluded);
         s.target = spec.objects[spec.mover].id;
         s.referent = spec.referent;
+        s.designed = Some(vec![(s.target, spec.plan.clone())]);
+        s
+    }
+
+    /// A natural repetitive script: each mover in turn runs its move, holding between.
+    fn from_repetitive(spec: &RepetitiveSpec) -> Script {
+        let mut steps = vec![Step::Hold(spec.hold)];
+        for &(i, m, n) in &spec.moves {
+            steps.push(Step::Move(i, m, n, Timing::Constant));
+            steps.push(Step::Hold(spec.hold));
+        }
+        let mut s = Script::blocksworld(spec.behaviour, spec.objects.clone(), steps, false);
         s.designed = Some(spec.plan.clone());
         s
     }
@@ -419,8 +432,9 @@ const CHAINED: [Behaviour; 3] = [Behaviour::CShape, Behaviour::OffOnOff, Behavio
 /// How a set's demonstrations are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum Style {
-    /// The authors' setting (`natural.rs`); the truth is the designed plan. Chained sets
-    /// only: the repetitive and robot sets have one style, their scripts.
+    /// The authors' setting (`natural.rs`, `natural_repetitive.rs`); the truth is the
+    /// designed plan. Chained and repetitive sets: the robot set has one style, its
+    /// scripts.
     #[default]
     Natural,
     /// The scripts the project's figures before natural demonstrations came from,
@@ -451,6 +465,17 @@ fn scripts(o: &SetOptions, robot_train: usize) -> Vec<Script> {
     }
     if kind == SetKind::Chained && o.style == Style::Natural {
         return natural_chained(seed).iter().map(Script::from_spec).collect();
+    }
+    if kind == SetKind::Repetitive && o.style == Style::Natural {
+        let labeller = Labeller::new(&o.labels, Domain::BlocksWorld);
+        let mut out = Vec::new();
+        for (bi, b) in Behaviour::of(SetKind::Repetitive).enumerate() {
+            for k in 0..5 {
+                let stream = 4000 + 100 * bi as u64 + k as u64;
+                out.push(Script::from_repetitive(&natural_repetitive::repetitive(b, stream, seed, &labeller)));
+            }
+        }
+        return out;
     }
     let mut out = Vec::new();
     match kind {
@@ -676,7 +701,9 @@ impl Recorder {
         let truth: Vec<_> = scenes.iter().map(|scene| self.labeller.label_scene(scene)).collect();
         let read = plan_of(&frames, &truth, &visible, self.kind.groups(), s.referent);
         let plan = match &s.designed {
-            Some(designed) => dated(designed, &read, &frames, s.target, s.referent),
+            Some(designed) => {
+                designed.iter().flat_map(|(target, d)| dated(d, &read, &frames, *target, s.referent)).collect()
+            }
             None => read,
         };
         let truth_labels = truth.iter().map(|l| DemoInfo::pack_labels(l)).collect();

@@ -52,6 +52,7 @@ mod inspect;
 mod labeller;
 mod main_job;
 mod natural;
+mod natural_repetitive;
 mod placement;
 mod random;
 mod realtime_world;

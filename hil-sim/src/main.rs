@@ -153,8 +153,8 @@ enum Command {
         /// demos are the same whatever this is).
         #[arg(long, default_value_t = hil_sim::ROBOT_TRAIN)]
         robot_train: usize,
-        /// Chained set: natural (the authors' setting, the default) or scripted (every
-        /// rest clear of every threshold, the project's earlier scripts).
+        /// Chained and repetitive sets: natural (the authors' setting, the default) or
+        /// scripted (every rest clear of every threshold, the project's earlier scripts).
         #[arg(long, default_value = "natural")]
         style: String,
         /// Chained set: the demonstrations of a scripts file (docs/world.md, "Scripts

@@ -29,19 +29,19 @@ use crate::scene::{Domain, Geometry as _, SceneObject};
 use crate::script::Motion;
 use crate::script_file::{DemoSpec, TimingJson, segment_frames};
 
-const D: Domain = Domain::BlocksWorld;
+pub(crate) const D: Domain = Domain::BlocksWorld;
 const COLOURS: [Colour; 4] = [Colour::Red, Colour::Blue, Colour::Green, Colour::Yellow];
 /// Draws before a demo gives up on its constraints (never reached in practice: about one
 /// draw in three is kept).
 const TRIES: usize = 10_000;
 
-fn object(rng: &mut Rng, id: u8, shapes: &[Shape], size: Size) -> SceneObject {
+pub(crate) fn object(rng: &mut Rng, id: u8, shapes: &[Shape], size: Size) -> SceneObject {
     let shape = rng.pick(shapes);
     let material = rng.pick(&[Material::Rubber, Material::Metal]);
     crate::scene::placed(D, id, shape, rng.pick(&COLOURS), size, material, 0.0, 0.0)
 }
 
-fn rest(o: &SceneObject, x: f32, y: f32) -> V3 {
+pub(crate) fn rest(o: &SceneObject, x: f32, y: f32) -> V3 {
     V3::new(x, y, D.table_z() + o.below_centre(D))
 }
 
@@ -141,7 +141,7 @@ fn draw(behaviour: Behaviour, rng: &mut Rng) -> DemoSpec {
 
 /// A point on the table at most 2.8 from the referent on each axis and at least `gap`
 /// from it along one.
-fn away(rng: &mut Rng, rx: f32, ry: f32, gap: f32) -> (f32, f32) {
+pub(crate) fn away(rng: &mut Rng, rx: f32, ry: f32, gap: f32) -> (f32, f32) {
     loop {
         let (dx, dy) = (rng.range(-2.8, 2.8), rng.range(-2.8, 2.8));
         if dx.abs().max(dy.abs()) >= gap {
@@ -163,7 +163,7 @@ fn samples(spec: &DemoSpec) -> Vec<V3> {
 
 /// Whether two objects' boxes overlap (touching, as a block resting on another does,
 /// is not overlap).
-fn overlap(a: &SceneObject, pa: V3, b: &SceneObject, pb: V3) -> bool {
+pub(crate) fn overlap(a: &SceneObject, pa: V3, b: &SceneObject, pb: V3) -> bool {
     let horizontal = (pa.x - pb.x).abs() < a.radius + b.radius && (pa.y - pb.y).abs() < a.radius + b.radius;
     let (a0, a1) = (pa.z - a.below_centre(D), pa.z + a.top_above_centre(D));
     let (b0, b1) = (pb.z - b.below_centre(D), pb.z + b.top_above_centre(D));
@@ -171,7 +171,7 @@ fn overlap(a: &SceneObject, pa: V3, b: &SceneObject, pb: V3) -> bool {
 }
 
 /// Whether an object's box at `p` projects inside the image with a pixel to spare.
-fn in_view(camera: &Camera, o: &SceneObject, p: V3) -> bool {
+pub(crate) fn in_view(camera: &Camera, o: &SceneObject, p: V3) -> bool {
     let (lo, hi) = (p.z - o.below_centre(D), p.z + o.top_above_centre(D));
     let r = o.radius;
     [-r, r].iter().all(|&dx| {

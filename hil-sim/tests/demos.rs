@@ -20,7 +20,16 @@ fn set_at(kind: SetKind, seed: u64, name: &str, side: usize) -> (testkit::TempDi
 
 #[test]
 fn repetitive_behaviours_move_one_object_at_a_time_along_their_group() {
-    let (dir, s) = set(SetKind::Repetitive, 0, "rep");
+    for style in [hil_sim::Style::Natural, hil_sim::Style::Scripted] {
+        repetitive_of(style);
+    }
+}
+
+fn repetitive_of(style: hil_sim::Style) {
+    let dir = testkit::TempDir::new("rep");
+    write_set(&dir, &SetOptions { style, ..SetOptions::new(SetKind::Repetitive, 0, 32) }).unwrap();
+    let s = DemoSet::open(&dir).unwrap();
+    let natural = style == hil_sim::Style::Natural;
     assert_eq!(s.index.demos.len(), 30);
     let expect = [
         ("left-right", "left-right", "right"),
@@ -45,9 +54,15 @@ fn repetitive_behaviours_move_one_object_at_a_time_along_their_group() {
             assert_eq!(movers.len(), 3, "{}: three objects move in turn", d.name);
             let reached: Vec<_> = d.plan.iter().filter(|p| p.group.word() == group && p.to.name() == to).collect();
             // Each of the three movers reaches the behaviour's label with respect to the
-            // referent (the tower of off-on: only the first lands on the referent itself).
-            let want = if behaviour == "off-on" { 1 } else { 3 };
+            // referent (the scripted tower of off-on: only the first lands on the
+            // referent itself); a natural demo's plan is those steps alone, one a mover
+            // in the order they move.
+            let want = if behaviour == "off-on" && !natural { 1 } else { 3 };
             assert_eq!(reached.len(), want, "{}: plan {:?}", d.name, d.plan);
+            if natural {
+                let targets: Vec<u8> = d.plan.iter().map(|p| p.target).collect();
+                assert_eq!((d.plan.len(), targets), (3, vec![2, 3, 4]), "{}: plan {:?}", d.name, d.plan);
+            }
             // Moves in time order; within a move (one target), group order.
             let group = |p: &shared::dataset::PlanStep| s.index.groups.iter().position(|g| *g == p.group);
             assert!(

@@ -604,6 +604,11 @@ pub struct Metrics {
     /// Per chained behaviour, for 1..N demos: the fraction of demos whose plan (filtered
     /// by the essence of the first n) equals Y.
     pub plan_exact: BTreeMap<String, Vec<f32>>,
+    /// Per repetitive behaviour, for 1..N demos: `plan_exact` of the per-mover plans
+    /// (natural sets: each mover's designed step; scripted: every change of label read).
+    pub repetitive_plan_exact: BTreeMap<String, Vec<f32>>,
+    /// Per repetitive behaviour, for 1..N demos: eq. 3 of the per-mover plans.
+    pub repetitive_essence: BTreeMap<String, Vec<f32>>,
     /// Per chained behaviour: (explained, ground-truth) essence length for 1..N demos.
     pub plan_length: BTreeMap<String, Vec<(usize, usize)>>,
     /// Per chained behaviour: [explained, ground-truth] essence over all its demos.
@@ -637,6 +642,10 @@ fn explanation_metrics(
 ) -> Result<Metrics, EvalError> {
     let sets: [(&str, &[DemoOutcome]); 2] = [("repetitive", repetitive), ("chained", chained)];
     let curves = essence_curves(chained)?;
+    let repetitive_curves = essence_curves(repetitive)?;
+    let of = |c: &BTreeMap<String, Vec<EssencePoint>>, f: fn(&EssencePoint) -> f32| {
+        c.iter().map(|(b, c)| (b.clone(), c.iter().map(f).collect())).collect()
+    };
     Ok(Metrics {
         ablation: ablation.into(),
         segmentation: by_set(&sets, |o| accuracy(o, false)),
@@ -651,6 +660,8 @@ fn explanation_metrics(
             .map(|(b, c)| (b.clone(), c.iter().map(|x| x.0.levenshtein).collect()))
             .collect(),
         plan_exact: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0.exact).collect())).collect(),
+        repetitive_plan_exact: of(&repetitive_curves, |x| x.0.exact),
+        repetitive_essence: of(&repetitive_curves, |x| x.0.eq3),
         plan_length: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| (x.1, x.2)).collect())).collect(),
         essence_steps: final_essences(chained)?,
         robot_plans: BTreeMap::new(),
@@ -806,6 +817,12 @@ fn markdown(m: &Metrics, art: &Artifact<'_>, path: &Path) -> String {
         if let Some([ours, truth]) = m.essence_steps.get(b) {
             let _ = writeln!(s, "  - essence explained: [{}]; ground truth: [{}]", ours.join(", "), truth.join(", "));
         }
+    }
+    let _ = writeln!(s, "\n## Repetitive plans: `plan_exact` and eq. 3 after 1..N demonstrations\n");
+    for (b, v) in &m.repetitive_plan_exact {
+        let row = |v: &[f32]| v.iter().map(|x| format!("{x:.2}")).collect::<Vec<_>>().join(" ");
+        let e = m.repetitive_essence.get(b).map_or(String::new(), |e| row(e));
+        let _ = writeln!(s, "- {b}: plan_exact {} ; ed {e}", row(v));
     }
     if !m.pose_mae.is_empty() {
         let _ = writeln!(s, "\n## Pose MAE on the unseen robot demos (figure 6)\n");

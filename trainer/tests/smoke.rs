@@ -249,6 +249,9 @@ fn eval_writes_the_papers_metrics_and_they_respond_to_the_movement_test() {
     for g in ["left-right", "front-behind", "below-above", "far-close", "off-on", "out-in"] {
         let a = json["segmentation_alg1"]["repetitive"][g].as_f64().unwrap_or(-1.0);
         assert!((0.0..=1.0).contains(&a), "alg1 {g}: {a}");
+        let x = json["repetitive_plan_exact"][g].as_array().unwrap();
+        assert_eq!(x.len(), 5, "{g}: one exact fraction per number of demos");
+        assert!(x.iter().all(|v| (0.0..=1.0).contains(&v.as_f64().unwrap())), "{g}: {x:?}");
     }
     assert!(json["pose_mae"].is_object());
     for f in ["results.md", "essence_edit_distance.png", "plan_length.png"] {
