@@ -207,7 +207,10 @@ fn robot_model_and_pose_regressor_train_on_robot_demos() {
     }
 }
 
-/// Repetitive, chained and robot demo sets at 32 x 32, made once per test binary.
+/// Repetitive, chained and robot demo sets at 32 x 32, made once per test binary. The
+/// repetitive set is the scripted one, whose movers stay in view: the always-moving
+/// check below holds only where every moving frame is seen (a natural far-close mover
+/// may end behind the referent, and a pair not seen is not segmented at all).
 fn demo_sets() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
@@ -217,7 +220,9 @@ fn demo_sets() -> &'static Path {
             ("chained", shared::dataset::SetKind::Chained),
             ("robot", shared::dataset::SetKind::Robot),
         ] {
-            hil_sim::write_set(&dir.join(name), &hil_sim::SetOptions::new(kind, 0, 32)).unwrap();
+            let style = if name == "repetitive" { hil_sim::Style::Scripted } else { hil_sim::Style::Natural };
+            let o = hil_sim::SetOptions { style, ..hil_sim::SetOptions::new(kind, 0, 32) };
+            hil_sim::write_set(&dir.join(name), &o).unwrap();
         }
         dir.keep()
     })
