@@ -19,9 +19,9 @@ TRAINER=target/release/trainer
 [ -f data/robot64/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --out data/robot64
 sets() { # dir, seed, noise
   for set in repetitive chained robot; do
-    # Repetitive: the scripted sets these figures came from (the default is natural
-    # since #25: scripts/eval-natural-repetitive.sh).
-    style=$([ $set = repetitive ] && echo "--style scripted" || true)
+    # Repetitive and chained: the scripted sets these figures came from (the default is
+    # natural since #25: scripts/eval-natural.sh, scripts/eval-natural-repetitive.sh).
+    style=$([ $set = robot ] || echo "--style scripted")
     [ -f "$1/$set/frames.bin" ] || $HIL demos $set --seed "$2" --noise "$3" --out "$1/$set" $style > /dev/null
   done
 }
