@@ -32,5 +32,5 @@ for s in $SEEDS; do
     $TRAINER eval-oracle --demos "$e" > "$OUT/oracle-seed$s-$style/metrics.json"
   done
 done
-python3 scripts/repetitive-summary.py "$OUT" > "$OUT/summary.md"
+python3 scripts/natural-summary.py --repetitive "$OUT" > "$OUT/summary.md"
 cat "$OUT/summary.md"

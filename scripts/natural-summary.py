@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
-"""Summarises the metrics.json files under a results folder (scripts/eval-natural.sh)
-as a markdown page beside issue #25's bars. Usage: natural-summary.py DIR"""
+"""Summarises the metrics.json files under a results folder as a markdown page beside
+issue #25's bars: scripts/eval-natural.sh's, or with --repetitive
+scripts/eval-natural-repetitive.sh's. Usage: natural-summary.py [--repetitive] DIR"""
 import json
 import pathlib
 import sys
@@ -30,9 +31,46 @@ def row(name, m):
             f"{' / '.join(f(robot.get(t)) for t in ['on', 'facing', 'in'])} |")
 
 
-def main():
-    root = pathlib.Path(sys.argv[1])
+def metrics_of(root):
+    """(set name, metrics) of every set under root, by name."""
     sets = sorted(p.parent for p in root.glob("*/metrics.json"))
+    return [(s.name, json.loads((s / "metrics.json").read_text())) for s in sets]
+
+
+def repetitive_row(name, m):
+    alg1 = m["segmentation_alg1"]["repetitive"]
+    rule = m["segmentation"]["repetitive"]
+    above = sum(1 for g, p in PAPER_REP.items() if alg1.get(g, 0) >= p)
+    exact = m["repetitive_plan_exact"]
+    ess = m["repetitive_essence"]
+    return (f"| {name} | {above}/6 ({' '.join(f(alg1.get(g)) for g in PAPER_REP)}) | "
+            f"{' '.join(f(rule.get(g)) for g in PAPER_REP)} | "
+            f"{' '.join(f(exact[g][-1] if g in exact else None) for g in PAPER_REP)} | "
+            f"{' '.join(f(ess[g][-1] if g in ess else None) for g in PAPER_REP)} |")
+
+
+def repetitive_page(root):
+    print("# The committed BlocksWorld model on natural and scripted repetitive sets\n")
+    print("Made by `scripts/eval-natural-repetitive.sh` with `results/models/blocksworld-full.xnr`, "
+          "camera noise 1. Natural: `hil-sim demos repetitive` (the default style, "
+          "`hil-sim/src/natural_repetitive.rs`); scripted: `--style scripted`, the sets every "
+          "earlier repetitive figure came from. Nothing was chosen on these sets. Columns per group "
+          "(left-right, front-behind, below-above, far-close, off-on, out-in): `segmentation_alg1` "
+          "(groups at or above the paper's Table 2: 0.80 0.88 0.91 0.86 0.76 0.56), the project's "
+          "rule (`segmentation`), `repetitive_plan_exact` after all 5 demos (the plan of each "
+          "demo, filtered by the essence of the 5, equal to Y), `repetitive_essence` (eq. 3) after 5. "
+          "`oracle-` rows: the same rules on perfect perception (`trainer eval-oracle`), what the "
+          "sets allow at best.\n")
+    print("| set | Alg. 1 | rule | plan_exact@5 | essence@5 |\n|---|---|---|---|---|")
+    for name, m in metrics_of(root):
+        print(repetitive_row(name, m))
+
+
+def main():
+    if sys.argv[1] == "--repetitive":
+        return repetitive_page(pathlib.Path(sys.argv[2]))
+    root = pathlib.Path(sys.argv[1])
+    sets = metrics_of(root)
     print("# The committed models on demonstrations nobody shaped\n")
     print("Made by `scripts/eval-natural.sh`. Models: `shipped` and `clean` are the committed "
           "BlocksWorld model `results/models/blocksworld-full.xnr` (as before #25, trained on clean "
@@ -50,14 +88,12 @@ def main():
     print("| set | essence@8 | largest rise | plan_exact@8 | Alg. 1 repetitive | Alg. 1 chained | "
           "rule chained | robot plans |")
     print("|---|---|---|---|---|---|---|---|")
-    for s in sets:
-        m = json.loads((s / "metrics.json").read_text())
-        print(row(s.name, m))
+    for name, m in sets:
+        print(row(name, m))
     print()
-    for s in sets:
-        m = json.loads((s / "metrics.json").read_text())
+    for name, m in sets:
         steps = m.get("essence_steps", {})
-        print(f"- {s.name}: essence after all 8 (explained | truth): " + "; ".join(
+        print(f"- {name}: essence after all 8 (explained | truth): " + "; ".join(
             f"{b} [{', '.join(v[0])}] | [{', '.join(v[1])}]" for b, v in steps.items()))
 
 

@@ -58,17 +58,28 @@ pub(crate) fn designed_plan(b: Behaviour) -> Vec<Relation> {
 pub(crate) fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> DemoSpec {
     let mut rng = Rng::new(seed, stream);
     let camera = Camera::for_domain(D, 64, 64);
-    let mut spec = draw(behaviour, &mut rng);
-    for _ in 0..TRIES {
-        if fits(&spec, &camera) {
-            break;
-        }
-        spec = draw(behaviour, &mut rng);
-    }
+    let mut spec = first_kept(&mut rng, TRIES, |rng| draw(behaviour, rng), |s| fits(s, &camera));
     if k >= 5 {
         occlude(&mut spec, &mut rng, &camera);
     }
     spec
+}
+
+/// The first of up to `tries` + 1 draws that `kept` takes, else the last one drawn.
+pub(crate) fn first_kept<T>(
+    rng: &mut Rng,
+    tries: usize,
+    mut draw: impl FnMut(&mut Rng) -> T,
+    kept: impl Fn(&T) -> bool,
+) -> T {
+    let mut x = draw(rng);
+    for _ in 0..tries {
+        if kept(&x) {
+            break;
+        }
+        x = draw(rng);
+    }
+    x
 }
 
 fn draw(behaviour: Behaviour, rng: &mut Rng) -> DemoSpec {

@@ -23,7 +23,7 @@ use shared::{ConceptGroup, Relation, Shape, Size};
 
 use crate::camera::{Camera, V3};
 use crate::labeller::Labeller;
-use crate::natural::{D, away, in_view, object, overlap, rest};
+use crate::natural::{D, away, first_kept, in_view, object, overlap, rest};
 use crate::random::Rng;
 use crate::scene::{Geometry as _, SceneObject};
 use crate::script::Motion;
@@ -63,14 +63,7 @@ pub(crate) fn designed_label(b: Behaviour) -> Relation {
 pub(crate) fn repetitive(behaviour: Behaviour, stream: u64, seed: u64, labeller: &Labeller) -> RepetitiveSpec {
     let mut rng = Rng::new(seed, stream);
     let camera = Camera::for_domain(D, 64, 64);
-    let mut spec = draw(behaviour, &mut rng);
-    for _ in 0..TRIES {
-        if fits(&spec, &camera) && reaches(&spec, labeller) {
-            break;
-        }
-        spec = draw(behaviour, &mut rng);
-    }
-    spec
+    first_kept(&mut rng, TRIES, |rng| draw(behaviour, rng), |s| fits(s, &camera) && reaches(s, labeller))
 }
 
 fn draw(behaviour: Behaviour, rng: &mut Rng) -> RepetitiveSpec {

@@ -103,7 +103,14 @@ trait Perceiver<const G: usize> {
     /// Readies frame `t` of `demo`; false when the referent cannot be seen.
     fn frame(&mut self, raw: &Record<'_>, demo: &DemoInfo, t: usize) -> bool;
     /// The pair's perception on the readied frame; `None` when the target is hidden.
-    fn pair(&mut self, raw: &Record<'_>, frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>>;
+    fn pair(
+        &mut self,
+        raw: &Record<'_>,
+        frame: &Frame,
+        target: u8,
+        prev: Option<&[f32; G]>,
+        rules: &Rules,
+    ) -> Option<Perceived<G>>;
     /// Algorithm 1's decision between the pair's previous latent and this one (`llr`:
     /// what [`Perceiver::pair`] gave): the paper's test with its own covariances.
     fn alg1(&self, prev: &[f32; G], c: &[f32; G], _llr: f32) -> bool {
@@ -131,8 +138,6 @@ pub fn alg1_moving<const G: usize>(c0: &[f32; G], c1: &[f32; G]) -> bool {
 /// The runtime's model: encoder, operators, the movement test and K.
 struct ModelPerceiver<'m, const S: usize, const G: usize> {
     model: &'m mut Model<S, G>,
-    /// The explainer's rule, for its smoothing of `c` ([`Rules::smoothed`]).
-    rules: Rules,
     buf: Vec<f32>,
     zr: [f32; shared::spec::Z_DIM],
 }
@@ -148,14 +153,21 @@ impl<const S: usize, const G: usize> Perceiver<G> for ModelPerceiver<'_, S, G> {
         self.zr = self.model.encode(&self.buf);
         true
     }
-    fn pair(&mut self, raw: &Record<'_>, _frame: &Frame, target: u8, prev: Option<&[f32; G]>) -> Option<Perceived<G>> {
+    fn pair(
+        &mut self,
+        raw: &Record<'_>,
+        _frame: &Frame,
+        target: u8,
+        prev: Option<&[f32; G]>,
+        rules: &Rules,
+    ) -> Option<Perceived<G>> {
         if fill_input_hwc(raw, target, &mut self.buf) == 0 {
             return None;
         }
         let zt = self.model.encode(&self.buf);
         // Smoothed as the runtime's explainer smooths it: `prev` is the pair's last
         // smoothed `c`, so Algorithm 1 and K read the runtime's own trace.
-        let c = self.rules.smoothed(prev, self.model.relate(&zt, &self.zr));
+        let c = rules.smoothed(prev, self.model.relate(&zt, &self.zr));
         let llr = prev.map_or(0.0, |p| self.model.movement_llr(p, &c));
         Some((c, llr, std::array::from_fn(|g| self.model.symbol(g, c[g]))))
     }
@@ -184,7 +196,14 @@ impl<const G: usize> Perceiver<G> for OraclePerceiver<G> {
         self.previous_moving = if t == 0 { 0 } else { self.moving };
         true
     }
-    fn pair(&mut self, _raw: &Record<'_>, frame: &Frame, target: u8, _prev: Option<&[f32; G]>) -> Option<Perceived<G>> {
+    fn pair(
+        &mut self,
+        _raw: &Record<'_>,
+        frame: &Frame,
+        target: u8,
+        _prev: Option<&[f32; G]>,
+        _rules: &Rules,
+    ) -> Option<Perceived<G>> {
         let k = frame.objects.iter().position(|o| o.id == target)?;
         self.moving = frame.moving;
         let fired = self.previous_moving >> k & 1 == 1;
@@ -261,7 +280,7 @@ fn explain_demo<const G: usize>(
         let shape = |id: u8| frame.objects.iter().find(|o| o.id == id).map(|o| o.shape);
         for (k, &id) in targets.iter().enumerate() {
             let prev = explainer.pairs().iter().find(|s| s.target == id && s.referent == referent).map(|s| s.c);
-            let Some((c, llr, decided)) = p.pair(&raw, &frame, id, prev.as_ref()) else { continue };
+            let Some((c, llr, decided)) = p.pair(&raw, &frame, id, prev.as_ref(), &rules) else { continue };
             if let Some(prev) = &prev
                 && t > 0
             {
@@ -427,12 +446,7 @@ pub fn explain_on(
 
 impl<'m, const S: usize, const G: usize> ModelPerceiver<'m, S, G> {
     fn new(model: &'m mut Model<S, G>) -> Self {
-        ModelPerceiver {
-            model,
-            rules: Rules::DEFAULT,
-            buf: vec![0.0; Model::<S, G>::INPUT_LEN],
-            zr: [0.0; shared::spec::Z_DIM],
-        }
+        ModelPerceiver { model, buf: vec![0.0; Model::<S, G>::INPUT_LEN], zr: [0.0; shared::spec::Z_DIM] }
     }
 }
 
@@ -643,6 +657,7 @@ fn explanation_metrics(
     let sets: [(&str, &[DemoOutcome]); 2] = [("repetitive", repetitive), ("chained", chained)];
     let curves = essence_curves(chained)?;
     let repetitive_curves = essence_curves(repetitive)?;
+    // One figure of every point of every behaviour's curve.
     let of = |c: &BTreeMap<String, Vec<EssencePoint>>, f: fn(&EssencePoint) -> f32| {
         c.iter().map(|(b, c)| (b.clone(), c.iter().map(f).collect())).collect()
     };
@@ -654,12 +669,9 @@ fn explanation_metrics(
         segmentation_within_a_frame: by_set(&sets, within_a_frame),
         segmentation_baseline: by_set(&sets, |o| accuracy(o, true)),
         segmentation_alg1: by_set(&sets, segmentation_alg1),
-        essence: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0.eq3).collect())).collect(),
-        essence_levenshtein: curves
-            .iter()
-            .map(|(b, c)| (b.clone(), c.iter().map(|x| x.0.levenshtein).collect()))
-            .collect(),
-        plan_exact: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| x.0.exact).collect())).collect(),
+        essence: of(&curves, |x| x.0.eq3),
+        essence_levenshtein: of(&curves, |x| x.0.levenshtein),
+        plan_exact: of(&curves, |x| x.0.exact),
         repetitive_plan_exact: of(&repetitive_curves, |x| x.0.exact),
         repetitive_essence: of(&repetitive_curves, |x| x.0.eq3),
         plan_length: curves.iter().map(|(b, c)| (b.clone(), c.iter().map(|x| (x.1, x.2)).collect())).collect(),

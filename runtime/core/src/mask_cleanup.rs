@@ -96,6 +96,18 @@ pub fn object_mask(instance: &[u8], id: u8, width: usize, mask: &mut [bool], scr
 mod tests {
     use super::*;
 
+    /// A clean convex mask, and the truth the noisy one below was made from.
+    const DISK: [&str; 8] = [
+        "..........", //
+        "...####...",
+        "..######..",
+        ".########.",
+        ".########.",
+        "..######..",
+        "...####...",
+        "..........",
+    ];
+
     fn grid(rows: &[&str]) -> (Vec<bool>, usize) {
         (rows.iter().flat_map(|r| r.chars().map(|c| c == '#')).collect(), rows[0].len())
     }
@@ -109,17 +121,7 @@ mod tests {
 
     #[test]
     fn a_clean_convex_mask_passes_unchanged() {
-        let disk = [
-            "..........", //
-            "...####...",
-            "..######..",
-            ".########.",
-            ".########.",
-            "..######..",
-            "...####...",
-            "..........",
-        ];
-        assert_eq!(cleaned(&disk), grid(&disk).0);
+        assert_eq!(cleaned(&DISK), grid(&DISK).0);
         let square = ["......", ".####.", ".####.", ".####.", "......"];
         assert_eq!(cleaned(&square), grid(&square).0);
     }
@@ -136,18 +138,8 @@ mod tests {
             "...####...",
             "..........",
         ];
-        let truth = [
-            "..........", //
-            "...####...",
-            "..######..",
-            ".########.",
-            ".########.",
-            "..######..",
-            "...####...",
-            "..........",
-        ];
         let got = cleaned(&noisy);
-        let want = grid(&truth).0;
+        let want = grid(&DISK).0;
         let wrong = got.iter().zip(&want).filter(|(a, b)| a != b).count();
         // The spur's pixel and the notch's are mended with the rest; the top edge's gap
         // at (1, 5) stays a gap in a straight edge of two pixels, which is within a pixel
