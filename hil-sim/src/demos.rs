@@ -810,6 +810,11 @@ impl std::error::Error for DemosError {
     }
 }
 
+/// How many demos the set `o` describes has.
+pub(crate) fn demo_count(o: &SetOptions) -> usize {
+    scripts(o, ROBOT_TRAIN).len()
+}
+
 /// One demo of a set, by index (as [`write_set`] would number it), rendered in memory.
 pub(crate) fn record_one(o: &SetOptions, index: usize) -> Result<(Vec<Frame>, DemoInfo), DemosError> {
     let scripts = scripts(o, ROBOT_TRAIN);

@@ -136,14 +136,14 @@ pub(crate) fn fill_frame(
             let _ = f.objects.push(ObjectEntry::new(o.id, &a));
         }
     }
-    for y in 0..MODEL_SIDE {
-        for x in 0..MODEL_SIDE {
-            let i = y * MODEL_SIDE + x;
-            f.depth[y][x] = image.depth[i];
-            f.rgb[y][x] = image.rgb[i];
-            f.instance[y][x] = image.instance[i];
-        }
-    }
+    copy_image(f, image);
+}
+
+/// Copies `image`'s planes (row-major, `MODEL_SIDE` square) into `f`.
+pub(crate) fn copy_image(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, image: &Image) {
+    f.depth.as_flattened_mut().copy_from_slice(&image.depth);
+    f.rgb.as_flattened_mut().copy_from_slice(&image.rgb);
+    f.instance.as_flattened_mut().copy_from_slice(&image.instance);
 }
 
 fn corrupt(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, fault: FrameFault) {

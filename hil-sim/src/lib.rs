@@ -14,6 +14,7 @@
 //! | the world over iceoryx2 in lockstep; trials of a task | [`Hil`], [`RuntimeThread`], [`trial_setup`], [`run_trials`], [`RepeatSummary`] |
 //! | the world over iceoryx2 in real time | [`run_realtime_world`] |
 //! | the main job (`hil-sim demo`) | [`run_main_job`] |
+//! | a segmenter scored against the truth of rendered demos (`hil-sim detect`) | [`score_set`], [`DetectionReport`] |
 //! | looking at data: reports, PNG strips | [`inspect()`], [`render_demo`] |
 //! | why a tool stopped, with its cause | [`SimError`] |
 //!
@@ -43,6 +44,7 @@ mod closed_loop;
 mod dataset;
 mod demos;
 mod description;
+mod detection;
 mod error;
 mod faults;
 mod hil;
@@ -72,6 +74,7 @@ pub use closed_loop::{
 };
 pub use dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
 pub use demos::{DemosError, ROBOT_TRAIN, SetOptions, Style, natural_chained, write_set};
+pub use detection::{DetectionReport, DetectionScore, END_FRAMES, MATCH_IOU, score_set};
 pub use error::{ModelFault, SimError};
 pub use faults::{Counted, FaultOutcome, run_fault_campaign};
 pub use hil::{FrameFault, Hil, HilError, JointFault};

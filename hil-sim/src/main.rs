@@ -165,6 +165,26 @@ enum Command {
         #[arg(long)]
         write_scripts: Option<PathBuf>,
     },
+    /// Score the robot's own segmenter (raw RGB-D) and the given masks against the
+    /// simulator's truth on every frame of a demo set; prints JSON (#26).
+    Detect {
+        /// repetitive, chained or robot.
+        #[arg(default_value = "robot")]
+        kind: String,
+        /// Seed.
+        #[arg(long, default_value_t = 0)]
+        seed: u64,
+        /// Camera noise level.
+        #[arg(long, default_value_t = 1.0)]
+        noise: f32,
+        /// Also write the JSON here.
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// The robot model whose object heads name what was found (robot sets; default
+        /// the shipped one).
+        #[arg(long)]
+        model: Option<PathBuf>,
+    },
     /// Print what a dataset or demo set holds.
     Inspect {
         /// A dataset or demo set directory (or its frames.bin).
@@ -440,6 +460,26 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             let index = hil_sim::write_set(&out, &options)?;
             let frames: usize = index.demos.iter().map(|d| d.frames).sum();
             println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
+            Ok(())
+        }
+        Command::Detect { kind, seed, noise, out, model } => {
+            let k = shared::dataset::SetKind::from_word(&kind)
+                .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
+            let options = hil_sim::SetOptions { noise: noise_level(noise)?, ..hil_sim::SetOptions::new(k, seed, 64) };
+            use runtime_core::{SegmenterConfig, TrackerConfig};
+            let (config, tracking) = match hil_sim::Domain::of_set(k) {
+                hil_sim::Domain::Robot => (SegmenterConfig::ROBOT, TrackerConfig::ROBOT),
+                hil_sim::Domain::BlocksWorld => (SegmenterConfig::BLOCKSWORLD, TrackerConfig::BLOCKSWORLD),
+            };
+            let robot = hil_sim::Domain::of_set(k) == hil_sim::Domain::Robot;
+            let path = model.or_else(|| robot.then(|| PathBuf::from(hil_sim::SHIPPED_ROBOT_MODEL)));
+            let mut model = path.as_deref().map(hil_sim::load_model).transpose()?;
+            let report = hil_sim::score_set(&options, config, tracking, model.as_mut(), usize::MAX)?;
+            let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+            if let Some(path) = &out {
+                std::fs::write(path, &json).map_err(|e| format!("{}: {e}", path.display()))?;
+            }
+            println!("{json}");
             Ok(())
         }
         Command::Inspect { path } => {

@@ -2,13 +2,16 @@
 //! frame, four objects' masked inputs, four encodings, twelve pairs' relations, the
 //! explanation and a goal pose) at 128 x 128 and 64 x 64, median and p99 over 300
 //! cycles, with the detected instruction set and the portable kernels in the same run;
-//! then where a cycle's time goes with the detected set (each part alone, median).
+//! the 64 x 64 cycle again with the robot's own segmenter and tracker run on each frame
+//! first (#26: their masks are not yet what the cycle reads, so this times them beside
+//! it); then where a cycle's time goes with the detected set (each part alone, median).
 
 use std::time::Instant;
 
 use runtime::Isa;
 use runtime::Model;
 use runtime::Perception;
+use runtime_core::{DepthSegmenter, Masks, Segmenter, SegmenterConfig, Tracker, TrackerConfig};
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::{CameraFrame, Intrinsics, Message, ObjectEntry, Stamp};
 use shared::{Attributes, ROBOT_GROUPS, Relation};
@@ -37,6 +40,14 @@ fn frame<const S: usize>(shift: usize) -> Box<CameraFrame<S, S>> {
 }
 
 fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
+    cycle_with::<S>(isa, false)
+}
+
+/// The cycle, with the segmenter and the tracker on each frame first when `segment`.
+fn cycle_with<const S: usize>(isa: Isa, segment: bool) -> (f64, f64) {
+    let mut segmenter = DepthSegmenter::<S, S>::new(SegmenterConfig::ROBOT);
+    let mut tracker = Tracker::<S, S>::new(TrackerConfig::ROBOT);
+    let (mut masks, mut ids) = (Box::new(Masks::<S, S>::empty()), Box::new([[0u8; S]; S]));
     let bytes = OwnedArtifact::random(S, &ROBOT_GROUPS, true, 5).view().encode_to_vec().unwrap();
     let model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), isa).unwrap();
     let mut p: Perception<S, 3, 4, 12, 64> = Perception::new(model);
@@ -51,6 +62,11 @@ fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
             p.reset();
         }
         let t = Instant::now();
+        if segment {
+            segmenter.segment(f, &mut masks).unwrap();
+            assert_eq!(masks.count(), 4);
+            std::hint::black_box(tracker.update(f, &masks, &mut ids));
+        }
         p.cycle(f, &pairs).unwrap();
         std::hint::black_box(p.goal_pose(1, 2, Relation::On).unwrap());
         if i >= 20 {
@@ -110,9 +126,16 @@ fn parts<const S: usize>(isa: Isa) {
             }
         }
     });
+    let mut segmenter = DepthSegmenter::<S, S>::new(SegmenterConfig::ROBOT);
+    let (mut masks, mut ids) = (Box::new(Masks::<S, S>::empty()), Box::new([[0u8; S]; S]));
+    let segment = median_us(n, || segmenter.segment(&f, &mut masks).unwrap());
+    let mut tracker = Tracker::<S, S>::new(TrackerConfig::ROBOT);
+    let track = median_us(n, || {
+        std::hint::black_box(tracker.update(&f, &masks, &mut ids));
+    });
     println!(
         "  {S}x{S}, {isa:?}: frame check {validate:.0} us, largest depth {depth:.0} us, 4 inputs {fill:.0} us, \
-         4 encodings {encode:.0} us, 12 relations {relate:.0} us"
+         4 encodings {encode:.0} us, 12 relations {relate:.0} us; segmenter {segment:.0} us, tracker {track:.0} us"
     );
 }
 
@@ -124,6 +147,7 @@ fn main() {
         ("128x128, portable (baseline)".to_string(), cycle::<128>(Isa::Portable)),
         (format!("64x64, {isa:?}"), cycle::<64>(isa)),
         ("64x64, portable (baseline)".to_string(), cycle::<64>(Isa::Portable)),
+        (format!("64x64, {isa:?}, + segmenter, tracker"), cycle_with::<64>(isa, true)),
     ];
     // The opt-in bf16 convolutions, where the processor has them.
     if Isa::Avx512Bf16.available() {

@@ -13,6 +13,9 @@
 //! | the task essence: a consensus of the demonstrations' plans | [`StepKey`], [`essence()`] |
 //! | one perception cycle, frame to explanation and goal pose, without allocation | [`CycleError`], [`GoalError`] |
 //! | where an object is, from depth | [`CameraPose`] |
+//! | object masks from raw RGB-D (support plane, regions above it) or from an external segmenter | [`Segmenter`], [`DepthSegmenter`], [`GivenMasks`], [`SupportPlane`] |
+//! | objects named by the model's heads; a description resolved among them | [`Named`], [`ground`], [`GroundError`] |
+//! | stable object ids across frames (overlap, 3-D centroid, kept through occlusion) | [`Tracker`], [`TrackerConfig`] |
 //!
 //! A model loaded once from an artifact encodes an object, relates a pair and reads
 //! the symbol K gives it:
@@ -34,6 +37,7 @@
 #![deny(unreachable_pub)]
 #![deny(unnameable_types)]
 
+mod depth_noise;
 mod essence;
 mod explain;
 mod input;
@@ -41,7 +45,11 @@ mod kernels;
 mod locate;
 mod mask_cleanup;
 mod model;
+mod naming;
 mod perception;
+mod segmenter;
+mod support_plane;
+mod tracker;
 
 pub use essence::{StepKey, essence};
 pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
@@ -56,4 +64,8 @@ pub mod bf16 {
 pub use locate::CameraPose;
 pub use mask_cleanup::{clean_mask, object_mask};
 pub use model::{LoadError, Model};
+pub use naming::{GroundError, Named, ground};
 pub use perception::{CycleError, GoalError, Perception};
+pub use segmenter::{DepthSegmenter, GivenMasks, Masks, SegmentFault, Segmenter, SegmenterConfig};
+pub use support_plane::{NoPlane, PlaneFit, SupportPlane};
+pub use tracker::{MAX_TRACKS, Tracker, TrackerConfig};

@@ -281,6 +281,19 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         softmax2(logits)
     }
 
+    /// How many object heads the model has.
+    pub fn object_heads(&self) -> usize {
+        self.object_heads.len()
+    }
+
+    /// The attribute object head `k` predicts.
+    ///
+    /// # Panics
+    /// If `k` is not below [`Model::object_heads`].
+    pub fn object_head(&self, k: usize) -> Attribute {
+        self.object_heads[k].0
+    }
+
     /// Object head `k`'s label probabilities from its dimension of `z` into `out`
     /// (one per label of its attribute); returns the attribute.
     pub fn object_probs(&self, k: usize, z: &[f32; Z_DIM], out: &mut [f32]) -> Attribute {

@@ -1,0 +1,308 @@
+//! How well a segmenter finds the objects of a demo set's frames, scored against the
+//! simulator's truth (#26): each demo is rendered twice from the same scenes, once with
+//! the camera's noise (what the segmenter sees: depth noise, lost depth at edges, colour
+//! noise) and once clean (the exact instance image, the truth). The masks an external
+//! segmenter would send (the noisy instance image, `perception.source = "given"`) are
+//! scored beside it on the same frames.
+//!
+//! Per frame, truth objects (at least the segmenter's `min_pixels` visible) and masks
+//! are matched one to one, greedily by IoU. `mean_iou` averages the matched IoU over
+//! truth objects (0 for one left unmatched and for every object of a faulted frame);
+//! `object_recall` is the fraction of truth objects matched at IoU >= 0.5,
+//! `object_precision` the fraction of masks that are. Both sources' masks go through
+//! the same [`Tracker`] (reset per demo); an id switch is a truth object matched to a
+//! mask whose stable id differs from the one it was last matched to in that demo.
+
+use std::collections::BTreeMap;
+
+use runtime_core::{
+    DepthSegmenter, GivenMasks, Masks, Model, Named, Segmenter, SegmenterConfig, Tracker, TrackerConfig,
+};
+use serde::Serialize;
+use shared::Attributes;
+use shared::dataset::Frame;
+use shared::messages::{CameraFrame, MAX_OBJECTS, ObjectEntry};
+
+use crate::camera::Camera;
+use crate::demos::{DemosError, SetOptions, demo_count, record_one};
+use crate::hil::copy_image;
+use crate::repeat::{MODEL_GROUPS, MODEL_SIDE};
+use crate::scene::Domain;
+use crate::sensor_noise::SensorNoise;
+
+/// IoU at which a mask counts as finding its object.
+pub const MATCH_IOU: f32 = 0.5;
+
+/// One segmenter's scores over a set.
+#[derive(Clone, Debug, Default, PartialEq, Serialize)]
+pub struct DetectionScore {
+    /// Frames scored.
+    pub frames: usize,
+    /// Truth objects in them.
+    pub truth_objects: usize,
+    /// Masks the segmenter gave.
+    pub masks: usize,
+    /// Mean matched IoU per truth object.
+    pub mean_iou: f32,
+    /// Truth objects matched at IoU >= 0.5.
+    pub object_recall: f32,
+    /// Masks matched at IoU >= 0.5.
+    pub object_precision: f32,
+    /// Times a truth object's matched mask changed stable id (the tracker's), per 100
+    /// frames.
+    pub id_switches_per_100_frames: f32,
+    /// With a model: per attribute, the fraction of matched objects its head names right.
+    pub attribute_accuracy: BTreeMap<String, f32>,
+    /// With a model: the fraction of matched objects (whose colour and shape no other
+    /// object of the frame shares) that their colour and shape resolve to
+    /// ([`runtime_core::ground`] over the heads' names); NaN without one.
+    pub grounding_accuracy: f32,
+    /// Frames refused, by fault.
+    pub faults: BTreeMap<String, usize>,
+}
+
+/// The segmenter and the given masks on one set.
+#[derive(Clone, Debug, PartialEq, Serialize)]
+pub struct DetectionReport {
+    /// The set: kind, seed, side, noise level.
+    pub set: String,
+    /// [`DepthSegmenter`] with [`SegmenterConfig::ROBOT`].
+    pub segmenter: DetectionScore,
+    /// The noisy instance image as an external segmenter sends it.
+    pub given: DetectionScore,
+    /// The segmenter per behaviour, over all its frames and over the last
+    /// [`END_FRAMES`] of each demo (where the cube sits on or in its referent), without
+    /// naming.
+    pub by_behaviour: BTreeMap<String, DetectionScore>,
+}
+
+/// The frames at a demo's end scored apart.
+pub const END_FRAMES: usize = 10;
+
+#[derive(Default)]
+struct Tally {
+    frames: usize,
+    truth: usize,
+    masks: usize,
+    iou_sum: f64,
+    found: usize,
+    masks_found: usize,
+    switches: usize,
+    /// Per attribute: (right, named) over matched objects.
+    attributes: BTreeMap<String, (usize, usize)>,
+    /// (right, tried) descriptions resolved.
+    grounded: (usize, usize),
+    /// The stable id each truth id was last matched to, this demo.
+    last: BTreeMap<u8, u8>,
+    faults: BTreeMap<String, usize>,
+}
+
+impl Tally {
+    fn score(&self) -> DetectionScore {
+        let frac = |a: usize, b: usize| if b == 0 { f32::NAN } else { a as f32 / b as f32 };
+        DetectionScore {
+            frames: self.frames,
+            truth_objects: self.truth,
+            masks: self.masks,
+            mean_iou: if self.truth == 0 { f32::NAN } else { (self.iou_sum / self.truth as f64) as f32 },
+            object_recall: frac(self.found, self.truth),
+            object_precision: frac(self.masks_found, self.masks),
+            id_switches_per_100_frames: 100.0 * frac(self.switches, self.frames),
+            attribute_accuracy: self.attributes.iter().map(|(k, &(r, n))| (k.clone(), frac(r, n))).collect(),
+            grounding_accuracy: frac(self.grounded.0, self.grounded.1),
+            faults: self.faults.clone(),
+        }
+    }
+
+    /// Adds one frame: `truth` ids per pixel, `masks` the segmenter's (`Err`: faulted)
+    /// with the tracker's stable id per mask.
+    fn add(
+        &mut self,
+        truth: &[u8],
+        masks: Result<(&Masks<MODEL_SIDE, MODEL_SIDE>, [u8; MAX_OBJECTS]), String>,
+        min_pixels: u32,
+    ) -> Vec<(u8, u8)> {
+        self.frames += 1;
+        let mut truth_pixels = [0u32; 256];
+        truth.iter().for_each(|&t| truth_pixels[usize::from(t)] += 1);
+        let objects: Vec<u8> = (1..=255u8).filter(|&t| truth_pixels[usize::from(t)] >= min_pixels.max(1)).collect();
+        self.truth += objects.len();
+        let (masks, stable) = match masks {
+            Ok(m) => m,
+            Err(fault) => {
+                *self.faults.entry(fault).or_default() += 1;
+                return Vec::new();
+            }
+        };
+        self.masks += masks.count();
+        let mut overlap = vec![[0u32; MAX_OBJECTS + 1]; 256];
+        for (&t, &m) in truth.iter().zip(masks.instance.as_flattened()) {
+            overlap[usize::from(t)][usize::from(m).min(MAX_OBJECTS)] += 1;
+        }
+        let mut pairs = Vec::new();
+        for &t in &objects {
+            for m in 1..=masks.count() as u8 {
+                let inter = overlap[usize::from(t)][usize::from(m)];
+                if inter > 0 {
+                    let union = truth_pixels[usize::from(t)] + masks.pixels(m) - inter;
+                    pairs.push((inter as f32 / union as f32, t, m));
+                }
+            }
+        }
+        pairs.sort_by(|a, b| b.0.total_cmp(&a.0));
+        let (mut used_t, mut used_m, mut matched) = (Vec::new(), Vec::new(), Vec::new());
+        for (iou, t, m) in pairs {
+            if used_t.contains(&t) || used_m.contains(&m) {
+                continue;
+            }
+            used_t.push(t);
+            used_m.push(m);
+            self.iou_sum += f64::from(iou);
+            if iou >= MATCH_IOU {
+                self.found += 1;
+                self.masks_found += 1;
+                let id = stable[usize::from(m) - 1];
+                if self.last.insert(t, id).is_some_and(|before| before != id) {
+                    self.switches += 1;
+                }
+                matched.push((t, id));
+            }
+        }
+        matched
+    }
+
+    /// Names every object of `ids` with the model's heads and scores the names of the
+    /// `matched` (truth id, stable id) pairs against `truth`'s records; each matched
+    /// object whose colour and shape no other truth object shares is looked for by them.
+    fn name(
+        &mut self,
+        naming: &mut Naming<'_>,
+        frame: &CameraFrame<MODEL_SIDE, MODEL_SIDE>,
+        ids: &[[u8; MODEL_SIDE]; MODEL_SIDE],
+        matched: &[(u8, u8)],
+        truth: &Frame,
+    ) {
+        (*naming.frame).clone_from(frame);
+        naming.frame.instance = *ids;
+        let max_depth = runtime_core::max_depth(&naming.frame);
+        let mut named = Vec::new();
+        let mut in_view: Vec<u8> = ids.as_flattened().iter().copied().filter(|&i| i != 0).collect();
+        in_view.sort_unstable();
+        in_view.dedup();
+        for id in in_view {
+            runtime_core::fill_input(&naming.frame, id, max_depth, &mut naming.input);
+            let z = naming.model.encode(&naming.input);
+            named.push(Named::read(naming.model, id, &z));
+        }
+        for &(t, id) in matched {
+            let (Some(rec), Some(n)) = (truth.objects.iter().find(|o| o.id == t), named.iter().find(|n| n.id == id))
+            else {
+                continue;
+            };
+            let a = &n.attributes;
+            let heads = [
+                ("colour", a.colour.map(|c| c == rec.colour)),
+                ("shape", a.shape.map(|s| s == rec.shape)),
+                ("size", a.size.map(|s| s == rec.size)),
+                ("material", a.material.map(|m| m == rec.material)),
+            ];
+            for (name, right) in heads {
+                if let Some(right) = right {
+                    let e = self.attributes.entry(name.to_string()).or_default();
+                    e.0 += usize::from(right);
+                    e.1 += 1;
+                }
+            }
+            let alike = truth.objects.iter().filter(|o| o.colour == rec.colour && o.shape == rec.shape).count();
+            if alike == 1 {
+                let want = Attributes { colour: Some(rec.colour), shape: Some(rec.shape), ..Attributes::default() };
+                self.grounded.1 += 1;
+                self.grounded.0 += usize::from(runtime_core::ground(&want, &named) == Ok(id));
+            }
+        }
+    }
+}
+
+/// What naming needs: the model and scratch buffers.
+struct Naming<'m> {
+    model: &'m mut Model<MODEL_SIDE, MODEL_GROUPS>,
+    frame: Box<CameraFrame<MODEL_SIDE, MODEL_SIDE>>,
+    input: Vec<f32>,
+}
+
+/// A recorded frame as the camera would send it: the image, and an object table of the
+/// ids its instance image shows.
+fn fill_frame_from(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, frame: &Frame) {
+    f.reset();
+    for o in frame.objects.iter().filter(|o| frame.image.instance.contains(&o.id)) {
+        let _ = f.objects.push(ObjectEntry::new(o.id, &o.attributes()));
+    }
+    copy_image(f, &frame.image);
+}
+
+/// Scores [`DepthSegmenter`] (with `config`) and the given masks on the first
+/// `max_demos` demos of the set `o` describes (its noise is the camera's; the truth is
+/// rendered clean).
+pub fn score_set(
+    o: &SetOptions,
+    config: SegmenterConfig,
+    tracking: TrackerConfig,
+    model: Option<&mut Model<MODEL_SIDE, MODEL_GROUPS>>,
+    max_demos: usize,
+) -> Result<DetectionReport, DemosError> {
+    let mut naming = model.map(|model| Naming {
+        model,
+        frame: Box::new(CameraFrame::zeroed()),
+        input: vec![0.0; Model::<MODEL_SIDE, MODEL_GROUPS>::INPUT_LEN],
+    });
+    if o.side != MODEL_SIDE {
+        return Err(DemosError::Options(format!("detection is scored at {MODEL_SIDE} x {MODEL_SIDE}, not {}", o.side)));
+    }
+    let clean = SetOptions { noise: SensorNoise::CLEAN, ..o.clone() };
+    let mut segmenter = DepthSegmenter::<MODEL_SIDE, MODEL_SIDE>::new(config);
+    let mut frame = Box::new(CameraFrame::<MODEL_SIDE, MODEL_SIDE>::zeroed());
+    let mut masks = Box::new(Masks::<MODEL_SIDE, MODEL_SIDE>::empty());
+    let (mut seg, mut given) = (Tally::default(), Tally::default());
+    let mut trackers = [Tracker::new(tracking), Tracker::new(tracking)];
+    let mut ids = Box::new([[0u8; MODEL_SIDE]; MODEL_SIDE]);
+    let intrinsics = Camera::for_domain(Domain::of_set(o.kind), MODEL_SIDE, MODEL_SIDE).intrinsics;
+    let mut by: BTreeMap<String, Tally> = BTreeMap::new();
+    for index in 0..demo_count(o).min(max_demos) {
+        let (seen, info) = record_one(o, index)?;
+        let (truth, _) = record_one(&clean, index)?;
+        for (tally, tracker) in [&mut seg, &mut given].into_iter().zip(trackers.iter_mut()) {
+            tally.last.clear();
+            tracker.reset();
+        }
+        let behaviour = info.behaviour.to_string();
+        let end = format!("{behaviour}, last {END_FRAMES} frames");
+        by.values_mut().for_each(|t| t.last.clear());
+        for (i, (f, t)) in seen.iter().zip(&truth).enumerate() {
+            fill_frame_from(&mut frame, f);
+            frame.intrinsics = intrinsics;
+            let sources: [&mut dyn Segmenter<MODEL_SIDE, MODEL_SIDE>; 2] = [&mut segmenter, &mut GivenMasks];
+            for (k, ((source, tally), tracker)) in
+                sources.into_iter().zip([&mut seg, &mut given]).zip(trackers.iter_mut()).enumerate()
+            {
+                let r = match source.segment(&frame, &mut masks) {
+                    Ok(()) => Ok((&*masks, tracker.update(&frame, &masks, &mut ids))),
+                    Err(e) => Err(e.name().to_string()),
+                };
+                let ok = r.is_ok();
+                if k == 0 {
+                    by.entry(behaviour.clone()).or_default().add(&t.image.instance, r.clone(), config.min_pixels);
+                    if i + END_FRAMES >= seen.len() {
+                        by.entry(end.clone()).or_default().add(&t.image.instance, r.clone(), config.min_pixels);
+                    }
+                }
+                let matched = tally.add(&t.image.instance, r, config.min_pixels);
+                if let (true, Some(n)) = (ok, naming.as_mut()) {
+                    tally.name(n, &frame, &ids, &matched, t);
+                }
+            }
+        }
+    }
+    let set = format!("{} seed {} at {} x {}, noise {}", o.kind, o.seed, o.side, o.side, o.noise.level);
+    let by_behaviour = by.iter().map(|(k, t)| (k.clone(), t.score())).collect();
+    Ok(DetectionReport { set, segmenter: seg.score(), given: given.score(), by_behaviour })
+}

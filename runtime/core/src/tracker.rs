@@ -1,0 +1,293 @@
+//! Stable object ids across frames, from a segmenter's per-frame masks: a mask takes
+//! the id of the track it overlaps most (IoU with the track's pixels of the frame
+//! before), else of the nearest track whose 3-D centroid is within reach (an object
+//! that moved further than its own width, or came back after an occlusion), else a new
+//! id. A track not seen is kept for a configured number of frames, so an object hidden
+//! behind another, or behind the arm, gets its id back. Fixed capacity, no allocation
+//! after [`Tracker::new`].
+
+use heapless::Vec as HVec;
+use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
+
+use crate::segmenter::Masks;
+
+/// Tracks held at once: the objects in view and as many out of view.
+pub const MAX_TRACKS: usize = 2 * MAX_OBJECTS;
+
+/// How masks are associated with tracks.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TrackerConfig {
+    /// Least IoU with a track's last mask to be that track.
+    pub min_iou: f32,
+    /// Farthest a mask's 3-D centroid may be from a track's last one to be that track
+    /// (the frame's depth unit).
+    pub max_jump: f32,
+    /// Frames a track is kept while nothing is associated with it.
+    pub keep_frames: u32,
+}
+
+impl TrackerConfig {
+    /// The robot's objects at 30 frames a second: an object kept a second out of view,
+    /// and found again within 6 cm of where it was last seen.
+    pub const ROBOT: TrackerConfig = TrackerConfig { min_iou: 0.2, max_jump: 0.06, keep_frames: 30 };
+    /// BlocksWorld scenes (decimetres): the robot's reach in that unit.
+    pub const BLOCKSWORLD: TrackerConfig = TrackerConfig { max_jump: 0.6, ..TrackerConfig::ROBOT };
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct Track {
+    id: u8,
+    centroid: [f32; 3],
+    pixels: u32,
+    unseen: u32,
+}
+
+/// Stable ids for the masks of successive frames of one camera.
+pub struct Tracker<const W: usize, const H: usize> {
+    config: TrackerConfig,
+    tracks: HVec<Track, MAX_TRACKS>,
+    /// The stable id per pixel of the frame before.
+    previous: Box<[[u8; W]; H]>,
+    next_id: u8,
+}
+
+impl<const W: usize, const H: usize> Tracker<W, H> {
+    /// A tracker with no track (the one allocation: the previous frame's ids).
+    pub fn new(config: TrackerConfig) -> Self {
+        Tracker { config, tracks: HVec::new(), previous: Box::new([[BACKGROUND_ID; W]; H]), next_id: 1 }
+    }
+
+    /// Forgets every track (a new scene).
+    pub fn reset(&mut self) {
+        self.tracks.clear();
+        self.previous.as_flattened_mut().fill(BACKGROUND_ID);
+        self.next_id = 1;
+    }
+
+    /// The ids of the tracks in view in the last frame.
+    pub fn in_view(&self) -> impl Iterator<Item = u8> + '_ {
+        self.tracks.iter().filter(|t| t.unseen == 0).map(|t| t.id)
+    }
+
+    /// Associates `masks` (of `frame`) with the tracks; writes each pixel's stable id to
+    /// `ids` and returns, per mask id `k` (index `k - 1`), its stable id.
+    pub fn update(
+        &mut self,
+        frame: &CameraFrame<W, H>,
+        masks: &Masks<W, H>,
+        ids: &mut [[u8; W]; H],
+    ) -> [u8; MAX_OBJECTS] {
+        let n = masks.count();
+        let mut centroids = [[0.0f32; 3]; MAX_OBJECTS];
+        for (k, c) in centroids.iter_mut().enumerate().take(n) {
+            *c = centroid(frame, masks, k as u8 + 1).unwrap_or([f32::NAN; 3]);
+        }
+        let mut stable = [BACKGROUND_ID; MAX_OBJECTS];
+        let mut taken = [false; MAX_TRACKS];
+        self.by_overlap(masks, &mut stable, &mut taken);
+        self.by_centroid(&centroids[..n], &mut stable, &mut taken);
+        for t in self.tracks.iter_mut() {
+            t.unseen = t.unseen.saturating_add(1);
+        }
+        for k in 0..n {
+            let track = Track { id: stable[k], centroid: centroids[k], pixels: masks.pixels(k as u8 + 1), unseen: 0 };
+            match self.tracks.iter_mut().find(|t| t.id == stable[k] && stable[k] != BACKGROUND_ID) {
+                Some(t) => *t = track,
+                None => stable[k] = self.start(track),
+            }
+        }
+        let keep = self.config.keep_frames;
+        self.tracks.retain(|t| t.unseen <= keep);
+        for (row, out) in masks.instance.iter().zip(ids.iter_mut()) {
+            for (&m, o) in row.iter().zip(out.iter_mut()) {
+                *o = if m == BACKGROUND_ID { BACKGROUND_ID } else { stable[usize::from(m) - 1] };
+            }
+        }
+        self.previous.copy_from_slice(ids);
+        stable
+    }
+
+    /// Greedy by IoU with the previous frame's masks of the tracks.
+    fn by_overlap(&self, masks: &Masks<W, H>, stable: &mut [u8; MAX_OBJECTS], taken: &mut [bool; MAX_TRACKS]) {
+        let mut overlap = [[0u32; MAX_TRACKS]; MAX_OBJECTS];
+        for (row, prev) in masks.instance.iter().zip(self.previous.iter()) {
+            for (&m, &p) in row.iter().zip(prev.iter()) {
+                if m != BACKGROUND_ID
+                    && p != BACKGROUND_ID
+                    && let Some(t) = self.tracks.iter().position(|t| t.id == p)
+                {
+                    overlap[usize::from(m) - 1][t] += 1;
+                }
+            }
+        }
+        loop {
+            let mut best: Option<(f32, usize, usize)> = None;
+            for (k, row) in overlap.iter().enumerate().take(masks.count()) {
+                for (t, &inter) in row.iter().enumerate().take(self.tracks.len()) {
+                    if inter == 0 || stable[k] != BACKGROUND_ID || taken[t] {
+                        continue;
+                    }
+                    let union = masks.pixels(k as u8 + 1) + self.tracks[t].pixels - inter;
+                    let iou = inter as f32 / union.max(1) as f32;
+                    if iou >= self.config.min_iou && best.is_none_or(|(b, _, _)| iou > b) {
+                        best = Some((iou, k, t));
+                    }
+                }
+            }
+            let Some((_, k, t)) = best else { break };
+            stable[k] = self.tracks[t].id;
+            taken[t] = true;
+        }
+    }
+
+    /// Greedy by 3-D centroid distance, for the masks no track overlaps.
+    fn by_centroid(&self, centroids: &[[f32; 3]], stable: &mut [u8; MAX_OBJECTS], taken: &mut [bool; MAX_TRACKS]) {
+        loop {
+            let mut best: Option<(f32, usize, usize)> = None;
+            for (k, c) in centroids.iter().enumerate() {
+                for (t, track) in self.tracks.iter().enumerate() {
+                    if stable[k] != BACKGROUND_ID || taken[t] {
+                        continue;
+                    }
+                    let d = distance(c, &track.centroid);
+                    if d <= self.config.max_jump && best.is_none_or(|(b, _, _)| d < b) {
+                        best = Some((d, k, t));
+                    }
+                }
+            }
+            let Some((_, k, t)) = best else { break };
+            stable[k] = self.tracks[t].id;
+            taken[t] = true;
+        }
+    }
+
+    /// A new track; the oldest unseen one makes room when all are in use.
+    fn start(&mut self, mut track: Track) -> u8 {
+        if self.tracks.is_full()
+            && let Some(i) = (0..self.tracks.len()).max_by_key(|&i| self.tracks[i].unseen)
+        {
+            self.tracks.swap_remove(i);
+        }
+        track.id = self.fresh_id();
+        // Cannot fail: room was made above.
+        let _ = self.tracks.push(track);
+        track.id
+    }
+
+    /// The next id in 1..=254 that no track holds.
+    fn fresh_id(&mut self) -> u8 {
+        loop {
+            let id = self.next_id;
+            self.next_id = if self.next_id >= 254 { 1 } else { self.next_id + 1 };
+            if !self.tracks.iter().any(|t| t.id == id) {
+                return id;
+            }
+        }
+    }
+}
+
+fn distance(a: &[f32; 3], b: &[f32; 3]) -> f32 {
+    let d = (0..3).map(|i| (a[i] - b[i]) * (a[i] - b[i])).sum::<f32>().sqrt();
+    if d.is_nan() { f32::INFINITY } else { d }
+}
+
+/// The mean camera-frame point of mask `id`'s pixels with depth (through the frame's
+/// intrinsics); `None` when none has depth or the intrinsics are unset.
+fn centroid<const W: usize, const H: usize>(
+    frame: &CameraFrame<W, H>,
+    masks: &Masks<W, H>,
+    id: u8,
+) -> Option<[f32; 3]> {
+    let k = &frame.intrinsics;
+    if !(k.fx > 0.0 && k.fy > 0.0) {
+        return None;
+    }
+    let (mut sum, mut n) = ([0.0f32; 3], 0u32);
+    for (v, row) in masks.instance.iter().enumerate() {
+        for (u, &m) in row.iter().enumerate() {
+            let d = frame.depth[v][u];
+            if m == id && d > 0.0 {
+                sum[0] += (u as f32 + 0.5 - k.cx) / k.fx * d;
+                sum[1] += (v as f32 + 0.5 - k.cy) / k.fy * d;
+                sum[2] += d;
+                n += 1;
+            }
+        }
+    }
+    (n > 0).then(|| sum.map(|s| s / n as f32))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::segmenter::{GivenMasks, Segmenter};
+    use shared::Attributes;
+    use shared::messages::{Intrinsics, ObjectEntry};
+
+    const S: usize = 32;
+
+    /// A frame 0.9 m deep whose objects are squares of side 4 at the given corners
+    /// (ids 1, 2, ... in the external segmenter's numbering).
+    fn frame(corners: &[(usize, usize)]) -> Box<CameraFrame<S, S>> {
+        let mut f = Box::new(CameraFrame::<S, S>::zeroed());
+        f.intrinsics = Intrinsics { fx: 40.0, fy: 40.0, cx: 16.0, cy: 16.0 };
+        f.depth.as_flattened_mut().fill(0.9);
+        let a = Attributes { colour: None, shape: None, size: None, material: None };
+        for (k, &(u0, v0)) in corners.iter().enumerate() {
+            f.objects.push(ObjectEntry::new(k as u8 + 1, &a)).unwrap();
+            for row in &mut f.instance[v0..v0 + 4] {
+                row[u0..u0 + 4].fill(k as u8 + 1);
+            }
+        }
+        f
+    }
+
+    /// The stable ids of the masks of each frame in turn.
+    fn track(frames: &[Box<CameraFrame<S, S>>], config: TrackerConfig) -> Vec<Vec<u8>> {
+        let mut tracker = Tracker::<S, S>::new(config);
+        let (mut masks, mut ids) = (Box::new(Masks::empty()), Box::new([[0u8; S]; S]));
+        frames
+            .iter()
+            .map(|f| {
+                GivenMasks.segment(f, &mut masks).unwrap();
+                tracker.update(f, &masks, &mut ids)[..masks.count()].to_vec()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn an_object_moving_keeps_its_id_by_overlap_and_by_centroid() {
+        let slow: Vec<_> = (0..10).map(|i| frame(&[(2 + i, 5), (20, 20)])).collect();
+        assert!(track(&slow, TrackerConfig::ROBOT).iter().all(|ids| ids == &[1, 2]));
+        // 5 pixels a frame at 0.9 m and 40 px of focal length: 11 cm a frame, no overlap,
+        // beyond the reach of 6 cm.
+        let fast: Vec<_> = (0..3).map(|i| frame(&[(2 + 5 * i, 5)])).collect();
+        assert_eq!(track(&fast, TrackerConfig::ROBOT), [[1], [2], [3]]);
+        let reach = TrackerConfig { max_jump: 0.2, ..TrackerConfig::ROBOT };
+        assert_eq!(track(&fast, reach), [[1], [1], [1]], "within reach the centroid keeps it");
+    }
+
+    #[test]
+    fn a_hidden_object_gets_its_id_back_within_the_keep_time() {
+        let mut frames = vec![frame(&[(4, 4), (20, 20)])];
+        frames.extend((0..10).map(|_| frame(&[(20, 20)])));
+        frames.push(frame(&[(4, 5), (20, 20)]));
+        let ids = track(&frames, TrackerConfig::ROBOT);
+        assert_eq!((ids[0].clone(), ids[5].clone(), ids[11].clone()), (vec![1, 2], vec![2], vec![1, 2]));
+        let short = TrackerConfig { keep_frames: 5, ..TrackerConfig::ROBOT };
+        assert_eq!(track(&frames, short)[11], [3, 2], "kept 5 frames, gone after 10: a new id");
+    }
+
+    #[test]
+    fn reset_forgets_the_tracks() {
+        let f = frame(&[(4, 4)]);
+        let mut tracker = Tracker::<S, S>::new(TrackerConfig::ROBOT);
+        let (mut masks, mut ids) = (Box::new(Masks::empty()), Box::new([[0u8; S]; S]));
+        GivenMasks.segment(&f, &mut masks).unwrap();
+        tracker.update(&f, &masks, &mut ids);
+        assert_eq!(tracker.in_view().collect::<Vec<_>>(), [1]);
+        tracker.reset();
+        assert_eq!(tracker.in_view().count(), 0);
+        assert_eq!(tracker.update(&f, &masks, &mut ids)[0], 1);
+    }
+}
