@@ -250,6 +250,18 @@ pub fn score_set(
     model: Option<&mut Model<MODEL_SIDE, MODEL_GROUPS>>,
     max_demos: usize,
 ) -> Result<DetectionReport, DemosError> {
+    let demos: Vec<usize> = (0..demo_count(o).min(max_demos)).collect();
+    score_demos(o, &demos, config, tracking, model)
+}
+
+/// [`score_set`] on the demos of the set numbered `demos`.
+pub fn score_demos(
+    o: &SetOptions,
+    demos: &[usize],
+    config: SegmenterConfig,
+    tracking: TrackerConfig,
+    model: Option<&mut Model<MODEL_SIDE, MODEL_GROUPS>>,
+) -> Result<DetectionReport, DemosError> {
     let mut naming = model.map(|model| Naming {
         model,
         frame: Box::new(CameraFrame::zeroed()),
@@ -267,7 +279,7 @@ pub fn score_set(
     let mut ids = Box::new([[0u8; MODEL_SIDE]; MODEL_SIDE]);
     let intrinsics = Camera::for_domain(Domain::of_set(o.kind), MODEL_SIDE, MODEL_SIDE).intrinsics;
     let mut by: BTreeMap<String, Tally> = BTreeMap::new();
-    for index in 0..demo_count(o).min(max_demos) {
+    for &index in demos {
         let (seen, info) = record_one(o, index)?;
         let (truth, _) = record_one(&clean, index)?;
         for (tally, tracker) in [&mut seg, &mut given].into_iter().zip(trackers.iter_mut()) {

@@ -106,6 +106,14 @@ enum Command {
         /// process, use its own `--record`).
         #[arg(long)]
         record: Option<PathBuf>,
+        /// The in-process runtime's `perception.source`: "given" or "segmenter" (a
+        /// runtime process reads its own configuration's).
+        #[arg(long)]
+        perception_source: Option<String>,
+        /// Writes the lockstep run's results as JSON here (success per task, the trials,
+        /// the runtime's counts, the perception source).
+        #[arg(long)]
+        report: Option<PathBuf>,
     },
     /// Write a dataset.
     Dataset {
@@ -245,6 +253,15 @@ fn noise_level(level: f32) -> Result<hil_sim::SensorNoise, Box<dyn Error>> {
 type InProcess = (Option<hil_sim::RuntimeThread>, Option<std::sync::Arc<runtime::Recorder>>);
 
 /// The runtime's cycles on a thread, on the model at `model`, recorded to `record`.
+/// `--perception-source`'s word.
+fn perception_source_of(word: &str) -> Result<runtime::config::PerceptionSource, Box<dyn Error>> {
+    use runtime::config::PerceptionSource;
+    [PerceptionSource::Given, PerceptionSource::Segmenter]
+        .into_iter()
+        .find(|s| s.word() == word)
+        .ok_or_else(|| format!("--perception-source {word:?}: expected \"given\" or \"segmenter\"").into())
+}
+
 fn start_in_process(
     config: &mut runtime::config::Config,
     model: Option<PathBuf>,
@@ -378,9 +395,16 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             }
             Ok(())
         }
-        Command::Run { prefix, clock, seconds, in_process, trials, seed, record } => {
+        Command::Run { prefix, clock, seconds, in_process, trials, seed, record, perception_source, report } => {
             if record.is_some() && in_process.is_none() {
                 return Err("--record records the in-process runtime (--in-process MODEL); a runtime process records with its own --record".into());
+            }
+            if perception_source.is_some() && in_process.is_none() {
+                return Err("--perception-source sets the in-process runtime's (--in-process MODEL); a runtime process reads its configuration's perception.source".into());
+            }
+            let source = perception_source.as_deref().map(perception_source_of).transpose()?;
+            if report.is_some() && clock != "lockstep" {
+                return Err("--report writes a lockstep run's results (--clock lockstep)".into());
             }
             if clock == "real-time" {
                 return run_real_time(&prefix, seconds, in_process, record);
@@ -389,6 +413,13 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 return Err(format!("--clock {clock:?}: expected \"lockstep\" or \"real-time\"").into());
             }
             let mut config = hil_sim::lockstep_config(&prefix);
+            if let Some(s) = source {
+                config.perception.source = s;
+            }
+            let source_word = match &in_process {
+                Some(_) => config.perception.source.word(),
+                None => "the runtime process's own (its perception.source)",
+            };
             let (mut runtime, recorder) = start_in_process(&mut config, in_process, record.as_deref())?;
             let arm = config.arm()?;
             let first = hil_sim::trial_setup(&arm, shared::dataset::RobotTask::On, 5000, seed)?;
@@ -424,6 +455,21 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 summary.judgements,
                 summary.agreement()
             );
+            if let Some(path) = &report {
+                let success: serde_json::Map<_, _> =
+                    rates.iter().map(|(t, r)| (t.word().to_string(), serde_json::json!(r))).collect();
+                let status = hil.status.map(|s| {
+                    serde_json::json!({"control_cycles": s.control_cycles, "perception_cycles": s.perception_cycles,
+                        "rejected_frames": s.faults.rejected_frames, "rejected_tasks": s.faults.rejected_tasks,
+                        "unreachable_goals": s.faults.unreachable_goals, "frame_timeouts": s.faults.frame_timeouts})
+                });
+                let json = serde_json::json!({"complete": true, "transport": "iceoryx2, lockstep",
+                    "perception_source": source_word, "seed": seed, "success": success, "repeat": summary,
+                    "self_judgement_agreement": summary.agreement(), "trials": all, "runtime_status": status});
+                std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
+                    .map_err(|e| format!("{}: {e}", path.display()))?;
+                println!("wrote {}", path.display());
+            }
             drop(hil);
             finish_in_process(runtime.as_mut(), recorder, record.as_deref())
         }

@@ -22,6 +22,7 @@ use crate::hil::Hil;
 use crate::repeat::load_model;
 use crate::scene::{Domain, Scene};
 use canvas::Canvas;
+use runtime::config::PerceptionSource;
 use shared::dataset::RobotTask;
 use shared::dataset::SetKind;
 
@@ -54,8 +55,9 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     std::fs::create_dir_all(&o.out).map_err(SimError::io(&o.out))?;
     let started = std::time::Instant::now();
     println!("explain-n-repeat in the simulator: runtime and simulator over iceoryx2, lockstep");
-    println!("\n[1/3] the robot model: {}", o.model.display());
-    let model = load_model(&o.model)?;
+    println!("\n[1/4] the robot model: {}", o.model.display());
+    // A bad artifact is refused before anything starts.
+    load_model(&o.model)?;
     let bytes = std::fs::read(&o.model).map_err(SimError::io(&o.model))?;
     let fault = |e| SimError::Model { path: o.model.clone(), source: ModelFault::Artifact(e) };
     let art = shared::artifact::Artifact::decode(&bytes).map_err(fault)?;
@@ -69,8 +71,149 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
         art.vocabulary.groups.iter().map(|g| g.word()).collect::<Vec<_>>(),
         art.quality.group_accuracy.as_slice()
     );
-    let mut config = lockstep_config(&format!("xnr-demo-{}", std::process::id()));
-    let recorder = match &o.record {
+    // The default source's run is the report's top level (recorded, timed); the other
+    // source's runs the same stages after it and is reported beside it.
+    let default = runtime::config::PerceptionConfig::default().source;
+    let run = run_source(o, default, o.record.as_ref())?;
+    let mut by_source = serde_json::Map::new();
+    by_source.insert(default.word().into(), run.summary_json());
+    let (tasks, trials, rates, status, timings) = (run.tasks, run.trials, run.rates, run.status, run.timings);
+    let mut success = serde_json::Map::new();
+    let summary = crate::repeat::RepeatSummary::of(&trials);
+    for ((task, rate), r) in rates.iter().zip(&summary.tasks) {
+        let failures: Vec<String> =
+            trials.iter().filter(|t| t.task == *task && !t.success).filter_map(|t| t.failure.clone()).collect();
+        println!(
+            "  {task:<7} success {rate:.2} after retries, {:.2} first try, {:.2} attempts a trial{}",
+            r.first_try,
+            r.mean_attempts,
+            if failures.is_empty() { String::new() } else { format!("; failures: {failures:?}") }
+        );
+        success.insert(task.word().into(), json!(rate));
+    }
+    println!(
+        "  self-judgement: the runtime's own verdict after a release agreed with the simulator's on {} of {} releases ({:.2})",
+        summary.agreed,
+        summary.judgements,
+        summary.agreement()
+    );
+    let perception = timings.perception.summary();
+    let control = timings.control.summary();
+    println!("\n  timing (this machine, lockstep: run time of each cycle, wall clock):");
+    for (name, v) in
+        [("perception cycle (64x64, 2-3 objects)", perception), ("control cycle (IK + Ruckig + IPC)", control)]
+    {
+        println!(
+            "  {name:<38} median {:>8.1} us  p99 {:>8.1} us  p99.9 {:>8.1} us  max {:>8.1} us  ({} cycles)",
+            v.median as f64 / 1e3,
+            v.p99 as f64 / 1e3,
+            v.p999 as f64 / 1e3,
+            v.max as f64 / 1e3,
+            v.count
+        );
+    }
+    let hlog = o.out.join("timings.hlog");
+    let mut file = std::fs::File::create(&hlog).map_err(SimError::io(&hlog))?;
+    timings.write_log(&mut file, started.elapsed()).map_err(SimError::io(&hlog))?;
+    println!("  every cycle's run time as an HdrHistogram interval log: {}", hlog.display());
+    println!(
+        "  real-time figures (start jitter, overruns, frame-to-command latency): `cargo bench -p hil-sim --bench realtime`, docs/closed-loop.md"
+    );
+    let detection = detect_on_demos(o)?;
+    let other = other_source(default);
+    println!("\n[4/4] the explain and repeat stages again with perception.source = \"{}\"", other.word());
+    let run = run_source(o, other, None)?;
+    run.print_short();
+    by_source.insert(other.word().into(), run.summary_json());
+    let report = json!({
+        "complete": true,
+        "transport": "iceoryx2, lockstep",
+        "model": o.model.display().to_string(),
+        "tasks": tasks,
+        "success": success,
+        "repeat": summary,
+        "self_judgement_agreement": summary.agreement(),
+        "trials": trials,
+        "runtime_status": status_json(status.as_ref()),
+        "perception_source": default.word(),
+        "by_source": by_source,
+        "detection": detection,
+        "timing": {"perception_cycle_ns": perception, "control_cycle_ns": control},
+    });
+    let path = o.out.join("report.json");
+    let text = serde_json::to_string_pretty(&report)?;
+    std::fs::write(&path, text + "\n").map_err(SimError::io(&path))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// The other perception source.
+fn other_source(s: PerceptionSource) -> PerceptionSource {
+    match s {
+        PerceptionSource::Given => PerceptionSource::Segmenter,
+        PerceptionSource::Segmenter => PerceptionSource::Given,
+    }
+}
+
+/// What the explain and repeat stages gave under one perception source.
+struct SourceRun {
+    source: PerceptionSource,
+    tasks: serde_json::Map<String, serde_json::Value>,
+    trials: Vec<crate::repeat::Trial>,
+    rates: Vec<(RobotTask, f64)>,
+    status: Option<shared::messages::RuntimeStatus>,
+    timings: runtime::Timings,
+}
+
+impl SourceRun {
+    /// Plans, success rates and the runtime's counts, as `report.json`'s `by_source`
+    /// holds them.
+    fn summary_json(&self) -> serde_json::Value {
+        let plans: serde_json::Map<_, _> =
+            self.tasks.iter().map(|(k, v)| (k.clone(), v["plan_agrees"].clone())).collect();
+        let success: serde_json::Map<_, _> = self.rates.iter().map(|(t, r)| (t.word().to_string(), json!(r))).collect();
+        let summary = crate::repeat::RepeatSummary::of(&self.trials);
+        json!({"source": self.source.word(), "plan_agrees": plans, "success": success,
+               "self_judgement_agreement": summary.agreement(),
+               "perception_cycle_ns": self.timings.perception.summary(),
+               "runtime_status": status_json(self.status.as_ref())})
+    }
+
+    /// One line per task.
+    fn print_short(&self) {
+        let summary = crate::repeat::RepeatSummary::of(&self.trials);
+        for ((task, rate), r) in self.rates.iter().zip(&summary.tasks) {
+            let agrees = self.tasks.get(task.word()).map(|t| t["plan_agrees"] == true).unwrap_or(false);
+            println!(
+                "  {task:<7} explained plan {}; repeat success {rate:.2} after retries, {:.2} first try",
+                if agrees { "agrees" } else { "DIFFERS" },
+                r.first_try
+            );
+        }
+        if let Some(s) = &self.status {
+            println!(
+                "  runtime: {} of {} frames refused, {} task requests refused",
+                s.faults.rejected_frames, s.perception_cycles, s.faults.rejected_tasks
+            );
+        }
+    }
+}
+
+/// The runtime's counts in the report.
+fn status_json(status: Option<&shared::messages::RuntimeStatus>) -> serde_json::Value {
+    status.map_or(serde_json::Value::Null, |s| {
+        json!({"control_cycles": s.control_cycles, "perception_cycles": s.perception_cycles,
+            "rejected_frames": s.faults.rejected_frames, "rejected_tasks": s.faults.rejected_tasks,
+            "unreachable_goals": s.faults.unreachable_goals, "frame_timeouts": s.faults.frame_timeouts})
+    })
+}
+
+/// The explain and repeat stages on a runtime whose perception reads `source`.
+fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&PathBuf>) -> Result<SourceRun, SimError> {
+    let mut config = lockstep_config(&format!("xnr-demo-{}-{}", std::process::id(), source.word()));
+    config.perception.source = source;
+    let model = load_model(&o.model)?;
+    let recorder = match record {
         Some(file) => Some(crate::closed_loop::recorder(&mut config, &o.model, &model, file)?),
         None => None,
     };
@@ -81,7 +224,10 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     let first = trial_setup(&arm, RobotTask::On, 5000, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
 
-    println!("\n[2/3] explain: one unseen demonstration per task, streamed to the runtime, explained live");
+    let quiet = source != runtime::config::PerceptionConfig::default().source;
+    if !quiet {
+        println!("\n[2/4] explain: one unseen demonstration per task, streamed to the runtime, explained live");
+    }
     let mut tasks = serde_json::Map::new();
     for (key, text, index) in ROBOT_TASKS {
         let parsed = Instruction::parse(text).map_err(|e| SimError::Trial(format!("{text:?}: {e}")))?;
@@ -163,14 +309,16 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
             }
             _ => "no movement detected".into(),
         };
-        println!("  {key:<7} {text:?} -> {want:?}");
-        println!("          demo {} ({} frames, strip {}): {span}", info.name, info.frames, strip.display());
-        println!("          explained plan {explained:?}");
-        println!("          ground truth   {truth:?}");
-        println!(
-            "          the explained plan {} the ground truth",
-            if agrees { "agrees with" } else { "DIFFERS from" }
-        );
+        if !quiet {
+            println!("  {key:<7} {text:?} -> {want:?}");
+            println!("          demo {} ({} frames, strip {}): {span}", info.name, info.frames, strip.display());
+            println!("          explained plan {explained:?}");
+            println!("          ground truth   {truth:?}");
+            println!(
+                "          the explained plan {} the ground truth",
+                if agrees { "agrees with" } else { "DIFFERS from" }
+            );
+        }
         tasks.insert(
             key.word().into(),
             json!({"instruction": parsed.to_string(), "relations": want, "demo": info.name,
@@ -179,7 +327,9 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
         );
     }
 
-    println!("\n[3/3] repeat: {} seeded trials per task on unseen scenes", o.trials);
+    if !quiet {
+        println!("\n[3/4] repeat: {} seeded trials per task on unseen scenes", o.trials);
+    }
     let total = RobotTask::ALL.len() * o.trials;
     let bar = crate::dataset::progress(total as u64, "trials");
     let (trials, rates) = run_trials(&mut hil, o.trials, 0, |_| bar.inc(1))?;
@@ -187,7 +337,7 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     drop(hil);
     let timings = runtime.stop_and_join()?;
     bar.finish_and_clear();
-    if let (Some(r), Some(file)) = (recorder, &o.record) {
+    if let (Some(r), Some(file)) = (recorder, record) {
         let report = r.finish().map_err(|e| SimError::Runtime(e.to_string()))?;
         println!(
             "  recorded {} messages in, {} out ({} dropped) to {}: open it in Foxglove, or `runtime replay {}`",
@@ -198,64 +348,40 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
             file.display()
         );
     }
-    let mut success = serde_json::Map::new();
-    let summary = crate::repeat::RepeatSummary::of(&trials);
-    for ((task, rate), r) in rates.iter().zip(&summary.tasks) {
-        let failures: Vec<String> =
-            trials.iter().filter(|t| t.task == *task && !t.success).filter_map(|t| t.failure.clone()).collect();
-        println!(
-            "  {task:<7} success {rate:.2} after retries, {:.2} first try, {:.2} attempts a trial{}",
-            r.first_try,
-            r.mean_attempts,
-            if failures.is_empty() { String::new() } else { format!("; failures: {failures:?}") }
-        );
-        success.insert(task.word().into(), json!(rate));
-    }
+    Ok(SourceRun { source, tasks, trials, rates, status, timings })
+}
+
+/// The robot's segmenter, tracker and the model's heads on the three shown demos,
+/// scored against the simulator's truth (`crate::detection`), beside the masks an
+/// external segmenter would send; the camera's noise at its default.
+fn detect_on_demos(o: &MainJobOptions) -> Result<serde_json::Value, SimError> {
+    let mut model = load_model(&o.model)?;
+    let options = SetOptions::new(SetKind::Robot, 0, 64);
+    let demos: Vec<usize> = ROBOT_TASKS.iter().map(|t| t.2).collect();
+    let d = crate::detection::score_demos(
+        &options,
+        &demos,
+        runtime_core::SegmenterConfig::ROBOT,
+        runtime_core::TrackerConfig::ROBOT,
+        Some(&mut model),
+    )?;
     println!(
-        "  self-judgement: the runtime's own verdict after a release agreed with the simulator's on {} of {} releases ({:.2})",
-        summary.agreed,
-        summary.judgements,
-        summary.agreement()
+        "\n  detection on the three shown demos (camera noise level {}), against the simulator's truth:",
+        options.noise.level
     );
-    let perception = timings.perception.summary();
-    let control = timings.control.summary();
-    println!("\n  timing (this machine, lockstep: run time of each cycle, wall clock):");
-    for (name, v) in
-        [("perception cycle (64x64, 2-3 objects)", perception), ("control cycle (IK + Ruckig + IPC)", control)]
-    {
+    for (name, s) in [("segmenter", &d.segmenter), ("given masks", &d.given)] {
+        let acc = |k: &str| s.attribute_accuracy.get(k).copied().unwrap_or(f32::NAN);
         println!(
-            "  {name:<38} median {:>8.1} us  p99 {:>8.1} us  p99.9 {:>8.1} us  max {:>8.1} us  ({} cycles)",
-            v.median as f64 / 1e3,
-            v.p99 as f64 / 1e3,
-            v.p999 as f64 / 1e3,
-            v.max as f64 / 1e3,
-            v.count
+            "  {name:<12} mean IoU {:.3}  recall {:.3}  precision {:.3}  id switches {:.2}/100 frames  colour {:.2}  shape {:.2}  grounding {:.2}",
+            s.mean_iou,
+            s.object_recall,
+            s.object_precision,
+            s.id_switches_per_100_frames,
+            acc("colour"),
+            acc("shape"),
+            s.grounding_accuracy
         );
     }
-    let hlog = o.out.join("timings.hlog");
-    let mut file = std::fs::File::create(&hlog).map_err(SimError::io(&hlog))?;
-    timings.write_log(&mut file, started.elapsed()).map_err(SimError::io(&hlog))?;
-    println!("  every cycle's run time as an HdrHistogram interval log: {}", hlog.display());
-    println!(
-        "  real-time figures (start jitter, overruns, frame-to-command latency): `cargo bench -p hil-sim --bench realtime`, docs/closed-loop.md"
-    );
-    let report = json!({
-        "complete": true,
-        "transport": "iceoryx2, lockstep",
-        "model": o.model.display().to_string(),
-        "tasks": tasks,
-        "success": success,
-        "repeat": summary,
-        "self_judgement_agreement": summary.agreement(),
-        "trials": trials,
-        "runtime_status": status.map(|s| json!({"control_cycles": s.control_cycles, "perception_cycles": s.perception_cycles,
-            "rejected_frames": s.faults.rejected_frames, "rejected_tasks": s.faults.rejected_tasks,
-            "unreachable_goals": s.faults.unreachable_goals, "frame_timeouts": s.faults.frame_timeouts})),
-        "timing": {"perception_cycle_ns": perception, "control_cycle_ns": control},
-    });
-    let path = o.out.join("report.json");
-    let text = serde_json::to_string_pretty(&report)?;
-    std::fs::write(&path, text + "\n").map_err(SimError::io(&path))?;
-    println!("wrote {}", path.display());
-    Ok(())
+    Ok(json!({"demos": ROBOT_TASKS.iter().map(|t| format!("robot seed 0 demo {}", t.2)).collect::<Vec<_>>(),
+              "noise_level": options.noise.level, "segmenter": d.segmenter, "given": d.given}))
 }

@@ -34,6 +34,30 @@ fn demo_runs_and_writes_its_report() {
     let cycles = report["runtime_status"]["control_cycles"].as_u64().unwrap();
     assert!(cycles > 1000, "{report}");
     assert_eq!(report["runtime_status"]["rejected_frames"], 0);
+    // Both perception sources ran the same stages; the default is named.
+    let default = report["perception_source"].as_str().unwrap();
+    for source in ["given", "segmenter"] {
+        let by = &report["by_source"][source];
+        assert_eq!(by["source"], source, "{report}");
+        for task in ["on", "facing", "in"] {
+            let rate = by["success"][task].as_f64().unwrap_or(-1.0);
+            assert!((0.0..=1.0).contains(&rate), "{source} {task}: {by}");
+            assert!(by["plan_agrees"][task].is_boolean(), "{source} {task}: {by}");
+        }
+        assert!(by["runtime_status"]["perception_cycles"].as_u64().unwrap() > 0, "{by}");
+    }
+    assert_eq!(report["by_source"][default]["success"], report["success"]);
+    // Detection against the simulator's truth, on the shown demos, both sources.
+    for source in ["segmenter", "given"] {
+        let d = &report["detection"][source];
+        for key in ["mean_iou", "object_recall", "object_precision", "grounding_accuracy"] {
+            let v = d[key].as_f64().unwrap_or(-1.0);
+            assert!((0.0..=1.0).contains(&v), "{source} {key}: {d}");
+        }
+        assert!(d["id_switches_per_100_frames"].as_f64().unwrap() >= 0.0, "{d}");
+        assert!(d["attribute_accuracy"]["colour"].is_number(), "{d}");
+        assert!(d["frames"].as_u64().unwrap() > 200, "three demos' frames: {d}");
+    }
     std::fs::remove_dir_all(&out).ok();
 }
 

@@ -2,15 +2,17 @@
 //! frame, four objects' masked inputs, four encodings, twelve pairs' relations, the
 //! explanation and a goal pose) at 128 x 128 and 64 x 64, median and p99 over 300
 //! cycles, with the detected instruction set and the portable kernels in the same run;
-//! the 64 x 64 cycle again with the robot's own segmenter and tracker run on each frame
-//! first (#26: their masks are not yet what the cycle reads, so this times them beside
-//! it); then where a cycle's time goes with the detected set (each part alone, median).
+//! the 64 x 64 cycle again with the robot's own segmenter and tracker as its source
+//! (`Source::ROBOT`: the masks the cycle encodes are the segmenter's, every ordered pair
+//! of the objects found is related, the heads name each object); then where a cycle's
+//! time goes with the detected set (each part alone, median).
 
 use std::time::Instant;
 
 use runtime::Isa;
 use runtime::Model;
 use runtime::Perception;
+use runtime::{Rules, Source};
 use runtime_core::{DepthSegmenter, Masks, Segmenter, SegmenterConfig, Tracker, TrackerConfig};
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::{CameraFrame, Intrinsics, Message, ObjectEntry, Stamp};
@@ -43,14 +45,13 @@ fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
     cycle_with::<S>(isa, false)
 }
 
-/// The cycle, with the segmenter and the tracker on each frame first when `segment`.
+/// The cycle on the given masks, or with the segmenter and tracker as its source when
+/// `segment`.
 fn cycle_with<const S: usize>(isa: Isa, segment: bool) -> (f64, f64) {
-    let mut segmenter = DepthSegmenter::<S, S>::new(SegmenterConfig::ROBOT);
-    let mut tracker = Tracker::<S, S>::new(TrackerConfig::ROBOT);
-    let (mut masks, mut ids) = (Box::new(Masks::<S, S>::empty()), Box::new([[0u8; S]; S]));
     let bytes = OwnedArtifact::random(S, &ROBOT_GROUPS, true, 5).view().encode_to_vec().unwrap();
     let model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), isa).unwrap();
-    let mut p: Perception<S, 3, 4, 12, 64> = Perception::new(model);
+    let source = if segment { Source::ROBOT } else { Source::Given };
+    let mut p: Perception<S, 3, 4, 12, 64> = Perception::with_source(model, Rules::DEFAULT, source);
     let mut frames = [frame::<S>(0), frame::<S>(2)];
     let pairs: Vec<(u8, u8)> =
         (1..=4u8).flat_map(|t| (1..=4u8).filter(move |&r| r != t).map(move |r| (t, r))).collect();
@@ -63,11 +64,11 @@ fn cycle_with<const S: usize>(isa: Isa, segment: bool) -> (f64, f64) {
         }
         let t = Instant::now();
         if segment {
-            segmenter.segment(f, &mut masks).unwrap();
-            assert_eq!(masks.count(), 4);
-            std::hint::black_box(tracker.update(f, &masks, &mut ids));
+            p.cycle_all(f).unwrap();
+            assert_eq!(p.objects().len(), 4);
+        } else {
+            p.cycle(f, &pairs).unwrap();
         }
-        p.cycle(f, &pairs).unwrap();
         std::hint::black_box(p.goal_pose(1, 2, Relation::On).unwrap());
         if i >= 20 {
             times.push(t.elapsed().as_nanos() as u64);

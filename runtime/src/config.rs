@@ -44,6 +44,57 @@ pub struct Config {
     pub explain: Explain,
     /// `[repeat]`: a task's attempts.
     pub repeat: Repeat,
+    /// `[perception]`: where the objects come from.
+    pub perception: PerceptionConfig,
+}
+
+/// Where the perception cycle's objects come from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum PerceptionSource {
+    /// The runtime's own segmenter and tracker on the frame's colour and depth, the
+    /// objects named by the model's heads (what a real camera allows).
+    Segmenter,
+    /// The masks and labels an external segmenter sends in the frame's instance image
+    /// and object table.
+    Given,
+}
+
+/// `[perception]`.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct PerceptionConfig {
+    /// `"segmenter"` or `"given"`.
+    pub source: PerceptionSource,
+}
+
+impl Default for PerceptionConfig {
+    /// `"given"` until the shipped robot model's object heads name objects well enough
+    /// for the segmenter's objects to be grounded (#26: colour and shape heads at 0.66;
+    /// `hil-sim demo` runs both sources and reports them side by side).
+    fn default() -> Self {
+        PerceptionConfig { source: PerceptionSource::Given }
+    }
+}
+
+impl PerceptionSource {
+    /// The configuration word.
+    pub fn word(&self) -> &'static str {
+        match self {
+            PerceptionSource::Segmenter => "segmenter",
+            PerceptionSource::Given => "given",
+        }
+    }
+}
+
+impl PerceptionConfig {
+    /// The cycle's source (the robot's camera: lengths in metres).
+    pub fn source(&self) -> runtime_core::Source {
+        match self.source {
+            PerceptionSource::Segmenter => runtime_core::Source::ROBOT,
+            PerceptionSource::Given => runtime_core::Source::Given,
+        }
+    }
 }
 
 /// `[repeat]`: how a task request judges itself and retries (`runtime::attempt`), in
@@ -312,6 +363,7 @@ impl Default for Config {
             realtime: Realtime::default(),
             explain: Explain::default(),
             repeat: Repeat::default(),
+            perception: PerceptionConfig::default(),
         }
     }
 }
@@ -606,6 +658,18 @@ mod tests {
     fn an_empty_file_is_the_defaults_and_the_defaults_round_trip() {
         assert_eq!(Config::parse("", Path::new("x.toml")).unwrap(), Config::default());
         assert_eq!(Config::parse(&Config::default_toml(), Path::new("x.toml")).unwrap(), Config::default());
+    }
+
+    #[test]
+    fn the_perception_source_is_a_word_and_sets_the_cycles_source() {
+        let parse = |text: &str| Config::parse(text, Path::new("x.toml"));
+        let c = parse("[perception]\nsource = \"segmenter\"\n").unwrap();
+        assert_eq!(c.perception.source(), runtime_core::Source::ROBOT);
+        let c = parse("[perception]\nsource = \"given\"\n").unwrap();
+        assert_eq!(c.perception.source(), runtime_core::Source::Given);
+        let e = parse("[perception]\nsource = \"oracle\"\n").unwrap_err().to_string();
+        assert!(e.contains("oracle") && e.contains("segmenter"), "{e}");
+        assert!(Config::default_toml().contains("[perception]"));
     }
 
     #[test]

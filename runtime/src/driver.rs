@@ -186,8 +186,15 @@ pub(crate) fn halves<const SIDE: usize, const G: usize>(
     let camera = config.robot.camera().map_err(RunError::Config)?;
     let camera_period_ns = (1e9 / config.rates.perception_hz) as u64;
     let rules = config.explain.rules();
-    let perception =
-        PerceptionHalf::new(model, frame_timeout_ns, camera_period_ns, rules, config.repeat.budget(), camera);
+    let perception = PerceptionHalf::new(
+        model,
+        frame_timeout_ns,
+        camera_period_ns,
+        rules,
+        config.perception.source(),
+        config.repeat.budget(),
+        camera,
+    );
     let status_every = ((config.rates.control_hz / config.rates.status_hz).round() as u64).max(1);
     let controller = Controller::new(arm, cc, [0.0; JOINTS]);
     let mut control = ControlHalf::new(controller, dt_ns, frame_timeout_ns, joint_timeout_ns, status_every);

@@ -74,6 +74,6 @@ pub use watchdog::Watchdog;
 pub use runtime_core::bf16;
 pub use runtime_core::{
     CameraPose, CapacityError, CycleError, DENSE_BATCH, Explainer, GoalError, Isa, LoadError, Model, PairState,
-    Perception, Rules, Segment, Step, StepKey, clean_mask, conv_out_side, conv3x3_s2_relu, dense, dense_batch, essence,
-    fill_input, max_depth,
+    Perception, Rules, Segment, Source, Step, StepKey, clean_mask, conv_out_side, conv3x3_s2_relu, dense, dense_batch,
+    essence, fill_input, max_depth,
 };

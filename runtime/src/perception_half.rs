@@ -10,8 +10,8 @@ use nalgebra::{Isometry3, Translation3, UnitQuaternion};
 use shared::Attributes;
 use shared::Relation;
 use shared::messages::{
-    CameraFrame, Explanation, FaultCode, Gripper, MAX_PAIRS, MAX_PLAN_STEPS, Message, MessageError, ObjectTable,
-    PairExplanation, PlanStep, Stamp, TaskOutcome, TaskRequest,
+    CameraFrame, Explanation, FaultCode, Gripper, MAX_PAIRS, MAX_PLAN_STEPS, Message, MessageError, PairExplanation,
+    PlanStep, Stamp, TaskOutcome, TaskRequest,
 };
 
 use crate::attempt::{Action, Attempts, Budget};
@@ -25,6 +25,7 @@ use runtime_core::CameraPose;
 use runtime_core::CapacityError;
 use runtime_core::Model;
 use runtime_core::{CycleError, Perception};
+use runtime_core::{GroundError, Named, Source, ground};
 
 /// Objects a frame may hold for the runtime (4 objects: 12 ordered pairs).
 pub const OBJECTS: usize = 4;
@@ -42,18 +43,18 @@ pub const FUTURE_SKEW_NS: u64 = 1_000_000;
 pub type RuntimePerception<const SIDE: usize, const G: usize> = Perception<SIDE, G, OBJECTS, MAX_PAIRS, PLAN_STEPS>;
 
 /// Why a task request was refused (counted; the arm keeps what it was doing).
-#[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq)]
 pub enum TaskError {
     /// The message failed validation (stamp, length, UTF-8 or grammar).
     Message(MessageError),
     /// No frame accepted yet: nothing to resolve the objects against.
     NoFrame,
     /// No object in view matches the description, or several do.
-    Ambiguous {
+    Ungrounded {
         /// "target" or "referent".
         role: &'static str,
-        /// How many objects matched.
-        matches: usize,
+        /// Which objects were candidates, as named.
+        error: GroundError,
     },
     /// The instruction names no relation of the model's groups.
     NoRelation,
@@ -70,9 +71,7 @@ impl std::fmt::Display for TaskError {
         match self {
             TaskError::Message(e) => write!(f, "task request rejected: {e}"),
             TaskError::NoFrame => write!(f, "task request before any frame was accepted"),
-            TaskError::Ambiguous { role, matches } => {
-                write!(f, "the {role} matches {matches} objects in view, not one")
-            }
+            TaskError::Ungrounded { role, error } => write!(f, "the {role}: {error}"),
             TaskError::NoRelation => write!(f, "the instruction names no relation this model knows"),
             TaskError::NoGoal => write!(f, "the pose regressor gave no finite goal"),
             TaskError::NotACommand => write!(f, "the instruction is a statement, not a command"),
@@ -83,19 +82,12 @@ impl std::fmt::Display for TaskError {
 
 impl std::error::Error for TaskError {}
 
-fn resolve(table: &ObjectTable, d: &Attributes, role: &'static str) -> Result<u8, TaskError> {
-    let mut found = None;
-    let mut n = 0;
-    for e in table.as_slice() {
-        if e.attributes().is_some_and(|a| d.matches(&a)) {
-            found = Some(e.id);
-            n += 1;
-        }
-    }
-    match (found, n) {
-        (Some(id), 1) => Ok(id),
-        _ => Err(TaskError::Ambiguous { role, matches: n }),
-    }
+/// The object of `objects` that the description of `role` means.
+// A refusal names its candidates by value (no allocation on the robot side); it is
+// once per request, so its size costs nothing.
+#[allow(clippy::result_large_err)]
+fn resolve(objects: &[Named], d: &Attributes, role: &'static str) -> Result<u8, TaskError> {
+    ground(d, objects).map_err(|error| TaskError::Ungrounded { role, error })
 }
 
 /// x, y, z, roll, pitch, yaw as an isometry (R = Rz(yaw) Ry(pitch) Rx(roll)).
@@ -122,8 +114,6 @@ pub struct PerceptionHalf<const SIDE: usize, const G: usize> {
     /// Where the task's target was seen last (the centroid of its depth).
     target_at: Option<[f64; 3]>,
     perception: RuntimePerception<SIDE, G>,
-    objects: Option<ObjectTable>,
-    pairs: heapless::Vec<(u8, u8), MAX_PAIRS>,
     last_ok_ns: Option<u64>,
     last_task: Option<Stamp>,
     frame_timeout_ns: u64,
@@ -144,6 +134,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         frame_timeout_ns: u64,
         camera_period_ns: u64,
         rules: runtime_core::Rules,
+        source: Source,
         budget: Budget,
         camera: CameraPose,
     ) -> Self {
@@ -152,11 +143,9 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             placed_at: Isometry3::identity(),
             camera,
             target_at: None,
-            perception: Perception::with_rules(model, rules),
-            objects: None,
+            perception: Perception::with_source(model, rules, source),
             inbox: Some(Box::new(CameraFrame::zeroed())),
             scratch: Some(Box::new(CameraFrame::zeroed())),
-            pairs: heapless::Vec::new(),
             last_ok_ns: None,
             last_task: None,
             frame_timeout_ns,
@@ -187,17 +176,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             // A new stream numbers its frames afresh and is a new demonstration.
             self.perception.restart();
         }
-        self.pairs.clear();
-        let objects = frame.objects.as_slice();
-        for t in objects {
-            for r in objects {
-                if t.id != r.id {
-                    // More than OBJECTS objects is refused by the cycle below.
-                    let _ = self.pairs.push((t.id, r.id));
-                }
-            }
-        }
-        let result = match self.perception.cycle(frame, &self.pairs) {
+        let result = match self.perception.cycle_all(frame) {
             Err(CycleError::Capacity(CapacityError::PlanSteps(_))) => {
                 // The stream's plan is full: start a fresh one (the last 32 steps were
                 // published); the frame itself was good.
@@ -211,13 +190,12 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             handoff.fault(FaultCode::BadFrame);
             return Err(e);
         }
-        self.objects = Some(frame.objects);
         self.last_ok_ns = Some(now_ns);
         // The watchdog counts from the capture, not from when the frame was read.
         handoff.accept_frame(frame.stamp.timestamp_ns);
         self.fill_explanation(frame.stamp.sequence, now_ns);
         if let Some(t) = self.attempts.task() {
-            self.target_at = self.camera.centroid(frame, t.target).or(self.target_at);
+            self.target_at = self.camera.centroid_in(frame, self.perception.instance(), t.target).or(self.target_at);
         }
         self.supervise(handoff);
         Ok(&self.explanation)
@@ -305,6 +283,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
     /// table, the goal pose regressed for its relation (c of the pair, the relation's
     /// dimension set to K's mean), and handed to the control side. A task starts with
     /// the target in the closed gripper (the paper's robot holds what it moves).
+    #[allow(clippy::result_large_err)] // as `resolve`
     pub fn on_task(&mut self, handoff: &Handoff, request: &TaskRequest) -> Result<Isometry3<f64>, TaskError> {
         match self.task(request) {
             Ok((goal, target, referent, relation)) => {
@@ -323,6 +302,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         }
     }
 
+    #[allow(clippy::result_large_err)] // as `resolve`
     fn task(&mut self, request: &TaskRequest) -> Result<(Isometry3<f64>, u8, u8, Relation), TaskError> {
         request.validate(self.last_task).map_err(TaskError::Message)?;
         self.last_task = Some(request.stamp);
@@ -330,9 +310,12 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         if !matches!(instruction.mood, shared::Mood::Command(_)) {
             return Err(TaskError::NotACommand);
         }
-        let table = self.objects.as_ref().ok_or(TaskError::NoFrame)?;
-        let target = resolve(table, &instruction.target, "target")?;
-        let referent = resolve(table, &instruction.referent, "referent")?;
+        if self.last_ok_ns.is_none() {
+            return Err(TaskError::NoFrame);
+        }
+        let objects = self.perception.objects();
+        let target = resolve(objects, &instruction.target, "target")?;
+        let referent = resolve(objects, &instruction.referent, "referent")?;
         if target == referent {
             return Err(TaskError::SameObject(target));
         }
@@ -486,34 +469,31 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
 
 #[cfg(test)]
 mod tests {
-    use shared::messages::ObjectEntry;
     use shared::{Colour, Shape};
 
     use super::*;
 
-    fn table(objects: &[(u8, Colour, Shape)]) -> ObjectTable {
-        let mut t = ObjectTable::default();
-        for &(id, colour, shape) in objects {
-            let a = Attributes { colour: Some(colour), shape: Some(shape), ..Attributes::default() };
-            t.push(ObjectEntry::new(id, &a)).unwrap();
-        }
-        t
+    fn objects(list: &[(u8, Colour, Shape)]) -> Vec<Named> {
+        let a = |colour, shape| Attributes { colour: Some(colour), shape: Some(shape), ..Attributes::default() };
+        list.iter().map(|&(id, colour, shape)| Named::given(id, a(colour, shape))).collect()
     }
 
     #[test]
     fn a_description_resolves_to_exactly_one_object_in_view() {
-        let t = table(&[(1, Colour::Red, Shape::Cube), (2, Colour::Purple, Shape::Cup), (3, Colour::Red, Shape::Cup)]);
+        let t =
+            objects(&[(1, Colour::Red, Shape::Cube), (2, Colour::Purple, Shape::Cup), (3, Colour::Red, Shape::Cup)]);
         let d = |colour, shape| Attributes { colour, shape, ..Attributes::default() };
         assert_eq!(resolve(&t, &d(Some(Colour::Red), Some(Shape::Cube)), "target"), Ok(1));
         assert_eq!(resolve(&t, &d(Some(Colour::Purple), None), "referent"), Ok(2));
-        // Two red objects: ambiguous, refused.
-        assert_eq!(
-            resolve(&t, &d(Some(Colour::Red), None), "target"),
-            Err(TaskError::Ambiguous { role: "target", matches: 2 })
+        // Two red objects: ambiguous, refused with both named.
+        let e = resolve(&t, &d(Some(Colour::Red), None), "target").unwrap_err();
+        assert!(
+            matches!(&e, TaskError::Ungrounded { role: "target", error: GroundError::Ambiguous { candidates } }
+                if candidates.len() == 2),
+            "{e}"
         );
-        assert_eq!(
-            resolve(&t, &d(Some(Colour::Green), None), "referent"),
-            Err(TaskError::Ambiguous { role: "referent", matches: 0 })
-        );
+        assert!(e.to_string().contains("object 1 (red 1.00, cube 1.00)"), "{e}");
+        let e = resolve(&t, &d(Some(Colour::Green), None), "referent").unwrap_err();
+        assert!(matches!(&e, TaskError::Ungrounded { role: "referent", error: GroundError::Unmatched { .. } }), "{e}");
     }
 }

@@ -17,12 +17,27 @@ pub fn max_depth<const S: usize>(frame: &CameraFrame<S, S>) -> f32 {
 /// # Panics
 /// If `out` has the wrong length (a caller bug: buffers are sized at start-up).
 pub fn fill_input<const S: usize>(frame: &CameraFrame<S, S>, id: u8, max_depth: f32, out: &mut [f32]) -> usize {
+    fill_input_from(frame, &frame.instance, id, max_depth, out)
+}
+
+/// [`fill_input`] with the object's mask read from `instance` (a segmenter's ids, not the
+/// frame's own instance image).
+///
+/// # Panics
+/// If `out` has the wrong length.
+pub fn fill_input_from<const S: usize>(
+    frame: &CameraFrame<S, S>,
+    instance: &[[u8; S]; S],
+    id: u8,
+    max_depth: f32,
+    out: &mut [f32],
+) -> usize {
     assert_eq!(out.len(), S * S * 5, "input buffer");
     let inv_depth = if max_depth > 0.0 { 1.0 / max_depth } else { 0.0 };
     // On the stack: 2 x S^2 bytes (8 KiB at 64 x 64).
     let mut mask = [[false; S]; S];
     let mut scratch = [[false; S]; S];
-    object_mask(frame.instance.as_flattened(), id, S, mask.as_flattened_mut(), scratch.as_flattened_mut());
+    object_mask(instance.as_flattened(), id, S, mask.as_flattened_mut(), scratch.as_flattened_mut());
     let mut pixels = 0;
     for y in 0..S {
         for x in 0..S {

@@ -15,6 +15,7 @@
 //! | where an object is, from depth | [`CameraPose`] |
 //! | object masks from raw RGB-D (support plane, regions above it) or from an external segmenter | [`Segmenter`], [`DepthSegmenter`], [`GivenMasks`], [`SupportPlane`] |
 //! | objects named by the model's heads; a description resolved among them | [`Named`], [`ground`], [`GroundError`] |
+//! | where the cycle's objects come from: the robot's own segmenter and tracker, or given masks (`perception.source`) | [`Source`], [`ObjectFinder`] |
 //! | stable object ids across frames (overlap, 3-D centroid, kept through occlusion) | [`Tracker`], [`TrackerConfig`] |
 //!
 //! A model loaded once from an artifact encodes an object, relates a pair and reads
@@ -48,12 +49,13 @@ mod model;
 mod naming;
 mod perception;
 mod segmenter;
+mod source;
 mod support_plane;
 mod tracker;
 
 pub use essence::{StepKey, essence};
 pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
-pub use input::{fill_input, max_depth};
+pub use input::{fill_input, fill_input_from, max_depth};
 pub use kernels::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};
 /// The bf16 convolution and its packing ([`Isa::Avx512Bf16`]).
 pub mod bf16 {
@@ -67,5 +69,6 @@ pub use model::{LoadError, Model};
 pub use naming::{GroundError, Named, ground};
 pub use perception::{CycleError, GoalError, Perception};
 pub use segmenter::{DepthSegmenter, GivenMasks, Masks, SegmentFault, Segmenter, SegmenterConfig};
+pub use source::{ObjectFinder, Source};
 pub use support_plane::{NoPlane, PlaneFit, SupportPlane};
 pub use tracker::{MAX_TRACKS, Tracker, TrackerConfig};

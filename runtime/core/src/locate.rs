@@ -40,9 +40,20 @@ impl CameraPose {
     /// The centroid of the points object `id` covers in `frame` (pixels with no
     /// positive depth are skipped); `None` when it covers none.
     pub fn centroid<const W: usize, const H: usize>(&self, frame: &CameraFrame<W, H>, id: u8) -> Option<[f64; 3]> {
+        self.centroid_in(frame, &frame.instance, id)
+    }
+
+    /// [`Self::centroid`] with the object's pixels read from `instance` (the runtime's own
+    /// masks, not the frame's instance image).
+    pub fn centroid_in<const W: usize, const H: usize>(
+        &self,
+        frame: &CameraFrame<W, H>,
+        instance: &[[u8; W]; H],
+        id: u8,
+    ) -> Option<[f64; 3]> {
         let k = &frame.intrinsics;
         let (mut sum, mut n) = (Vector3::zeros(), 0u32);
-        for (v, row) in frame.instance.iter().enumerate() {
+        for (v, row) in instance.iter().enumerate() {
             for (u, &px) in row.iter().enumerate() {
                 let d = f64::from(frame.depth[v][u]);
                 if px != id || d <= 0.0 {

@@ -32,6 +32,15 @@ pub struct Named {
 }
 
 impl Named {
+    /// An object an external segmenter labelled: its labels, each sure.
+    pub fn given(id: u8, attributes: Attributes) -> Named {
+        let sure = |known: bool| if known { 1.0 } else { f32::NAN };
+        let a = &attributes;
+        let confidence =
+            [sure(a.colour.is_some()), sure(a.shape.is_some()), sure(a.size.is_some()), sure(a.material.is_some())];
+        Named { id, attributes, confidence }
+    }
+
     /// What the heads of `model` read from `z`.
     pub fn read<const S: usize, const G: usize>(model: &Model<S, G>, id: u8, z: &[f32; Z_DIM]) -> Named {
         let mut named = Named {

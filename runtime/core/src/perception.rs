@@ -1,15 +1,20 @@
-//! One perception cycle: validate the frame, build every object's masked input in its
-//! preallocated buffer, encode each object once, relate the pairs asked for, and update
-//! the explanation; and the pose for a requested relation. Everything is sized at
-//! start-up; a cycle allocates nothing.
+//! One perception cycle: validate the frame, find its objects (the runtime's own
+//! segmenter and tracker, or the masks an external segmenter sent: [`Source`]), build
+//! every object's masked input in its preallocated buffer, encode each object once, name
+//! it, relate the pairs asked for, and update the explanation; and the pose for a
+//! requested relation. Everything is sized at start-up; a cycle allocates nothing.
 
+use heapless::Vec as HVec;
 use shared::messages::{CameraFrame, Message, MessageError, Stamp};
 use shared::spec::{POSE_OUT, Z_DIM};
-use shared::{Relation, Shape, spec::group_dim};
+use shared::{Attributes, Relation, spec::group_dim};
 
+use crate::naming::Named;
+use crate::segmenter::SegmentFault;
+use crate::source::{ObjectFinder, Source};
 use crate::{CapacityError, Explainer, PairState, Rules};
 use crate::{LoadError, Model};
-use crate::{fill_input, max_depth};
+use crate::{fill_input_from, max_depth};
 
 /// Why a cycle did not run (the frame is dropped and counted, never encoded).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -20,6 +25,8 @@ pub enum CycleError {
     TooManyObjects(usize),
     /// A pair names an object not in the frame.
     UnknownObject(u8),
+    /// The segmenter found no objects it could trust in the frame (the caller holds).
+    Segment(SegmentFault),
     /// A bounded capacity was exceeded.
     Capacity(CapacityError),
     /// Captured longer ago than the frame timeout (ns).
@@ -40,6 +47,7 @@ impl std::fmt::Display for CycleError {
             CycleError::BadFrame(e) => write!(f, "frame rejected: {e}"),
             CycleError::TooManyObjects(n) => write!(f, "frame lists more than {n} objects"),
             CycleError::UnknownObject(id) => write!(f, "object {id} is not in the frame"),
+            CycleError::Segment(e) => write!(f, "segmentation: {e}"),
             CycleError::Capacity(e) => write!(f, "{e}"),
             CycleError::Stale { age_ns } => write!(f, "frame captured {} ms ago, past the timeout", age_ns / 1_000_000),
             CycleError::Future { ahead_ns } => write!(f, "frame stamped {ahead_ns} ns after now"),
@@ -52,11 +60,14 @@ impl std::error::Error for CycleError {}
 /// The perception side of the runtime for `OBJ` objects, `P` pairs and `S` plan steps.
 pub struct Perception<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const S: usize> {
     model: Model<SIDE, G>,
+    finder: ObjectFinder<SIDE>,
     inputs: Vec<Box<[f32]>>,
     ids: [u8; OBJ],
-    shapes: [Option<Shape>; OBJ],
+    named: [Named; OBJ],
     z: [[f32; Z_DIM]; OBJ],
     count: usize,
+    /// Every ordered pair of this frame's objects, for [`Self::cycle_all`].
+    all_pairs: HVec<(u8, u8), P>,
     explainer: Explainer<P, S, G>,
     last: Option<Stamp>,
     rejected: u64,
@@ -65,20 +76,28 @@ pub struct Perception<const SIDE: usize, const G: usize, const OBJ: usize, const
 impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const S: usize>
     Perception<SIDE, G, OBJ, P, S>
 {
-    /// Start-up with the default explanation rule.
+    /// Start-up with the default explanation rule and the frame's given masks.
     pub fn new(model: Model<SIDE, G>) -> Self {
         Self::with_rules(model, Rules::DEFAULT)
     }
 
-    /// Start-up: every buffer is allocated here.
+    /// Start-up with the frame's given masks and labels.
     pub fn with_rules(model: Model<SIDE, G>, rules: Rules) -> Self {
+        Self::with_source(model, rules, Source::Given)
+    }
+
+    /// Start-up: every buffer is allocated here.
+    pub fn with_source(model: Model<SIDE, G>, rules: Rules, source: Source) -> Self {
+        let nobody = Named::given(0, Attributes::default());
         Perception {
             model,
+            finder: ObjectFinder::new(source),
             inputs: (0..OBJ).map(|_| vec![0.0f32; Model::<SIDE, G>::INPUT_LEN].into_boxed_slice()).collect(),
             ids: [0; OBJ],
-            shapes: [None; OBJ],
+            named: [nobody; OBJ],
             z: [[0.0; Z_DIM]; OBJ],
             count: 0,
+            all_pairs: HVec::new(),
             explainer: Explainer::new(rules),
             last: None,
             rejected: 0,
@@ -105,6 +124,19 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
     pub fn restart(&mut self) {
         self.last = None;
         self.explainer.reset();
+        self.finder.restart();
+        self.count = 0;
+    }
+
+    /// The objects of the last frame, as named (by the model's heads, or by the given
+    /// source's labels).
+    pub fn objects(&self) -> &[Named] {
+        &self.named[..self.count]
+    }
+
+    /// The last frame's objects as an instance image of their ids.
+    pub fn instance(&self) -> &[[u8; SIDE]; SIDE] {
+        self.finder.instance()
     }
 
     /// Frames rejected so far.
@@ -117,26 +149,69 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         self.ids[..self.count].iter().position(|&i| i == id).map(|k| &self.z[k])
     }
 
-    /// One cycle on `frame` for the ordered `pairs`.
+    /// One cycle on `frame` for the ordered `pairs` (ids of the source's objects).
     pub fn cycle(&mut self, frame: &CameraFrame<SIDE, SIDE>, pairs: &[(u8, u8)]) -> Result<(), CycleError> {
+        self.see(frame)?;
+        self.relate(frame, pairs)
+    }
+
+    /// One cycle on `frame` for every ordered pair of the objects found in it.
+    pub fn cycle_all(&mut self, frame: &CameraFrame<SIDE, SIDE>) -> Result<(), CycleError> {
+        self.see(frame)?;
+        let mut pairs = core::mem::take(&mut self.all_pairs);
+        pairs.clear();
+        let ids = &self.ids[..self.count];
+        for &t in ids {
+            for &r in ids.iter().filter(|&&r| r != t) {
+                if pairs.push((t, r)).is_err() {
+                    self.all_pairs = pairs;
+                    return Err(CycleError::Capacity(CapacityError::Pairs(P)));
+                }
+            }
+        }
+        let result = self.relate(frame, &pairs);
+        self.all_pairs = pairs;
+        result
+    }
+
+    /// Validates the frame, finds its objects, encodes and names each.
+    fn see(&mut self, frame: &CameraFrame<SIDE, SIDE>) -> Result<(), CycleError> {
         if let Err(e) = frame.validate(self.last) {
             self.rejected += 1;
             return Err(CycleError::BadFrame(e));
         }
-        let objects = frame.objects.as_slice();
-        if objects.len() > OBJ {
+        self.count = 0;
+        if let Err(e) = self.finder.find(frame) {
+            self.rejected += 1;
+            // The stream goes on: the next frame is read after this one.
+            self.last = Some(frame.stamp);
+            return Err(CycleError::Segment(e));
+        }
+        let found = self.finder.ids().len();
+        if found > OBJ {
             self.rejected += 1;
             return Err(CycleError::TooManyObjects(OBJ));
         }
         self.last = Some(frame.stamp);
         let md = max_depth(frame);
-        self.count = objects.len();
-        for (k, o) in objects.iter().enumerate() {
-            self.ids[k] = o.id;
-            self.shapes[k] = o.attributes().and_then(|a| a.shape);
-            fill_input(frame, o.id, md, &mut self.inputs[k]);
+        for k in 0..found {
+            let id = self.finder.ids()[k];
+            self.ids[k] = id;
+            fill_input_from(frame, self.finder.instance(), id, md, &mut self.inputs[k]);
         }
-        self.model.encode_many(&self.inputs[..objects.len()], &mut self.z);
+        self.model.encode_many(&self.inputs[..found], &mut self.z);
+        for k in 0..found {
+            let id = self.ids[k];
+            self.named[k] = match self.finder.labels(k) {
+                Some(a) if self.finder.is_given() => Named::given(id, a),
+                _ => Named::read(&self.model, id, &self.z[k]),
+            };
+        }
+        self.count = found;
+        Ok(())
+    }
+
+    fn relate(&mut self, frame: &CameraFrame<SIDE, SIDE>, pairs: &[(u8, u8)]) -> Result<(), CycleError> {
         for &(t, r) in pairs {
             let zt = *self.z(t).ok_or(CycleError::UnknownObject(t))?;
             let zr = *self.z(r).ok_or(CycleError::UnknownObject(r))?;
@@ -150,9 +225,9 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
     }
 
     /// Which of the model's groups apply to (target, referent) in the last frame, by
-    /// their shapes; a group applies when a shape is not known.
+    /// their shapes as named; a group applies when a shape is not known.
     fn applies(&self, target: u8, referent: u8) -> [bool; G] {
-        let shape = |id: u8| self.ids[..self.count].iter().position(|&i| i == id).and_then(|k| self.shapes[k]);
+        let shape = |id: u8| self.objects().iter().find(|o| o.id == id).and_then(|o| o.attributes.shape);
         let (ts, rs) = (shape(target), shape(referent));
         core::array::from_fn(|g| self.model.groups()[g].applies_to(ts, rs))
     }

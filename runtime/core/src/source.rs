@@ -1,0 +1,211 @@
+//! Where the perception cycle's objects come from (`perception.source`): the robot's own
+//! [`DepthSegmenter`] and [`Tracker`] on the frame's colour and depth (the default on a
+//! robot: a real camera sends nothing else), or the masks and labels an external
+//! segmenter node sent in the frame's instance image and object table (as the paper's
+//! robot had a Mask R-CNN). Either way the cycle gets one stable id per object and an
+//! instance image of those ids. No allocation after [`ObjectFinder::new`].
+
+use core::fmt;
+
+use shared::Attributes;
+use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
+
+use crate::segmenter::{DepthSegmenter, Masks, SegmentFault, Segmenter, SegmenterConfig};
+use crate::tracker::{Tracker, TrackerConfig};
+
+/// Which objects the cycle sees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Source {
+    /// The runtime's own segmenter and tracker; the objects are named by the model's
+    /// heads. The frame's instance image and object table are not read.
+    Segmenter {
+        /// What the segmenter looks for.
+        segmenter: SegmenterConfig,
+        /// How its masks are followed across frames.
+        tracker: TrackerConfig,
+    },
+    /// The frame's instance image and object table, from an external segmenter.
+    Given,
+}
+
+impl Source {
+    /// The robot's head camera (metres).
+    pub const ROBOT: Source = Source::Segmenter { segmenter: SegmenterConfig::ROBOT, tracker: TrackerConfig::ROBOT };
+    /// BlocksWorld scenes (decimetres).
+    pub const BLOCKSWORLD: Source =
+        Source::Segmenter { segmenter: SegmenterConfig::BLOCKSWORLD, tracker: TrackerConfig::BLOCKSWORLD };
+
+    /// The configuration word: `"segmenter"` or `"given"`.
+    pub const fn name(&self) -> &'static str {
+        match self {
+            Source::Segmenter { .. } => "segmenter",
+            Source::Given => "given",
+        }
+    }
+}
+
+impl fmt::Display for Source {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+// Built once at start-up and never moved by a cycle: its size costs nothing there.
+#[allow(clippy::large_enum_variant)]
+enum Finder<const S: usize> {
+    Given,
+    Segmenter { segmenter: DepthSegmenter<S, S>, tracker: Tracker<S, S>, masks: Box<Masks<S, S>> },
+}
+
+/// One frame's objects from a [`Source`]: their stable ids, an instance image of those
+/// ids, and the labels a given source sent.
+pub struct ObjectFinder<const S: usize> {
+    finder: Finder<S>,
+    instance: Box<[[u8; S]; S]>,
+    ids: [u8; MAX_OBJECTS],
+    labels: [Option<Attributes>; MAX_OBJECTS],
+    count: usize,
+}
+
+impl<const S: usize> ObjectFinder<S> {
+    /// Start-up: every buffer is allocated here.
+    pub fn new(source: Source) -> Self {
+        let finder = match source {
+            Source::Given => Finder::Given,
+            Source::Segmenter { segmenter, tracker } => Finder::Segmenter {
+                segmenter: DepthSegmenter::new(segmenter),
+                tracker: Tracker::new(tracker),
+                masks: Box::new(Masks::empty()),
+            },
+        };
+        ObjectFinder {
+            finder,
+            instance: Box::new([[BACKGROUND_ID; S]; S]),
+            ids: [BACKGROUND_ID; MAX_OBJECTS],
+            labels: [None; MAX_OBJECTS],
+            count: 0,
+        }
+    }
+
+    /// Whether the objects come from the frame's instance image and table.
+    pub fn is_given(&self) -> bool {
+        matches!(self.finder, Finder::Given)
+    }
+
+    /// A new stream: the tracks of the last one are forgotten.
+    pub fn restart(&mut self) {
+        if let Finder::Segmenter { tracker, .. } = &mut self.finder {
+            tracker.reset();
+        }
+        self.count = 0;
+    }
+
+    /// Finds the objects of a validated `frame`. On a fault no object is kept.
+    pub fn find(&mut self, frame: &CameraFrame<S, S>) -> Result<(), SegmentFault> {
+        self.count = 0;
+        match &mut self.finder {
+            Finder::Given => {
+                self.instance.copy_from_slice(&frame.instance);
+                for (k, e) in frame.objects.as_slice().iter().enumerate().take(MAX_OBJECTS) {
+                    self.ids[k] = e.id;
+                    // A validated frame's entries decode.
+                    self.labels[k] = e.attributes();
+                }
+                self.count = frame.objects.as_slice().len().min(MAX_OBJECTS);
+            }
+            Finder::Segmenter { segmenter, tracker, masks } => {
+                segmenter.segment(frame, masks)?;
+                let stable = tracker.update(frame, masks, &mut self.instance);
+                self.count = masks.count();
+                self.ids[..self.count].copy_from_slice(&stable[..self.count]);
+                self.labels[..self.count].fill(None);
+            }
+        }
+        Ok(())
+    }
+
+    /// The objects' ids, in the order found.
+    pub fn ids(&self) -> &[u8] {
+        &self.ids[..self.count]
+    }
+
+    /// What a given source labelled object `k` (in [`Self::ids`] order); `None` from the
+    /// segmenter, whose objects the model's heads name.
+    pub fn labels(&self, k: usize) -> Option<Attributes> {
+        self.labels[..self.count].get(k).copied().flatten()
+    }
+
+    /// Each pixel's object id, [`BACKGROUND_ID`] elsewhere.
+    pub fn instance(&self) -> &[[u8; S]; S] {
+        &self.instance
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use shared::messages::{ObjectEntry, Stamp};
+    use shared::{Colour, Shape};
+
+    use super::*;
+
+    const S: usize = 32;
+
+    /// A table about 0.9 m off with a 6 x 6 block standing 3 cm on it at (`u`, 12).
+    fn scene(u: usize, given_id: u8) -> Box<CameraFrame<S, S>> {
+        let mut f = Box::new(CameraFrame::<S, S>::zeroed());
+        f.stamp = Stamp::new(1, 1);
+        for v in 0..S {
+            for x in 0..S {
+                f.depth[v][x] = 0.9 + 0.004 * v as f32;
+                f.rgb[v][x] = [150, 140, 125];
+            }
+        }
+        for v in 12..18 {
+            for x in u..u + 6 {
+                f.depth[v][x] -= 0.03;
+                f.rgb[v][x] = [200, 30, 30];
+                f.instance[v][x] = given_id;
+            }
+        }
+        let a = Attributes { colour: Some(Colour::Red), shape: Some(Shape::Cube), ..Attributes::default() };
+        f.objects.push(ObjectEntry::new(given_id, &a)).unwrap();
+        f
+    }
+
+    #[test]
+    fn the_segmenter_ignores_the_table_and_keeps_an_id_while_the_object_moves() {
+        let mut finder = ObjectFinder::<S>::new(Source::ROBOT);
+        assert!(!finder.is_given());
+        finder.find(&scene(8, 77)).unwrap();
+        assert_eq!(finder.ids().len(), 1);
+        let id = finder.ids()[0];
+        assert_ne!(id, 77, "the simulator's id is not read");
+        assert_eq!(finder.labels(0), None, "nothing is labelled but by the heads");
+        assert_eq!(finder.instance()[14][10], id);
+        assert_eq!(finder.instance()[14][20], BACKGROUND_ID);
+        finder.find(&scene(10, 78)).unwrap();
+        assert_eq!(finder.ids(), [id], "a block moved by 2 pixels keeps its id");
+        finder.restart();
+        assert!(finder.ids().is_empty());
+    }
+
+    #[test]
+    fn a_given_source_passes_on_the_table_and_its_masks() {
+        let mut finder = ObjectFinder::<S>::new(Source::Given);
+        assert!(finder.is_given());
+        finder.find(&scene(8, 77)).unwrap();
+        assert_eq!(finder.ids(), [77]);
+        assert_eq!(finder.labels(0).and_then(|a| a.colour), Some(Colour::Red));
+        assert_eq!(finder.instance()[14][10], 77);
+        assert_eq!(Source::Given.name(), "given");
+        assert_eq!(Source::ROBOT.to_string(), "segmenter");
+    }
+
+    #[test]
+    fn an_object_cut_by_the_border_is_a_fault_and_keeps_no_object() {
+        let mut finder = ObjectFinder::<S>::new(Source::ROBOT);
+        finder.find(&scene(8, 77)).unwrap();
+        assert!(matches!(finder.find(&scene(0, 77)), Err(SegmentFault::TouchesBorder { u: 0, .. })));
+        assert!(finder.ids().is_empty());
+    }
+}
