@@ -80,7 +80,7 @@ pub use faults::{Counted, FaultOutcome, run_fault_campaign};
 pub use hil::{FrameFault, Hil, HilError, JointFault};
 pub use inspect::{inspect, render_demo};
 pub use labeller::{DEFAULT_LABEL_CONFIG, LabelConfig, Labeller, Thresholds};
-pub use main_job::{MainJobOptions, SHIPPED_ROBOT_MODEL, run_main_job};
+pub use main_job::{MainJobOptions, SHIPPED_ROBOT_MODEL, run_main_job, status_json};
 pub use placement::Placement;
 pub use random::Rng;
 pub use realtime_world::{RealTimeReport, realtime_setups, run_realtime_world};

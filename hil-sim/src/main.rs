@@ -458,11 +458,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             if let Some(path) = &report {
                 let success: serde_json::Map<_, _> =
                     rates.iter().map(|(t, r)| (t.word().to_string(), serde_json::json!(r))).collect();
-                let status = hil.status.map(|s| {
-                    serde_json::json!({"control_cycles": s.control_cycles, "perception_cycles": s.perception_cycles,
-                        "rejected_frames": s.faults.rejected_frames, "rejected_tasks": s.faults.rejected_tasks,
-                        "unreachable_goals": s.faults.unreachable_goals, "frame_timeouts": s.faults.frame_timeouts})
-                });
+                let status = hil_sim::status_json(hil.status.as_ref());
                 let json = serde_json::json!({"complete": true, "transport": "iceoryx2, lockstep",
                     "perception_source": source_word, "seed": seed, "success": success, "repeat": summary,
                     "self_judgement_agreement": summary.agreement(), "trials": all, "runtime_status": status});

@@ -199,8 +199,8 @@ impl SourceRun {
     }
 }
 
-/// The runtime's counts in the report.
-fn status_json(status: Option<&shared::messages::RuntimeStatus>) -> serde_json::Value {
+/// The runtime's counts as the reports give them (`report.json`, `hil-sim run --report`).
+pub fn status_json(status: Option<&shared::messages::RuntimeStatus>) -> serde_json::Value {
     status.map_or(serde_json::Value::Null, |s| {
         json!({"control_cycles": s.control_cycles, "perception_cycles": s.perception_cycles,
             "rejected_frames": s.faults.rejected_frames, "rejected_tasks": s.faults.rejected_tasks,
