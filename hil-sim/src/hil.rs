@@ -28,8 +28,10 @@ use shared::messages::{
 
 use crate::arm_sim::{LimitChecker, SimArm, Violation};
 use crate::camera::Camera;
+use crate::random::Rng;
 use crate::renderer::Renderer;
 use crate::repeat::{MODEL_SIDE, carry, settle};
+use crate::sensor_noise::SensorNoise;
 use shared::dataset::Image;
 
 /// How far (m) from the tool origin an object's centre may be for a closing gripper to
@@ -203,6 +205,10 @@ pub struct Hil {
     pub grasps: u64,
     camera: Camera,
     renderer: Renderer,
+    /// The live camera's noise on every frame rendered here (played-back frames carry
+    /// their own): [`SensorNoise::LIVE`], depth and colour, exact masks.
+    pub noise: SensorNoise,
+    noise_rng: Rng,
     image: Image,
     frame: Box<CameraFrame<MODEL_SIDE, MODEL_SIDE>>,
     playback: std::collections::VecDeque<(Image, Scene)>,
@@ -264,6 +270,9 @@ impl Hil {
             grasps: 0,
             camera: Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE),
             renderer: Renderer::default(),
+            noise: SensorNoise::LIVE,
+            // Its own stream: the draws of the scenes and the trials are not shifted.
+            noise_rng: Rng::new(0, 0x1_17e_ca3),
             image: Image::new(MODEL_SIDE, MODEL_SIDE),
             frame: Box::new(CameraFrame::zeroed()),
             playback: Default::default(),
@@ -348,6 +357,7 @@ impl Hil {
             fill_frame(&mut self.frame, &scene, &image, &self.camera, stamp);
         } else {
             self.renderer.render(&self.scene, &self.camera, &mut self.image);
+            self.noise.apply(&mut self.image, Domain::Robot, &mut self.noise_rng);
             fill_frame(&mut self.frame, &self.scene, &self.image, &self.camera, stamp);
         }
         let fault = self.next_fault.take();
