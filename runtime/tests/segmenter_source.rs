@@ -1,7 +1,8 @@
 //! The perception cycle with the robot's own segmenter as its source: it finds the
 //! objects in colour and depth alone, names them with the model's heads, relates every
 //! ordered pair; a frame it cannot trust (an object cut by the border) is refused with
-//! the segmenter's named fault, keeps no object, and the next good frame runs again.
+//! the segmenter's named fault and adds no object (the last accepted frame's stand), and
+//! the next good frame runs again.
 
 mod common;
 
@@ -50,6 +51,7 @@ fn the_segmenter_source_finds_names_and_relates_the_objects_of_a_raw_frame() {
 fn an_object_cut_by_the_border_refuses_the_frame_by_name_and_makes_nothing_up() {
     let mut p = perception(Source::ROBOT);
     p.cycle_all(&raw(1)).unwrap();
+    let before: Vec<u8> = p.objects().iter().map(|o| o.id).collect();
     let mut cut = raw(2);
     for row in &mut cut.depth[12..16] {
         row[..3].fill(5.5);
@@ -57,10 +59,11 @@ fn an_object_cut_by_the_border_refuses_the_frame_by_name_and_makes_nothing_up() 
     let e = p.cycle_all(&cut).unwrap_err();
     assert!(matches!(e, CycleError::Segment(SegmentFault::TouchesBorder { u: 0, .. })), "{e}");
     assert!(e.to_string().contains("touches the image border"), "{e}");
-    assert!(p.objects().is_empty(), "no object kept from a refused frame");
+    let after: Vec<u8> = p.objects().iter().map(|o| o.id).collect();
+    assert_eq!(after, before, "the refused frame adds no object; the last accepted frame's stand");
     assert_eq!(p.rejected(), 1);
     p.cycle_all(&raw(3)).unwrap();
-    assert_eq!(p.objects().len(), 4, "the next good frame runs again");
+    assert_eq!(p.objects().iter().map(|o| o.id).collect::<Vec<_>>(), before, "the next good frame runs again");
 }
 
 #[test]

@@ -128,8 +128,8 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         self.count = 0;
     }
 
-    /// The objects of the last frame, as named (by the model's heads, or by the given
-    /// source's labels).
+    /// The objects of the last accepted frame, as named (by the model's heads, or by the
+    /// given source's labels).
     pub fn objects(&self) -> &[Named] {
         &self.named[..self.count]
     }
@@ -174,13 +174,13 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         result
     }
 
-    /// Validates the frame, finds its objects, encodes and names each.
+    /// Validates the frame, finds its objects, encodes and names each. A refused frame
+    /// leaves the objects of the last accepted one, as they were.
     fn see(&mut self, frame: &CameraFrame<SIDE, SIDE>) -> Result<(), CycleError> {
         if let Err(e) = frame.validate(self.last) {
             self.rejected += 1;
             return Err(CycleError::BadFrame(e));
         }
-        self.count = 0;
         if let Err(e) = self.finder.find(frame) {
             self.rejected += 1;
             // The stream goes on: the next frame is read after this one.
