@@ -182,15 +182,13 @@ impl Tally {
         matched: &[(u8, u8)],
         truth: &Frame,
     ) {
-        (*naming.frame).clone_from(frame);
-        naming.frame.instance = *ids;
-        let max_depth = runtime_core::max_depth(&naming.frame);
+        let max_depth = runtime_core::max_depth(frame);
         let mut named = Vec::new();
         let mut in_view: Vec<u8> = ids.as_flattened().iter().copied().filter(|&i| i != 0).collect();
         in_view.sort_unstable();
         in_view.dedup();
         for id in in_view {
-            runtime_core::fill_input(&naming.frame, id, max_depth, &mut naming.input);
+            runtime_core::fill_input_from(frame, ids, id, max_depth, &mut naming.input);
             let z = naming.model.encode(&naming.input);
             named.push(Named::read(naming.model, id, &z));
         }
@@ -223,10 +221,9 @@ impl Tally {
     }
 }
 
-/// What naming needs: the model and scratch buffers.
+/// What naming needs: the model and an input buffer.
 struct Naming<'m> {
     model: &'m mut Model<MODEL_SIDE, MODEL_GROUPS>,
-    frame: Box<CameraFrame<MODEL_SIDE, MODEL_SIDE>>,
     input: Vec<f32>,
 }
 
@@ -262,11 +259,8 @@ pub fn score_demos(
     tracking: TrackerConfig,
     model: Option<&mut Model<MODEL_SIDE, MODEL_GROUPS>>,
 ) -> Result<DetectionReport, DemosError> {
-    let mut naming = model.map(|model| Naming {
-        model,
-        frame: Box::new(CameraFrame::zeroed()),
-        input: vec![0.0; Model::<MODEL_SIDE, MODEL_GROUPS>::INPUT_LEN],
-    });
+    let mut naming =
+        model.map(|model| Naming { model, input: vec![0.0; Model::<MODEL_SIDE, MODEL_GROUPS>::INPUT_LEN] });
     if o.side != MODEL_SIDE {
         return Err(DemosError::Options(format!("detection is scored at {MODEL_SIDE} x {MODEL_SIDE}, not {}", o.side)));
     }

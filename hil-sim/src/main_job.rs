@@ -366,7 +366,7 @@ fn detect_on_demos(o: &MainJobOptions) -> Result<serde_json::Value, SimError> {
         Some(&mut model),
     )?;
     println!(
-        "\n  detection on the three shown demos (camera noise level {}), against the simulator's truth:",
+        "\n  detection on the three shown demos (camera noise level {}; seed 0, the set the segmenter was tuned on), against the simulator's truth:",
         options.noise.level
     );
     for (name, s) in [("segmenter", &d.segmenter), ("given masks", &d.given)] {

@@ -78,12 +78,9 @@ impl Default for PerceptionConfig {
 }
 
 impl PerceptionSource {
-    /// The configuration word.
+    /// The configuration word (the name of the cycle's source it sets).
     pub fn word(&self) -> &'static str {
-        match self {
-            PerceptionSource::Segmenter => "segmenter",
-            PerceptionSource::Given => "given",
-        }
+        PerceptionConfig { source: *self }.source().name()
     }
 }
 

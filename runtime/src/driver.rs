@@ -514,3 +514,50 @@ fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G
         })
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use shared::ROBOT_GROUPS;
+    use shared::artifact::{Artifact, OwnedArtifact};
+    use shared::messages::{CameraFrame, Intrinsics, Stamp};
+
+    use super::*;
+    use crate::config::PerceptionSource;
+    use runtime_core::Isa;
+
+    const S: usize = 32;
+
+    /// Four blocks standing on a table, as a real camera sends them: colour and depth,
+    /// no object table, no instance image.
+    fn raw_frame() -> Box<CameraFrame<S, S>> {
+        let mut f = Box::new(CameraFrame::<S, S>::zeroed());
+        f.stamp = Stamp::new(1, 1_000_000);
+        f.intrinsics = Intrinsics { fx: 40.0, fy: 40.0, cx: 16.0, cy: 16.0 };
+        for row in f.depth.iter_mut() {
+            row.fill(0.9);
+        }
+        for (x0, y0) in [(3, 3), (19, 3), (3, 19), (19, 19)] {
+            for y in y0..y0 + 8 {
+                for x in x0..x0 + 8 {
+                    f.depth[y][x] = 0.86;
+                    f.rgb[y][x] = [200, 40, 30];
+                }
+            }
+        }
+        f
+    }
+
+    #[test]
+    fn the_configured_perception_source_is_the_one_the_half_runs() {
+        let bytes = OwnedArtifact::random(S, &ROBOT_GROUPS, true, 5).view().encode_to_vec().unwrap();
+        let pairs = |source| {
+            let model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
+            let mut config = Config::default();
+            config.perception.source = source;
+            let mut h = halves(&config, model).unwrap();
+            h.perception.on_frame(&h.handoff, &raw_frame(), true, 1_000_000).unwrap().pair_count
+        };
+        assert_eq!(pairs(PerceptionSource::Segmenter), 12, "the segmenter finds the four blocks itself");
+        assert_eq!(pairs(PerceptionSource::Given), 0, "given masks: a frame with no table has no objects");
+    }
+}

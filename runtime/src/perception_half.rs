@@ -195,7 +195,8 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         handoff.accept_frame(frame.stamp.timestamp_ns);
         self.fill_explanation(frame.stamp.sequence, now_ns);
         if let Some(t) = self.attempts.task() {
-            self.target_at = self.camera.centroid_in(frame, self.perception.instance(), t.target).or(self.target_at);
+            self.target_at =
+                self.camera.centroid_in(frame, self.perception.instance(frame), t.target).or(self.target_at);
         }
         self.supervise(handoff);
         Ok(&self.explanation)
@@ -279,10 +280,11 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         }
     }
 
-    /// A task request: the instruction's objects resolved against the last frame's
-    /// table, the goal pose regressed for its relation (c of the pair, the relation's
-    /// dimension set to K's mean), and handed to the control side. A task starts with
-    /// the target in the closed gripper (the paper's robot holds what it moves).
+    /// A task request: the instruction's objects resolved among the last accepted frame's
+    /// objects as the perception named them ([`ground`]), the goal pose regressed for its
+    /// relation (c of the pair, the relation's dimension set to K's mean), and handed to
+    /// the control side. A task starts with the target in the closed gripper (the
+    /// paper's robot holds what it moves).
     #[allow(clippy::result_large_err)] // as `resolve`
     pub fn on_task(&mut self, handoff: &Handoff, request: &TaskRequest) -> Result<Isometry3<f64>, TaskError> {
         match self.task(request) {

@@ -31,7 +31,8 @@ fn raw(seq: u64) -> Box<CameraFrame<S, S>> {
 #[test]
 fn the_segmenter_source_finds_names_and_relates_the_objects_of_a_raw_frame() {
     let mut p = perception(Source::ROBOT);
-    p.cycle_all(&raw(1)).unwrap();
+    let first = raw(1);
+    p.cycle_all(&first).unwrap();
     let ids: Vec<u8> = p.objects().iter().map(|o| o.id).collect();
     assert_eq!(ids.len(), 4, "four blocks found: {ids:?}");
     assert_eq!(p.pairs().len(), 12, "every ordered pair related");
@@ -39,7 +40,7 @@ fn the_segmenter_source_finds_names_and_relates_the_objects_of_a_raw_frame() {
         // The random model has colour, shape and size heads: each names something, surely or not.
         assert!(o.attributes.colour.is_some() && o.attributes.shape.is_some(), "{o}");
         assert!(o.confidence[0] > 0.0 && o.confidence[0] <= 1.0, "{o}");
-        let pixels = p.instance().as_flattened().iter().filter(|&&i| i == o.id).count();
+        let pixels = p.instance(&first).as_flattened().iter().filter(|&&i| i == o.id).count();
         assert_eq!(pixels, 64, "each 8 x 8 block is its mask: {o}");
     }
     // The same objects keep their ids in the next frame.

@@ -62,12 +62,10 @@ pub struct Perception<const SIDE: usize, const G: usize, const OBJ: usize, const
     model: Model<SIDE, G>,
     finder: ObjectFinder<SIDE>,
     inputs: Vec<Box<[f32]>>,
-    ids: [u8; OBJ],
+    /// The last accepted frame's objects (their ids are the `z` rows' ids).
     named: [Named; OBJ],
     z: [[f32; Z_DIM]; OBJ],
     count: usize,
-    /// Every ordered pair of this frame's objects, for [`Self::cycle_all`].
-    all_pairs: HVec<(u8, u8), P>,
     explainer: Explainer<P, S, G>,
     last: Option<Stamp>,
     rejected: u64,
@@ -93,11 +91,9 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
             model,
             finder: ObjectFinder::new(source),
             inputs: (0..OBJ).map(|_| vec![0.0f32; Model::<SIDE, G>::INPUT_LEN].into_boxed_slice()).collect(),
-            ids: [0; OBJ],
             named: [nobody; OBJ],
             z: [[0.0; Z_DIM]; OBJ],
             count: 0,
-            all_pairs: HVec::new(),
             explainer: Explainer::new(rules),
             last: None,
             rejected: 0,
@@ -134,9 +130,9 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         &self.named[..self.count]
     }
 
-    /// The last frame's objects as an instance image of their ids.
-    pub fn instance(&self) -> &[[u8; SIDE]; SIDE] {
-        self.finder.instance()
+    /// The objects of `frame`, the last accepted one, as an instance image of their ids.
+    pub fn instance<'a>(&'a self, frame: &'a CameraFrame<SIDE, SIDE>) -> &'a [[u8; SIDE]; SIDE] {
+        self.finder.instance(frame)
     }
 
     /// Frames rejected so far.
@@ -146,7 +142,7 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
 
     /// `z` of an object in the last frame.
     pub fn z(&self, id: u8) -> Option<&[f32; Z_DIM]> {
-        self.ids[..self.count].iter().position(|&i| i == id).map(|k| &self.z[k])
+        self.objects().iter().position(|o| o.id == id).map(|k| &self.z[k])
     }
 
     /// One cycle on `frame` for the ordered `pairs` (ids of the source's objects).
@@ -158,20 +154,14 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
     /// One cycle on `frame` for every ordered pair of the objects found in it.
     pub fn cycle_all(&mut self, frame: &CameraFrame<SIDE, SIDE>) -> Result<(), CycleError> {
         self.see(frame)?;
-        let mut pairs = core::mem::take(&mut self.all_pairs);
-        pairs.clear();
-        let ids = &self.ids[..self.count];
-        for &t in ids {
-            for &r in ids.iter().filter(|&&r| r != t) {
-                if pairs.push((t, r)).is_err() {
-                    self.all_pairs = pairs;
-                    return Err(CycleError::Capacity(CapacityError::Pairs(P)));
-                }
+        // On the stack: 2 P bytes.
+        let mut pairs: HVec<(u8, u8), P> = HVec::new();
+        for t in self.objects() {
+            for r in self.objects().iter().filter(|r| r.id != t.id) {
+                pairs.push((t.id, r.id)).map_err(|_| CycleError::Capacity(CapacityError::Pairs(P)))?;
             }
         }
-        let result = self.relate(frame, &pairs);
-        self.all_pairs = pairs;
-        result
+        self.relate(frame, &pairs)
     }
 
     /// Validates the frame, finds its objects, encodes and names each. A refused frame
@@ -194,17 +184,15 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         }
         self.last = Some(frame.stamp);
         let md = max_depth(frame);
-        for k in 0..found {
-            let id = self.finder.ids()[k];
-            self.ids[k] = id;
-            fill_input_from(frame, self.finder.instance(), id, md, &mut self.inputs[k]);
+        for (k, &id) in self.finder.ids().iter().enumerate() {
+            fill_input_from(frame, self.finder.instance(frame), id, md, &mut self.inputs[k]);
         }
         self.model.encode_many(&self.inputs[..found], &mut self.z);
-        for k in 0..found {
-            let id = self.ids[k];
+        for (k, &id) in self.finder.ids().iter().enumerate() {
+            // A given source's labels as sent; the segmenter's objects as the heads read them.
             self.named[k] = match self.finder.labels(k) {
-                Some(a) if self.finder.is_given() => Named::given(id, a),
-                _ => Named::read(&self.model, id, &self.z[k]),
+                Some(a) => Named::given(id, a),
+                None => Named::read(&self.model, id, &self.z[k]),
             };
         }
         self.count = found;

@@ -3,7 +3,8 @@
 //! robot: a real camera sends nothing else), or the masks and labels an external
 //! segmenter node sent in the frame's instance image and object table (as the paper's
 //! robot had a Mask R-CNN). Either way the cycle gets one stable id per object and an
-//! instance image of those ids. No allocation after [`ObjectFinder::new`].
+//! instance image of those ids (the segmenter's own, or the frame's, read in place). No
+//! allocation after [`ObjectFinder::new`].
 
 use core::fmt;
 
@@ -54,14 +55,19 @@ impl fmt::Display for Source {
 #[allow(clippy::large_enum_variant)]
 enum Finder<const S: usize> {
     Given,
-    Segmenter { segmenter: DepthSegmenter<S, S>, tracker: Tracker<S, S>, masks: Box<Masks<S, S>> },
+    Segmenter {
+        segmenter: DepthSegmenter<S, S>,
+        tracker: Tracker<S, S>,
+        masks: Box<Masks<S, S>>,
+        /// The stable id per pixel.
+        instance: Box<[[u8; S]; S]>,
+    },
 }
 
 /// One frame's objects from a [`Source`]: their stable ids, an instance image of those
 /// ids, and the labels a given source sent.
 pub struct ObjectFinder<const S: usize> {
     finder: Finder<S>,
-    instance: Box<[[u8; S]; S]>,
     ids: [u8; MAX_OBJECTS],
     labels: [Option<Attributes>; MAX_OBJECTS],
     count: usize,
@@ -76,20 +82,10 @@ impl<const S: usize> ObjectFinder<S> {
                 segmenter: DepthSegmenter::new(segmenter),
                 tracker: Tracker::new(tracker),
                 masks: Box::new(Masks::empty()),
+                instance: Box::new([[BACKGROUND_ID; S]; S]),
             },
         };
-        ObjectFinder {
-            finder,
-            instance: Box::new([[BACKGROUND_ID; S]; S]),
-            ids: [BACKGROUND_ID; MAX_OBJECTS],
-            labels: [None; MAX_OBJECTS],
-            count: 0,
-        }
-    }
-
-    /// Whether the objects come from the frame's instance image and table.
-    pub fn is_given(&self) -> bool {
-        matches!(self.finder, Finder::Given)
+        ObjectFinder { finder, ids: [BACKGROUND_ID; MAX_OBJECTS], labels: [None; MAX_OBJECTS], count: 0 }
     }
 
     /// A new stream: the tracks of the last one are forgotten.
@@ -105,7 +101,6 @@ impl<const S: usize> ObjectFinder<S> {
         self.count = 0;
         match &mut self.finder {
             Finder::Given => {
-                self.instance.copy_from_slice(&frame.instance);
                 for (k, e) in frame.objects.as_slice().iter().enumerate().take(MAX_OBJECTS) {
                     self.ids[k] = e.id;
                     // A validated frame's entries decode.
@@ -113,9 +108,9 @@ impl<const S: usize> ObjectFinder<S> {
                 }
                 self.count = frame.objects.as_slice().len().min(MAX_OBJECTS);
             }
-            Finder::Segmenter { segmenter, tracker, masks } => {
+            Finder::Segmenter { segmenter, tracker, masks, instance } => {
                 segmenter.segment(frame, masks)?;
-                let stable = tracker.update(frame, masks, &mut self.instance);
+                let stable = tracker.update(frame, masks, instance);
                 self.count = masks.count();
                 self.ids[..self.count].copy_from_slice(&stable[..self.count]);
                 self.labels[..self.count].fill(None);
@@ -135,9 +130,14 @@ impl<const S: usize> ObjectFinder<S> {
         self.labels[..self.count].get(k).copied().flatten()
     }
 
-    /// Each pixel's object id, [`BACKGROUND_ID`] elsewhere.
-    pub fn instance(&self) -> &[[u8; S]; S] {
-        &self.instance
+    /// Each pixel's object id in `frame` (the one [`Self::find`] last read),
+    /// [`BACKGROUND_ID`] elsewhere: the segmenter's stable ids, or the frame's own
+    /// instance image for a given source (read in place, not copied).
+    pub fn instance<'a>(&'a self, frame: &'a CameraFrame<S, S>) -> &'a [[u8; S]; S] {
+        match &self.finder {
+            Finder::Given => &frame.instance,
+            Finder::Segmenter { instance, .. } => instance,
+        }
     }
 }
 
@@ -175,14 +175,14 @@ mod tests {
     #[test]
     fn the_segmenter_ignores_the_table_and_keeps_an_id_while_the_object_moves() {
         let mut finder = ObjectFinder::<S>::new(Source::ROBOT);
-        assert!(!finder.is_given());
-        finder.find(&scene(8, 77)).unwrap();
+        let f = scene(8, 77);
+        finder.find(&f).unwrap();
         assert_eq!(finder.ids().len(), 1);
         let id = finder.ids()[0];
         assert_ne!(id, 77, "the simulator's id is not read");
         assert_eq!(finder.labels(0), None, "nothing is labelled but by the heads");
-        assert_eq!(finder.instance()[14][10], id);
-        assert_eq!(finder.instance()[14][20], BACKGROUND_ID);
+        assert_eq!(finder.instance(&f)[14][10], id);
+        assert_eq!(finder.instance(&f)[14][20], BACKGROUND_ID);
         finder.find(&scene(10, 78)).unwrap();
         assert_eq!(finder.ids(), [id], "a block moved by 2 pixels keeps its id");
         finder.restart();
@@ -192,11 +192,11 @@ mod tests {
     #[test]
     fn a_given_source_passes_on_the_table_and_its_masks() {
         let mut finder = ObjectFinder::<S>::new(Source::Given);
-        assert!(finder.is_given());
-        finder.find(&scene(8, 77)).unwrap();
+        let f = scene(8, 77);
+        finder.find(&f).unwrap();
         assert_eq!(finder.ids(), [77]);
         assert_eq!(finder.labels(0).and_then(|a| a.colour), Some(Colour::Red));
-        assert_eq!(finder.instance()[14][10], 77);
+        assert_eq!(finder.instance(&f)[14][10], 77);
         assert_eq!(Source::Given.name(), "given");
         assert_eq!(Source::ROBOT.to_string(), "segmenter");
     }
