@@ -103,6 +103,15 @@ pub const fn attribute_dim(attribute: crate::attribute::Attribute) -> usize {
     attribute as usize
 }
 
+/// What an object head with `inputs` inputs reads from its dimension's value `x`: the
+/// paper's linear head reads `x`; a quadratic head reads `(x, x^2)`, so each label's
+/// logit is a parabola in `x` and any label can win any interval of it. A linear
+/// head's labels win intervals in the order of their slopes, and training can leave a
+/// label with none (the robot model's bowls, all read as cups).
+pub const fn head_features(x: f32, inputs: usize) -> ([f32; 2], usize) {
+    if inputs == 2 { ([x, x * x], 2) } else { ([x, 0.0], 1) }
+}
+
 /// The `c` dimension of `group` within `groups`, if the model has it.
 pub fn group_dim(groups: &[ConceptGroup], group: ConceptGroup) -> Option<usize> {
     groups.iter().position(|&g| g == group)

@@ -185,6 +185,27 @@ fn shape_and_scale_errors_are_typed() {
 }
 
 #[test]
+fn object_heads_take_one_input_or_two() {
+    // One input is the paper's linear head; two, a quadratic head on (z[k], z[k]^2).
+    let with_inputs = |inputs: usize| {
+        let mut a = small();
+        let n = a.vocabulary.object_heads[1].label_count();
+        a.object_heads[1] = shared::artifact::OwnedLayer::new(inputs, n, &vec![0.5; inputs * n], &vec![0.0; n]);
+        a
+    };
+    assert_eq!(with_inputs(1).view().validate(), Ok(()));
+    assert_eq!(with_inputs(2).view().validate(), Ok(()));
+    assert!(matches!(
+        with_inputs(3).view().validate(),
+        Err(ArtifactError::ShapeMismatch {
+            tensor: TensorId { layer: Layer::ObjectHead(1), param: Param::Weight },
+            expected: 1,
+            found: 3
+        })
+    ));
+}
+
+#[test]
 fn a_binary_refuses_an_artifact_for_other_shapes() {
     let bytes = small().view().encode_to_vec().unwrap();
     let a = Artifact::decode(&bytes).unwrap();

@@ -129,6 +129,26 @@ fn runtime_equals_trainer_at_the_papers_128() {
     parity(&OwnedArtifact::random(128, &BLOCKSWORLD_GROUPS, false, 23), 3);
 }
 
+#[test]
+fn runtime_equals_trainer_on_quadratic_object_heads() {
+    // Each head reads (z[k], z[k]^2): weights `[labels][2]` of both signs, so the
+    // square's term matters, and a wrong feature order or a missing square shows.
+    let mut a = OwnedArtifact::random(64, &ROBOT_GROUPS, true, 24);
+    let mut rng = Rng(SplitMix64::new(25));
+    a.object_heads = a
+        .vocabulary
+        .object_heads
+        .iter()
+        .map(|h| {
+            let n = h.label_count();
+            let w: Vec<f32> = (0..2 * n).map(|_| 4.0 * rng.next() - 2.0).collect();
+            let b: Vec<f32> = (0..n).map(|_| rng.next() - 0.5).collect();
+            shared::artifact::OwnedLayer::new(2, n, &w, &b)
+        })
+        .collect();
+    parity(&a, 6);
+}
+
 /// The trained models the repository ships (results/models, made by scripts/train-cpu.sh):
 /// trained weights have other scales than random ones.
 fn shipped(name: &str) -> OwnedArtifact {

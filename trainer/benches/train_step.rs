@@ -39,6 +39,7 @@ fn run(case: &Case) -> Vec<f64> {
         side: case.side,
         groups: 6,
         object_heads: vec![6, 6, 2],
+        quadratic_heads: false,
         decoder_side: case.decoder_side,
         decoder_width: case.decoder_width,
     };
@@ -61,7 +62,14 @@ fn run(case: &Case) -> Vec<f64> {
             &device,
         );
         let t0 = Instant::now();
-        let f = net.forward(x, idx(&batch.target), idx(&batch.referent), Some(step as u64), Some(case.decoder_side));
+        let f = net.forward(
+            x,
+            idx(&batch.target),
+            idx(&batch.referent),
+            Some(step as u64),
+            Some(case.decoder_side),
+            trainer::HeadInput::Sample,
+        );
         let loss = loss_terms(&f, &batch, Some(t), Weights::paper(shared::artifact::Ablation::Full));
         let _ = loss.total.clone().into_scalar::<f32>();
         let grads = GradientsParams::from_grads(loss.total.backward(), &net);

@@ -72,8 +72,14 @@ pub fn artifact_report(bytes: &[u8]) -> Result<String, shared::artifact::Artifac
     }
     for (k, attr) in a.vocabulary.object_heads.iter().enumerate() {
         let acc = a.quality.object_accuracy.get(k).map_or("-".to_string(), |v| format!("{v:.3}"));
-        let _ =
-            writeln!(s, "object head z[{}] {:<8} accuracy {}", shared::spec::attribute_dim(*attr), attr.word(), acc);
+        let form = if a.object_heads.get(k).is_some_and(|h| h.inputs == 2) { " (quadratic)" } else { "" };
+        let _ = writeln!(
+            s,
+            "object head z[{}] {:<8} accuracy {}{form}",
+            shared::spec::attribute_dim(*attr),
+            attr.word(),
+            acc
+        );
     }
     let mv = &a.movement;
     let _ = writeln!(s, "movement: S_stat {:?}, S_mov {:?}", mv.stationary.as_slice(), mv.moving.as_slice());

@@ -38,6 +38,21 @@ impl Latents {
         (self.c.iter().map(|c| c[g]).collect(), labels)
     }
 
+    /// Counts of head `k`'s predictions per known label, `[label][predicted]`, over
+    /// `labels` classes.
+    pub(crate) fn confusion(&self, k: usize, labels: usize) -> Vec<Vec<u32>> {
+        let mut m = vec![vec![0u32; labels]; labels];
+        for (l, p) in self.object_labels.iter().zip(&self.object_predicted) {
+            if let (Ok(l), Ok(p)) = (usize::try_from(l[k]), usize::try_from(p[k]))
+                && l < labels
+                && p < labels
+            {
+                m[l][p] += 1;
+            }
+        }
+        m
+    }
+
     /// Fraction of objects whose head `k` predicts the known label; NaN if none known.
     pub(crate) fn object_accuracy(&self, k: usize) -> f32 {
         let mut known = 0;
@@ -65,7 +80,7 @@ pub(crate) fn latents(net: &Net, ds: &Dataset, frames: &[usize], device: &Device
         let p = batch.pairs();
         let idx = |v: &[i64]| Tensor::<1, Int>::from_data(TensorData::new(v.to_vec(), [v.len()]), device);
         let (t, r) = if p > 0 { (idx(&batch.target), idx(&batch.referent)) } else { (idx(&[0]), idx(&[0])) };
-        let f = net.forward(images, t, r, None, None);
+        let f = net.forward(images, t, r, None, None, crate::model::HeadInput::Mean);
         let z = host(f.mu_z);
         let heads: Vec<(usize, Vec<f32>)> = f.object_logits.into_iter().map(|l| (l.dims()[1], host(l))).collect();
         for i in 0..batch.n {

@@ -68,7 +68,7 @@ pub use export::export_artifact;
 pub use inspect::artifact_report;
 pub use k_fit::{MissingLabel, fit_k};
 pub use loss::{TermValues, Terms, Weights, loss_terms};
-pub use model::{Forward, Net, NetConfig};
+pub use model::{Forward, HeadInput, HeadKind, Net, NetConfig};
 pub use pose::{PoseError, PoseReport, train_pose};
 pub use precision::{PrecisionReport, compare_precision};
 pub use profile::Profile;

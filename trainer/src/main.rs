@@ -63,6 +63,14 @@ enum Command {
         /// Override gamma_rel.
         #[arg(long)]
         gamma_rel: Option<f32>,
+        /// What the object heads read while training: the sampled z (the paper's) or
+        /// its mean (what the runtime names objects from).
+        #[arg(long, value_enum, default_value = "sample")]
+        heads_read: trainer::HeadInput,
+        /// The form of the object heads: linear on their dimension of z (the paper's) or
+        /// quadratic (on the dimension and its square).
+        #[arg(long, value_enum, default_value = "linear")]
+        object_heads: trainer::HeadKind,
     },
     /// Train the pose regressor on the robot demos (model frozen) and write it into the artifact.
     TrainPose {
@@ -186,6 +194,8 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
             gamma_obj,
             gamma_rel,
             device,
+            heads_read,
+            object_heads,
         } => {
             let profile = Profile::from_name(&profile)
                 .ok_or_else(|| format!("unknown profile \"{profile}\" (paper, cpu or smoke)"))?;
@@ -208,6 +218,8 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
                 stop_after: None,
                 epochs,
                 device,
+                heads: heads_read,
+                head_kind: object_heads,
             };
             match train(&opts)? {
                 Outcome::Finished(s) => {

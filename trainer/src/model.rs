@@ -24,6 +24,8 @@ pub struct NetConfig {
     pub groups: usize,
     /// Labels of each object head, in head order (head k reads `z[k]`).
     pub object_heads: Vec<usize>,
+    /// Object heads on `(z[k], z[k]^2)` instead of `z[k]` (`shared::spec::head_features`).
+    pub quadratic_heads: bool,
     /// Side the decoder reconstructs at (divides `side`).
     pub decoder_side: usize,
     /// Channels of the decoder's hidden convolutions (the paper: 64).
@@ -45,6 +47,53 @@ pub struct Net {
     pub group_heads: Vec<Linear>,
     /// One `Linear(1, n)` per object attribute.
     pub object_heads: Vec<Linear>,
+}
+
+/// What the object heads read while training samples `z`. The runtime names objects
+/// from the mean, so `Mean` trains the heads on what they will be given; `Sample` (the
+/// paper's) makes them read the noisy draw the decoder reads, which costs their
+/// dimensions variance under the KL term.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum HeadInput {
+    /// The reparameterised sample of `z`.
+    Sample,
+    /// The mean of `z`.
+    Mean,
+}
+
+impl HeadInput {
+    /// The word used on the command line and in summaries.
+    pub fn word(self) -> &'static str {
+        match self {
+            HeadInput::Sample => "sample",
+            HeadInput::Mean => "mean",
+        }
+    }
+}
+
+/// The form of the object heads. Each reads one dimension of z; `Linear` is the paper's
+/// `Linear(1, n)`, whose labels win intervals of the dimension in the order of their
+/// slopes, so a label can be left with none (the robot model's bowls, all read as
+/// cups); `Quadratic` reads the dimension and its square, so any label can win any
+/// interval.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize, serde::Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum HeadKind {
+    /// `Linear(1, n)` on `z[k]`.
+    Linear,
+    /// `Linear(2, n)` on `(z[k], z[k]^2)`.
+    Quadratic,
+}
+
+impl HeadKind {
+    /// The word used on the command line and in summaries.
+    pub fn word(self) -> &'static str {
+        match self {
+            HeadKind::Linear => "linear",
+            HeadKind::Quadratic => "quadratic",
+        }
+    }
 }
 
 /// What a forward pass gives, per image (`n`) and per pair (`p`).
@@ -113,7 +162,11 @@ impl Net {
             op_mu: (0..cfg.groups).map(|_| LinearConfig::new(OPERATOR_HIDDEN, 1).init(device)).collect(),
             op_ln_var: (0..cfg.groups).map(|_| LinearConfig::new(OPERATOR_HIDDEN, 1).init(device)).collect(),
             group_heads: (0..cfg.groups).map(|_| LinearConfig::new(1, 2).init(device)).collect(),
-            object_heads: cfg.object_heads.iter().map(|&n| LinearConfig::new(1, n).init(device)).collect(),
+            object_heads: cfg
+                .object_heads
+                .iter()
+                .map(|&n| LinearConfig::new(if cfg.quadratic_heads { 2 } else { 1 }, n).init(device))
+                .collect(),
         }
     }
 
@@ -163,7 +216,8 @@ impl Net {
 
     /// The full forward pass. `sample`: draw z and c by the reparameterisation trick
     /// with noise from this seed (training); `None` uses the means. `decoder_side`:
-    /// reconstruct at this side, or skip the decoder when `None`.
+    /// reconstruct at this side, or skip the decoder when `None`. `heads`: what the
+    /// object heads read while sampling (without sampling they read the means).
     pub fn forward(
         &self,
         images: Tensor<4>,
@@ -171,6 +225,7 @@ impl Net {
         referent: Tensor<1, Int>,
         sample: Option<u64>,
         decoder_side: Option<usize>,
+        heads: HeadInput,
     ) -> Forward {
         let mut rng = sample.map(ChaCha8Rng::seed_from_u64);
         let (mu_z, ln_var_z) = self.encode(images);
@@ -186,9 +241,24 @@ impl Net {
         };
         let group_logits =
             (0..self.group_heads.len()).map(|g| self.group_heads[g].forward(c.clone().narrow(1, g, 1))).collect();
+        let read = match heads {
+            HeadInput::Sample => z.clone(),
+            HeadInput::Mean => mu_z.clone(),
+        };
         let object_logits =
-            self.object_heads.iter().enumerate().map(|(k, h)| h.forward(z.clone().narrow(1, k, 1))).collect();
+            (0..self.object_heads.len()).map(|k| self.object_head(k, read.clone().narrow(1, k, 1))).collect();
         Forward { mu_z, ln_var_z, z, recon, mu_c, ln_var_c, c, group_logits, object_logits }
+    }
+
+    /// Object head `k`'s logits `[n, labels]` for its dimension's values `x` `[n, 1]`
+    /// (a quadratic head reads `x` and `x^2`).
+    pub fn object_head(&self, k: usize, x: Tensor<2>) -> Tensor<2> {
+        let h = &self.object_heads[k];
+        if h.weight.val().dims()[0] == 2 {
+            h.forward(Tensor::cat(vec![x.clone(), x.powi_scalar(2)], 1))
+        } else {
+            h.forward(x)
+        }
     }
 
     /// Number of concept groups.
@@ -331,8 +401,14 @@ mod tests {
     use crate::data::{Batch, UNKNOWN};
     use crate::loss::{Weights, loss_terms};
 
-    const CFG: NetConfig =
-        NetConfig { side: 32, groups: 2, object_heads: Vec::new(), decoder_side: 8, decoder_width: 4 };
+    const CFG: NetConfig = NetConfig {
+        side: 32,
+        groups: 2,
+        object_heads: Vec::new(),
+        quadratic_heads: false,
+        decoder_side: 8,
+        decoder_width: 4,
+    };
 
     fn config() -> NetConfig {
         NetConfig { object_heads: vec![3, 2], ..CFG }
@@ -367,7 +443,7 @@ mod tests {
 
     fn loss_with(net: &Net, b: &Batch, device: &Device, w: Weights) -> Tensor<1> {
         let (x, t, ti, ri) = inputs(device);
-        loss_terms(&net.forward(x, ti, ri, None, Some(8)), b, Some(t), w).total
+        loss_terms(&net.forward(x, ti, ri, None, Some(8), HeadInput::Sample), b, Some(t), w).total
     }
 
     fn loss_of(net: &Net, b: &Batch, device: &Device) -> Tensor<1> {

@@ -28,6 +28,7 @@ impl Reference {
             side: usize::from(a.shape.side),
             groups: usize::from(a.shape.groups),
             object_heads: a.vocabulary.object_heads.iter().map(|h| h.label_count()).collect(),
+            quadratic_heads: a.object_heads.first().is_some_and(|h| h.inputs == 2),
             decoder_side: 8,
             decoder_width: 1,
         };
@@ -85,7 +86,7 @@ impl Reference {
             TensorData::new(z.iter().map(|v| v[k]).collect::<Vec<f32>>(), [z.len(), 1]),
             &self.device,
         );
-        let logits = burn::tensor::activation::softmax(self.net.object_heads[k].forward(x), 1);
+        let logits = burn::tensor::activation::softmax(self.net.object_head(k, x), 1);
         let n = logits.dims()[1];
         host(logits).chunks(n).map(<[f32]>::to_vec).collect()
     }

@@ -20,7 +20,7 @@ use crate::export;
 use crate::k_fit;
 use crate::latents::{Latents, latents};
 use crate::loss::{self, TermValues, Weights};
-use crate::model::{Net, NetConfig};
+use crate::model::{HeadInput, HeadKind, Net, NetConfig};
 use crate::plot;
 use crate::profile::Profile;
 
@@ -49,6 +49,10 @@ pub struct TrainOptions {
     pub epochs: Option<u32>,
     /// Where the tensors live.
     pub device: crate::device::DeviceChoice,
+    /// What the object heads read while training.
+    pub heads: HeadInput,
+    /// The form of the object heads.
+    pub head_kind: HeadKind,
 }
 
 /// Why training failed.
@@ -146,6 +150,13 @@ pub struct TrainSummary {
     pub group_accuracy: Vec<(String, f32)>,
     /// Per object head: name and held-out accuracy.
     pub object_accuracy: Vec<(String, f32)>,
+    /// Per object head: name and held-out confusion counts, `[true label][predicted]`
+    /// in the vocabulary's order.
+    pub object_confusion: Vec<(String, Vec<Vec<u32>>)>,
+    /// What the object heads read while training (`sample` or `mean`).
+    pub heads_read: String,
+    /// The form of the object heads (`linear` or `quadratic`).
+    pub object_heads: String,
     /// Held-out labelled pairs.
     pub validation_pairs: usize,
     /// What K was fitted on.
@@ -180,6 +191,20 @@ struct State {
     /// recorded: such a checkpoint is refused).
     #[serde(default)]
     loss_weights: Option<[f32; 4]>,
+    /// What the object heads read (checkpoints made before the choice read the sample).
+    #[serde(default = "paper_heads")]
+    heads: HeadInput,
+    /// The form of the object heads (checkpoints made before the choice: linear).
+    #[serde(default = "paper_head_kind")]
+    head_kind: HeadKind,
+}
+
+fn paper_head_kind() -> HeadKind {
+    HeadKind::Linear
+}
+
+fn paper_heads() -> HeadInput {
+    HeadInput::Sample
 }
 
 impl State {
@@ -196,6 +221,8 @@ impl State {
         check("profile", self.profile.clone(), run.profile.clone());
         check("ablation", self.ablation.clone(), run.ablation.clone());
         check("data", self.dataset.clone(), run.dataset.clone());
+        check("heads-read", self.heads.word().into(), run.heads.word().into());
+        check("object-heads", self.head_kind.word().into(), run.head_kind.word().into());
         let names = ["alpha", "beta", "gamma-obj", "gamma-rel"];
         match (self.loss_weights, run.loss_weights) {
             (Some(a), Some(b)) => {
@@ -226,11 +253,12 @@ fn weights_of(w: &Weights) -> [f32; 4] {
 }
 
 /// The network shapes a profile trains on a dataset.
-pub(crate) fn net_config(profile: &Profile, groups: usize) -> NetConfig {
+pub(crate) fn net_config(profile: &Profile, groups: usize, quadratic_heads: bool) -> NetConfig {
     NetConfig {
         side: profile.side,
         groups,
         object_heads: crate::data::OBJECT_HEADS.iter().map(|a| a.label_count()).collect(),
+        quadratic_heads,
         decoder_side: profile.decoder_side,
         decoder_width: profile.decoder_width,
     }
@@ -299,7 +327,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
             "frames"
         );
     }
-    let cfg = net_config(p, ds.groups.len());
+    let cfg = net_config(p, ds.groups.len(), opts.head_kind == HeadKind::Quadratic);
     let device = opts.device.training_device().map_err(TrainError::Device)?;
     let mut net = Net::new(&cfg, &device, opts.seed);
     let mut optim = AdamConfig::new().with_beta_1(0.9).with_beta_2(0.999).with_epsilon(1e-8).init();
@@ -319,6 +347,8 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         ablation: opts.ablation.name().into(),
         dataset: ds.id.clone(),
         loss_weights: Some(weights_of(&opts.weights)),
+        heads: opts.heads,
+        head_kind: opts.head_kind,
     };
     let mut rows: Vec<String> = Vec::new();
     if opts.resume {
@@ -374,7 +404,8 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
             batch.fill(&ds, &items[state.step_in_epoch], p.decoder_side);
             let t = tensors(&batch, p.side, p.decoder_side, &device);
             let noise = step_seed(opts.seed, state.global_step);
-            let f = net.forward(t.images, t.target, t.referent, Some(noise), decode.then_some(p.decoder_side));
+            let f =
+                net.forward(t.images, t.target, t.referent, Some(noise), decode.then_some(p.decoder_side), opts.heads);
             let terms = loss::loss_terms(&f, &batch, decode.then_some(t.targets), opts.weights);
             last = terms.values();
             if !last.total.is_finite() {
@@ -503,6 +534,13 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
             .zip(&quality.object_accuracy)
             .map(|(h, a)| (h.word().to_string(), *a))
             .collect(),
+        object_confusion: crate::data::OBJECT_HEADS
+            .iter()
+            .enumerate()
+            .map(|(k, h)| (h.word().to_string(), lat.confusion(k, h.label_count())))
+            .collect(),
+        heads_read: opts.heads.word().into(),
+        object_heads: opts.head_kind.word().into(),
         validation_pairs: quality.pairs as usize,
         k_fitted_on: k_source.into(),
         artifact: opts.out.clone(),

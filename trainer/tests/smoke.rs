@@ -40,6 +40,8 @@ fn options(data: &Path, out: PathBuf) -> TrainOptions {
         stop_after: None,
         epochs: None,
         device: trainer::DeviceChoice::Cpu,
+        heads: trainer::HeadInput::Sample,
+        head_kind: trainer::HeadKind::Linear,
     }
 }
 
@@ -149,16 +151,49 @@ fn resume_refuses_changed_hyper_parameters_by_name() {
     assert!(matches!(train(&first).unwrap(), Outcome::Interrupted { .. }));
     let mut weights = Weights::paper(Ablation::Full);
     weights.alpha *= 2.0;
-    let changed = TrainOptions { resume: true, weights, seed: 10, ..options(blocksworld(), out.clone()) };
+    let changed = TrainOptions {
+        resume: true,
+        weights,
+        seed: 10,
+        heads: trainer::HeadInput::Mean,
+        head_kind: trainer::HeadKind::Quadratic,
+        ..options(blocksworld(), out.clone())
+    };
     let e = match train(&changed) {
         Err(e) => e.to_string(),
         Ok(_) => panic!("a resume with other values went on"),
     };
     assert!(e.contains("alpha: checkpoint 1, this run 2") && e.contains("seed: checkpoint 9, this run 10"), "{e}");
+    assert!(
+        e.contains("heads-read: checkpoint sample, this run mean")
+            && e.contains("object-heads: checkpoint linear, this run quadratic"),
+        "{e}"
+    );
     assert!(!e.contains("beta"), "only what changed is named: {e}");
     // The same values resume.
     let same = TrainOptions { resume: true, epochs: Some(1), ..options(blocksworld(), out.clone()) };
     assert!(matches!(train(&same).unwrap(), Outcome::Finished(_)));
+}
+
+#[test]
+fn quadratic_heads_export_two_inputs_that_the_runtime_loads() {
+    let dir = scratch("quadratic");
+    let out = dir.join("q.xnr");
+    let opts = TrainOptions { head_kind: trainer::HeadKind::Quadratic, ..options(blocksworld(), out.clone()) };
+    let Outcome::Finished(summary) = train(&opts).unwrap() else { panic!("did not finish") };
+    assert_eq!(summary.object_heads, "quadratic");
+    let bytes = std::fs::read(&out).unwrap();
+    let art = shared::artifact::Artifact::decode(&bytes).unwrap();
+    assert!(art.object_heads.iter().all(|h| h.inputs == 2), "a head exported with one input");
+    trainer::load_runtime_model(&art, None).unwrap();
+    // The confusion counts are the held-out accuracy's: its diagonal over its total.
+    for ((name, acc), (_, m)) in summary.object_accuracy.iter().zip(&summary.object_confusion) {
+        let total: u32 = m.iter().flatten().sum();
+        let right: u32 = (0..m.len()).map(|i| m[i][i]).sum();
+        if total > 0 {
+            assert!((right as f32 / total as f32 - acc).abs() < 1e-6, "{name}: {right}/{total} against {acc}");
+        }
+    }
 }
 
 #[test]

@@ -295,10 +295,13 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
     }
 
     /// Object head `k`'s label probabilities from its dimension of `z` into `out`
-    /// (one per label of its attribute); returns the attribute.
+    /// (one per label of its attribute); returns the attribute. A quadratic head reads
+    /// the dimension and its square (`shared::spec::head_features`).
     pub fn object_probs(&self, k: usize, z: &[f32; Z_DIM], out: &mut [f32]) -> Attribute {
         let (attr, head) = &self.object_heads[k];
-        head.run(self.isa, &[z[shared::spec::attribute_dim(*attr)]], false, out);
+        let inputs = head.weight.len() / head.bias.len().max(1);
+        let (x, n) = shared::spec::head_features(z[shared::spec::attribute_dim(*attr)], inputs);
+        head.run(self.isa, &x[..n], false, out);
         let m = out.iter().copied().fold(f32::NEG_INFINITY, f32::max);
         let mut sum = 0.0;
         for v in out.iter_mut() {

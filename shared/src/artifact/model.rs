@@ -231,7 +231,9 @@ pub struct Artifact<'a> {
     /// One `Linear(1, 2)` head per group.
     #[serde(borrow)]
     pub group_heads: Vec<Dense<'a>, MAX_GROUPS>,
-    /// One `Linear(1, n)` head per object attribute, in `vocabulary.object_heads` order.
+    /// One head per object attribute, in `vocabulary.object_heads` order: `Linear(1, n)`
+    /// on its dimension of z (the paper's), or `Linear(2, n)` on that dimension and its
+    /// square (a quadratic head, [`crate::spec::head_features`]).
     #[serde(borrow)]
     pub object_heads: Vec<Dense<'a>, MAX_OBJECT_HEADS>,
     /// The pose regressor, once `train-pose` has run.

@@ -136,7 +136,10 @@ impl Artifact<'_> {
             dense(Layer::GroupHead(g as u8), h, 1, 2)?;
         }
         for (k, (h, a)) in self.object_heads.iter().zip(v.object_heads.iter()).enumerate() {
-            dense(Layer::ObjectHead(k as u8), h, 1, a.label_count())?;
+            // One input: the paper's linear head on z[k]; two: a quadratic head on
+            // (z[k], z[k]^2) (`shared::spec::head_features`).
+            let inputs = if h.inputs == 2 { 2 } else { 1 };
+            dense(Layer::ObjectHead(k as u8), h, inputs, a.label_count())?;
         }
         if let Some(p) = &self.pose {
             let widths = [2 * Z_DIM + groups, POSE_HIDDEN[0], POSE_HIDDEN[1], POSE_OUT];
