@@ -11,19 +11,20 @@ cargo build --release -q -p hil-sim
 HIL=target/release/hil-sim
 OUT=results/segmenter
 mkdir -p $OUT
-for s in 301 302 303; do $HIL detect robot --seed $s --out $OUT/robot-seed$s.json > /dev/null; done
+# 401-403: the seeds no choice looked at (the robot model's epochs were chosen on 301-303).
+for s in 301 302 303 401 402 403; do $HIL detect robot --seed $s --out $OUT/robot-seed$s.json > /dev/null; done
 for s in 301 302 303; do $HIL detect robot --seed $s --noise 3 --out $OUT/robot-seed$s-noise3.json > /dev/null; done
 for k in chained repetitive; do $HIL detect $k --seed 301 --out $OUT/$k-seed301.json > /dev/null; done
 python3 - "$OUT" <<'PY'
 import json, os, sys
 d = sys.argv[1]
 reports = [(f, json.load(open(os.path.join(d, f)))) for f in sorted(os.listdir(d)) if f.endswith(".json")]
-print("| set | frames | segmenter mean IoU | recall | precision | id switches / 100 frames | faulted frames | given masks mean IoU | given, id switches |")
-print("|---|---|---|---|---|---|---|---|---|")
+print("| set | frames | segmenter mean IoU | recall | precision | id switches / 100 frames | faulted frames | truth cut by the border (frames) | false border alarms | given masks mean IoU | given, id switches |")
+print("|---|---|---|---|---|---|---|---|---|---|---|")
 for _, r in reports:
     s, g = r["segmenter"], r["given"]
     faults = ", ".join(f"{k} {v}" for k, v in s["faults"].items()) or "0"
-    print(f"| {r['set']} | {s['frames']} | {s['mean_iou']:.3f} | {s['object_recall']:.3f} | {s['object_precision']:.3f} | {s['id_switches_per_100_frames']:.2f} | {faults} | {g['mean_iou']:.3f} | {g['id_switches_per_100_frames']:.2f} |")
+    print(f"| {r['set']} | {s['frames']} | {s['mean_iou']:.3f} | {s['object_recall']:.3f} | {s['object_precision']:.3f} | {s['id_switches_per_100_frames']:.2f} | {faults} | {s['truth_cut_frames']} | {s['border_false_alarms']} | {g['mean_iou']:.3f} | {g['id_switches_per_100_frames']:.2f} |")
 print()
 print("| set | source | colour | shape | size | grounding |")
 print("|---|---|---|---|---|---|")

@@ -59,6 +59,12 @@ pub struct DetectionScore {
     pub grounding_accuracy: f32,
     /// Frames refused, by fault.
     pub faults: BTreeMap<String, usize>,
+    /// Frames in which the truth itself has an object cut by the image border (a pixel
+    /// of it on the first or last row or column): what `TouchesBorder` refuses when the
+    /// segmenter is right, so the two counts tell a cut object from a false alarm.
+    pub truth_cut_frames: usize,
+    /// `TouchesBorder` refusals of frames whose truth has no object cut by the border.
+    pub border_false_alarms: usize,
 }
 
 /// The segmenter and the given masks on one set.
@@ -95,6 +101,8 @@ struct Tally {
     /// The stable id each truth id was last matched to, this demo.
     last: BTreeMap<u8, u8>,
     faults: BTreeMap<String, usize>,
+    truth_cut: usize,
+    border_false_alarms: usize,
 }
 
 impl Tally {
@@ -111,6 +119,8 @@ impl Tally {
             attribute_accuracy: self.attributes.iter().map(|(k, &(r, n))| (k.clone(), frac(r, n))).collect(),
             grounding_accuracy: frac(self.grounded.0, self.grounded.1),
             faults: self.faults.clone(),
+            truth_cut_frames: self.truth_cut,
+            border_false_alarms: self.border_false_alarms,
         }
     }
 
@@ -127,9 +137,12 @@ impl Tally {
         truth.iter().for_each(|&t| truth_pixels[usize::from(t)] += 1);
         let objects: Vec<u8> = (1..=255u8).filter(|&t| truth_pixels[usize::from(t)] >= min_pixels.max(1)).collect();
         self.truth += objects.len();
+        let cut = cut_by_border(truth, MODEL_SIDE);
+        self.truth_cut += usize::from(cut);
         let (masks, stable) = match masks {
             Ok(m) => m,
             Err(fault) => {
+                self.border_false_alarms += usize::from(!cut && fault == "TouchesBorder");
                 *self.faults.entry(fault).or_default() += 1;
                 return Vec::new();
             }
@@ -219,6 +232,14 @@ impl Tally {
             }
         }
     }
+}
+
+/// Whether an object of the `side` x `side` instance image `truth` has a pixel on its
+/// border.
+fn cut_by_border(truth: &[u8], side: usize) -> bool {
+    let last = side - 1;
+    (0..side)
+        .any(|i| [truth[i], truth[last * side + i], truth[i * side], truth[i * side + last]].iter().any(|&t| t != 0))
 }
 
 /// What naming needs: the model and an input buffer.

@@ -166,14 +166,16 @@ struct SourceRun {
 }
 
 impl SourceRun {
-    /// Plans, success rates and the runtime's counts, as `report.json`'s `by_source`
-    /// holds them.
+    /// Plans (whether each agrees, and the plan itself), success rates and the
+    /// runtime's counts, as `report.json`'s `by_source` holds them.
     fn summary_json(&self) -> serde_json::Value {
         let plans: serde_json::Map<_, _> =
             self.tasks.iter().map(|(k, v)| (k.clone(), v["plan_agrees"].clone())).collect();
+        let explained: serde_json::Map<_, _> =
+            self.tasks.iter().map(|(k, v)| (k.clone(), v["explained_plan"].clone())).collect();
         let success: serde_json::Map<_, _> = self.rates.iter().map(|(t, r)| (t.word().to_string(), json!(r))).collect();
         let summary = crate::repeat::RepeatSummary::of(&self.trials);
-        json!({"source": self.source.word(), "plan_agrees": plans, "success": success,
+        json!({"source": self.source.word(), "plan_agrees": plans, "explained_plan": explained, "success": success,
                "self_judgement_agreement": summary.agreement(),
                "perception_cycle_ns": self.timings.perception.summary(),
                "runtime_status": status_json(self.status.as_ref())})

@@ -43,10 +43,14 @@ fn demo_runs_and_writes_its_report() {
             let rate = by["success"][task].as_f64().unwrap_or(-1.0);
             assert!((0.0..=1.0).contains(&rate), "{source} {task}: {by}");
             assert!(by["plan_agrees"][task].is_boolean(), "{source} {task}: {by}");
+            assert!(by["explained_plan"][task].is_array(), "{source} {task}: {by}");
         }
         assert!(by["runtime_status"]["perception_cycles"].as_u64().unwrap() > 0, "{by}");
     }
     assert_eq!(report["by_source"][default]["success"], report["success"]);
+    for task in ["on", "facing", "in"] {
+        assert_eq!(report["by_source"][default]["explained_plan"][task], report["tasks"][task]["explained_plan"]);
+    }
     // Detection against the simulator's truth, on the shown demos, both sources.
     for source in ["segmenter", "given"] {
         let d = &report["detection"][source];

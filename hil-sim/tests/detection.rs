@@ -18,6 +18,9 @@ fn the_segmenter_finds_the_robot_demos_objects() {
     assert!(s.object_precision >= 0.85 && s.object_recall >= 0.85, "{s:?}");
     assert!(g.mean_iou < 0.98 && g.mean_iou > 0.8, "the given masks are noisy: {}", g.mean_iou);
     assert!(s.faults.keys().all(|k| k == "TouchesBorder"), "{:?}", s.faults);
+    // A refused frame is one the truth too has an object cut in.
+    assert_eq!(s.border_false_alarms, 0, "{s:?}");
+    assert!(s.faults.get("TouchesBorder").copied().unwrap_or(0) <= s.truth_cut_frames, "{s:?}");
     assert!(s.id_switches_per_100_frames <= 1.0 && g.id_switches_per_100_frames <= 1.0, "{r:?}");
 }
 
@@ -36,9 +39,9 @@ fn the_shipped_robot_models_heads_name_what_the_segmenter_found() {
     let r = score_set(&o, SegmenterConfig::ROBOT, TrackerConfig::ROBOT, Some(&mut model), 2).unwrap();
     let a = &r.segmenter.attribute_accuracy;
     assert_eq!(a.keys().map(String::as_str).collect::<Vec<_>>(), ["colour", "shape", "size"], "{r:?}");
-    // Size is the one head the shipped model learnt (1.00 held out); colour and shape
-    // are near 0.66, which is why grounding from the heads is not the default yet.
-    assert!(a["size"] >= 0.9, "{a:?}");
+    // The shipped model's quadratic heads: 0.99 colour and 1.00 shape held out, 0.98
+    // and 0.99 on unseen seeds' demos through the segmenter (results/segmenter/).
+    assert!(a["size"] >= 0.9 && a["colour"] >= 0.9 && a["shape"] >= 0.9, "{a:?}");
     let g = r.segmenter.grounding_accuracy;
-    assert!((0.0..=1.0).contains(&g), "grounding {g}");
+    assert!((0.85..=1.0).contains(&g), "grounding {g}");
 }
