@@ -258,6 +258,44 @@ fn fill_frame_from(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, frame: &Frame) {
     copy_image(f, &frame.image);
 }
 
+/// The truth id of each stable id that [`DepthSegmenter`] and [`Tracker`] (the robot's
+/// configurations, from a reset) give a demonstration's `frames`: the truth object its
+/// masks overlapped most over the whole demonstration. A runtime whose
+/// `perception.source` is `"segmenter"` runs the same deterministic parts on the same
+/// frames from the same reset (a new stream per demonstration), so this reads its ids
+/// as the truth's, to score a plan it explains in its own ids. An id that never
+/// overlapped a truth object (a spurious region) is absent.
+pub fn truth_ids_of_tracks(frames: &[Frame]) -> BTreeMap<u8, u8> {
+    let mut segmenter = DepthSegmenter::<MODEL_SIDE, MODEL_SIDE>::new(SegmenterConfig::ROBOT);
+    let mut tracker = Tracker::<MODEL_SIDE, MODEL_SIDE>::new(TrackerConfig::ROBOT);
+    let mut frame = Box::new(CameraFrame::<MODEL_SIDE, MODEL_SIDE>::zeroed());
+    let mut masks = Box::new(Masks::<MODEL_SIDE, MODEL_SIDE>::empty());
+    let mut ids = Box::new([[0u8; MODEL_SIDE]; MODEL_SIDE]);
+    let intrinsics = Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE).intrinsics;
+    let mut overlap: BTreeMap<(u8, u8), u32> = BTreeMap::new();
+    for f in frames {
+        fill_frame_from(&mut frame, f);
+        frame.intrinsics = intrinsics;
+        if segmenter.segment(&frame, &mut masks).is_err() {
+            continue;
+        }
+        tracker.update(&frame, &masks, &mut ids);
+        for (&stable, &truth) in ids.as_flattened().iter().zip(&f.image.instance) {
+            if stable != 0 && truth != 0 {
+                *overlap.entry((stable, truth)).or_default() += 1;
+            }
+        }
+    }
+    let mut best: BTreeMap<u8, (u32, u8)> = BTreeMap::new();
+    for (&(stable, truth), &n) in &overlap {
+        let e = best.entry(stable).or_insert((0, 0));
+        if n > e.0 {
+            *e = (n, truth);
+        }
+    }
+    best.into_iter().map(|(stable, (_, truth))| (stable, truth)).collect()
+}
+
 /// Scores [`DepthSegmenter`] (with `config`) and the given masks on the first
 /// `max_demos` demos of the set `o` describes (its noise is the camera's; the truth is
 /// rendered clean).
@@ -332,4 +370,26 @@ pub fn score_demos(
     let set = format!("{} seed {} at {} x {}, noise {}", o.kind, o.seed, o.side, o.side, o.noise.level);
     let by_behaviour = by.iter().map(|(k, t)| (k.clone(), t.score())).collect();
     Ok(DetectionReport { set, segmenter: seg.score(), given: given.score(), by_behaviour })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tracks_are_read_as_the_truth_objects_they_cover() {
+        let o = SetOptions::new(shared::dataset::SetKind::Robot, 11, MODEL_SIDE).with_noise(SensorNoise::LIVE);
+        let (frames, _) = record_one(&o, 0).unwrap();
+        let map = truth_ids_of_tracks(&frames);
+        let id_of = |truth: u8| map.iter().find(|&(_, &t)| t == truth).map(|(&s, _)| s);
+        let (one, two) = (id_of(1).expect("no track on object 1"), id_of(2).expect("no track on object 2"));
+        assert_ne!(one, two, "{map:?}");
+        // The same frames with the truth's ids swapped: the same tracks, read the other way.
+        let mut swapped = frames.clone();
+        for f in &mut swapped {
+            f.image.instance.iter_mut().for_each(|t| *t = [0, 2, 1].get(usize::from(*t)).copied().unwrap_or(*t));
+        }
+        let back = truth_ids_of_tracks(&swapped);
+        assert_eq!((back[&one], back[&two]), (2, 1), "{back:?}");
+    }
 }

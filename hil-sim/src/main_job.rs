@@ -248,6 +248,14 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
         let scene0 = Scene::of_records(Domain::Robot, &frames[0].objects);
         hil.reset_world(scene0, first.q0)?;
         hil.play(frames.iter().map(|f| (f.image.clone(), Scene::of_records(Domain::Robot, &f.objects))));
+        // The runtime names objects by its own ids: with its segmenter, the tracker's,
+        // read as the truth's through the same segmenter and tracker on these frames.
+        let truth_of = match source {
+            PerceptionSource::Given => None,
+            PerceptionSource::Segmenter => Some(crate::detection::truth_ids_of_tracks(&frames)),
+        };
+        let as_truth = |id: u8| truth_of.as_ref().map_or(Some(id), |m| m.get(&id).copied());
+        let is_task_pair = |t: u8, r: u8| as_truth(t) == Some(info.target) && as_truth(r) == Some(info.referent);
         let mut moving_frames = Vec::new();
         let mut seen = hil.explanations;
         // Every queued frame, then one camera period more for the last one's explanation.
@@ -260,7 +268,7 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
             if hil.explanations != seen {
                 seen = hil.explanations;
                 let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
-                if e.pairs().iter().any(|p| p.target == info.target && p.referent == info.referent && p.moving == 1) {
+                if e.pairs().iter().any(|p| is_task_pair(p.target, p.referent) && p.moving == 1) {
                     moving_frames.push((e.frame_sequence - 1) as usize);
                 }
             }
@@ -269,13 +277,13 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
         let explained: Vec<String> = e
             .plan()
             .iter()
-            .filter(|s| s.target == info.target && s.referent == info.referent)
+            .filter(|s| is_task_pair(s.target, s.referent))
             .map(|s| {
                 format!(
                     "t={:.1}s {}|{} {} -> {}",
                     (s.frame_sequence - 1) as f64 / 10.0,
-                    s.target,
-                    s.referent,
+                    info.target,
+                    info.referent,
                     shared::Relation::from_code(s.from).map_or("?", |f| f.name()),
                     shared::Relation::from_code(s.to).map_or("?", |f| f.name())
                 )
@@ -300,8 +308,8 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
         let ours: Vec<(u8, u8, u8)> = e
             .plan()
             .iter()
-            .filter(|s| s.target == info.target && s.referent == info.referent)
-            .map(|s| (s.target, s.referent, s.to))
+            .filter(|s| is_task_pair(s.target, s.referent))
+            .map(|s| (info.target, info.referent, s.to))
             .collect();
         let theirs: Vec<(u8, u8, u8)> = info.plan.iter().map(|p| (p.target, p.referent, p.to.code())).collect();
         let agrees = ours == theirs;
