@@ -24,10 +24,10 @@ run() { # name, then trainer arguments
   grep -E "Elapsed|Maximum resident" "$OUT/$name.err" || true
 }
 run blocksworld-full --data data/blocksworld64 --profile cpu --ablation full --seed 1
-# The robot relations are fitted almost at once: their term needs more weight to stay
-# within a tenth of the largest (docs/trainer.md, Balance). The object heads name the
-# objects the robot's segmenter finds (#26): quadratic heads, 6 epochs.
-run robot-full --data data/robot64 --profile cpu --ablation full --seed 1 --epochs 6 --alpha 4 --gamma-obj 4000 --gamma-rel 100000 --object-heads quadratic
+# The robot relations are fitted almost at once: their term needs more weight, and the
+# object heads (which nothing downstream reads) less, to stay within a tenth of the
+# largest (docs/trainer.md, Balance).
+run robot-full --data data/robot64 --profile cpu --ablation full --seed 1 --epochs 4 --alpha 4 --gamma-obj 1000 --gamma-rel 100000
 $TRAINER train-pose --artifact "$OUT/robot-full.xnr" --demos data/robot64-pose90 --seed 1 > "$OUT/robot-full.pose.log"
 for a in no-r no-qobj no-r-no-qobj; do
   run blocksworld-$a --data data/blocksworld64 --profile cpu --ablation $a --seed 1
