@@ -10,6 +10,9 @@ use crate::scene::Domain;
 /// A 3-vector of the renderer.
 pub type V3 = Vector3<f32>;
 
+/// The robot camera's horizontal field of view (degrees); see [`Camera::for_domain`].
+pub(crate) const ROBOT_FOV_DEG: f32 = 32.0;
+
 /// A pinhole camera looking from `eye`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
@@ -50,7 +53,11 @@ impl Camera {
     /// The camera of a domain at a resolution. BlocksWorld: the method's camera (docs/method.md section 3) at about
     /// (0.17, -6.08, 5.83) looking at the origin through a 35 mm lens on a 32 mm sensor
     /// (49.1 degrees). Robot: the PR2's head camera above the torso looking down at the
-    /// work area, narrowed to 26 degrees so 4 cm objects cover enough pixels.
+    /// work area through 32 degrees: every object of every robot demonstration (a cube
+    /// stacked on the far cup, a cup carried sideways) stays at least 5 pixels inside
+    /// the 64 x 64 image (`the_robot_camera_frames_every_robot_demo_with_a_margin`). It was 26 degrees
+    /// before 2026-12-24, which cut 3-11 % of the "on" and "in" demos' frames and the
+    /// stacked goal of every "on" trial, each such frame refused by the segmenter.
     pub fn for_domain(domain: Domain, width: usize, height: usize) -> Camera {
         match domain {
             Domain::BlocksWorld => {
@@ -58,7 +65,7 @@ impl Camera {
                 Camera::look_at(V3::new(0.17, -6.08, 5.83), V3::zeros(), fov, width, height)
             }
             Domain::Robot => {
-                Camera::look_at(V3::new(0.05, -0.1, 1.45), V3::new(0.58, -0.18, 0.72), 26.0, width, height)
+                Camera::look_at(V3::new(0.05, -0.1, 1.45), V3::new(0.58, -0.18, 0.72), ROBOT_FOV_DEG, width, height)
             }
         }
     }

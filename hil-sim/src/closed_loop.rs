@@ -209,10 +209,14 @@ pub fn repeat_over_ipc(
     max_seconds: f64,
 ) -> Result<Trial, HilError> {
     let relation = task.goal();
+    // The nudge is for this task's first placing: the warm-up below may already see a
+    // release (the runtime's last command of the previous trial had the gripper open).
+    let nudge = hil.nudge_next_release.take();
     hil.reset_world(setup.scene.clone(), setup.q0)?;
     hil.held = Some(setup.target);
     // A few frames of the new world first, so the runtime has it in view.
     hil.run(150)?;
+    hil.nudge_next_release = nudge;
     let rejected_before = hil.status.map_or(0, |s| s.faults.rejected_tasks);
     hil.request(&setup.instruction)?;
     let start_tick = hil.tick;
@@ -288,11 +292,13 @@ pub(crate) type TrialsAndRates = (Vec<Trial>, Vec<(RobotTask, f64)>);
 
 /// `trials` seeded trials of each task (streams 5000 + 100 * task + trial, unseen by
 /// the demo sets) through the runtime on the other end of `hil`; returns them and the
-/// success rate per task.
+/// success rate per task. `miss_by` (m): each trial's first release is moved that far,
+/// trial k toward k x 45 degrees, so it misses.
 pub fn run_trials(
     hil: &mut Hil,
     trials: usize,
     seed: u64,
+    miss_by: Option<f32>,
     mut progress: impl FnMut(&Trial),
 ) -> Result<TrialsAndRates, SimError> {
     let arm = hil.arm().clone();
@@ -302,6 +308,10 @@ pub fn run_trials(
         let mut ok = 0;
         for t in 0..trials {
             let stream = 5000 + 100 * ti as u64 + t as u64;
+            if let Some(m) = miss_by {
+                let a = std::f32::consts::FRAC_PI_4 * t as f32;
+                hil.nudge_next_release = Some([m * a.cos(), m * a.sin()]);
+            }
             let trial = match trial_setup(&arm, task, stream, seed) {
                 Ok(setup) => repeat_over_ipc(hil, &setup, task, stream, 40.0)?,
                 Err(why) => Trial { failure: Some(why.to_string()), ..Trial::new(task, stream) },

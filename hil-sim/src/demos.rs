@@ -351,10 +351,35 @@ pub const ROBOT_TRAIN: usize = 20;
 /// in a block of 100 per task; the 10 test demos are numbers 20 to 29).
 pub(crate) const ROBOT_TRAIN_MAX: usize = 90;
 
+/// The random stream, beside a robot demo's own, that decides its near start.
+const NEAR_STREAM: u64 = 1 << 40;
+
+/// The fraction of "on" and "in" training demos that start near the referent.
+const NEAR_FRACTION: f32 = 1.0 / 3.0;
+
+/// Moves the cube `cube` to a start beside `referent`: its edge 0 to 8 cm from the
+/// referent's, within 60 degrees of the side it was drawn on (the work area's side;
+/// beyond the referent is out of the camera's view). Chosen before any model saw such
+/// a set: the labeller calls all of these "off" and "out", the states a missed placing
+/// leaves.
+fn near_start(cube: &mut SceneObject, referent: &SceneObject, rng: &mut Rng) {
+    use std::f32::consts::{FRAC_PI_3, SQRT_2};
+    let r = referent.radius + cube.radius * SQRT_2 + rng.range(0.0, 0.08);
+    let side = (cube.centre[1] - referent.centre[1]).atan2(cube.centre[0] - referent.centre[0]);
+    let a = side + rng.range(-FRAC_PI_3, FRAC_PI_3);
+    cube.centre[0] = referent.centre[0] + r * a.cos();
+    cube.centre[1] = referent.centre[1] + r * a.sin();
+}
+
 /// Robot demo `k` of a task (20 to 29 are the test demos, the rest train; numbers 30 and
 /// up exist only in sets made with more training demos, so the first 30 are the same in
-/// every set of a seed); `stream` picks its random stream.
-fn robot(task: RobotTask, k: usize, stream: u64, seed: u64) -> Script {
+/// every set of a seed); `stream` picks its random stream. `near`: a training demo of
+/// "on" or "in" may start beside the referent ([`SetOptions::near_starts`]), drawn from
+/// a stream of its own so every other demo stays as it was.
+fn robot(task: RobotTask, k: usize, stream: u64, seed: u64, near: bool) -> Script {
+    let test = (ROBOT_TRAIN..ROBOT_TRAIN + 10).contains(&k);
+    let mut near_rng = Rng::new(seed, stream | NEAR_STREAM);
+    let near = near && !test && task != RobotTask::Facing && near_rng.chance(NEAR_FRACTION);
     let mut rng = Rng::new(seed, stream);
     let fps = FPS as usize;
     let ends = 2 * fps;
@@ -363,8 +388,12 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64) -> Script {
     let j = |rng: &mut Rng, s: f32| rng.range(-s, s);
     let (objects, held, motion, instruction): (Vec<SceneObject>, usize, Motion, &str) = match task {
         RobotTask::On => {
-            let cube = robot_object(1, Shape::Cube, Colour::Red, 0.50 + j(&mut rng, 0.04), -0.09 + j(&mut rng, 0.04));
+            let mut cube =
+                robot_object(1, Shape::Cube, Colour::Red, 0.50 + j(&mut rng, 0.04), -0.09 + j(&mut rng, 0.04));
             let cup = robot_object(2, Shape::Cup, Colour::Purple, 0.64 + j(&mut rng, 0.04), -0.27 + j(&mut rng, 0.05));
+            if near {
+                near_start(&mut cube, &cup, &mut near_rng);
+            }
             let to = V3::new(
                 cup.centre[0] + j(&mut rng, 0.01),
                 cup.centre[1] + j(&mut rng, 0.01),
@@ -387,10 +416,13 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64) -> Script {
             (vec![blue, purple], 0, Motion::Turn(to, toward.normalize()), "turn the blue cup to face the purple cup")
         }
         _ => {
-            let cube =
+            let mut cube =
                 robot_object(1, Shape::Cube, Colour::Yellow, 0.50 + j(&mut rng, 0.04), -0.09 + j(&mut rng, 0.04));
             let bowl =
                 robot_object(2, Shape::Bowl, Colour::Purple, 0.64 + j(&mut rng, 0.04), -0.27 + j(&mut rng, 0.05));
+            if near {
+                near_start(&mut cube, &bowl, &mut near_rng);
+            }
             // The cube's corners touch the bowl's shell a little above its lowest point.
             let half_diag = cube.radius * 2f32.sqrt();
             let bottom = bowl.centre[2] - (bowl.radius * bowl.radius - half_diag * half_diag).sqrt();
@@ -400,7 +432,7 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64) -> Script {
     };
     Script {
         behaviour: task.into(),
-        split: if (ROBOT_TRAIN..ROBOT_TRAIN + 10).contains(&k) { Split::Test } else { Split::Train },
+        split: if test { Split::Test } else { Split::Train },
         scene: Scene { domain: d, objects },
         steps: vec![Step::Hold(ends), Step::Move(held, motion, motion_frames, Timing::MinJerk), Step::Hold(ends)],
         target: 1,
@@ -502,7 +534,7 @@ fn scripts(o: &SetOptions, robot_train: usize) -> Vec<Script> {
             for ks in [0..ROBOT_TRAIN + 10, ROBOT_TRAIN + 10..ROBOT_TRAIN + 10 + extra] {
                 for (ti, &t) in RobotTask::ALL.iter().enumerate() {
                     for k in ks.clone() {
-                        out.push(robot(t, k, 3000 + 100 * ti as u64 + k as u64, seed));
+                        out.push(robot(t, k, 3000 + 100 * ti as u64 + k as u64, seed, o.near_starts));
                     }
                 }
             }
@@ -745,6 +777,10 @@ pub struct SetOptions {
     pub robot_train: usize,
     /// How the chained demonstrations are drawn.
     pub style: Style,
+    /// Robot set: a third of the "on" and "in" training demos start with the cube
+    /// beside its referent ([`near_start`]), so the training labels hold "off" and
+    /// "out" near it too; test demos and trial scenes are unchanged.
+    pub near_starts: bool,
     /// Demonstrations from a scripts file (`script_file`), in place of drawn ones.
     pub specs: Option<Vec<DemoSpec>>,
     /// Show a progress bar.
@@ -763,6 +799,7 @@ impl SetOptions {
             noise: SensorNoise::CAMERA,
             robot_train: ROBOT_TRAIN,
             style: Style::Natural,
+            near_starts: false,
             specs: None,
             show_progress: false,
         }
@@ -869,6 +906,6 @@ pub fn write_set(out: &Path, o: &SetOptions) -> Result<DemoIndex, DemosError> {
 /// test demos from random stream `stream` (use streams the demo sets do not, 5000 and
 /// up, for unseen trials); the target is id 1 and the referent id 2.
 pub(crate) fn robot_trial_scene(task: RobotTask, stream: u64, seed: u64) -> (Scene, String) {
-    let s = robot(task, 20, stream, seed);
+    let s = robot(task, 20, stream, seed, false);
     (s.scene, s.instruction)
 }

@@ -236,7 +236,7 @@ impl Tally {
 
 /// Whether an object of the `side` x `side` instance image `truth` has a pixel on its
 /// border.
-fn cut_by_border(truth: &[u8], side: usize) -> bool {
+pub(crate) fn cut_by_border(truth: &[u8], side: usize) -> bool {
     let last = side - 1;
     (0..side)
         .any(|i| [truth[i], truth[last * side + i], truth[i * side], truth[i * side + last]].iter().any(|&t| t != 0))

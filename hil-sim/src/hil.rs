@@ -220,6 +220,9 @@ pub struct Hil {
     task_seq: u64,
     /// Frames published.
     pub frames_sent: u64,
+    /// Frames rendered here whose exact instance image has an object pixel on the
+    /// border (the camera's framing cut it: a segmenter refuses such a frame).
+    pub truth_cut_frames: u64,
     /// While set, the camera publishes nothing.
     pub frames_stopped: bool,
     /// Corrupts the next frame.
@@ -282,6 +285,7 @@ impl Hil {
             joint_seq: 0,
             task_seq: 0,
             frames_sent: 0,
+            truth_cut_frames: 0,
             frames_stopped: false,
             next_fault: None,
             nudge_next_release: None,
@@ -357,6 +361,7 @@ impl Hil {
             fill_frame(&mut self.frame, &scene, &image, &self.camera, stamp);
         } else {
             self.renderer.render(&self.scene, &self.camera, &mut self.image);
+            self.truth_cut_frames += u64::from(crate::detection::cut_by_border(&self.image.instance, self.image.width));
             self.noise.apply(&mut self.image, Domain::Robot, &mut self.noise_rng);
             fill_frame(&mut self.frame, &self.scene, &self.image, &self.camera, stamp);
         }

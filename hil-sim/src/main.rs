@@ -114,6 +114,12 @@ enum Command {
         /// the runtime's counts, the perception source).
         #[arg(long)]
         report: Option<PathBuf>,
+        /// Makes each trial's first placing miss: the released object is moved this far
+        /// (m) before it rests, trial k toward k x 45 degrees, so the runtime's verdict
+        /// on a miss is measured (`self-judgement agreed`); 0.06 is the closed-loop
+        /// test's miss.
+        #[arg(long)]
+        miss_by: Option<f32>,
     },
     /// Write a dataset.
     Dataset {
@@ -172,6 +178,11 @@ enum Command {
         /// Chained set: also write the drawn demonstrations as a scripts file.
         #[arg(long)]
         write_scripts: Option<PathBuf>,
+        /// Robot set: a third of the "on" and "in" training demos start with the cube
+        /// beside its referent (0 to 8 cm apart), so training sees "off" and "out" near
+        /// it; test demos and trial scenes are the same as without.
+        #[arg(long)]
+        near_starts: bool,
     },
     /// Score the robot's own segmenter (raw RGB-D) and the given masks against the
     /// simulator's truth on every frame of a demo set; prints JSON (#26).
@@ -395,7 +406,18 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             }
             Ok(())
         }
-        Command::Run { prefix, clock, seconds, in_process, trials, seed, record, perception_source, report } => {
+        Command::Run {
+            prefix,
+            clock,
+            seconds,
+            in_process,
+            trials,
+            seed,
+            record,
+            perception_source,
+            report,
+            miss_by,
+        } => {
             if record.is_some() && in_process.is_none() {
                 return Err("--record records the in-process runtime (--in-process MODEL); a runtime process records with its own --record".into());
             }
@@ -427,7 +449,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
             hil.reconnect(600, std::time::Duration::from_millis(100))
                 .map_err(|e| format!("{e} (is `runtime --clock lockstep --prefix {prefix}` running?)"))?;
-            let (all, rates) = hil_sim::run_trials(&mut hil, trials, seed, |t| {
+            let (all, rates) = hil_sim::run_trials(&mut hil, trials, seed, miss_by, |t| {
                 println!(
                     "{:<7} stream {} success {:<5} first try {:<5} attempts {} runtime says {:<8} {:<32} {:.2} s {} commands{}",
                     t.task,
@@ -461,7 +483,8 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 let status = hil_sim::status_json(hil.status.as_ref());
                 let json = serde_json::json!({"complete": true, "transport": "iceoryx2, lockstep",
                     "perception_source": source_word, "seed": seed, "success": success, "repeat": summary,
-                    "self_judgement_agreement": summary.agreement(), "trials": all, "runtime_status": status});
+                    "self_judgement_agreement": summary.agreement(), "trials": all, "runtime_status": status,
+                    "truth_cut_frames": hil.truth_cut_frames, "miss_by_m": miss_by});
                 std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
                     .map_err(|e| format!("{}: {e}", path.display()))?;
                 println!("wrote {}", path.display());
@@ -480,7 +503,19 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
             Ok(())
         }
-        Command::Demos { kind, seed, out, side, labels: l, noise, robot_train, style, scripts, write_scripts } => {
+        Command::Demos {
+            kind,
+            seed,
+            out,
+            side,
+            labels: l,
+            noise,
+            robot_train,
+            style,
+            scripts,
+            write_scripts,
+            near_starts,
+        } => {
             let k = shared::dataset::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
             let (config, noise) = (labels(&l)?, noise_level(noise)?);
@@ -495,6 +530,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 noise,
                 robot_train,
                 style,
+                near_starts,
                 specs,
                 show_progress: true,
                 ..hil_sim::SetOptions::new(k, seed, side)

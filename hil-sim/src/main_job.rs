@@ -162,6 +162,8 @@ struct SourceRun {
     trials: Vec<crate::repeat::Trial>,
     rates: Vec<(RobotTask, f64)>,
     status: Option<shared::messages::RuntimeStatus>,
+    /// Frames of the repeat stage whose exact instance image the border cuts.
+    truth_cut_frames: u64,
     timings: runtime::Timings,
 }
 
@@ -178,6 +180,7 @@ impl SourceRun {
         json!({"source": self.source.word(), "plan_agrees": plans, "explained_plan": explained, "success": success,
                "self_judgement_agreement": summary.agreement(),
                "perception_cycle_ns": self.timings.perception.summary(),
+               "truth_cut_frames": self.truth_cut_frames,
                "runtime_status": status_json(self.status.as_ref())})
     }
 
@@ -194,8 +197,8 @@ impl SourceRun {
         }
         if let Some(s) = &self.status {
             println!(
-                "  runtime: {} of {} frames refused, {} task requests refused",
-                s.faults.rejected_frames, s.perception_cycles, s.faults.rejected_tasks
+                "  runtime: {} of {} frames refused, {} task requests refused; {} repeat frames had an object cut by the image border",
+                s.faults.rejected_frames, s.perception_cycles, s.faults.rejected_tasks, self.truth_cut_frames
             );
         }
     }
@@ -342,8 +345,8 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
     }
     let total = RobotTask::ALL.len() * o.trials;
     let bar = crate::dataset::progress(total as u64, "trials");
-    let (trials, rates) = run_trials(&mut hil, o.trials, 0, |_| bar.inc(1))?;
-    let status = hil.status;
+    let (trials, rates) = run_trials(&mut hil, o.trials, 0, None, |_| bar.inc(1))?;
+    let (status, truth_cut_frames) = (hil.status, hil.truth_cut_frames);
     drop(hil);
     let timings = runtime.stop_and_join()?;
     bar.finish_and_clear();
@@ -358,7 +361,7 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
             file.display()
         );
     }
-    Ok(SourceRun { source, tasks, trials, rates, status, timings })
+    Ok(SourceRun { source, tasks, trials, rates, status, truth_cut_frames, timings })
 }
 
 /// The robot's segmenter, tracker and the model's heads on the three shown demos,

@@ -147,7 +147,15 @@ fn chained_plans_and_occlusion_of(seed: u64) {
 
 #[test]
 fn robot_demos_label_their_ends_and_record_the_gripper() {
-    let (dir, s) = set(SetKind::Robot, 0, "robot");
+    for near_starts in [false, true] {
+        robot_demos_of(near_starts);
+    }
+}
+
+fn robot_demos_of(near_starts: bool) {
+    let dir = testkit::TempDir::new("robot");
+    write_set(&dir, &SetOptions { near_starts, ..SetOptions::new(SetKind::Robot, 0, 32) }).unwrap();
+    let s = DemoSet::open(&dir).unwrap();
     assert_eq!(s.index.groups, shared::ROBOT_GROUPS.to_vec());
     let ends = 2 * s.index.fps as usize;
     for (task, group, from, to) in [
@@ -167,7 +175,7 @@ fn robot_demos_label_their_ends_and_record_the_gripper() {
             let label = |f: &shared::dataset::Frame| {
                 f.pairs.iter().find(|p| p.0 == d.target && p.1 == d.referent).unwrap().2.get(group)
             };
-            assert_eq!(label(&first), Some(from), "{} starts {from:?}", d.name);
+            assert_eq!(label(&first), Some(from), "{} starts {from:?} (near starts: {near_starts})", d.name);
             assert_eq!(label(&last), Some(to), "{} ends {to:?}", d.name);
             assert!(mid.pairs.iter().all(|p| p.2.is_empty()), "the middle is unlabelled");
             assert!(d.plan.iter().any(|p| p.to == to), "{}: {:?}", d.name, d.plan);
@@ -195,11 +203,22 @@ fn robot_demos_label_their_ends_and_record_the_gripper() {
 fn robot_goals_are_within_the_right_arms_reach() {
     use kinematics::{IkSettings, IkSolver, JointVector, ReachSettings, ReachStatus, pr2};
     use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-    let (dir, s) = set(SetKind::Robot, 1, "reach");
     let arm = pr2::right_arm(pr2::DEFAULT_TORSO).unwrap();
     let mut ik = IkSolver::new(&arm, IkSettings::default());
     let q0 = JointVector::<7>::from_column_slice(&[-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0]);
-    for d in s.index.demos.iter().step_by(7) {
+    let (dir, plain) = set(SetKind::Robot, 1, "reach");
+    std::fs::remove_dir_all(dir).ok();
+    let dir = testkit::TempDir::new("reach-near");
+    write_set(&dir, &SetOptions { near_starts: true, ..SetOptions::new(SetKind::Robot, 1, 32) }).unwrap();
+    let near = DemoSet::open(&dir).unwrap();
+    std::fs::remove_dir_all(&dir).ok();
+    let start = |s: &DemoSet, i: usize| s.frames.frame(s.index.demos[i].start).pose;
+    // Every seventh demo of the paper's set, and every demo that starts near.
+    let mut picked: Vec<(&DemoSet, usize)> = (0..plain.index.demos.len()).step_by(7).map(|i| (&plain, i)).collect();
+    picked.extend((0..near.index.demos.len()).filter(|&i| start(&near, i) != start(&plain, i)).map(|i| (&near, i)));
+    assert!(picked.len() > plain.index.demos.len().div_ceil(7), "some demos start near");
+    for (s, i) in picked {
+        let d = &s.index.demos[i];
         for t in [0, d.frames - 1] {
             let p = s.frames.frame(d.start + t).pose;
             let goal = Isometry3::from_parts(
@@ -210,7 +229,6 @@ fn robot_goals_are_within_the_right_arms_reach() {
             assert_eq!(r.status, ReachStatus::Reached, "{} frame {t}: {:?}", d.name, p);
         }
     }
-    std::fs::remove_dir_all(dir).ok();
 }
 
 #[test]
@@ -309,4 +327,77 @@ fn a_demo_of_no_frames_is_refused_by_the_strip_renderer() {
     let e = hil_sim::render_demo(&dir, "empty", &dir.join("strip.png"), 1).unwrap_err().to_string();
     assert!(e.contains("no frames"), "{e}");
     assert!(!dir.join("strip.png").exists());
+}
+
+/// The robot camera at the model's 64 x 64 keeps every object of every robot demo (a
+/// cube stacked on the far cup, a cup carried sideways, a cube started beside its
+/// referent) at least 2 pixels inside the image, so the segmenter never has to refuse
+/// a demo's frame for an object the border cuts (the 26-degree camera cut 3-11 % of
+/// the "on" and "in" demos' frames). Seeds 0 and 1, with and without near starts.
+#[test]
+fn the_robot_camera_frames_every_robot_demo_with_a_margin() {
+    for (seed, near_starts) in [(0, false), (1, false), (0, true), (1, true)] {
+        let dir = testkit::TempDir::new("framing");
+        let o = SetOptions { near_starts, ..SetOptions::new(SetKind::Robot, seed, 64).with_noise(SensorNoise::CLEAN) };
+        write_set(&dir, &o).unwrap();
+        let s = DemoSet::open(&dir).unwrap();
+        for d in &s.index.demos {
+            for t in 0..d.frames {
+                let f = s.frames.frame(d.start + t);
+                let side = f.image.width;
+                let margin = f
+                    .image
+                    .instance
+                    .iter()
+                    .enumerate()
+                    .filter(|(_, id)| **id != 0)
+                    .map(|(i, _)| {
+                        let (u, v) = (i % side, i / side);
+                        u.min(v).min(side - 1 - u).min(side - 1 - v)
+                    })
+                    .min();
+                assert!(
+                    margin.is_some_and(|m| m >= 2),
+                    "seed {seed} (near starts {near_starts}) {} frame {t}: margin {margin:?}",
+                    d.name
+                );
+            }
+        }
+        std::fs::remove_dir_all(&dir).ok();
+    }
+}
+
+/// Near starts move only the cube of some "on" and "in" training demos, to beside its
+/// referent (edge to edge 0 to 8 cm); test demos, facing demos and every other training
+/// demo are the same, frame for frame.
+#[test]
+fn near_starts_change_only_some_training_starts() {
+    let write = |near_starts: bool, name: &str| {
+        let dir = testkit::TempDir::new(name);
+        let o = SetOptions { near_starts, ..SetOptions::new(SetKind::Robot, 5, 32).with_noise(SensorNoise::CLEAN) };
+        write_set(&dir, &o).unwrap();
+        let set = DemoSet::open(&dir).unwrap();
+        std::fs::remove_dir_all(&dir).ok();
+        set
+    };
+    let (plain, near) = (write(false, "near-0"), write(true, "near-1"));
+    let mut moved = 0;
+    for (a, b) in plain.index.demos.iter().zip(&near.index.demos) {
+        assert_eq!(a.name, b.name);
+        let (fa, fb) = (plain.frames.frame(a.start), near.frames.frame(b.start));
+        let cube = |f: &shared::dataset::Frame| f.objects.iter().find(|o| o.id == a.target).unwrap().centre;
+        let referent = fb.objects.iter().find(|o| o.id == a.referent).unwrap();
+        if cube(&fa) == cube(&fb) {
+            assert!(fa.image.rgb == fb.image.rgb, "{}: an unmoved demo is the same", a.name);
+            continue;
+        }
+        moved += 1;
+        assert_eq!(a.split, Split::Train, "{}: a test demo moved", a.name);
+        assert_ne!(a.behaviour.word(), "facing", "{}", a.name);
+        let c = cube(&fb);
+        let gap = ((c[0] - referent.centre[0]).powi(2) + (c[1] - referent.centre[1]).powi(2)).sqrt() - referent.radius;
+        assert!((0.02..=0.12).contains(&gap), "{}: the cube's centre is {gap} m from the referent's edge", a.name);
+    }
+    // A third of 40 training demos, give or take.
+    assert!((6..=22).contains(&moved), "{moved} demos start near");
 }

@@ -102,6 +102,21 @@ fn a_missed_placing_is_seen_regrasped_and_placed_again() {
     assert_eq!(trial.self_judged, Some(true), "{trial:?}");
 }
 
+/// A trial ends with the gripper open, so the next trial's warm-up may see a release of
+/// the object just put in the hand; the nudge is for the task's own first placing.
+#[test]
+fn a_nudge_misses_the_first_placing_of_a_trial_after_another() {
+    let config = lockstep_config(&prefix("second-miss"));
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
+    let (mut hil, first) = setup(&config, RobotTask::On, 5000);
+    repeat_over_ipc(&mut hil, &first, RobotTask::On, 5000, 40.0).unwrap();
+    let arm = config.arm().unwrap();
+    let second = trial_setup(&arm, RobotTask::On, 5001, 0).unwrap();
+    hil.nudge_next_release = Some([0.0, 0.06]);
+    let trial = repeat_over_ipc(&mut hil, &second, RobotTask::On, 5001, 40.0).unwrap();
+    assert_eq!(trial.truth_after_release.first(), Some(&false), "{trial:?}");
+}
+
 #[test]
 fn one_attempt_reports_a_miss_without_retrying() {
     let mut config = lockstep_config(&prefix("no-retry"));
