@@ -16,7 +16,7 @@ HIL=target/release/hil-sim
 TRAINER=target/release/trainer
 # The models were trained on clean images (seed 0); K is refitted on the same data.
 [ -f data/blocksworld64/frames.bin ] || $HIL dataset blocksworld --side 64 --seed 0 --noise 0 --out data/blocksworld64
-[ -f data/robot64/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --out data/robot64
+[ -f data/robot64-near/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --near-starts --out data/robot64-near
 sets() { # dir, seed, noise
   for set in repetitive chained robot; do
     # Repetitive and chained: the scripted sets these figures came from (the default is
@@ -30,11 +30,11 @@ sets data/demos64-clean 0 0
 for s in $(seq 101 120); do sets data/demos64-seed$s $s 1; done
 mkdir -p out/refit results/models results/robot-full
 model() { [ -f "$MODELS/$1.xnr" ] && echo "$MODELS/$1.xnr" || echo "results/models/$1.xnr"; }
-$TRAINER refit-k --artifact "$(model robot-full)" --data data/robot64 --out out/refit/robot-full.xnr > /dev/null
+$TRAINER refit-k --artifact "$(model robot-full)" --data data/robot64-near --out out/refit/robot-full.xnr > /dev/null
 # The regressor's goal query sets c to K's label mean: refitting K moves those means,
 # so the regressor is trained again on the refitted model.
-[ -f data/robot64-pose90/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --robot-train 90 --out data/robot64-pose90
-$TRAINER train-pose --artifact out/refit/robot-full.xnr --demos data/robot64-pose90 --seed 1 > /dev/null
+[ -f data/robot64-near-pose90/frames.bin ] || $HIL demos robot --seed 0 --noise 0 --near-starts --robot-train 90 --out data/robot64-near-pose90
+$TRAINER train-pose --artifact out/refit/robot-full.xnr --demos data/robot64-near-pose90 --seed 1 > /dev/null
 $TRAINER inspect out/refit/robot-full.xnr > results/robot-full/inspect.txt
 cp out/refit/robot-full.xnr.pose.json results/robot-full/robot-full.xnr.pose.json
 for ext in summary.json loss.png violins.png; do

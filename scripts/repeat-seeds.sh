@@ -2,34 +2,40 @@
 # Repeat success on scenes of seeds nobody tuned on (the models issue's protocol):
 # `hil-sim run --in-process MODEL --trials 20 --seed S` per seed, lockstep over
 # iceoryx2; each run's per-trial lines and rates go to results/repeat/seed-S.txt, and a
-# table of all of them to results/repeat/README.md.
-# Usage: scripts/repeat-seeds.sh [MODEL] [SEEDS...] (default the shipped robot model;
-# seeds 101 102 103).
+# table of all of them to $DIR/README.md.
+# Usage: [SOURCE=segmenter] scripts/repeat-seeds.sh [MODEL] [SEEDS...] (default the
+# shipped robot model; seeds 101 102 103; SOURCE is the runtime's perception.source,
+# default given; the segmenter's runs go to results/repeat-segmenter/).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 MODEL=${1:-results/models/robot-full.xnr}
 shift || true
 SEEDS=${*:-101 102 103}
+SOURCE=${SOURCE:-given}
+DIR=results/repeat
+[ "$SOURCE" = given ] || DIR=results/repeat-$SOURCE
 cargo build --release -p hil-sim
-mkdir -p results/repeat
+mkdir -p $DIR
 {
   echo "# Repeat success on unseen seeds"
   echo
-  echo "\`scripts/repeat-seeds.sh $MODEL $SEEDS\`: 20 lockstep trials per task per seed, the runtime's"
+  echo "\`SOURCE=$SOURCE scripts/repeat-seeds.sh $MODEL $SEEDS\`: 20 lockstep trials per task per seed, the runtime's"
   echo "cycles in process over iceoryx2, retries within the default budget (3 attempts)."
   echo "First try: the relation held after the first release; after retries: at the end;"
   echo "self-judgement: the runtime's verdicts after releases against the labeller's."
+  echo "Perception source: $SOURCE; frames cut by the image border: in each seed-S.json."
   echo
   echo "| seed | task | first try | after retries | attempts a trial |"
   echo "|---|---|---|---|---|"
-} > results/repeat/README.md
+} > $DIR/README.md
 for s in $SEEDS; do
-  f=results/repeat/seed-$s.txt
-  target/release/hil-sim run --in-process "$MODEL" --trials 20 --seed "$s" --prefix "xnr-seeds-$$-$s" > "$f"
-  grep -E "^(on|facing|in): success" "$f" | sed -E "s/^([a-z]+): success ([0-9.]+) after retries, ([0-9.]+) first try, ([0-9.]+) attempts a trial/| $s | \1 | \3 | \2 | \4 |/" >> results/repeat/README.md
-  grep -E "^self-judgement" "$f" | sed "s/^/seed $s: /" >> results/repeat/agreement.txt.tmp
+  f=$DIR/seed-$s.txt
+  target/release/hil-sim run --in-process "$MODEL" --trials 20 --seed "$s" --prefix "xnr-seeds-$$-$s" \
+    --perception-source "$SOURCE" --report "$DIR/seed-$s.json" > "$f"
+  grep -E "^(on|facing|in): success" "$f" | sed -E "s/^([a-z]+): success ([0-9.]+) after retries, ([0-9.]+) first try, ([0-9.]+) attempts a trial/| $s | \1 | \3 | \2 | \4 |/" >> $DIR/README.md
+  grep -E "^self-judgement" "$f" | sed "s/^/seed $s: /" >> $DIR/agreement.txt.tmp
 done
-echo >> results/repeat/README.md
-sed 's/$/  /' results/repeat/agreement.txt.tmp >> results/repeat/README.md
-rm -f results/repeat/agreement.txt.tmp
-cat results/repeat/README.md
+echo >> $DIR/README.md
+sed 's/$/  /' $DIR/agreement.txt.tmp >> $DIR/README.md
+rm -f $DIR/agreement.txt.tmp
+cat $DIR/README.md
