@@ -40,6 +40,12 @@ pub struct IkSettings<const N: usize> {
     /// `mu |q_rest - q|` over the smallest squared singular value of `J`: about 1e-5
     /// keeps 1 mm accuracy on the PR2 (tested), 1e-3 does not.
     pub posture: Option<(JointVector<N>, f64)>,
+    /// The largest position (m) and rotation (rad) error one step goes for: a larger
+    /// error is scaled down as a whole, keeping its direction, so that a tracking loop
+    /// moves the tool near the straight line to the goal (resolved-rate control). Without
+    /// it a step goes for the whole error, and a large turn's linearisation swings the
+    /// tool wide. `None`: the whole error (what [`IkSolver::reach`] iterates on).
+    pub max_error: Option<(f64, f64)>,
 }
 
 impl<const N: usize> Default for IkSettings<N> {
@@ -53,6 +59,7 @@ impl<const N: usize> Default for IkSettings<N> {
             margin: 0.01,
             dt: 0.1,
             posture: None,
+            max_error: None,
         }
     }
 }
@@ -172,7 +179,7 @@ impl<const N: usize> IkSolver<N> {
         let s = self.settings;
         let (pose, jac) = arm.fk_jacobian(q);
         let error = pose_error(&pose, target);
-        let e = error * s.gain;
+        let e = error * (s.gain * bounded_scale(&error, s.max_error));
         let w = Vector6::new(
             s.position_weight,
             s.position_weight,
@@ -235,4 +242,13 @@ impl<const N: usize> IkSolver<N> {
         let dq = JointVector::<N>::from_fn(|i, _| x[i].clamp(lb[i], ub[i]));
         Step { dq, status, error }
     }
+}
+
+/// The factor (<= 1) that brings `error`'s position part within `bound.0` and its
+/// rotation part within `bound.1`, the same for both so the error keeps its direction.
+fn bounded_scale(error: &Vector6<f64>, bound: Option<(f64, f64)>) -> f64 {
+    let Some((p, r)) = bound else { return 1.0 };
+    let (ep, er) = (error.fixed_rows::<3>(0).norm(), error.fixed_rows::<3>(3).norm());
+    let k = |bound: f64, norm: f64| if norm > bound { bound / norm } else { 1.0 };
+    k(p, ep).min(k(r, er))
 }

@@ -91,6 +91,14 @@ pub fn position_limits(arm: &Arm<JOINTS>) -> ([f64; JOINTS], [f64; JOINTS]) {
 /// rest and its set point is held unchanged.
 const HOLD_EPSILON: f64 = 1e-9;
 
+/// The pose error one IK step goes for (5 cm, 0.25 rad): a farther goal is approached
+/// along the straight line, in steps whose error keeps the whole error's direction
+/// (`kinematics::IkSettings::max_error`). Going for the whole error, a facing goal's
+/// half turn swung the tool 33 cm off the line, carrying the cup out of the camera's
+/// view; with this bound the test's turns stay within 0.5 mm of it, with twice it 9.6 cm
+/// (`a_large_turn_keeps_the_tool_near_the_straight_line`).
+const STEP_ERROR: (f64, f64) = (0.05, 0.25);
+
 /// What the cycle is doing.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum ControlStatus {
@@ -143,7 +151,7 @@ impl Controller {
     pub fn new(arm: Arm<JOINTS>, config: ControlConfig, q0: [f64; JOINTS]) -> Controller {
         // The IK step looks 0.1 s ahead: its joint increment is bounded by the velocity
         // limits over that horizon, and Ruckig follows the moving target it gives.
-        let ik = IkSolver::new(&arm, IkSettings { dt: 0.1, ..IkSettings::default() });
+        let ik = IkSolver::new(&arm, IkSettings { dt: 0.1, max_error: Some(STEP_ERROR), ..IkSettings::default() });
         let mut input = InputParameter::new(None);
         let (lower, upper) = position_limits(&arm);
         // Ruckig keeps the whole trajectory inside the URDF range, not just its end.

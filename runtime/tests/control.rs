@@ -63,7 +63,9 @@ fn an_unreachable_goal_holds_with_its_status() {
     let cfg = ControlConfig::for_arm(c.arm());
     let far = Isometry3::from_parts(Translation3::new(2.5, -1.0, 1.5), UnitQuaternion::identity());
     c.set_goal(far);
-    let cmds = run(&mut c, 8000, &cfg);
+    // Steps go for at most 5 cm of the error, so the arm takes its time to reach out
+    // (unreachable at 11.7 s of 16).
+    let cmds = run(&mut c, 16000, &cfg);
     let i = cmds.iter().position(|k| k.status == ControlStatus::Unreachable).expect("not reported unreachable");
     let last = cmds.last().unwrap();
     assert_eq!(last.status, ControlStatus::Unreachable);
@@ -99,4 +101,35 @@ fn a_non_finite_goal_is_refused_and_holds() {
     let cmds = run(&mut c, 50, &cfg);
     assert!(cmds.iter().all(|k| k.status == ControlStatus::IkFailed));
     assert!(cmds.iter().all(|k| k.position == Q0), "moved on a NaN goal");
+}
+
+/// A facing task's goal turns the held cup by up to 180 degrees about the vertical while
+/// it moves a few centimetres. The tool must go there near the straight line: a path
+/// that swings wide carries the object out of the camera's view (where the segmenter
+/// refuses the frame and the arm holds) and through the work area.
+#[test]
+fn a_large_turn_keeps_the_tool_near_the_straight_line() {
+    use kinematics::{IkSettings, IkSolver, ReachSettings, ReachStatus};
+    let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO).unwrap();
+    let mut worst: f64 = 0.0;
+    for (yaw0, turn) in [(-0.6f64, 2.6f64), (0.4, -2.6), (-1.2, 1.6), (0.9, 3.0)] {
+        let start = runtime::pose_of(&[0.52, -0.12, 0.76, 0.0, std::f32::consts::FRAC_PI_2, yaw0 as f32]);
+        let goal = runtime::pose_of(&[0.56, -0.18, 0.76, 0.0, std::f32::consts::FRAC_PI_2, (yaw0 + turn) as f32]);
+        let mut ik = IkSolver::new(&arm, IkSettings::default());
+        let q_nominal = JointVector::<JOINTS>::from_column_slice(&[-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0]);
+        let grasp = ik.reach(&arm, &q_nominal, &start, &ReachSettings::default());
+        assert_eq!(grasp.status, ReachStatus::Reached);
+        let mut c = Controller::new(arm.clone(), ControlConfig::for_arm(&arm), std::array::from_fn(|d| grasp.q[d]));
+        let cfg = ControlConfig::for_arm(c.arm());
+        c.set_goal(goal);
+        let cmds = run(&mut c, 12000, &cfg);
+        assert_eq!(cmds.last().unwrap().status, ControlStatus::Reached, "yaw {yaw0} + {turn}");
+        let (a, b) = (start.translation.vector, goal.translation.vector);
+        for k in &cmds {
+            let p = c.arm().fk(&JointVector::from_column_slice(&k.position)).translation.vector;
+            let t = ((p - a).dot(&(b - a)) / (b - a).norm_squared()).clamp(0.0, 1.0);
+            worst = worst.max((p - (a + (b - a) * t)).norm());
+        }
+    }
+    assert!(worst < 0.03, "the tool went {worst:.3} m off the straight line");
 }
