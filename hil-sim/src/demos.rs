@@ -778,8 +778,8 @@ pub struct SetOptions {
     /// How the chained demonstrations are drawn.
     pub style: Style,
     /// Robot set: a third of the "on" and "in" training demos start with the cube
-    /// beside its referent ([`near_start`]), so the training labels hold "off" and
-    /// "out" near it too; test demos and trial scenes are unchanged.
+    /// beside its referent (edge to edge 0 to 8 cm), so the training labels hold "off"
+    /// and "out" near it too; test demos and trial scenes are unchanged.
     pub near_starts: bool,
     /// Demonstrations from a scripts file (`script_file`), in place of drawn ones.
     pub specs: Option<Vec<DemoSpec>>,
