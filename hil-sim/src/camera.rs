@@ -54,8 +54,9 @@ impl Camera {
     /// (0.17, -6.08, 5.83) looking at the origin through a 35 mm lens on a 32 mm sensor
     /// (49.1 degrees). Robot: the PR2's head camera above the torso looking down at the
     /// work area through 32 degrees: every object of every robot demonstration (a cube
-    /// stacked on the far cup, a cup carried sideways) stays at least 5 pixels inside
-    /// the 64 x 64 image (`the_robot_camera_frames_every_robot_demo_with_a_margin`). It was 26 degrees
+    /// stacked on the far cup, a cup carried sideways) stays at least 2 pixels inside
+    /// the 64 x 64 image (`the_robot_camera_frames_every_robot_demo_with_a_margin`,
+    /// seeds 0 and 1; the choice looked at seeds 0-5, margin 2 or more). It was 26 degrees
     /// before 2026-12-24, which cut 3-11 % of the "on" and "in" demos' frames and the
     /// stacked goal of every "on" trial, each such frame refused by the segmenter.
     pub fn for_domain(domain: Domain, width: usize, height: usize) -> Camera {

@@ -388,7 +388,15 @@ fn near_starts_change_only_some_training_starts() {
         let cube = |f: &shared::dataset::Frame| f.objects.iter().find(|o| o.id == a.target).unwrap().centre;
         let referent = fb.objects.iter().find(|o| o.id == a.referent).unwrap();
         if cube(&fa) == cube(&fb) {
-            assert!(fa.image.rgb == fb.image.rgb, "{}: an unmoved demo is the same", a.name);
+            assert_eq!(a.frames, b.frames, "{}", a.name);
+            for t in 0..a.frames {
+                let (x, y) = (plain.frames.frame(a.start + t), near.frames.frame(b.start + t));
+                assert!(
+                    x.image.rgb == y.image.rgb && x.pose == y.pose,
+                    "{} frame {t}: an unmoved demo is the same",
+                    a.name
+                );
+            }
             continue;
         }
         moved += 1;
