@@ -11,8 +11,10 @@ cargo build --release -q -p hil-sim
 HIL=target/release/hil-sim
 OUT=results/segmenter
 mkdir -p $OUT
-# 401-403: the seeds no choice looked at (the robot model's epochs were chosen on 301-303).
-for s in 301 302 303 401 402 403; do $HIL detect robot --seed $s --out $OUT/robot-seed$s.json > /dev/null; done
+# 401-403: the seeds no choice looked at (the robot model's epochs were chosen on 301-303);
+# 511-513: never looked at before the fragment colour tolerance, the probabilistic
+# grounding and the tracker's pieces (2026-12-24, chosen looking at 301 and trials of 102, 103, 112).
+for s in 301 302 303 401 402 403 511 512 513; do $HIL detect robot --seed $s --out $OUT/robot-seed$s.json > /dev/null; done
 for s in 301 302 303; do $HIL detect robot --seed $s --noise 3 --out $OUT/robot-seed$s-noise3.json > /dev/null; done
 for k in chained repetitive; do $HIL detect $k --seed 301 --out $OUT/$k-seed301.json > /dev/null; done
 python3 - "$OUT" <<'PY'

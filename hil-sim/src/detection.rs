@@ -349,8 +349,15 @@ pub fn score_demos(
             for (k, ((source, tally), tracker)) in
                 sources.into_iter().zip([&mut seg, &mut given]).zip(trackers.iter_mut()).enumerate()
             {
+                // Scored as the runtime sees them: one mask per stable id (an object's
+                // pieces together).
                 let r = match source.segment(&frame, &mut masks) {
-                    Ok(()) => Ok((&*masks, tracker.update(&frame, &masks, &mut ids))),
+                    Ok(()) => {
+                        tracker.update(&frame, &masks, &mut ids);
+                        let (objects, stable) = Masks::of_ids(&ids);
+                        *masks = objects;
+                        Ok((&*masks, stable))
+                    }
                     Err(e) => Err(e.name().to_string()),
                 };
                 let ok = r.is_ok();

@@ -43,6 +43,9 @@ pub const FUTURE_SKEW_NS: u64 = 1_000_000;
 pub type RuntimePerception<const SIDE: usize, const G: usize> = Perception<SIDE, G, OBJECTS, MAX_PAIRS, PLAN_STEPS>;
 
 /// Why a task request was refused (counted; the arm keeps what it was doing).
+// `Ungrounded` names its candidates with their heads' distributions by value (a few
+// kilobytes): the robot side does not allocate, and a refusal is once per request.
+#[allow(clippy::large_enum_variant)]
 #[derive(Clone, Debug, PartialEq)]
 pub enum TaskError {
     /// The message failed validation (stamp, length, UTF-8 or grammar).

@@ -66,7 +66,7 @@ pub mod bf16 {
 pub use locate::CameraPose;
 pub use mask_cleanup::{clean_mask, object_mask};
 pub use model::{LoadError, Model};
-pub use naming::{GroundError, Named, ground};
+pub use naming::{GroundError, MAX_LABELS, Named, SURE, ground};
 pub use perception::{CycleError, GoalError, Perception};
 pub use segmenter::{DepthSegmenter, GivenMasks, Masks, SegmentFault, Segmenter, SegmenterConfig};
 pub use source::{ObjectFinder, Source};

@@ -41,6 +41,33 @@ impl<const W: usize, const H: usize> Masks<W, H> {
         usize::from(id).checked_sub(1).filter(|&i| i < self.count).map_or(0, |i| self.pixels[i])
     }
 
+    /// The masks of an image of ids (a tracker's stable ids: one mask per object, its
+    /// pieces together), numbered 1..=n in raster order, and each mask's id in `ids`.
+    /// Ids beyond [`MAX_OBJECTS`] distinct ones are left out.
+    pub fn of_ids(ids: &[[u8; W]; H]) -> (Self, [u8; MAX_OBJECTS]) {
+        let mut out = Masks::empty();
+        let mut of = [BACKGROUND_ID; MAX_OBJECTS];
+        for (row, out_row) in ids.iter().zip(out.instance.iter_mut()) {
+            for (&id, o) in row.iter().zip(out_row.iter_mut()) {
+                if id == BACKGROUND_ID {
+                    continue;
+                }
+                let k = match of[..out.count].iter().position(|&x| x == id) {
+                    Some(k) => k,
+                    None if out.count < MAX_OBJECTS => {
+                        of[out.count] = id;
+                        out.count += 1;
+                        out.count - 1
+                    }
+                    None => continue,
+                };
+                *o = (k + 1) as u8;
+                out.pixels[k] += 1;
+            }
+        }
+        (out, of)
+    }
+
     fn clear(&mut self) {
         self.instance.as_flattened_mut().fill(BACKGROUND_ID);
         self.count = 0;
@@ -174,9 +201,16 @@ pub struct SegmenterConfig {
     /// and join by depth alone.
     pub dark: f32,
     /// A region at most this fraction of an adjacent region's size, of the same mean
-    /// chromaticity (within `chroma_jump`), is part of it whatever the depth between
+    /// chromaticity (within `fragment_chroma`), is part of it whatever the depth between
     /// them (a bowl's front wall, seen below its rim, against the floor inside).
     pub fragment: f32,
+    /// How far a fragment's mean chromaticity may lie from its neighbour's. Wider than
+    /// `chroma_jump`: a mean has little noise, but shading still moves it (ambient
+    /// light is a larger share in a bowl's dim inside, and a camera's transfer curve is
+    /// not exactly sRGB), by 0.061 between a purple bowl's front wall and inside. It
+    /// stays under half the smallest distance between two colours of the vocabulary
+    /// (yellow and gray, 0.196), so that objects of two colours never merge.
+    pub fragment_chroma: f32,
     /// Fewest pixels of an object; smaller regions are noise.
     pub min_pixels: u32,
     /// Most pixels of an object, as a fraction of the image.
@@ -193,6 +227,7 @@ impl SegmenterConfig {
         chroma_jump: 0.06,
         dark: 0.05,
         fragment: 0.34,
+        fragment_chroma: 0.09,
         min_pixels: 4,
         max_fraction: 0.25,
     };
@@ -376,7 +411,7 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
             [l[0] / s, l[1] / s]
         };
         let (ca, cb) = (chroma(self.light[a]), chroma(self.light[b]));
-        (0..2).all(|k| (ca[k] - cb[k]).abs() <= self.config.chroma_jump)
+        (0..2).all(|k| (ca[k] - cb[k]).abs() <= self.config.fragment_chroma)
     }
 
     /// Background enclosed by objects (a bowl's floor, level with the table) joins the

@@ -111,8 +111,13 @@ impl<const S: usize> ObjectFinder<S> {
             Finder::Segmenter { segmenter, tracker, masks, instance } => {
                 segmenter.segment(frame, masks)?;
                 let stable = tracker.update(frame, masks, instance);
-                self.count = masks.count();
-                self.ids[..self.count].copy_from_slice(&stable[..self.count]);
+                // The pieces of one object share its id: each object once.
+                for &id in &stable[..masks.count()] {
+                    if !self.ids[..self.count].contains(&id) {
+                        self.ids[self.count] = id;
+                        self.count += 1;
+                    }
+                }
                 self.labels[..self.count].fill(None);
             }
         }

@@ -1,8 +1,11 @@
 //! Stable object ids across frames, from a segmenter's per-frame masks: a mask takes
 //! the id of the track it overlaps most (IoU with the track's pixels of the frame
 //! before), else of the nearest track whose 3-D centroid is within reach (an object
-//! that moved further than its own width, or came back after an occlusion), else a new
-//! id. A track not seen is kept for a configured number of frames, so an object hidden
+//! that moved further than its own width, or came back after an occlusion), else, when
+//! it lies mostly where a track already taken by another mask was, that track's id (a
+//! piece: something in front cut the object in two, as a bowl's wall cuts a cube
+//! lowered into it; the object is the pieces together, as the truth's mask is), else a
+//! new id. A track not seen is kept for a configured number of frames, so an object hidden
 //! behind another, or behind the arm, gets its id back. Fixed capacity, no allocation
 //! after [`Tracker::new`].
 
@@ -25,6 +28,10 @@ pub struct TrackerConfig {
     /// Frames a track is kept while nothing is associated with it.
     pub keep_frames: u32,
 }
+
+/// The share of a mask that must lie on a taken track's last mask for it to be a piece
+/// of that object.
+const PIECE_SHARE: f32 = 0.5;
 
 impl TrackerConfig {
     /// The robot's objects at 30 frames a second: an object kept a second out of view,
@@ -70,7 +77,8 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
     }
 
     /// Associates `masks` (of `frame`) with the tracks; writes each pixel's stable id to
-    /// `ids` and returns, per mask id `k` (index `k - 1`), its stable id.
+    /// `ids` and returns, per mask id `k` (index `k - 1`), its stable id (the pieces of
+    /// one object share one).
     pub fn update(
         &mut self,
         frame: &CameraFrame<W, H>,
@@ -84,14 +92,23 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
         }
         let mut stable = [BACKGROUND_ID; MAX_OBJECTS];
         let mut taken = [false; MAX_TRACKS];
-        self.by_overlap(masks, &mut stable, &mut taken);
+        let overlap = self.overlaps(masks);
+        self.by_overlap(&overlap, masks, &mut stable, &mut taken);
         self.by_centroid(&centroids[..n], &mut stable, &mut taken);
+        self.pieces(&overlap, masks, &mut stable, &taken);
         for t in self.tracks.iter_mut() {
             t.unseen = t.unseen.saturating_add(1);
         }
         for k in 0..n {
-            let track = Track { id: stable[k], centroid: centroids[k], pixels: masks.pixels(k as u8 + 1), unseen: 0 };
+            let pixels = masks.pixels(k as u8 + 1);
+            let track = Track { id: stable[k], centroid: centroids[k], pixels, unseen: 0 };
             match self.tracks.iter_mut().find(|t| t.id == stable[k] && stable[k] != BACKGROUND_ID) {
+                // A second piece: the object is both.
+                Some(t) if t.unseen == 0 => {
+                    let (a, b) = (t.pixels as f32, pixels as f32);
+                    t.centroid = core::array::from_fn(|i| (t.centroid[i] * a + centroids[k][i] * b) / (a + b).max(1.0));
+                    t.pixels += pixels;
+                }
                 Some(t) => *t = track,
                 None => stable[k] = self.start(track),
             }
@@ -107,8 +124,8 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
         stable
     }
 
-    /// Greedy by IoU with the previous frame's masks of the tracks.
-    fn by_overlap(&self, masks: &Masks<W, H>, stable: &mut [u8; MAX_OBJECTS], taken: &mut [bool; MAX_TRACKS]) {
+    /// Pixels of each mask on each track's mask of the frame before.
+    fn overlaps(&self, masks: &Masks<W, H>) -> [[u32; MAX_TRACKS]; MAX_OBJECTS] {
         let mut overlap = [[0u32; MAX_TRACKS]; MAX_OBJECTS];
         for (row, prev) in masks.instance.iter().zip(self.previous.iter()) {
             for (&m, &p) in row.iter().zip(prev.iter()) {
@@ -120,6 +137,17 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
                 }
             }
         }
+        overlap
+    }
+
+    /// Greedy by IoU with the previous frame's masks of the tracks.
+    fn by_overlap(
+        &self,
+        overlap: &[[u32; MAX_TRACKS]; MAX_OBJECTS],
+        masks: &Masks<W, H>,
+        stable: &mut [u8; MAX_OBJECTS],
+        taken: &mut [bool; MAX_TRACKS],
+    ) {
         loop {
             let mut best: Option<(f32, usize, usize)> = None;
             for (k, row) in overlap.iter().enumerate().take(masks.count()) {
@@ -137,6 +165,26 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
             let Some((_, k, t)) = best else { break };
             stable[k] = self.tracks[t].id;
             taken[t] = true;
+        }
+    }
+
+    /// Each mask still without an id that lies [`PIECE_SHARE`] on a taken track's last
+    /// mask is a piece of that object.
+    fn pieces(
+        &self,
+        overlap: &[[u32; MAX_TRACKS]; MAX_OBJECTS],
+        masks: &Masks<W, H>,
+        stable: &mut [u8; MAX_OBJECTS],
+        taken: &[bool; MAX_TRACKS],
+    ) {
+        for (k, row) in overlap.iter().enumerate().take(masks.count()) {
+            let own = masks.pixels(k as u8 + 1) as f32;
+            let parent = (0..self.tracks.len())
+                .filter(|&t| taken[t] && row[t] as f32 >= PIECE_SHARE * own)
+                .max_by_key(|&t| row[t]);
+            if let (BACKGROUND_ID, Some(t)) = (stable[k], parent) {
+                stable[k] = self.tracks[t].id;
+            }
         }
     }
 
@@ -276,6 +324,40 @@ mod tests {
         assert_eq!((ids[0].clone(), ids[5].clone(), ids[11].clone()), (vec![1, 2], vec![2], vec![1, 2]));
         let short = TrackerConfig { keep_frames: 5, ..TrackerConfig::ROBOT };
         assert_eq!(track(&frames, short)[11], [3, 2], "kept 5 frames, gone after 10: a new id");
+    }
+
+    /// A frame of one object given as rectangles (u, v, width, height), each a mask of
+    /// its own (the pieces an occluder leaves), and a second object at (20, 20).
+    fn pieces(rects: &[(usize, usize, usize, usize)]) -> Box<CameraFrame<S, S>> {
+        let mut f = frame(&[(20, 20)]);
+        let a = Attributes::default();
+        for (k, &(u0, v0, w, h)) in rects.iter().enumerate() {
+            let id = k as u8 + 2;
+            f.objects.push(ObjectEntry::new(id, &a)).unwrap();
+            for row in &mut f.instance[v0..v0 + h] {
+                row[u0..u0 + w].fill(id);
+            }
+        }
+        f
+    }
+
+    #[test]
+    fn an_object_cut_in_two_for_a_while_is_whole_again_under_its_first_id() {
+        let frames = [
+            pieces(&[(4, 4, 8, 4)]),
+            // A wall in front hides columns 7 and 8; then the right piece grows.
+            pieces(&[(4, 4, 3, 4), (9, 4, 3, 4)]),
+            pieces(&[(4, 4, 2, 4), (8, 4, 4, 4)]),
+            pieces(&[(4, 4, 8, 4)]),
+        ];
+        let ids = track(&frames, TrackerConfig::ROBOT);
+        assert_eq!(ids[0], [1, 2]);
+        assert_eq!(ids[1], [1, 1, 2], "the pieces are one object");
+        assert_eq!(ids[2], [1, 1, 2]);
+        assert_eq!(ids[3], [1, 2]);
+        // A new object beside one, not where it was, is not a piece of it.
+        let beside = [pieces(&[(4, 4, 4, 4)]), pieces(&[(4, 4, 4, 4), (10, 4, 4, 4)])];
+        assert_eq!(track(&beside, TrackerConfig::ROBOT)[1], [1, 3, 2]);
     }
 
     #[test]
