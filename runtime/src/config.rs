@@ -69,11 +69,11 @@ pub struct PerceptionConfig {
 }
 
 impl Default for PerceptionConfig {
-    /// `"given"` until the shipped robot model's object heads name objects well enough
-    /// for the segmenter's objects to be grounded (#26: colour and shape heads at 0.66;
-    /// `hil-sim demo` runs both sources and reports them side by side).
+    /// `"segmenter"`: a real camera sends colour, depth and intrinsics, nothing else, so
+    /// by default the runtime reads nothing more (`"given"` is for an external segmenter
+    /// node; `hil-sim demo` runs both sources and reports them side by side).
     fn default() -> Self {
-        PerceptionConfig { source: PerceptionSource::Given }
+        PerceptionConfig { source: PerceptionSource::Segmenter }
     }
 }
 
@@ -667,6 +667,7 @@ mod tests {
         let e = parse("[perception]\nsource = \"oracle\"\n").unwrap_err().to_string();
         assert!(e.contains("oracle") && e.contains("segmenter"), "{e}");
         assert!(Config::default_toml().contains("[perception]"));
+        assert_eq!(Config::default().perception.source, PerceptionSource::Segmenter, "a real camera's frames only");
     }
 
     #[test]

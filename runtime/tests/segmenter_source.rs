@@ -79,3 +79,36 @@ fn the_given_source_reads_the_frames_table_and_masks() {
     p.cycle_all(&raw(2)).unwrap();
     assert!(p.objects().is_empty());
 }
+
+#[test]
+fn a_pair_whose_target_left_the_view_does_not_hold() {
+    // A random model whose K decides some relation of some pair in the first frame (the
+    // seeds are tried in order: deterministic).
+    let (mut p, (t, r, y)) = (1..=64)
+        .find_map(|seed| {
+            let bytes = OwnedArtifact::random(S, &ROBOT_GROUPS, true, seed).view().encode_to_vec().unwrap();
+            let model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
+            let mut p = Perception::<S, 3, 4, 12, 32>::with_source(model, Rules::DEFAULT, Source::ROBOT);
+            p.cycle_all(&raw(1)).unwrap();
+            let decided =
+                p.pairs().iter().find_map(|s| s.decided.iter().flatten().next().map(|&y| (s.target, s.referent, y)));
+            decided.map(|d| (p, d))
+        })
+        .expect("some random model's K decides a relation");
+    assert!(p.holds(t, r, y));
+    // The target's block goes: its pixels become the far background.
+    let mut gone = raw(2);
+    let mask = p.instance(&raw(1)).map(|row| row.map(|id| id == t));
+    for (v, row) in mask.iter().enumerate() {
+        for (u, &m) in row.iter().enumerate() {
+            if m {
+                gone.depth[v][u] = 6.0;
+                gone.rgb[v][u] = [0; 3];
+            }
+        }
+    }
+    p.cycle_all(&gone).unwrap();
+    assert!(!p.objects().iter().any(|o| o.id == t), "the target is out of view");
+    assert!(p.pairs().iter().any(|s| s.target == t && s.referent == r), "its pair's last state is kept");
+    assert!(!p.holds(t, r, y), "but a pair not in view does not hold");
+}

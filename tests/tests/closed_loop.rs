@@ -371,7 +371,11 @@ fn an_unreachable_goal_holds_with_a_status() {
 
 #[test]
 fn a_restarted_simulator_and_a_restarted_runtime_are_reconnected() {
-    let config = lockstep_config(&prefix("restart"));
+    // Given masks: this is about the restarts. Through the segmenter (the default) the
+    // second world's request is refused, its yellow cube read red 0.80 by the shipped
+    // model's colour head (such refusals are counted in results/repeat-segmenter/).
+    let mut config = lockstep_config(&prefix("restart"));
+    config.perception.source = runtime::config::PerceptionSource::Given;
     let mut runtime = RuntimeThread::start(&config, model()).unwrap();
     let (mut hil, s) = setup(&config, RobotTask::On, 5003);
     hil.reset_world(s.scene.clone(), s.q0).unwrap();

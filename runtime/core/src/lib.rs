@@ -71,4 +71,4 @@ pub use perception::{CycleError, GoalError, Perception};
 pub use segmenter::{DepthSegmenter, GivenMasks, Masks, SegmentFault, Segmenter, SegmenterConfig};
 pub use source::{ObjectFinder, Source};
 pub use support_plane::{NoPlane, PlaneFit, SupportPlane};
-pub use tracker::{MAX_TRACKS, Tracker, TrackerConfig};
+pub use tracker::{LONE_REACH, MAX_TRACKS, Tracker, TrackerConfig};

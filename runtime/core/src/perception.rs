@@ -232,8 +232,15 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
     }
 
     /// Whether K decides `y` for (target, referent) in the last frame (not the
-    /// committed symbol: that keeps its label through frames decided unknown).
+    /// committed symbol: that keeps its label through frames decided unknown). A pair
+    /// not in the last frame does not hold: its state is of the last frame that had
+    /// both, and a cube dropped out of sight behind a cup (the segmenter then gives what
+    /// shows of it a new id) was still "on" the cup it had been held above.
     pub fn holds(&self, target: u8, referent: u8, y: Relation) -> bool {
+        let in_view = |id: u8| self.objects().iter().any(|o| o.id == id);
+        if !(in_view(target) && in_view(referent)) {
+            return false;
+        }
         let Some(g) = group_dim(self.model.groups(), y.group()) else { return false };
         self.explainer.pairs().iter().any(|p| p.target == target && p.referent == referent && p.decided[g] == Some(y))
     }

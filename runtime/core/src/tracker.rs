@@ -4,8 +4,10 @@
 //! that moved further than its own width, or came back after an occlusion), else, when
 //! it lies mostly where a track already taken by another mask was, that track's id (a
 //! piece: something in front cut the object in two, as a bowl's wall cuts a cube
-//! lowered into it; the object is the pieces together, as the truth's mask is), else a
-//! new id. A track not seen is kept for a configured number of frames, so an object hidden
+//! lowered into it; the object is the pieces together, as the truth's mask is), else,
+//! when it is the one mask left and one track seen in the frame before is left, within
+//! [`LONE_REACH`] times the reach, that track's (an object that leapt: a cube let go
+//! that lands beside its referent), else a new id. A track not seen is kept for a configured number of frames, so an object hidden
 //! behind another, or behind the arm, gets its id back. Fixed capacity, no allocation
 //! after [`Tracker::new`].
 
@@ -32,6 +34,11 @@ pub struct TrackerConfig {
 /// The share of a mask that must lie on a taken track's last mask for it to be a piece
 /// of that object.
 const PIECE_SHARE: f32 = 0.5;
+
+/// How many times `max_jump` a lone mask may be from the lone track seen in the frame
+/// before that nothing else took, to be that object (fixed before any figure: a cube
+/// dropped and moved 6 cm lands about 8-10 cm from where it was held).
+pub const LONE_REACH: f32 = 3.0;
 
 impl TrackerConfig {
     /// The robot's objects at 30 frames a second: an object kept a second out of view,
@@ -96,6 +103,7 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
         self.by_overlap(&overlap, masks, &mut stable, &mut taken);
         self.by_centroid(&centroids[..n], &mut stable, &mut taken);
         self.pieces(&overlap, masks, &mut stable, &taken);
+        self.lone(&centroids[..n], &mut stable, &mut taken);
         for t in self.tracks.iter_mut() {
             t.unseen = t.unseen.saturating_add(1);
         }
@@ -185,6 +193,19 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
             if let (BACKGROUND_ID, Some(t)) = (stable[k], parent) {
                 stable[k] = self.tracks[t].id;
             }
+        }
+    }
+
+    /// One mask without an id and one track seen in the frame before without a mask:
+    /// the same object, when within [`LONE_REACH`] times the reach.
+    fn lone(&self, centroids: &[[f32; 3]], stable: &mut [u8; MAX_OBJECTS], taken: &mut [bool; MAX_TRACKS]) {
+        let mut masks = (0..centroids.len()).filter(|&k| stable[k] == BACKGROUND_ID);
+        // `unseen` is counted after association: 0 here is "seen in the frame before".
+        let mut tracks = (0..self.tracks.len()).filter(|&t| !taken[t] && self.tracks[t].unseen == 0);
+        let (Some(k), None, Some(t), None) = (masks.next(), masks.next(), tracks.next(), tracks.next()) else { return };
+        if distance(&centroids[k], &self.tracks[t].centroid) <= LONE_REACH * self.config.max_jump {
+            stable[k] = self.tracks[t].id;
+            taken[t] = true;
         }
     }
 
@@ -308,11 +329,16 @@ mod tests {
         let slow: Vec<_> = (0..10).map(|i| frame(&[(2 + i, 5), (20, 20)])).collect();
         assert!(track(&slow, TrackerConfig::ROBOT).iter().all(|ids| ids == &[1, 2]));
         // 5 pixels a frame at 0.9 m and 40 px of focal length: 11 cm a frame, no overlap,
-        // beyond the reach of 6 cm.
-        let fast: Vec<_> = (0..3).map(|i| frame(&[(2 + 5 * i, 5)])).collect();
-        assert_eq!(track(&fast, TrackerConfig::ROBOT), [[1], [2], [3]]);
+        // beyond the reach of 6 cm, with another object standing still.
+        let fast: Vec<_> = (0..3).map(|i| frame(&[(2 + 5 * i, 5), (20, 20)])).collect();
+        assert_eq!(track(&fast, TrackerConfig::ROBOT), [[1, 2], [1, 2], [1, 2]], "the lone leap keeps it");
+        let near = TrackerConfig { max_jump: 0.03, ..TrackerConfig::ROBOT };
+        assert_eq!(track(&fast, near), [[1, 2], [3, 2], [4, 2]], "beyond three times the reach: a new id");
+        // Two leaping at once: which is which is not guessed.
+        let both: Vec<_> = (0..2).map(|i| frame(&[(2 + 5 * i, 5), (2 + 5 * i, 20)])).collect();
+        assert_eq!(track(&both, TrackerConfig::ROBOT), [[1, 2], [3, 4]]);
         let reach = TrackerConfig { max_jump: 0.2, ..TrackerConfig::ROBOT };
-        assert_eq!(track(&fast, reach), [[1], [1], [1]], "within reach the centroid keeps it");
+        assert_eq!(track(&both, reach), [[1, 2], [1, 2]], "within reach the centroid keeps both");
     }
 
     #[test]
