@@ -229,7 +229,8 @@ pub fn repeat_over_ipc(
         hil.step()?;
         moved |= runtime_mode(hil) == Some(RuntimeMode::Repeating);
         if hil.status.is_some_and(|s| s.faults.rejected_tasks > rejected_before) {
-            out.failure = Some("the runtime refused the task request".into());
+            let why = hil.refusal_of_last_request(200)?.unwrap_or_else(|| "no reason came".into());
+            out.failure = Some(format!("the runtime refused the task request: {why}"));
             break;
         }
         if hil.releases != releases {

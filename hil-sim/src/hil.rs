@@ -354,6 +354,22 @@ impl Hil {
         Ok(())
     }
 
+    /// Why the runtime refused the last request sent, from the explanations that
+    /// follow it (stepping the world at most `max_ticks` ms while none has come).
+    pub fn refusal_of_last_request(&mut self, max_ticks: u64) -> Result<Option<String>, HilError> {
+        for _ in 0..=max_ticks {
+            let why = self.explanation.as_ref().and_then(|e| {
+                let r = &e.last_refusal;
+                (r.request.sequence == self.task_seq).then(|| r.reason().ok().flatten().map(str::to_string)).flatten()
+            });
+            if why.is_some() {
+                return Ok(why);
+            }
+            self.step()?;
+        }
+        Ok(None)
+    }
+
     fn publish_frame(&mut self) -> Result<(), HilError> {
         self.frame_seq += 1;
         let stamp = Stamp::new(self.frame_seq, self.now_ns());

@@ -11,7 +11,7 @@ use shared::Attributes;
 use shared::Relation;
 use shared::messages::{
     CameraFrame, Explanation, FaultCode, Gripper, MAX_PAIRS, MAX_PLAN_STEPS, Message, MessageError, PairExplanation,
-    PlanStep, Stamp, TaskOutcome, TaskRequest,
+    PlanStep, Refusal, Stamp, TaskOutcome, TaskRequest,
 };
 
 use crate::attempt::{Action, Attempts, Budget};
@@ -302,6 +302,9 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             Err(e) => {
                 handoff.rejected_tasks.fetch_add(1, Ordering::Relaxed);
                 handoff.fault(FaultCode::BadTask);
+                // The reason goes out with the next explanation (written in place, no
+                // allocation): the operator sees which objects were candidates.
+                self.explanation.last_refusal = Refusal::new(request.stamp, &e);
                 Err(e)
             }
         }

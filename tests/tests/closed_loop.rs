@@ -436,6 +436,12 @@ fn task_requests_naming_no_object_in_view_or_not_parsing_are_refused_and_counted
         assert_eq!(st.faults.rejected_tasks, k as u64 + 1, "{text:?}");
         assert_eq!(st.last_fault(), Some(FaultCode::BadTask), "{text:?}");
         assert_ne!(runtime_mode(&hil), Some(RuntimeMode::Repeating), "{text:?}");
+        // The reason comes back with the explanations, for this request.
+        let why = hil.refusal_of_last_request(100).unwrap().expect("a reason");
+        let r = hil.explanation.unwrap().last_refusal;
+        assert_eq!(r.request.sequence, k as u64 + 1, "{text:?}: {why}");
+        let want = ["the target: the description matches no object in view: object", "", ""][k];
+        assert!(!why.is_empty() && why.starts_with(want), "{text:?}: {why}");
     }
     // Nothing moved; the valid request that follows is carried out.
     assert_eq!(hil.last_command.unwrap().position, start);

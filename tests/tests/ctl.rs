@@ -75,11 +75,20 @@ fn the_client_sends_a_task_waits_for_its_outcome_echoes_status_and_lists_service
     assert!(text.contains(r#""outcome":"holds""#), "{text}");
     assert!(hil.status.unwrap().task_outcome() == Some(shared::messages::TaskOutcome::Holds));
 
-    // A statement is no command: the runtime refuses it, and the client says so.
+    // A statement is no command: the runtime refuses it, and the client says so and why.
     let refused = spawn(&prefix, &["task", "the red cube is on the blue cup"]);
     let out = step_until_exit(&mut hil, refused, Duration::from_secs(60));
-    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stdout));
-    assert!(String::from_utf8_lossy(&out.stdout).contains("refused"));
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(2), "{text}");
+    assert!(text.contains("refused: the instruction is a statement, not a command"), "{text}");
+    // As JSON, the reason of an unmatched description names the objects in view.
+    let refused = spawn(&prefix, &["--json", "task", "put the green sphere on the purple cup"]);
+    let out = step_until_exit(&mut hil, refused, Duration::from_secs(60));
+    let text = String::from_utf8_lossy(&out.stdout);
+    let v: serde_json::Value = serde_json::from_str(text.trim()).unwrap_or_else(|e| panic!("{e}: {text}"));
+    assert_eq!(v["outcome"], "refused", "{text}");
+    let why = v["why"].as_str().unwrap_or_default();
+    assert!(why.contains("matches no object in view") && why.contains("object"), "{text}");
 
     // The file is what runs; the defaults (real-time clock) are not.
     let same = step_until_exit(

@@ -5,7 +5,7 @@
 //! robot runs exactly it (its status carries the fingerprint of its configuration).
 //!
 //! ```sh
-//! runtime-ctl task "put the red cube on the purple cup"   # exit 0 holds, 1 failed, 2 refused
+//! runtime-ctl task "put the red cube on the purple cup"   # exit 0 holds, 1 failed, 2 refused (and why)
 //! runtime-ctl status --json --count 5
 //! runtime-ctl explain
 //! runtime-ctl services
@@ -119,6 +119,8 @@ fn subscriber<T: std::fmt::Debug + ZeroCopySend + 'static>(
 /// The status (each change of task outcome or attempts) until the task ends.
 fn task(node: &ipc::IpcNode, config: &Config, text: &str, timeout: Duration, json: bool) -> Result<ExitCode, Error> {
     let status = subscriber::<RuntimeStatus>(node, config, &config.services.status)?;
+    // Before the request, so that the explanation carrying a refusal's reason is not missed.
+    let explanations = subscriber::<Explanation>(node, config, &config.services.explanation)?;
     let tasks = ipc::publisher::<TaskRequest>(node, &config.service_name(&config.services.task))?;
     let deadline = Instant::now() + timeout;
     // The status before the request: a refusal shows as one more rejected task.
@@ -129,7 +131,13 @@ fn task(node: &ipc::IpcNode, config: &Config, text: &str, timeout: Duration, jso
     let mut started = false;
     while let Some(s) = next(&status, deadline)? {
         if s.faults.rejected_tasks > before.faults.rejected_tasks {
-            say(json, "refused", 0, "the runtime refused the request (see its log)");
+            let why = refusal_of(&explanations, request.stamp, deadline)?;
+            say(
+                json,
+                "refused",
+                0,
+                why.as_deref().unwrap_or("the runtime refused the request (no reason came in time)"),
+            );
             return Ok(ExitCode::from(2));
         }
         let outcome = s.task_outcome().unwrap_or(TaskOutcome::None);
@@ -149,9 +157,36 @@ fn task(node: &ipc::IpcNode, config: &Config, text: &str, timeout: Duration, jso
     Ok(ExitCode::from(2))
 }
 
+/// Why the runtime refused the request stamped `request`: the reason the explanations
+/// carry for it (it comes with the next frame's).
+fn refusal_of(explanations: &Sub<Explanation>, request: Stamp, deadline: Instant) -> Result<Option<String>, Error> {
+    while let Some(e) = next(explanations, deadline)? {
+        let r = e.last_refusal;
+        if r.request == request {
+            return Ok(r.reason().ok().flatten().map(str::to_string));
+        }
+    }
+    Ok(None)
+}
+
+/// `s` as the inside of a JSON string.
+fn json_escaped(s: &str) -> String {
+    let mut out = String::with_capacity(s.len());
+    for c in s.chars() {
+        match c {
+            '"' => out.push_str("\\\""),
+            '\\' => out.push_str("\\\\"),
+            c if (c as u32) < 0x20 => out.push_str(&format!("\\u{:04x}", c as u32)),
+            c => out.push(c),
+        }
+    }
+    out
+}
+
 fn say(json: bool, outcome: &str, attempts: u8, why: &str) {
     if json {
-        println!(r#"{{"outcome":"{outcome}","attempts":{attempts}}}"#);
+        let why = if why.is_empty() { String::new() } else { format!(r#","why":"{}""#, json_escaped(why)) };
+        println!(r#"{{"outcome":"{outcome}","attempts":{attempts}{why}}}"#);
     } else if why.is_empty() {
         println!("{outcome} after {attempts} attempt(s)");
     } else {

@@ -9,7 +9,7 @@ use core::mem::size_of;
 
 use super::{
     CameraFrame, Explanation, FaultCounters, Intrinsics, JointCommand, JointState, ObjectEntry, ObjectTable,
-    PairExplanation, PlanStep, RuntimeStatus, Stamp, TaskRequest,
+    PairExplanation, PlanStep, REFUSAL_CAPACITY, Refusal, RuntimeStatus, Stamp, TaskRequest,
 };
 use crate::messages::{INSTRUCTION_CAPACITY, JOINTS, MAX_OBJECTS, MAX_PAIRS, MAX_PLAN_STEPS};
 use crate::spec::MAX_GROUPS;
@@ -81,7 +81,17 @@ no_padding!(ObjectEntry, [u8; 5], [u8; 3]);
 no_padding!(ObjectTable, u8, [u8; 7], [ObjectEntry; MAX_OBJECTS]);
 no_padding!(PairExplanation, [u8; 4], [u8; MAX_GROUPS], [u8; 2], [f32; MAX_GROUPS]);
 no_padding!(PlanStep, u64, [u8; 4], [u8; 4]);
-no_padding!(Explanation, Stamp, u64, [u8; 2], [u8; 6], [PairExplanation; MAX_PAIRS], [PlanStep; MAX_PLAN_STEPS]);
+no_padding!(Refusal, Stamp, u16, [u8; 6], [u8; REFUSAL_CAPACITY]);
+no_padding!(
+    Explanation,
+    Stamp,
+    u64,
+    [u8; 2],
+    [u8; 6],
+    [PairExplanation; MAX_PAIRS],
+    [PlanStep; MAX_PLAN_STEPS],
+    Refusal
+);
 no_padding!(JointState, Stamp, [[f64; JOINTS]; 3]);
 no_padding!(JointCommand, Stamp, [[f64; JOINTS]; 3], u8, [u8; 7]);
 no_padding!(FaultCounters, [u64; 8]);

@@ -1,5 +1,6 @@
 //! The live explanation: per (target, referent) pair whether the target moves and its
-//! current symbols, and the plan found so far.
+//! current symbols, the plan found so far, and why the last refused task request was
+//! refused (the operator's answer to "why not?").
 
 use super::{MAX_PAIRS, MAX_PLAN_STEPS, Message, MessageError, NONE_CODE, Stamp};
 use crate::concept::Relation;
@@ -83,6 +84,73 @@ impl PlanStep {
     }
 }
 
+/// Bytes of a refusal's text (UTF-8, cut at a character boundary when longer).
+pub const REFUSAL_CAPACITY: usize = 496;
+
+/// Why a task request was refused, in words ("the target: the description matches no
+/// object in view: object 2 (red 0.80, cube 0.89)"), with the request's stamp so that its
+/// sender knows it is about its own request.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(C)]
+pub struct Refusal {
+    /// The refused request's stamp; zero when none was refused yet.
+    pub request: Stamp,
+    len: u16,
+    _reserved: [u8; 6],
+    text: [u8; REFUSAL_CAPACITY],
+}
+
+impl Default for Refusal {
+    fn default() -> Self {
+        Refusal { request: Stamp::default(), len: 0, _reserved: [0; 6], text: [0; REFUSAL_CAPACITY] }
+    }
+}
+
+impl Refusal {
+    /// The refusal of `request` for the reason `why` says, written without allocating;
+    /// a longer text is cut at a character boundary.
+    pub fn new(request: Stamp, why: &dyn core::fmt::Display) -> Refusal {
+        let mut r = Refusal { request, ..Refusal::default() };
+        let mut w = Cut { buf: &mut r.text, len: 0 };
+        // `Cut` never fails: it drops what does not fit.
+        let _ = core::fmt::write(&mut w, format_args!("{why}"));
+        r.len = w.len as u16;
+        r
+    }
+
+    /// The reason, or `None` when no request was refused yet; an error when the text is
+    /// not what [`Refusal::new`] writes.
+    pub fn reason(&self) -> Result<Option<&str>, MessageError> {
+        let n = usize::from(self.len);
+        if n > REFUSAL_CAPACITY {
+            return Err(MessageError::CountExceeded { field: "refusal.len", count: n, capacity: REFUSAL_CAPACITY });
+        }
+        if self.request == Stamp::default() {
+            return Ok(None);
+        }
+        core::str::from_utf8(&self.text[..n]).map(Some).map_err(|e| MessageError::NotUtf8 { offset: e.valid_up_to() })
+    }
+}
+
+/// A `fmt::Write` into a fixed buffer that keeps what fits, whole characters only.
+struct Cut<'a> {
+    buf: &'a mut [u8],
+    len: usize,
+}
+
+impl core::fmt::Write for Cut<'_> {
+    fn write_str(&mut self, s: &str) -> core::fmt::Result {
+        let room = self.buf.len() - self.len;
+        let mut n = s.len().min(room);
+        while !s.is_char_boundary(n) {
+            n -= 1;
+        }
+        self.buf[self.len..self.len + n].copy_from_slice(&s.as_bytes()[..n]);
+        self.len += n;
+        Ok(())
+    }
+}
+
 const EMPTY_PAIR: PairExplanation = PairExplanation {
     target: 0,
     referent: 0,
@@ -112,6 +180,8 @@ pub struct Explanation {
     pub pairs: [PairExplanation; MAX_PAIRS],
     /// The plan so far, oldest first.
     pub plan: [PlanStep; MAX_PLAN_STEPS],
+    /// Why the last refused task request was refused.
+    pub last_refusal: Refusal,
 }
 
 impl Default for Explanation {
@@ -124,6 +194,7 @@ impl Default for Explanation {
             _reserved: [0; 6],
             pairs: [EMPTY_PAIR; MAX_PAIRS],
             plan: [EMPTY_STEP; MAX_PLAN_STEPS],
+            last_refusal: Refusal::default(),
         }
     }
 }
@@ -152,6 +223,7 @@ impl Message for Explanation {
 
     fn validate(&self, previous: Option<Stamp>) -> Result<(), MessageError> {
         self.stamp.check_after(previous)?;
+        self.last_refusal.reason()?;
         let n = usize::from(self.pair_count);
         if n > MAX_PAIRS {
             return Err(MessageError::CountExceeded { field: "pair_count", count: n, capacity: MAX_PAIRS });
@@ -205,5 +277,28 @@ impl Message for Explanation {
             last_frame = s.frame_sequence;
         }
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_refusal_carries_its_reason_cut_at_a_character_and_a_bad_one_is_refused() {
+        assert_eq!(Explanation::default().last_refusal.reason(), Ok(None));
+        let r = Refusal::new(Stamp::new(3, 9), &"the target: matches no object in view");
+        assert_eq!(r.request, Stamp::new(3, 9));
+        assert_eq!(r.reason(), Ok(Some("the target: matches no object in view")));
+        // 'é' is two bytes: a text one byte too long for the last one ends before it.
+        let long = "a".repeat(REFUSAL_CAPACITY - 1) + "é";
+        let cut = Refusal::new(Stamp::new(1, 1), &long);
+        assert_eq!(cut.reason(), Ok(Some("a".repeat(REFUSAL_CAPACITY - 1).as_str())));
+        let mut e = Explanation { stamp: Stamp::new(1, 1), last_refusal: r, ..Explanation::default() };
+        assert_eq!(e.validate(None), Ok(()));
+        e.last_refusal.text[0] = 0xff;
+        assert_eq!(e.validate(None), Err(MessageError::NotUtf8 { offset: 0 }));
+        e.last_refusal.len = REFUSAL_CAPACITY as u16 + 1;
+        assert!(matches!(e.validate(None), Err(MessageError::CountExceeded { field: "refusal.len", .. })));
     }
 }

@@ -16,7 +16,7 @@ mod task;
 pub use bytes::{LengthError, Plain};
 pub use camera::{CameraFrame, Frame64, Frame128, Intrinsics, ObjectEntry, ObjectTable};
 pub use error::MessageError;
-pub use explanation::{Explanation, PairExplanation, PlanStep};
+pub use explanation::{Explanation, PairExplanation, PlanStep, REFUSAL_CAPACITY, Refusal};
 pub use joint::{Gripper, JointCommand, JointState};
 pub use stamp::Stamp;
 pub use status::{FaultCode, FaultCounters, RuntimeMode, RuntimeStatus, TaskOutcome};
