@@ -38,4 +38,20 @@ done
 echo >> $DIR/README.md
 sed 's/$/  /' $DIR/agreement.txt.tmp >> $DIR/README.md
 rm -f $DIR/agreement.txt.tmp
+# `detection` of each report: the runtime's segmenter and tracker run beside it on the
+# frames it was sent, against their exact instance images (whatever the source).
+python3 - $DIR $SEEDS >> $DIR/README.md <<'PY'
+import json, sys
+d, seeds = sys.argv[1], sys.argv[2:]
+print()
+print("Detection on the repeats' frames (the segmenter beside the runtime, against each frame's exact instance image):")
+print()
+print("| seed | frames | mean IoU | recall | precision | id switches / 100 frames | colour | shape | grounding |")
+print("|---|---|---|---|---|---|---|---|---|")
+for s in seeds:
+    x = json.load(open(f"{d}/seed-{s}.json")).get("detection") or {}
+    a = x.get("attribute_accuracy", {})
+    f = lambda v: "-" if v is None else f"{v:.3f}"
+    print(f"| {s} | {x.get('frames', '-')} | {f(x.get('mean_iou'))} | {f(x.get('object_recall'))} | {f(x.get('object_precision'))} | {f(x.get('id_switches_per_100_frames'))} | {f(a.get('colour'))} | {f(a.get('shape'))} | {f(x.get('grounding_accuracy'))} |")
+PY
 cat $DIR/README.md

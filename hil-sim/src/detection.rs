@@ -20,7 +20,7 @@ use runtime_core::{
 };
 use serde::Serialize;
 use shared::Attributes;
-use shared::dataset::Frame;
+use shared::dataset::{Frame, ObjectRecord};
 use shared::messages::{CameraFrame, MAX_OBJECTS, ObjectEntry};
 
 use crate::camera::Camera;
@@ -193,7 +193,7 @@ impl Tally {
         frame: &CameraFrame<MODEL_SIDE, MODEL_SIDE>,
         ids: &[[u8; MODEL_SIDE]; MODEL_SIDE],
         matched: &[(u8, u8)],
-        truth: &Frame,
+        truth: &[ObjectRecord],
     ) {
         let max_depth = runtime_core::max_depth(frame);
         let mut named = Vec::new();
@@ -206,8 +206,7 @@ impl Tally {
             named.push(Named::read(naming.model, id, &z));
         }
         for &(t, id) in matched {
-            let (Some(rec), Some(n)) = (truth.objects.iter().find(|o| o.id == t), named.iter().find(|n| n.id == id))
-            else {
+            let (Some(rec), Some(n)) = (truth.iter().find(|o| o.id == t), named.iter().find(|n| n.id == id)) else {
                 continue;
             };
             let a = &n.attributes;
@@ -224,7 +223,7 @@ impl Tally {
                     e.1 += 1;
                 }
             }
-            let alike = truth.objects.iter().filter(|o| o.colour == rec.colour && o.shape == rec.shape).count();
+            let alike = truth.iter().filter(|o| o.colour == rec.colour && o.shape == rec.shape).count();
             if alike == 1 {
                 let want = Attributes { colour: Some(rec.colour), shape: Some(rec.shape), ..Attributes::default() };
                 self.grounded.1 += 1;
@@ -240,6 +239,68 @@ pub(crate) fn cut_by_border(truth: &[u8], side: usize) -> bool {
     let last = side - 1;
     (0..side)
         .any(|i| [truth[i], truth[last * side + i], truth[i * side], truth[i * side + last]].iter().any(|&t| t != 0))
+}
+
+/// The robot's segmenter and tracker run beside a live run's runtime on the frames it
+/// is sent, scored against the simulator's exact instance image of each (what
+/// `hil-sim run --report` carries as `detection`): the runtime's parts and
+/// configuration ([`SegmenterConfig::ROBOT`], [`TrackerConfig::ROBOT`]), restarted
+/// with each new world as the runtime's are, and with a model the heads' names too.
+pub struct LiveDetection {
+    segmenter: DepthSegmenter<MODEL_SIDE, MODEL_SIDE>,
+    tracker: Tracker<MODEL_SIDE, MODEL_SIDE>,
+    masks: Box<Masks<MODEL_SIDE, MODEL_SIDE>>,
+    ids: Box<[[u8; MODEL_SIDE]; MODEL_SIDE]>,
+    tally: Tally,
+    model: Option<Model<MODEL_SIDE, MODEL_GROUPS>>,
+    input: Vec<f32>,
+}
+
+impl LiveDetection {
+    /// A scorer; with `model`, the heads name what is found.
+    pub fn new(model: Option<Model<MODEL_SIDE, MODEL_GROUPS>>) -> LiveDetection {
+        LiveDetection {
+            segmenter: DepthSegmenter::new(SegmenterConfig::ROBOT),
+            tracker: Tracker::new(TrackerConfig::ROBOT),
+            masks: Box::new(Masks::empty()),
+            ids: Box::new([[0; MODEL_SIDE]; MODEL_SIDE]),
+            tally: Tally::default(),
+            model,
+            input: vec![0.0; Model::<MODEL_SIDE, MODEL_GROUPS>::INPUT_LEN],
+        }
+    }
+
+    /// A new world: the tracks of the last one are forgotten.
+    pub fn restart(&mut self) {
+        self.tracker.reset();
+        self.tally.last.clear();
+    }
+
+    /// Scores `frame` (as sent) against `truth`, its exact instance image, and `objects`,
+    /// the scene's records.
+    pub fn add(&mut self, frame: &CameraFrame<MODEL_SIDE, MODEL_SIDE>, truth: &[u8], objects: &[ObjectRecord]) {
+        let r = match self.segmenter.segment(frame, &mut self.masks) {
+            Ok(()) => {
+                self.tracker.update(frame, &self.masks, &mut self.ids);
+                let (found, stable) = Masks::of_ids(&self.ids);
+                *self.masks = found;
+                Ok((&*self.masks, stable))
+            }
+            Err(e) => Err(e.name().to_string()),
+        };
+        let ok = r.is_ok();
+        let matched = self.tally.add(truth, r, SegmenterConfig::ROBOT.min_pixels);
+        if let (true, Some(model)) = (ok, self.model.as_mut()) {
+            let mut naming = Naming { model, input: std::mem::take(&mut self.input) };
+            self.tally.name(&mut naming, frame, &self.ids, &matched, objects);
+            self.input = naming.input;
+        }
+    }
+
+    /// The scores so far.
+    pub fn score(&self) -> DetectionScore {
+        self.tally.score()
+    }
 }
 
 /// What naming needs: the model and an input buffer.
@@ -369,7 +430,7 @@ pub fn score_demos(
                 }
                 let matched = tally.add(&t.image.instance, r, config.min_pixels);
                 if let (true, Some(n)) = (ok, naming.as_mut()) {
-                    tally.name(n, &frame, &ids, &matched, t);
+                    tally.name(n, &frame, &ids, &matched, &t.objects);
                 }
             }
         }

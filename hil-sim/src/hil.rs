@@ -223,6 +223,12 @@ pub struct Hil {
     /// Frames rendered here whose exact instance image has an object pixel on the
     /// border (the camera's framing cut it: a segmenter refuses such a frame).
     pub truth_cut_frames: u64,
+    /// While set, every frame rendered here is also segmented and tracked beside the
+    /// runtime and scored against its exact instance image (`hil-sim run --report`'s
+    /// `detection`).
+    pub detection: Option<crate::detection::LiveDetection>,
+    /// The exact instance image of the frame last rendered, before the camera's noise.
+    truth: Vec<u8>,
     /// While set, the camera publishes nothing.
     pub frames_stopped: bool,
     /// Corrupts the next frame.
@@ -286,6 +292,8 @@ impl Hil {
             task_seq: 0,
             frames_sent: 0,
             truth_cut_frames: 0,
+            detection: None,
+            truth: Vec::new(),
             frames_stopped: false,
             next_fault: None,
             nudge_next_release: None,
@@ -342,6 +350,9 @@ impl Hil {
         self.ports.restart_frame_stream(&self.node, &self.config)?;
         self.joint_seq = 0;
         self.frame_seq = 0;
+        if let Some(d) = self.detection.as_mut() {
+            d.restart();
+        }
         Ok(())
     }
 
@@ -378,8 +389,14 @@ impl Hil {
         } else {
             self.renderer.render(&self.scene, &self.camera, &mut self.image);
             self.truth_cut_frames += u64::from(crate::detection::cut_by_border(&self.image.instance, self.image.width));
+            if self.detection.is_some() {
+                self.truth.clone_from(&self.image.instance);
+            }
             self.noise.apply(&mut self.image, Domain::Robot, &mut self.noise_rng);
             fill_frame(&mut self.frame, &self.scene, &self.image, &self.camera, stamp);
+            if let Some(d) = self.detection.as_mut() {
+                d.add(&self.frame, &self.truth, &self.scene.objects);
+            }
         }
         let fault = self.next_fault.take();
         let duplicate = fault == Some(FrameFault::Duplicate);

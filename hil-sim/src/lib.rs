@@ -75,7 +75,7 @@ pub use closed_loop::{
 pub use dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
 pub use demos::{DemosError, ROBOT_TRAIN, SetOptions, Style, natural_chained, write_set};
 pub use detection::{
-    DetectionReport, DetectionScore, END_FRAMES, MATCH_IOU, score_demos, score_set, truth_ids_of_tracks,
+    DetectionReport, DetectionScore, END_FRAMES, LiveDetection, MATCH_IOU, score_demos, score_set, truth_ids_of_tracks,
 };
 pub use error::{ModelFault, SimError};
 pub use faults::{Counted, FaultOutcome, run_fault_campaign};

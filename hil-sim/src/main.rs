@@ -111,7 +111,9 @@ enum Command {
         #[arg(long)]
         perception_source: Option<String>,
         /// Writes the lockstep run's results as JSON here (success per task, the trials,
-        /// the runtime's counts, the perception source).
+        /// the runtime's counts, the perception source, and `detection`: the runtime's
+        /// segmenter and tracker run beside it on the frames sent, scored against their
+        /// exact instance images, named by the in-process model's heads).
         #[arg(long)]
         report: Option<PathBuf>,
         /// Makes each trial's first placing miss: the released object is moved this far
@@ -442,10 +444,19 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 Some(_) => config.perception.source.word(),
                 None => "the runtime process's own (its perception.source)",
             };
+            let naming_model = match (&report, &in_process) {
+                (Some(_), Some(path)) => Some(hil_sim::load_model(path)?),
+                _ => None,
+            };
             let (mut runtime, recorder) = start_in_process(&mut config, in_process, record.as_deref())?;
             let arm = config.arm()?;
             let first = hil_sim::trial_setup(&arm, shared::dataset::RobotTask::On, 5000, seed)?;
             let mut hil = hil_sim::Hil::new(&config, first.scene, first.q0)?;
+            if report.is_some() {
+                // Scored beside the runtime: its segmenter and tracker, and with the model
+                // the runtime was given (in process) its heads' names.
+                hil.detection = Some(hil_sim::LiveDetection::new(naming_model));
+            }
             println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
             hil.reconnect(600, std::time::Duration::from_millis(100))
                 .map_err(|e| format!("{e} (is `runtime --clock lockstep --prefix {prefix}` running?)"))?;
@@ -484,7 +495,8 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 let json = serde_json::json!({"complete": true, "transport": "iceoryx2, lockstep",
                     "perception_source": source_word, "seed": seed, "success": success, "repeat": summary,
                     "self_judgement_agreement": summary.agreement(), "trials": all, "runtime_status": status,
-                    "truth_cut_frames": hil.truth_cut_frames, "miss_by_m": miss_by});
+                    "truth_cut_frames": hil.truth_cut_frames, "miss_by_m": miss_by,
+                    "detection": hil.detection.as_ref().map(|d| d.score())});
                 std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
                     .map_err(|e| format!("{}: {e}", path.display()))?;
                 println!("wrote {}", path.display());

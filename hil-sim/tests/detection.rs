@@ -39,10 +39,9 @@ fn the_shipped_robot_models_heads_name_what_the_segmenter_found() {
     let r = score_set(&o, SegmenterConfig::ROBOT, TrackerConfig::ROBOT, Some(&mut model), 2).unwrap();
     let a = &r.segmenter.attribute_accuracy;
     assert_eq!(a.keys().map(String::as_str).collect::<Vec<_>>(), ["colour", "shape", "size"], "{r:?}");
-    // Size is the one head the shipped model learnt (1.00 held out); colour and shape
-    // are near 0.66, which is why grounding from the heads is not the default yet (the
-    // quadratic-head candidate, results/segmenter/heads/, is not shipped).
-    assert!(a["size"] >= 0.9, "{a:?}");
+    // The shipped model's quadratic heads (results/segmenter/: colour 0.965-0.989, shape
+    // 0.99 or more on nine sets); the bars here leave room for two demos' worth.
+    assert!(a["size"] >= 0.9 && a["colour"] >= 0.9 && a["shape"] >= 0.9, "{a:?}");
     let g = r.segmenter.grounding_accuracy;
     assert!((0.0..=1.0).contains(&g), "grounding {g}");
 }

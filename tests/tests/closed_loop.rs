@@ -86,6 +86,23 @@ fn explain_and_repeat_a_task_over_ipc() {
     assert_eq!((trial.self_judged, trial.outcome.as_str()), (Some(true), "holds"), "{trial:?}");
 }
 
+/// `hil-sim run --report`'s `detection`: the runtime's segmenter and tracker, run beside
+/// it on the frames it is sent, scored against each frame's exact instance image.
+#[test]
+fn a_runs_frames_are_scored_beside_the_runtime_against_the_truth() {
+    let config = lockstep_config(&prefix("live-detection"));
+    let _runtime = RuntimeThread::start(&config, model()).unwrap();
+    let (mut hil, s) = setup(&config, RobotTask::In, 5200);
+    hil.detection = Some(hil_sim::LiveDetection::new(Some(model())));
+    let trial = repeat_over_ipc(&mut hil, &s, RobotTask::In, 5200, 10.0).unwrap();
+    let d = hil.detection.as_ref().unwrap().score();
+    assert!(d.frames as u64 == hil.frames_sent && d.frames > 30, "{d:?} {trial:?}");
+    assert_eq!(d.truth_objects, 2 * d.frames, "a cube and a bowl in every frame: {d:?}");
+    assert!(d.mean_iou >= 0.9 && d.object_recall >= 0.95 && d.object_precision >= 0.95, "{d:?}");
+    assert!(d.id_switches_per_100_frames <= 1.0, "{d:?}");
+    assert!(d.attribute_accuracy["shape"] >= 0.9 && d.grounding_accuracy >= 0.9, "{d:?}");
+}
+
 #[test]
 fn a_missed_placing_is_seen_regrasped_and_placed_again() {
     let config = lockstep_config(&prefix("retry"));
