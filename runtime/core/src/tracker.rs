@@ -7,9 +7,9 @@
 //! lowered into it; the object is the pieces together, as the truth's mask is), else,
 //! when it is the one mask left and one track seen in the frame before is left, within
 //! [`LONE_REACH`] times the reach, that track's (an object that leapt: a cube let go
-//! that lands beside its referent), else a new id. A track not seen is kept for a configured number of frames, so an object hidden
-//! behind another, or behind the arm, gets its id back. Fixed capacity, no allocation
-//! after [`Tracker::new`].
+//! that lands beside its referent), else a new id. A track not seen is kept for a
+//! configured number of frames, so an object hidden behind another, or behind the arm,
+//! gets its id back. Fixed capacity, no allocation after [`Tracker::new`].
 
 use heapless::Vec as HVec;
 use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
