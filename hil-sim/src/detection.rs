@@ -279,15 +279,7 @@ impl LiveDetection {
     /// Scores `frame` (as sent) against `truth`, its exact instance image, and `objects`,
     /// the scene's records.
     pub fn add(&mut self, frame: &CameraFrame<MODEL_SIDE, MODEL_SIDE>, truth: &[u8], objects: &[ObjectRecord]) {
-        let r = match self.segmenter.segment(frame, &mut self.masks) {
-            Ok(()) => {
-                self.tracker.update(frame, &self.masks, &mut self.ids);
-                let (found, stable) = Masks::of_ids(&self.ids);
-                *self.masks = found;
-                Ok((&*self.masks, stable))
-            }
-            Err(e) => Err(e.name().to_string()),
-        };
+        let r = objects_of(&mut self.segmenter, &mut self.tracker, frame, &mut self.masks, &mut self.ids);
         let ok = r.is_ok();
         let matched = self.tally.add(truth, r, SegmenterConfig::ROBOT.min_pixels);
         if let (true, Some(model)) = (ok, self.model.as_mut()) {
@@ -301,6 +293,23 @@ impl LiveDetection {
     pub fn score(&self) -> DetectionScore {
         self.tally.score()
     }
+}
+
+/// `frame`'s objects as the runtime sees them: `source`'s masks through `tracker`, then
+/// one mask per stable id (an object's pieces together) in `masks`, with each mask's
+/// stable id, and the stable ids per pixel in `ids`; a fault by its name.
+fn objects_of<'m>(
+    source: &mut dyn Segmenter<MODEL_SIDE, MODEL_SIDE>,
+    tracker: &mut Tracker<MODEL_SIDE, MODEL_SIDE>,
+    frame: &CameraFrame<MODEL_SIDE, MODEL_SIDE>,
+    masks: &'m mut Masks<MODEL_SIDE, MODEL_SIDE>,
+    ids: &mut [[u8; MODEL_SIDE]; MODEL_SIDE],
+) -> Result<(&'m Masks<MODEL_SIDE, MODEL_SIDE>, [u8; MAX_OBJECTS]), String> {
+    source.segment(frame, masks).map_err(|e| e.name().to_string())?;
+    tracker.update(frame, masks, ids);
+    let (objects, stable) = Masks::of_ids(ids).map_err(|e| e.name().to_string())?;
+    *masks = objects;
+    Ok((masks, stable))
 }
 
 /// What naming needs: the model and an input buffer.
@@ -410,17 +419,7 @@ pub fn score_demos(
             for (k, ((source, tally), tracker)) in
                 sources.into_iter().zip([&mut seg, &mut given]).zip(trackers.iter_mut()).enumerate()
             {
-                // Scored as the runtime sees them: one mask per stable id (an object's
-                // pieces together).
-                let r = match source.segment(&frame, &mut masks) {
-                    Ok(()) => {
-                        tracker.update(&frame, &masks, &mut ids);
-                        let (objects, stable) = Masks::of_ids(&ids);
-                        *masks = objects;
-                        Ok((&*masks, stable))
-                    }
-                    Err(e) => Err(e.name().to_string()),
-                };
+                let r = objects_of(source, tracker, &frame, &mut masks, &mut ids);
                 let ok = r.is_ok();
                 if k == 0 {
                     by.entry(behaviour.clone()).or_default().add(&t.image.instance, r.clone(), config.min_pixels);

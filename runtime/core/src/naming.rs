@@ -7,8 +7,9 @@
 //! with the product of the heads' probabilities of the described labels. "The" says
 //! one object fits, so the one meant is the one whose fitting, with the others not
 //! fitting, is likeliest; it is taken when that is [`SURE`] of the alternatives and the
-//! heads give each described label more than a guess would (one over its label count). A yellow cube the colour
-//! head reads as red 0.46, yellow 0.3, beside a purple bowl, is the yellow cube; two
+//! heads give each described label more than a guess would (one over its label count).
+//! A yellow cube the colour head reads as red 0.46, yellow 0.3, beside a purple bowl, is
+//! the yellow cube; two
 //! objects that fit alike, or none above a guess, are refused with the
 //! candidates (each with what the heads read and how sure they are), so that an
 //! operator can say which. Masks and labels from an external segmenter are sure, and

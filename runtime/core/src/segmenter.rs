@@ -42,30 +42,45 @@ impl<const W: usize, const H: usize> Masks<W, H> {
     }
 
     /// The masks of an image of ids (a tracker's stable ids: one mask per object, its
-    /// pieces together), numbered 1..=n in raster order, and each mask's id in `ids`.
-    /// Ids beyond [`MAX_OBJECTS`] distinct ones are left out.
-    pub fn of_ids(ids: &[[u8; W]; H]) -> (Self, [u8; MAX_OBJECTS]) {
+    /// pieces together), numbered 1..=n in raster order, and each mask's id in `ids`;
+    /// more than [`MAX_OBJECTS`] distinct ids is `TooManyObjects`.
+    pub fn of_ids(ids: &[[u8; W]; H]) -> Result<(Self, [u8; MAX_OBJECTS]), SegmentFault> {
         let mut out = Masks::empty();
+        let of = out.renumber(ids, |_| true)?;
+        Ok((out, of))
+    }
+
+    /// Writes `ids`' objects into these (cleared) masks, numbered 1..=n in raster order,
+    /// and returns each mask's id in `ids`; an id `known` refuses is `UnknownId`. On a
+    /// fault no mask is kept.
+    fn renumber(&mut self, ids: &[[u8; W]; H], known: impl Fn(u8) -> bool) -> Result<[u8; MAX_OBJECTS], SegmentFault> {
         let mut of = [BACKGROUND_ID; MAX_OBJECTS];
-        for (row, out_row) in ids.iter().zip(out.instance.iter_mut()) {
-            for (&id, o) in row.iter().zip(out_row.iter_mut()) {
+        for (v, row) in ids.iter().enumerate() {
+            for (u, &id) in row.iter().enumerate() {
                 if id == BACKGROUND_ID {
                     continue;
                 }
-                let k = match of[..out.count].iter().position(|&x| x == id) {
+                let k = match of[..self.count].iter().position(|&x| x == id) {
                     Some(k) => k,
-                    None if out.count < MAX_OBJECTS => {
-                        of[out.count] = id;
-                        out.count += 1;
-                        out.count - 1
+                    None if !known(id) => {
+                        self.clear();
+                        return Err(SegmentFault::UnknownId { id });
                     }
-                    None => continue,
+                    None if self.count < MAX_OBJECTS => {
+                        of[self.count] = id;
+                        self.count += 1;
+                        self.count - 1
+                    }
+                    None => {
+                        self.clear();
+                        return Err(SegmentFault::TooManyObjects { found: MAX_OBJECTS + 1, capacity: MAX_OBJECTS });
+                    }
                 };
-                *o = (k + 1) as u8;
-                out.pixels[k] += 1;
+                self.instance[v][u] = (k + 1) as u8;
+                self.pixels[k] += 1;
             }
         }
-        (out, of)
+        Ok(of)
     }
 
     fn clear(&mut self) {
@@ -151,34 +166,9 @@ pub struct GivenMasks;
 impl<const W: usize, const H: usize> Segmenter<W, H> for GivenMasks {
     fn segment(&mut self, frame: &CameraFrame<W, H>, out: &mut Masks<W, H>) -> Result<(), SegmentFault> {
         out.clear();
-        let mut ids = [BACKGROUND_ID; MAX_OBJECTS];
-        for (v, row) in frame.instance.iter().enumerate() {
-            for (u, &id) in row.iter().enumerate() {
-                if id == BACKGROUND_ID {
-                    continue;
-                }
-                if frame.objects.index_of(id).is_none() {
-                    out.clear();
-                    return Err(SegmentFault::UnknownId { id });
-                }
-                let k = match ids[..out.count].iter().position(|&x| x == id) {
-                    Some(k) => k,
-                    None if out.count < MAX_OBJECTS => {
-                        ids[out.count] = id;
-                        out.count += 1;
-                        out.count - 1
-                    }
-                    // Unreachable while the table holds at most MAX_OBJECTS ids; a fault, not a panic.
-                    None => {
-                        out.clear();
-                        return Err(SegmentFault::TooManyObjects { found: MAX_OBJECTS + 1, capacity: MAX_OBJECTS });
-                    }
-                };
-                out.instance[v][u] = (k + 1) as u8;
-                out.pixels[k] += 1;
-            }
-        }
-        Ok(())
+        // More than MAX_OBJECTS ids is unreachable while the table holds at most that
+        // many; a fault, not a panic.
+        out.renumber(&frame.instance, |id| frame.objects.index_of(id).is_some()).map(|_| ())
     }
 }
 
