@@ -71,6 +71,14 @@ impl Camera {
         }
     }
 
+    /// This camera's pose as the runtime takes it (a look-at along its optical axis).
+    pub fn pose(&self) -> runtime_core::CameraPose {
+        let (e, t) = (self.eye, self.eye + self.forward);
+        // A camera of `look_at` looks neither straight up nor down (it has an image x).
+        runtime_core::CameraPose::look_at(e.map(f64::from).into(), t.map(f64::from).into())
+            .unwrap_or_else(|| unreachable!("a look_at camera has an image x axis"))
+    }
+
     /// The ray direction through the centre of pixel (u, v).
     pub fn ray(&self, u: usize, v: usize) -> V3 {
         let k = &self.intrinsics;

@@ -28,7 +28,7 @@ use crate::repeat::{MODEL_GROUPS, MODEL_SIDE, Trial, holding_pose};
 use crate::scene::{Domain, Scene};
 
 /// A nominal arm posture the grasp IK starts from.
-const Q_NOMINAL: [f64; JOINTS] = [-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0];
+pub(crate) const Q_NOMINAL: [f64; JOINTS] = [-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0];
 
 /// A trial's world: the scene, the instruction, the arm holding the target.
 #[derive(Clone, Debug)]

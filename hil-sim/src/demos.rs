@@ -684,6 +684,57 @@ struct Recorder {
     labeller: Labeller,
     camera: Camera,
     renderer: Renderer,
+    /// The arm in view, when the set shows it.
+    arm: Option<ArmInView>,
+}
+
+/// The arm that holds a robot demo's moved object: IK from the last frame's joints to
+/// each frame's gripper pose, rendered with the fingers on the object's sides.
+struct ArmInView {
+    arm: kinematics::Arm<{ shared::messages::JOINTS }>,
+    ik: kinematics::IkSolver<{ shared::messages::JOINTS }>,
+    q: kinematics::JointVector<{ shared::messages::JOINTS }>,
+    parts: Vec<crate::robot_body::BodyPart>,
+    /// Frames whose gripper pose IK did not reach (drawn where it got to).
+    unreached: usize,
+}
+
+impl ArmInView {
+    fn new() -> ArmInView {
+        // The project's own description, shipped in the kinematics crate.
+        let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO).expect("the shipped PR2 description");
+        let ik = kinematics::IkSolver::new(&arm, kinematics::IkSettings::default());
+        let q = kinematics::JointVector::from_column_slice(&crate::closed_loop::Q_NOMINAL);
+        ArmInView { arm, ik, q, parts: Vec::new(), unreached: 0 }
+    }
+
+    /// The arm holding `held` at pose `pose`.
+    fn place(&mut self, pose: &[f32; 6], held: &SceneObject) -> &[crate::robot_body::BodyPart] {
+        let goal = runtime::pose_of(pose);
+        let r = self.ik.reach(&self.arm, &self.q, &goal, &kinematics::ReachSettings::default());
+        if r.status != kinematics::ReachStatus::Reached {
+            self.unreached += 1;
+        }
+        self.q = r.q;
+        let q: [f64; shared::messages::JOINTS] = std::array::from_fn(|d| self.q[d]);
+        let gap = crate::robot_body::finger_gap(shared::messages::Gripper::Closed, Some(held.radius));
+        crate::robot_body::robot_parts(&self.arm, &q, gap, &mut self.parts);
+        &self.parts
+    }
+}
+
+/// The arm's joints at each frame of a robot demo rendered with the arm: IK to each
+/// frame's gripper pose from the last frame's joints, as the recorder placed it.
+pub(crate) fn arm_joints(frames: &[Frame]) -> Vec<[f64; shared::messages::JOINTS]> {
+    let mut a = ArmInView::new();
+    frames
+        .iter()
+        .map(|f| {
+            let r = a.ik.reach(&a.arm, &a.q, &runtime::pose_of(&f.pose), &kinematics::ReachSettings::default());
+            a.q = r.q;
+            std::array::from_fn(|d| a.q[d])
+        })
+        .collect()
 }
 
 impl Recorder {
@@ -697,7 +748,16 @@ impl Recorder {
             labeller: Labeller::new(config, domain),
             camera: Camera::for_domain(domain, side, side),
             renderer: Renderer::default(),
+            arm: None,
         }
+    }
+
+    /// The same with the arm in view of a robot set's demos.
+    fn with_arm(mut self, arm: bool) -> Recorder {
+        if arm && self.kind == SetKind::Robot {
+            self.arm = Some(ArmInView::new());
+        }
+        self
     }
 
     /// Plays and renders script `n`; its `DemoInfo` has `start` 0 and the name given.
@@ -706,9 +766,17 @@ impl Recorder {
         let scenes = play(&s.scene, &s.steps, s.noise, &mut rng);
         let mut frames: Vec<Frame> = Vec::with_capacity(scenes.len());
         let mut visible = Vec::with_capacity(scenes.len());
+        if let Some(a) = self.arm.as_mut() {
+            a.q = kinematics::JointVector::from_column_slice(&crate::closed_loop::Q_NOMINAL);
+        }
         for (t, scene) in scenes.iter().enumerate() {
             let mut image = Image::new(self.side, self.side);
+            if let (Some(a), Some(h)) = (self.arm.as_mut(), s.held) {
+                self.renderer.set_robot(a.place(&gripper_pose(&scene.objects[h]), &scene.objects[h]));
+            }
             self.renderer.render(scene, &self.camera, &mut image);
+            // Each object alone, without the arm, is what it would show unoccluded.
+            self.renderer.set_robot(&[]);
             visible.push(visible_fractions(scene, &image, &self.camera, &mut self.renderer));
             let stream = NOISE_STREAM + ((n as u64) << 16) + t as u64;
             self.noise.apply(&mut image, Domain::of_set(self.kind), &mut Rng::new(self.seed, stream));
@@ -783,6 +851,10 @@ pub struct SetOptions {
     pub near_starts: bool,
     /// Demonstrations from a scripts file (`script_file`), in place of drawn ones.
     pub specs: Option<Vec<DemoSpec>>,
+    /// Robot set: the arm holding the moved object is in view (placed by IK at each
+    /// frame's gripper pose, the fingers closed on the object), as on the paper's
+    /// robot; off, the object moves alone (the sets before 2026-12-24).
+    pub arm: bool,
     /// Show a progress bar.
     pub show_progress: bool,
 }
@@ -801,6 +873,7 @@ impl SetOptions {
             style: Style::Natural,
             near_starts: false,
             specs: None,
+            arm: false,
             show_progress: false,
         }
     }
@@ -859,7 +932,7 @@ pub(crate) fn record_one(o: &SetOptions, index: usize) -> Result<(Vec<Frame>, De
         .get(index)
         .ok_or_else(|| DemosError::Options(format!("{} has {} demos, not {}", o.kind, scripts.len(), index + 1)))?;
     let k = scripts[..index].iter().filter(|x| x.behaviour == s.behaviour).count();
-    let mut rec = Recorder::new(o.kind, o.seed, o.side, &o.labels, o.noise);
+    let mut rec = Recorder::new(o.kind, o.seed, o.side, &o.labels, o.noise).with_arm(o.arm);
     Ok(rec.record(index, s, format!("{}-{k}", s.behaviour)))
 }
 
@@ -877,7 +950,7 @@ pub fn write_set(out: &Path, o: &SetOptions) -> Result<DemoIndex, DemosError> {
     };
     std::fs::create_dir_all(out).map_err(io(out))?;
     let (kind, seed, side) = (o.kind, o.seed, o.side);
-    let mut rec = Recorder::new(kind, seed, side, &o.labels, o.noise);
+    let mut rec = Recorder::new(kind, seed, side, &o.labels, o.noise).with_arm(o.arm);
     if o.specs.is_some() && kind != SetKind::Chained {
         return Err(DemosError::Options(format!("--scripts makes chained sets, not {kind}")));
     }

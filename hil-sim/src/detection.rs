@@ -16,12 +16,13 @@
 use std::collections::BTreeMap;
 
 use runtime_core::{
-    DepthSegmenter, GivenMasks, Masks, Model, Named, Segmenter, SegmenterConfig, Tracker, TrackerConfig,
+    CameraPose, DepthSegmenter, GivenMasks, Jaw, Masks, Model, Named, Segmenter, SegmenterConfig, SelfFilter, Tracker,
+    TrackerConfig,
 };
 use serde::Serialize;
-use shared::Attributes;
 use shared::dataset::{Frame, ObjectRecord};
 use shared::messages::{CameraFrame, MAX_OBJECTS, ObjectEntry};
+use shared::{Attributes, Capsule};
 
 use crate::camera::Camera;
 use crate::demos::{DemosError, SetOptions, demo_count, record_one};
@@ -247,6 +248,7 @@ pub(crate) fn cut_by_border(truth: &[u8], side: usize) -> bool {
 /// configuration ([`SegmenterConfig::ROBOT`], [`TrackerConfig::ROBOT`]), restarted
 /// with each new world as the runtime's are, and with a model the heads' names too.
 pub struct LiveDetection {
+    filter: SelfFilter<MODEL_SIDE, MODEL_SIDE>,
     segmenter: DepthSegmenter<MODEL_SIDE, MODEL_SIDE>,
     tracker: Tracker<MODEL_SIDE, MODEL_SIDE>,
     masks: Box<Masks<MODEL_SIDE, MODEL_SIDE>>,
@@ -260,6 +262,7 @@ impl LiveDetection {
     /// A scorer; with `model`, the heads name what is found.
     pub fn new(model: Option<Model<MODEL_SIDE, MODEL_GROUPS>>) -> LiveDetection {
         LiveDetection {
+            filter: SelfFilter::new(f64::from(SegmenterConfig::ROBOT.robot_padding)),
             segmenter: DepthSegmenter::new(SegmenterConfig::ROBOT),
             tracker: Tracker::new(TrackerConfig::ROBOT),
             masks: Box::new(Masks::empty()),
@@ -278,8 +281,32 @@ impl LiveDetection {
 
     /// Scores `frame` (as sent) against `truth`, its exact instance image, and `objects`,
     /// the scene's records.
-    pub fn add(&mut self, frame: &CameraFrame<MODEL_SIDE, MODEL_SIDE>, truth: &[u8], objects: &[ObjectRecord]) {
-        let r = objects_of(&mut self.segmenter, &mut self.tracker, frame, &mut self.masks, &mut self.ids);
+    /// `robot` is the runtime's idea of the arm in view, for the self-filter (its
+    /// body's capsules at the measured joints, and the closed gripper's jaw).
+    pub fn add(
+        &mut self,
+        frame: &CameraFrame<MODEL_SIDE, MODEL_SIDE>,
+        truth: &[u8],
+        objects: &[ObjectRecord],
+        robot: Option<(&CameraPose, &[Capsule], Option<Jaw>)>,
+    ) {
+        match robot {
+            // The runtime's own body is within the filter's capacity.
+            Some((camera, body, jaw)) => {
+                let _ = self.filter.set_body(camera, body, jaw);
+            }
+            None => self.filter.clear_body(),
+        }
+        self.filter.mark(frame);
+        self.tracker.follow(self.filter.tool_in_camera());
+        let (segmenter, pixels) = (&mut self.segmenter, self.filter.pixels());
+        let r = objects_of(
+            |m| segmenter.segment_around(frame, Some(pixels), m),
+            &mut self.tracker,
+            frame,
+            &mut self.masks,
+            &mut self.ids,
+        );
         let ok = r.is_ok();
         let matched = self.tally.add(truth, r, SegmenterConfig::ROBOT.min_pixels);
         if let (true, Some(model)) = (ok, self.model.as_mut()) {
@@ -299,13 +326,13 @@ impl LiveDetection {
 /// one mask per stable id (an object's pieces together) in `masks`, with each mask's
 /// stable id, and the stable ids per pixel in `ids`; a fault by its name.
 fn objects_of<'m>(
-    source: &mut dyn Segmenter<MODEL_SIDE, MODEL_SIDE>,
+    segment: impl FnOnce(&mut Masks<MODEL_SIDE, MODEL_SIDE>) -> Result<(), runtime_core::SegmentFault>,
     tracker: &mut Tracker<MODEL_SIDE, MODEL_SIDE>,
     frame: &CameraFrame<MODEL_SIDE, MODEL_SIDE>,
     masks: &'m mut Masks<MODEL_SIDE, MODEL_SIDE>,
     ids: &mut [[u8; MODEL_SIDE]; MODEL_SIDE],
 ) -> Result<(&'m Masks<MODEL_SIDE, MODEL_SIDE>, [u8; MAX_OBJECTS]), String> {
-    source.segment(frame, masks).map_err(|e| e.name().to_string())?;
+    segment(masks).map_err(|e| e.name().to_string())?;
     tracker.update(frame, masks, ids);
     let (objects, stable) = Masks::of_ids(ids).map_err(|e| e.name().to_string())?;
     *masks = objects;
@@ -399,6 +426,17 @@ pub fn score_demos(
     let mut masks = Box::new(Masks::<MODEL_SIDE, MODEL_SIDE>::empty());
     let (mut seg, mut given) = (Tally::default(), Tally::default());
     let mut trackers = [Tracker::new(tracking), Tracker::new(tracking)];
+    // The runtime's self-filter, with its body where the set shows the arm.
+    let mut filter = SelfFilter::<MODEL_SIDE, MODEL_SIDE>::new(f64::from(config.robot_padding));
+    let mut body = match o.arm {
+        true => {
+            let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO)
+                .map_err(|e| DemosError::Options(format!("the shipped PR2 description: {e}")))?;
+            let camera = Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE).pose();
+            Some((runtime::BodyModel::new(arm), camera))
+        }
+        false => None,
+    };
     let mut ids = Box::new([[0u8; MODEL_SIDE]; MODEL_SIDE]);
     let intrinsics = Camera::for_domain(Domain::of_set(o.kind), MODEL_SIDE, MODEL_SIDE).intrinsics;
     let mut by: BTreeMap<String, Tally> = BTreeMap::new();
@@ -412,14 +450,34 @@ pub fn score_demos(
         let behaviour = info.behaviour.to_string();
         let end = format!("{behaviour}, last {END_FRAMES} frames");
         by.values_mut().for_each(|t| t.last.clear());
+        // The arm's joints each frame, as the recorder placed it (the runtime's reading).
+        let joints = if o.arm { crate::demos::arm_joints(&seen) } else { Vec::new() };
         for (i, (f, t)) in seen.iter().zip(&truth).enumerate() {
             fill_frame_from(&mut frame, f);
             frame.intrinsics = intrinsics;
-            let sources: [&mut dyn Segmenter<MODEL_SIDE, MODEL_SIDE>; 2] = [&mut segmenter, &mut GivenMasks];
-            for (k, ((source, tally), tracker)) in
-                sources.into_iter().zip([&mut seg, &mut given]).zip(trackers.iter_mut()).enumerate()
-            {
-                let r = objects_of(source, tracker, &frame, &mut masks, &mut ids);
+            match (&mut body, joints.get(i)) {
+                (Some((b, camera)), Some(q)) => {
+                    let (capsules, jaw) = b.place(q, shared::messages::Gripper::Closed);
+                    // The runtime's own body is within the filter's capacity.
+                    let _ = filter.set_body(camera, capsules, jaw);
+                }
+                _ => filter.clear_body(),
+            }
+            filter.mark(&frame);
+            trackers[0].follow(filter.tool_in_camera());
+            for (k, (tally, tracker)) in [&mut seg, &mut given].into_iter().zip(trackers.iter_mut()).enumerate() {
+                let r = if k == 0 {
+                    let pixels = filter.pixels();
+                    objects_of(
+                        |m| segmenter.segment_around(&frame, Some(pixels), m),
+                        tracker,
+                        &frame,
+                        &mut masks,
+                        &mut ids,
+                    )
+                } else {
+                    objects_of(|m| GivenMasks.segment(&frame, m), tracker, &frame, &mut masks, &mut ids)
+                };
                 let ok = r.is_ok();
                 if k == 0 {
                     by.entry(behaviour.clone()).or_default().add(&t.image.instance, r.clone(), config.min_pixels);

@@ -231,6 +231,16 @@ pub struct Hil {
     truth: Vec<u8>,
     /// While set, the camera publishes nothing.
     pub frames_stopped: bool,
+    /// Whether the camera sees the arm (a real camera always does). Off by default
+    /// while the shipped model, trained on demos without the arm, and the figures
+    /// that rest on it stand (docs/segmenter.md, "The arm in view"); `hil-sim run
+    /// --arm` turns it on.
+    pub show_robot: bool,
+    body: Vec<crate::robot_body::BodyPart>,
+    /// The runtime's model of the arm and its camera pose, for the detection scored
+    /// beside it.
+    runtime_body: runtime::BodyModel,
+    runtime_camera: runtime_core::CameraPose,
     /// Corrupts the next frame.
     pub next_fault: Option<FrameFault>,
     /// Moves what the next release drops this far (m, in x and y) before it comes to
@@ -258,6 +268,7 @@ impl Hil {
         let cc = config.control(&arm);
         let node = node("hil-sim", &config.services)?;
         let ports = SimPorts::open(&node, config)?;
+        let runtime_body = runtime::BodyModel::new(arm.clone());
         Ok(Hil {
             node,
             config: config.clone(),
@@ -295,6 +306,10 @@ impl Hil {
             detection: None,
             truth: Vec::new(),
             frames_stopped: false,
+            show_robot: false,
+            body: Vec::new(),
+            runtime_body,
+            runtime_camera: config.robot.camera().map_err(HilError::Config)?,
             next_fault: None,
             nudge_next_release: None,
             reply_timeout: Duration::from_secs(5),
@@ -387,6 +402,13 @@ impl Hil {
         if let Some((image, scene)) = self.playback.pop_front() {
             fill_frame(&mut self.frame, &scene, &image, &self.camera, stamp);
         } else {
+            self.body.clear();
+            if self.show_robot {
+                let held = self.held.map(|k| self.scene.objects[k].radius);
+                let gap = crate::robot_body::finger_gap(self.gripper, held);
+                crate::robot_body::robot_parts(&self.arm, &self.sim.position(), gap, &mut self.body);
+            }
+            self.renderer.set_robot(&self.body);
             self.renderer.render(&self.scene, &self.camera, &mut self.image);
             self.truth_cut_frames += u64::from(crate::detection::cut_by_border(&self.image.instance, self.image.width));
             if self.detection.is_some() {
@@ -395,7 +417,10 @@ impl Hil {
             self.noise.apply(&mut self.image, Domain::Robot, &mut self.noise_rng);
             fill_frame(&mut self.frame, &self.scene, &self.image, &self.camera, stamp);
             if let Some(d) = self.detection.as_mut() {
-                d.add(&self.frame, &self.truth, &self.scene.objects);
+                // The runtime's idea of the arm, as its self-filter takes it.
+                let (body, jaw) = self.runtime_body.place(&self.sim.position(), self.gripper);
+                let robot = self.show_robot.then_some((&self.runtime_camera, body, jaw));
+                d.add(&self.frame, &self.truth, &self.scene.objects, robot);
             }
         }
         let fault = self.next_fault.take();

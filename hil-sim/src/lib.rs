@@ -60,6 +60,7 @@ mod random;
 mod realtime_world;
 mod renderer;
 mod repeat;
+mod robot_body;
 mod scene;
 mod script;
 mod script_file;
@@ -88,6 +89,7 @@ pub use random::Rng;
 pub use realtime_world::{RealTimeReport, realtime_setups, run_realtime_world};
 pub use renderer::{Light, Renderer, render_scene};
 pub use repeat::{MODEL_GROUPS, MODEL_SIDE, RepeatSummary, TaskRates, Trial, load_model};
+pub use robot_body::{BodyPart, finger_gap, robot_parts};
 pub use scene::{Dims, Domain, Geometry, Scene, SceneObject, placed};
 pub use script_file::{
     DemoJson, DemoSpec, MAX_FRAMES, MAX_OBJECTS, MAX_SEGMENTS, ObjectJson, ScriptError, ScriptFile, SegmentJson,

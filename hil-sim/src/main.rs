@@ -122,6 +122,9 @@ enum Command {
         /// test's miss.
         #[arg(long)]
         miss_by: Option<f32>,
+        /// The camera sees the arm (lockstep): the runtime's self-filter takes it out.
+        #[arg(long)]
+        arm: bool,
     },
     /// Write a dataset.
     Dataset {
@@ -185,6 +188,10 @@ enum Command {
         /// it; test demos and trial scenes are the same as without.
         #[arg(long)]
         near_starts: bool,
+        /// Robot set: the arm holding the moved object is in view (IK to each frame's
+        /// gripper pose), as on the paper's robot.
+        #[arg(long)]
+        arm: bool,
     },
     /// Score the robot's own segmenter (raw RGB-D) and the given masks against the
     /// simulator's truth on every frame of a demo set; prints JSON (#26).
@@ -205,6 +212,10 @@ enum Command {
         /// the shipped one).
         #[arg(long)]
         model: Option<PathBuf>,
+        /// Robot set: the arm in view (as `demos --arm`), taken out by the runtime's
+        /// self-filter at the joints IK gives each frame's gripper pose.
+        #[arg(long)]
+        arm: bool,
     },
     /// Print what a dataset or demo set holds.
     Inspect {
@@ -419,6 +430,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             perception_source,
             report,
             miss_by,
+            arm: arm_in_view,
         } => {
             if record.is_some() && in_process.is_none() {
                 return Err("--record records the in-process runtime (--in-process MODEL); a runtime process records with its own --record".into());
@@ -452,6 +464,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             let arm = config.arm()?;
             let first = hil_sim::trial_setup(&arm, shared::dataset::RobotTask::On, 5000, seed)?;
             let mut hil = hil_sim::Hil::new(&config, first.scene, first.q0)?;
+            hil.show_robot = arm_in_view;
             if report.is_some() {
                 // Scored beside the runtime: its segmenter and tracker, and with the model
                 // the runtime was given (in process) its heads' names.
@@ -493,7 +506,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                     rates.iter().map(|(t, r)| (t.word().to_string(), serde_json::json!(r))).collect();
                 let status = hil_sim::status_json(hil.status.as_ref());
                 let json = serde_json::json!({"complete": true, "transport": "iceoryx2, lockstep",
-                    "perception_source": source_word, "seed": seed, "success": success, "repeat": summary,
+                    "perception_source": source_word, "arm_in_view": arm_in_view, "seed": seed, "success": success, "repeat": summary,
                     "self_judgement_agreement": summary.agreement(), "trials": all, "runtime_status": status,
                     "truth_cut_frames": hil.truth_cut_frames, "miss_by_m": miss_by,
                     "detection": hil.detection.as_ref().map(|d| d.score())});
@@ -527,6 +540,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             scripts,
             write_scripts,
             near_starts,
+            arm,
         } => {
             let k = shared::dataset::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
@@ -544,6 +558,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 style,
                 near_starts,
                 specs,
+                arm,
                 show_progress: true,
                 ..hil_sim::SetOptions::new(k, seed, side)
             };
@@ -552,10 +567,11 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
             Ok(())
         }
-        Command::Detect { kind, seed, noise, out, model } => {
+        Command::Detect { kind, seed, noise, out, model, arm } => {
             let k = shared::dataset::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
-            let options = hil_sim::SetOptions { noise: noise_level(noise)?, ..hil_sim::SetOptions::new(k, seed, 64) };
+            let options =
+                hil_sim::SetOptions { noise: noise_level(noise)?, arm, ..hil_sim::SetOptions::new(k, seed, 64) };
             use runtime_core::{SegmenterConfig, TrackerConfig};
             let (config, tracking) = match hil_sim::Domain::of_set(k) {
                 hil_sim::Domain::Robot => (SegmenterConfig::ROBOT, TrackerConfig::ROBOT),

@@ -31,6 +31,8 @@ use shared::dataset::RobotTask;
 struct World {
     scene: Scene,
     held: Option<usize>,
+    /// The arm as the camera sees it, placed by the arm's loop each period.
+    body: Vec<crate::robot_body::BodyPart>,
 }
 
 /// What the simulated arm saw.
@@ -68,7 +70,7 @@ pub fn run_realtime_world(config: &Config, seconds: f64, setups: &[TrialSetup]) 
     if setups.is_empty() {
         return Err(SimError::Trial("no trial to run".into()));
     }
-    let world = Arc::new(Mutex::new(World { scene: setups[0].scene.clone(), held: None }));
+    let world = Arc::new(Mutex::new(World { scene: setups[0].scene.clone(), held: None, body: Vec::new() }));
     let generation = Arc::new(AtomicU64::new(0));
     let sim_stop = Arc::new(AtomicBool::new(false));
 
@@ -94,7 +96,11 @@ pub fn run_realtime_world(config: &Config, seconds: f64, setups: &[TrialSetup]) 
                     seen = g;
                     seq = 0;
                 }
-                let scene = world.lock().unwrap_or_else(|p| p.into_inner()).scene.clone();
+                let scene = {
+                    let w = world.lock().unwrap_or_else(|p| p.into_inner());
+                    renderer.set_robot(&w.body);
+                    w.scene.clone()
+                };
                 renderer.render(&scene, &cam, &mut image);
                 seq += 1;
                 fill_frame(&mut frame, &scene, &image, &cam, Stamp::new(seq, monotonic_ns()));
@@ -157,7 +163,7 @@ fn arm_loop(
             window = w;
             let setup = &setups[w.min(setups.len() - 1)];
             *world.lock().unwrap_or_else(|p| p.into_inner()) =
-                World { scene: setup.scene.clone(), held: Some(setup.target) };
+                World { scene: setup.scene.clone(), held: Some(setup.target), body: Vec::new() };
             sim = SimArm::new(&arm, setup.q0, 0.01);
             // One checker for the run: the simulator moved the arm, so it re-bases.
             checker.rebase(checker.time_ns(), setup.q0);
@@ -210,6 +216,10 @@ fn arm_loop(
                 let tool = arm.fk(&q);
                 crate::repeat::carry(&mut wl.scene.objects[k], &tool);
             }
+            let gripper = last.and_then(|c| c.gripper()).unwrap_or(shared::messages::Gripper::Closed);
+            let held = wl.held.map(|k| wl.scene.objects[k].radius);
+            let World { body, .. } = &mut *wl;
+            crate::robot_body::robot_parts(&arm, &sim.position(), crate::robot_body::finger_gap(gripper, held), body);
         }
         seq += 1;
         let st = JointState {

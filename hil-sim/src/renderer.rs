@@ -10,6 +10,7 @@ use shared::{Colour, Material, Shape};
 
 use crate::camera::{Camera, V3};
 use crate::hull::Hull;
+use crate::robot_body::BodyPart;
 use crate::scene::Scene;
 use crate::shapes::{Hit, Origin, Prepared};
 
@@ -104,6 +105,9 @@ pub struct Renderer {
     eye_origins: Vec<Origin>,
     cull: bool,
     rays: RayCache,
+    /// The arm in view ([`Renderer::set_robot`]): drawn with the background's id.
+    robot: Vec<BodyPart>,
+    robot_rects: Vec<[i32; 4]>,
 }
 
 /// Per-pixel ray directions and table-plane hits of one camera and table height, kept
@@ -164,7 +168,17 @@ impl Renderer {
             eye_origins: Vec::new(),
             cull: true,
             rays: RayCache::default(),
+            robot: Vec::new(),
+            robot_rects: Vec::new(),
         }
+    }
+
+    /// The arm's parts the next frames show (none by default: a dataset's scenes have
+    /// no robot in them). A real camera labels no pixel of them as an object, so they
+    /// carry the background's instance id.
+    pub fn set_robot(&mut self, parts: &[BodyPart]) {
+        self.robot.clear();
+        self.robot.extend_from_slice(parts);
     }
 
     /// Turns screen-rectangle and bounding-sphere culling off (every pixel tests every
@@ -196,7 +210,12 @@ impl Renderer {
         // hull when there is one, else its rectangle. Outside it no ray test runs.
         let mut row_objects: Vec<(usize, i32, i32)> = Vec::with_capacity(self.rects.len());
         let mut row_shadows: Vec<(usize, i32, i32)> = Vec::with_capacity(self.rects.len());
-        let mut covered: Vec<(i32, i32)> = Vec::with_capacity(2 * self.rects.len());
+        let mut covered: Vec<(i32, i32)> = Vec::with_capacity(2 * self.rects.len() + self.robot.len());
+        self.robot_rects.clear();
+        for part in &self.robot {
+            let full = [0, 0, w as i32 - 1, h as i32 - 1];
+            self.robot_rects.push(if self.cull { screen_rect(camera, &part.corners()) } else { full });
+        }
         for v in 0..h {
             let vi = v as i32;
             let y = v as f32 + 0.5;
@@ -210,6 +229,13 @@ impl Renderer {
                     .iter()
                     .chain(row_shadows.iter())
                     .map(|&(_, a, b)| (a.max(0), b.min(w as i32 - 1)))
+                    .filter(|&(a, b)| a <= b),
+            );
+            covered.extend(
+                self.robot_rects
+                    .iter()
+                    .filter(|r| vi >= r[1] && vi <= r[3])
+                    .map(|r| (r[0].max(0), r[2].min(w as i32 - 1)))
                     .filter(|&(a, b)| a <= b),
             );
             covered.sort_unstable();
@@ -253,6 +279,13 @@ impl Renderer {
                         }
                     }
                     let table_t = self.rays.table_t[idx];
+                    let nearest = best.map_or(table_t, |b| b.1.t.min(table_t));
+                    if let Some((t, rgb)) = self.robot_hit(ui, vi, &camera.eye, &dir, nearest) {
+                        out.rgb[idx] = rgb;
+                        out.depth[idx] = t;
+                        out.instance[idx] = 0;
+                        continue;
+                    }
                     let (rgb, depth, id) = match best {
                         Some((i, hit)) if hit.t < table_t => {
                             let p = camera.eye + dir * hit.t;
@@ -275,6 +308,27 @@ impl Renderer {
                 u = end + 1;
             }
         }
+    }
+
+    /// The arm's nearest part along the pixel's ray before `limit`: depth and colour.
+    fn robot_hit(&self, u: i32, v: i32, eye: &V3, dir: &V3, limit: f32) -> Option<(f32, [u8; 3])> {
+        let mut best: Option<(f32, V3, usize)> = None;
+        for (k, (part, r)) in self.robot.iter().zip(&self.robot_rects).enumerate() {
+            if u < r[0] || u > r[2] || v < r[1] || v > r[3] {
+                continue;
+            }
+            let limit = best.map_or(limit, |b| b.0);
+            if let Some((t, n)) = part.intersect(eye, dir, limit) {
+                best = Some((t, n, k));
+            }
+        }
+        let (t, n, k) = best?;
+        let l = self.light;
+        let view = -dir / dir.norm();
+        let ndl = n.dot(&l.toward).max(0.0);
+        let spec = 0.15 * n.dot(&(l.toward + view).normalize()).max(0.0).powi(16);
+        let c = linear(self.robot[k].rgb) * (l.ambient + (1.0 - l.ambient) * ndl) + V3::new(spec, spec, spec);
+        Some((t, self.encode(&c)))
     }
 
     #[inline]

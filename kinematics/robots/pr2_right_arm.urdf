@@ -14,13 +14,28 @@
   <link name="r_shoulder_pan_link"/>
   <link name="r_shoulder_lift_link"/>
   <link name="r_upper_arm_roll_link"/>
-  <link name="r_upper_arm_link"/>
+  <link name="r_upper_arm_link">
+    <collision>
+      <origin xyz="0.2 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><capsule radius="0.07" length="0.4"/></geometry>
+    </collision>
+  </link>
   <link name="r_elbow_flex_link"/>
   <link name="r_forearm_roll_link"/>
-  <link name="r_forearm_link"/>
+  <link name="r_forearm_link">
+    <collision>
+      <origin xyz="0.1605 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><capsule radius="0.055" length="0.321"/></geometry>
+    </collision>
+  </link>
   <link name="r_wrist_flex_link"/>
   <link name="r_wrist_roll_link"/>
-  <link name="r_gripper_palm_link"/>
+  <link name="r_gripper_palm_link">
+    <collision>
+      <origin xyz="0.045 0 0" rpy="0 1.5707963267948966 0"/>
+      <geometry><capsule radius="0.045" length="0.09"/></geometry>
+    </collision>
+  </link>
   <link name="r_gripper_tool_frame"/>
 
   <joint name="torso_lift_joint" type="prismatic">

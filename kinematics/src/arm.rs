@@ -3,7 +3,9 @@
 
 use nalgebra::{Isometry3, SMatrix, SVector, Vector3};
 
+use crate::body::LinkCapsule;
 use crate::joint::{Joint, JointKind};
+use shared::Capsule;
 
 /// Joint positions of an `N`-joint arm.
 pub type JointVector<const N: usize> = SVector<f64, N>;
@@ -18,12 +20,46 @@ pub struct Arm<const N: usize> {
     tip: String,
     joints: [Joint; N],
     tip_offset: Isometry3<f64>,
+    body: Vec<LinkCapsule>,
 }
 
 impl<const N: usize> Arm<N> {
     /// An arm from its joints (see [`crate::SerialChain::into_arm`]).
     pub fn new(base: String, tip: String, joints: [Joint; N], tip_offset: Isometry3<f64>) -> Arm<N> {
-        Arm { base, tip, joints, tip_offset }
+        Arm { base, tip, joints, tip_offset, body: Vec::new() }
+    }
+
+    /// The arm with the collision capsules of its links.
+    pub fn with_body(mut self, body: Vec<LinkCapsule>) -> Arm<N> {
+        self.body = body;
+        self
+    }
+
+    /// The collision capsules of its links.
+    pub fn body(&self) -> &[LinkCapsule] {
+        &self.body
+    }
+
+    /// Each joint's moving frame (after its motion) in the base frame at `q`.
+    pub fn frames(&self, q: &JointVector<N>) -> [Isometry3<f64>; N] {
+        let mut t = Isometry3::identity();
+        let mut out = [Isometry3::identity(); N];
+        for (o, (j, &qi)) in out.iter_mut().zip(self.joints.iter().zip(q.iter())) {
+            t *= j.transform(qi);
+            *o = t;
+        }
+        out
+    }
+
+    /// Writes the body's capsules in the base frame at `q` into `out`; returns how many
+    /// (at most `out.len()`; the rest are left off).
+    pub fn place_body(&self, q: &JointVector<N>, out: &mut [Capsule]) -> usize {
+        let frames = self.frames(q);
+        let n = self.body.len().min(out.len());
+        for (o, c) in out.iter_mut().zip(&self.body) {
+            *o = c.place(&frames);
+        }
+        n
     }
 
     /// The base link.

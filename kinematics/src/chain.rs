@@ -7,6 +7,7 @@ use std::path::Path;
 use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
 
 use crate::arm::Arm;
+use crate::body::LinkCapsule;
 use crate::error::ChainError;
 use crate::joint::{Joint, JointKind, Limits, SoftLimits};
 
@@ -23,9 +24,12 @@ pub struct SerialChain {
     pub joints: Vec<Joint>,
     /// Last movable joint's frame to the tip (the base to the tip if none moves).
     pub tip_offset: Isometry3<f64>,
+    /// The collision capsules of the links from the base to the tip (the base's own
+    /// included), each on the moving frame that carries it.
+    pub body: Vec<LinkCapsule>,
 }
 
-fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
+pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
     let [x, y, z] = *p.xyz;
     let [r, pi, ya] = *p.rpy;
     // URDF rpy is fixed-axis roll about x, then pitch about y, then yaw about z:
@@ -79,13 +83,21 @@ impl SerialChain {
         }
         path.reverse();
 
+        let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
         let mut joints = Vec::new();
         let mut pending = Isometry3::identity();
+        let mut body = LinkCapsule::of_link(links[base], None, &pending)?;
         for j in path {
             let origin = pending * pose(&j.origin);
+            // The child link's capsules ride on the last movable joint's frame, after
+            // the fixed transforms since (or on this joint's, once it is pushed below).
+            let child = links.get(j.child.link.as_str()).copied();
             let kind = match j.joint_type {
                 urdf_rs::JointType::Fixed => {
                     pending = origin;
+                    if let Some(l) = child {
+                        body.extend(LinkCapsule::of_link(l, joints.len().checked_sub(1), &pending)?);
+                    }
                     continue;
                 }
                 urdf_rs::JointType::Revolute => JointKind::Revolute,
@@ -118,8 +130,11 @@ impl SerialChain {
                 limits: Limits { position, velocity: j.limit.velocity, effort: j.limit.effort, soft },
             });
             pending = Isometry3::identity();
+            if let Some(l) = child {
+                body.extend(LinkCapsule::of_link(l, Some(joints.len() - 1), &pending)?);
+            }
         }
-        Ok(SerialChain { base: base.to_string(), tip: tip.to_string(), joints, tip_offset: pending })
+        Ok(SerialChain { base: base.to_string(), tip: tip.to_string(), joints, tip_offset: pending, body })
     }
 
     /// Holds the movable joint `name` at `value`, folding it into its neighbours (as
@@ -131,6 +146,17 @@ impl SerialChain {
             return Err(ChainError::HeldOutOfLimits { joint: name.into(), value });
         }
         let t = j.transform(value);
+        // The held joint's moving frame is now the previous joint's frame times `t`.
+        for c in &mut self.body {
+            match c.joint {
+                Some(k) if k == i => {
+                    c.joint = i.checked_sub(1);
+                    (c.a, c.b) = (t * c.a, t * c.b);
+                }
+                Some(k) if k > i => c.joint = Some(k - 1),
+                _ => {}
+            }
+        }
         match self.joints.get_mut(i) {
             Some(next) => next.origin = t * next.origin,
             None => self.tip_offset = t * self.tip_offset,
@@ -147,6 +173,6 @@ impl SerialChain {
     pub fn into_arm<const N: usize>(self) -> Result<Arm<N>, ChainError> {
         let found = self.joints.len();
         let joints: [Joint; N] = self.joints.try_into().map_err(|_| ChainError::DofMismatch { expected: N, found })?;
-        Ok(Arm::new(self.base, self.tip, joints, self.tip_offset))
+        Ok(Arm::new(self.base, self.tip, joints, self.tip_offset).with_body(self.body))
     }
 }

@@ -4,6 +4,7 @@
 //! |---|---|
 //! | a serial chain between two URDF links, fixed joints folded, held joints folded the same way | [`SerialChain`] |
 //! | the fixed-size arm: forward kinematics and the 6 x N geometric Jacobian, no allocation | [`Arm`], [`Jacobian`] |
+//! | the links' collision capsules, placed in the base frame at a joint position | [`LinkCapsule`], [`Arm::place_body`] |
 //! | a joint, its kind and limits | [`Joint`], [`Limits`] |
 //! | the 6-D pose error | [`pose_error`] |
 //! | one differential IK step as a QP (clarabel), set up once, updated in place | [`IkSolver`], [`Step`] |
@@ -27,6 +28,7 @@
 #![deny(unnameable_types)]
 
 mod arm;
+mod body;
 mod chain;
 mod error;
 mod ik;
@@ -36,6 +38,7 @@ pub mod pr2;
 mod reach;
 
 pub use arm::{Arm, Jacobian, JointVector};
+pub use body::LinkCapsule;
 pub use chain::SerialChain;
 pub use error::ChainError;
 pub use ik::{IkSettings, IkSolver, Step, StepStatus};

@@ -4,8 +4,10 @@
 //! cycles, with the detected instruction set and the portable kernels in the same run;
 //! the 64 x 64 cycle again with the robot's own segmenter and tracker as its source
 //! (`Source::ROBOT`: the masks the cycle encodes are the segmenter's, every ordered pair
-//! of the objects found is related, the heads name each object); then where a cycle's
-//! time goes with the detected set (each part alone, median).
+//! of the objects found is related, the heads name each object, and the self-filter
+//! takes the PR2's body out first, placed at a holding posture before the robot's head
+//! camera); then where a cycle's time goes with the detected set (each part alone,
+//! median).
 
 use std::time::Instant;
 
@@ -13,8 +15,9 @@ use runtime::Isa;
 use runtime::Model;
 use runtime::Perception;
 use runtime::{Rules, Source};
-use runtime_core::{DepthSegmenter, Masks, Segmenter, SegmenterConfig, Tracker, TrackerConfig};
+use runtime_core::{CameraPose, DepthSegmenter, Masks, SegmenterConfig, SelfFilter, Tracker, TrackerConfig};
 use shared::artifact::{Artifact, OwnedArtifact};
+use shared::messages::Gripper;
 use shared::messages::{CameraFrame, Intrinsics, Message, ObjectEntry, Stamp};
 use shared::{Attributes, ROBOT_GROUPS, Relation};
 
@@ -41,6 +44,16 @@ fn frame<const S: usize>(shift: usize) -> Box<CameraFrame<S, S>> {
     f
 }
 
+/// The robot's head camera and the PR2's body holding a cube before it, as the
+/// runtime's self-filter places it (the URDF's capsules and the closed gripper's jaw).
+fn robot_view() -> (CameraPose, Vec<shared::Capsule>, Option<runtime_core::Jaw>) {
+    let camera = CameraPose::look_at([0.05, -0.1, 1.45], [0.58, -0.18, 0.72]).unwrap();
+    let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO).unwrap();
+    let mut body = runtime::BodyModel::new(arm);
+    let (capsules, jaw) = body.place(&[-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0], Gripper::Closed);
+    (camera, capsules.to_vec(), jaw)
+}
+
 fn cycle<const S: usize>(isa: Isa) -> (f64, f64) {
     cycle_with::<S>(isa, false)
 }
@@ -52,6 +65,7 @@ fn cycle_with<const S: usize>(isa: Isa, segment: bool) -> (f64, f64) {
     let model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), isa).unwrap();
     let source = if segment { Source::ROBOT } else { Source::Given };
     let mut p: Perception<S, 3, 4, 12, 64> = Perception::with_source(model, Rules::DEFAULT, source);
+    let (camera, body, jaw) = robot_view();
     let mut frames = [frame::<S>(0), frame::<S>(2)];
     let pairs: Vec<(u8, u8)> =
         (1..=4u8).flat_map(|t| (1..=4u8).filter(move |&r| r != t).map(move |r| (t, r))).collect();
@@ -64,6 +78,7 @@ fn cycle_with<const S: usize>(isa: Isa, segment: bool) -> (f64, f64) {
         }
         let t = Instant::now();
         if segment {
+            p.set_robot(&camera, &body, jaw).unwrap();
             p.cycle_all(f).unwrap();
             assert_eq!(p.objects().len(), 4);
         } else {
@@ -129,14 +144,21 @@ fn parts<const S: usize>(isa: Isa) {
     });
     let mut segmenter = DepthSegmenter::<S, S>::new(SegmenterConfig::ROBOT);
     let (mut masks, mut ids) = (Box::new(Masks::<S, S>::empty()), Box::new([[0u8; S]; S]));
-    let segment = median_us(n, || segmenter.segment(&f, &mut masks).unwrap());
+    let (camera, body, jaw) = robot_view();
+    let mut filter = SelfFilter::<S, S>::new(0.01);
+    filter.set_body(&camera, &body, jaw).unwrap();
+    let self_filter = median_us(n, || {
+        std::hint::black_box(filter.mark(&f));
+    });
+    let segment = median_us(n, || segmenter.segment_around(&f, Some(filter.pixels()), &mut masks).unwrap());
     let mut tracker = Tracker::<S, S>::new(TrackerConfig::ROBOT);
     let track = median_us(n, || {
         std::hint::black_box(tracker.update(&f, &masks, &mut ids));
     });
     println!(
         "  {S}x{S}, {isa:?}: frame check {validate:.0} us, largest depth {depth:.0} us, 4 inputs {fill:.0} us, \
-         4 encodings {encode:.0} us, 12 relations {relate:.0} us; segmenter {segment:.0} us, tracker {track:.0} us"
+         4 encodings {encode:.0} us, 12 relations {relate:.0} us; self-filter {self_filter:.0} us, segmenter \
+         {segment:.0} us, tracker {track:.0} us"
     );
 }
 
@@ -148,7 +170,7 @@ fn main() {
         ("128x128, portable (baseline)".to_string(), cycle::<128>(Isa::Portable)),
         (format!("64x64, {isa:?}"), cycle::<64>(isa)),
         ("64x64, portable (baseline)".to_string(), cycle::<64>(Isa::Portable)),
-        (format!("64x64, {isa:?}, + segmenter, tracker"), cycle_with::<64>(isa, true)),
+        (format!("64x64, {isa:?}, + self-filter, segmenter, tracker"), cycle_with::<64>(isa, true)),
     ];
     // The opt-in bf16 convolutions, where the processor has them.
     if Isa::Avx512Bf16.available() {

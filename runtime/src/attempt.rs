@@ -1,5 +1,6 @@
 //! A task request's attempts (ours, beyond the paper): place the held target at the
-//! regressed goal, open the gripper, look, and judge with the same model and K whether
+//! regressed goal, open the gripper, take the arm out of the camera's view (where the
+//! budget says so), look, and judge with the same model and K whether
 //! the requested relation now holds; if not, and while the budget lasts, go back to the
 //! target where the camera now shows it, close the gripper, regress the goal again from
 //! this view and place again.
@@ -20,14 +21,18 @@ pub struct Budget {
     /// and its symbol commits: at least the dwell).
     pub settle_frames: u16,
     /// Frames after closing the gripper before the goal is regressed again (the camera
-    /// shows the target in the hand).
+    /// shows the target in the hand); also the frames the opened gripper waits before
+    /// the arm leaves.
     pub grasp_frames: u16,
+    /// Whether the arm leaves the camera's view after a release, before judging (the
+    /// gripper and forearm otherwise hide the placed object and its referent).
+    pub clear: bool,
 }
 
 impl Budget {
     /// Three attempts; 10 frames to settle and 3 to grasp (0.33 s and 0.1 s at the
-    /// closed loop's 30 frames/s).
-    pub const DEFAULT: Budget = Budget { max_attempts: 3, settle_frames: 10, grasp_frames: 3 };
+    /// closed loop's 30 frames/s); the arm clears the view before judging.
+    pub const DEFAULT: Budget = Budget { max_attempts: 3, settle_frames: 10, grasp_frames: 3, clear: true };
 }
 
 /// What the task is waiting for.
@@ -38,7 +43,15 @@ pub enum Phase {
         /// The link's goal sequence of the placing goal.
         goal: u64,
     },
-    /// Released; frames seen since, and how many of them decided the relation.
+    /// Released; frames seen since, before the arm leaves.
+    Opening(u16),
+    /// Moving the open gripper out of the camera's view (control's goal `goal`).
+    Clearing {
+        /// The link's goal sequence of the clear-view goal.
+        goal: u64,
+    },
+    /// Released (and the view cleared); frames seen since, and how many of them
+    /// decided the relation.
     Settling(u16, u16),
     /// Moving the open gripper to the target where it lies (control's goal `goal`).
     Regrasping {
@@ -47,12 +60,22 @@ pub enum Phase {
     },
     /// Gripper closed on the target; frames seen since.
     Grasping(u16),
-    /// Waiting for the caller to report the goal it was asked for ([`Attempts::moving`]):
-    /// a regrasp goal or a placing one.
+    /// Waiting for the caller to report the goal it was asked for ([`Attempts::moving`]).
     Sending {
-        /// Whether it is the regrasp goal.
-        regrasp: bool,
+        /// Which goal.
+        next: Next,
     },
+}
+
+/// The goal a [`Phase::Sending`] waits to hear went out.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Next {
+    /// To the target where it lies, gripper open.
+    Regrasp,
+    /// The placing goal.
+    Place,
+    /// Out of the camera's view.
+    Clear,
 }
 
 /// What the caller must do after a frame.
@@ -69,6 +92,8 @@ pub enum Action {
     Grasp,
     /// Regress the goal from this frame and send it; report with [`Attempts::moving`].
     Place,
+    /// Send the open gripper to the clear-view pose; report with [`Attempts::moving`].
+    Clear,
     /// The task has ended so.
     Done(TaskOutcome),
 }
@@ -124,12 +149,17 @@ impl Attempts {
         self.attempts
     }
 
-    /// The goal asked for by [`Action::Regrasp`] or [`Action::Place`] went out as `goal`.
+    /// The goal asked for by [`Action::Regrasp`], [`Action::Place`] or [`Action::Clear`]
+    /// went out as `goal`.
     pub fn moving(&mut self, goal: u64) {
         if let Some(t) = &mut self.task
-            && let Phase::Sending { regrasp } = t.phase
+            && let Phase::Sending { next } = t.phase
         {
-            t.phase = if regrasp { Phase::Regrasping { goal } } else { Phase::Placing { goal } };
+            t.phase = match next {
+                Next::Regrasp => Phase::Regrasping { goal },
+                Next::Place => Phase::Placing { goal },
+                Next::Clear => Phase::Clearing { goal },
+            };
         }
     }
 
@@ -147,10 +177,24 @@ impl Attempts {
         let Some(t) = &mut self.task else { return Action::Wait };
         let b = self.budget;
         match t.phase {
-            Phase::Placing { goal } | Phase::Regrasping { goal } if dropped == goal => self.end(TaskOutcome::Aborted),
+            Phase::Placing { goal } | Phase::Regrasping { goal } | Phase::Clearing { goal } if dropped == goal => {
+                self.end(TaskOutcome::Aborted)
+            }
             Phase::Placing { goal } if reached == goal => {
-                t.phase = Phase::Settling(0, 0);
+                t.phase = if b.clear { Phase::Opening(0) } else { Phase::Settling(0, 0) };
                 Action::Release
+            }
+            Phase::Opening(n) if n + 1 >= b.grasp_frames => {
+                t.phase = Phase::Sending { next: Next::Clear };
+                Action::Clear
+            }
+            Phase::Opening(n) => {
+                t.phase = Phase::Opening(n + 1);
+                Action::Wait
+            }
+            Phase::Clearing { goal } if reached == goal => {
+                t.phase = Phase::Settling(0, 0);
+                Action::Wait
             }
             Phase::Regrasping { goal } if reached == goal => {
                 t.phase = Phase::Grasping(0);
@@ -166,7 +210,7 @@ impl Attempts {
                     self.end(TaskOutcome::Failed)
                 } else {
                     self.attempts += 1;
-                    t.phase = Phase::Sending { regrasp: true };
+                    t.phase = Phase::Sending { next: Next::Regrasp };
                     Action::Regrasp
                 }
             }
@@ -175,14 +219,16 @@ impl Attempts {
                 Action::Wait
             }
             Phase::Grasping(n) if n + 1 >= b.grasp_frames => {
-                t.phase = Phase::Sending { regrasp: false };
+                t.phase = Phase::Sending { next: Next::Place };
                 Action::Place
             }
             Phase::Grasping(n) => {
                 t.phase = Phase::Grasping(n + 1);
                 Action::Wait
             }
-            Phase::Placing { .. } | Phase::Regrasping { .. } | Phase::Sending { .. } => Action::Wait,
+            Phase::Placing { .. } | Phase::Regrasping { .. } | Phase::Clearing { .. } | Phase::Sending { .. } => {
+                Action::Wait
+            }
         }
     }
 }
@@ -191,7 +237,30 @@ impl Attempts {
 mod tests {
     use super::*;
 
-    const B: Budget = Budget { max_attempts: 2, settle_frames: 3, grasp_frames: 2 };
+    const B: Budget = Budget { max_attempts: 2, settle_frames: 3, grasp_frames: 2, clear: false };
+
+    #[test]
+    fn with_clearing_the_arm_leaves_the_view_before_the_relation_is_judged() {
+        let mut a = Attempts::new(Budget { clear: true, ..B });
+        a.start(1, 2, Relation::On, 7);
+        assert_eq!(until(&mut a, 7, 0, true), (Action::Release, 1));
+        assert_eq!(until(&mut a, 7, 0, true), (Action::Clear, B.grasp_frames as usize), "the fingers open first");
+        assert_eq!(a.on_frame(7, 0, true), Action::Wait, "nothing is judged while the clear goal is not sent");
+        a.moving(8);
+        assert_eq!(a.task().unwrap().phase, Phase::Clearing { goal: 8 });
+        for _ in 0..10 {
+            assert_eq!(a.on_frame(7, 0, true), Action::Wait, "nor while the arm is on its way");
+        }
+        assert_eq!(a.on_frame(8, 0, false), Action::Wait);
+        assert_eq!(a.task().unwrap().phase, Phase::Settling(0, 0), "judged from the cleared view only");
+        assert_eq!(until(&mut a, 8, 0, true), (Action::Done(TaskOutcome::Holds), B.settle_frames as usize));
+        // A fault on the way out aborts.
+        a.start(1, 2, Relation::On, 9);
+        until(&mut a, 9, 0, true);
+        until(&mut a, 9, 0, true);
+        a.moving(10);
+        assert_eq!(a.on_frame(9, 10, true), Action::Done(TaskOutcome::Aborted));
+    }
 
     /// Frames until an action other than `Wait`.
     fn until(a: &mut Attempts, reached: u64, dropped: u64, holds: bool) -> (Action, usize) {
@@ -249,7 +318,7 @@ mod tests {
 
     #[test]
     fn the_relation_must_be_decided_in_most_frames_of_the_window() {
-        let mut a = Attempts::new(Budget { max_attempts: 1, settle_frames: 4, grasp_frames: 1 });
+        let mut a = Attempts::new(Budget { max_attempts: 1, settle_frames: 4, grasp_frames: 1, clear: false });
         a.start(1, 2, Relation::On, 1);
         assert_eq!(a.on_frame(1, 0, true), Action::Release);
         // Decided in 2 of 4 frames: not most.

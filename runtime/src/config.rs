@@ -105,12 +105,24 @@ pub struct Repeat {
     pub settle_frames: u16,
     /// Frames after a regrasp before the goal is regressed again (>= 1).
     pub grasp_frames: u16,
+    /// Whether the arm leaves the camera's view after a release, before judging.
+    pub clear_view: bool,
+    /// Where it goes: the tool pose x, y, z (m, base frame), roll, pitch, yaw (rad).
+    /// The default, beside and above the right edge of the table, shows no pixel of
+    /// the arm to the head camera (`the_clear_view_pose_is_out_of_the_cameras_view`).
+    pub clear_view_pose: [f64; 6],
 }
 
 impl Default for Repeat {
     fn default() -> Self {
         let b = crate::attempt::Budget::DEFAULT;
-        Repeat { max_attempts: b.max_attempts, settle_frames: b.settle_frames, grasp_frames: b.grasp_frames }
+        Repeat {
+            max_attempts: b.max_attempts,
+            settle_frames: b.settle_frames,
+            grasp_frames: b.grasp_frames,
+            clear_view: b.clear,
+            clear_view_pose: [0.25, -0.55, 1.0, 0.0, std::f64::consts::FRAC_PI_2, 0.0],
+        }
     }
 }
 
@@ -121,7 +133,17 @@ impl Repeat {
             max_attempts: self.max_attempts,
             settle_frames: self.settle_frames,
             grasp_frames: self.grasp_frames,
+            clear: self.clear_view,
         }
+    }
+
+    /// The clear-view pose as an isometry.
+    pub fn clear_view_isometry(&self) -> nalgebra::Isometry3<f64> {
+        let p = self.clear_view_pose;
+        nalgebra::Isometry3::from_parts(
+            nalgebra::Translation3::new(p[0], p[1], p[2]),
+            nalgebra::UnitQuaternion::from_euler_angles(p[3], p[4], p[5]),
+        )
     }
 }
 
@@ -570,6 +592,9 @@ impl Config {
                 ),
             ));
         }
+        if !self.repeat.clear_view_pose.iter().all(|v| v.is_finite()) {
+            return Err(ConfigError::Invalid("repeat.clear_view_pose", "every value must be finite".into()));
+        }
         if self.repeat.grasp_frames == 0 {
             return Err(ConfigError::Invalid("repeat.grasp_frames", "0 is not >= 1".into()));
         }
@@ -748,12 +773,16 @@ mod tests {
     #[test]
     fn the_repeat_keys_set_the_budget_and_bad_ones_are_named() {
         let c = Config::parse("[repeat]\nmax_attempts = 5\nsettle_frames = 12\n", Path::new("x.toml")).unwrap();
-        assert_eq!(c.repeat.budget(), crate::attempt::Budget { max_attempts: 5, settle_frames: 12, grasp_frames: 3 });
+        assert_eq!(
+            c.repeat.budget(),
+            crate::attempt::Budget { max_attempts: 5, settle_frames: 12, grasp_frames: 3, clear: true }
+        );
         assert_eq!(Config::default().repeat.budget(), crate::attempt::Budget::DEFAULT);
         for (text, key) in [
             ("[repeat]\nmax_attempts = 0\n", "repeat.max_attempts"),
             ("[repeat]\nsettle_frames = 2\n", "repeat.settle_frames"),
             ("[repeat]\ngrasp_frames = 0\n", "repeat.grasp_frames"),
+            ("[repeat]\nclear_view_pose = [0.2, 0.0, nan, 0.0, 0.0, 0.0]\n", "repeat.clear_view_pose"),
         ] {
             let e = Config::parse(text, Path::new("x.toml")).unwrap_err().to_string();
             assert!(e.contains(key), "{text}: {e}");

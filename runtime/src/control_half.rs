@@ -289,6 +289,7 @@ impl ControlHalf {
             self.watchdog = Watchdog::Live;
         }
         self.measured = Some(state.position);
+        handoff.set_measured(&state.position);
         self.measured_at_rest = at_rest;
         self.last_joint = Some(state.stamp);
         self.last_joint_ns = now_ns;

@@ -194,7 +194,9 @@ pub(crate) fn halves<const SIDE: usize, const G: usize>(
         config.perception.source(),
         config.repeat.budget(),
         camera,
-    );
+    )
+    .with_body(crate::body_model::BodyModel::new(arm.clone()))
+    .with_clear_view(config.repeat.clear_view_isometry());
     let status_every = ((config.rates.control_hz / config.rates.status_hz).round() as u64).max(1);
     let controller = Controller::new(arm, cc, [0.0; JOINTS]);
     let mut control = ControlHalf::new(controller, dt_ns, frame_timeout_ns, joint_timeout_ns, status_every);

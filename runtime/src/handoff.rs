@@ -9,33 +9,32 @@ use crate::events::EventRing;
 use std::sync::atomic::{AtomicU8, AtomicU64, Ordering, fence};
 
 use nalgebra::{Isometry3, Quaternion, Translation3, UnitQuaternion};
-use shared::messages::{FaultCode, Gripper};
+use shared::messages::{FaultCode, Gripper, JOINTS};
 
-/// A goal pose behind a sequence lock: 3 translation and 4 quaternion components as
-/// `f64` bits. The sequence is odd while a write is in progress.
+/// Seven `f64` behind a sequence lock (a goal pose's 3 translation and 4 quaternion
+/// components, or the arm's 7 measured joints), as bits. The sequence is odd while a
+/// write is in progress.
 #[derive(Debug, Default)]
-struct GoalSlot {
+struct SeqSlot {
     sequence: AtomicU64,
     bits: [AtomicU64; 7],
 }
 
-impl GoalSlot {
-    /// Writes `goal` (one writer only: perception).
-    fn write(&self, goal: &Isometry3<f64>) {
+impl SeqSlot {
+    /// Writes `v` (one writer only).
+    fn write(&self, v: [f64; 7]) {
         let s = self.sequence.load(Ordering::Relaxed);
         self.sequence.store(s.wrapping_add(1), Ordering::Relaxed);
         fence(Ordering::Release);
-        let t = goal.translation.vector;
-        let q = goal.rotation.quaternion().coords;
-        for (slot, v) in self.bits.iter().zip([t.x, t.y, t.z, q.x, q.y, q.z, q.w]) {
-            slot.store(v.to_bits(), Ordering::Relaxed);
+        for (slot, x) in self.bits.iter().zip(v) {
+            slot.store(x.to_bits(), Ordering::Relaxed);
         }
         self.sequence.store(s.wrapping_add(2), Ordering::Release);
     }
 
-    /// The last goal written, consistent (retries while a write is under way, which
+    /// The last value written, consistent (retries while a write is under way, which
     /// takes seven stores).
-    fn read(&self) -> Isometry3<f64> {
+    fn read(&self) -> [f64; 7] {
         loop {
             let before = self.sequence.load(Ordering::Acquire);
             if before % 2 == 1 {
@@ -45,17 +44,32 @@ impl GoalSlot {
             let v: [f64; 7] = std::array::from_fn(|i| f64::from_bits(self.bits[i].load(Ordering::Relaxed)));
             fence(Ordering::Acquire);
             if self.sequence.load(Ordering::Relaxed) == before {
-                let rotation = UnitQuaternion::new_unchecked(Quaternion::new(v[6], v[3], v[4], v[5]));
-                return Isometry3::from_parts(Translation3::new(v[0], v[1], v[2]), rotation);
+                return v;
             }
         }
+    }
+
+    fn write_pose(&self, goal: &Isometry3<f64>) {
+        let t = goal.translation.vector;
+        let q = goal.rotation.quaternion().coords;
+        self.write([t.x, t.y, t.z, q.x, q.y, q.z, q.w]);
+    }
+
+    fn read_pose(&self) -> Isometry3<f64> {
+        let v = self.read();
+        let rotation = UnitQuaternion::new_unchecked(Quaternion::new(v[6], v[3], v[4], v[5]));
+        Isometry3::from_parts(Translation3::new(v[0], v[1], v[2]), rotation)
     }
 }
 
 /// What the two halves share (see the module docs).
 #[derive(Debug, Default)]
 pub struct Handoff {
-    goal: GoalSlot,
+    goal: SeqSlot,
+    /// The arm's joints as last measured (control writes each accepted joint state;
+    /// perception's self-filter places the body there).
+    measured: SeqSlot,
+    measured_count: AtomicU64,
     /// Sequence of the last goal handed over (0: none yet).
     pub(crate) goal_sequence: AtomicU64,
     /// Capture stamp of the last accepted frame, for the watchdog (0: none yet).
@@ -88,13 +102,29 @@ pub struct Handoff {
 impl Handoff {
     /// Hands `goal` to control; returns its sequence.
     pub fn set_goal(&self, goal: Isometry3<f64>) -> u64 {
-        self.goal.write(&goal);
+        self.goal.write_pose(&goal);
         self.goal_sequence.fetch_add(1, Ordering::AcqRel) + 1
     }
 
     /// The last goal handed over, if any.
     pub(crate) fn goal(&self) -> Option<Isometry3<f64>> {
-        (self.goal_sequence.load(Ordering::Acquire) != 0).then(|| self.goal.read())
+        (self.goal_sequence.load(Ordering::Acquire) != 0).then(|| self.goal.read_pose())
+    }
+
+    /// The arm's joints were measured at `q` (control, on each accepted joint state).
+    pub(crate) fn set_measured(&self, q: &[f64; JOINTS]) {
+        self.measured.write(*q);
+        self.measured_count.fetch_add(1, Ordering::Release);
+    }
+
+    /// The arm's joints as last measured, if ever.
+    pub(crate) fn measured(&self) -> Option<[f64; JOINTS]> {
+        (self.measured_count.load(Ordering::Acquire) != 0).then(|| self.measured.read())
+    }
+
+    /// The gripper perception last asked for.
+    pub(crate) fn gripper(&self) -> Gripper {
+        Gripper::from_code(self.gripper.load(Ordering::Acquire)).unwrap_or(Gripper::Closed)
     }
 
     pub(crate) fn set_gripper(&self, g: Gripper) {

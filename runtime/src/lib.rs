@@ -7,6 +7,7 @@
 //! |---|---|
 //! | kernels, model forward, input, explanation, essence, perception cycle, locate | [`Isa`], [`Model`], [`fill_input`], [`Explainer`], [`essence()`], [`Perception`], [`CameraPose`] (from `runtime_core`) |
 //! | the perception half: frames to explanations, tasks to goals and attempts | [`PerceptionHalf`], [`Attempts`] |
+//! | the robot's body for the self-filter: URDF capsules at the measured joints, the fingers or the closed jaw | [`BodyModel`] |
 //! | the control half: joint state and goal to a command (QP IK + Ruckig), under the watchdog | [`ControlHalf`], [`Controller`], [`Watchdog`] |
 //! | the last gate before the command port, and the solver-free brake it falls back on | [`Envelope`], [`Breach`], [`Brake`], [`worst_stop_time`] |
 //! | what the halves hand each other (lock-free) | [`Handoff`] |
@@ -26,6 +27,7 @@
 #![deny(unnameable_types)]
 
 mod attempt;
+mod body_model;
 mod brake;
 mod clock;
 pub mod config;
@@ -50,7 +52,8 @@ mod timings;
 mod viewer;
 mod watchdog;
 
-pub use attempt::{Action, Attempts, Budget, Phase, Task};
+pub use attempt::{Action, Attempts, Budget, Next, Phase, Task};
+pub use body_model::{BODY_PARTS, BodyModel, OPEN_GAP};
 pub use brake::{Brake, JointBrake, worst_stop_time};
 pub use clock::{monotonic_ns, sleep_until};
 pub use control::{Command, ControlConfig, ControlStatus, Controller, position_limits};

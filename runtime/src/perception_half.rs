@@ -15,6 +15,7 @@ use shared::messages::{
 };
 
 use crate::attempt::{Action, Attempts, Budget};
+use crate::body_model::BodyModel;
 use crate::clock::monotonic_ns;
 use crate::config::ClockMode;
 use crate::handoff::Handoff;
@@ -128,6 +129,10 @@ pub struct PerceptionHalf<const SIDE: usize, const G: usize> {
     inbox: Option<Box<CameraFrame<SIDE, SIDE>>>,
     /// Where real time reads a backlog's next frame while `inbox` holds the newest.
     scratch: Option<Box<CameraFrame<SIDE, SIDE>>>,
+    /// The robot's body for the self-filter (`None`: frames are taken to show no robot).
+    body: Option<BodyModel>,
+    /// Where the open gripper goes to leave the camera's view before a judgement.
+    clear_view: Isometry3<f64>,
 }
 
 impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
@@ -155,7 +160,22 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             camera_period_ns,
             explanation: Explanation::default(),
             sequence: 0,
+            body: None,
+            clear_view: crate::config::Repeat::default().clear_view_isometry(),
         }
+    }
+
+    /// The half with another clear-view pose (`repeat.clear_view_pose`).
+    pub fn with_clear_view(mut self, pose: Isometry3<f64>) -> Self {
+        self.clear_view = pose;
+        self
+    }
+
+    /// The half with the robot's body, which the segmenter's self-filter takes out of
+    /// every frame at the arm's last measured joints.
+    pub fn with_body(mut self, body: BodyModel) -> Self {
+        self.body = Some(body);
+        self
     }
 
     /// One perception cycle on `frame` at `now_ns`. `new_stream` says the frame comes
@@ -179,6 +199,7 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
             // A new stream numbers its frames afresh and is a new demonstration.
             self.perception.restart();
         }
+        self.see_robot(handoff);
         let result = match self.perception.cycle_all(frame) {
             Err(CycleError::Capacity(CapacityError::PlanSteps(_))) => {
                 // The stream's plan is full: start a fresh one (the last 32 steps were
@@ -205,6 +226,20 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         Ok(&self.explanation)
     }
 
+    /// The body where the arm was last measured, for this frame's self-filter. Before
+    /// any joint reading there is no body to filter: the arm, if in view, makes the
+    /// segmenter refuse the frame, and the arm holds.
+    fn see_robot(&mut self, handoff: &Handoff) {
+        match (self.body.as_mut(), handoff.measured()) {
+            (Some(body), Some(q)) => {
+                // BODY_PARTS is within the filter's capacity (a test), so this holds.
+                let (capsules, jaw) = body.place(&q, handoff.gripper());
+                let _ = self.perception.set_robot(&self.camera, capsules, jaw);
+            }
+            _ => self.perception.clear_robot(),
+        }
+    }
+
     /// A frame captured more than the frame timeout before `now_ns`, or stamped after it
     /// (beyond [`FUTURE_SKEW_NS`]), is refused: neither may keep the watchdog fresh.
     fn check_age(&self, stamp_ns: u64, now_ns: u64) -> Result<(), CycleError> {
@@ -227,6 +262,10 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         match self.attempts.on_frame(reached, dropped, holds) {
             Action::Wait | Action::Done(_) => {}
             Action::Release => handoff.set_gripper(Gripper::Open),
+            Action::Clear => {
+                let pose = self.clear_view;
+                self.send(handoff, Some(pose));
+            }
             Action::Grasp => handoff.set_gripper(Gripper::Closed),
             Action::Regrasp => {
                 // Where it lies from the depth the camera measured; how it is turned from

@@ -1,8 +1,10 @@
 //! No allocation after start-up with the robot's own segmenter as the source, proved
 //! as `no_alloc.rs` proves it for given masks (its own test binary: the probe is
 //! global, so a second test beside it would count that test's allocations too): 10,000
-//! cycles of segmentation, tracking, encoding, naming by the heads, every ordered pair
-//! related and a goal pose, on frames that carry colour and depth only.
+//! cycles of the self-filter (the PR2's body placed at the arm's joints each cycle, as
+//! the perception half does), segmentation, tracking, encoding, naming by the heads,
+//! every ordered pair related and a goal pose, on frames that carry colour and depth
+//! only.
 
 mod common;
 
@@ -11,7 +13,7 @@ use runtime::Isa;
 use runtime::Model;
 use runtime::Perception;
 use shared::artifact::{Artifact, OwnedArtifact};
-use shared::messages::Stamp;
+use shared::messages::{Gripper, Stamp};
 use shared::{ROBOT_GROUPS, Relation};
 
 #[global_allocator]
@@ -30,11 +32,18 @@ fn ten_thousand_cycles_with_the_robot_segmenter_allocate_nothing() {
         fr.objects = Default::default();
         fr.instance = [[0; S]; S];
     }
+    let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO).unwrap();
+    let mut body = runtime::BodyModel::new(arm);
+    let camera = runtime::CameraPose::look_at([0.05, -0.1, 1.45], [0.58, -0.18, 0.72]).unwrap();
     let mut run = |p: &mut Perception<S, 3, 4, 12, 32>, n: u64, from: u64| {
         let mut found = 0usize;
         for i in from..from + n {
             let fr = &mut f[(i / 3 % 2) as usize];
             fr.stamp = Stamp::new(i + 1, (i + 1) * 33_000_000);
+            let q = [-0.3, 0.2 + 1e-5 * i as f64, -1.0, -1.2, 0.0, -0.8, 0.0];
+            let gripper = if i % 2 == 0 { Gripper::Open } else { Gripper::Closed };
+            let (capsules, jaw) = body.place(&q, gripper);
+            p.set_robot(&camera, capsules, jaw).unwrap();
             p.cycle_all(fr).unwrap();
             found += p.objects().len();
             assert!(p.goal_pose(1, 2, Relation::On).unwrap()[0].is_finite());

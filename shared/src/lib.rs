@@ -12,6 +12,7 @@
 //! | the IPC messages, fixed-size and `#[repr(C)]` | [`messages`] |
 //! | a run's recording: the raw channels a replay reads, their header, the metadata keys | [`recording`] |
 //! | the source revision a tool was built from (`std`) | [`source_revision`] |
+//! | a capsule of the robot's body (kinematics places it, the self-filter tests points against it) | [`Capsule`] |
 //! | a seeded generator for what needs a repeatable stream | [`SplitMix64`] |
 //!
 //! An instruction parses into its parts and prints back:
@@ -47,6 +48,7 @@ extern crate std;
 
 pub mod artifact;
 mod attribute;
+mod capsule;
 mod concept;
 pub mod dataset;
 mod instruction;
@@ -59,6 +61,7 @@ pub mod spec;
 mod vocab_enum;
 
 pub use attribute::{Attribute, Attributes, Colour, Material, Shape, Size};
+pub use capsule::Capsule;
 pub use concept::{BLOCKSWORLD_GROUPS, ConceptGroup, GroupConflict, ROBOT_GROUPS, Relation, RelationSet};
 pub use instruction::{Expected, Instruction, Mood, ParseError, ParseErrorKind, Verb};
 pub use random::SplitMix64;

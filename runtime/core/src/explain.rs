@@ -45,6 +45,8 @@ pub enum CapacityError {
     Pairs(usize),
     /// More plan steps than the explainer holds.
     PlanSteps(usize),
+    /// More capsules than the self-filter's body holds.
+    Body(usize),
 }
 
 impl std::fmt::Display for CapacityError {
@@ -52,6 +54,7 @@ impl std::fmt::Display for CapacityError {
         match self {
             CapacityError::Pairs(n) => write!(f, "more than {n} (target, referent) pairs"),
             CapacityError::PlanSteps(n) => write!(f, "plan longer than {n} steps"),
+            CapacityError::Body(n) => write!(f, "a robot body of more than {n} capsules"),
         }
     }
 }

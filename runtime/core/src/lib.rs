@@ -15,6 +15,7 @@
 //! | where an object is, from depth | [`CameraPose`] |
 //! | object masks from raw RGB-D (support plane, regions above it) or from an external segmenter | [`Segmenter`], [`DepthSegmenter`], [`GivenMasks`], [`SupportPlane`] |
 //! | objects named by the model's heads; a description resolved among them | [`Named`], [`ground`], [`GroundError`] |
+//! | the robot's own body taken out of the image (its capsules at the measured joints) | [`SelfFilter`] |
 //! | where the cycle's objects come from: the robot's own segmenter and tracker, or given masks (`perception.source`) | [`Source`], [`ObjectFinder`] |
 //! | stable object ids across frames (overlap, 3-D centroid, kept through occlusion) | [`Tracker`], [`TrackerConfig`] |
 //!
@@ -49,6 +50,7 @@ mod model;
 mod naming;
 mod perception;
 mod segmenter;
+mod self_filter;
 mod source;
 mod support_plane;
 mod tracker;
@@ -69,6 +71,7 @@ pub use model::{LoadError, Model};
 pub use naming::{GroundError, MAX_LABELS, Named, SURE, ground};
 pub use perception::{CycleError, GoalError, Perception};
 pub use segmenter::{DepthSegmenter, GivenMasks, Masks, SegmentFault, Segmenter, SegmenterConfig};
+pub use self_filter::{BODY_CAPACITY, Jaw, RobotPixels, SelfFilter};
 pub use source::{ObjectFinder, Source};
 pub use support_plane::{NoPlane, PlaneFit, SupportPlane};
 pub use tracker::{LONE_REACH, MAX_TRACKS, Tracker, TrackerConfig};

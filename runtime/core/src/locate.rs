@@ -5,7 +5,8 @@
 //! 2-4 cm objects). A regrasp goes there (`runtime::attempt`).
 
 use nalgebra::{Point3, Vector3};
-use shared::messages::CameraFrame;
+use shared::Capsule;
+use shared::messages::{CameraFrame, Intrinsics};
 
 /// The head camera in the base frame, as a look-at with z up (the simulator's
 /// convention: image x to the right, image y down).
@@ -26,6 +27,49 @@ impl CameraPose {
         let right = forward.cross(&Vector3::z()).try_normalize(1e-9)?;
         let down = forward.cross(&right);
         Some(CameraPose { eye, forward, right, down })
+    }
+
+    /// The point that pixel (`u`, `v`)'s centre sees at depth `d` (along the optical
+    /// axis), in the base frame.
+    pub fn point(&self, k: &Intrinsics, u: usize, v: usize, d: f64) -> [f64; 3] {
+        let x = (u as f64 + 0.5 - f64::from(k.cx)) / f64::from(k.fx);
+        let y = (v as f64 + 0.5 - f64::from(k.cy)) / f64::from(k.fy);
+        let p = self.eye + (self.forward + self.right * x + self.down * y) * d;
+        [p.x, p.y, p.z]
+    }
+
+    /// `p` (base frame) in camera coordinates: x right, y down, z along the optical axis.
+    pub fn to_camera(&self, p: [f64; 3]) -> [f64; 3] {
+        let d = Point3::from(p) - self.eye;
+        [d.dot(&self.right), d.dot(&self.down), d.dot(&self.forward)]
+    }
+
+    /// The pixel range [u0, v0, u1, v1) of a `W` x `H` image that `c` can cover: its
+    /// bounding box's projection, a pixel wider each side; the whole image when a
+    /// corner is not in front of the camera.
+    pub fn pixel_rect<const W: usize, const H: usize>(&self, k: &Intrinsics, c: &Capsule) -> [usize; 4] {
+        let (mut lo, mut hi) = ([f64::INFINITY; 2], [f64::NEG_INFINITY; 2]);
+        for i in 0..8 {
+            let pick = |axis: usize, bit: usize| {
+                let (a, b) = (c.a[axis].min(c.b[axis]), c.a[axis].max(c.b[axis]));
+                if i & bit == 0 { a - c.radius } else { b + c.radius }
+            };
+            let p = Point3::new(pick(0, 1), pick(1, 2), pick(2, 4)) - self.eye;
+            let z = p.dot(&self.forward);
+            if z <= 1e-6 {
+                return [0, 0, W, H];
+            }
+            let uv = [
+                f64::from(k.cx) + f64::from(k.fx) * p.dot(&self.right) / z,
+                f64::from(k.cy) + f64::from(k.fy) * p.dot(&self.down) / z,
+            ];
+            for a in 0..2 {
+                lo[a] = lo[a].min(uv[a]);
+                hi[a] = hi[a].max(uv[a]);
+            }
+        }
+        let clamp = |x: f64, n: usize| (x.max(0.0) as usize).min(n);
+        [clamp(lo[0] - 1.0, W), clamp(lo[1] - 1.0, H), clamp(hi[0] + 2.0, W), clamp(hi[1] + 2.0, H)]
     }
 
     /// `p` moved `by` metres further along the camera's line of sight through it (from
@@ -75,7 +119,7 @@ impl CameraPose {
 
 #[cfg(test)]
 mod tests {
-    use shared::messages::{Frame64, Intrinsics};
+    use shared::messages::Frame64;
 
     use super::*;
 

@@ -124,6 +124,27 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         self.count = 0;
     }
 
+    /// The robot's body at the arm's measured joints, in view of the head `camera`, for
+    /// the next frames (see [`ObjectFinder::set_robot`]).
+    pub fn set_robot(
+        &mut self,
+        camera: &crate::CameraPose,
+        body: &[shared::Capsule],
+        jaw: Option<crate::Jaw>,
+    ) -> Result<(), CapacityError> {
+        self.finder.set_robot(camera, body, jaw)
+    }
+
+    /// No robot in the next frames.
+    pub fn clear_robot(&mut self) {
+        self.finder.clear_robot();
+    }
+
+    /// The pixels of the last frame that the self-filter gave the robot.
+    pub fn robot_pixels(&self) -> usize {
+        self.finder.robot_pixels()
+    }
+
     /// The objects of the last accepted frame, as named (by the model's heads, or by the
     /// given source's labels).
     pub fn objects(&self) -> &[Named] {

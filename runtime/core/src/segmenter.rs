@@ -14,6 +14,7 @@ use core::fmt;
 use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
 
 use crate::depth_noise::depth_sigma;
+use crate::self_filter::RobotPixels;
 use crate::support_plane::{NoPlane, PlaneFit, SupportPlane};
 
 /// One frame's object masks.
@@ -205,6 +206,11 @@ pub struct SegmenterConfig {
     pub min_pixels: u32,
     /// Most pixels of an object, as a fraction of the image.
     pub max_fraction: f32,
+    /// How much the self-filter grows the robot's capsules (see [`crate::SelfFilter`]).
+    pub robot_padding: f32,
+    /// The largest object's size: two regions of one colour either side of the robot
+    /// are one object when the points either side are at most this far apart.
+    pub bridge_reach: f32,
 }
 
 impl SegmenterConfig {
@@ -220,6 +226,11 @@ impl SegmenterConfig {
         fragment_chroma: 0.09,
         min_pixels: 4,
         max_fraction: 0.25,
+        // 1 cm, as real self-filters pad: the tool moves under 1 cm in a frame's age
+        // (30 ms at 0.3 m/s), and depth noise is 2 mm.
+        robot_padding: 0.01,
+        // The bowl's diameter, the largest robot object.
+        bridge_reach: 0.16,
     };
 }
 
@@ -243,6 +254,8 @@ impl SegmenterConfig {
         plane: PlaneFit { tolerance: 0.06, ..SegmenterConfig::ROBOT.plane },
         min_rise: 0.08,
         depth_jump: 0.15,
+        robot_padding: 0.1,
+        bridge_reach: 1.6,
         ..SegmenterConfig::ROBOT
     };
 }
@@ -263,11 +276,23 @@ pub struct DepthSegmenter<const W: usize, const H: usize> {
     stack: Box<[u32]>,
     /// sRGB level to linear light.
     linear: [f32; 256],
+    /// This frame's robot pixels and the fingers dropped (what may hide part of an
+    /// object and cut it in two).
+    occluder: Box<[bool]>,
 }
 
 const NOT_OBJECT: u32 = u32::MAX;
 
+/// The share of a region's pixels in the gripper's jaw that makes it a finger: most,
+/// so that depth noise at a finger's edge does not keep it, while a held object (wider
+/// than the jaw is thick) has at least a third of its pixels outside.
+const FINGER_SHARE: f32 = 0.8;
+
 impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
+    /// The widest run of robot pixels across which one object's two sides are joined:
+    /// a quarter of the image (the forearm is 10-16 pixels across at 64 x 64).
+    const BRIDGE: usize = if W > H { H / 4 } else { W / 4 };
+
     /// A segmenter with its buffers (the one allocation).
     pub fn new(config: SegmenterConfig) -> Self {
         let mut linear = [0.0; 256];
@@ -283,6 +308,7 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
             stack: vec![0; W * H].into_boxed_slice(),
             light: vec![[0.0; 3]; W * H].into_boxed_slice(),
             linear,
+            occluder: vec![false; W * H].into_boxed_slice(),
         }
     }
 
@@ -308,13 +334,16 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
         }
     }
 
-    /// Marks the pixels standing above `plane` as their own roots.
-    fn foreground(&mut self, frame: &CameraFrame<W, H>, plane: &SupportPlane) {
+    /// Marks the pixels standing above `plane`, other than the robot's, as their own
+    /// roots.
+    fn foreground(&mut self, frame: &CameraFrame<W, H>, plane: &SupportPlane, robot: Option<&[bool]>) {
         for (v, row) in frame.depth.iter().enumerate() {
             for (u, &d) in row.iter().enumerate() {
                 let i = v * W + u;
-                let above =
-                    d > 0.0 && d < self.active.plane.max_depth && plane.depth_at(u, v) - d > self.active.min_rise;
+                let above = d > 0.0
+                    && d < self.active.plane.max_depth
+                    && plane.depth_at(u, v) - d > self.active.min_rise
+                    && !robot.is_some_and(|r| r[i]);
                 self.parent[i] = if above { i as u32 } else { NOT_OBJECT };
             }
         }
@@ -396,24 +425,22 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
         if sa.min(sb) > self.config.fragment * sa.max(sb) {
             return false;
         }
-        let chroma = |l: [f32; 3]| {
-            let s = (l[0] + l[1] + l[2]).max(f32::MIN_POSITIVE);
-            [l[0] / s, l[1] / s]
-        };
-        let (ca, cb) = (chroma(self.light[a]), chroma(self.light[b]));
-        (0..2).all(|k| (ca[k] - cb[k]).abs() <= self.config.fragment_chroma)
+        self.same_colour(a, b)
     }
 
     /// Background enclosed by objects (a bowl's floor, level with the table) joins the
     /// object around it: every background pixel the image border cannot reach through
-    /// background becomes its first object neighbour's (in raster order).
-    fn fill_holes(&mut self) {
+    /// background becomes its first object neighbour's (in raster order). The robot's
+    /// pixels count as the border does: what lies between an object and the arm is
+    /// not the object's.
+    fn fill_holes(&mut self, robot: Option<&[bool]>) {
         // `size` is free here: 1 marks background reached from the border.
         self.size.fill(0);
         let mut top = 0usize;
         for i in 0..W * H {
             let (u, v) = (i % W, i / W);
-            if self.parent[i] == NOT_OBJECT && (u == 0 || v == 0 || u + 1 == W || v + 1 == H) {
+            let outside = u == 0 || v == 0 || u + 1 == W || v + 1 == H || robot.is_some_and(|r| r[i]);
+            if self.parent[i] == NOT_OBJECT && outside {
                 self.size[i] = 1;
                 self.stack[top] = i as u32;
                 top += 1;
@@ -448,6 +475,88 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
                 }
             }
         }
+    }
+
+    /// Drops each region lying almost wholly (`FINGER_SHARE`) in the gripper's jaw:
+    /// a finger beside what it holds (see [`crate::SelfFilter`]).
+    fn drop_fingers(&mut self, jaw: &[bool]) {
+        // Free here: `size` counts each root's pixels, `light[root][0]` its jaw pixels,
+        // `stack` holds each pixel's root (read before any pixel is dropped).
+        self.size.fill(0);
+        self.light.fill([0.0; 3]);
+        for (i, &in_jaw) in jaw.iter().enumerate().take(W * H) {
+            if self.parent[i] != NOT_OBJECT {
+                let r = self.find(i as u32);
+                self.stack[i] = r;
+                self.size[r as usize] += 1;
+                self.light[r as usize][0] += f32::from(u8::from(in_jaw));
+            }
+        }
+        for i in 0..W * H {
+            if self.parent[i] != NOT_OBJECT {
+                let r = self.stack[i] as usize;
+                if self.light[r][0] >= FINGER_SHARE * self.size[r] as f32 {
+                    self.parent[i] = NOT_OBJECT;
+                    self.occluder[i] = true;
+                }
+            }
+        }
+    }
+
+    /// Joins two regions that a run of the robot's pixels (at most `Self::BRIDGE` across, in
+    /// a row or a column) separates, when they are of one colour (mean chromaticity
+    /// within `fragment_chroma`) and the points either side are at most `bridge_reach`
+    /// apart: an object seen on both sides of a finger or a link in front of it. Two
+    /// objects of one colour that close, with the arm between them, become one.
+    fn bridge_occluders(&mut self, frame: &CameraFrame<W, H>) {
+        self.size.fill(0);
+        self.light.fill([0.0; 3]);
+        for i in 0..W * H {
+            if self.parent[i] != NOT_OBJECT {
+                let r = self.find(i as u32) as usize;
+                self.size[r] += 1;
+                let [cr, cg, cb] = frame.rgb[i / W][i % W].map(|x| self.linear[usize::from(x)]);
+                let l = &mut self.light[r];
+                *l = [l[0] + cr, l[1] + cg, l[2] + cb];
+            }
+        }
+        for i in 0..W * H {
+            if self.parent[i] == NOT_OBJECT {
+                continue;
+            }
+            let (u, v) = (i % W, i / W);
+            // Rightwards and downwards: the run of occluder pixels after `i`, then `j`.
+            for (step, room) in [(1usize, W - 1 - u), (W, H - 1 - v)] {
+                let mut j = i + step;
+                let mut run = 0usize;
+                while run < room && run <= Self::BRIDGE && self.occluder[j] {
+                    j += step;
+                    run += 1;
+                }
+                if run == 0 || run > Self::BRIDGE || run == room || self.parent[j] == NOT_OBJECT {
+                    continue;
+                }
+                let (a, b) = (self.find(i as u32) as usize, self.find(j as u32) as usize);
+                let near = distance(frame, i, j) <= self.config.bridge_reach;
+                if a != b && near && self.same_colour(a, b) {
+                    let (keep, gone) = (a.min(b), a.max(b));
+                    self.parent[gone] = keep as u32;
+                    self.size[keep] += self.size[gone];
+                    let (lg, lk) = (self.light[gone], self.light[keep]);
+                    self.light[keep] = [lk[0] + lg[0], lk[1] + lg[1], lk[2] + lg[2]];
+                }
+            }
+        }
+    }
+
+    /// Whether roots `a` and `b` have one mean chromaticity (within `fragment_chroma`).
+    fn same_colour(&self, a: usize, b: usize) -> bool {
+        let chroma = |l: [f32; 3]| {
+            let s = (l[0] + l[1] + l[2]).max(f32::MIN_POSITIVE);
+            [l[0] / s, l[1] / s]
+        };
+        let (ca, cb) = (chroma(self.light[a]), chroma(self.light[b]));
+        (0..2).all(|k| (ca[k] - cb[k]).abs() <= self.config.fragment_chroma)
     }
 
     /// Numbers the regions within the size limits 1..=n and writes them out.
@@ -494,9 +603,18 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
     }
 }
 
-impl<const W: usize, const H: usize> Segmenter<W, H> for DepthSegmenter<W, H> {
-    fn segment(&mut self, frame: &CameraFrame<W, H>, out: &mut Masks<W, H>) -> Result<(), SegmentFault> {
+impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
+    /// [`Segmenter::segment`] with the pixels `robot` marks (row-major, a
+    /// [`crate::SelfFilter`]'s) taken out first: never an object's, and outside
+    /// every object as the border is.
+    pub fn segment_around(
+        &mut self,
+        frame: &CameraFrame<W, H>,
+        robot: Option<RobotPixels<'_>>,
+        out: &mut Masks<W, H>,
+    ) -> Result<(), SegmentFault> {
         out.clear();
+        let body = robot.map(|r| r.body);
         for (v, row) in frame.depth.iter().enumerate() {
             if let Some(u) = row.iter().position(|d| d.is_nan() || *d < 0.0) {
                 return Err(SegmentFault::BadDepth { u, v });
@@ -505,15 +623,38 @@ impl<const W: usize, const H: usize> Segmenter<W, H> for DepthSegmenter<W, H> {
         self.active =
             self.config.for_noise(depth_sigma(&frame.depth, self.config.plane.max_depth, self.config.min_rise / 64.0));
         let plane = SupportPlane::fit(&frame.depth, &self.active.plane).map_err(SegmentFault::NoPlane)?;
-        self.foreground(frame, &plane);
+        self.foreground(frame, &plane, body);
         self.join(frame);
         self.merge_fragments(frame);
-        self.fill_holes();
+        self.fill_holes(body);
+        if let Some(r) = robot {
+            self.occluder.copy_from_slice(r.body);
+            self.drop_fingers(r.jaw);
+            self.bridge_occluders(frame);
+        }
         let labelled = self.label(out);
         if labelled.is_err() {
             out.clear();
         }
         labelled
+    }
+}
+
+/// The distance between the points pixels `i` and `j` see (the frame's intrinsics).
+fn distance<const W: usize, const H: usize>(frame: &CameraFrame<W, H>, i: usize, j: usize) -> f32 {
+    let k = &frame.intrinsics;
+    let point = |p: usize| {
+        let (u, v) = ((p % W) as f32 + 0.5, (p / W) as f32 + 0.5);
+        let d = frame.depth[p / W][p % W];
+        [(u - k.cx) / k.fx * d, (v - k.cy) / k.fy * d, d]
+    };
+    let (a, b) = (point(i), point(j));
+    ((a[0] - b[0]).powi(2) + (a[1] - b[1]).powi(2) + (a[2] - b[2]).powi(2)).sqrt()
+}
+
+impl<const W: usize, const H: usize> Segmenter<W, H> for DepthSegmenter<W, H> {
+    fn segment(&mut self, frame: &CameraFrame<W, H>, out: &mut Masks<W, H>) -> Result<(), SegmentFault> {
+        self.segment_around(frame, None, out)
     }
 }
 
@@ -671,5 +812,86 @@ mod tests {
         f.instance[0][0] = 9;
         assert_eq!(GivenMasks.segment(&f, &mut m), Err(SegmentFault::UnknownId { id: 9 }));
         assert_eq!(m.count(), 0);
+    }
+
+    #[test]
+    fn the_robots_pixels_are_never_an_object_and_count_as_the_border_does() {
+        // An arm entering from the bottom border, gray, 15 cm up, over a red block it
+        // touches; a bowl-like ring of green whose hole the arm reaches into.
+        let mut f = table();
+        block(&mut f, 10..14, 8..12, 0.03, [200, 30, 30]);
+        block(&mut f, 12..16, 12..S, 0.15, [200, 200, 205]);
+        block(&mut f, 20..28, 4..10, 0.03, [30, 160, 30]);
+        for v in 6..8 {
+            for u in 22..26 {
+                f.depth[v][u] += 0.03;
+                f.rgb[v][u] = TABLE;
+            }
+        }
+        let (r, _) = segment(&f);
+        assert!(matches!(r, Err(SegmentFault::TouchesBorder { .. })), "the arm alone is cut by the border: {r:?}");
+        let mut arm = vec![false; S * S];
+        for v in 12..S {
+            for u in 12..16 {
+                arm[v * S + u] = true;
+            }
+        }
+        let jaw = vec![false; S * S];
+        let mut m = Box::new(Masks::empty());
+        let mut seg = DepthSegmenter::<S, S>::new(SegmenterConfig::ROBOT);
+        seg.segment_around(&f, Some(RobotPixels { body: &arm, jaw: &jaw }), &mut m).unwrap();
+        assert_eq!(m.count(), 2, "the block and the ring, not the arm");
+        assert_eq!(m.pixels(m.instance[9][11]), 16, "the block whole");
+        assert_eq!(m.instance[20][13], BACKGROUND_ID);
+        assert_ne!(m.instance[7][23], BACKGROUND_ID, "the ring's hole is the ring's");
+        // A hole the arm's pixels reach is not enclosed: it stays table.
+        let mut g = f.clone();
+        block(&mut g, 24..25, 7..12, 0.15, [200, 200, 205]);
+        let mut arm2 = arm.clone();
+        (7..12).for_each(|v| arm2[v * S + 24] = true);
+        seg.segment_around(&g, Some(RobotPixels { body: &arm2, jaw: &jaw }), &mut m).unwrap();
+        assert_eq!(m.instance[7][23], BACKGROUND_ID, "open to the arm: {:?}", m.instance[7]);
+    }
+
+    #[test]
+    fn a_region_wholly_in_the_jaw_is_a_finger_and_what_reaches_out_of_it_stays() {
+        let mut f = table();
+        block(&mut f, 10..16, 10..16, 0.03, [230, 220, 40]);
+        block(&mut f, 17..19, 10..15, 0.03, [150, 150, 155]);
+        let body = vec![false; S * S];
+        let mut jaw = vec![false; S * S];
+        // The jaw covers the finger and the cube's right half.
+        for v in 9..16 {
+            for u in 13..20 {
+                jaw[v * S + u] = true;
+            }
+        }
+        let mut m = Box::new(Masks::empty());
+        let mut seg = DepthSegmenter::<S, S>::new(SegmenterConfig::ROBOT);
+        seg.segment_around(&f, None, &mut m).unwrap();
+        assert_eq!(m.count(), 2, "without the jaw the finger is an object");
+        seg.segment_around(&f, Some(RobotPixels { body: &body, jaw: &jaw }), &mut m).unwrap();
+        assert_eq!(m.count(), 1, "the finger is dropped");
+        assert_eq!(m.pixels(m.instance[12][11]), 36, "the held cube is whole");
+        assert_eq!(m.instance[12][17], BACKGROUND_ID);
+    }
+
+    #[test]
+    fn an_object_cut_in_two_by_a_thin_arm_is_one_and_two_objects_beside_it_stay_two() {
+        let mut f = table();
+        f.intrinsics = shared::messages::Intrinsics { fx: 32.0, fy: 32.0, cx: 16.0, cy: 16.0 };
+        block(&mut f, 8..18, 10..16, 0.03, [40, 70, 210]);
+        block(&mut f, 20..24, 10..16, 0.03, [200, 30, 30]);
+        // A link 2 pixels wide in front of the blue block, down to the border.
+        block(&mut f, 12..14, 4..S, 0.15, [200, 200, 205]);
+        let mut arm = vec![false; S * S];
+        (4..S).for_each(|v| (12..14).for_each(|u| arm[v * S + u] = true));
+        let jaw = vec![false; S * S];
+        let mut m = Box::new(Masks::empty());
+        let mut seg = DepthSegmenter::<S, S>::new(SegmenterConfig::ROBOT);
+        seg.segment_around(&f, Some(RobotPixels { body: &arm, jaw: &jaw }), &mut m).unwrap();
+        assert_eq!(m.count(), 2, "the blue block, once, and the red one");
+        assert_eq!(m.instance[12][9], m.instance[12][16], "both sides of the link are one block");
+        assert_ne!(m.instance[12][16], m.instance[12][21], "the red block beside it is another");
     }
 }

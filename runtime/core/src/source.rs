@@ -8,10 +8,13 @@
 
 use core::fmt;
 
-use shared::Attributes;
 use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
+use shared::{Attributes, Capsule};
 
-use crate::segmenter::{DepthSegmenter, Masks, SegmentFault, Segmenter, SegmenterConfig};
+use crate::CameraPose;
+use crate::explain::CapacityError;
+use crate::segmenter::{DepthSegmenter, Masks, SegmentFault, SegmenterConfig};
+use crate::self_filter::{Jaw, SelfFilter};
 use crate::tracker::{Tracker, TrackerConfig};
 
 /// Which objects the cycle sees.
@@ -56,6 +59,7 @@ impl fmt::Display for Source {
 enum Finder<const S: usize> {
     Given,
     Segmenter {
+        filter: SelfFilter<S, S>,
         segmenter: DepthSegmenter<S, S>,
         tracker: Tracker<S, S>,
         masks: Box<Masks<S, S>>,
@@ -79,6 +83,7 @@ impl<const S: usize> ObjectFinder<S> {
         let finder = match source {
             Source::Given => Finder::Given,
             Source::Segmenter { segmenter, tracker } => Finder::Segmenter {
+                filter: SelfFilter::new(f64::from(segmenter.robot_padding)),
                 segmenter: DepthSegmenter::new(segmenter),
                 tracker: Tracker::new(tracker),
                 masks: Box::new(Masks::empty()),
@@ -96,6 +101,31 @@ impl<const S: usize> ObjectFinder<S> {
         self.count = 0;
     }
 
+    /// The robot's body (base-frame capsules at the arm's measured joints; the closed
+    /// gripper's jaw, if given) and the head camera, for the frames found from now on: the segmenter does not see the
+    /// body's pixels. A given source's masks come without the robot already.
+    pub fn set_robot(&mut self, camera: &CameraPose, body: &[Capsule], jaw: Option<Jaw>) -> Result<(), CapacityError> {
+        match &mut self.finder {
+            Finder::Given => Ok(()),
+            Finder::Segmenter { filter, .. } => filter.set_body(camera, body, jaw),
+        }
+    }
+
+    /// No robot in the frames found from now on.
+    pub fn clear_robot(&mut self) {
+        if let Finder::Segmenter { filter, .. } = &mut self.finder {
+            filter.clear_body();
+        }
+    }
+
+    /// The pixels of the last frame found that the self-filter gave the robot.
+    pub fn robot_pixels(&self) -> usize {
+        match &self.finder {
+            Finder::Given => 0,
+            Finder::Segmenter { filter, .. } => filter.count(),
+        }
+    }
+
     /// Finds the objects of a validated `frame`. On a fault no object is kept.
     pub fn find(&mut self, frame: &CameraFrame<S, S>) -> Result<(), SegmentFault> {
         self.count = 0;
@@ -108,8 +138,10 @@ impl<const S: usize> ObjectFinder<S> {
                 }
                 self.count = frame.objects.as_slice().len().min(MAX_OBJECTS);
             }
-            Finder::Segmenter { segmenter, tracker, masks, instance } => {
-                segmenter.segment(frame, masks)?;
+            Finder::Segmenter { filter, segmenter, tracker, masks, instance } => {
+                filter.mark(frame);
+                tracker.follow(filter.tool_in_camera());
+                segmenter.segment_around(frame, Some(filter.pixels()), masks)?;
                 let stable = tracker.update(frame, masks, instance);
                 // The pieces of one object share its id: each object once.
                 for &id in &stable[..masks.count()] {

@@ -9,7 +9,11 @@
 //! [`LONE_REACH`] times the reach, that track's (an object that leapt: a cube let go
 //! that lands beside its referent), else a new id. A track not seen is kept for a
 //! configured number of frames, so an object hidden behind another, or behind the arm,
-//! gets its id back. Fixed capacity, no allocation after [`Tracker::new`].
+//! gets its id back. The object the gripper holds is followed with it: given where the
+//! gripper's tool frame is each frame ([`Tracker::follow`]), the track nearest to where
+//! it was moves by as much before association, seen or hidden, so a held object carried
+//! faster than its width a frame, or behind the forearm, keeps its id. Fixed capacity,
+//! no allocation after [`Tracker::new`].
 
 use heapless::Vec as HVec;
 use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
@@ -63,16 +67,50 @@ pub struct Tracker<const W: usize, const H: usize> {
     /// The stable id per pixel of the frame before.
     previous: Box<[[u8; W]; H]>,
     next_id: u8,
+    /// Where the holding gripper's tool frame was at the last update, and is now
+    /// (camera frame, as the centroids): frames refused between two updates do not
+    /// lose the motion.
+    tool: [Option<[f32; 3]>; 2],
 }
 
 impl<const W: usize, const H: usize> Tracker<W, H> {
     /// A tracker with no track (the one allocation: the previous frame's ids).
     pub fn new(config: TrackerConfig) -> Self {
-        Tracker { config, tracks: HVec::new(), previous: Box::new([[BACKGROUND_ID; W]; H]), next_id: 1 }
+        Tracker {
+            config,
+            tracks: HVec::new(),
+            previous: Box::new([[BACKGROUND_ID; W]; H]),
+            next_id: 1,
+            tool: [None; 2],
+        }
+    }
+
+    /// Where the tool frame of the gripper is for the next frame, while it holds
+    /// something (camera coordinates: x right, y down, z along the optical axis, in the
+    /// frame's depth unit); `None` while it holds nothing.
+    pub fn follow(&mut self, tool: Option<[f32; 3]>) {
+        self.tool[1] = tool;
+    }
+
+    /// Moves the held object's track with the gripper: the track nearest to where the
+    /// tool was (within the reach) goes as far as the tool went.
+    fn carry(&mut self) {
+        let now = self.tool[1];
+        let [Some(was), Some(now)] = core::mem::replace(&mut self.tool, [now; 2]) else { return };
+        let reach = self.config.max_jump;
+        let held = (0..self.tracks.len())
+            .map(|t| (t, distance(&self.tracks[t].centroid, &was)))
+            .filter(|&(_, d)| d <= reach)
+            .min_by(|a, b| a.1.total_cmp(&b.1));
+        if let Some((t, _)) = held {
+            let c = &mut self.tracks[t].centroid;
+            *c = core::array::from_fn(|i| c[i] + now[i] - was[i]);
+        }
     }
 
     /// Forgets every track (a new scene).
     pub fn reset(&mut self) {
+        self.tool = [None; 2];
         self.tracks.clear();
         self.previous.as_flattened_mut().fill(BACKGROUND_ID);
         self.next_id = 1;
@@ -97,6 +135,7 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
         for (k, c) in centroids.iter_mut().enumerate().take(n) {
             *c = centroid(frame, masks, k as u8 + 1).unwrap_or([f32::NAN; 3]);
         }
+        self.carry();
         let mut stable = [BACKGROUND_ID; MAX_OBJECTS];
         let mut taken = [false; MAX_TRACKS];
         let overlap = self.overlaps(masks);
@@ -397,5 +436,24 @@ mod tests {
         tracker.reset();
         assert_eq!(tracker.in_view().count(), 0);
         assert_eq!(tracker.update(&f, &masks, &mut ids)[0], 1);
+    }
+
+    #[test]
+    fn a_held_object_carried_fast_and_hidden_is_followed_with_the_gripper() {
+        // Carried 6 pixels a frame (13.5 cm at 0.9 m, beyond the reach), hidden behind
+        // the forearm in the middle frame.
+        let frames = [frame(&[(2, 5), (20, 24)]), frame(&[(20, 24)]), frame(&[(14, 5), (20, 24)])];
+        assert_ne!(track(&frames, TrackerConfig::ROBOT)[2][0], 1, "unfollowed, the carried cube is new");
+        let mut tracker = Tracker::<S, S>::new(TrackerConfig::ROBOT);
+        let (mut masks, mut ids) = (Box::new(Masks::empty()), Box::new([[0u8; S]; S]));
+        // The tool frame at the cube's centre, in camera coordinates.
+        let at = |u: usize| [((u as f32 + 2.0) - 16.0) / 40.0 * 0.9, (7.0 - 16.0) / 40.0 * 0.9, 0.9];
+        let mut seen = Vec::new();
+        for (f, u) in frames.iter().zip([2, 8, 14]) {
+            tracker.follow(Some(at(u)));
+            GivenMasks.segment(f, &mut masks).unwrap();
+            seen.push(tracker.update(f, &masks, &mut ids)[..masks.count()].to_vec());
+        }
+        assert_eq!(seen, [vec![1, 2], vec![2], vec![1, 2]], "followed, it keeps its id");
     }
 }
