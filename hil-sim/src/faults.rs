@@ -26,8 +26,10 @@ use crate::error::SimError;
 use crate::hil::{FrameFault, Hil, HilError, JointFault};
 use crate::repeat::{MODEL_GROUPS, MODEL_SIDE};
 
-/// Periods run after the fault before the final state is read (s of simulated time).
-const AFTER: u64 = 3000;
+/// Periods run after the fault before the final state is read (ms of simulated time):
+/// time for the task to end, the arm's move out of the camera's view after its release
+/// included (`repeat.clear_view`; 3 s before that move).
+const AFTER: u64 = 5000;
 
 /// One fault's outcome.
 #[derive(Clone, Debug, Serialize)]

@@ -1,8 +1,10 @@
 //! The arm's body as the URDF describes it for collision: capsules (and spheres, as
 //! capsules of no length) fixed on the moving frames of its joints, placed in the base
 //! frame at a joint position without allocating. The runtime's self-filter removes
-//! what the camera sees of them; cylinders and meshes are refused, since a point test
-//! against them is not what the filter needs.
+//! what the camera sees of them. Boxes, cylinders and meshes (the full PR2
+//! description's collision meshes) are left out of the body and counted
+//! ([`SerialChain::unused_collision`](crate::SerialChain)): a description written for
+//! the filter gives capsules.
 
 use nalgebra::{Isometry3, Point3};
 use shared::Capsule;
@@ -27,22 +29,21 @@ pub struct LinkCapsule {
 
 impl LinkCapsule {
     /// The capsules of a URDF link's `<collision>` elements, in the frame `at` of the
-    /// link relative to joint `joint`'s moving frame.
+    /// link relative to joint `joint`'s moving frame, and how many other shapes it has.
     pub(crate) fn of_link(
         link: &urdf_rs::Link,
         joint: Option<usize>,
         at: &Isometry3<f64>,
-    ) -> Result<Vec<LinkCapsule>, ChainError> {
+    ) -> Result<(Vec<LinkCapsule>, usize), ChainError> {
         let mut out = Vec::new();
+        let mut unused = 0;
         for c in &link.collision {
             let (half, radius) = match c.geometry {
                 urdf_rs::Geometry::Capsule { radius, length } => (length / 2.0, radius),
                 urdf_rs::Geometry::Sphere { radius } => (0.0, radius),
-                ref other => {
-                    return Err(ChainError::Malformed(format!(
-                        "link {}: collision geometry {other:?} is not a capsule or a sphere",
-                        link.name
-                    )));
+                _ => {
+                    unused += 1;
+                    continue;
                 }
             };
             if !(half.is_finite() && radius.is_finite() && half >= 0.0 && radius > 0.0) {
@@ -62,7 +63,7 @@ impl LinkCapsule {
                 radius,
             });
         }
-        Ok(out)
+        Ok((out, unused))
     }
 
     /// This capsule in the base frame, `frames[i]` being joint i's moving frame there.
@@ -127,11 +128,12 @@ mod tests {
     }
 
     #[test]
-    fn collision_geometry_other_than_capsules_is_refused_by_name() {
+    fn other_collision_shapes_are_left_out_and_counted_and_a_flat_capsule_is_refused() {
         let boxed = TWO_LINKS.replace(r#"<sphere radius="0.2"/>"#, r#"<box size="1 1 1"/>"#);
-        let e = SerialChain::from_urdf_str(&boxed, "base", "tip").unwrap_err();
-        assert!(e.to_string().contains("link base") && e.to_string().contains("Box"), "{e}");
+        let chain = SerialChain::from_urdf_str(&boxed, "base", "tip").unwrap();
+        assert_eq!((chain.body.len(), chain.unused_collision), (1, 1), "the box is left out");
         let flat = TWO_LINKS.replace(r#"radius="0.1""#, r#"radius="0""#);
-        assert!(SerialChain::from_urdf_str(&flat, "base", "tip").is_err());
+        let e = SerialChain::from_urdf_str(&flat, "base", "tip").unwrap_err();
+        assert!(e.to_string().contains("link slide"), "{e}");
     }
 }

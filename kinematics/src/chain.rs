@@ -27,6 +27,9 @@ pub struct SerialChain {
     /// The collision capsules of the links from the base to the tip (the base's own
     /// included), each on the moving frame that carries it.
     pub body: Vec<LinkCapsule>,
+    /// Collision shapes of those links that are not capsules or spheres (meshes,
+    /// boxes, cylinders): left out of `body`.
+    pub unused_collision: usize,
 }
 
 pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
@@ -86,7 +89,7 @@ impl SerialChain {
         let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
         let mut joints = Vec::new();
         let mut pending = Isometry3::identity();
-        let mut body = LinkCapsule::of_link(links[base], None, &pending)?;
+        let (mut body, mut unused_collision) = LinkCapsule::of_link(links[base], None, &pending)?;
         for j in path {
             let origin = pending * pose(&j.origin);
             // The child link's capsules ride on the last movable joint's frame, after
@@ -96,7 +99,9 @@ impl SerialChain {
                 urdf_rs::JointType::Fixed => {
                     pending = origin;
                     if let Some(l) = child {
-                        body.extend(LinkCapsule::of_link(l, joints.len().checked_sub(1), &pending)?);
+                        let (c, n) = LinkCapsule::of_link(l, joints.len().checked_sub(1), &pending)?;
+                        body.extend(c);
+                        unused_collision += n;
                     }
                     continue;
                 }
@@ -131,10 +136,19 @@ impl SerialChain {
             });
             pending = Isometry3::identity();
             if let Some(l) = child {
-                body.extend(LinkCapsule::of_link(l, Some(joints.len() - 1), &pending)?);
+                let (c, n) = LinkCapsule::of_link(l, Some(joints.len() - 1), &pending)?;
+                body.extend(c);
+                unused_collision += n;
             }
         }
-        Ok(SerialChain { base: base.to_string(), tip: tip.to_string(), joints, tip_offset: pending, body })
+        Ok(SerialChain {
+            base: base.to_string(),
+            tip: tip.to_string(),
+            joints,
+            tip_offset: pending,
+            body,
+            unused_collision,
+        })
     }
 
     /// Holds the movable joint `name` at `value`, folding it into its neighbours (as

@@ -71,6 +71,8 @@ pub struct Tracker<const W: usize, const H: usize> {
     /// (camera frame, as the centroids): frames refused between two updates do not
     /// lose the motion.
     tool: [Option<[f32; 3]>; 2],
+    /// The track the gripper holds, once picked (while it stays closed).
+    held: Option<u8>,
 }
 
 impl<const W: usize, const H: usize> Tracker<W, H> {
@@ -82,6 +84,7 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
             previous: Box::new([[BACKGROUND_ID; W]; H]),
             next_id: 1,
             tool: [None; 2],
+            held: None,
         }
     }
 
@@ -90,19 +93,34 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
     /// frame's depth unit); `None` while it holds nothing.
     pub fn follow(&mut self, tool: Option<[f32; 3]>) {
         self.tool[1] = tool;
+        if tool.is_none() {
+            self.held = None;
+        }
     }
 
-    /// Moves the held object's track with the gripper: the track nearest to where the
-    /// tool was (within the reach) goes as far as the tool went.
+    /// The track the gripper holds, if picked.
+    pub fn held(&self) -> Option<u8> {
+        self.held
+    }
+
+    /// Moves the held object's track with the gripper, as far as the tool went. The
+    /// held track is picked once, the nearest to the tool within the reach, and kept
+    /// while the gripper stays closed: carried past its referent, the object held is
+    /// not swapped for the one it is brought to.
     fn carry(&mut self) {
         let now = self.tool[1];
         let [Some(was), Some(now)] = core::mem::replace(&mut self.tool, [now; 2]) else { return };
         let reach = self.config.max_jump;
-        let held = (0..self.tracks.len())
-            .map(|t| (t, distance(&self.tracks[t].centroid, &was)))
-            .filter(|&(_, d)| d <= reach)
-            .min_by(|a, b| a.1.total_cmp(&b.1));
-        if let Some((t, _)) = held {
+        let held = match self.held.and_then(|id| self.tracks.iter().position(|t| t.id == id)) {
+            Some(t) => Some(t),
+            None => (0..self.tracks.len())
+                .map(|t| (t, distance(&self.tracks[t].centroid, &was)))
+                .filter(|&(_, d)| d <= reach)
+                .min_by(|a, b| a.1.total_cmp(&b.1))
+                .map(|(t, _)| t),
+        };
+        self.held = held.map(|t| self.tracks[t].id);
+        if let Some(t) = held {
             let c = &mut self.tracks[t].centroid;
             *c = core::array::from_fn(|i| c[i] + now[i] - was[i]);
         }
@@ -111,6 +129,7 @@ impl<const W: usize, const H: usize> Tracker<W, H> {
     /// Forgets every track (a new scene).
     pub fn reset(&mut self) {
         self.tool = [None; 2];
+        self.held = None;
         self.tracks.clear();
         self.previous.as_flattened_mut().fill(BACKGROUND_ID);
         self.next_id = 1;
@@ -455,5 +474,15 @@ mod tests {
             seen.push(tracker.update(f, &masks, &mut ids)[..masks.count()].to_vec());
         }
         assert_eq!(seen, [vec![1, 2], vec![2], vec![1, 2]], "followed, it keeps its id");
+        assert_eq!(tracker.held(), Some(1), "the held track is the cube's");
+        // Brought beside the other object (its track now nearer to the tool than the
+        // hidden cube's), the cube is still the one carried.
+        tracker.follow(Some(at(18)));
+        let beside = frame(&[(20, 24)]);
+        GivenMasks.segment(&beside, &mut masks).unwrap();
+        tracker.update(&beside, &masks, &mut ids);
+        assert_eq!(tracker.held(), Some(1));
+        tracker.follow(None);
+        assert_eq!(tracker.held(), None, "an open gripper holds nothing");
     }
 }
