@@ -140,11 +140,6 @@ impl<const SIDE: usize, const G: usize, const OBJ: usize, const P: usize, const 
         self.finder.clear_robot();
     }
 
-    /// The pixels of the last frame that the self-filter gave the robot.
-    pub fn robot_pixels(&self) -> usize {
-        self.finder.robot_pixels()
-    }
-
     /// The objects of the last accepted frame, as named (by the model's heads, or by the
     /// given source's labels).
     pub fn objects(&self) -> &[Named] {

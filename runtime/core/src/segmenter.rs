@@ -388,8 +388,8 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
         }
     }
 
-    /// Joins each fragment to the larger region beside it that has its colour.
-    fn merge_fragments(&mut self, frame: &CameraFrame<W, H>) {
+    /// Each root's pixel count (`size`) and summed linear light (`light`).
+    fn sum_regions(&mut self, frame: &CameraFrame<W, H>) {
         self.size.fill(0);
         self.light.fill([0.0; 3]);
         for i in 0..W * H {
@@ -401,6 +401,20 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
                 *l = [l[0] + cr, l[1] + cg, l[2] + cb];
             }
         }
+    }
+
+    /// Joins roots `a` and `b` under the lower, their sums with them.
+    fn merge_roots(&mut self, a: usize, b: usize) {
+        let (keep, gone) = (a.min(b), a.max(b));
+        self.parent[gone] = keep as u32;
+        self.size[keep] += self.size[gone];
+        let (lg, lk) = (self.light[gone], self.light[keep]);
+        self.light[keep] = [lk[0] + lg[0], lk[1] + lg[1], lk[2] + lg[2]];
+    }
+
+    /// Joins each fragment to the larger region beside it that has its colour.
+    fn merge_fragments(&mut self, frame: &CameraFrame<W, H>) {
+        self.sum_regions(frame);
         for i in 0..W * H {
             let (u, v) = (i % W, i / W);
             for j in [(u + 1 < W).then(|| i + 1), (v + 1 < H).then(|| i + W)].into_iter().flatten() {
@@ -409,11 +423,7 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
                 }
                 let (a, b) = (self.find(i as u32) as usize, self.find(j as u32) as usize);
                 if a != b && self.fragment_of(a, b) {
-                    let (keep, gone) = (a.min(b), a.max(b));
-                    self.parent[gone] = keep as u32;
-                    self.size[keep] += self.size[gone];
-                    let (lg, lk) = (self.light[gone], self.light[keep]);
-                    self.light[keep] = [lk[0] + lg[0], lk[1] + lg[1], lk[2] + lg[2]];
+                    self.merge_roots(a, b);
                 }
             }
         }
@@ -509,17 +519,7 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
     /// apart: an object seen on both sides of a finger or a link in front of it. Two
     /// objects of one colour that close, with the arm between them, become one.
     fn bridge_occluders(&mut self, frame: &CameraFrame<W, H>) {
-        self.size.fill(0);
-        self.light.fill([0.0; 3]);
-        for i in 0..W * H {
-            if self.parent[i] != NOT_OBJECT {
-                let r = self.find(i as u32) as usize;
-                self.size[r] += 1;
-                let [cr, cg, cb] = frame.rgb[i / W][i % W].map(|x| self.linear[usize::from(x)]);
-                let l = &mut self.light[r];
-                *l = [l[0] + cr, l[1] + cg, l[2] + cb];
-            }
-        }
+        self.sum_regions(frame);
         for i in 0..W * H {
             if self.parent[i] == NOT_OBJECT {
                 continue;
@@ -539,11 +539,7 @@ impl<const W: usize, const H: usize> DepthSegmenter<W, H> {
                 let (a, b) = (self.find(i as u32) as usize, self.find(j as u32) as usize);
                 let near = distance(frame, i, j) <= self.config.bridge_reach;
                 if a != b && near && self.same_colour(a, b) {
-                    let (keep, gone) = (a.min(b), a.max(b));
-                    self.parent[gone] = keep as u32;
-                    self.size[keep] += self.size[gone];
-                    let (lg, lk) = (self.light[gone], self.light[keep]);
-                    self.light[keep] = [lk[0] + lg[0], lk[1] + lg[1], lk[2] + lg[2]];
+                    self.merge_roots(a, b);
                 }
             }
         }

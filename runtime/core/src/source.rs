@@ -118,14 +118,6 @@ impl<const S: usize> ObjectFinder<S> {
         }
     }
 
-    /// The pixels of the last frame found that the self-filter gave the robot.
-    pub fn robot_pixels(&self) -> usize {
-        match &self.finder {
-            Finder::Given => 0,
-            Finder::Segmenter { filter, .. } => filter.count(),
-        }
-    }
-
     /// Finds the objects of a validated `frame`. On a fault no object is kept.
     pub fn find(&mut self, frame: &CameraFrame<S, S>) -> Result<(), SegmentFault> {
         self.count = 0;
@@ -139,9 +131,14 @@ impl<const S: usize> ObjectFinder<S> {
                 self.count = frame.objects.as_slice().len().min(MAX_OBJECTS);
             }
             Finder::Segmenter { filter, segmenter, tracker, masks, instance } => {
-                filter.mark(frame);
+                // Without a body there is nothing to take out: the segmenter's robot
+                // passes (fingers, bridges) are not run for nothing.
+                let in_view = !filter.body().is_empty();
+                if in_view {
+                    filter.mark(frame);
+                }
                 tracker.follow(filter.tool_in_camera());
-                segmenter.segment_around(frame, Some(filter.pixels()), masks)?;
+                segmenter.segment_around(frame, in_view.then(|| filter.pixels()), masks)?;
                 let stable = tracker.update(frame, masks, instance);
                 // The pieces of one object share its id: each object once.
                 for &id in &stable[..masks.count()] {
