@@ -5,13 +5,13 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use hil_sim::Camera;
-use hil_sim::Domain;
-use hil_sim::Placement;
-use hil_sim::Renderer;
 use shared::dataset::Image;
+use world::Camera;
+use world::Domain;
+use world::Placement;
+use world::Renderer;
 
-fn fps(renderer: &mut Renderer, scenes: &[hil_sim::Scene], camera: &Camera, rounds: usize) -> f64 {
+fn fps(renderer: &mut Renderer, scenes: &[world::Scene], camera: &Camera, rounds: usize) -> f64 {
     let mut image = Image::new(camera.width, camera.height);
     let t = Instant::now();
     for _ in 0..rounds {

@@ -2,8 +2,8 @@
 //! `cargo run --release -p hil-sim --example look`.
 
 use canvas::Canvas;
-use hil_sim::Placement;
-use hil_sim::render_scene;
+use world::Placement;
+use world::render_scene;
 
 fn main() {
     let p = Placement::default();

@@ -1,10 +1,10 @@
 //! Renders 200 BlocksWorld scenes 10 times (a profiling target for the renderer):
 //! `cargo run --release -p hil-sim --example render_loop`.
-use hil_sim::Camera;
-use hil_sim::Domain;
-use hil_sim::Placement;
-use hil_sim::Renderer;
 use shared::dataset::Image;
+use world::Camera;
+use world::Domain;
+use world::Placement;
+use world::Renderer;
 fn main() {
     let scenes: Vec<_> = (0..200).map(|i| Placement::default().scene(0, i)).collect();
     let camera = Camera::for_domain(Domain::BlocksWorld, 128, 128);
@@ -17,7 +17,7 @@ fn main() {
         }
     }
     println!("{:.0} frames/s", 2000.0 / t.elapsed().as_secs_f64());
-    let empty = hil_sim::Scene { domain: Domain::BlocksWorld, objects: vec![] };
+    let empty = world::Scene { domain: Domain::BlocksWorld, objects: vec![] };
     let t = std::time::Instant::now();
     for _ in 0..2000 {
         r.render(&empty, &camera, &mut image);

@@ -23,12 +23,12 @@ use crate::error::SimError;
 use shared::messages::{FaultCode, RuntimeMode, TaskOutcome};
 
 use crate::hil::{Hil, HilError};
-use crate::labeller::{LabelConfig, Labeller};
-use crate::repeat::{MODEL_GROUPS, MODEL_SIDE, Trial, holding_pose};
-use crate::scene::{Domain, Scene};
-
-/// A nominal arm posture the grasp IK starts from.
-pub(crate) const Q_NOMINAL: [f64; JOINTS] = [-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0];
+use crate::ik_arm::Q_NOMINAL;
+use crate::robot_model::{MODEL_GROUPS, MODEL_SIDE};
+use crate::trial::Trial;
+use world::holding_pose;
+use world::{Domain, Scene};
+use world::{LabelConfig, Labeller};
 
 /// A trial's world: the scene, the instruction, the arm holding the target.
 #[derive(Clone, Debug)]
@@ -46,7 +46,7 @@ pub struct TrialSetup {
 /// The starting world of trial `stream` of `task`; `Err` if the holding pose is out of
 /// reach.
 pub fn trial_setup(arm: &Arm<JOINTS>, task: RobotTask, stream: u64, seed: u64) -> Result<TrialSetup, SimError> {
-    let (scene, instruction) = crate::demos::robot_trial_scene(task, stream, seed);
+    let (scene, instruction) = world::robot_trial_scene(task, stream, seed);
     let target = scene.objects.iter().position(|o| o.id == 1).ok_or(SimError::Trial("no target".into()))?;
     let mut ik = IkSolver::new(arm, IkSettings::default());
     let q_nominal = JointVector::<JOINTS>::from_column_slice(&Q_NOMINAL);

@@ -24,12 +24,12 @@ use shared::dataset::{Frame, ObjectRecord};
 use shared::messages::{CameraFrame, MAX_OBJECTS, ObjectEntry};
 use shared::{Attributes, Capsule};
 
-use crate::camera::Camera;
-use crate::demos::{DemosError, SetOptions, demo_count, record_one};
-use crate::hil::copy_image;
-use crate::repeat::{MODEL_GROUPS, MODEL_SIDE};
-use crate::scene::Domain;
-use crate::sensor_noise::SensorNoise;
+use crate::camera_frame::copy_image;
+use crate::robot_model::{MODEL_GROUPS, MODEL_SIDE};
+use world::Camera;
+use world::Domain;
+use world::SensorNoise;
+use world::{DemosError, SetOptions, demo_count, record_one};
 
 /// IoU at which a mask counts as finding its object.
 pub const MATCH_IOU: f32 = 0.5;
@@ -429,13 +429,13 @@ pub fn score_demos(
     // The runtime's self-filter, with its body where the set shows the arm.
     let mut filter = SelfFilter::<MODEL_SIDE, MODEL_SIDE>::new(f64::from(config.robot_padding));
     let mut body = match o.arm {
-        true => {
+        Some(_) => {
             let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO)
                 .map_err(|e| DemosError::Options(format!("the shipped PR2 description: {e}")))?;
             let camera = Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE).pose();
             Some((runtime::BodyModel::new(arm), camera))
         }
-        false => None,
+        None => None,
     };
     let mut ids = Box::new([[0u8; MODEL_SIDE]; MODEL_SIDE]);
     let intrinsics = Camera::for_domain(Domain::of_set(o.kind), MODEL_SIDE, MODEL_SIDE).intrinsics;
@@ -451,7 +451,7 @@ pub fn score_demos(
         let end = format!("{behaviour}, last {END_FRAMES} frames");
         by.values_mut().for_each(|t| t.last.clear());
         // The arm's joints each frame, as the recorder placed it (the runtime's reading).
-        let joints = if o.arm { crate::demos::arm_joints(&seen) } else { Vec::new() };
+        let joints = if o.arm.is_some() { crate::ik_arm::arm_joints(&seen) } else { Vec::new() };
         for (i, (f, t)) in seen.iter().zip(&truth).enumerate() {
             fill_frame_from(&mut frame, f);
             frame.intrinsics = intrinsics;

@@ -4,11 +4,11 @@
 
 use std::path::{Path, PathBuf};
 
-use shared::artifact::ArtifactError;
 use shared::dataset::{DemoSetError, FramesError};
+use world::{DemosError, WorldError};
 
-use crate::demos::DemosError;
 use crate::hil::HilError;
+use crate::robot_model::ModelError;
 use canvas::CanvasError;
 use runtime::config::ConfigError;
 
@@ -22,13 +22,6 @@ pub enum SimError {
         /// The OS error.
         source: std::io::Error,
     },
-    /// A labeller thresholds file is not valid TOML for them.
-    Labels {
-        /// The file (`None` for text given directly).
-        path: Option<PathBuf>,
-        /// The parser's error.
-        source: toml::de::Error,
-    },
     /// A JSON summary could not be written.
     Json(serde_json::Error),
     /// A frames file.
@@ -40,12 +33,9 @@ pub enum SimError {
     /// A PNG could not be written.
     Canvas(CanvasError),
     /// A model file.
-    Model {
-        /// The file.
-        path: PathBuf,
-        /// What is wrong with it.
-        source: ModelFault,
-    },
+    Model(ModelError),
+    /// The world's data (a dataset, a labeller file, a look at a set).
+    World(WorldError),
     /// The simulated world over IPC.
     Hil(HilError),
     /// The runtime's configuration gives no arm (its robot description).
@@ -57,45 +47,8 @@ pub enum SimError {
     /// A trial cannot start: its holding pose is out of reach, or its scene lacks an
     /// object.
     Trial(String),
-    /// A demo named on the command line is not in the set (the name and the set).
-    NoSuchDemo(String),
     /// A thread of the simulator panicked.
     Panicked(&'static str),
-}
-
-/// What is wrong with a model file.
-#[derive(Debug)]
-pub enum ModelFault {
-    /// It could not be read.
-    Io(std::io::Error),
-    /// It is not a valid artifact.
-    Artifact(ArtifactError),
-    /// Its shapes are not the robot model's.
-    Load(runtime::LoadError),
-    /// It has no pose regressor (run `trainer train-pose`).
-    NoPose,
-}
-
-impl std::fmt::Display for ModelFault {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            ModelFault::Io(e) => write!(f, "{e}"),
-            ModelFault::Artifact(e) => write!(f, "{e}"),
-            ModelFault::Load(e) => write!(f, "{e}"),
-            ModelFault::NoPose => f.write_str("no pose regressor (run `trainer train-pose`)"),
-        }
-    }
-}
-
-impl std::error::Error for ModelFault {
-    fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
-        match self {
-            ModelFault::Io(e) => Some(e),
-            ModelFault::Artifact(e) => Some(e),
-            ModelFault::Load(e) => Some(e),
-            ModelFault::NoPose => None,
-        }
-    }
 }
 
 impl SimError {
@@ -109,19 +62,17 @@ impl std::fmt::Display for SimError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
         match self {
             SimError::Io { path, source } => write!(f, "{}: {source}", path.display()),
-            SimError::Labels { path: Some(p), source } => write!(f, "{}: {source}", p.display()),
-            SimError::Labels { path: None, source } => write!(f, "labeller thresholds: {source}"),
             SimError::Json(e) => write!(f, "{e}"),
             SimError::Frames(e) => write!(f, "{e}"),
             SimError::DemoSet(e) => write!(f, "{e}"),
             SimError::Demos(e) => write!(f, "{e}"),
             SimError::Canvas(e) => write!(f, "{e}"),
-            SimError::Model { path, source } => write!(f, "{}: {source}", path.display()),
+            SimError::Model(e) => write!(f, "{e}"),
+            SimError::World(e) => write!(f, "{e}"),
             SimError::Hil(e) => write!(f, "{e}"),
             SimError::Run(e) => write!(f, "the runtime: {e}"),
             SimError::Config(e) => write!(f, "{e}"),
             SimError::Runtime(m) | SimError::Trial(m) => f.write_str(m),
-            SimError::NoSuchDemo(d) => write!(f, "no demo {d}"),
             SimError::Panicked(what) => write!(f, "the {what} thread panicked"),
         }
     }
@@ -131,13 +82,13 @@ impl std::error::Error for SimError {
     fn source(&self) -> Option<&(dyn std::error::Error + 'static)> {
         match self {
             SimError::Io { source, .. } => Some(source),
-            SimError::Labels { source, .. } => Some(source),
             SimError::Json(e) => Some(e),
             SimError::Frames(e) => Some(e),
             SimError::DemoSet(e) => Some(e),
             SimError::Demos(e) => Some(e),
             SimError::Canvas(e) => Some(e),
-            SimError::Model { source, .. } => Some(source),
+            SimError::Model(e) => Some(e),
+            SimError::World(e) => Some(e),
             SimError::Hil(e) => Some(e),
             SimError::Run(e) => Some(e),
             SimError::Config(e) => Some(e),
@@ -157,10 +108,11 @@ macro_rules! from {
 }
 
 from!(serde_json::Error => Json, FramesError => Frames, DemoSetError => DemoSet, DemosError => Demos,
-      CanvasError => Canvas, HilError => Hil, runtime::driver::RunError => Run);
+      CanvasError => Canvas, HilError => Hil, runtime::driver::RunError => Run, ModelError => Model,
+      WorldError => World);
 
-impl From<runtime::ipc::IpcError> for SimError {
-    fn from(e: runtime::ipc::IpcError) -> SimError {
+impl From<runtime::IpcError> for SimError {
+    fn from(e: runtime::IpcError) -> SimError {
         SimError::Hil(HilError::Ipc(e))
     }
 }

@@ -24,7 +24,7 @@ use shared::messages::{FaultCode, RuntimeMode};
 use crate::closed_loop::{RuntimeThread, TrialSetup, lockstep_config, runtime_mode, trial_setup};
 use crate::error::SimError;
 use crate::hil::{FrameFault, Hil, HilError, JointFault};
-use crate::repeat::{MODEL_GROUPS, MODEL_SIDE};
+use crate::robot_model::{MODEL_GROUPS, MODEL_SIDE};
 
 /// Periods run after the fault before the final state is read (ms of simulated time):
 /// time for the task to end, the arm's move out of the camera's view after its release
@@ -163,7 +163,7 @@ pub(crate) fn step_until_silent(hil: &mut Hil) -> Result<(), HilError> {
 
 fn restart_runtime(r: &mut Rig) -> Result<(), HilError> {
     stop_runtime(r)?;
-    let model = crate::load_model(&r.model).map_err(|e| HilError::BadCommand(e.to_string()))?;
+    let model = crate::robot_model::load_model(&r.model).map_err(|e| HilError::BadCommand(e.to_string()))?;
     r.runtime = Some(
         RuntimeThread::start_with(&r.config, model, r.inject.clone())
             .map_err(|e| HilError::BadCommand(e.to_string()))?,
@@ -253,7 +253,7 @@ fn far_model(model: &Path) -> Result<runtime::Model<MODEL_SIDE, MODEL_GROUPS>, S
 }
 
 fn one_fault(config: &Config, model: &Path, name: &str, stops: bool, inject: Inject) -> Result<FaultOutcome, SimError> {
-    let m = if name == "ik/target-out-of-reach" { far_model(model)? } else { crate::load_model(model)? };
+    let m = if name == "ik/target-out-of-reach" { far_model(model)? } else { crate::robot_model::load_model(model)? };
     let injection = Arc::new(FaultInjection::new());
     let runtime = RuntimeThread::start_with(config, m, injection.clone())?;
     let s = setup(config)?;

@@ -18,26 +18,27 @@ use shared::messages::JOINTS;
 use std::time::{Duration, Instant};
 
 use kinematics::{Arm, JointVector};
+use runtime::IpcError;
 use runtime::config::{Config, ConfigError};
-use runtime::ipc::{IpcError, IpcNode, SimPorts, node, send, send_frame};
-use shared::Attributes;
+use runtime::ipc::{IpcNode, SimPorts, node, send, send_frame};
 use shared::messages::{
-    CameraFrame, Explanation, Gripper, JointCommand, JointState, Message, ObjectEntry, RuntimeStatus, Stamp,
-    TaskRequest,
+    CameraFrame, Explanation, Gripper, JointCommand, JointState, Message, RuntimeStatus, Stamp, TaskRequest,
 };
 
 use crate::arm_sim::{LimitChecker, SimArm, Violation};
-use crate::camera::Camera;
-use crate::random::Rng;
-use crate::renderer::Renderer;
-use crate::repeat::{MODEL_SIDE, carry, settle};
-use crate::sensor_noise::SensorNoise;
+use crate::camera_frame::fill_frame;
+use crate::robot_model::MODEL_SIDE;
 use shared::dataset::Image;
+use world::Camera;
+use world::Renderer;
+use world::Rng;
+use world::SensorNoise;
+use world::{carry, settle};
 
 /// How far (m) from the tool origin an object's centre may be for a closing gripper to
 /// take it (about a cube's side).
 pub(crate) const GRASP_REACH: f32 = 0.02;
-use crate::scene::{Domain, Scene};
+use world::{Domain, Scene};
 
 /// A corruption the camera applies to its next frame.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -114,38 +115,6 @@ impl From<IpcError> for HilError {
     fn from(e: IpcError) -> Self {
         HilError::Ipc(e)
     }
-}
-
-/// Writes `scene` rendered as `image` into `f`, stamped `stamp`.
-pub(crate) fn fill_frame(
-    f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>,
-    scene: &Scene,
-    image: &Image,
-    camera: &Camera,
-    stamp: Stamp,
-) {
-    f.reset();
-    f.stamp = stamp;
-    f.intrinsics = camera.intrinsics;
-    for o in &scene.objects {
-        if image.instance.contains(&o.id) {
-            let a = Attributes {
-                colour: Some(o.colour),
-                shape: Some(o.shape),
-                size: Some(o.size),
-                material: Some(o.material),
-            };
-            let _ = f.objects.push(ObjectEntry::new(o.id, &a));
-        }
-    }
-    copy_image(f, image);
-}
-
-/// Copies `image`'s planes (row-major, `MODEL_SIDE` square) into `f`.
-pub(crate) fn copy_image(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, image: &Image) {
-    f.depth.as_flattened_mut().copy_from_slice(&image.depth);
-    f.rgb.as_flattened_mut().copy_from_slice(&image.rgb);
-    f.instance.as_flattened_mut().copy_from_slice(&image.instance);
 }
 
 fn corrupt(f: &mut CameraFrame<MODEL_SIDE, MODEL_SIDE>, fault: FrameFault) {
@@ -236,7 +205,7 @@ pub struct Hil {
     /// that rest on it stand (docs/segmenter.md, "The arm in view"); `hil-sim run
     /// --arm` turns it on.
     pub show_robot: bool,
-    body: Vec<crate::robot_body::BodyPart>,
+    body: Vec<world::BodyPart>,
     /// The runtime's model of the arm and its camera pose, for the detection scored
     /// beside it.
     runtime_body: runtime::BodyModel,
@@ -405,8 +374,8 @@ impl Hil {
             self.body.clear();
             if self.show_robot {
                 let held = self.held.map(|k| self.scene.objects[k].radius);
-                let gap = crate::robot_body::finger_gap(self.gripper, held);
-                crate::robot_body::robot_parts(&self.arm, &self.sim.position(), gap, &mut self.body);
+                let gap = world::finger_gap(self.gripper, held);
+                world::robot_parts(&self.arm, &self.sim.position(), gap, &mut self.body);
             }
             self.renderer.set_robot(&self.body);
             self.renderer.render(&self.scene, &self.camera, &mut self.image);
@@ -581,7 +550,7 @@ impl Hil {
         }
         let q = JointVector::<JOINTS>::from_column_slice(&self.sim.position());
         let p = self.arm.fk(&q).translation.vector;
-        let dist = |o: &crate::scene::SceneObject| {
+        let dist = |o: &world::SceneObject| {
             let d = [o.centre[0] - p.x as f32, o.centre[1] - p.y as f32, o.centre[2] - p.z as f32];
             (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).sqrt()
         };

@@ -12,8 +12,8 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use hil_sim::LabelConfig;
 use runtime::PoolAllocator;
+use world::LabelConfig;
 
 /// Forwards to the system allocator until `soak` arms it; the soak then counts what
 /// the system allocator is still asked for (256 MiB of zero pages, touched only as
@@ -170,7 +170,7 @@ enum Command {
         noise: f32,
         /// Robot set: training demos per task (the paper's 20; up to 90; the 10 test
         /// demos are the same whatever this is).
-        #[arg(long, default_value_t = hil_sim::ROBOT_TRAIN)]
+        #[arg(long, default_value_t = world::ROBOT_TRAIN)]
         robot_train: usize,
         /// Chained and repetitive sets: natural (the authors' setting, the default) or
         /// scripted (every rest clear of every threshold, the project's earlier scripts).
@@ -250,25 +250,25 @@ fn write_scripts_file(
     path: &std::path::Path,
     kind: shared::dataset::SetKind,
     seed: u64,
-    style: hil_sim::Style,
-    given: Option<&[hil_sim::DemoSpec]>,
+    style: world::Style,
+    given: Option<&[world::DemoSpec]>,
 ) -> Result<(), Box<dyn Error>> {
-    if kind != shared::dataset::SetKind::Chained || (given.is_none() && style != hil_sim::Style::Natural) {
+    if kind != shared::dataset::SetKind::Chained || (given.is_none() && style != world::Style::Natural) {
         return Err("--write-scripts writes natural chained demonstrations or a --scripts file's".into());
     }
     let specs = match given {
         Some(g) => g.to_vec(),
-        None => hil_sim::natural_chained(seed),
+        None => world::natural_chained(seed),
     };
-    let file = hil_sim::ScriptFile { demos: specs.iter().map(hil_sim::script_json).collect() };
+    let file = world::ScriptFile { demos: specs.iter().map(world::script_json).collect() };
     let text = serde_json::to_string_pretty(&file)?;
     std::fs::write(path, text + "\n").map_err(|e| format!("{}: {e}", path.display()))?;
     Ok(())
 }
 
-fn noise_level(level: f32) -> Result<hil_sim::SensorNoise, Box<dyn Error>> {
+fn noise_level(level: f32) -> Result<world::SensorNoise, Box<dyn Error>> {
     if level.is_finite() && (0.0..=10.0).contains(&level) {
-        Ok(hil_sim::SensorNoise { level, masks: true })
+        Ok(world::SensorNoise { level, masks: true })
     } else {
         Err(format!("--noise {level}: expected a level from 0 (clean) to 10").into())
     }
@@ -522,8 +522,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 return Err(format!("unknown dataset {which:?} (expected blocksworld)").into());
             }
             let t = std::time::Instant::now();
-            let summary =
-                hil_sim::write_blocksworld(&out, scenes, seed, side, &labels(&l)?, noise_level(noise)?, true)?;
+            let summary = world::write_blocksworld(&out, scenes, seed, side, &labels(&l)?, noise_level(noise)?, true)?;
             print!("{}", summary.table());
             println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
             Ok(())
@@ -545,24 +544,24 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             let k = shared::dataset::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
             let (config, noise) = (labels(&l)?, noise_level(noise)?);
-            let style = hil_sim::Style::from_word(&style)
+            let style = world::Style::from_word(&style)
                 .ok_or_else(|| format!("--style {style:?}: expected natural or scripted"))?;
-            let specs = scripts.as_deref().map(hil_sim::load_scripts).transpose()?;
+            let specs = scripts.as_deref().map(world::load_scripts).transpose()?;
             if let Some(path) = &write_scripts {
                 write_scripts_file(path, k, seed, style, specs.as_deref())?;
             }
-            let options = hil_sim::SetOptions {
+            let options = world::SetOptions {
                 labels: config,
                 noise,
                 robot_train,
                 style,
                 near_starts,
                 specs,
-                arm,
+                arm: arm.then_some(hil_sim::IkArm::boxed as world::ArmSource),
                 show_progress: true,
-                ..hil_sim::SetOptions::new(k, seed, side)
+                ..world::SetOptions::new(k, seed, side)
             };
-            let index = hil_sim::write_set(&out, &options)?;
+            let index = world::write_set(&out, &options)?;
             let frames: usize = index.demos.iter().map(|d| d.frames).sum();
             println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
             Ok(())
@@ -570,14 +569,17 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
         Command::Detect { kind, seed, noise, out, model, arm } => {
             let k = shared::dataset::SetKind::from_word(&kind)
                 .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
-            let options =
-                hil_sim::SetOptions { noise: noise_level(noise)?, arm, ..hil_sim::SetOptions::new(k, seed, 64) };
-            use runtime_core::{SegmenterConfig, TrackerConfig};
-            let (config, tracking) = match hil_sim::Domain::of_set(k) {
-                hil_sim::Domain::Robot => (SegmenterConfig::ROBOT, TrackerConfig::ROBOT),
-                hil_sim::Domain::BlocksWorld => (SegmenterConfig::BLOCKSWORLD, TrackerConfig::BLOCKSWORLD),
+            let options = world::SetOptions {
+                noise: noise_level(noise)?,
+                arm: arm.then_some(hil_sim::IkArm::boxed as world::ArmSource),
+                ..world::SetOptions::new(k, seed, 64)
             };
-            let robot = hil_sim::Domain::of_set(k) == hil_sim::Domain::Robot;
+            use runtime_core::{SegmenterConfig, TrackerConfig};
+            let (config, tracking) = match world::Domain::of_set(k) {
+                world::Domain::Robot => (SegmenterConfig::ROBOT, TrackerConfig::ROBOT),
+                world::Domain::BlocksWorld => (SegmenterConfig::BLOCKSWORLD, TrackerConfig::BLOCKSWORLD),
+            };
+            let robot = world::Domain::of_set(k) == world::Domain::Robot;
             let path = model.or_else(|| robot.then(|| PathBuf::from(hil_sim::SHIPPED_ROBOT_MODEL)));
             let mut model = path.as_deref().map(hil_sim::load_model).transpose()?;
             let report = hil_sim::score_set(&options, config, tracking, model.as_mut(), usize::MAX)?;
@@ -589,14 +591,14 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             Ok(())
         }
         Command::Inspect { path } => {
-            print!("{}", hil_sim::inspect(&path)?);
+            print!("{}", world::inspect(&path)?);
             Ok(())
         }
         Command::RenderDemo { set, demo, stride, out } => {
             if let Some(dir) = out.parent() {
                 std::fs::create_dir_all(dir).map_err(|e| format!("{}: {e}", dir.display()))?;
             }
-            hil_sim::render_demo(&set, &demo, &out, stride)?;
+            world::render_demo(&set, &demo, &out, stride)?;
             println!("wrote {}", out.display());
             Ok(())
         }

@@ -16,15 +16,16 @@ use serde_json::json;
 use shared::Instruction;
 
 use crate::closed_loop::{RuntimeThread, lockstep_config, run_trials, trial_setup};
-use crate::demos::{SetOptions, record_one};
-use crate::error::{ModelFault, SimError};
+use crate::error::SimError;
 use crate::hil::Hil;
-use crate::repeat::load_model;
-use crate::scene::{Domain, Scene};
+use crate::robot_model::load_model;
+use crate::robot_model::{ModelError, ModelFault};
 use canvas::Canvas;
 use runtime::config::PerceptionSource;
 use shared::dataset::RobotTask;
 use shared::dataset::SetKind;
+use world::{Domain, Scene};
+use world::{SetOptions, record_one};
 
 /// The robot model the repository ships.
 pub const SHIPPED_ROBOT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
@@ -59,7 +60,7 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     // A bad artifact is refused before anything starts.
     load_model(&o.model)?;
     let bytes = std::fs::read(&o.model).map_err(SimError::io(&o.model))?;
-    let fault = |e| SimError::Model { path: o.model.clone(), source: ModelFault::Artifact(e) };
+    let fault = |e| SimError::Model(ModelError { path: o.model.clone(), fault: ModelFault::Artifact(e) });
     let art = shared::artifact::Artifact::decode(&bytes).map_err(fault)?;
     println!(
         "  profile {}, ablation {}, {} epochs, seed {}, source {}; groups {:?}; held-out accuracy {:?}",
@@ -79,7 +80,7 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     by_source.insert(default.word().into(), run.summary_json());
     let (tasks, trials, rates, status, timings) = (run.tasks, run.trials, run.rates, run.status, run.timings);
     let mut success = serde_json::Map::new();
-    let summary = crate::repeat::RepeatSummary::of(&trials);
+    let summary = crate::trial::RepeatSummary::of(&trials);
     for ((task, rate), r) in rates.iter().zip(&summary.tasks) {
         let failures: Vec<String> =
             trials.iter().filter(|t| t.task == *task && !t.success).filter_map(|t| t.failure.clone()).collect();
@@ -159,7 +160,7 @@ fn other_source(s: PerceptionSource) -> PerceptionSource {
 struct SourceRun {
     source: PerceptionSource,
     tasks: serde_json::Map<String, serde_json::Value>,
-    trials: Vec<crate::repeat::Trial>,
+    trials: Vec<crate::trial::Trial>,
     rates: Vec<(RobotTask, f64)>,
     status: Option<shared::messages::RuntimeStatus>,
     /// Frames of the repeat stage whose exact instance image the border cuts.
@@ -176,7 +177,7 @@ impl SourceRun {
         let explained: serde_json::Map<_, _> =
             self.tasks.iter().map(|(k, v)| (k.clone(), v["explained_plan"].clone())).collect();
         let success: serde_json::Map<_, _> = self.rates.iter().map(|(t, r)| (t.word().to_string(), json!(r))).collect();
-        let summary = crate::repeat::RepeatSummary::of(&self.trials);
+        let summary = crate::trial::RepeatSummary::of(&self.trials);
         json!({"source": self.source.word(), "plan_agrees": plans, "explained_plan": explained, "success": success,
                "self_judgement_agreement": summary.agreement(),
                "perception_cycle_ns": self.timings.perception.summary(),
@@ -186,7 +187,7 @@ impl SourceRun {
 
     /// One line per task.
     fn print_short(&self) {
-        let summary = crate::repeat::RepeatSummary::of(&self.trials);
+        let summary = crate::trial::RepeatSummary::of(&self.trials);
         for ((task, rate), r) in self.rates.iter().zip(&summary.tasks) {
             let agrees = self.tasks.get(task.word()).map(|t| t["plan_agrees"] == true).unwrap_or(false);
             println!(
@@ -239,7 +240,7 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
         let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
         // The shown demonstration streams as the live camera sees (exact masks until the
         // robot segments its own frames, #26), as the repeats after it do.
-        let options = SetOptions::new(SetKind::Robot, 0, 64).with_noise(crate::SensorNoise::LIVE);
+        let options = SetOptions::new(SetKind::Robot, 0, 64).with_noise(world::SensorNoise::LIVE);
         let (frames, info) = record_one(&options, index)?;
         let strip = o.out.join(format!("{key}-demo.png"));
         let mut canvas = Canvas::new(64 * 10, 64, [0, 0, 0]);
@@ -344,7 +345,7 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
         println!("\n[3/4] repeat: {} seeded trials per task on unseen scenes", o.trials);
     }
     let total = RobotTask::ALL.len() * o.trials;
-    let bar = crate::dataset::progress(total as u64, "trials");
+    let bar = logging::progress(total as u64, "trials");
     let (trials, rates) = run_trials(&mut hil, o.trials, 0, None, |_| bar.inc(1))?;
     let (status, truth_cut_frames) = (hil.status, hil.truth_cut_frames);
     drop(hil);

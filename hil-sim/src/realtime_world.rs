@@ -18,21 +18,21 @@ use runtime::monotonic_ns;
 use shared::messages::{CameraFrame, JointCommand, JointState, Stamp, TaskRequest};
 
 use crate::arm_sim::{LimitChecker, SimArm};
-use crate::camera::Camera;
+use crate::camera_frame::fill_frame;
 use crate::closed_loop::{TrialSetup, trial_setup};
 use crate::error::SimError;
-use crate::hil::fill_frame;
-use crate::renderer::Renderer;
-use crate::repeat::MODEL_SIDE;
-use crate::scene::{Domain, Scene};
+use crate::robot_model::MODEL_SIDE;
 use shared::dataset::Image;
 use shared::dataset::RobotTask;
+use world::Camera;
+use world::Renderer;
+use world::{Domain, Scene};
 
 struct World {
     scene: Scene,
     held: Option<usize>,
     /// The arm as the camera sees it, placed by the arm's loop each period.
-    body: Vec<crate::robot_body::BodyPart>,
+    body: Vec<world::BodyPart>,
 }
 
 /// What the simulated arm saw.
@@ -150,7 +150,7 @@ fn arm_loop(
     // driver ignores set points far from where it stands.
     let mut synced = false;
     let mut first_violation: Option<String> = None;
-    let bar = crate::dataset::progress(seconds as u64, "seconds");
+    let bar = logging::progress(seconds as u64, "seconds");
     loop {
         let now = ticker.wait().start_ns;
         let elapsed = (now - t_start) as f64 * 1e-9;
@@ -209,17 +209,17 @@ fn arm_loop(
             if last.is_some_and(|c| c.gripper() == Some(shared::messages::Gripper::Open))
                 && let Some(k) = wl.held.take()
             {
-                crate::repeat::settle(&mut wl.scene, k);
+                world::settle(&mut wl.scene, k);
             }
             if let Some(k) = wl.held {
                 let q = JointVector::<JOINTS>::from_column_slice(&sim.position());
                 let tool = arm.fk(&q);
-                crate::repeat::carry(&mut wl.scene.objects[k], &tool);
+                world::carry(&mut wl.scene.objects[k], &tool);
             }
             let gripper = last.and_then(|c| c.gripper()).unwrap_or(shared::messages::Gripper::Closed);
             let held = wl.held.map(|k| wl.scene.objects[k].radius);
             let World { body, .. } = &mut *wl;
-            crate::robot_body::robot_parts(&arm, &sim.position(), crate::robot_body::finger_gap(gripper, held), body);
+            world::robot_parts(&arm, &sim.position(), world::finger_gap(gripper, held), body);
         }
         seq += 1;
         let st = JointState {

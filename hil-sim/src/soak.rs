@@ -109,7 +109,7 @@ pub fn run_soak(
     let config = lockstep_config(prefix);
     let arm = config.arm().map_err(SimError::Config)?;
     let inject = Arc::new(FaultInjection::new());
-    let runtime = RuntimeThread::start_with(&config, crate::load_model(model)?, inject.clone())?;
+    let runtime = RuntimeThread::start_with(&config, crate::robot_model::load_model(model)?, inject.clone())?;
     let first = trial_setup(&arm, RobotTask::On, stream, 0)?;
     let mut hil = Hil::new(&config, first.scene.clone(), first.q0)?;
     hil.stop_on_violation = false;
@@ -133,7 +133,7 @@ pub fn run_soak(
         steady_carved_growth: None,
         restart_carved_growth: None,
     };
-    let bar = crate::dataset::progress(total / 1000, "simulated seconds");
+    let bar = logging::progress(total / 1000, "simulated seconds");
     let mut calls_before = pool.map(|p| p.system_calls());
     let mut steady_calls = 0u64;
     let mut violations_before = 0u64;
@@ -224,7 +224,7 @@ fn restart(rig: &mut Rig) -> Result<(), SimError> {
         rt.request_stop();
         let _ = rt.join();
     }
-    let model = crate::load_model(&rig.model)?;
+    let model = crate::robot_model::load_model(&rig.model)?;
     rig.runtime = Some(RuntimeThread::start_with(&rig.config, model, rig.inject.clone())?);
     rig.hil.reconnect(50, Duration::from_millis(100))?;
     Ok(())

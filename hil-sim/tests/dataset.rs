@@ -1,20 +1,20 @@
 //! The BlocksWorld dataset: determinism, the unknown fractions against the paper's,
 //! descriptions that parse back to their labels, and readers that refuse damaged files.
 
-use hil_sim::Geometry as _;
 use std::path::Path;
+use world::Geometry as _;
 
-use hil_sim::LabelConfig;
-use hil_sim::SensorNoise;
-use hil_sim::{PAPER_UNKNOWN, write_blocksworld};
 use shared::Instruction;
 use shared::dataset::{Frames, FramesError, HeaderError, RecordError};
+use world::LabelConfig;
+use world::SensorNoise;
+use world::{PAPER_UNKNOWN, write_blocksworld};
 
 fn tmp(name: &str) -> testkit::TempDir {
     testkit::TempDir::new(name)
 }
 
-fn write(dir: &Path, scenes: usize, seed: u64, side: usize) -> hil_sim::DatasetSummary {
+fn write(dir: &Path, scenes: usize, seed: u64, side: usize) -> world::DatasetSummary {
     write_blocksworld(dir, scenes, seed, side, &LabelConfig::default(), SensorNoise::CLEAN, false).unwrap()
 }
 
@@ -179,10 +179,10 @@ fn records_round_trip() {
     let dir = tmp("roundtrip");
     write(&dir, 3, 4, 32);
     let frames = Frames::open(&dir.join("frames.bin")).unwrap();
-    let again = hil_sim::Placement::default().scene(4, 1);
+    let again = world::Placement::default().scene(4, 1);
     let stored = again.objects.clone();
     assert_eq!(frames.frame(1).objects, stored, "stored objects are the generated scene");
-    let image = hil_sim::render_scene(&again, 32);
+    let image = world::render_scene(&again, 32);
     assert_eq!(frames.frame(1).image, image);
     // With camera noise (the default of `hil-sim dataset`) colour, depth and masks
     // differ from the exact render; the masks in a pixel here and there.
@@ -200,10 +200,10 @@ fn records_round_trip() {
 
 #[test]
 fn lifted_objects_are_above_and_off_what_is_below_them() {
-    use hil_sim::Domain;
-    use hil_sim::Labeller;
-    use hil_sim::Placement;
     use shared::{ConceptGroup, Relation};
+    use world::Domain;
+    use world::Labeller;
+    use world::Placement;
     let labeller = Labeller::new(&LabelConfig::default(), Domain::BlocksWorld);
     let (mut lifted, mut over) = (0, 0);
     for i in 0..300 {

@@ -2,10 +2,10 @@
 //! symbols, plan Y) against what the scripts do, labelling of robot demos, the gripper
 //! pose, occlusion, and determinism.
 
-use hil_sim::SensorNoise;
-use hil_sim::{SetOptions, write_set};
 use shared::dataset::{DemoSet, SetKind, Split};
 use shared::{ConceptGroup, Relation};
+use world::SensorNoise;
+use world::{SetOptions, write_set};
 
 fn set(kind: SetKind, seed: u64, name: &str) -> (testkit::TempDir, DemoSet) {
     set_at(kind, seed, name, 32)
@@ -20,16 +20,16 @@ fn set_at(kind: SetKind, seed: u64, name: &str, side: usize) -> (testkit::TempDi
 
 #[test]
 fn repetitive_behaviours_move_one_object_at_a_time_along_their_group() {
-    for style in [hil_sim::Style::Natural, hil_sim::Style::Scripted] {
+    for style in [world::Style::Natural, world::Style::Scripted] {
         repetitive_of(style);
     }
 }
 
-fn repetitive_of(style: hil_sim::Style) {
+fn repetitive_of(style: world::Style) {
     let dir = testkit::TempDir::new("rep");
     write_set(&dir, &SetOptions { style, ..SetOptions::new(SetKind::Repetitive, 0, 32) }).unwrap();
     let s = DemoSet::open(&dir).unwrap();
-    let natural = style == hil_sim::Style::Natural;
+    let natural = style == world::Style::Natural;
     assert_eq!(s.index.demos.len(), 30);
     let expect = [
         ("left-right", "left-right", "right"),
@@ -90,7 +90,7 @@ fn chained_plans_and_occlusion() {
 
 fn chained_plans_and_occlusion_of(seed: u64) {
     let dir = testkit::TempDir::new("chained");
-    let o = SetOptions { style: hil_sim::Style::Scripted, ..SetOptions::new(SetKind::Chained, seed, 64) };
+    let o = SetOptions { style: world::Style::Scripted, ..SetOptions::new(SetKind::Chained, seed, 64) };
     write_set(&dir, &o).unwrap();
     let s = DemoSet::open(&dir).unwrap();
     assert_eq!(s.index.demos.len(), 24);
@@ -324,7 +324,7 @@ fn a_demo_of_no_frames_is_refused_by_the_strip_renderer() {
     empty.truth_labels.clear();
     index.demos.push(empty);
     std::fs::write(dir.join("demos.json"), serde_json::to_string(&index).unwrap()).unwrap();
-    let e = hil_sim::render_demo(&dir, "empty", &dir.join("strip.png"), 1).unwrap_err().to_string();
+    let e = world::render_demo(&dir, "empty", &dir.join("strip.png"), 1).unwrap_err().to_string();
     assert!(e.contains("no frames"), "{e}");
     assert!(!dir.join("strip.png").exists());
 }

@@ -3,9 +3,10 @@
 //! an external segmenter sends (the camera's noisy instance image), and a frame it
 //! refuses is one whose object really leaves the view.
 
-use hil_sim::{SetOptions, score_set};
+use hil_sim::score_set;
 use runtime_core::{SegmenterConfig, TrackerConfig};
 use shared::dataset::SetKind;
+use world::SetOptions;
 
 #[test]
 fn the_segmenter_finds_the_robot_demos_objects() {

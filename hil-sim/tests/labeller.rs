@@ -1,15 +1,15 @@
 //! The relation rules and their edge cases: exactly at a threshold, on a tray against on
 //! a cube, stacked three high, in and out of the tray, close and far, facing.
 
-use hil_sim::Geometry as _;
-use hil_sim::{Domain, SceneObject};
-use hil_sim::{LabelConfig, Labeller};
 use shared::{Colour, ConceptGroup as G, Material, Relation as R, Shape, Size};
+use world::Geometry as _;
+use world::{Domain, SceneObject};
+use world::{LabelConfig, Labeller};
 
 const D: Domain = Domain::BlocksWorld;
 
 fn obj(id: u8, shape: Shape, size: Size, x: f32, y: f32) -> SceneObject {
-    hil_sim::placed(D, id, shape, Colour::Blue, size, Material::Rubber, x, y)
+    world::placed(D, id, shape, Colour::Blue, size, Material::Rubber, x, y)
 }
 
 fn on_top(o: &mut SceneObject, base: &SceneObject) {
@@ -34,7 +34,7 @@ fn directions_follow_the_camera_and_need_more_than_eps() {
     assert_eq!(l.group(G::FrontBehind, &behind, &referent), Some(R::Behind));
     assert_eq!(l.group(G::FrontBehind, &referent, &behind), Some(R::Front));
     // The camera's right direction, exactly eps along it: not more than eps, unknown.
-    let cam = hil_sim::Camera::for_domain(D, 128, 128);
+    let cam = world::Camera::for_domain(D, 128, 128);
     let dir = cam.right_on_table();
     let eps = LabelConfig::default().blocksworld.eps;
     let mut at_eps = obj(5, Shape::Cube, Size::Large, 0.0, 0.0);
@@ -133,7 +133,7 @@ fn in_and_out_of_the_tray() {
 fn facing_is_about_a_cups_opening() {
     let l = Labeller::new(&LabelConfig::default(), Domain::Robot);
     let mk = |id, x: f32, fx: f32, fy: f32| {
-        let mut c = hil_sim::placed(Domain::Robot, id, Shape::Cup, Colour::Blue, Size::Large, Material::Rubber, x, 0.0);
+        let mut c = world::placed(Domain::Robot, id, Shape::Cup, Colour::Blue, Size::Large, Material::Rubber, x, 0.0);
         c.facing = [fx, fy, 0.0];
         c
     };
@@ -147,21 +147,21 @@ fn facing_is_about_a_cups_opening() {
     let mut up = mk(1, 0.5, 0.0, 0.0);
     up.facing = [0.0, 0.0, 1.0];
     assert_eq!(l.group(G::Facing, &up, &other), Some(R::NotFacing));
-    let cube = hil_sim::placed(Domain::Robot, 3, Shape::Cube, Colour::Red, Size::Large, Material::Rubber, 0.5, 0.0);
+    let cube = world::placed(Domain::Robot, 3, Shape::Cube, Colour::Red, Size::Large, Material::Rubber, 0.5, 0.0);
     assert_eq!(l.group(G::Facing, &cube, &other), None, "only cups face");
 }
 
 #[test]
 fn thresholds_file_is_required_whole_and_overridable() {
-    let text = hil_sim::DEFAULT_LABEL_CONFIG.replace("eps = 0.5", "eps = 1.5");
+    let text = world::DEFAULT_LABEL_CONFIG.replace("eps = 0.5", "eps = 1.5");
     let c = LabelConfig::parse(&text).unwrap();
     assert_eq!(c.blocksworld.eps, 1.5);
     let l = Labeller::new(&c, D);
     let a = obj(1, Shape::Cube, Size::Large, 0.0, 0.0);
     let b = obj(2, Shape::Cube, Size::Large, 1.0, 0.0);
     assert_eq!(l.group(G::LeftRight, &b, &a), None, "1.0 < the overridden eps");
-    let missing = hil_sim::DEFAULT_LABEL_CONFIG.replace("raised = 0.3\n", "");
+    let missing = world::DEFAULT_LABEL_CONFIG.replace("raised = 0.3\n", "");
     assert!(LabelConfig::parse(&missing).unwrap_err().to_string().contains("raised"));
-    let unknown = format!("{}\n[blocksworld2]\n", hil_sim::DEFAULT_LABEL_CONFIG);
+    let unknown = format!("{}\n[blocksworld2]\n", world::DEFAULT_LABEL_CONFIG);
     assert!(LabelConfig::parse(&unknown).is_err());
 }

@@ -1,12 +1,12 @@
 //! The renderer against analytic values: table depth on the principal ray, a lone
 //! sphere's mask against its projected disc, occlusion, and culling that changes nothing.
 
-use hil_sim::Placement;
-use hil_sim::Renderer;
-use hil_sim::{Camera, V3};
-use hil_sim::{Domain, Scene, SceneObject};
 use shared::dataset::Image;
 use shared::{Colour, Material, Shape, Size};
+use world::Placement;
+use world::Renderer;
+use world::{Camera, V3};
+use world::{Domain, Scene, SceneObject};
 
 fn render(scene: &Scene, camera: &Camera) -> Image {
     let mut image = Image::new(camera.width, camera.height);
@@ -15,7 +15,7 @@ fn render(scene: &Scene, camera: &Camera) -> Image {
 }
 
 fn object(id: u8, shape: Shape, size: Size, x: f32, y: f32) -> SceneObject {
-    hil_sim::placed(Domain::BlocksWorld, id, shape, Colour::Red, size, Material::Rubber, x, y)
+    world::placed(Domain::BlocksWorld, id, shape, Colour::Red, size, Material::Rubber, x, y)
 }
 
 #[test]
@@ -101,7 +101,7 @@ fn the_trays_fast_path_equals_its_five_boxes() {
     // The same tray hit from outside, rendered through the analytic path, against a
     // brute-force union of its five boxes (the tray's parts as five cubes would differ
     // in shape, so compare ray by ray instead).
-    use hil_sim::Prepared;
+    use world::Prepared;
     let tray = object(1, Shape::Tray, Size::Large, 0.3, -0.2);
     let p = Prepared::new(&tray, Domain::BlocksWorld);
     let camera = Camera::for_domain(Domain::BlocksWorld, 128, 128);

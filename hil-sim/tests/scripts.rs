@@ -3,9 +3,9 @@
 //! the truth, a scripts file that records the same demos as the draw it was written
 //! from, and malformed files refused by field.
 
-use hil_sim::{SetOptions, parse_scripts, script_json, write_set};
 use shared::dataset::{DemoSet, SetKind};
 use shared::{Relation, Size};
+use world::{SetOptions, parse_scripts, script_json, write_set};
 
 fn natural(seed: u64, name: &str) -> (testkit::TempDir, DemoSet) {
     let dir = testkit::TempDir::new(name);
@@ -64,7 +64,7 @@ fn natural_demos_draw_the_authors_setting_and_score_the_designed_plan() {
 #[test]
 fn a_scripts_file_records_the_demos_it_was_written_from() {
     let (dir, _) = natural(3, "natural-3");
-    let file = hil_sim::ScriptFile { demos: hil_sim::natural_chained(3).iter().map(script_json).collect() };
+    let file = world::ScriptFile { demos: world::natural_chained(3).iter().map(script_json).collect() };
     let text = serde_json::to_string_pretty(&file).unwrap();
     let specs = parse_scripts(&text).unwrap();
     let again = testkit::TempDir::new("from-file");

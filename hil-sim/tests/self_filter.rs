@@ -3,10 +3,11 @@
 //! same joints, the closed gripper's jaw) takes it out before segmenting, so the masks
 //! are the objects' own, the held one included.
 
-use hil_sim::{Camera, Domain, Renderer, finger_gap, robot_parts, trial_setup};
+use hil_sim::trial_setup;
 use runtime_core::{CameraPose, DepthSegmenter, Masks, SegmenterConfig, SelfFilter};
 use shared::dataset::{Image, RobotTask};
 use shared::messages::{CameraFrame, Gripper};
+use world::{Camera, Domain, Renderer, finger_gap, robot_parts};
 
 const SIDE: usize = 64;
 
@@ -140,9 +141,9 @@ fn the_clear_view_pose_is_out_of_the_cameras_view() {
         assert_eq!(r.status, ReachStatus::Reached, "{task:?}");
         let q: [f64; 7] = std::array::from_fn(|d| r.q[d]);
         let mut parts = Vec::new();
-        robot_parts(&arm, &q, hil_sim::finger_gap(Gripper::Open, None), &mut parts);
+        robot_parts(&arm, &q, world::finger_gap(Gripper::Open, None), &mut parts);
         let cam = Camera::for_domain(Domain::Robot, SIDE, SIDE);
-        let scene = hil_sim::Scene { domain: Domain::Robot, objects: vec![] };
+        let scene = world::Scene { domain: Domain::Robot, objects: vec![] };
         let (mut with, mut without) = (Image::new(SIDE, SIDE), Image::new(SIDE, SIDE));
         let mut r = Renderer::default();
         r.set_robot(&parts);
@@ -159,9 +160,9 @@ fn an_arm_part_out_of_the_view_draws_nothing_and_breaks_nothing() {
     let scene = trial_setup(&kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO).unwrap(), RobotTask::On, 1, 11)
         .unwrap()
         .scene;
-    let far = |y: f32, z: f32| hil_sim::BodyPart {
-        a: hil_sim::V3::new(0.5, y, z),
-        b: hil_sim::V3::new(0.6, y, z),
+    let far = |y: f32, z: f32| world::BodyPart {
+        a: world::V3::new(0.5, y, z),
+        b: world::V3::new(0.6, y, z),
         radius: 0.03,
         rgb: [200, 200, 205],
     };

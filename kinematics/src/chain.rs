@@ -4,12 +4,13 @@
 use std::collections::HashMap;
 use std::path::Path;
 
-use nalgebra::{Isometry3, Translation3, Unit, UnitQuaternion, Vector3};
+use nalgebra::{Isometry3, Unit, Vector3};
 
 use crate::arm::Arm;
 use crate::body::LinkCapsule;
 use crate::error::ChainError;
 use crate::joint::{Joint, JointKind, Limits, SoftLimits};
+use crate::origin::pose;
 
 /// The chain from `base` to `tip`, with a dynamic number of movable joints. Turn it
 /// into a fixed-size [`Arm`] with [`SerialChain::into_arm`].
@@ -30,14 +31,6 @@ pub struct SerialChain {
     /// Collision shapes of those links that are not capsules or spheres (meshes,
     /// boxes, cylinders): left out of `body`.
     pub unused_collision: usize,
-}
-
-pub(crate) fn pose(p: &urdf_rs::Pose) -> Isometry3<f64> {
-    let [x, y, z] = *p.xyz;
-    let [r, pi, ya] = *p.rpy;
-    // URDF rpy is fixed-axis roll about x, then pitch about y, then yaw about z:
-    // R = Rz(yaw) Ry(pitch) Rx(roll), which is what `from_euler_angles` builds.
-    Isometry3::from_parts(Translation3::new(x, y, z), UnitQuaternion::from_euler_angles(r, pi, ya))
 }
 
 impl SerialChain {

@@ -6,8 +6,8 @@
 //! | the fixed-size arm: forward kinematics and the 6 x N geometric Jacobian, no allocation | [`Arm`], [`Jacobian`] |
 //! | the links' collision capsules, placed in the base frame at a joint position | [`LinkCapsule`], [`Arm::place_body`] |
 //! | a joint, its kind and limits | [`Joint`], [`Limits`] |
-//! | the 6-D pose error | [`pose_error`] |
-//! | one differential IK step as a QP (clarabel), set up once, updated in place | [`IkSolver`], [`Step`] |
+//! | the pose convention (x, y, z, roll, pitch, yaw as six numbers); the 6-D pose error | [`pose_of`]; [`pose_error`] |
+//! | one differential IK step as a QP (clarabel; feature `ik`, on by default), set up once, updated in place | [`IkSolver`], [`Step`] |
 //! | steps repeated until a pose is reached (with seeded restarts), or the closest found | [`Reach`], [`restart_position`] |
 //! | the project's own PR2 right-arm description | [`pr2::right_arm`] |
 //!
@@ -31,17 +31,22 @@ mod arm;
 mod body;
 mod chain;
 mod error;
+#[cfg(feature = "ik")]
 mod ik;
 mod joint;
+mod origin;
 mod pose;
 pub mod pr2;
+#[cfg(feature = "ik")]
 mod reach;
 
 pub use arm::{Arm, Jacobian, JointVector};
 pub use body::LinkCapsule;
 pub use chain::SerialChain;
 pub use error::ChainError;
+#[cfg(feature = "ik")]
 pub use ik::{IkSettings, IkSolver, Step, StepStatus};
 pub use joint::{Joint, JointKind, Limits, SoftLimits};
-pub use pose::{error_norms, pose_error};
+pub use pose::{error_norms, pose_error, pose_of};
+#[cfg(feature = "ik")]
 pub use reach::{Reach, ReachSettings, ReachStatus, restart_position};

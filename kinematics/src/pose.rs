@@ -1,6 +1,18 @@
-//! The 6-D pose error between two tip poses, as IK minimises and reports it.
+//! Poses: the six-number convention every crate shares (the trainer's regressed poses,
+//! the runtime's goals, the simulator's gripper), and the 6-D error between two tip
+//! poses, as IK minimises and reports it.
 
-use nalgebra::{Isometry3, Vector6};
+use nalgebra::{Isometry3, Translation3, UnitQuaternion, Vector6};
+
+/// A pose given as `[x, y, z, roll, pitch, yaw]` (m, rad; roll about x, then pitch about
+/// y, then yaw about z, all fixed axes, as URDF's rpy): the convention of the pose
+/// regressor's output, the instruction goals and the demos' gripper poses.
+pub fn pose_of(p: &[f32; 6]) -> Isometry3<f64> {
+    Isometry3::from_parts(
+        Translation3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])),
+        UnitQuaternion::from_euler_angles(f64::from(p[3]), f64::from(p[4]), f64::from(p[5])),
+    )
+}
 
 /// `[target.p - current.p; log(target.R current.R^T)]`: the position error (m) and the
 /// rotation error as a rotation vector (rad), both in the base frame, so that the

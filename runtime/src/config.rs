@@ -618,7 +618,7 @@ impl Config {
     /// carried in every status so a client can tell whether a file is what runs.
     pub fn fingerprint(&self) -> u64 {
         let text = toml::to_string(self).unwrap_or_default();
-        crate::replay::fnv1a64(text.as_bytes())
+        shared::recording::fnv1a64(text.as_bytes())
     }
 
     /// The full iceoryx2 name of a service.

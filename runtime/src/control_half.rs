@@ -12,12 +12,10 @@ use shared::messages::{
     FaultCode, JOINTS, JointCommand, JointState, Message, MessageError, RuntimeMode, RuntimeStatus, Stamp,
 };
 
-use crate::config::ClockMode;
 use crate::control::{ControlStatus, Controller};
 use crate::envelope::{Breach, Envelope};
 use crate::handoff::Handoff;
-use crate::ipc::{IpcError, Origin};
-use crate::link::{Arrival, ControlLink};
+use crate::link::{Arrival, ControlLink, IpcError, Origin};
 use crate::timings::Timings;
 use crate::watchdog::Watchdog;
 
@@ -167,7 +165,25 @@ impl ControlHalf {
     pub fn port_error(&self) -> Option<&IpcError> {
         self.lost.as_ref()
     }
+}
 
+/// Control cycles after which the run is in steady state (connections made, warm-up
+/// allocations freed).
+pub const STEADY_AFTER: u64 = 1000;
+
+/// Which joint states a control cycle takes in: the schedule's choice, so the half
+/// never asks which schedule it runs under.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum JointIntake {
+    /// Only the state the cycle woke on (lockstep: one cycle per joint state; stamps
+    /// are the simulated clock's, so no latency is measured against the monotonic one).
+    Woken,
+    /// Every state queued since the last tick (real time: frame stamps share the
+    /// monotonic clock, so frame-to-command latency is measured).
+    Queued,
+}
+
+impl ControlHalf {
     /// One control cycle at `now_ns`, the same under both schedules: `pending` (the
     /// joint state a lockstep schedule woke on) or, in real time, every joint state
     /// queued, then one step, the status every `status_every` cycles (before the
@@ -180,7 +196,7 @@ impl ControlHalf {
         link: &mut L,
         pending: Option<(JointState, Arrival)>,
         now_ns: u64,
-        mode: ClockMode,
+        intake: JointIntake,
         timings: &mut Timings,
     ) -> Result<u64, IpcError> {
         if let Some((state, arrival)) = pending
@@ -190,9 +206,7 @@ impl ControlHalf {
             // owner's states pace the lockstep schedule.
             return Ok(self.cycles);
         }
-        // Lockstep is one cycle per joint state (the one it woke on); real time takes
-        // every state that arrived since the last tick.
-        while mode == ClockMode::RealTime && self.lost.is_none() {
+        while intake == JointIntake::Queued && self.lost.is_none() {
             match link.joint_state(now_ns) {
                 Ok(Some((state, arrival))) => {
                     self.take_joint_state(handoff, link, &state, arrival, now_ns);
@@ -210,9 +224,8 @@ impl ControlHalf {
         if let Some(cmd) = cmd {
             link.command(now_ns, &cmd)?;
             if let Some(stamp) = self.new_frame(handoff)
-                && mode == ClockMode::RealTime
+                && intake == JointIntake::Queued
             {
-                // Only in real time do the frame stamps share this clock.
                 timings.frame_to_command.push(crate::clock::monotonic_ns().saturating_sub(stamp));
             }
         }
@@ -343,7 +356,7 @@ impl ControlHalf {
     /// the arm is still commanded within its limits, but the cycle's timing is not
     /// guaranteed any more).
     fn watch_pool(&mut self, handoff: &Handoff) {
-        if self.cycles <= crate::driver::STEADY_AFTER {
+        if self.cycles <= STEADY_AFTER {
             return;
         }
         if let Some((calls, _)) = self.pool

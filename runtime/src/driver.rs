@@ -18,12 +18,13 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use crate::clock::monotonic_ns;
 use crate::config::{ClockMode, Config, ConfigError};
 use crate::control::Controller;
-use crate::control_half::ControlHalf;
+pub use crate::control_half::STEADY_AFTER;
+use crate::control_half::{ControlHalf, JointIntake};
 use crate::handoff::Handoff;
 use crate::injection::FaultInjection;
-use crate::ipc::{self, ControlPorts, IpcError, PerceptionPorts};
-use crate::link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, PerceptionLink};
-use crate::perception_half::PerceptionHalf;
+use crate::ipc::{self, ControlPorts, PerceptionPorts};
+use crate::link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, IpcError, PerceptionLink};
+use crate::perception_half::{FrameIntake, PerceptionHalf};
 use crate::realtime_setup;
 use crate::recorded::Recorded;
 use crate::recorder::Recorder;
@@ -118,10 +119,6 @@ impl Stopping {
         !control.braking() || now.saturating_sub(since) > STOP_GRACE_NS
     }
 }
-
-/// Control cycles after which the run is in steady state (connections made, warm-up
-/// allocations freed).
-pub const STEADY_AFTER: u64 = 1000;
 
 /// Start-up milestones a caller can act on.
 pub struct Hooks<'a> {
@@ -260,12 +257,12 @@ pub(crate) fn lockstep_over<const SIDE: usize, const G: usize, P: PerceptionLink
         };
         let now = pending.0.stamp.timestamp_ns;
         // What the simulator sent before this joint state is already queued.
-        if let Err(e) = h.perception.process(&h.handoff, perception, ClockMode::Lockstep, now, &mut t) {
+        if let Err(e) = h.perception.process(&h.handoff, perception, FrameIntake::EveryFrame, now, &mut t) {
             h.control.port_lost(e);
             continue;
         }
         let t0 = monotonic_ns();
-        let cycles = h.control.process(&h.handoff, control, Some(pending), now, ClockMode::Lockstep, &mut t)?;
+        let cycles = h.control.process(&h.handoff, control, Some(pending), now, JointIntake::Woken, &mut t)?;
         last_ns = now;
         if h.handoff.events.pending() {
             // Lockstep's thread is paced by the simulator, not a deadline: it may log.
@@ -325,7 +322,7 @@ fn brake_unpaced<C: ControlLink>(
     loop {
         ticker.wait();
         now = now.saturating_add(dt);
-        let r = control.process(handoff, ports, None, now, ClockMode::Lockstep, t);
+        let r = control.process(handoff, ports, None, now, JointIntake::Woken, t);
         // Paced at the control period: the arm is to execute the brake as stamped.
         ticker.end(monotonic_ns());
         match r {
@@ -413,7 +410,7 @@ fn control_loop<C: ControlLink>(
         let tick = ticker.wait();
         t.control_jitter.push(tick.late_ns);
         injected(hooks, control, ports, tick.start_ns);
-        let cycles = control.process(handoff, ports, None, tick.start_ns, ClockMode::RealTime, t)?;
+        let cycles = control.process(handoff, ports, None, tick.start_ns, JointIntake::Queued, t)?;
         if cycles == STEADY_AFTER {
             (hooks.steady)();
         }
@@ -435,7 +432,7 @@ fn perception_loop<const SIDE: usize, const G: usize, P: PerceptionLink<SIDE>>(
     t: &mut Timings,
 ) -> Result<(), RunError> {
     while !stop.load(Ordering::Relaxed) {
-        if !perception.process(handoff, ports, ClockMode::RealTime, monotonic_ns(), t)? {
+        if !perception.process(handoff, ports, FrameIntake::Newest, monotonic_ns(), t)? {
             std::thread::sleep(std::time::Duration::from_micros(250));
         }
     }

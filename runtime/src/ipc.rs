@@ -20,7 +20,7 @@ use iceoryx2::sample::Sample;
 use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, RuntimeStatus, TaskRequest};
 
 use crate::config::{Config, Services};
-use crate::link::{Arrival, ControlLink, PerceptionLink};
+use crate::link::{Arrival, ControlLink, IpcError, Origin, PerceptionLink};
 
 /// Samples a subscriber queues per publisher (the oldest is dropped beyond this).
 pub const BUFFER: usize = 8;
@@ -28,23 +28,6 @@ pub const BUFFER: usize = 8;
 pub const MAX_PUBLISHERS: usize = 4;
 /// Subscribers a service admits (runtime, simulator, monitors).
 pub const MAX_SUBSCRIBERS: usize = 8;
-
-/// An iceoryx2 failure, naming the service and the step.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct IpcError {
-    /// Which service or port.
-    pub what: String,
-    /// iceoryx2's error.
-    pub error: String,
-}
-
-impl std::fmt::Display for IpcError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "iceoryx2: {}: {}", self.what, self.error)
-    }
-}
-
-impl std::error::Error for IpcError {}
 
 fn err(what: impl Into<String>) -> impl FnOnce(&dyn Debug) -> IpcError {
     let what = what.into();
@@ -145,18 +128,6 @@ pub fn send_frame<const W: usize, const H: usize>(
 
 /// A received sample (the payload stays in shared memory until it is dropped).
 pub type Received<T> = Sample<ipc::Service, T, ()>;
-
-/// Where a sample came from, as an [`Inbox`] that keeps an owner sees it.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Origin {
-    /// The service's owner.
-    Owner,
-    /// The first publisher heard, now the owner.
-    New,
-    /// Another publisher: ignored unless the caller lets it take over
-    /// ([`Inbox::take_over`]).
-    Stranger,
-}
 
 /// A subscriber that knows which publisher its samples come from: either the last
 /// one heard ([`Inbox::receive`], for streams where a new publisher is a new stream)

@@ -57,13 +57,15 @@ pub use body_model::{BODY_PARTS, BodyModel, OPEN_GAP};
 pub use brake::{Brake, JointBrake, worst_stop_time};
 pub use clock::{monotonic_ns, sleep_until};
 pub use control::{Command, ControlConfig, ControlStatus, Controller, position_limits};
-pub use control_half::{ControlHalf, JointUse, MEASURED_REST_SPEED};
+pub use control_half::{ControlHalf, JointIntake, JointUse, MEASURED_REST_SPEED, STEADY_AFTER};
 pub use envelope::{Breach, Envelope, EnvelopeLimits};
 pub use events::{EVENTS, EventRing, RtEvent};
 pub use handoff::Handoff;
 pub use injection::FaultInjection;
-pub use link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, PerceptionLink};
-pub use perception_half::{FUTURE_SKEW_NS, OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError, pose_of};
+pub use link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, IpcError, Origin, PerceptionLink};
+pub use perception_half::{
+    FUTURE_SKEW_NS, FrameIntake, OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError,
+};
 pub use pool::{PoolAllocator, PoolHealth, off_cycle, pool_reading, report_pool};
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
 pub use record_ring::RecordRing;

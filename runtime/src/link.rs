@@ -8,7 +8,34 @@
 use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, RuntimeStatus, TaskRequest};
 use shared::recording::{ARRIVAL_NEW, ARRIVAL_OWNER, ARRIVAL_STRANGER, ARRIVAL_STRANGER_OWNER_GONE};
 
-use crate::ipc::{IpcError, Origin};
+/// A port failure, naming the service and the step (on the robot, iceoryx2's).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IpcError {
+    /// Which service or port.
+    pub what: String,
+    /// iceoryx2's error.
+    pub error: String,
+}
+
+impl std::fmt::Display for IpcError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "iceoryx2: {}: {}", self.what, self.error)
+    }
+}
+
+impl std::error::Error for IpcError {}
+
+/// Where a sample came from, as an inbox that keeps an owner sees it ([`crate::ipc::Inbox`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Origin {
+    /// The service's owner.
+    Owner,
+    /// The first publisher heard, now the owner.
+    New,
+    /// Another publisher: ignored unless the caller lets it take over
+    /// (`Inbox::take_over`).
+    Stranger,
+}
 
 /// An injected fault: the next trajectory step fails.
 pub const INJECT_TRAJECTORY: u8 = 1;

@@ -189,7 +189,7 @@ fn replay(file: &std::path::Path, isa: Option<&str>, artifact: Option<&std::path
     let (recorded_path, hash) = recording.artifact().map_err(|e| e.to_string())?;
     let path = artifact.map_or(recorded_path, Into::into);
     let bytes = std::fs::read(&path).map_err(|e| format!("artifact {}: {e}", path.display()))?;
-    if runtime::replay::fnv1a64(&bytes) != hash {
+    if shared::recording::fnv1a64(&bytes) != hash {
         return Err(format!("artifact {}: not the one recorded (FNV-1a {hash:016x})", path.display()));
     }
     config.model.artifact = path.clone();

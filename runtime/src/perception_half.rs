@@ -6,7 +6,7 @@
 
 use std::sync::atomic::Ordering;
 
-use nalgebra::{Isometry3, Translation3, UnitQuaternion};
+use nalgebra::{Isometry3, Translation3};
 use shared::Attributes;
 use shared::Relation;
 use shared::messages::{
@@ -17,10 +17,8 @@ use shared::messages::{
 use crate::attempt::{Action, Attempts, Budget};
 use crate::body_model::BodyModel;
 use crate::clock::monotonic_ns;
-use crate::config::ClockMode;
 use crate::handoff::Handoff;
-use crate::ipc::{IpcError, Origin};
-use crate::link::{Arrival, PerceptionLink};
+use crate::link::{Arrival, IpcError, Origin, PerceptionLink};
 use crate::timings::Timings;
 use runtime_core::CameraPose;
 use runtime_core::CapacityError;
@@ -94,17 +92,9 @@ fn resolve(objects: &[Named], d: &Attributes, role: &'static str) -> Result<u8, 
     ground(d, objects).map_err(|error| TaskError::Ungrounded { role, error })
 }
 
-/// x, y, z, roll, pitch, yaw as an isometry (R = Rz(yaw) Ry(pitch) Rx(roll)).
-pub fn pose_of(p: &[f32; 6]) -> Isometry3<f64> {
-    Isometry3::from_parts(
-        Translation3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2])),
-        UnitQuaternion::from_euler_angles(f64::from(p[3]), f64::from(p[4]), f64::from(p[5])),
-    )
-}
-
-/// [`pose_of`] for a regressed pose, `None` when any of it is not finite.
+/// [`kinematics::pose_of`] for a regressed pose, `None` when any of it is not finite.
 fn finite_pose(p: &[f32; 6]) -> Option<Isometry3<f64>> {
-    p.iter().all(|v| v.is_finite()).then(|| pose_of(p))
+    p.iter().all(|v| v.is_finite()).then(|| kinematics::pose_of(p))
 }
 
 /// Frames to explanations, task requests to goals and their attempts.
@@ -374,6 +364,16 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
     }
 }
 
+/// Which frames a perception cycle takes in: the schedule's choice, so the half never
+/// asks which schedule it runs under.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum FrameIntake {
+    /// Every frame queued, each at its own stamp (lockstep: the simulated clock).
+    EveryFrame,
+    /// The newest frame at the clock's time, older ones dropped (real time).
+    Newest,
+}
+
 impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
     /// One perception cycle, the same under both schedules: the frames queued (every one
     /// at its stamp in lockstep; the newest at the clock's time in real time, where a new
@@ -383,14 +383,14 @@ impl<const SIDE: usize, const G: usize> PerceptionHalf<SIDE, G> {
         &mut self,
         handoff: &Handoff,
         link: &mut L,
-        mode: ClockMode,
+        intake: FrameIntake,
         now_ns: u64,
         timings: &mut Timings,
     ) -> Result<bool, IpcError> {
         let (Some(mut frame), Some(mut scratch)) = (self.inbox.take(), self.scratch.take()) else { return Ok(false) };
-        let r = match mode {
-            ClockMode::Lockstep => self.every_frame(handoff, link, now_ns, timings, &mut frame),
-            ClockMode::RealTime => self.newest_frame(handoff, link, now_ns, timings, &mut frame, &mut scratch),
+        let r = match intake {
+            FrameIntake::EveryFrame => self.every_frame(handoff, link, now_ns, timings, &mut frame),
+            FrameIntake::Newest => self.newest_frame(handoff, link, now_ns, timings, &mut frame, &mut scratch),
         };
         (self.inbox, self.scratch) = (Some(frame), Some(scratch));
         let mut worked = r?;

@@ -7,8 +7,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, Plain, RuntimeStatus, TaskRequest};
 use shared::recording::{self, ARRIVAL_NONE, RecordHeader};
 
-use crate::ipc::IpcError;
-use crate::link::{Arrival, ControlLink, PerceptionLink};
+use crate::link::{Arrival, ControlLink, IpcError, PerceptionLink};
 use crate::record_ring::RecordRing;
 
 // Each raw channel's index, fixed at compile time: a push does no lookup.

@@ -290,7 +290,7 @@ pub fn replay_metadata(
     let mut m = BTreeMap::new();
     m.insert(recording::KEY_CONFIG.into(), toml::to_string(config).unwrap_or_default());
     m.insert(recording::KEY_ARTIFACT.into(), config.model.artifact.display().to_string());
-    m.insert(recording::KEY_ARTIFACT_HASH.into(), format!("{:016x}", crate::replay::fnv1a64(artifact)));
+    m.insert(recording::KEY_ARTIFACT_HASH.into(), format!("{:016x}", recording::fnv1a64(artifact)));
     m.insert(recording::KEY_ISA.into(), isa.name().into());
     m.insert(recording::KEY_REVISION.into(), shared::source_revision());
     let clock = match config.clock {

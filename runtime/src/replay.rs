@@ -16,8 +16,7 @@ use shared::recording::{self, RAW_CHANNELS, RecordHeader};
 
 use crate::config::{ClockMode, Config};
 use crate::driver::{self, Hooks, Run};
-use crate::ipc::IpcError;
-use crate::link::{Arrival, ControlLink, PerceptionLink};
+use crate::link::{Arrival, ControlLink, IpcError, PerceptionLink};
 use runtime_core::Model;
 
 /// Why a recording could not be replayed.
@@ -119,11 +118,6 @@ impl Recording {
     pub fn isa(&self) -> Result<&str, ReplayError> {
         self.key(recording::KEY_ISA)
     }
-}
-
-/// FNV-1a (64 bit) of a file's bytes: what a recording names its artifact by.
-pub fn fnv1a64(bytes: &[u8]) -> u64 {
-    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
 }
 
 /// The first output that differs from the recording.

@@ -113,8 +113,8 @@ fn a_large_turn_keeps_the_tool_near_the_straight_line() {
     let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO).unwrap();
     let mut worst: f64 = 0.0;
     for (yaw0, turn) in [(-0.6f64, 2.6f64), (0.4, -2.6), (-1.2, 1.6), (0.9, 3.0)] {
-        let start = runtime::pose_of(&[0.52, -0.12, 0.76, 0.0, std::f32::consts::FRAC_PI_2, yaw0 as f32]);
-        let goal = runtime::pose_of(&[0.56, -0.18, 0.76, 0.0, std::f32::consts::FRAC_PI_2, (yaw0 + turn) as f32]);
+        let start = kinematics::pose_of(&[0.52, -0.12, 0.76, 0.0, std::f32::consts::FRAC_PI_2, yaw0 as f32]);
+        let goal = kinematics::pose_of(&[0.56, -0.18, 0.76, 0.0, std::f32::consts::FRAC_PI_2, (yaw0 + turn) as f32]);
         let mut ik = IkSolver::new(&arm, IkSettings::default());
         let q_nominal = JointVector::<JOINTS>::from_column_slice(&[-0.3, 0.2, -1.0, -1.2, 0.0, -0.8, 0.0]);
         let grasp = ik.reach(&arm, &q_nominal, &start, &ReachSettings::default());

@@ -8,7 +8,7 @@
 //! timers or another QP solver.
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-use runtime::ipc::Origin;
+use runtime::Origin;
 use runtime::{ControlConfig, ControlHalf, Controller, Handoff};
 use shared::messages::{JOINTS, JointState, Stamp};
 

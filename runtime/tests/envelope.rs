@@ -5,7 +5,7 @@
 //! one before by a jerk-limited motion).
 
 use nalgebra::{Isometry3, Translation3, UnitQuaternion};
-use runtime::ipc::Origin;
+use runtime::Origin;
 use runtime::{Breach, ControlConfig, ControlHalf, Controller, Envelope, Handoff, JointUse, worst_stop_time};
 use shared::messages::{FaultCode, JOINTS, JointCommand, JointState, Stamp};
 
@@ -137,7 +137,7 @@ fn a_stop_request_while_moving_brakes_to_rest() {
 fn a_lost_inbound_port_brakes_to_rest_and_keeps_its_error() {
     let mut r = Rig::new();
     r.moving_fast();
-    let lost = runtime::ipc::IpcError { what: "joint-state subscriber".into(), error: "gone".into() };
+    let lost = runtime::IpcError { what: "joint-state subscriber".into(), error: "gone".into() };
     r.half.port_lost(lost.clone());
     assert!(r.half.braking());
     r.periods_to_rest(r.worst_brake() + 0.01);
@@ -151,7 +151,7 @@ fn a_lost_inbound_port_brakes_to_rest_and_keeps_its_error() {
         "{events:?}"
     );
     // A second failure does not replace the first.
-    r.half.port_lost(runtime::ipc::IpcError { what: "camera".into(), error: "later".into() });
+    r.half.port_lost(runtime::IpcError { what: "camera".into(), error: "later".into() });
     assert_eq!(r.half.port_error(), Some(&lost));
     assert_eq!(r.half.status(&r.handoff, r.now).faults.brakes, 1);
 }

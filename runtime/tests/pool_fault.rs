@@ -3,7 +3,7 @@
 
 use std::sync::atomic::{AtomicU64, Ordering};
 
-use runtime::ipc::Origin;
+use runtime::Origin;
 use runtime::{ControlConfig, ControlHalf, Controller, Handoff, PoolHealth, driver::STEADY_AFTER};
 use shared::messages::{FaultCode, JOINTS, JointState, Stamp};
 

@@ -5,8 +5,8 @@
 
 use std::sync::atomic::AtomicU64;
 
-use runtime::ipc::{IpcError, Origin};
 use runtime::{Arrival, ControlLink, PerceptionLink, RecordRing, Recorded};
+use runtime::{IpcError, Origin};
 use shared::messages::{CameraFrame, Explanation, JointCommand, JointState, RuntimeStatus, Stamp, TaskRequest};
 
 #[global_allocator]

@@ -88,6 +88,11 @@ pub const KEY_CONFIG: &str = "config_toml";
 pub const KEY_ARTIFACT: &str = "artifact_path";
 /// The artifact file's FNV-1a 64 hash, 16 hex digits.
 pub const KEY_ARTIFACT_HASH: &str = "artifact_fnv1a64";
+/// FNV-1a (64 bit) of a file's bytes: what a recording names its artifact by.
+pub fn fnv1a64(bytes: &[u8]) -> u64 {
+    bytes.iter().fold(0xcbf2_9ce4_8422_2325, |h, &b| (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3))
+}
+
 /// The instruction set the kernels ran on.
 pub const KEY_ISA: &str = "isa";
 /// The source revision the runtime was built from.

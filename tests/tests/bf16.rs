@@ -8,10 +8,10 @@
 //! processor has AVX-512 BF16 (the portable emulation would take minutes); says why it
 //! skips elsewhere.
 
-use hil_sim::{SetOptions, write_set};
 use runtime::Isa;
 use shared::artifact::Artifact;
 use shared::dataset::{DemoSet, SetKind};
+use world::{SetOptions, write_set};
 
 #[test]
 fn bf16_runs_near_f32_on_the_shipped_model_and_is_never_the_default() {

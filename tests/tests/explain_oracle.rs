@@ -11,11 +11,11 @@
 
 use std::path::Path;
 
-use hil_sim::SensorNoise;
-use hil_sim::{SetOptions, Style, write_set};
 use shared::dataset::{DemoSet, SetKind};
 use trainer::eval::{describe, explain_oracle};
 use trainer::plan_metrics::{ORDERS, essence_of, order};
+use world::SensorNoise;
+use world::{SetOptions, Style, write_set};
 
 fn set(dir: &Path, kind: SetKind, seed: u64, style: Style) -> DemoSet {
     let out = dir.join(format!("{kind:?}-{seed}-{}", style.word()));

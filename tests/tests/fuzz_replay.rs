@@ -8,10 +8,10 @@
 use std::path::{Path, PathBuf};
 
 use fuzz_checks::TARGETS;
-use hil_sim::{LabelConfig, SensorNoise, SetOptions, write_blocksworld, write_set};
 use shared::SplitMix64;
 use shared::dataset::SetKind;
 use tests::TempDir;
+use world::{LabelConfig, SensorNoise, SetOptions, write_blocksworld, write_set};
 
 /// Cases per target in the mirror (the issue asks for 10^4).
 const CASES: usize = 10_000;

@@ -79,7 +79,7 @@ fn a_recorded_run_with_a_task_and_a_fault_replays_bit_for_bit_and_a_changed_byte
     }
     let config = recording.config().unwrap();
     let (artifact, hash) = recording.artifact().unwrap();
-    assert_eq!(runtime::replay::fnv1a64(&std::fs::read(&artifact).unwrap()), hash);
+    assert_eq!(shared::recording::fnv1a64(&std::fs::read(&artifact).unwrap()), hash);
     let isa = runtime::Isa::named(recording.isa().unwrap()).unwrap();
     let load = || {
         Model::<MODEL_SIDE, MODEL_GROUPS>::load(

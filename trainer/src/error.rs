@@ -152,30 +152,3 @@ impl From<CapacityError> for EvalError {
         EvalError::Capacity { what: "an essence".into(), source }
     }
 }
-
-/// Why a device cannot be had.
-#[derive(Clone, Debug, PartialEq, Eq)]
-pub enum DeviceError {
-    /// Not a device name (cpu, cuda, cuda:N or wgpu).
-    Unknown(String),
-    /// A device this build was compiled without.
-    NotBuilt {
-        /// The device.
-        device: String,
-        /// The cargo feature that adds it.
-        feature: &'static str,
-    },
-}
-
-impl std::fmt::Display for DeviceError {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            DeviceError::Unknown(t) => write!(f, "unknown device \"{t}\" (cpu, cuda, cuda:N or wgpu)"),
-            DeviceError::NotBuilt { device, feature } => {
-                write!(f, "device {device} needs the trainer built with `--features {feature}`")
-            }
-        }
-    }
-}
-
-impl std::error::Error for DeviceError {}

@@ -65,7 +65,7 @@ pub enum TrainError {
     /// A plot could not be written.
     Plot(canvas::CanvasError),
     /// The device asked for is not in this build.
-    Device(crate::error::DeviceError),
+    Device(crate::device::DeviceError),
     /// K could not be fitted (a group lacks a label in the held-out data).
     Gaussians(String),
     /// The loss became NaN or infinite.

@@ -6,11 +6,11 @@
 use std::path::{Path, PathBuf};
 use std::sync::OnceLock;
 
-use hil_sim::LabelConfig;
 use shared::artifact::{Ablation, Artifact};
 use trainer::Profile;
 use trainer::Weights;
 use trainer::{Outcome, TrainOptions, train, with_suffix};
+use world::LabelConfig;
 
 fn scratch(name: &str) -> testkit::TempDir {
     testkit::TempDir::new(&format!("trainer-{name}"))
@@ -21,8 +21,7 @@ fn blocksworld() -> &'static Path {
     static DIR: OnceLock<PathBuf> = OnceLock::new();
     DIR.get_or_init(|| {
         let dir = scratch("bw32");
-        hil_sim::write_blocksworld(&dir, 60, 4, 32, &LabelConfig::default(), hil_sim::SensorNoise::CAMERA, false)
-            .unwrap();
+        world::write_blocksworld(&dir, 60, 4, 32, &LabelConfig::default(), world::SensorNoise::CAMERA, false).unwrap();
         dir.keep()
     })
 }
@@ -223,7 +222,7 @@ fn the_split_is_by_scene_and_seeded() {
 fn robot_model_and_pose_regressor_train_on_robot_demos() {
     let dir = scratch("robot");
     let demos = dir.join("robot32");
-    hil_sim::write_set(&demos, &hil_sim::SetOptions::new(shared::dataset::SetKind::Robot, 0, 32)).unwrap();
+    world::write_set(&demos, &world::SetOptions::new(shared::dataset::SetKind::Robot, 0, 32)).unwrap();
     let out = dir.join("robot.xnr");
     assert!(matches!(train(&options(&demos, out.clone())).unwrap(), Outcome::Finished(_)));
     let report = trainer::train_pose(&out, &demos, None, 1, 2, trainer::DeviceChoice::Cpu).unwrap();
@@ -255,9 +254,9 @@ fn demo_sets() -> &'static Path {
             ("chained", shared::dataset::SetKind::Chained),
             ("robot", shared::dataset::SetKind::Robot),
         ] {
-            let style = if name == "repetitive" { hil_sim::Style::Scripted } else { hil_sim::Style::Natural };
-            let o = hil_sim::SetOptions { style, ..hil_sim::SetOptions::new(kind, 0, 32) };
-            hil_sim::write_set(&dir.join(name), &o).unwrap();
+            let style = if name == "repetitive" { world::Style::Scripted } else { world::Style::Natural };
+            let o = world::SetOptions { style, ..world::SetOptions::new(kind, 0, 32) };
+            world::write_set(&dir.join(name), &o).unwrap();
         }
         dir.keep()
     })

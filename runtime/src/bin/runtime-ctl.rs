@@ -20,8 +20,9 @@ use clap::{Parser, Subcommand};
 use iceoryx2::node::NodeView;
 use iceoryx2::prelude::{CallbackProgression, NodeState, ZeroCopySend};
 use iceoryx2::service::Service as _;
+use runtime::IpcError;
 use runtime::config::Config;
-use runtime::ipc::{self, IpcError, Sub};
+use runtime::ipc::{self, Sub};
 use shared::Relation;
 use shared::messages::{Explanation, RuntimeStatus, Stamp, TaskOutcome, TaskRequest};
 

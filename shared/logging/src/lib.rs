@@ -62,6 +62,20 @@ pub fn init(verbose: u8, quiet: u8) {
     }
 }
 
+/// A progress bar with rate and ETA, on standard error, for long work (datasets,
+/// trials, soaks); indicatif draws nothing when standard error is not a terminal.
+pub fn progress(len: u64, what: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(len);
+    bar.set_style(
+        // A constant template: it parses.
+        indicatif::ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {per_sec} ETA {eta}")
+            .expect("valid template")
+            .progress_chars("=> "),
+    );
+    bar.set_message(what.to_string());
+    bar
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -1,66 +1,8 @@
-//! What repeating a robot task in the simulator is made of (the loop itself is
-//! [`crate::closed_loop`], over iceoryx2): the robot model's shapes, the tasks, the
-//! holding pose, the held object following the tool, the release, a trial's record.
-//!
-//! Choices (ours): the arm starts holding the target (the paper's robot holds the
-//! object it moves); the held object follows the tool frame by forward kinematics; on
-//! release it drops onto whatever is below its centre (the table, a cube's top, a cup's
-//! top, a bowl's inside).
+//! A trial of a robot task and what a set of them says: per task, success on the first
+//! attempt and after retries, and how often the runtime's own judgement after a release
+//! agreed with the ground truth. The loop that runs them is [`crate::closed_loop`].
 
-use crate::error::{ModelFault, SimError};
-use crate::scene::Geometry as _;
-use nalgebra::Isometry3;
-use runtime::Model;
-use shared::Shape;
 use shared::dataset::RobotTask;
-
-use crate::scene::{Scene, SceneObject};
-
-/// Image side of the robot model.
-pub const MODEL_SIDE: usize = 64;
-/// The robot model's groups.
-pub const MODEL_GROUPS: usize = 3;
-
-/// The tool pose holding `o` (the demos' convention: at its centre, pitch pi/2, yawed
-/// with a cup's opening).
-pub(crate) fn holding_pose(o: &SceneObject) -> Isometry3<f64> {
-    let yaw = if o.shape == Shape::Cup { o.facing[1].atan2(o.facing[0]) } else { o.yaw };
-    runtime::pose_of(&[o.centre[0], o.centre[1], o.centre[2], 0.0, std::f32::consts::FRAC_PI_2, yaw])
-}
-
-/// Moves `o` to the tool pose `t`: centre at the tool origin; yaw from the tool z axis
-/// (horizontal when pitch is pi/2, where Euler angles are degenerate).
-pub(crate) fn carry(o: &mut SceneObject, t: &Isometry3<f64>) {
-    let p = t.translation.vector;
-    o.centre = [p.x as f32, p.y as f32, p.z as f32];
-    let z = t.rotation * nalgebra::Vector3::z();
-    let yaw = z.y.atan2(z.x) as f32;
-    if o.shape == Shape::Cup {
-        o.facing = [yaw.cos(), yaw.sin(), 0.0];
-    } else {
-        o.yaw = yaw;
-    }
-}
-
-/// Drops object `k` onto what is below its centre.
-pub(crate) fn settle(scene: &mut Scene, k: usize) {
-    let d = scene.domain;
-    let o = scene.objects[k];
-    let mut z = d.table_z() + o.below_centre(d);
-    for (i, s) in scene.objects.iter().enumerate() {
-        if i == k || (o.centre[0] - s.centre[0]).abs() >= s.radius || (o.centre[1] - s.centre[1]).abs() >= s.radius {
-            continue;
-        }
-        let rest = if s.shape == Shape::Bowl {
-            let half_diag = o.radius * 2f32.sqrt();
-            s.centre[2] - (s.radius * s.radius - half_diag * half_diag).max(0.0).sqrt() + o.below_centre(d)
-        } else {
-            s.centre[2] + s.top_above_centre(d) + o.below_centre(d)
-        };
-        z = z.max(rest);
-    }
-    scene.objects[k].centre[2] = z;
-}
 
 /// One trial's outcome.
 #[derive(Clone, Debug, serde::Serialize)]
@@ -114,19 +56,6 @@ impl Trial {
             failure: None,
         }
     }
-}
-
-/// Loads a robot artifact into the runtime model (64 x 64, 3 groups).
-pub fn load_model(path: &std::path::Path) -> Result<Model<MODEL_SIDE, MODEL_GROUPS>, SimError> {
-    let fault = |source| SimError::Model { path: path.to_path_buf(), source };
-    let bytes = std::fs::read(path).map_err(|e| fault(ModelFault::Io(e)))?;
-    let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| fault(ModelFault::Artifact(e)))?;
-    let m = Model::<MODEL_SIDE, MODEL_GROUPS>::load(&art, runtime::Isa::detect())
-        .map_err(|e| fault(ModelFault::Load(e)))?;
-    if !m.has_pose() {
-        return Err(fault(ModelFault::NoPose));
-    }
-    Ok(m)
 }
 
 /// Per task: success on the first attempt and after retries, and mean attempts.

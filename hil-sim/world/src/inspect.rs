@@ -5,13 +5,13 @@ use std::fmt::Write as _;
 use std::path::Path;
 
 use crate::dataset::DatasetSummary;
-use crate::error::SimError;
+use crate::error::WorldError;
 use canvas::Canvas;
 use shared::dataset::DemoSet;
 use shared::dataset::{Frames, Kind};
 
 /// A text report of a dataset directory or a demo set directory.
-pub fn inspect(path: &Path) -> Result<String, SimError> {
+pub fn inspect(path: &Path) -> Result<String, WorldError> {
     let frames_path = if path.is_dir() { path.join("frames.bin") } else { path.to_path_buf() };
     let frames = Frames::open(&frames_path)?;
     let mut s = String::new();
@@ -72,7 +72,7 @@ pub fn inspect(path: &Path) -> Result<String, SimError> {
 }
 
 /// Writes a strip of every `stride`-th frame of demo `name` (or index) to `out`.
-pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Result<(), SimError> {
+pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Result<(), WorldError> {
     let set = DemoSet::open(set_dir)?;
     let d = set
         .index
@@ -82,11 +82,11 @@ pub fn render_demo(set_dir: &Path, demo: &str, out: &Path, stride: usize) -> Res
         .find(|(i, d)| d.name == demo || i.to_string() == demo)
         .map(|(_, d)| d)
         .ok_or_else(|| {
-        SimError::NoSuchDemo(format!("{demo:?} in {} (see `hil-sim inspect`)", set_dir.display()))
+        WorldError::NoSuchDemo(format!("{demo:?} in {} (see `hil-sim inspect`)", set_dir.display()))
     })?;
     if d.frames == 0 {
         // Nothing to lay out (and no column count to divide by).
-        return Err(SimError::NoSuchDemo(format!("{demo:?} in {}: it has no frames", set_dir.display())));
+        return Err(WorldError::NoSuchDemo(format!("{demo:?} in {}: it has no frames", set_dir.display())));
     }
     let picks: Vec<usize> = (0..d.frames).step_by(stride.max(1)).collect();
     let side = set.frames.side;

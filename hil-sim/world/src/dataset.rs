@@ -4,12 +4,13 @@
 
 use std::path::Path;
 
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
+use logging::progress;
 use shared::BLOCKSWORLD_GROUPS;
 
 use crate::camera::Camera;
 use crate::description::describe;
-use crate::error::SimError;
+use crate::error::WorldError;
 use crate::labeller::{LabelConfig, Labeller};
 use crate::placement::Placement;
 use crate::random::Rng;
@@ -87,18 +88,6 @@ pub(crate) fn frame_of(scene: &Scene, labeller: &Labeller, image: Image) -> Fram
     Frame { image, objects: scene.objects.clone(), moving: 0, labelled: true, pairs, pose: [0.0; 6], descriptions }
 }
 
-/// A progress bar with rate and ETA.
-pub(crate) fn progress(len: u64, what: &str) -> ProgressBar {
-    let bar = ProgressBar::new(len);
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:30}] {pos}/{len} {per_sec} ETA {eta}")
-            .expect("valid template")
-            .progress_chars("=> "),
-    );
-    bar.set_message(what.to_string());
-    bar
-}
-
 /// The first random stream of the camera noise (one stream per frame, clear of the
 /// scenes' and scripts' streams).
 pub(crate) const NOISE_STREAM: u64 = 1 << 40;
@@ -112,8 +101,8 @@ pub fn write_blocksworld(
     config: &LabelConfig,
     noise: SensorNoise,
     show_progress: bool,
-) -> Result<DatasetSummary, SimError> {
-    std::fs::create_dir_all(out).map_err(SimError::io(out))?;
+) -> Result<DatasetSummary, WorldError> {
+    std::fs::create_dir_all(out).map_err(WorldError::io(out))?;
     let placement = Placement::default();
     let labeller = Labeller::new(config, Domain::BlocksWorld);
     let camera = Camera::for_domain(Domain::BlocksWorld, side, side);
@@ -134,7 +123,7 @@ pub fn write_blocksworld(
     let summary = DatasetSummary::of(&all, scenes, side, seed);
     let json = serde_json::to_string_pretty(&summary)?;
     let path = out.join("summary.json");
-    std::fs::write(&path, json + "\n").map_err(SimError::io(&path))?;
+    std::fs::write(&path, json + "\n").map_err(WorldError::io(&path))?;
     preview(&frames, &out.join("preview.png"))?;
     Ok(summary)
 }

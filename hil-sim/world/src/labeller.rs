@@ -4,7 +4,7 @@
 //! each relation: the training labels and the demonstrations' ground truth are both read
 //! with it, so an unknown margin, where the file sets one, applies to both alike.
 
-use crate::error::SimError;
+use crate::error::WorldError;
 use crate::scene::Geometry as _;
 use std::path::Path;
 
@@ -61,14 +61,14 @@ impl Default for LabelConfig {
 
 impl LabelConfig {
     /// Parses a thresholds file's text.
-    pub fn parse(text: &str) -> Result<LabelConfig, SimError> {
-        toml::from_str(text).map_err(|source| SimError::Labels { path: None, source })
+    pub fn parse(text: &str) -> Result<LabelConfig, WorldError> {
+        toml::from_str(text).map_err(|source| WorldError::Labels { path: None, source })
     }
 
     /// Reads a thresholds file.
-    pub fn load(path: &Path) -> Result<LabelConfig, SimError> {
-        let text = std::fs::read_to_string(path).map_err(SimError::io(path))?;
-        toml::from_str(&text).map_err(|source| SimError::Labels { path: Some(path.to_path_buf()), source })
+    pub fn load(path: &Path) -> Result<LabelConfig, WorldError> {
+        let text = std::fs::read_to_string(path).map_err(WorldError::io(path))?;
+        toml::from_str(&text).map_err(|source| WorldError::Labels { path: Some(path.to_path_buf()), source })
     }
 
     /// The thresholds of a domain.

@@ -301,11 +301,11 @@ mod tests {
                 let truth: Vec<bool> = clean.instance.iter().map(|&i| i == id).collect();
                 let mut mask: Vec<bool> = img.instance.iter().map(|&i| i == id).collect();
                 raw += iou(&truth, &mask);
-                runtime::clean_mask(&mut mask, &mut scratch, 64);
+                runtime_core::clean_mask(&mut mask, &mut scratch, 64);
                 cleaned += iou(&truth, &mask);
                 specks += (0..mask.len()).filter(|&i| mask[i] && neighbours(i, 64, 64).all(|j| !mask[j])).count();
                 let mut kept = truth.clone();
-                runtime::clean_mask(&mut kept, &mut scratch, 64);
+                runtime_core::clean_mask(&mut kept, &mut scratch, 64);
                 spared += kept.iter().zip(&truth).filter(|(a, b)| a != b).count();
                 pixels += truth.iter().filter(|&&t| t).count();
                 n += 1;

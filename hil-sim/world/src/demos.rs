@@ -22,8 +22,9 @@ use shared::dataset::{Behaviour, DemoIndex, DemoInfo, PlanStep, RobotTask, SetKi
 use shared::dataset::{Frame, Kind, write_frames};
 use shared::{Colour, ConceptGroup, Material, Relation, Shape, Size};
 
+use crate::arm_in_view::{ArmInView, ArmSource};
 use crate::camera::{Camera, V3};
-use crate::dataset::{NOISE_STREAM, frame_of, progress};
+use crate::dataset::{NOISE_STREAM, frame_of};
 use crate::labeller::{LabelConfig, Labeller};
 use crate::natural;
 use crate::natural_repetitive::{self, RepetitiveSpec};
@@ -33,6 +34,7 @@ use crate::scene::{Domain, Scene, SceneObject};
 use crate::script::{Motion, Step, Timing, moving_mask, play};
 use crate::script_file::DemoSpec;
 use crate::sensor_noise::SensorNoise;
+use logging::progress;
 use shared::dataset::Image;
 
 /// Frames per second of every demo.
@@ -688,55 +690,6 @@ struct Recorder {
     arm: Option<ArmInView>,
 }
 
-/// The arm that holds a robot demo's moved object: IK from the last frame's joints to
-/// each frame's gripper pose, rendered with the fingers on the object's sides.
-struct ArmInView {
-    arm: kinematics::Arm<{ shared::messages::JOINTS }>,
-    ik: kinematics::IkSolver<{ shared::messages::JOINTS }>,
-    q: kinematics::JointVector<{ shared::messages::JOINTS }>,
-    parts: Vec<crate::robot_body::BodyPart>,
-    /// Frames whose gripper pose IK did not reach (drawn where it got to).
-    unreached: usize,
-}
-
-impl ArmInView {
-    fn new() -> ArmInView {
-        // The project's own description, shipped in the kinematics crate.
-        let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO).expect("the shipped PR2 description");
-        let ik = kinematics::IkSolver::new(&arm, kinematics::IkSettings::default());
-        let q = kinematics::JointVector::from_column_slice(&crate::closed_loop::Q_NOMINAL);
-        ArmInView { arm, ik, q, parts: Vec::new(), unreached: 0 }
-    }
-
-    /// The arm holding `held` at pose `pose`.
-    fn place(&mut self, pose: &[f32; 6], held: &SceneObject) -> &[crate::robot_body::BodyPart] {
-        let goal = runtime::pose_of(pose);
-        let r = self.ik.reach(&self.arm, &self.q, &goal, &kinematics::ReachSettings::default());
-        if r.status != kinematics::ReachStatus::Reached {
-            self.unreached += 1;
-        }
-        self.q = r.q;
-        let q: [f64; shared::messages::JOINTS] = std::array::from_fn(|d| self.q[d]);
-        let gap = crate::robot_body::finger_gap(shared::messages::Gripper::Closed, Some(held.radius));
-        crate::robot_body::robot_parts(&self.arm, &q, gap, &mut self.parts);
-        &self.parts
-    }
-}
-
-/// The arm's joints at each frame of a robot demo rendered with the arm: IK to each
-/// frame's gripper pose from the last frame's joints, as the recorder placed it.
-pub(crate) fn arm_joints(frames: &[Frame]) -> Vec<[f64; shared::messages::JOINTS]> {
-    let mut a = ArmInView::new();
-    frames
-        .iter()
-        .map(|f| {
-            let r = a.ik.reach(&a.arm, &a.q, &runtime::pose_of(&f.pose), &kinematics::ReachSettings::default());
-            a.q = r.q;
-            std::array::from_fn(|d| a.q[d])
-        })
-        .collect()
-}
-
 impl Recorder {
     fn new(kind: SetKind, seed: u64, side: usize, config: &LabelConfig, noise: SensorNoise) -> Recorder {
         let domain = Domain::of_set(kind);
@@ -753,9 +706,11 @@ impl Recorder {
     }
 
     /// The same with the arm in view of a robot set's demos.
-    fn with_arm(mut self, arm: bool) -> Recorder {
-        if arm && self.kind == SetKind::Robot {
-            self.arm = Some(ArmInView::new());
+    fn with_arm(mut self, arm: Option<ArmSource>) -> Recorder {
+        if let Some(source) = arm
+            && self.kind == SetKind::Robot
+        {
+            self.arm = Some(ArmInView::new(source()));
         }
         self
     }
@@ -767,7 +722,7 @@ impl Recorder {
         let mut frames: Vec<Frame> = Vec::with_capacity(scenes.len());
         let mut visible = Vec::with_capacity(scenes.len());
         if let Some(a) = self.arm.as_mut() {
-            a.q = kinematics::JointVector::from_column_slice(&crate::closed_loop::Q_NOMINAL);
+            a.start();
         }
         for (t, scene) in scenes.iter().enumerate() {
             let mut image = Image::new(self.side, self.side);
@@ -851,10 +806,10 @@ pub struct SetOptions {
     pub near_starts: bool,
     /// Demonstrations from a scripts file (`script_file`), in place of drawn ones.
     pub specs: Option<Vec<DemoSpec>>,
-    /// Robot set: the arm holding the moved object is in view (placed by IK at each
-    /// frame's gripper pose, the fingers closed on the object), as on the paper's
-    /// robot; off, the object moves alone (the sets before 2026-12-24).
-    pub arm: bool,
+    /// Robot set: the arm holding the moved object is in view (placed at each frame's
+    /// gripper pose by the poser this makes, the fingers closed on the object), as on
+    /// the paper's robot; `None`, the object moves alone (the sets before 2026-12-24).
+    pub arm: Option<ArmSource>,
     /// Show a progress bar.
     pub show_progress: bool,
 }
@@ -873,7 +828,7 @@ impl SetOptions {
             style: Style::Natural,
             near_starts: false,
             specs: None,
-            arm: false,
+            arm: None,
             show_progress: false,
         }
     }
@@ -921,12 +876,12 @@ impl std::error::Error for DemosError {
 }
 
 /// How many demos the set `o` describes has.
-pub(crate) fn demo_count(o: &SetOptions) -> usize {
+pub fn demo_count(o: &SetOptions) -> usize {
     scripts(o, ROBOT_TRAIN).len()
 }
 
 /// One demo of a set, by index (as [`write_set`] would number it), rendered in memory.
-pub(crate) fn record_one(o: &SetOptions, index: usize) -> Result<(Vec<Frame>, DemoInfo), DemosError> {
+pub fn record_one(o: &SetOptions, index: usize) -> Result<(Vec<Frame>, DemoInfo), DemosError> {
     let scripts = scripts(o, ROBOT_TRAIN);
     let s = scripts
         .get(index)
@@ -978,7 +933,7 @@ pub fn write_set(out: &Path, o: &SetOptions) -> Result<DemoIndex, DemosError> {
 /// The starting scene of a robot task trial ("on", "facing" or "in"), drawn like the
 /// test demos from random stream `stream` (use streams the demo sets do not, 5000 and
 /// up, for unseen trials); the target is id 1 and the referent id 2.
-pub(crate) fn robot_trial_scene(task: RobotTask, stream: u64, seed: u64) -> (Scene, String) {
+pub fn robot_trial_scene(task: RobotTask, stream: u64, seed: u64) -> (Scene, String) {
     let s = robot(task, 20, stream, seed, false);
     (s.scene, s.instruction)
 }
