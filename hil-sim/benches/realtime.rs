@@ -35,7 +35,7 @@ fn main() {
     let mut config = Config { clock: ClockMode::RealTime, ..Config::default() };
     config.services.prefix = format!("xnr-bench-{}", std::process::id());
     config.realtime.lock_memory = false;
-    let model = load_model(std::path::Path::new(hil_sim::SHIPPED_ROBOT_MODEL)).expect("the shipped model");
+    let model = load_model(&hil_sim::shipped_robot_model()).expect("the shipped model");
     let setups = hil_sim::realtime_setups(&config, seconds).unwrap();
 
     let stop = Arc::new(AtomicBool::new(false));

@@ -48,8 +48,10 @@ pub use error::SimError;
 pub use faults::{Counted, FaultOutcome, run_fault_campaign};
 pub use hil::{FrameFault, Hil, HilError, JointFault};
 pub use ik_arm::{IkArm, Q_NOMINAL, arm_joints};
-pub use main_job::{MainJobOptions, SHIPPED_ROBOT_MODEL, run_main_job, status_json};
+pub use main_job::{MainJobOptions, run_main_job, status_json};
 pub use realtime_world::{RealTimeReport, realtime_setups, run_realtime_world};
-pub use robot_model::{MODEL_GROUPS, MODEL_SIDE, ModelError, ModelFault, load_model};
+pub use robot_model::{
+    MODEL_GROUPS, MODEL_SIDE, ModelError, ModelFault, SHIPPED_ROBOT_MODEL, load_model, shipped_robot_model,
+};
 pub use soak::{Minute, SoakReport, run_soak};
 pub use trial::{RepeatSummary, TaskRates, Trial};

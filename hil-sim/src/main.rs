@@ -11,8 +11,11 @@ use std::error::Error;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use clap::{Parser, Subcommand};
+use clap::{Parser, Subcommand, ValueEnum};
+use logging::one_of;
 use runtime::PoolAllocator;
+use runtime::config::{ClockMode, PerceptionSource};
+use shared::dataset::SetKind;
 use world::LabelConfig;
 
 /// Forwards to the system allocator until `soak` arms it; the soak then counts what
@@ -21,17 +24,20 @@ use world::LabelConfig;
 #[global_allocator]
 static POOL: PoolAllocator<{ 256 << 20 }> = PoolAllocator::new();
 
+/// The datasets `hil-sim dataset` writes.
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum DatasetKind {
+    /// The BlocksWorld dataset (scenes of four objects, every pair labelled).
+    Blocksworld,
+}
+
 #[derive(Parser)]
-#[command(name = "hil-sim", about = "The simulated table-top world and robot")]
+#[command(name = "hil-sim", version, about = "The simulated table-top world and robot")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// More log detail (-v debug, -vv trace); `RUST_LOG` overrides.
-    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
-    verbose: u8,
-    /// Less log detail (-q warnings, -qq errors only).
-    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
-    quiet: u8,
+    #[command(flatten)]
+    verbosity: logging::Verbosity,
 }
 
 #[derive(Subcommand)]
@@ -41,9 +47,10 @@ enum Command {
         /// Where plots and report.json go.
         #[arg(long, default_value = "out/demo")]
         out: PathBuf,
-        /// The robot model (default: the one the repository ships).
-        #[arg(long, default_value = hil_sim::SHIPPED_ROBOT_MODEL)]
-        model: PathBuf,
+        /// The robot model (default: the one the repository ships,
+        /// `results/models/robot-full.xnr` of the clone it runs in).
+        #[arg(long)]
+        model: Option<PathBuf>,
         /// Repeat trials per task.
         #[arg(long, default_value_t = 20)]
         trials: usize,
@@ -58,9 +65,10 @@ enum Command {
         /// Where faults.json and faults.md go.
         #[arg(long, default_value = "out/faults")]
         out: PathBuf,
-        /// The robot model (default: the one the repository ships).
-        #[arg(long, default_value = hil_sim::SHIPPED_ROBOT_MODEL)]
-        model: PathBuf,
+        /// The robot model (default: the one the repository ships,
+        /// `results/models/robot-full.xnr` of the clone it runs in).
+        #[arg(long)]
+        model: Option<PathBuf>,
     },
     /// The soak: the closed loop in lockstep for `--minutes` simulated minutes, a task
     /// every 10 s, a fault each minute; writes soak.json (an hour: `--minutes 60`).
@@ -74,9 +82,10 @@ enum Command {
         /// Where soak.json goes.
         #[arg(long, default_value = "out/soak")]
         out: PathBuf,
-        /// The robot model (default: the one the repository ships).
-        #[arg(long, default_value = hil_sim::SHIPPED_ROBOT_MODEL)]
-        model: PathBuf,
+        /// The robot model (default: the one the repository ships,
+        /// `results/models/robot-full.xnr` of the clone it runs in).
+        #[arg(long)]
+        model: Option<PathBuf>,
     },
     /// The simulated arm and camera over iceoryx2, repeating the robot tasks against a
     /// runtime started with the same `--clock` on the same prefix (or, with
@@ -85,10 +94,10 @@ enum Command {
         /// iceoryx2 service prefix (the runtime's `services.prefix`).
         #[arg(long, default_value = "xnr")]
         prefix: String,
-        /// "lockstep" (the simulator paces the runtime; trials with success) or
-        /// "real-time" (wall clock, for timing; a new trial every 5 s).
-        #[arg(long, default_value = "lockstep")]
-        clock: String,
+        /// lockstep (the simulator paces the runtime; trials with success) or
+        /// real-time (wall clock, for timing; a new trial every 5 s).
+        #[arg(long, value_enum, default_value_t = ClockMode::Lockstep)]
+        clock: ClockMode,
         /// Wall-clock seconds of a real-time run.
         #[arg(long, default_value_t = 60.0)]
         seconds: f64,
@@ -106,10 +115,10 @@ enum Command {
         /// process, use its own `--record`).
         #[arg(long)]
         record: Option<PathBuf>,
-        /// The in-process runtime's `perception.source`: "given" or "segmenter" (a
-        /// runtime process reads its own configuration's).
-        #[arg(long)]
-        perception_source: Option<String>,
+        /// The in-process runtime's `perception.source` (a runtime process reads its
+        /// own configuration's).
+        #[arg(long, value_enum)]
+        perception_source: Option<PerceptionSource>,
         /// Writes the lockstep run's results as JSON here (success per task, the trials,
         /// the runtime's counts, the perception source, and `detection`: the runtime's
         /// segmenter and tracker run beside it on the frames sent, scored against their
@@ -128,8 +137,9 @@ enum Command {
     },
     /// Write a dataset.
     Dataset {
-        /// Which dataset (only "blocksworld").
-        which: String,
+        /// Which dataset.
+        #[arg(value_enum)]
+        which: DatasetKind,
         /// Scenes.
         #[arg(long, default_value_t = 1000)]
         scenes: usize,
@@ -151,8 +161,9 @@ enum Command {
     },
     /// Write a demonstration set.
     Demos {
-        /// repetitive, chained or robot.
-        kind: String,
+        /// Which set.
+        #[arg(value_parser = one_of(SetKind::ALL, |k| k.word()))]
+        kind: SetKind,
         /// Seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -174,8 +185,8 @@ enum Command {
         robot_train: usize,
         /// Chained and repetitive sets: natural (the authors' setting, the default) or
         /// scripted (every rest clear of every threshold, the project's earlier scripts).
-        #[arg(long, default_value = "natural")]
-        style: String,
+        #[arg(long, value_parser = one_of(&world::Style::ALL, |s| s.word()), default_value = "natural")]
+        style: world::Style,
         /// Chained set: the demonstrations of a scripts file (docs/world.md, "Scripts
         /// of your own") in place of drawn ones.
         #[arg(long)]
@@ -196,9 +207,9 @@ enum Command {
     /// Score the robot's own segmenter (raw RGB-D) and the given masks against the
     /// simulator's truth on every frame of a demo set; prints JSON (#26).
     Detect {
-        /// repetitive, chained or robot.
-        #[arg(default_value = "robot")]
-        kind: String,
+        /// Which set.
+        #[arg(value_parser = one_of(SetKind::ALL, |k| k.word()), default_value = "robot")]
+        kind: SetKind,
         /// Seed.
         #[arg(long, default_value_t = 0)]
         seed: u64,
@@ -277,15 +288,6 @@ fn noise_level(level: f32) -> Result<world::SensorNoise, Box<dyn Error>> {
 type InProcess = (Option<hil_sim::RuntimeThread>, Option<std::sync::Arc<runtime::Recorder>>);
 
 /// The runtime's cycles on a thread, on the model at `model`, recorded to `record`.
-/// `--perception-source`'s word.
-fn perception_source_of(word: &str) -> Result<runtime::config::PerceptionSource, Box<dyn Error>> {
-    use runtime::config::PerceptionSource;
-    [PerceptionSource::Given, PerceptionSource::Segmenter]
-        .into_iter()
-        .find(|s| s.word() == word)
-        .ok_or_else(|| format!("--perception-source {word:?}: expected \"given\" or \"segmenter\"").into())
-}
-
 fn start_in_process(
     config: &mut runtime::config::Config,
     model: Option<PathBuf>,
@@ -372,9 +374,11 @@ fn run_real_time(
 fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     match cli.command {
         Command::Demo { out, model, trials, record } => {
+            let model = model.unwrap_or_else(hil_sim::shipped_robot_model);
             Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials, record })?)
         }
         Command::Soak { minutes, stream, out, model } => {
+            let model = model.unwrap_or_else(hil_sim::shipped_robot_model);
             let prefix = format!("xnr-soak-{}", std::process::id());
             POOL.arm();
             let r = hil_sim::run_soak(minutes, stream, &model, &out, &prefix, Some(&POOL))?;
@@ -405,6 +409,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             Ok(())
         }
         Command::Faults { out, model } => {
+            let model = model.unwrap_or_else(hil_sim::shipped_robot_model);
             let prefix = format!("xnr-faults-{}", std::process::id());
             let outcomes = hil_sim::run_fault_campaign(&model, &out, &prefix)?;
             let bad: Vec<&str> = outcomes.iter().filter(|o| !o.ok).map(|o| o.fault.as_str()).collect();
@@ -438,15 +443,12 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             if perception_source.is_some() && in_process.is_none() {
                 return Err("--perception-source sets the in-process runtime's (--in-process MODEL); a runtime process reads its configuration's perception.source".into());
             }
-            let source = perception_source.as_deref().map(perception_source_of).transpose()?;
-            if report.is_some() && clock != "lockstep" {
+            let source = perception_source;
+            if report.is_some() && clock != ClockMode::Lockstep {
                 return Err("--report writes a lockstep run's results (--clock lockstep)".into());
             }
-            if clock == "real-time" {
+            if clock == ClockMode::RealTime {
                 return run_real_time(&prefix, seconds, in_process, record);
-            }
-            if clock != "lockstep" {
-                return Err(format!("--clock {clock:?}: expected \"lockstep\" or \"real-time\"").into());
             }
             let mut config = hil_sim::lockstep_config(&prefix);
             if let Some(s) = source {
@@ -518,9 +520,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             finish_in_process(runtime.as_mut(), recorder, record.as_deref())
         }
         Command::Dataset { which, scenes, seed, out, side, labels: l, noise } => {
-            if which != "blocksworld" {
-                return Err(format!("unknown dataset {which:?} (expected blocksworld)").into());
-            }
+            let DatasetKind::Blocksworld = which;
             let t = std::time::Instant::now();
             let summary = world::write_blocksworld(&out, scenes, seed, side, &labels(&l)?, noise_level(noise)?, true)?;
             print!("{}", summary.table());
@@ -541,11 +541,8 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             near_starts,
             arm,
         } => {
-            let k = shared::dataset::SetKind::from_word(&kind)
-                .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
+            let k = kind;
             let (config, noise) = (labels(&l)?, noise_level(noise)?);
-            let style = world::Style::from_word(&style)
-                .ok_or_else(|| format!("--style {style:?}: expected natural or scripted"))?;
             let specs = scripts.as_deref().map(world::load_scripts).transpose()?;
             if let Some(path) = &write_scripts {
                 write_scripts_file(path, k, seed, style, specs.as_deref())?;
@@ -567,8 +564,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             Ok(())
         }
         Command::Detect { kind, seed, noise, out, model, arm } => {
-            let k = shared::dataset::SetKind::from_word(&kind)
-                .ok_or_else(|| format!("unknown demo set {kind:?} (expected repetitive, chained or robot)"))?;
+            let k = kind;
             let options = world::SetOptions {
                 noise: noise_level(noise)?,
                 arm: arm.then_some(hil_sim::IkArm::boxed as world::ArmSource),
@@ -580,7 +576,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
                 world::Domain::BlocksWorld => (SegmenterConfig::BLOCKSWORLD, TrackerConfig::BLOCKSWORLD),
             };
             let robot = world::Domain::of_set(k) == world::Domain::Robot;
-            let path = model.or_else(|| robot.then(|| PathBuf::from(hil_sim::SHIPPED_ROBOT_MODEL)));
+            let path = model.or_else(|| robot.then(hil_sim::shipped_robot_model));
             let mut model = path.as_deref().map(hil_sim::load_model).transpose()?;
             let report = hil_sim::score_set(&options, config, tracking, model.as_mut(), usize::MAX)?;
             let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
@@ -607,7 +603,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    logging::init(cli.verbose, cli.quiet);
+    cli.verbosity.init();
     match run(cli) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {

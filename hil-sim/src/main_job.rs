@@ -27,9 +27,6 @@ use shared::dataset::SetKind;
 use world::{Domain, Scene};
 use world::{SetOptions, record_one};
 
-/// The robot model the repository ships.
-pub const SHIPPED_ROBOT_MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
-
 /// The robot tasks of the paper, as a user would ask for them, with the index of the
 /// first test demo of each in the robot set (20 training demos come first).
 pub(crate) const ROBOT_TASKS: [(RobotTask, &str, usize); 3] = [

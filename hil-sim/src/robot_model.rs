@@ -11,6 +11,21 @@ pub const MODEL_SIDE: usize = 64;
 /// The robot model's groups.
 pub const MODEL_GROUPS: usize = 3;
 
+/// The robot model the repository ships, from the repository's root.
+pub const SHIPPED_ROBOT_MODEL: &str = "results/models/robot-full.xnr";
+
+/// Where the shipped model is: [`SHIPPED_ROBOT_MODEL`] under the working directory or
+/// the nearest folder above it that has one, else under the folders above the running
+/// binary (`target/release/hil-sim` of a clone); else the bare relative path, which
+/// the loader then refuses by name. Nothing of the build machine is compiled in.
+pub fn shipped_robot_model() -> PathBuf {
+    let from = |dir: Option<PathBuf>| {
+        dir.and_then(|d| d.ancestors().map(|a| a.join(SHIPPED_ROBOT_MODEL)).find(|p| p.is_file()))
+    };
+    let exe_dir = std::env::current_exe().ok().and_then(|e| e.parent().map(Path::to_path_buf));
+    from(std::env::current_dir().ok()).or_else(|| from(exe_dir)).unwrap_or_else(|| PathBuf::from(SHIPPED_ROBOT_MODEL))
+}
+
 /// A model file refused: the file, and what is wrong with it.
 #[derive(Debug)]
 pub struct ModelError {
@@ -78,4 +93,17 @@ pub fn load_model(path: &Path) -> Result<Model<MODEL_SIDE, MODEL_GROUPS>, ModelE
         return Err(fault(ModelFault::NoPose));
     }
     Ok(m)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_shipped_model_is_found_from_a_folder_below_the_clone_and_loads() {
+        // Tests run in the crate's folder, one below the repository's root.
+        let p = shipped_robot_model();
+        assert!(p.is_absolute() && p.ends_with(SHIPPED_ROBOT_MODEL), "{}", p.display());
+        load_model(&p).expect("the shipped model loads");
+    }
 }

@@ -99,3 +99,10 @@ fn bad_arguments_name_what_is_wrong() {
     let (ok, _, stderr) = hil(&["inspect", "/nonexistent/set"]);
     assert!(!ok && stderr.contains("/nonexistent/set"), "{stderr}");
 }
+
+#[test]
+fn answers_version() {
+    let (ok, out, err) = hil(&["--version"]);
+    assert!(ok, "{err}");
+    assert_eq!(out.trim(), format!("hil-sim {}", env!("CARGO_PKG_VERSION")));
+}

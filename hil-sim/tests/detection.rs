@@ -35,7 +35,7 @@ fn a_tracker_that_never_associates_switches_every_object_every_frame() {
 
 #[test]
 fn the_shipped_robot_models_heads_name_what_the_segmenter_found() {
-    let mut model = hil_sim::load_model(std::path::Path::new(hil_sim::SHIPPED_ROBOT_MODEL)).unwrap();
+    let mut model = hil_sim::load_model(&hil_sim::shipped_robot_model()).unwrap();
     let o = SetOptions::new(SetKind::Robot, 11, 64);
     let r = score_set(&o, SegmenterConfig::ROBOT, TrackerConfig::ROBOT, Some(&mut model), 2).unwrap();
     let a = &r.segmenter.attribute_accuracy;

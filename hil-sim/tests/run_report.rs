@@ -15,7 +15,7 @@ fn a_lockstep_run_writes_its_report_naming_the_perception_source() {
     let prefix = format!("xnr-run-report-{}", std::process::id());
     let run = hil_sim()
         .args(["run", "--trials", "1", "--prefix", &prefix, "--perception-source", "segmenter", "--in-process"])
-        .arg(hil_sim::SHIPPED_ROBOT_MODEL)
+        .arg(hil_sim::shipped_robot_model())
         .arg("--report")
         .arg(&report)
         .output()
@@ -36,7 +36,7 @@ fn a_lockstep_run_writes_its_report_naming_the_perception_source() {
 fn a_perception_source_is_a_known_word_for_the_in_process_runtime() {
     let run = hil_sim()
         .args(["run", "--perception-source", "oracle", "--in-process"])
-        .arg(hil_sim::SHIPPED_ROBOT_MODEL)
+        .arg(hil_sim::shipped_robot_model())
         .output()
         .unwrap();
     assert!(!run.status.success());

@@ -16,7 +16,7 @@ use kinematics::{IkSettings, IkSolver, JointVector, ReachSettings, SerialChain, 
 use nalgebra::{Isometry3, Matrix3, Rotation3, Translation3, UnitQuaternion};
 
 #[derive(Parser)]
-#[command(about = "Forward and inverse kinematics of a URDF chain over JSON lines")]
+#[command(name = "kinematics", version, about = "Forward and inverse kinematics of a URDF chain over JSON lines")]
 struct Cli {
     #[command(subcommand)]
     command: Command,

@@ -85,3 +85,10 @@ fn a_bad_chain_is_a_clear_error() {
     assert_eq!(out.status.code(), Some(2));
     assert!(String::from_utf8_lossy(&out.stderr).contains("no_such_link"));
 }
+
+#[test]
+fn answers_version() {
+    let out = Command::new(env!("CARGO_BIN_EXE_kinematics")).arg("--version").output().unwrap();
+    assert!(out.status.success());
+    assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), format!("kinematics {}", env!("CARGO_PKG_VERSION")));
+}

@@ -10,6 +10,7 @@ use serde::{Deserialize, Serialize};
 
 /// Which clock paces the cycles.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum ClockMode {
     /// The simulator's clock: one control cycle per joint state received, perception on
@@ -28,7 +29,8 @@ pub struct Config {
     pub model: ModelConfig,
     /// The arm.
     pub robot: RobotConfig,
-    /// Pacing.
+    /// Pacing: "lockstep" (the simulator's clock, one control cycle per joint state) or
+    /// "real-time" (the wall clock).
     pub clock: ClockMode,
     /// Cycle rates.
     pub rates: Rates,
@@ -50,6 +52,7 @@ pub struct Config {
 
 /// Where the perception cycle's objects come from.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[cfg_attr(feature = "clap", derive(clap::ValueEnum))]
 #[serde(rename_all = "kebab-case")]
 pub enum PerceptionSource {
     /// The runtime's own segmenter and tracker on the frame's colour and depth, the

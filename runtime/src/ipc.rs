@@ -41,12 +41,32 @@ pub type Pub<T> = Publisher<ipc::Service, T, ()>;
 /// A subscriber of `T`.
 pub type Sub<T> = Subscriber<ipc::Service, T, ()>;
 
+/// The most detailed level at which the process's `tracing` filter lets iceoryx2's
+/// events through (their target is its tracing logger's module).
+fn iceoryx2_level() -> LogLevel {
+    use tracing::Level;
+    const TARGET: &str = "iceoryx2_bb_loggers::tracing";
+    if tracing::enabled!(target: TARGET, Level::TRACE) {
+        LogLevel::Trace
+    } else if tracing::enabled!(target: TARGET, Level::DEBUG) {
+        LogLevel::Debug
+    } else if tracing::enabled!(target: TARGET, Level::INFO) {
+        LogLevel::Info
+    } else if tracing::enabled!(target: TARGET, Level::WARN) {
+        LogLevel::Warn
+    } else {
+        LogLevel::Error
+    }
+}
+
 /// A node named `name` in the iceoryx2 domain and root folder of `services`; Ctrl-C is
 /// left to the caller (the cycles poll a stop flag).
 pub fn node(name: &str, services: &Services) -> Result<IpcNode, IpcError> {
-    // iceoryx2 warns on every start that no config file exists (its defaults are ours);
-    // IOX2_LOG_LEVEL still overrides.
-    set_log_level_from_env_or(LogLevel::Error);
+    // iceoryx2 logs through `tracing`, after its own level gate: open the gate as far
+    // as the process's filter lets its events through (`RUST_LOG=iceoryx2=debug`; the
+    // default is errors only, as iceoryx2 warns on every start that no config file
+    // exists, and its defaults are ours). IOX2_LOG_LEVEL still overrides.
+    set_log_level_from_env_or(iceoryx2_level());
     let n: NodeName = name.try_into().map_err(|e| err(format!("node name {name:?}"))(&e))?;
     let mut config = iceoryx2::config::Config::default();
     config.global.prefix =

@@ -31,6 +31,7 @@ mod body_model;
 mod brake;
 mod clock;
 pub mod config;
+mod config_doc;
 mod control;
 mod control_half;
 pub mod driver;

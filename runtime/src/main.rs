@@ -34,21 +34,18 @@ struct Cli {
     /// Overrides `model.artifact`.
     #[arg(long)]
     artifact: Option<PathBuf>,
-    /// Overrides `clock` ("lockstep" or "real-time").
-    #[arg(long)]
-    clock: Option<String>,
+    /// Overrides `clock`.
+    #[arg(long, value_enum)]
+    clock: Option<runtime::config::ClockMode>,
     /// Overrides `services.prefix`.
     #[arg(long)]
     prefix: Option<String>,
-    /// Prints the default configuration and exits.
+    /// Prints the configuration this command line would run with (the file, the
+    /// overrides, paths made absolute), each key with its documentation, and exits.
     #[arg(long)]
     print_config: bool,
-    /// More log detail (-v debug, -vv trace); `RUST_LOG` overrides.
-    #[arg(short, long, action = clap::ArgAction::Count)]
-    verbose: u8,
-    /// Less log detail (-q warnings, -qq errors only).
-    #[arg(short, long, action = clap::ArgAction::Count)]
-    quiet: u8,
+    #[command(flatten)]
+    verbosity: logging::Verbosity,
     /// At exit, writes every cycle's timing as an HdrHistogram interval log here (plot
     /// it with HdrHistogram's HistogramLogAnalyzer or its online plotter).
     #[arg(long)]
@@ -246,11 +243,7 @@ fn replay_on<const SIDE: usize, const G: usize>(
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    logging::init(cli.verbose, cli.quiet);
-    if cli.print_config {
-        print!("{}", Config::default_toml());
-        return ExitCode::SUCCESS;
-    }
+    cli.verbosity.init();
     if let Some(Command::Replay { file, isa, artifact }) = &cli.command {
         return match replay(file, isa.as_deref(), artifact.as_deref()) {
             Ok(true) => ExitCode::SUCCESS,
@@ -285,13 +278,10 @@ fn main() -> ExitCode {
         config.services.prefix = p;
     }
     if let Some(c) = cli.clock {
-        match Config::parse(&format!("clock = {c:?}\n"), std::path::Path::new("--clock")) {
-            Ok(parsed) => config.clock = parsed.clock,
-            Err(e) => {
-                tracing::error!("{e}");
-                return ExitCode::from(2);
-            }
-        }
+        config.clock = c;
+    }
+    if cli.print_config {
+        return print_config(config);
     }
     if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
         tracing::warn!("no SIGINT/SIGTERM handler ({e}); stop the runtime with SIGKILL");
@@ -338,6 +328,28 @@ fn main() -> ExitCode {
         Err(e) => {
             tracing::error!("{e}");
             ExitCode::FAILURE
+        }
+    }
+}
+
+/// `--print-config`: the resolved configuration, its paths absolute so that the printed
+/// file runs the same from wherever it is saved.
+fn print_config(mut config: Config) -> ExitCode {
+    for p in [&mut config.model.artifact, &mut config.robot.description] {
+        if !p.as_os_str().is_empty()
+            && let Ok(a) = std::path::absolute(&*p)
+        {
+            *p = a;
+        }
+    }
+    match config.commented_toml() {
+        Ok(text) => {
+            print!("{text}");
+            ExitCode::SUCCESS
+        }
+        Err(e) => {
+            tracing::error!("{e}");
+            ExitCode::from(2)
         }
     }
 }

@@ -169,3 +169,13 @@ fn a_corrupt_artifact_is_refused_and_no_service_is_opened() {
         assert!(!exists, "{s}: the refused runtime opened a service");
     }
 }
+
+#[test]
+fn both_binaries_answer_version() {
+    for (exe, name) in [(env!("CARGO_BIN_EXE_runtime"), "runtime"), (env!("CARGO_BIN_EXE_runtime-ctl"), "runtime-ctl")]
+    {
+        let out = Command::new(exe).arg("--version").output().unwrap();
+        assert!(out.status.success(), "{name}");
+        assert_eq!(String::from_utf8_lossy(&out.stdout).trim(), format!("{name} {}", env!("CARGO_PKG_VERSION")));
+    }
+}

@@ -5,21 +5,18 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
+use logging::one_of;
 use shared::artifact::Ablation;
 use trainer::Profile;
 use trainer::{Outcome, TrainOptions, train};
 
 #[derive(Parser)]
-#[command(about = "Offline trainer for the disentangled relational model")]
+#[command(name = "trainer", version, about = "Offline trainer for the disentangled relational model")]
 struct Cli {
     #[command(subcommand)]
     command: Command,
-    /// More log detail (-v debug, -vv trace); `RUST_LOG` overrides.
-    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
-    verbose: u8,
-    /// Less log detail (-q warnings, -qq errors only).
-    #[arg(short, long, global = true, action = clap::ArgAction::Count)]
-    quiet: u8,
+    #[command(flatten)]
+    verbosity: logging::Verbosity,
 }
 
 #[derive(Subcommand)]
@@ -29,12 +26,12 @@ enum Command {
         /// Dataset directory (`hil-sim dataset ...`) or robot demo set (`hil-sim demos robot`).
         #[arg(long)]
         data: PathBuf,
-        /// paper | cpu | smoke.
-        #[arg(long, default_value = "cpu")]
-        profile: String,
-        /// full | no-r | no-qobj | no-r-no-qobj.
-        #[arg(long, default_value = "full")]
-        ablation: String,
+        /// The training profile.
+        #[arg(long, value_parser = one_of(&Profile::ALL, |p| p.name), default_value = "cpu")]
+        profile: Profile,
+        /// The loss terms trained with (the paper's four ablations).
+        #[arg(long, value_parser = one_of(&Ablation::ALL, |a| a.name()), default_value = "full")]
+        ablation: Ablation,
         /// Artifact to write; checkpoint, metrics CSV, plots and summary go beside it.
         #[arg(long)]
         out: PathBuf,
@@ -123,11 +120,11 @@ enum Command {
         #[arg(long, value_delimiter = ',', default_value = "repetitive,chained")]
         sets: Vec<String>,
         /// The set measured.
-        #[arg(long, default_value = "avx512-bf16")]
-        isa: String,
+        #[arg(long, value_parser = one_of(&runtime_core::Isa::ALL, |i| i.name()), default_value = "avx512-bf16")]
+        isa: runtime_core::Isa,
         /// The f32 set it is measured against.
-        #[arg(long, default_value = "avx512")]
-        baseline: String,
+        #[arg(long, value_parser = one_of(&runtime_core::Isa::ALL, |i| i.name()), default_value = "avx512")]
+        baseline: runtime_core::Isa,
     },
     /// The explanation rules on perfect perception: the labeller's labels where a
     /// camera can judge them and the true motion, in place of the model (no network).
@@ -169,7 +166,7 @@ enum Command {
 
 fn main() -> ExitCode {
     let cli = Cli::parse();
-    logging::init(cli.verbose, cli.quiet);
+    cli.verbosity.init();
     match run(cli) {
         Ok(code) => code,
         Err(e) => {
@@ -197,10 +194,6 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
             heads_read,
             object_heads,
         } => {
-            let profile = Profile::from_name(&profile)
-                .ok_or_else(|| format!("unknown profile \"{profile}\" (paper, cpu or smoke)"))?;
-            let ablation = Ablation::from_name(&ablation)
-                .ok_or_else(|| format!("unknown ablation \"{ablation}\" (full, no-r, no-qobj or no-r-no-qobj)"))?;
             let mut weights = profile.weights.ablated(ablation);
             weights.alpha = alpha.unwrap_or(weights.alpha);
             weights.beta = beta.unwrap_or(weights.beta);
@@ -246,11 +239,6 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Precision { artifact, demos, sets, isa, baseline } => {
-            let named = |n: &str| {
-                runtime_core::Isa::named(n)
-                    .ok_or_else(|| format!("no instruction set `{n}` (one of {})", runtime_core::Isa::names()))
-            };
-            let (isa, baseline) = (named(&isa)?, named(&baseline)?);
             let bytes = std::fs::read(&artifact).map_err(|e| format!("{}: {e}", artifact.display()))?;
             let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| format!("{}: {e}", artifact.display()))?;
             let opened: Vec<shared::dataset::DemoSet> =

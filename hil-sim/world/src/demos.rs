@@ -477,6 +477,9 @@ pub enum Style {
 }
 
 impl Style {
+    /// Both styles.
+    pub const ALL: [Style; 2] = [Style::Natural, Style::Scripted];
+
     /// Its command-line word.
     pub fn word(self) -> &'static str {
         match self {
@@ -487,7 +490,7 @@ impl Style {
 
     /// The style a word names.
     pub fn from_word(w: &str) -> Option<Style> {
-        [Style::Natural, Style::Scripted].into_iter().find(|s| s.word() == w)
+        Style::ALL.into_iter().find(|s| s.word() == w)
     }
 }
 
