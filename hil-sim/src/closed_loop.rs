@@ -130,7 +130,7 @@ impl RuntimeThread {
                     steady: &|| {},
                     stopping: &|| {},
                     inject: Some(&inject),
-                    record: record.as_deref(),
+                    record: record.as_deref().map(Recorder::tap),
                 };
                 let out = driver::run::<MODEL_SIDE, MODEL_GROUPS>(&c, model, &s, &hooks).map_err(SimError::Run);
                 r.store(true, Ordering::Release);

@@ -26,8 +26,8 @@ use crate::ipc::{self, ControlPorts, PerceptionPorts};
 use crate::link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, IpcError, PerceptionLink};
 use crate::perception_half::{FrameIntake, PerceptionHalf};
 use crate::realtime_setup;
+use crate::record_tap::RecordTap;
 use crate::recorded::Recorded;
-use crate::recorder::Recorder;
 use crate::ticker::Ticker;
 use crate::timings::Timings;
 use runtime_core::Model;
@@ -132,8 +132,9 @@ pub struct Hooks<'a> {
     pub stopping: &'a (dyn Fn() + Sync),
     /// Faults to inject (the fault campaign); `None` on the robot.
     pub inject: Option<&'a FaultInjection>,
-    /// Where the cycles record what they take in and send out; `None`: no recording.
-    pub record: Option<&'a Recorder>,
+    /// Where the cycles record what they take in and send out (a recorder's tap);
+    /// `None`: no recording.
+    pub record: Option<&'a RecordTap>,
 }
 
 /// Hands a pending injected fault to the control half (the campaign's, or in a replay

@@ -45,11 +45,15 @@ mod perception_half;
 mod pool;
 mod realtime_setup;
 mod record_ring;
+mod record_tap;
 mod recorded;
+#[cfg(feature = "record")]
 mod recorder;
+#[cfg(feature = "record")]
 pub mod replay;
 mod ticker;
 mod timings;
+#[cfg(feature = "record")]
 mod viewer;
 mod watchdog;
 
@@ -70,7 +74,9 @@ pub use perception_half::{
 pub use pool::{PoolAllocator, PoolHealth, off_cycle, pool_reading, report_pool};
 pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
 pub use record_ring::RecordRing;
+pub use record_tap::RecordTap;
 pub use recorded::Recorded;
+#[cfg(feature = "record")]
 pub use recorder::{CYCLE_SLOTS, FRAME_SLOTS, RecordError, RecordOptions, RecordReport, Recorder, replay_metadata};
 pub use ticker::{Tick, Ticker};
 pub use timings::{DIGITS, LONGEST_NS, Series, Summary, Timings};

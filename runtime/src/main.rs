@@ -10,7 +10,6 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use clap::Parser;
-use runtime::Isa;
 use runtime::Model;
 use runtime::PoolAllocator;
 use runtime::Timings;
@@ -115,6 +114,8 @@ fn write_histograms(t: &Timings, path: &std::path::Path, run: std::time::Duratio
 struct Recording<'a> {
     file: Option<&'a std::path::Path>,
     live: Option<(String, u16)>,
+    /// The artifact's bytes, whose hash the recording names.
+    #[cfg_attr(not(feature = "record"), allow(dead_code))]
     artifact: &'a [u8],
 }
 
@@ -125,22 +126,7 @@ fn start<const SIDE: usize, const G: usize>(
 ) -> Result<Timings, String> {
     let isa = config.model.isa().map_err(|e| e.to_string())?;
     let model = Model::<SIDE, G>::load(art, isa).map_err(|e| format!("{}: {e}", config.model.artifact.display()))?;
-    let recorder = if rec.file.is_some() || rec.live.is_some() {
-        let options = runtime::RecordOptions {
-            mcap: rec.file.map(Into::into),
-            live: rec.live.clone(),
-            metadata: runtime::replay_metadata(config, rec.artifact, isa),
-            arm: config.arm().ok(),
-            groups: G,
-        };
-        let r = runtime::Recorder::start::<SIDE>(options).map_err(|e| e.to_string())?;
-        if let Some(port) = r.live_port() {
-            tracing::info!(url = %format!("ws://{}:{port}", rec.live.as_ref().map_or("", |l| l.0.as_str())), "live view");
-        }
-        Some(r)
-    } else {
-        None
-    };
+    let recorder = open_recorder::<SIDE>(config, rec, isa, G)?;
     if !model.has_pose() {
         tracing::warn!(artifact = %config.model.artifact.display(), "no pose regressor: task requests will be refused");
     }
@@ -155,8 +141,46 @@ fn start<const SIDE: usize, const G: usize>(
     };
     // Counted before shutdown frees start-up's blocks and the report sorts its samples.
     let stopping = || STEADY_SYSTEM_CALLS.store(POOL.system_calls(), Ordering::SeqCst);
-    let hooks = Hooks { ready: &ready, steady: &steady, stopping: &stopping, inject: None, record: recorder.as_ref() };
+    let hooks = Hooks { ready: &ready, steady: &steady, stopping: &stopping, inject: None, record: tap_of(&recorder) };
     let r = driver::run::<SIDE, G>(config, model, &STOP, &hooks).map_err(|e| e.to_string());
+    close_recorder(recorder, rec)?;
+    r
+}
+
+/// The recorder `rec` asks for, started (every buffer allocated before the cycles).
+#[cfg(feature = "record")]
+fn open_recorder<const SIDE: usize>(
+    config: &Config,
+    rec: &Recording<'_>,
+    isa: runtime::Isa,
+    groups: usize,
+) -> Result<Option<runtime::Recorder>, String> {
+    Ok(if rec.file.is_some() || rec.live.is_some() {
+        let options = runtime::RecordOptions {
+            mcap: rec.file.map(Into::into),
+            live: rec.live.clone(),
+            metadata: runtime::replay_metadata(config, rec.artifact, isa),
+            arm: config.arm().ok(),
+            groups,
+        };
+        let r = runtime::Recorder::start::<SIDE>(options).map_err(|e| e.to_string())?;
+        if let Some(port) = r.live_port() {
+            tracing::info!(url = %format!("ws://{}:{port}", rec.live.as_ref().map_or("", |l| l.0.as_str())), "live view");
+        }
+        Some(r)
+    } else {
+        None
+    })
+}
+
+#[cfg(feature = "record")]
+fn tap_of(recorder: &Option<runtime::Recorder>) -> Option<&runtime::RecordTap> {
+    recorder.as_ref().map(runtime::Recorder::tap)
+}
+
+/// Closes the recording, saying what it holds.
+#[cfg(feature = "record")]
+fn close_recorder(recorder: Option<runtime::Recorder>, rec: &Recording<'_>) -> Result<(), String> {
     if let Some(recorder) = recorder {
         let report = recorder.finish().map_err(|e| e.to_string())?;
         if report.dropped > 0 {
@@ -169,7 +193,31 @@ fn start<const SIDE: usize, const G: usize>(
             "recording closed"
         );
     }
-    r
+    Ok(())
+}
+
+/// Without the `record` feature no recorder exists: asking for one is refused.
+#[cfg(not(feature = "record"))]
+fn open_recorder<const SIDE: usize>(
+    _: &Config,
+    rec: &Recording<'_>,
+    _: runtime::Isa,
+    _: usize,
+) -> Result<Option<()>, String> {
+    if rec.file.is_some() || rec.live.is_some() {
+        return Err("--record and --live need the runtime built with its `record` feature (on by default)".into());
+    }
+    Ok(None)
+}
+
+#[cfg(not(feature = "record"))]
+fn tap_of(_: &Option<()>) -> Option<&runtime::RecordTap> {
+    None
+}
+
+#[cfg(not(feature = "record"))]
+fn close_recorder(_: Option<()>, _: &Recording<'_>) -> Result<(), String> {
+    Ok(())
 }
 
 /// `--live`'s address as (host, port).
@@ -179,6 +227,7 @@ fn live_address(addr: &str) -> Result<(String, u16), String> {
     Ok((host.to_string(), port))
 }
 
+#[cfg(feature = "record")]
 /// `runtime replay`: exit 0 identical, 1 different, 2 bad input.
 fn replay(file: &std::path::Path, isa: Option<&str>, artifact: Option<&std::path::Path>) -> Result<bool, String> {
     let recording = runtime::replay::Recording::read(file).map_err(|e| e.to_string())?;
@@ -191,8 +240,8 @@ fn replay(file: &std::path::Path, isa: Option<&str>, artifact: Option<&std::path
     }
     config.model.artifact = path.clone();
     let isa_name = isa.unwrap_or(recording.isa().map_err(|e| e.to_string())?).to_string();
-    let isa =
-        Isa::named(&isa_name).ok_or_else(|| format!("instruction set {isa_name:?}: not one of {}", Isa::names()))?;
+    let isa = runtime::Isa::named(&isa_name)
+        .ok_or_else(|| format!("instruction set {isa_name:?}: not one of {}", runtime::Isa::names()))?;
     if !isa.available() {
         return Err(format!("instruction set {isa_name}: this processor lacks it"));
     }
@@ -231,10 +280,17 @@ fn replay(file: &std::path::Path, isa: Option<&str>, artifact: Option<&std::path
     }
 }
 
+/// Without the `record` feature there is nothing to replay with.
+#[cfg(not(feature = "record"))]
+fn replay(_: &std::path::Path, _: Option<&str>, _: Option<&std::path::Path>) -> Result<bool, String> {
+    Err("replay needs the runtime built with its `record` feature (on by default)".into())
+}
+
+#[cfg(feature = "record")]
 fn replay_on<const SIDE: usize, const G: usize>(
     config: &Config,
     art: &Artifact<'_>,
-    isa: Isa,
+    isa: runtime::Isa,
     recording: runtime::replay::Recording,
 ) -> Result<runtime::replay::ReplayReport, String> {
     let model = Model::<SIDE, G>::load(art, isa).map_err(|e| e.to_string())?;

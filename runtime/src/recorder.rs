@@ -13,7 +13,7 @@
 use std::collections::BTreeMap;
 use std::io::BufWriter;
 use std::path::PathBuf;
-use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};
 use std::thread::JoinHandle;
 
@@ -22,6 +22,7 @@ use shared::messages::{CameraFrame, JointCommand, JointState, RuntimeStatus};
 use shared::recording::{self, RAW_CHANNELS, RecordHeader};
 
 use crate::record_ring::RecordRing;
+use crate::record_tap::RecordTap;
 use crate::viewer::Viewer;
 
 /// Frames (and explanations, task requests) the perception ring holds: a second of
@@ -90,9 +91,7 @@ pub struct RecordReport {
 }
 
 struct Rings {
-    frames: RecordRing,
-    cycles: RecordRing,
-    order: AtomicU64,
+    tap: RecordTap,
     stop: AtomicBool,
 }
 
@@ -150,9 +149,10 @@ impl Recorder {
         let raw = raw_channels(&ctx)?;
         let viewer = Viewer::new(&ctx, options.arm, options.groups);
         let rings = Arc::new(Rings {
-            frames: RecordRing::new(FRAME_SLOTS, size_of::<CameraFrame<SIDE, SIDE>>()),
-            cycles: RecordRing::new(CYCLE_SLOTS, CYCLE_PAYLOAD),
-            order: AtomicU64::new(0),
+            tap: RecordTap::new(
+                RecordRing::new(FRAME_SLOTS, size_of::<CameraFrame<SIDE, SIDE>>()),
+                RecordRing::new(CYCLE_SLOTS, CYCLE_PAYLOAD),
+            ),
             stop: AtomicBool::new(false),
         });
         let r = rings.clone();
@@ -173,7 +173,7 @@ impl Recorder {
 
     /// Records dropped so far (a full ring).
     pub fn dropped(&self) -> u64 {
-        self.rings.frames.dropped() + self.rings.cycles.dropped()
+        self.rings.tap.dropped()
     }
 
     /// Writes what is queued, closes the file and stops the live view (after the run:
@@ -191,16 +191,9 @@ impl Recorder {
         Ok(report)
     }
 
-    pub(crate) fn frames_ring(&self) -> &RecordRing {
-        &self.rings.frames
-    }
-
-    pub(crate) fn cycles_ring(&self) -> &RecordRing {
-        &self.rings.cycles
-    }
-
-    pub(crate) fn order(&self) -> &AtomicU64 {
-        &self.rings.order
+    /// What the cycles record into ([`crate::driver::Hooks::record`]).
+    pub fn tap(&self) -> &RecordTap {
+        &self.rings.tap
     }
 }
 
@@ -258,10 +251,10 @@ fn write_loop(
     loop {
         // Bounded batches, so neither ring waits behind the other.
         let mut n = 0;
-        while n < 64 && rings.frames.pop(&mut write) {
+        while n < 64 && rings.tap.frames_ring().pop(&mut write) {
             n += 1;
         }
-        while n < 4096 && rings.cycles.pop(&mut write) {
+        while n < 4096 && rings.tap.cycles_ring().pop(&mut write) {
             n += 1;
         }
         if n == 0 {
