@@ -15,7 +15,8 @@ use kinematics::{Arm, IkSettings, IkSolver, JointVector, ReachSettings, ReachSta
 use runtime::Timings;
 use runtime::config::{ClockMode, Config};
 use runtime::driver;
-use runtime::{FaultInjection, Model, Recorder};
+use runtime::{FaultInjection, Recorder};
+use runtime_core::Model;
 use shared::Relation;
 use shared::dataset::RobotTask;
 

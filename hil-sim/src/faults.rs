@@ -240,7 +240,7 @@ fn setup(config: &Config) -> Result<TrialSetup, SimError> {
 
 /// The shipped model with a pose regressor that always answers 2.5 m in front of the
 /// robot, far beyond the arm's reach.
-fn far_model(model: &Path) -> Result<runtime::Model<MODEL_SIDE, MODEL_GROUPS>, SimError> {
+fn far_model(model: &Path) -> Result<runtime_core::Model<MODEL_SIDE, MODEL_GROUPS>, SimError> {
     let bytes = std::fs::read(model).map_err(|source| SimError::Io { path: model.into(), source })?;
     let view = Artifact::decode(&bytes).map_err(|e| SimError::Trial(e.to_string()))?;
     let mut owned = OwnedArtifact::from_view(&view);
@@ -249,7 +249,7 @@ fn far_model(model: &Path) -> Result<runtime::Model<MODEL_SIDE, MODEL_GROUPS>, S
     pose.out_std = [1e-6; 6];
     let bytes = owned.view().encode_to_vec().map_err(|e| SimError::Trial(e.to_string()))?;
     let view = Artifact::decode(&bytes).map_err(|e| SimError::Trial(e.to_string()))?;
-    runtime::Model::load(&view, runtime::Isa::detect()).map_err(|e| SimError::Trial(e.to_string()))
+    runtime_core::Model::load(&view, runtime_core::Isa::detect()).map_err(|e| SimError::Trial(e.to_string()))
 }
 
 fn one_fault(config: &Config, model: &Path, name: &str, stops: bool, inject: Inject) -> Result<FaultOutcome, SimError> {

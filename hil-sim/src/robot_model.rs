@@ -3,7 +3,7 @@
 
 use std::path::{Path, PathBuf};
 
-use runtime::Model;
+use runtime_core::Model;
 use shared::artifact::ArtifactError;
 
 /// Image side of the robot model.
@@ -43,7 +43,7 @@ pub enum ModelFault {
     /// It is not a valid artifact.
     Artifact(ArtifactError),
     /// Its shapes are not the robot model's.
-    Load(runtime::LoadError),
+    Load(runtime_core::LoadError),
     /// It has no pose regressor (run `trainer train-pose`).
     NoPose,
 }
@@ -87,7 +87,7 @@ pub fn load_model(path: &Path) -> Result<Model<MODEL_SIDE, MODEL_GROUPS>, ModelE
     let fault = |fault| ModelError { path: path.to_path_buf(), fault };
     let bytes = std::fs::read(path).map_err(|e| fault(ModelFault::Io(e)))?;
     let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| fault(ModelFault::Artifact(e)))?;
-    let m = Model::<MODEL_SIDE, MODEL_GROUPS>::load(&art, runtime::Isa::detect())
+    let m = Model::<MODEL_SIDE, MODEL_GROUPS>::load(&art, runtime_core::Isa::detect())
         .map_err(|e| fault(ModelFault::Load(e)))?;
     if !m.has_pose() {
         return Err(fault(ModelFault::NoPose));

@@ -10,8 +10,8 @@
 use std::hint::black_box;
 use std::time::Instant;
 
-use runtime::Isa;
-use runtime::Model;
+use runtime_core::Isa;
+use runtime_core::Model;
 use shared::BLOCKSWORLD_GROUPS;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::spec::{ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, Z_DIM, encoder_flat, side_after};
@@ -158,7 +158,7 @@ fn row(name: &str, side: usize, batch: usize, secs: f64, peak: f64) {
 /// Each layer of the encoder at `side` alone (median of 50), so the table shows where
 /// the time goes and how far each is from the peak.
 fn layers(isa: Isa, side: usize, peak: f64) {
-    use runtime::{conv_out_side, conv3x3_s2_relu, dense};
+    use runtime_core::{conv_out_side, conv3x3_s2_relu, dense};
     let mut s = side;
     let timed = |f: &mut dyn FnMut()| {
         median(

@@ -11,10 +11,10 @@
 
 use std::time::Instant;
 
-use runtime::Isa;
-use runtime::Model;
-use runtime::Perception;
-use runtime::{Rules, Source};
+use runtime_core::Isa;
+use runtime_core::Model;
+use runtime_core::Perception;
+use runtime_core::{Rules, Source};
 use runtime_core::{CameraPose, DepthSegmenter, Masks, SegmenterConfig, SelfFilter, Tracker, TrackerConfig};
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::Gripper;
@@ -112,21 +112,21 @@ fn parts<const S: usize>(isa: Isa) {
     let mut f = frame::<S>(0);
     f.stamp = Stamp::new(1, 33_000_000);
     let mut inputs = vec![vec![0.0f32; Model::<S, 3>::INPUT_LEN]; 4];
-    let md = runtime::max_depth(&f);
+    let md = runtime_core::max_depth(&f);
     let z: Vec<_> = (0..4)
         .map(|k| {
-            runtime::fill_input(&f, k as u8 + 1, md, &mut inputs[k]);
+            runtime_core::fill_input(&f, k as u8 + 1, md, &mut inputs[k]);
             model.encode(&inputs[k])
         })
         .collect();
     let n = 200;
     let validate = median_us(n, || std::hint::black_box(f.validate(None)).unwrap());
     let depth = median_us(n, || {
-        std::hint::black_box(runtime::max_depth(&f));
+        std::hint::black_box(runtime_core::max_depth(&f));
     });
     let fill = median_us(n, || {
         for (k, input) in inputs.iter_mut().enumerate() {
-            std::hint::black_box(runtime::fill_input(&f, k as u8 + 1, md, input));
+            std::hint::black_box(runtime_core::fill_input(&f, k as u8 + 1, md, input));
         }
     });
     // Together, as the cycle encodes a frame (`Model::encode_many`).

@@ -1,11 +1,11 @@
-//! The robot-PC process around the perception core ([`runtime_core`], re-exported
-//! here): configuration, iceoryx2 services, the two halves and the two schedules that
-//! run them, the control cycle, real-time setup and the allocator pool. Nothing on the
+//! The robot-PC process around the perception core ([`runtime_core`]: its items are
+//! imported from there, not re-exported): configuration, iceoryx2 services, the two
+//! halves and the two schedules that run them, the control cycle, real-time setup and the allocator pool. Nothing on the
 //! cycles allocates after start-up.
 //!
 //! | concept | where |
 //! |---|---|
-//! | kernels, model forward, input, explanation, essence, perception cycle, locate | [`Isa`], [`Model`], [`fill_input`], [`Explainer`], [`essence()`], [`Perception`], [`CameraPose`] (from `runtime_core`) |
+//! | kernels, model forward, input, explanation, essence, perception cycle, locate | `runtime_core` |
 //! | the perception half: frames to explanations, tasks to goals and attempts | [`PerceptionHalf`], [`Attempts`] |
 //! | the robot's body for the self-filter: URDF capsules at the measured joints, the fingers or the closed jaw | [`BodyModel`] |
 //! | the control half: joint state and goal to a command (QP IK + Ruckig), under the watchdog | [`ControlHalf`], [`Controller`], [`Watchdog`] |
@@ -81,11 +81,3 @@ pub use recorder::{CYCLE_SLOTS, FRAME_SLOTS, RecordError, RecordOptions, RecordR
 pub use ticker::{Tick, Ticker};
 pub use timings::{DIGITS, LONGEST_NS, Series, Summary, Timings};
 pub use watchdog::Watchdog;
-
-/// The bf16 convolution and its packing ([`Isa::Avx512Bf16`]).
-pub use runtime_core::bf16;
-pub use runtime_core::{
-    CameraPose, CapacityError, CycleError, DENSE_BATCH, Explainer, GoalError, Isa, LoadError, Model, PairState,
-    Perception, Rules, Segment, Source, Step, StepKey, clean_mask, conv_out_side, conv3x3_s2_relu, dense, dense_batch,
-    essence, fill_input, max_depth,
-};

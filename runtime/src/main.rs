@@ -10,7 +10,7 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use clap::Parser;
-use runtime::Model;
+use runtime_core::Model;
 use runtime::PoolAllocator;
 use runtime::Timings;
 use runtime::config::Config;
@@ -152,7 +152,7 @@ fn start<const SIDE: usize, const G: usize>(
 fn open_recorder<const SIDE: usize>(
     config: &Config,
     rec: &Recording<'_>,
-    isa: runtime::Isa,
+    isa: runtime_core::Isa,
     groups: usize,
 ) -> Result<Option<runtime::Recorder>, String> {
     Ok(if rec.file.is_some() || rec.live.is_some() {
@@ -201,7 +201,7 @@ fn close_recorder(recorder: Option<runtime::Recorder>, rec: &Recording<'_>) -> R
 fn open_recorder<const SIDE: usize>(
     _: &Config,
     rec: &Recording<'_>,
-    _: runtime::Isa,
+    _: runtime_core::Isa,
     _: usize,
 ) -> Result<Option<()>, String> {
     if rec.file.is_some() || rec.live.is_some() {
@@ -240,8 +240,8 @@ fn replay(file: &std::path::Path, isa: Option<&str>, artifact: Option<&std::path
     }
     config.model.artifact = path.clone();
     let isa_name = isa.unwrap_or(recording.isa().map_err(|e| e.to_string())?).to_string();
-    let isa = runtime::Isa::named(&isa_name)
-        .ok_or_else(|| format!("instruction set {isa_name:?}: not one of {}", runtime::Isa::names()))?;
+    let isa = runtime_core::Isa::named(&isa_name)
+        .ok_or_else(|| format!("instruction set {isa_name:?}: not one of {}", runtime_core::Isa::names()))?;
     if !isa.available() {
         return Err(format!("instruction set {isa_name}: this processor lacks it"));
     }
@@ -290,7 +290,7 @@ fn replay(_: &std::path::Path, _: Option<&str>, _: Option<&std::path::Path>) -> 
 fn replay_on<const SIDE: usize, const G: usize>(
     config: &Config,
     art: &Artifact<'_>,
-    isa: runtime::Isa,
+    isa: runtime_core::Isa,
     recording: runtime::replay::Recording,
 ) -> Result<runtime::replay::ReplayReport, String> {
     let model = Model::<SIDE, G>::load(art, isa).map_err(|e| e.to_string())?;

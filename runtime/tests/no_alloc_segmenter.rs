@@ -6,12 +6,13 @@
 //! every ordered pair related and a goal pose, on frames that carry colour and depth
 //! only.
 
+#[path = "../core/tests/common/mod.rs"]
 mod common;
 
 use common::{S, frame};
-use runtime::Isa;
-use runtime::Model;
-use runtime::Perception;
+use runtime_core::Isa;
+use runtime_core::Model;
+use runtime_core::Perception;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::{Gripper, Stamp};
 use shared::{ROBOT_GROUPS, Relation};
@@ -24,7 +25,7 @@ fn ten_thousand_cycles_with_the_robot_segmenter_allocate_nothing() {
     let bytes = OwnedArtifact::random(S, &ROBOT_GROUPS, true, 5).view().encode_to_vec().unwrap();
     let model = Model::<S, 3>::load(&Artifact::decode(&bytes).unwrap(), Isa::detect()).unwrap();
     let mut p: Perception<S, 3, 4, 12, 32> =
-        Perception::with_source(model, runtime::Rules::DEFAULT, runtime::Source::ROBOT);
+        Perception::with_source(model, runtime_core::Rules::DEFAULT, runtime_core::Source::ROBOT);
     let mut f = [frame(0), frame(2)];
     // The segmenter reads colour and depth only: the frames' table and instance image
     // say nothing (a real camera's frame).
@@ -34,7 +35,7 @@ fn ten_thousand_cycles_with_the_robot_segmenter_allocate_nothing() {
     }
     let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO).unwrap();
     let mut body = runtime::BodyModel::new(arm);
-    let camera = runtime::CameraPose::look_at([0.05, -0.1, 1.45], [0.58, -0.18, 0.72]).unwrap();
+    let camera = runtime_core::CameraPose::look_at([0.05, -0.1, 1.45], [0.58, -0.18, 0.72]).unwrap();
     let mut run = |p: &mut Perception<S, 3, 4, 12, 32>, n: u64, from: u64| {
         let mut found = 0usize;
         for i in from..from + n {

@@ -3,13 +3,14 @@
 //! allocates, and a Ruckig update) interleaved with 10,000 perception cycles make no
 //! call to the system allocator; the pool served the dependencies' allocations.
 
+#[path = "../core/tests/common/mod.rs"]
 mod common;
 
 use common::{S, frame};
 use kinematics::JointVector;
-use runtime::Isa;
-use runtime::Model;
-use runtime::Perception;
+use runtime_core::Isa;
+use runtime_core::Model;
+use runtime_core::Perception;
 use runtime::PoolAllocator;
 use runtime::{ControlConfig, Controller};
 use shared::artifact::{Artifact, OwnedArtifact};

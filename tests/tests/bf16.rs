@@ -8,7 +8,7 @@
 //! processor has AVX-512 BF16 (the portable emulation would take minutes); says why it
 //! skips elsewhere.
 
-use runtime::Isa;
+use runtime_core::Isa;
 use shared::artifact::Artifact;
 use shared::dataset::{DemoSet, SetKind};
 use world::{SetOptions, write_set};

@@ -3,7 +3,7 @@
 //! trainer's burn forward pass's z, c, label probabilities and pose within 1e-4
 //! relative (the largest difference over the largest magnitude of each quantity).
 
-use runtime::Isa;
+use runtime_core::Isa;
 use shared::SplitMix64;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::spec::Z_DIM;

@@ -13,7 +13,8 @@ use hil_sim::{
     Hil, MODEL_GROUPS, MODEL_SIDE, RuntimeThread, load_model, lockstep_config, repeat_over_ipc, trial_setup,
 };
 use runtime::replay::{RawRecord, Recording, replay};
-use runtime::{FaultInjection, Model, RecordOptions, RecordReport, Recorder};
+use runtime::{FaultInjection, RecordOptions, RecordReport, Recorder};
+use runtime_core::Model;
 use shared::dataset::RobotTask;
 use shared::recording::{self, RAW_CHANNELS};
 
@@ -80,7 +81,7 @@ fn a_recorded_run_with_a_task_and_a_fault_replays_bit_for_bit_and_a_changed_byte
     let config = recording.config().unwrap();
     let (artifact, hash) = recording.artifact().unwrap();
     assert_eq!(shared::recording::fnv1a64(&std::fs::read(&artifact).unwrap()), hash);
-    let isa = runtime::Isa::named(recording.isa().unwrap()).unwrap();
+    let isa = runtime_core::Isa::named(recording.isa().unwrap()).unwrap();
     let load = || {
         Model::<MODEL_SIDE, MODEL_GROUPS>::load(
             &shared::artifact::Artifact::decode(&std::fs::read(MODEL).unwrap()).unwrap(),

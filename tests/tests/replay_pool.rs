@@ -9,7 +9,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use hil_sim::{Hil, MODEL_GROUPS, MODEL_SIDE, RuntimeThread, load_model, lockstep_config, trial_setup};
 use runtime::replay::{Recording, replay};
-use runtime::{FaultInjection, Model, PoolHealth};
+use runtime::{FaultInjection, PoolHealth};
+use runtime_core::Model;
 use shared::dataset::RobotTask;
 use shared::recording::{self, RAW_CHANNELS};
 
@@ -51,7 +52,7 @@ fn the_pool_readings_a_status_reports_are_recorded_and_replayed() {
     recorder.finish().unwrap();
 
     let r = Recording::read(&file).unwrap();
-    let isa = runtime::Isa::named(r.isa().unwrap()).unwrap();
+    let isa = runtime_core::Isa::named(r.isa().unwrap()).unwrap();
     let load = || {
         let bytes = std::fs::read(MODEL).unwrap();
         Model::<MODEL_SIDE, MODEL_GROUPS>::load(&shared::artifact::Artifact::decode(&bytes).unwrap(), isa).unwrap()

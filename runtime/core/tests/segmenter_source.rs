@@ -7,7 +7,7 @@
 mod common;
 
 use common::{S, frame};
-use runtime::{CycleError, Isa, Model, Perception, Rules, Source};
+use runtime_core::{CycleError, Isa, Model, Perception, Rules, Source};
 use runtime_core::SegmentFault;
 use shared::ROBOT_GROUPS;
 use shared::artifact::{Artifact, OwnedArtifact};

@@ -6,8 +6,8 @@
 // The references are written as the textbook index formulas on purpose.
 #![allow(clippy::needless_range_loop)]
 
-use runtime::Isa;
-use runtime::Model;
+use runtime_core::Isa;
+use runtime_core::Model;
 use shared::ROBOT_GROUPS;
 use shared::artifact::{Artifact, Dense, OwnedArtifact};
 use shared::spec::{ENCODER_CHANNELS, Z_DIM};

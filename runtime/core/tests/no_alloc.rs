@@ -5,9 +5,9 @@
 mod common;
 
 use common::{S, frame};
-use runtime::Isa;
-use runtime::Model;
-use runtime::Perception;
+use runtime_core::Isa;
+use runtime_core::Model;
+use runtime_core::Perception;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::Stamp;
 use shared::{ROBOT_GROUPS, Relation};

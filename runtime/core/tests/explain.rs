@@ -3,10 +3,10 @@
 //! S_stat = 0.1, S_mov = 1), moving segments with hysteresis, committed symbols, plan
 //! steps, applicability, capacities, the essence.
 
-use runtime::Isa;
-use runtime::Model;
-use runtime::{CapacityError, Explainer, Rules, Step};
-use runtime::{StepKey, essence};
+use runtime_core::Isa;
+use runtime_core::Model;
+use runtime_core::{CapacityError, Explainer, Rules, Step};
+use runtime_core::{StepKey, essence};
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::{ROBOT_GROUPS, Relation};
 

@@ -3,10 +3,10 @@
 //! the instruction (skipped elsewhere, saying why). The whole model in bf16 against f32
 //! on the committed models and demo sets is `tests/tests/bf16.rs`.
 
-use runtime::bf16::{
+use runtime_core::bf16::{
     bf16_available, bf16_bits, bf16_value, conv3x3_s2_relu_bf16, pack_activations, pack_weights, pairs,
 };
-use runtime::{Isa, conv_out_side, conv3x3_s2_relu};
+use runtime_core::{Isa, conv_out_side, conv3x3_s2_relu};
 
 use testkit::rand_vec;
 

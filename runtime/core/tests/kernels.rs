@@ -4,7 +4,7 @@
 // The references are written as the textbook index formulas on purpose.
 #![allow(clippy::needless_range_loop)]
 
-use runtime::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};
+use runtime_core::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};
 
 use testkit::rand_vec;
 
