@@ -27,13 +27,11 @@ use shared::dataset::SetKind;
 use world::{Domain, Scene};
 use world::{SetOptions, record_one};
 
-/// The robot tasks of the paper, as a user would ask for them, with the index of the
-/// first test demo of each in the robot set (20 training demos come first).
-pub(crate) const ROBOT_TASKS: [(RobotTask, &str, usize); 3] = [
-    (RobotTask::On, "put the red cube on the purple cup", 20),
-    (RobotTask::Facing, "turn the blue cup to face the purple cup", 50),
-    (RobotTask::In, "put the yellow cube in the purple bowl", 80),
-];
+/// The robot tasks of the paper, with the index of the first test demo of each in the
+/// robot set (20 training demos come first); their words are the world's
+/// ([`world::robot_instruction`]).
+pub(crate) const ROBOT_TASKS: [(RobotTask, usize); 3] =
+    [(RobotTask::On, 20), (RobotTask::Facing, 50), (RobotTask::In, 80)];
 
 /// Command-line options of `demo`.
 #[derive(Debug, Clone)]
@@ -232,7 +230,8 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
         println!("\n[2/4] explain: one unseen demonstration per task, streamed to the runtime, explained live");
     }
     let mut tasks = serde_json::Map::new();
-    for (key, text, index) in ROBOT_TASKS {
+    for (key, index) in ROBOT_TASKS {
+        let text = world::robot_instruction(key);
         let parsed = Instruction::parse(text).map_err(|e| SimError::Trial(format!("{text:?}: {e}")))?;
         let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
         // The shown demonstration streams as the live camera sees (exact masks until the
@@ -368,7 +367,7 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
 fn detect_on_demos(o: &MainJobOptions) -> Result<serde_json::Value, SimError> {
     let mut model = load_model(&o.model)?;
     let options = SetOptions::new(SetKind::Robot, 0, 64);
-    let demos: Vec<usize> = ROBOT_TASKS.iter().map(|t| t.2).collect();
+    let demos: Vec<usize> = ROBOT_TASKS.iter().map(|t| t.1).collect();
     let d = crate::detection::score_demos(
         &options,
         &demos,
@@ -393,6 +392,6 @@ fn detect_on_demos(o: &MainJobOptions) -> Result<serde_json::Value, SimError> {
             s.grounding_accuracy
         );
     }
-    Ok(json!({"demos": ROBOT_TASKS.iter().map(|t| format!("robot seed 0 demo {}", t.2)).collect::<Vec<_>>(),
+    Ok(json!({"demos": ROBOT_TASKS.iter().map(|t| format!("robot seed 0 demo {}", t.1)).collect::<Vec<_>>(),
               "noise_level": options.noise.level, "segmenter": d.segmenter, "given": d.given}))
 }

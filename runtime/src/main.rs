@@ -10,11 +10,11 @@ use std::process::ExitCode;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 
 use clap::Parser;
-use runtime_core::Model;
 use runtime::PoolAllocator;
 use runtime::Timings;
 use runtime::config::Config;
 use runtime::driver::{self, Hooks};
+use runtime_core::Model;
 use shared::artifact::Artifact;
 
 #[global_allocator]
@@ -247,13 +247,13 @@ fn replay(file: &std::path::Path, isa: Option<&str>, artifact: Option<&std::path
     }
     let art = Artifact::decode(&bytes).map_err(|e| format!("artifact {}: {e}", path.display()))?;
     let counts = recording.counts.clone();
-    let report = match (art.shape.side, art.shape.groups) {
-        (64, 3) => replay_on::<64, 3>(&config, &art, isa, recording),
-        (64, 6) => replay_on::<64, 6>(&config, &art, isa, recording),
-        (128, 3) => replay_on::<128, 3>(&config, &art, isa, recording),
-        (128, 6) => replay_on::<128, 6>(&config, &art, isa, recording),
-        (side, groups) => Err(format!("a {side}x{side} model with {groups} groups is not built in")),
-    }?;
+    let (side, groups) = (art.shape.side, art.shape.groups);
+    let report = runtime_core::with_model_shape!(
+        side,
+        groups,
+        |S, G| replay_on::<S, G>(&config, &art, isa, recording),
+        Err(format!("a {side}x{side} model with {groups} groups is not built in"))
+    )?;
     let topics = shared::recording::RAW_CHANNELS;
     for (topic, n) in topics.iter().zip(report.compared) {
         if n > 0 {
@@ -360,16 +360,15 @@ fn main() -> ExitCode {
     let (side, groups) = (art.shape.side, art.shape.groups);
     let started = std::time::Instant::now();
     let rec = Recording { file: cli.record.as_deref(), live, artifact: &bytes };
-    let r = match (side, groups) {
-        (64, 3) => start::<64, 3>(&config, &art, &rec),
-        (64, 6) => start::<64, 6>(&config, &art, &rec),
-        (128, 3) => start::<128, 3>(&config, &art, &rec),
-        (128, 6) => start::<128, 6>(&config, &art, &rec),
-        _ => Err(format!(
-            "{}: a {side}x{side} model with {groups} groups; the runtime is built for 64 or 128 and 3 or 6",
+    let r = runtime_core::with_model_shape!(
+        side,
+        groups,
+        |S, G| start::<S, G>(&config, &art, &rec),
+        Err(format!(
+            "{}: a {side}x{side} model with {groups} groups; the runtime is built for sides 32, 64 and 128 with 3 or 6 groups",
             config.model.artifact.display()
-        )),
-    };
+        ))
+    );
     match r {
         Ok(t) => {
             report(&t);

@@ -87,7 +87,8 @@ fn the_binary_is_reconnected_after_a_kill_and_exits_cleanly_without_steady_state
     first.wait().unwrap();
     assert!(!arm.step(Duration::from_millis(200)), "a killed runtime does not answer");
 
-    let hlog = std::env::temp_dir().join(format!("xnr-test-{}-binary.hlog", std::process::id()));
+    let tmp = testkit::TempDir::new("binary");
+    let hlog = tmp.join("binary.hlog");
     let second = spawn(&prefix, &["--histograms".as_ref(), hlog.as_os_str()]);
     assert!(arm.until_answered(Duration::from_secs(60)).is_some(), "the restarted runtime was not reconnected");
     for _ in 0..2000 {
@@ -129,8 +130,7 @@ unsafe extern "C" {
 fn a_corrupt_artifact_is_refused_and_no_service_is_opened() {
     use iceoryx2::prelude::{MessagingPattern, ServiceName, ipc};
     use iceoryx2::service::Service as _;
-    let dir = std::env::temp_dir().join(format!("xnr-corrupt-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
+    let dir = testkit::TempDir::new("corrupt");
     let path = dir.join("corrupt.xnr");
     let mut bytes = std::fs::read(MODEL).unwrap();
     let k = bytes.len() / 2;
@@ -153,7 +153,6 @@ fn a_corrupt_artifact_is_refused_and_no_service_is_opened() {
     assert!(log.contains(r#""level":"ERROR""#), "the refusal is an error event: {log}");
     // RUST_LOG decides what is written: nothing at all with "off".
     let quiet = run("off");
-    let _ = std::fs::remove_dir_all(&dir);
     assert!(!quiet.status.success());
     assert!(quiet.stderr.is_empty(), "{}", String::from_utf8_lossy(&quiet.stderr));
     let mut config = Config::default();

@@ -45,8 +45,8 @@ fn the_same_service_in_another_domain_is_another_service() {
 
 #[test]
 fn iceoryx2_keeps_its_files_under_the_configured_root() {
-    let root = std::env::temp_dir().join(format!("xnr-test-{}-root", std::process::id()));
-    let _ = std::fs::remove_dir_all(&root);
+    // Made empty here; iceoryx2 fills it.
+    let root = testkit::TempDir::new("root");
     let mut c = config(&format!("xnr{}r_", std::process::id()));
     c.services.root = root.to_str().unwrap().into();
     c.check().unwrap();
@@ -56,7 +56,6 @@ fn iceoryx2_keeps_its_files_under_the_configured_root() {
     assert!(files > 0, "nothing under {}", root.display());
     drop(_sub);
     drop(n);
-    let _ = std::fs::remove_dir_all(&root);
 }
 
 #[test]

@@ -8,11 +8,11 @@ mod common;
 
 use common::{S, frame};
 use kinematics::JointVector;
+use runtime::PoolAllocator;
+use runtime::{ControlConfig, Controller};
 use runtime_core::Isa;
 use runtime_core::Model;
 use runtime_core::Perception;
-use runtime::PoolAllocator;
-use runtime::{ControlConfig, Controller};
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::JOINTS;
 use shared::messages::Stamp;

@@ -17,7 +17,7 @@
 
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicU64, AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicIsize, AtomicU64, AtomicUsize, Ordering};
 
 /// A global allocator that forwards to the system's and counts, while on, every
 /// allocation (a `realloc` counts as one) and every free.
@@ -34,12 +34,19 @@ pub struct CountingAllocator {
     on: AtomicBool,
     allocs: AtomicUsize,
     frees: AtomicUsize,
+    /// Bytes allocated and not freed, counted always (on or off).
+    live: AtomicIsize,
 }
 
 impl CountingAllocator {
     /// Off, at zero.
     pub const fn new() -> CountingAllocator {
-        CountingAllocator { on: AtomicBool::new(false), allocs: AtomicUsize::new(0), frees: AtomicUsize::new(0) }
+        CountingAllocator {
+            on: AtomicBool::new(false),
+            allocs: AtomicUsize::new(0),
+            frees: AtomicUsize::new(0),
+            live: AtomicIsize::new(0),
+        }
     }
 
     /// Zeroes the counts and starts counting.
@@ -53,6 +60,11 @@ impl CountingAllocator {
     pub fn stop(&self) -> (usize, usize) {
         self.on.store(false, Ordering::Relaxed);
         self.counts()
+    }
+
+    /// Bytes live on the heap through this allocator (a leak keeps it growing).
+    pub fn live_bytes(&self) -> isize {
+        self.live.load(Ordering::Relaxed)
     }
 
     /// (allocations, frees) so far.
@@ -78,16 +90,19 @@ impl Default for CountingAllocator {
 unsafe impl GlobalAlloc for CountingAllocator {
     unsafe fn alloc(&self, layout: Layout) -> *mut u8 {
         self.count(&self.allocs);
+        self.live.fetch_add(layout.size() as isize, Ordering::Relaxed);
         // SAFETY: the caller's contract is passed on.
         unsafe { System.alloc(layout) }
     }
     unsafe fn dealloc(&self, ptr: *mut u8, layout: Layout) {
         self.count(&self.frees);
+        self.live.fetch_sub(layout.size() as isize, Ordering::Relaxed);
         // SAFETY: the caller's contract is passed on.
         unsafe { System.dealloc(ptr, layout) }
     }
     unsafe fn realloc(&self, ptr: *mut u8, layout: Layout, new_size: usize) -> *mut u8 {
         self.count(&self.allocs);
+        self.live.fetch_add(new_size as isize - layout.size() as isize, Ordering::Relaxed);
         // SAFETY: the caller's contract is passed on.
         unsafe { System.realloc(ptr, layout, new_size) }
     }

@@ -52,7 +52,8 @@ fn the_client_sends_a_task_waits_for_its_outcome_echoes_status_and_lists_service
     let mut config = lockstep_config(&prefix);
     // Absolute, so the file below loads to the same configuration.
     config.model.artifact = MODEL.into();
-    let file = std::env::temp_dir().join(format!("xnr-test-{}-ctl.toml", std::process::id()));
+    let dir = tests::TempDir::new("ctl");
+    let file = dir.join("ctl.toml");
     std::fs::write(&file, toml::to_string(&config).unwrap()).unwrap();
     let _runtime = RuntimeThread::start(&config, load_model(std::path::Path::new(MODEL)).unwrap()).unwrap();
     let s = trial_setup(&config.arm().unwrap(), RobotTask::On, 5000, 0).unwrap();

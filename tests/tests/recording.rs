@@ -25,9 +25,8 @@ fn model() -> Model<MODEL_SIDE, MODEL_GROUPS> {
 }
 
 fn out_dir(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("xnr-recording-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    // Kept: a failing replay's recording is there to look at.
+    tests::TempDir::new(&format!("recording-{name}")).keep()
 }
 
 /// A lockstep run on `prefix`: one "on" task on stream `stream`, with a trajectory

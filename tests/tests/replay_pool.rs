@@ -33,7 +33,7 @@ static POOL: Fake = Fake(AtomicU64::new(1024));
 #[test]
 fn the_pool_readings_a_status_reports_are_recorded_and_replayed() {
     runtime::report_pool(&POOL);
-    let dir = std::env::temp_dir().join(format!("xnr-replay-pool-{}", std::process::id()));
+    let dir = tests::TempDir::new("replay-pool");
     let file = dir.join("run.mcap");
     let mut config = lockstep_config(&format!("xnr-test-{}-pool", std::process::id()));
     let m = load_model(Path::new(MODEL)).unwrap();

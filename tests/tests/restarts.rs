@@ -4,43 +4,15 @@
 //! leak (live bytes that stay) from the pool's size classes being refilled
 //! (fragmentation, bytes carved but free).
 
-use std::alloc::{GlobalAlloc, Layout, System};
 use std::path::Path;
-use std::sync::atomic::{AtomicIsize, Ordering};
 use std::time::Duration;
 
 use hil_sim::{Hil, RuntimeThread, load_model, lockstep_config, trial_setup};
 use shared::dataset::RobotTask;
 
-/// The system allocator, counting the bytes live.
-struct Counting;
-
-static LIVE: AtomicIsize = AtomicIsize::new(0);
-
-// SAFETY: every call is forwarded unchanged to the system allocator; the counter is
-// only arithmetic on the sizes the caller passes.
-unsafe impl GlobalAlloc for Counting {
-    unsafe fn alloc(&self, l: Layout) -> *mut u8 {
-        LIVE.fetch_add(l.size() as isize, Ordering::Relaxed);
-        // SAFETY: forwarded with the caller's layout.
-        unsafe { System.alloc(l) }
-    }
-
-    unsafe fn dealloc(&self, p: *mut u8, l: Layout) {
-        LIVE.fetch_sub(l.size() as isize, Ordering::Relaxed);
-        // SAFETY: `p` came from `alloc`/`realloc` above with this layout.
-        unsafe { System.dealloc(p, l) }
-    }
-
-    unsafe fn realloc(&self, p: *mut u8, l: Layout, new: usize) -> *mut u8 {
-        LIVE.fetch_add(new as isize - l.size() as isize, Ordering::Relaxed);
-        // SAFETY: forwarded with the caller's pointer, layout and size.
-        unsafe { System.realloc(p, l, new) }
-    }
-}
-
+/// The system allocator, counting the bytes live (the testkit's probe).
 #[global_allocator]
-static ALLOCATOR: Counting = Counting;
+static ALLOCATOR: tests::CountingAllocator = tests::CountingAllocator::new();
 
 const MODEL: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../results/models/robot-full.xnr");
 
@@ -63,7 +35,7 @@ fn restarting_the_simulator_and_the_runtime_leaves_the_live_heap_flat() {
         runtime = RuntimeThread::start(&config, model()).unwrap();
         hil.reconnect(50, Duration::from_millis(100)).unwrap();
         hil.run(100).unwrap();
-        live.push(LIVE.load(Ordering::Relaxed));
+        live.push(ALLOCATOR.live_bytes());
     }
     // The first cycle settles what lives once per process (iceoryx2's and the
     // logger's); after it, one node, its ports and a model buffer each time would be

@@ -67,37 +67,19 @@ impl<const S: usize, const G: usize> RuntimeModel for Model<S, G> {
 }
 
 /// Binds `$m` to `Model::<SIDE, G>::load($art, $isa)` (a `Result`) for the artifact's
-/// shapes (sides 32, 64, 128; 3 or 6 groups) and evaluates `$body`; `$other` for any
-/// other shapes. The one place the supported shapes are listed.
+/// shapes and evaluates `$body`; `$other` for a shape the runtime is not built for
+/// (the shapes are runtime_core's, listed once in `with_model_shape!`).
 macro_rules! with_model {
     ($art:expr, $isa:expr, |$m:ident| $body:expr, $other:expr) => {
-        match ($art.shape.side, $art.shape.groups) {
-            (32, 3) => {
-                let $m = runtime_core::Model::<32, 3>::load($art, $isa);
+        runtime_core::with_model_shape!(
+            $art.shape.side,
+            $art.shape.groups,
+            |SIDE, G| {
+                let $m = runtime_core::Model::<SIDE, G>::load($art, $isa);
                 $body
-            }
-            (32, 6) => {
-                let $m = runtime_core::Model::<32, 6>::load($art, $isa);
-                $body
-            }
-            (64, 3) => {
-                let $m = runtime_core::Model::<64, 3>::load($art, $isa);
-                $body
-            }
-            (64, 6) => {
-                let $m = runtime_core::Model::<64, 6>::load($art, $isa);
-                $body
-            }
-            (128, 3) => {
-                let $m = runtime_core::Model::<128, 3>::load($art, $isa);
-                $body
-            }
-            (128, 6) => {
-                let $m = runtime_core::Model::<128, 6>::load($art, $isa);
-                $body
-            }
-            _ => $other,
-        }
+            },
+            $other
+        )
     };
 }
 pub(crate) use with_model;

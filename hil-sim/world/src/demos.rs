@@ -401,7 +401,7 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64, near: bool) -> Scrip
                 cup.centre[1] + j(&mut rng, 0.01),
                 cup.centre[2] + cup.top_above_centre(d) + cube.below_centre(d),
             );
-            (vec![cube, cup], 0, Motion::Arc(to, 0.12), "put the red cube on the purple cup")
+            (vec![cube, cup], 0, Motion::Arc(to, 0.12), robot_instruction(RobotTask::On))
         }
         RobotTask::Facing => {
             let other = V3::new(0.64 + j(&mut rng, 0.04), -0.28 + j(&mut rng, 0.04), 0.0);
@@ -415,7 +415,7 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64, near: bool) -> Scrip
             let blue = lying_cup(1, Colour::Blue, start.x, start.y, away);
             let purple = lying_cup(2, Colour::Purple, other.x, other.y, -toward);
             let to = V3::new(start.x + 0.3 * toward.x, start.y + 0.3 * toward.y, blue.centre[2]);
-            (vec![blue, purple], 0, Motion::Turn(to, toward.normalize()), "turn the blue cup to face the purple cup")
+            (vec![blue, purple], 0, Motion::Turn(to, toward.normalize()), robot_instruction(RobotTask::Facing))
         }
         _ => {
             let mut cube =
@@ -429,7 +429,7 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64, near: bool) -> Scrip
             let half_diag = cube.radius * 2f32.sqrt();
             let bottom = bowl.centre[2] - (bowl.radius * bowl.radius - half_diag * half_diag).sqrt();
             let to = V3::new(bowl.centre[0], bowl.centre[1], bottom + cube.below_centre(d));
-            (vec![cube, bowl], 0, Motion::Arc(to, 0.12), "put the yellow cube in the purple bowl")
+            (vec![cube, bowl], 0, Motion::Arc(to, 0.12), robot_instruction(RobotTask::In))
         }
     };
     Script {
@@ -462,6 +462,17 @@ pub fn natural_chained(seed: u64) -> Vec<DemoSpec> {
 
 /// The chained behaviours, in a set's order.
 const CHAINED: [Behaviour; 3] = [Behaviour::CShape, Behaviour::OffOnOff, Behaviour::JumpOver];
+
+/// What a user asks for each robot task, in the words the world's robot scenes fit
+/// (their demos and trial scenes: a red cube and a purple cup, two cups, a yellow cube
+/// and a purple bowl).
+pub const fn robot_instruction(task: RobotTask) -> &'static str {
+    match task {
+        RobotTask::On => "put the red cube on the purple cup",
+        RobotTask::Facing => "turn the blue cup to face the purple cup",
+        RobotTask::In => "put the yellow cube in the purple bowl",
+    }
+}
 
 /// How a set's demonstrations are drawn.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]

@@ -63,7 +63,8 @@ pub use arm_in_view::{ArmPoser, ArmSource};
 pub use camera::{Camera, V3};
 pub use dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
 pub use demos::{
-    DemosError, ROBOT_TRAIN, SetOptions, Style, demo_count, natural_chained, record_one, robot_trial_scene, write_set,
+    DemosError, ROBOT_TRAIN, SetOptions, Style, demo_count, natural_chained, record_one, robot_instruction,
+    robot_trial_scene, write_set,
 };
 pub use error::WorldError;
 pub use grip::{carry, holding_pose, settle};

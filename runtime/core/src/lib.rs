@@ -8,6 +8,7 @@
 //! | one object's masked input, straight from a camera frame | [`fill_input`], [`max_depth`] |
 //! | the clean-up of a mask before it is encoded (holes, specks, notches) | [`clean_mask`], [`object_mask`] |
 //! | encoder `z`, operator `c`, movement test, pose regressor at compile-time shapes | [`LoadError`], [`Model`] |
+//! | the model shapes built in (sides 32, 64, 128; 3 or 6 groups), listed once | [`with_model_shape!`] |
 //! | K's decision: a label or unknown from `c` | `shared::artifact::GroupGaussians::decide` |
 //! | moving segments, committed symbols, plan steps, online | [`CapacityError`], [`Explainer`] |
 //! | the task essence: a consensus of the demonstrations' plans | [`StepKey`], [`essence()`] |
@@ -47,6 +48,7 @@ mod kernels;
 mod locate;
 mod mask_cleanup;
 mod model;
+mod model_shapes;
 mod naming;
 mod perception;
 mod segmenter;

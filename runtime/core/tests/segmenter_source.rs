@@ -7,8 +7,8 @@
 mod common;
 
 use common::{S, frame};
-use runtime_core::{CycleError, Isa, Model, Perception, Rules, Source};
 use runtime_core::SegmentFault;
+use runtime_core::{CycleError, Isa, Model, Perception, Rules, Source};
 use shared::ROBOT_GROUPS;
 use shared::artifact::{Artifact, OwnedArtifact};
 use shared::messages::{CameraFrame, Stamp};
