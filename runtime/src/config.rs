@@ -118,7 +118,7 @@ pub struct Repeat {
 
 impl Default for Repeat {
     fn default() -> Self {
-        let b = crate::attempt::Budget::DEFAULT;
+        let b = crate::perception::attempt::Budget::DEFAULT;
         Repeat {
             max_attempts: b.max_attempts,
             settle_frames: b.settle_frames,
@@ -131,8 +131,8 @@ impl Default for Repeat {
 
 impl Repeat {
     /// The budget these keys set.
-    pub fn budget(&self) -> crate::attempt::Budget {
-        crate::attempt::Budget {
+    pub fn budget(&self) -> crate::perception::attempt::Budget {
+        crate::perception::attempt::Budget {
             max_attempts: self.max_attempts,
             settle_frames: self.settle_frames,
             grasp_frames: self.grasp_frames,
@@ -647,8 +647,8 @@ impl Config {
     }
 
     /// The control cycle's limits for `arm`.
-    pub fn control(&self, arm: &kinematics::Arm<JOINTS>) -> crate::control::ControlConfig {
-        let mut c = crate::control::ControlConfig::for_arm(arm);
+    pub fn control(&self, arm: &kinematics::Arm<JOINTS>) -> crate::arm::control::ControlConfig {
+        let mut c = crate::arm::control::ControlConfig::for_arm(arm);
         let l = &self.limits;
         c.dt = 1.0 / self.rates.control_hz;
         for v in &mut c.max_velocity {
@@ -669,7 +669,7 @@ impl Config {
     pub fn safe_stop_bound(&self, arm: &kinematics::Arm<JOINTS>, settle: f64) -> f64 {
         let c = self.control(arm);
         let brake = (0..JOINTS)
-            .map(|d| crate::brake::worst_stop_time(c.max_velocity[d], c.max_acceleration[d], c.max_jerk[d]))
+            .map(|d| crate::arm::brake::worst_stop_time(c.max_velocity[d], c.max_acceleration[d], c.max_jerk[d]))
             .fold(0.0, f64::max);
         self.timeouts.frame_ms as f64 * 1e-3 + brake + settle
     }
@@ -778,9 +778,9 @@ mod tests {
         let c = Config::parse("[repeat]\nmax_attempts = 5\nsettle_frames = 12\n", Path::new("x.toml")).unwrap();
         assert_eq!(
             c.repeat.budget(),
-            crate::attempt::Budget { max_attempts: 5, settle_frames: 12, grasp_frames: 3, clear: true }
+            crate::perception::attempt::Budget { max_attempts: 5, settle_frames: 12, grasp_frames: 3, clear: true }
         );
-        assert_eq!(Config::default().repeat.budget(), crate::attempt::Budget::DEFAULT);
+        assert_eq!(Config::default().repeat.budget(), crate::perception::attempt::Budget::DEFAULT);
         for (text, key) in [
             ("[repeat]\nmax_attempts = 0\n", "repeat.max_attempts"),
             ("[repeat]\nsettle_frames = 2\n", "repeat.settle_frames"),

@@ -26,58 +26,41 @@
 #![deny(unreachable_pub)]
 #![deny(unnameable_types)]
 
-mod attempt;
-mod body_model;
-mod brake;
-mod clock;
+mod arm;
+mod bus;
 pub mod config;
 mod config_doc;
-mod control;
-mod control_half;
-pub mod driver;
-mod envelope;
-mod events;
-mod handoff;
-mod injection;
-pub mod ipc;
-mod link;
-mod perception_half;
-mod pool;
-mod realtime_setup;
-mod record_ring;
-mod record_tap;
-mod recorded;
-#[cfg(feature = "record")]
-mod recorder;
-#[cfg(feature = "record")]
-pub mod replay;
-mod ticker;
-mod timings;
-#[cfg(feature = "record")]
-mod viewer;
-mod watchdog;
+mod perception;
+mod record;
+mod schedule;
 
-pub use attempt::{Action, Attempts, Budget, Next, Phase, Task};
-pub use body_model::{BODY_PARTS, BodyModel, OPEN_GAP};
-pub use brake::{Brake, JointBrake, worst_stop_time};
-pub use clock::{monotonic_ns, sleep_until};
-pub use control::{Command, ControlConfig, ControlStatus, Controller, position_limits};
-pub use control_half::{ControlHalf, JointIntake, JointUse, MEASURED_REST_SPEED, STEADY_AFTER};
-pub use envelope::{Breach, Envelope, EnvelopeLimits};
-pub use events::{EVENTS, EventRing, RtEvent};
-pub use handoff::Handoff;
-pub use injection::FaultInjection;
-pub use link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, IpcError, Origin, PerceptionLink};
-pub use perception_half::{
+pub use arm::brake::{Brake, JointBrake, worst_stop_time};
+pub use arm::control::{Command, ControlConfig, ControlStatus, Controller, position_limits};
+pub use arm::control_half::{ControlHalf, JointIntake, JointUse, MEASURED_REST_SPEED, STEADY_AFTER};
+pub use arm::envelope::{Breach, Envelope, EnvelopeLimits};
+pub use arm::watchdog::Watchdog;
+pub use bus::ipc;
+pub use bus::link::{Arrival, ControlLink, INJECT_JOINT_PORT, INJECT_TRAJECTORY, IpcError, Origin, PerceptionLink};
+pub use perception::attempt::{Action, Attempts, Budget, Next, Phase, Task};
+pub use perception::body_model::{BODY_PARTS, BodyModel, OPEN_GAP};
+pub use perception::perception_half::{
     FUTURE_SKEW_NS, FrameIntake, OBJECTS, PLAN_STEPS, PerceptionHalf, RuntimePerception, TaskError,
 };
-pub use pool::{PoolAllocator, PoolHealth, off_cycle, pool_reading, report_pool};
-pub use realtime_setup::{Applied, lock_memory, pin, set_fifo};
-pub use record_ring::RecordRing;
-pub use record_tap::RecordTap;
-pub use recorded::Recorded;
+pub use record::record_ring::RecordRing;
+pub use record::record_tap::RecordTap;
+pub use record::recorded::Recorded;
 #[cfg(feature = "record")]
-pub use recorder::{CYCLE_SLOTS, FRAME_SLOTS, RecordError, RecordOptions, RecordReport, Recorder, replay_metadata};
-pub use ticker::{Tick, Ticker};
-pub use timings::{DIGITS, LONGEST_NS, Series, Summary, Timings};
-pub use watchdog::Watchdog;
+pub use record::recorder::{
+    CYCLE_SLOTS, FRAME_SLOTS, RecordError, RecordOptions, RecordReport, Recorder, replay_metadata,
+};
+#[cfg(feature = "record")]
+pub use record::replay;
+pub use schedule::clock::{monotonic_ns, sleep_until};
+pub use schedule::driver;
+pub use schedule::events::{EVENTS, EventRing, RtEvent};
+pub use schedule::handoff::Handoff;
+pub use schedule::injection::FaultInjection;
+pub use schedule::pool::{PoolAllocator, PoolHealth, off_cycle, pool_reading, report_pool};
+pub use schedule::realtime_setup::{Applied, lock_memory, pin, set_fifo};
+pub use schedule::ticker::{Tick, Ticker};
+pub use schedule::timings::{DIGITS, LONGEST_NS, Series, Summary, Timings};

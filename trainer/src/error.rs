@@ -9,8 +9,8 @@ use runtime_core::LoadError;
 use shared::artifact::ArtifactError;
 use shared::dataset::DemoSetError;
 
-use crate::data::DataError;
-use crate::train::TrainError;
+use crate::training::data::DataError;
+use crate::training::train::TrainError;
 
 /// Why evaluation, a refit or a report stopped.
 #[derive(Debug)]

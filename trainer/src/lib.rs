@@ -37,44 +37,27 @@
 #![deny(unreachable_pub)]
 #![deny(unnameable_types)]
 
-mod compare;
-mod data;
-mod demo_trace;
-mod device;
 mod error;
-pub mod eval;
-mod export;
-#[cfg(test)]
-mod gradient_check;
-mod inspect;
-mod k_fit;
-mod latents;
-mod loss;
-mod model;
-pub mod plan_metrics;
-mod plot;
-mod pose;
-mod precision;
-mod profile;
-mod reference;
-mod refit;
-mod runtime_model;
-mod train;
+mod evaluation;
+mod net;
+mod training;
 
-pub use compare::comparison_page;
-pub use data::{Batch, BatchItem, Batching, DataError, Dataset, FrameEntry, ObjectEntry, PairEntry};
-pub use demo_trace::TraceRow;
-pub use device::{DeviceChoice, DeviceError};
 pub use error::EvalError;
-pub use export::export_artifact;
-pub use inspect::artifact_report;
-pub use k_fit::{MissingLabel, fit_k};
-pub use loss::{TermValues, Terms, Weights, loss_terms};
-pub use model::{Forward, HeadInput, HeadKind, Net, NetConfig};
-pub use pose::{PoseError, PoseReport, train_pose};
-pub use precision::{PrecisionReport, compare_precision};
-pub use profile::Profile;
-pub use reference::Reference;
-pub use refit::refit;
-pub use runtime_model::{RuntimeModel, load_runtime_model};
-pub use train::{Outcome, TrainError, TrainOptions, TrainSummary, checkpoint_dir, train, with_suffix};
+pub use evaluation::compare::comparison_page;
+pub use evaluation::demo_trace::TraceRow;
+pub use evaluation::eval;
+pub use evaluation::inspect::artifact_report;
+pub use evaluation::plan_metrics;
+pub use evaluation::precision::{PrecisionReport, compare_precision};
+pub use evaluation::reference::Reference;
+pub use evaluation::runtime_model::{RuntimeModel, load_runtime_model};
+pub use net::device::{DeviceChoice, DeviceError};
+pub use net::loss::{TermValues, Terms, Weights, loss_terms};
+pub use net::model::{Forward, HeadInput, HeadKind, Net, NetConfig};
+pub use net::profile::Profile;
+pub use training::data::{Batch, BatchItem, Batching, DataError, Dataset, FrameEntry, ObjectEntry, PairEntry};
+pub use training::export::export_artifact;
+pub use training::k_fit::{MissingLabel, fit_k};
+pub use training::pose::{PoseError, PoseReport, train_pose};
+pub use training::refit::refit;
+pub use training::train::{Outcome, TrainError, TrainOptions, TrainSummary, checkpoint_dir, train, with_suffix};

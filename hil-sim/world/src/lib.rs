@@ -36,48 +36,31 @@
 #![deny(unreachable_pub)]
 #![deny(unnameable_types)]
 
-mod arm_in_view;
-mod camera;
-mod dataset;
-mod demos;
-mod description;
+mod demonstration;
 mod error;
-mod grip;
-mod hull;
-mod image_io;
-mod inspect;
-mod labeller;
-mod natural;
-mod natural_repetitive;
-mod placement;
-mod random;
-mod renderer;
-mod robot_body;
-mod scene;
-mod script;
-mod script_file;
-mod sensor_noise;
-mod shapes;
+mod geometry;
+mod labels;
+mod sensing;
 
-pub use arm_in_view::{ArmPoser, ArmSource};
-pub use camera::{Camera, V3};
-pub use dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
-pub use demos::{
+pub use demonstration::demos::{
     DemosError, ROBOT_TRAIN, SetOptions, Style, demo_count, natural_chained, record_one, robot_instruction,
     robot_trial_scene, write_set,
 };
-pub use error::WorldError;
-pub use grip::{carry, holding_pose, settle};
-pub use inspect::{inspect, render_demo};
-pub use labeller::{DEFAULT_LABEL_CONFIG, LabelConfig, Labeller, Thresholds};
-pub use placement::Placement;
-pub use random::Rng;
-pub use renderer::{Light, Renderer, render_scene};
-pub use robot_body::{BodyPart, finger_gap, robot_parts};
-pub use scene::{Dims, Domain, Geometry, Scene, SceneObject, placed};
-pub use script_file::{
+pub use demonstration::script_file::{
     DemoJson, DemoSpec, MAX_FRAMES, MAX_OBJECTS, MAX_SEGMENTS, ObjectJson, ScriptError, ScriptFile, SegmentJson,
     TimingJson, load as load_scripts, parse as parse_scripts, to_json as script_json,
 };
-pub use sensor_noise::SensorNoise;
-pub use shapes::{Hit, Origin, Prepared};
+pub use error::WorldError;
+pub use geometry::grip::{carry, holding_pose, settle};
+pub use geometry::placement::Placement;
+pub use geometry::random::Rng;
+pub use geometry::scene::{Dims, Domain, Geometry, Scene, SceneObject, placed};
+pub use geometry::shapes::{Hit, Origin, Prepared};
+pub use labels::dataset::{DatasetSummary, PAPER_UNKNOWN, write_blocksworld};
+pub use labels::inspect::{inspect, render_demo};
+pub use labels::labeller::{DEFAULT_LABEL_CONFIG, LabelConfig, Labeller, Thresholds};
+pub use sensing::arm_in_view::{ArmPoser, ArmSource};
+pub use sensing::camera::{Camera, V3};
+pub use sensing::renderer::{Light, Renderer, render_scene};
+pub use sensing::robot_body::{BodyPart, finger_gap, robot_parts};
+pub use sensing::sensor_noise::SensorNoise;

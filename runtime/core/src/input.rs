@@ -38,22 +38,72 @@ pub fn fill_input_from<const S: usize>(
     let mut mask = [[false; S]; S];
     let mut scratch = [[false; S]; S];
     object_mask(instance.as_flattened(), id, S, mask.as_flattened_mut(), scratch.as_flattened_mut());
+    let depth = |i: usize| frame.depth.as_flattened()[i];
+    masked_planes(frame.rgb.as_flattened().as_flattened(), depth, mask.as_flattened(), inv_depth, Planes::Hwc, out)
+}
+
+/// How a 5-plane input is laid out: pixel-major (the runtime's kernels) or
+/// channel-major (the trainer's NCHW tensors).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Planes {
+    /// `out[pixel * 5 + channel]`.
+    Hwc,
+    /// `out[channel * pixels + pixel]`.
+    Chw,
+}
+
+/// The input rule, once for the runtime and the trainer: at each pixel of `mask`, RGB
+/// (`rgb`, 3 bytes a pixel) in 0..1, depth times `inv_depth`, and 1; zero elsewhere.
+/// `out` holds 5 floats a pixel in `layout`. Returns the mask's pixels.
+///
+/// # Panics
+/// If the lengths disagree (a caller bug).
+pub fn masked_planes(
+    rgb: &[u8],
+    depth: impl Fn(usize) -> f32,
+    mask: &[bool],
+    inv_depth: f32,
+    layout: Planes,
+    out: &mut [f32],
+) -> usize {
+    let n = mask.len();
+    assert!(rgb.len() == 3 * n && out.len() == 5 * n, "input buffers");
     let mut pixels = 0;
-    for y in 0..S {
-        for x in 0..S {
-            let o = &mut out[(y * S + x) * 5..(y * S + x + 1) * 5];
-            if mask[y][x] {
-                let [r, g, b] = frame.rgb[y][x];
-                o[0] = f32::from(r) / 255.0;
-                o[1] = f32::from(g) / 255.0;
-                o[2] = f32::from(b) / 255.0;
-                o[3] = frame.depth[y][x] * inv_depth;
-                o[4] = 1.0;
-                pixels += 1;
-            } else {
-                o.fill(0.0);
-            }
+    for (i, &on) in mask.iter().enumerate() {
+        let v = if on {
+            pixels += 1;
+            let c = |k: usize| f32::from(rgb[3 * i + k]) / 255.0;
+            [c(0), c(1), c(2), depth(i) * inv_depth, 1.0]
+        } else {
+            [0.0; 5]
+        };
+        match layout {
+            Planes::Hwc => out[5 * i..5 * i + 5].copy_from_slice(&v),
+            Planes::Chw => (0..5).for_each(|k| out[k * n + i] = v[k]),
         }
     }
     pixels
+}
+
+#[cfg(test)]
+mod layout_tests {
+    use super::*;
+
+    #[test]
+    fn the_two_layouts_hold_the_same_values_transposed() {
+        let n = 6;
+        let rgb: Vec<u8> = (0..3 * n as u8).map(|v| v * 13).collect();
+        let mask = [true, false, true, true, false, true];
+        let depth = |i: usize| 1.0 + i as f32;
+        let (mut hwc, mut chw) = (vec![9.0; 5 * n], vec![9.0; 5 * n]);
+        assert_eq!(masked_planes(&rgb, depth, &mask, 0.25, Planes::Hwc, &mut hwc), 4);
+        assert_eq!(masked_planes(&rgb, depth, &mask, 0.25, Planes::Chw, &mut chw), 4);
+        for i in 0..n {
+            for c in 0..5 {
+                assert_eq!(hwc[5 * i + c], chw[c * n + i], "pixel {i} channel {c}");
+            }
+        }
+        assert_eq!(&hwc[10..15], &[78.0 / 255.0, 91.0 / 255.0, 104.0 / 255.0, 0.75, 1.0], "pixel 2");
+        assert_eq!(&hwc[5..10], &[0.0; 5], "pixel 1 is off the mask");
+    }
 }

@@ -5,7 +5,7 @@
 //! | concept | where |
 //! |---|---|
 //! | 3x3 stride-2 convolution + ReLU, dense layers (portable, AVX2, AVX-512; chosen at run time) | [`Isa`], [`conv3x3_s2_relu`] |
-//! | one object's masked input, straight from a camera frame | [`fill_input`], [`max_depth`] |
+//! | one object's masked input, straight from a camera frame; the input rule itself, HWC or CHW (the trainer's) | [`fill_input`], [`max_depth`]; [`masked_planes`] |
 //! | the clean-up of a mask before it is encoded (holes, specks, notches) | [`clean_mask`], [`object_mask`] |
 //! | encoder `z`, operator `c`, movement test, pose regressor at compile-time shapes | [`LoadError`], [`Model`] |
 //! | the model shapes built in (sides 32, 64, 128; 3 or 6 groups), listed once | [`with_model_shape!`] |
@@ -59,7 +59,7 @@ mod tracker;
 
 pub use essence::{StepKey, essence};
 pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
-pub use input::{fill_input, fill_input_from, max_depth};
+pub use input::{Planes, fill_input, fill_input_from, masked_planes, max_depth};
 pub use kernels::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};
 /// The bf16 convolution and its packing ([`Isa::Avx512Bf16`]).
 pub mod bf16 {
