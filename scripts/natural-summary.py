@@ -53,7 +53,7 @@ def repetitive_page(root):
     print("# The committed BlocksWorld model on natural and scripted repetitive sets\n")
     print("Made by `scripts/eval-natural-repetitive.sh` with `results/models/blocksworld-full.xnr`, "
           "camera noise 1. Natural: `hil-sim demos repetitive` (the default style, "
-          "`hil-sim/src/natural_repetitive.rs`); scripted: `--style scripted`, the sets every "
+          "`hil-sim/world/src/demonstration/natural_repetitive.rs`); scripted: `--style scripted`, the sets every "
           "earlier repetitive figure came from. Nothing was chosen on these sets. Columns per group "
           "(left-right, front-behind, below-above, far-close, off-on, out-in): `segmentation_alg1` "
           "(groups at or above the paper's Table 2: 0.80 0.88 0.91 0.86 0.76 0.56), the project's "
