@@ -11,56 +11,6 @@ use serde::{Deserialize, Deserializer, Serialize, Serializer};
 use super::{Frames, FramesError};
 use crate::concept::{BLOCKSWORLD_GROUPS, ConceptGroup, ROBOT_GROUPS, Relation, RelationSet};
 
-/// Declares an enum whose JSON form and `Display` are one word per variant.
-macro_rules! words {
-    ($(#[$meta:meta])* pub enum $name:ident { $($(#[$vmeta:meta])* $variant:ident = $word:literal),+ $(,)? }) => {
-        $(#[$meta])*
-        #[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-        pub enum $name { $($(#[$vmeta])* $variant),+ }
-
-        impl $name {
-            /// Every variant, in declaration order.
-            pub const ALL: &'static [$name] = &[$($name::$variant),+];
-
-            /// The word `demos.json` and the command line use.
-            pub const fn word(self) -> &'static str {
-                match self { $($name::$variant => $word),+ }
-            }
-
-            /// The variant a word names.
-            pub fn from_word(word: &str) -> Option<$name> {
-                $name::ALL.iter().copied().find(|v| v.word() == word)
-            }
-        }
-
-        impl core::fmt::Display for $name {
-            fn fmt(&self, f: &mut core::fmt::Formatter<'_>) -> core::fmt::Result {
-                f.pad(self.word())
-            }
-        }
-
-        impl core::str::FromStr for $name {
-            type Err = UnknownWord;
-            fn from_str(s: &str) -> Result<$name, UnknownWord> {
-                $name::from_word(s).ok_or(UnknownWord { kind: stringify!($name), word: s.into() })
-            }
-        }
-
-        impl Serialize for $name {
-            fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
-                s.serialize_str(self.word())
-            }
-        }
-
-        impl<'de> Deserialize<'de> for $name {
-            fn deserialize<D: Deserializer<'de>>(d: D) -> Result<$name, D::Error> {
-                let w = String::deserialize(d)?;
-                $name::from_word(&w).ok_or_else(|| serde::de::Error::custom(UnknownWord { kind: stringify!($name), word: w }))
-            }
-        }
-    };
-}
-
 /// Least fraction of a mover's unoccluded mask that must be in view for the ground
 /// truth to judge its relations on a frame.
 pub const VISIBLE_ENOUGH: f32 = 0.5;
@@ -86,7 +36,8 @@ impl core::fmt::Display for UnknownWord {
 
 impl std::error::Error for UnknownWord {}
 
-words! {
+crate::vocab_enum::vocab_enum! {
+    words
     /// Which demo set.
     pub enum SetKind {
         /// Six single-group behaviours.
@@ -105,7 +56,8 @@ impl SetKind {
     }
 }
 
-words! {
+crate::vocab_enum::vocab_enum! {
+    words
     /// Which half of a set a demo belongs to.
     pub enum Split {
         /// Fitted on.
@@ -115,7 +67,8 @@ words! {
     }
 }
 
-words! {
+crate::vocab_enum::vocab_enum! {
+    words
     /// A task the robot repeats: one relational goal between a held object and a
     /// referent.
     pub enum RobotTask {
@@ -139,7 +92,8 @@ impl RobotTask {
     }
 }
 
-words! {
+crate::vocab_enum::vocab_enum! {
+    words
     /// What a demo shows: a repetitive behaviour (named after its group), a chained
     /// behaviour, or a robot task.
     pub enum Behaviour {
