@@ -108,6 +108,25 @@ pub struct Renderer {
     /// The arm in view ([`Renderer::set_robot`]): drawn with the background's id.
     robot: Vec<BodyPart>,
     robot_rects: Vec<[i32; 4]>,
+    /// One row's spans, kept between rows and frames.
+    rows: RowSpans,
+}
+
+/// What every pixel of a frame shares.
+struct FrameConstants {
+    table_z: f32,
+    table_lit: [u8; 3],
+    table_dark: [u8; 3],
+    sky: [u8; 3],
+}
+
+/// One image row's candidates: (object, first column, last column) for the objects and
+/// the shadows whose span holds the row, and the merged columns they cover.
+#[derive(Default)]
+struct RowSpans {
+    objects: Vec<(usize, i32, i32)>,
+    shadows: Vec<(usize, i32, i32)>,
+    covered: Vec<(i32, i32)>,
 }
 
 /// Per-pixel ray directions and table-plane hits of one camera and table height, kept
@@ -170,6 +189,7 @@ impl Renderer {
             rays: RayCache::default(),
             robot: Vec::new(),
             robot_rects: Vec::new(),
+            rows: RowSpans::default(),
         }
     }
 
@@ -188,129 +208,146 @@ impl Renderer {
         self
     }
 
-    /// Renders `scene` through `camera` into `out` (resized to the camera's size).
+    /// Renders `scene` through `camera` into `out` (resized to the camera's size). Its
+    /// buffers (prepared objects, ray cache, per-row spans) are kept between frames, so a
+    /// frame of an unchanged size allocates nothing once they have grown.
     pub fn render(&mut self, scene: &Scene, camera: &Camera, out: &mut Image) {
         let (w, h) = (camera.width, camera.height);
         if out.width != w || out.height != h {
             *out = Image::new(w, h);
         }
         self.prepare(scene, camera);
-        let table_z = scene.domain.table_z();
+        let frame = self.frame_constants(scene);
+        self.rays.update(camera, frame.table_z);
+        self.robot_rects.clear();
+        for part in &self.robot {
+            let full = [0, 0, w as i32 - 1, h as i32 - 1];
+            self.robot_rects.push(if self.cull { screen_rect(camera, &part.corners()) } else { full });
+        }
+        let mut rows = std::mem::take(&mut self.rows);
+        for v in 0..h {
+            self.render_row(v, camera, &frame, &mut rows, out);
+        }
+        self.rows = rows;
+    }
+
+    /// What every pixel of this frame shares: the table's two shades and the sky.
+    fn frame_constants(&self, scene: &Scene) -> FrameConstants {
         // The table is matte and flat: its colour is one of two constants, lit or in
         // shadow, so a table pixel costs a plane intersection and a shadow test.
         let table = linear(TABLE_RGB);
         let l = self.light;
         let lit = table * (l.ambient + (1.0 - l.ambient) * l.toward.z.max(0.0));
         let dark = table * l.ambient;
-        let table_lit = self.encode(&lit);
-        let table_dark = self.encode(&dark);
-        let sky = self.encode(&linear(SKY_RGB));
-        self.rays.update(camera, table_z);
-        // Per row, the pixel span each object (and each shadow) can cover: from its
-        // hull when there is one, else its rectangle. Outside it no ray test runs.
-        let mut row_objects: Vec<(usize, i32, i32)> = Vec::with_capacity(self.rects.len());
-        let mut row_shadows: Vec<(usize, i32, i32)> = Vec::with_capacity(self.rects.len());
-        let mut covered: Vec<(i32, i32)> = Vec::with_capacity(2 * self.rects.len() + self.robot.len());
-        self.robot_rects.clear();
-        for part in &self.robot {
-            let full = [0, 0, w as i32 - 1, h as i32 - 1];
-            self.robot_rects.push(if self.cull { screen_rect(camera, &part.corners()) } else { full });
-        }
-        for v in 0..h {
-            let vi = v as i32;
-            let y = v as f32 + 0.5;
-            row_spans(&self.rects, &self.hulls, vi, y, self.cull, &mut row_objects);
-            row_spans(&self.shadow_screen, &self.shadow_hulls, vi, y, self.cull, &mut row_shadows);
-            // Pixels outside every span see the lit table (or the sky): fill them in a
-            // tight loop; only the merged covered runs take the per-pixel path.
-            covered.clear();
-            covered.extend(
-                row_objects
-                    .iter()
-                    .chain(row_shadows.iter())
-                    .map(|&(_, a, b)| (a.max(0), b.min(w as i32 - 1)))
-                    .filter(|&(a, b)| a <= b),
-            );
-            covered.extend(
-                self.robot_rects
-                    .iter()
-                    .filter(|r| vi >= r[1] && vi <= r[3])
-                    .map(|r| (r[0].max(0), r[2].min(w as i32 - 1)))
-                    .filter(|&(a, b)| a <= b),
-            );
-            covered.sort_unstable();
-            let mut u = 0usize;
-            let mut next = 0usize;
-            while u < w {
-                let start = covered.get(next).map_or(w, |&(a, _)| (a as usize).max(u));
-                for x in u..start {
-                    let idx = v * w + x;
-                    let t = self.rays.table_t[idx];
-                    let finite = t.is_finite();
-                    out.rgb[idx] = if finite { table_lit } else { sky };
-                    out.depth[idx] = if finite { t } else { FAR_DEPTH };
-                    out.instance[idx] = 0;
-                }
-                if start >= w {
-                    break;
-                }
-                let mut end = covered[next].1 as usize;
-                next += 1;
-                while let Some(&(a, b)) = covered.get(next) {
-                    if a as usize > end + 1 {
-                        break;
-                    }
-                    end = end.max(b as usize);
-                    next += 1;
-                }
-                for u in start..=end {
-                    let idx = v * w + u;
-                    let dir = self.rays.dirs[idx];
-                    let ui = u as i32;
-                    // Nearest object among those whose span holds the pixel.
-                    let mut best: Option<(usize, Hit)> = None;
-                    for &(i, u0, u1) in &row_objects {
-                        if ui < u0 || ui > u1 {
-                            continue;
-                        }
-                        let limit = best.map_or(f32::INFINITY, |b| b.1.t);
-                        if let Some(hit) = self.prepared[i].intersect_from(&self.eye_origins[i], &dir, limit) {
-                            best = Some((i, hit));
-                        }
-                    }
-                    let table_t = self.rays.table_t[idx];
-                    let nearest = best.map_or(table_t, |b| b.1.t.min(table_t));
-                    if let Some((t, rgb)) = self.robot_hit(ui, vi, &camera.eye, &dir, nearest) {
-                        out.rgb[idx] = rgb;
-                        out.depth[idx] = t;
-                        out.instance[idx] = 0;
-                        continue;
-                    }
-                    let (rgb, depth, id) = match best {
-                        Some((i, hit)) if hit.t < table_t => {
-                            let p = camera.eye + dir * hit.t;
-                            let s = &self.surfaces[i];
-                            let albedo = if hit.interior { s.albedo * 0.35 } else { s.albedo };
-                            let c = self.shade(i, &p, &hit.normal, &dir, albedo, s.metal);
-                            (self.encode(&c), hit.t, self.prepared[i].id)
-                        }
-                        _ if table_t.is_finite() => {
-                            let [px, py] = self.rays.table_xy[idx];
-                            let shadowed = l.toward.z <= 0.0 || self.table_in_shadow(&row_shadows, ui, px, py, table_z);
-                            (if shadowed { table_dark } else { table_lit }, table_t, 0)
-                        }
-                        _ => (sky, FAR_DEPTH, 0),
-                    };
-                    out.rgb[idx] = rgb;
-                    out.depth[idx] = depth;
-                    out.instance[idx] = id;
-                }
-                u = end + 1;
-            }
+        FrameConstants {
+            table_z: scene.domain.table_z(),
+            table_lit: self.encode(&lit),
+            table_dark: self.encode(&dark),
+            sky: self.encode(&linear(SKY_RGB)),
         }
     }
 
-    /// The arm's nearest part along the pixel's ray before `limit`: depth and colour.
+    /// Row `v`: the pixel span each object (and each shadow) can cover, from its hull
+    /// when there is one, else its rectangle. Pixels outside every span see the lit
+    /// table (or the sky) and are filled in a tight loop; only the merged covered runs
+    /// take the per-pixel path.
+    fn render_row(&self, v: usize, camera: &Camera, frame: &FrameConstants, rows: &mut RowSpans, out: &mut Image) {
+        let w = camera.width;
+        let (vi, y) = (v as i32, v as f32 + 0.5);
+        row_spans(&self.rects, &self.hulls, vi, y, self.cull, &mut rows.objects);
+        row_spans(&self.shadow_screen, &self.shadow_hulls, vi, y, self.cull, &mut rows.shadows);
+        rows.covered.clear();
+        rows.covered.extend(
+            rows.objects
+                .iter()
+                .chain(rows.shadows.iter())
+                .map(|&(_, a, b)| (a.max(0), b.min(w as i32 - 1)))
+                .filter(|&(a, b)| a <= b),
+        );
+        rows.covered.extend(
+            self.robot_rects
+                .iter()
+                .filter(|r| vi >= r[1] && vi <= r[3])
+                .map(|r| (r[0].max(0), r[2].min(w as i32 - 1)))
+                .filter(|&(a, b)| a <= b),
+        );
+        rows.covered.sort_unstable();
+        let (mut u, mut next) = (0usize, 0usize);
+        while u < w {
+            let start = rows.covered.get(next).map_or(w, |&(a, _)| (a as usize).max(u));
+            for x in u..start {
+                let idx = v * w + x;
+                let t = self.rays.table_t[idx];
+                let finite = t.is_finite();
+                out.rgb[idx] = if finite { frame.table_lit } else { frame.sky };
+                out.depth[idx] = if finite { t } else { FAR_DEPTH };
+                out.instance[idx] = 0;
+            }
+            if start >= w {
+                break;
+            }
+            let mut end = rows.covered[next].1 as usize;
+            next += 1;
+            while let Some(&(a, b)) = rows.covered.get(next) {
+                if a as usize > end + 1 {
+                    break;
+                }
+                end = end.max(b as usize);
+                next += 1;
+            }
+            for u in start..=end {
+                let idx = v * w + u;
+                (out.rgb[idx], out.depth[idx], out.instance[idx]) = self.pixel(u as i32, vi, idx, camera, frame, rows);
+            }
+            u = end + 1;
+        }
+    }
+
+    /// One covered pixel: the nearest object whose span holds it, the arm in front of
+    /// it, or the table (lit or in shadow) or the sky behind.
+    fn pixel(
+        &self,
+        ui: i32,
+        vi: i32,
+        idx: usize,
+        camera: &Camera,
+        frame: &FrameConstants,
+        rows: &RowSpans,
+    ) -> ([u8; 3], f32, u8) {
+        let dir = self.rays.dirs[idx];
+        let mut best: Option<(usize, Hit)> = None;
+        for &(i, u0, u1) in &rows.objects {
+            if ui < u0 || ui > u1 {
+                continue;
+            }
+            let limit = best.map_or(f32::INFINITY, |b| b.1.t);
+            if let Some(hit) = self.prepared[i].intersect_from(&self.eye_origins[i], &dir, limit) {
+                best = Some((i, hit));
+            }
+        }
+        let table_t = self.rays.table_t[idx];
+        let nearest = best.map_or(table_t, |b| b.1.t.min(table_t));
+        if let Some((t, rgb)) = self.robot_hit(ui, vi, &camera.eye, &dir, nearest) {
+            return (rgb, t, 0);
+        }
+        match best {
+            Some((i, hit)) if hit.t < table_t => {
+                let p = camera.eye + dir * hit.t;
+                let s = &self.surfaces[i];
+                let albedo = if hit.interior { s.albedo * 0.35 } else { s.albedo };
+                let c = self.shade(i, &p, &hit.normal, &dir, albedo, s.metal);
+                (self.encode(&c), hit.t, self.prepared[i].id)
+            }
+            _ if table_t.is_finite() => {
+                let [px, py] = self.rays.table_xy[idx];
+                let l = self.light;
+                let shadowed = l.toward.z <= 0.0 || self.table_in_shadow(&rows.shadows, ui, px, py, frame.table_z);
+                (if shadowed { frame.table_dark } else { frame.table_lit }, table_t, 0)
+            }
+            _ => (frame.sky, FAR_DEPTH, 0),
+        }
+    }
+
     fn robot_hit(&self, u: i32, v: i32, eye: &V3, dir: &V3, limit: f32) -> Option<(f32, [u8; 3])> {
         let mut best: Option<(f32, V3, usize)> = None;
         for (k, (part, r)) in self.robot.iter().zip(&self.robot_rects).enumerate() {
