@@ -72,69 +72,11 @@ enum Command {
     },
     /// The soak: the closed loop in lockstep for `--minutes` simulated minutes, a task
     /// every 10 s, a fault each minute; writes soak.json (an hour: `--minutes 60`).
-    Soak {
-        /// Simulated minutes.
-        #[arg(long, default_value_t = 60.0)]
-        minutes: f64,
-        /// First scene stream (window k uses stream + 10 k).
-        #[arg(long, default_value_t = 7000)]
-        stream: u64,
-        /// Where soak.json goes.
-        #[arg(long, default_value = "out/soak")]
-        out: PathBuf,
-        /// The robot model (default: the one the repository ships,
-        /// `results/models/robot-full.xnr` of the clone it runs in).
-        #[arg(long)]
-        model: Option<PathBuf>,
-    },
+    Soak(SoakArgs),
     /// The simulated arm and camera over iceoryx2, repeating the robot tasks against a
     /// runtime started with the same `--clock` on the same prefix (or, with
     /// `--in-process`, the runtime's cycles on a thread of this one).
-    Run {
-        /// iceoryx2 service prefix (the runtime's `services.prefix`).
-        #[arg(long, default_value = "xnr")]
-        prefix: String,
-        /// lockstep (the simulator paces the runtime; trials with success) or
-        /// real-time (wall clock, for timing; a new trial every 5 s).
-        #[arg(long, value_enum, default_value_t = ClockMode::Lockstep)]
-        clock: ClockMode,
-        /// Wall-clock seconds of a real-time run.
-        #[arg(long, default_value_t = 60.0)]
-        seconds: f64,
-        /// Start the runtime's cycles in this process on this model instead of
-        /// connecting to a runtime process.
-        #[arg(long)]
-        in_process: Option<PathBuf>,
-        /// Trials per task.
-        #[arg(long, default_value_t = 20)]
-        trials: usize,
-        /// Seed of the scenes.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Records the in-process runtime's run to this MCAP file (with a runtime
-        /// process, use its own `--record`).
-        #[arg(long)]
-        record: Option<PathBuf>,
-        /// The in-process runtime's `perception.source` (a runtime process reads its
-        /// own configuration's).
-        #[arg(long, value_enum)]
-        perception_source: Option<PerceptionSource>,
-        /// Writes the lockstep run's results as JSON here (success per task, the trials,
-        /// the runtime's counts, the perception source, and `detection`: the runtime's
-        /// segmenter and tracker run beside it on the frames sent, scored against their
-        /// exact instance images, named by the in-process model's heads).
-        #[arg(long)]
-        report: Option<PathBuf>,
-        /// Makes each trial's first placing miss: the released object is moved this far
-        /// (m) before it rests, trial k toward k x 45 degrees, so the runtime's verdict
-        /// on a miss is measured (`self-judgement agreed`); 0.06 is the closed-loop
-        /// test's miss.
-        #[arg(long)]
-        miss_by: Option<f32>,
-        /// The camera sees the arm (lockstep): the runtime's self-filter takes it out.
-        #[arg(long)]
-        arm: bool,
-    },
+    Run(RunArgs),
     /// Write a dataset.
     Dataset {
         /// Which dataset.
@@ -160,74 +102,10 @@ enum Command {
         noise: f32,
     },
     /// Write a demonstration set.
-    Demos {
-        /// Which set.
-        #[arg(value_parser = one_of(SetKind::ALL, |k| k.word()))]
-        kind: SetKind,
-        /// Seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Output directory.
-        #[arg(long)]
-        out: PathBuf,
-        /// Image side in pixels.
-        #[arg(long, default_value_t = 64)]
-        side: usize,
-        /// Labeller thresholds (TOML).
-        #[arg(long)]
-        labels: Option<PathBuf>,
-        /// Camera noise level (1: a consumer RGB-D camera; 0: clean images).
-        #[arg(long, default_value_t = 1.0)]
-        noise: f32,
-        /// Robot set: training demos per task (the paper's 20; up to 90; the 10 test
-        /// demos are the same whatever this is).
-        #[arg(long, default_value_t = world::ROBOT_TRAIN)]
-        robot_train: usize,
-        /// Chained and repetitive sets: natural (the authors' setting, the default) or
-        /// scripted (every rest clear of every threshold, the project's earlier scripts).
-        #[arg(long, value_parser = one_of(&world::Style::ALL, |s| s.word()), default_value = "natural")]
-        style: world::Style,
-        /// Chained set: the demonstrations of a scripts file (docs/world.md, "Scripts
-        /// of your own") in place of drawn ones.
-        #[arg(long)]
-        scripts: Option<PathBuf>,
-        /// Chained set: also write the drawn demonstrations as a scripts file.
-        #[arg(long)]
-        write_scripts: Option<PathBuf>,
-        /// Robot set: a third of the "on" and "in" training demos start with the cube
-        /// beside its referent (0 to 8 cm apart), so training sees "off" and "out" near
-        /// it; test demos and trial scenes are the same as without.
-        #[arg(long)]
-        near_starts: bool,
-        /// Robot set: the arm holding the moved object is in view (IK to each frame's
-        /// gripper pose), as on the paper's robot.
-        #[arg(long)]
-        arm: bool,
-    },
+    Demos(DemosArgs),
     /// Score the robot's own segmenter (raw RGB-D) and the given masks against the
     /// simulator's truth on every frame of a demo set; prints JSON (#26).
-    Detect {
-        /// Which set.
-        #[arg(value_parser = one_of(SetKind::ALL, |k| k.word()), default_value = "robot")]
-        kind: SetKind,
-        /// Seed.
-        #[arg(long, default_value_t = 0)]
-        seed: u64,
-        /// Camera noise level.
-        #[arg(long, default_value_t = 1.0)]
-        noise: f32,
-        /// Also write the JSON here.
-        #[arg(long)]
-        out: Option<PathBuf>,
-        /// The robot model whose object heads name what was found (robot sets; default
-        /// the shipped one).
-        #[arg(long)]
-        model: Option<PathBuf>,
-        /// Robot set: the arm in view (as `demos --arm`), taken out by the runtime's
-        /// self-filter at the joints IK gives each frame's gripper pose.
-        #[arg(long)]
-        arm: bool,
-    },
+    Detect(DetectArgs),
     /// Print what a dataset or demo set holds.
     Inspect {
         /// A dataset or demo set directory (or its frames.bin).
@@ -247,6 +125,144 @@ enum Command {
         #[arg(long, default_value = "out/demo-strip.png")]
         out: PathBuf,
     },
+}
+
+/// `hil-sim run`'s arguments.
+#[derive(clap::Args)]
+struct RunArgs {
+    /// iceoryx2 service prefix (the runtime's `services.prefix`).
+    #[arg(long, default_value = "xnr")]
+    prefix: String,
+    /// lockstep (the simulator paces the runtime; trials with success) or
+    /// real-time (wall clock, for timing; a new trial every 5 s).
+    #[arg(long, value_enum, default_value_t = ClockMode::Lockstep)]
+    clock: ClockMode,
+    /// Wall-clock seconds of a real-time run.
+    #[arg(long, default_value_t = 60.0)]
+    seconds: f64,
+    /// Start the runtime's cycles in this process on this model instead of
+    /// connecting to a runtime process.
+    #[arg(long)]
+    in_process: Option<PathBuf>,
+    /// Trials per task.
+    #[arg(long, default_value_t = 20)]
+    trials: usize,
+    /// Seed of the scenes.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Records the in-process runtime's run to this MCAP file (with a runtime
+    /// process, use its own `--record`).
+    #[arg(long)]
+    record: Option<PathBuf>,
+    /// The in-process runtime's `perception.source` (a runtime process reads its
+    /// own configuration's).
+    #[arg(long, value_enum)]
+    perception_source: Option<PerceptionSource>,
+    /// Writes the lockstep run's results as JSON here (success per task, the trials,
+    /// the runtime's counts, the perception source, and `detection`: the runtime's
+    /// segmenter and tracker run beside it on the frames sent, scored against their
+    /// exact instance images, named by the in-process model's heads).
+    #[arg(long)]
+    report: Option<PathBuf>,
+    /// Makes each trial's first placing miss: the released object is moved this far
+    /// (m) before it rests, trial k toward k x 45 degrees, so the runtime's verdict
+    /// on a miss is measured (`self-judgement agreed`); 0.06 is the closed-loop
+    /// test's miss.
+    #[arg(long)]
+    miss_by: Option<f32>,
+    /// The camera sees the arm (lockstep): the runtime's self-filter takes it out.
+    #[arg(long)]
+    arm: bool,
+}
+
+/// `hil-sim demos`'s arguments.
+#[derive(clap::Args)]
+struct DemosArgs {
+    /// Which set.
+    #[arg(value_parser = one_of(SetKind::ALL, |k| k.word()))]
+    kind: SetKind,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Output directory.
+    #[arg(long)]
+    out: PathBuf,
+    /// Image side in pixels.
+    #[arg(long, default_value_t = 64)]
+    side: usize,
+    /// Labeller thresholds (TOML).
+    #[arg(long)]
+    labels: Option<PathBuf>,
+    /// Camera noise level (1: a consumer RGB-D camera; 0: clean images).
+    #[arg(long, default_value_t = 1.0)]
+    noise: f32,
+    /// Robot set: training demos per task (the paper's 20; up to 90; the 10 test
+    /// demos are the same whatever this is).
+    #[arg(long, default_value_t = world::ROBOT_TRAIN)]
+    robot_train: usize,
+    /// Chained and repetitive sets: natural (the authors' setting, the default) or
+    /// scripted (every rest clear of every threshold, the project's earlier scripts).
+    #[arg(long, value_parser = one_of(&world::Style::ALL, |s| s.word()), default_value = "natural")]
+    style: world::Style,
+    /// Chained set: the demonstrations of a scripts file (docs/world.md, "Scripts
+    /// of your own") in place of drawn ones.
+    #[arg(long)]
+    scripts: Option<PathBuf>,
+    /// Chained set: also write the drawn demonstrations as a scripts file.
+    #[arg(long)]
+    write_scripts: Option<PathBuf>,
+    /// Robot set: a third of the "on" and "in" training demos start with the cube
+    /// beside its referent (0 to 8 cm apart), so training sees "off" and "out" near
+    /// it; test demos and trial scenes are the same as without.
+    #[arg(long)]
+    near_starts: bool,
+    /// Robot set: the arm holding the moved object is in view (IK to each frame's
+    /// gripper pose), as on the paper's robot.
+    #[arg(long)]
+    arm: bool,
+}
+
+/// `hil-sim soak`'s arguments.
+#[derive(clap::Args)]
+struct SoakArgs {
+    /// Simulated minutes.
+    #[arg(long, default_value_t = 60.0)]
+    minutes: f64,
+    /// First scene stream (window k uses stream + 10 k).
+    #[arg(long, default_value_t = 7000)]
+    stream: u64,
+    /// Where soak.json goes.
+    #[arg(long, default_value = "out/soak")]
+    out: PathBuf,
+    /// The robot model (default: the one the repository ships,
+    /// `results/models/robot-full.xnr` of the clone it runs in).
+    #[arg(long)]
+    model: Option<PathBuf>,
+}
+
+/// `hil-sim detect`'s arguments.
+#[derive(clap::Args)]
+struct DetectArgs {
+    /// Which set.
+    #[arg(value_parser = one_of(SetKind::ALL, |k| k.word()), default_value = "robot")]
+    kind: SetKind,
+    /// Seed.
+    #[arg(long, default_value_t = 0)]
+    seed: u64,
+    /// Camera noise level.
+    #[arg(long, default_value_t = 1.0)]
+    noise: f32,
+    /// Also write the JSON here.
+    #[arg(long)]
+    out: Option<PathBuf>,
+    /// The robot model whose object heads name what was found (robot sets; default
+    /// the shipped one).
+    #[arg(long)]
+    model: Option<PathBuf>,
+    /// Robot set: the arm in view (as `demos --arm`), taken out by the runtime's
+    /// self-filter at the joints IK gives each frame's gripper pose.
+    #[arg(long)]
+    arm: bool,
 }
 
 fn labels(path: &Option<PathBuf>) -> Result<LabelConfig, Box<dyn Error>> {
@@ -371,43 +387,234 @@ fn run_real_time(
     Ok(())
 }
 
+fn run_lockstep_or_real_time(a: RunArgs) -> Result<(), Box<dyn Error>> {
+    let RunArgs {
+        prefix,
+        clock,
+        seconds,
+        in_process,
+        trials,
+        seed,
+        record,
+        perception_source,
+        report,
+        miss_by,
+        arm: arm_in_view,
+    } = a;
+    if record.is_some() && in_process.is_none() {
+        return Err("--record records the in-process runtime (--in-process MODEL); a runtime process records with its own --record".into());
+    }
+    if perception_source.is_some() && in_process.is_none() {
+        return Err("--perception-source sets the in-process runtime's (--in-process MODEL); a runtime process reads its configuration's perception.source".into());
+    }
+    let source = perception_source;
+    if report.is_some() && clock != ClockMode::Lockstep {
+        return Err("--report writes a lockstep run's results (--clock lockstep)".into());
+    }
+    if clock == ClockMode::RealTime {
+        return run_real_time(&prefix, seconds, in_process, record);
+    }
+    let mut config = hil_sim::lockstep_config(&prefix);
+    if let Some(s) = source {
+        config.perception.source = s;
+    }
+    let source_word = match &in_process {
+        Some(_) => config.perception.source.word(),
+        None => "the runtime process's own (its perception.source)",
+    };
+    let naming_model = match (&report, &in_process) {
+        (Some(_), Some(path)) => Some(hil_sim::load_model(path)?),
+        _ => None,
+    };
+    let (mut runtime, recorder) = start_in_process(&mut config, in_process, record.as_deref())?;
+    let arm = config.arm()?;
+    let first = hil_sim::trial_setup(&arm, shared::dataset::RobotTask::On, 5000, seed)?;
+    let mut hil = hil_sim::Hil::new(&config, first.scene, first.q0)?;
+    hil.show_robot = arm_in_view;
+    if report.is_some() {
+        // Scored beside the runtime: its segmenter and tracker, and with the model
+        // the runtime was given (in process) its heads' names.
+        hil.detection = Some(hil_sim::LiveDetection::new(naming_model));
+    }
+    println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
+    hil.reconnect(600, std::time::Duration::from_millis(100))
+        .map_err(|e| format!("{e} (is `runtime --clock lockstep --prefix {prefix}` running?)"))?;
+    let (all, rates) = hil_sim::run_trials(&mut hil, trials, seed, miss_by, print_trial)?;
+    let summary = hil_sim::RepeatSummary::of(&all);
+    print_rates(&rates, &summary);
+    if let Some(path) = &report {
+        let run = RunFacts { source: source_word, arm_in_view, seed, miss_by };
+        write_run_report(path, &run, &rates, &summary, &all, &hil)?;
+    }
+    drop(hil);
+    finish_in_process(runtime.as_mut(), recorder, record.as_deref())
+}
+
+fn write_demos(a: DemosArgs) -> Result<(), Box<dyn Error>> {
+    let DemosArgs {
+        kind,
+        seed,
+        out,
+        side,
+        labels: l,
+        noise,
+        robot_train,
+        style,
+        scripts,
+        write_scripts,
+        near_starts,
+        arm,
+    } = a;
+    let k = kind;
+    let (config, noise) = (labels(&l)?, noise_level(noise)?);
+    let specs = scripts.as_deref().map(world::load_scripts).transpose()?;
+    if let Some(path) = &write_scripts {
+        write_scripts_file(path, k, seed, style, specs.as_deref())?;
+    }
+    let options = world::SetOptions {
+        labels: config,
+        noise,
+        robot_train,
+        style,
+        near_starts,
+        specs,
+        arm: arm.then_some(hil_sim::IkArm::boxed as world::ArmSource),
+        show_progress: true,
+        ..world::SetOptions::new(k, seed, side)
+    };
+    let index = world::write_set(&out, &options)?;
+    let frames: usize = index.demos.iter().map(|d| d.frames).sum();
+    println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
+    Ok(())
+}
+
+fn soak(a: SoakArgs) -> Result<(), Box<dyn Error>> {
+    let SoakArgs { minutes, stream, out, model } = a;
+    let model = model.unwrap_or_else(hil_sim::shipped_robot_model);
+    let prefix = format!("xnr-soak-{}", std::process::id());
+    POOL.arm();
+    let r = hil_sim::run_soak(minutes, stream, &model, &out, &prefix, Some(&POOL))?;
+    println!(
+        "{:.0} s simulated, {} periods: {} stamp errors, {} violations, {} tasks; after minute 1 resident memory {:+} KiB and pool {:+} B, in the steady minutes {:+} KiB and {:+} B (restart minutes: pool {:+} B); {} system-allocator calls in steady state; {}",
+        r.simulated_s,
+        r.periods,
+        r.stamp_errors,
+        r.violations,
+        r.tasks,
+        r.rss_growth_kib,
+        r.carved_growth.unwrap_or(0),
+        r.steady_rss_growth_kib,
+        r.steady_carved_growth.unwrap_or(0),
+        r.restart_carved_growth.unwrap_or(0),
+        r.steady_system_calls.unwrap_or(0),
+        out.join("soak.json").display()
+    );
+    if r.stamp_errors > 0 || r.violations > 0 {
+        return Err("the soak broke a stamp or a limit".into());
+    }
+    if r.steady_system_calls.unwrap_or(0) > 0 || r.steady_carved_growth.unwrap_or(0) > 0 || r.steady_rss_growth_kib > 0
+    {
+        return Err("the soak's steady minutes called the system allocator or grew".into());
+    }
+    Ok(())
+}
+
+fn detect(a: DetectArgs) -> Result<(), Box<dyn Error>> {
+    let DetectArgs { kind, seed, noise, out, model, arm } = a;
+    let k = kind;
+    let options = world::SetOptions {
+        noise: noise_level(noise)?,
+        arm: arm.then_some(hil_sim::IkArm::boxed as world::ArmSource),
+        ..world::SetOptions::new(k, seed, 64)
+    };
+    use runtime_core::{SegmenterConfig, TrackerConfig};
+    let (config, tracking) = match world::Domain::of_set(k) {
+        world::Domain::Robot => (SegmenterConfig::ROBOT, TrackerConfig::ROBOT),
+        world::Domain::BlocksWorld => (SegmenterConfig::BLOCKSWORLD, TrackerConfig::BLOCKSWORLD),
+    };
+    let robot = world::Domain::of_set(k) == world::Domain::Robot;
+    let path = model.or_else(|| robot.then(hil_sim::shipped_robot_model));
+    let mut model = path.as_deref().map(hil_sim::load_model).transpose()?;
+    let report = hil_sim::score_set(&options, config, tracking, model.as_mut(), usize::MAX)?;
+    let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
+    if let Some(path) = &out {
+        std::fs::write(path, &json).map_err(|e| format!("{}: {e}", path.display()))?;
+    }
+    println!("{json}");
+    Ok(())
+}
+
+/// One trial's line.
+fn print_trial(t: &hil_sim::Trial) {
+    println!(
+        "{:<7} stream {} success {:<5} first try {:<5} attempts {} runtime says {:<8} {:<32} {:.2} s {} commands{}",
+        t.task,
+        t.stream,
+        t.success,
+        t.first_try,
+        t.attempts,
+        t.outcome,
+        t.control,
+        t.seconds,
+        t.commands,
+        t.failure.as_ref().map(|f| format!(" ({f})")).unwrap_or_default()
+    )
+}
+
+/// The rates per task and the verdicts' agreement.
+fn print_rates(rates: &[(shared::dataset::RobotTask, f64)], summary: &hil_sim::RepeatSummary) {
+    for (task, r) in rates.iter().zip(&summary.tasks) {
+        println!(
+            "{}: success {:.2} after retries, {:.2} first try, {:.2} attempts a trial",
+            task.0, r.after_retries, r.first_try, r.mean_attempts
+        );
+    }
+    println!(
+        "self-judgement agreed with the ground truth on {} of {} releases ({:.2})",
+        summary.agreed,
+        summary.judgements,
+        summary.agreement()
+    );
+}
+
+/// What a lockstep run was asked for, as its report names it.
+struct RunFacts<'a> {
+    source: &'a str,
+    arm_in_view: bool,
+    seed: u64,
+    miss_by: Option<f32>,
+}
+
+/// `--report`: the run's results as JSON.
+fn write_run_report(
+    path: &std::path::Path,
+    run: &RunFacts<'_>,
+    rates: &[(shared::dataset::RobotTask, f64)],
+    summary: &hil_sim::RepeatSummary,
+    all: &[hil_sim::Trial],
+    hil: &hil_sim::Hil,
+) -> Result<(), Box<dyn Error>> {
+    let success: serde_json::Map<_, _> =
+        rates.iter().map(|(t, r)| (t.word().to_string(), serde_json::json!(r))).collect();
+    let status = hil_sim::status_json(hil.status.as_ref());
+    let json = serde_json::json!({"complete": true, "transport": "iceoryx2, lockstep",
+        "perception_source": run.source, "arm_in_view": run.arm_in_view, "seed": run.seed, "success": success,
+        "repeat": summary, "self_judgement_agreement": summary.agreement(), "trials": all, "runtime_status": status,
+        "truth_cut_frames": hil.truth_cut_frames, "miss_by_m": run.miss_by,
+        "detection": hil.detection.as_ref().map(|d| d.score())});
+    std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
+        .map_err(|e| format!("{}: {e}", path.display()))?;
+    println!("wrote {}", path.display());
+    Ok(())
+}
+
 fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
     match cli.command {
         Command::Demo { out, model, trials, record } => {
             let model = model.unwrap_or_else(hil_sim::shipped_robot_model);
             Ok(hil_sim::run_main_job(&hil_sim::MainJobOptions { out, model, trials, record })?)
         }
-        Command::Soak { minutes, stream, out, model } => {
-            let model = model.unwrap_or_else(hil_sim::shipped_robot_model);
-            let prefix = format!("xnr-soak-{}", std::process::id());
-            POOL.arm();
-            let r = hil_sim::run_soak(minutes, stream, &model, &out, &prefix, Some(&POOL))?;
-            println!(
-                "{:.0} s simulated, {} periods: {} stamp errors, {} violations, {} tasks; after minute 1 resident memory {:+} KiB and pool {:+} B, in the steady minutes {:+} KiB and {:+} B (restart minutes: pool {:+} B); {} system-allocator calls in steady state; {}",
-                r.simulated_s,
-                r.periods,
-                r.stamp_errors,
-                r.violations,
-                r.tasks,
-                r.rss_growth_kib,
-                r.carved_growth.unwrap_or(0),
-                r.steady_rss_growth_kib,
-                r.steady_carved_growth.unwrap_or(0),
-                r.restart_carved_growth.unwrap_or(0),
-                r.steady_system_calls.unwrap_or(0),
-                out.join("soak.json").display()
-            );
-            if r.stamp_errors > 0 || r.violations > 0 {
-                return Err("the soak broke a stamp or a limit".into());
-            }
-            if r.steady_system_calls.unwrap_or(0) > 0
-                || r.steady_carved_growth.unwrap_or(0) > 0
-                || r.steady_rss_growth_kib > 0
-            {
-                return Err("the soak's steady minutes called the system allocator or grew".into());
-            }
-            Ok(())
-        }
+        Command::Soak(a) => soak(a),
         Command::Faults { out, model } => {
             let model = model.unwrap_or_else(hil_sim::shipped_robot_model);
             let prefix = format!("xnr-faults-{}", std::process::id());
@@ -424,101 +631,7 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             }
             Ok(())
         }
-        Command::Run {
-            prefix,
-            clock,
-            seconds,
-            in_process,
-            trials,
-            seed,
-            record,
-            perception_source,
-            report,
-            miss_by,
-            arm: arm_in_view,
-        } => {
-            if record.is_some() && in_process.is_none() {
-                return Err("--record records the in-process runtime (--in-process MODEL); a runtime process records with its own --record".into());
-            }
-            if perception_source.is_some() && in_process.is_none() {
-                return Err("--perception-source sets the in-process runtime's (--in-process MODEL); a runtime process reads its configuration's perception.source".into());
-            }
-            let source = perception_source;
-            if report.is_some() && clock != ClockMode::Lockstep {
-                return Err("--report writes a lockstep run's results (--clock lockstep)".into());
-            }
-            if clock == ClockMode::RealTime {
-                return run_real_time(&prefix, seconds, in_process, record);
-            }
-            let mut config = hil_sim::lockstep_config(&prefix);
-            if let Some(s) = source {
-                config.perception.source = s;
-            }
-            let source_word = match &in_process {
-                Some(_) => config.perception.source.word(),
-                None => "the runtime process's own (its perception.source)",
-            };
-            let naming_model = match (&report, &in_process) {
-                (Some(_), Some(path)) => Some(hil_sim::load_model(path)?),
-                _ => None,
-            };
-            let (mut runtime, recorder) = start_in_process(&mut config, in_process, record.as_deref())?;
-            let arm = config.arm()?;
-            let first = hil_sim::trial_setup(&arm, shared::dataset::RobotTask::On, 5000, seed)?;
-            let mut hil = hil_sim::Hil::new(&config, first.scene, first.q0)?;
-            hil.show_robot = arm_in_view;
-            if report.is_some() {
-                // Scored beside the runtime: its segmenter and tracker, and with the model
-                // the runtime was given (in process) its heads' names.
-                hil.detection = Some(hil_sim::LiveDetection::new(naming_model));
-            }
-            println!("hil-sim run: lockstep on services {prefix}/*; waiting for the runtime");
-            hil.reconnect(600, std::time::Duration::from_millis(100))
-                .map_err(|e| format!("{e} (is `runtime --clock lockstep --prefix {prefix}` running?)"))?;
-            let (all, rates) = hil_sim::run_trials(&mut hil, trials, seed, miss_by, |t| {
-                println!(
-                    "{:<7} stream {} success {:<5} first try {:<5} attempts {} runtime says {:<8} {:<32} {:.2} s {} commands{}",
-                    t.task,
-                    t.stream,
-                    t.success,
-                    t.first_try,
-                    t.attempts,
-                    t.outcome,
-                    t.control,
-                    t.seconds,
-                    t.commands,
-                    t.failure.as_ref().map(|f| format!(" ({f})")).unwrap_or_default()
-                )
-            })?;
-            let summary = hil_sim::RepeatSummary::of(&all);
-            for (task, r) in rates.iter().zip(&summary.tasks) {
-                println!(
-                    "{}: success {:.2} after retries, {:.2} first try, {:.2} attempts a trial",
-                    task.0, r.after_retries, r.first_try, r.mean_attempts
-                );
-            }
-            println!(
-                "self-judgement agreed with the ground truth on {} of {} releases ({:.2})",
-                summary.agreed,
-                summary.judgements,
-                summary.agreement()
-            );
-            if let Some(path) = &report {
-                let success: serde_json::Map<_, _> =
-                    rates.iter().map(|(t, r)| (t.word().to_string(), serde_json::json!(r))).collect();
-                let status = hil_sim::status_json(hil.status.as_ref());
-                let json = serde_json::json!({"complete": true, "transport": "iceoryx2, lockstep",
-                    "perception_source": source_word, "arm_in_view": arm_in_view, "seed": seed, "success": success, "repeat": summary,
-                    "self_judgement_agreement": summary.agreement(), "trials": all, "runtime_status": status,
-                    "truth_cut_frames": hil.truth_cut_frames, "miss_by_m": miss_by,
-                    "detection": hil.detection.as_ref().map(|d| d.score())});
-                std::fs::write(path, serde_json::to_string_pretty(&json)? + "\n")
-                    .map_err(|e| format!("{}: {e}", path.display()))?;
-                println!("wrote {}", path.display());
-            }
-            drop(hil);
-            finish_in_process(runtime.as_mut(), recorder, record.as_deref())
-        }
+        Command::Run(a) => run_lockstep_or_real_time(a),
         Command::Dataset { which, scenes, seed, out, side, labels: l, noise } => {
             let DatasetKind::Blocksworld = which;
             let t = std::time::Instant::now();
@@ -527,65 +640,8 @@ fn run(cli: Cli) -> Result<(), Box<dyn Error>> {
             println!("wrote {} in {:.1} s", out.display(), t.elapsed().as_secs_f64());
             Ok(())
         }
-        Command::Demos {
-            kind,
-            seed,
-            out,
-            side,
-            labels: l,
-            noise,
-            robot_train,
-            style,
-            scripts,
-            write_scripts,
-            near_starts,
-            arm,
-        } => {
-            let k = kind;
-            let (config, noise) = (labels(&l)?, noise_level(noise)?);
-            let specs = scripts.as_deref().map(world::load_scripts).transpose()?;
-            if let Some(path) = &write_scripts {
-                write_scripts_file(path, k, seed, style, specs.as_deref())?;
-            }
-            let options = world::SetOptions {
-                labels: config,
-                noise,
-                robot_train,
-                style,
-                near_starts,
-                specs,
-                arm: arm.then_some(hil_sim::IkArm::boxed as world::ArmSource),
-                show_progress: true,
-                ..world::SetOptions::new(k, seed, side)
-            };
-            let index = world::write_set(&out, &options)?;
-            let frames: usize = index.demos.iter().map(|d| d.frames).sum();
-            println!("wrote {} demos, {frames} frames to {}", index.demos.len(), out.display());
-            Ok(())
-        }
-        Command::Detect { kind, seed, noise, out, model, arm } => {
-            let k = kind;
-            let options = world::SetOptions {
-                noise: noise_level(noise)?,
-                arm: arm.then_some(hil_sim::IkArm::boxed as world::ArmSource),
-                ..world::SetOptions::new(k, seed, 64)
-            };
-            use runtime_core::{SegmenterConfig, TrackerConfig};
-            let (config, tracking) = match world::Domain::of_set(k) {
-                world::Domain::Robot => (SegmenterConfig::ROBOT, TrackerConfig::ROBOT),
-                world::Domain::BlocksWorld => (SegmenterConfig::BLOCKSWORLD, TrackerConfig::BLOCKSWORLD),
-            };
-            let robot = world::Domain::of_set(k) == world::Domain::Robot;
-            let path = model.or_else(|| robot.then(hil_sim::shipped_robot_model));
-            let mut model = path.as_deref().map(hil_sim::load_model).transpose()?;
-            let report = hil_sim::score_set(&options, config, tracking, model.as_mut(), usize::MAX)?;
-            let json = serde_json::to_string_pretty(&report).map_err(|e| e.to_string())?;
-            if let Some(path) = &out {
-                std::fs::write(path, &json).map_err(|e| format!("{}: {e}", path.display()))?;
-            }
-            println!("{json}");
-            Ok(())
-        }
+        Command::Demos(a) => write_demos(a),
+        Command::Detect(a) => detect(a),
         Command::Inspect { path } => {
             print!("{}", world::inspect(&path)?);
             Ok(())

@@ -208,6 +208,42 @@ fn paper_heads() -> HeadInput {
 }
 
 impl State {
+    /// A run of `opts` on `ds` that has not stepped yet.
+    fn fresh(opts: &TrainOptions, ds: &Dataset) -> State {
+        State {
+            epoch: 0,
+            step_in_epoch: 0,
+            global_step: 0,
+            train_seconds: 0.0,
+            seed: opts.seed,
+            profile: opts.profile.name.into(),
+            ablation: opts.ablation.name().into(),
+            dataset: ds.id.clone(),
+            loss_weights: Some(weights_of(&opts.weights)),
+            heads: opts.heads,
+            head_kind: opts.head_kind,
+        }
+    }
+
+    /// The checkpoint's state in `ckpt`, refused naming every field where it is not of
+    /// the run `run` describes.
+    fn saved(ckpt: &Path, run: &State) -> Result<State, TrainError> {
+        let sp = ckpt.join("state.json");
+        let text = std::fs::read_to_string(&sp).map_err(io(&sp))?;
+        let saved: State = serde_json::from_str(&text).map_err(io(&sp))?;
+        let differ = saved.differences(run);
+        if !differ.is_empty() {
+            let what: Vec<String> =
+                differ.iter().map(|(name, was, now)| format!("{name}: checkpoint {was}, this run {now}")).collect();
+            return Err(TrainError::Io(format!(
+                "{}: the checkpoint is of another run ({}); resume with the same values or train afresh",
+                sp.display(),
+                what.join("; ")
+            )));
+        }
+        Ok(saved)
+    }
+
     /// What a resume must match, by name: `(field, checkpoint's value, this run's value)`
     /// for each that differs. The epoch count may change (it is not the run's identity).
     fn differences(&self, run: &State) -> Vec<(&'static str, String, String)> {
@@ -312,21 +348,7 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
     let epochs = opts.epochs.unwrap_or(p.epochs);
     let ds = Dataset::open(&opts.data)?;
     ds.require_side(p.side)?;
-    let (mut train_frames, mut val_frames) = ds.split(opts.seed);
-    if let Some(m) = p.max_frames {
-        // Evenly spaced, so a demo set's labelled starts and ends are both represented.
-        train_frames = spread(&train_frames, m);
-        val_frames = spread(&val_frames, (m / 2).max(8));
-    }
-    if opts.progress {
-        tracing::info!(
-            dataset = %ds.path.display(),
-            training = train_frames.len(),
-            held_out = val_frames.len(),
-            labels = ?ds.groups.iter().map(|g| g.word()).zip(ds.label_counts(&train_frames)).collect::<Vec<_>>(),
-            "frames"
-        );
-    }
+    let (train_frames, val_frames) = frames_of(opts, &ds);
     let cfg = net_config(p, ds.groups.len(), opts.head_kind == HeadKind::Quadratic);
     let device = opts.device.training_device().map_err(TrainError::Device)?;
     let mut net = Net::new(&cfg, &device, opts.seed);
@@ -337,34 +359,10 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
     if let Some(parent) = opts.out.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent).map_err(io(parent))?;
     }
-    let mut state = State {
-        epoch: 0,
-        step_in_epoch: 0,
-        global_step: 0,
-        train_seconds: 0.0,
-        seed: opts.seed,
-        profile: p.name.into(),
-        ablation: opts.ablation.name().into(),
-        dataset: ds.id.clone(),
-        loss_weights: Some(weights_of(&opts.weights)),
-        heads: opts.heads,
-        head_kind: opts.head_kind,
-    };
+    let mut state = State::fresh(opts, &ds);
     let mut rows: Vec<String> = Vec::new();
     if opts.resume {
-        let sp = ckpt.join("state.json");
-        let text = std::fs::read_to_string(&sp).map_err(io(&sp))?;
-        let saved: State = serde_json::from_str(&text).map_err(io(&sp))?;
-        let differ = saved.differences(&state);
-        if !differ.is_empty() {
-            let what: Vec<String> =
-                differ.iter().map(|(name, was, now)| format!("{name}: checkpoint {was}, this run {now}")).collect();
-            return Err(TrainError::Io(format!(
-                "{}: the checkpoint is of another run ({}); resume with the same values or train afresh",
-                sp.display(),
-                what.join("; ")
-            )));
-        }
+        let saved = State::saved(&ckpt, &state)?;
         let mp = ckpt.join("model.bpk");
         net = net.try_load_file(&mp).map_err(|e| TrainError::Io(format!("{}: {e:?}", mp.display())))?;
         let op = ckpt.join("optim.bpk");
@@ -376,26 +374,10 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
     }
 
     let per_epoch = epoch_items(&ds, &train_frames, p.batching, opts.seed, 0).len();
-    let total = per_epoch as u64 * u64::from(epochs);
-    let bar = if opts.progress {
-        ProgressBar::new(total)
-    } else {
-        ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
-    };
-    bar.set_style(
-        ProgressStyle::with_template("{elapsed_precise} [{bar:28}] {pos}/{len} ETA {eta} {msg}")
-            .expect("template")
-            .progress_chars("=> "),
-    );
-    bar.set_position(state.global_step);
-    let started = Instant::now();
-    let first_step = state.global_step;
-    let stderr_is_terminal = std::io::IsTerminal::is_terminal(&std::io::stderr());
-    let seconds_before = state.train_seconds;
+    let mut run = RunProgress::new(opts, per_epoch as u64 * u64::from(epochs), &state);
     let mut batch = Batch::default();
     let mut last = TermValues::default();
     let decode = opts.weights.alpha != 0.0;
-
     while state.epoch < epochs {
         let items = epoch_items(&ds, &train_frames, p.batching, opts.seed, u64::from(state.epoch));
         let lr = p.lr_at(state.epoch);
@@ -413,82 +395,175 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
             }
             let grads = GradientsParams::from_grads(terms.total.backward(), &net);
             net = optim.step(lr, net, grads);
-            let dt = t0.elapsed().as_secs_f64();
-            let pairs_s = batch.pairs() as f64 / dt;
-            let shares = last.shares(&opts.weights);
-            rows.push(format!(
-                "{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.1},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
-                state.global_step,
-                state.epoch,
-                last.total,
-                last.r,
-                last.kl_z,
-                last.kl_c,
-                last.q_obj,
-                last.q_rel,
-                pairs_s,
-                dt,
-                shares[0],
-                shares[1],
-                shares[2],
-                shares[3],
-                shares[4]
-            ));
-            state.step_in_epoch += 1;
-            state.global_step += 1;
-            bar.set_position(state.global_step);
-            let msg = format!(
-                "ep {}/{epochs} R {:.1} KLz {:.2} KLc {:.2} Qobj {:.3} Qrel {:.3} {:.0} pairs/s; shares R/KLz/KLc/Qobj/Qrel {:.0}/{:.0}/{:.0}/{:.0}/{:.0} %",
-                state.epoch + 1,
-                last.r,
-                last.kl_z,
-                last.kl_c,
-                last.q_obj,
-                last.q_rel,
-                pairs_s,
-                100.0 * shares[0],
-                100.0 * shares[1],
-                100.0 * shares[2],
-                100.0 * shares[3],
-                100.0 * shares[4]
-            );
-            // indicatif draws nothing when stderr is not a terminal (a log file, CI):
-            // then a plain line every 25 steps keeps the run observable.
-            if opts.progress && !stderr_is_terminal && state.global_step.is_multiple_of(25) {
-                let done = (state.global_step - first_step) as f64;
-                let eta = started.elapsed().as_secs_f64() / done.max(1.0) * (total - state.global_step) as f64;
-                tracing::info!(step = state.global_step, total, eta_s = eta.round(), "{msg}");
-            }
-            bar.set_message(msg);
-            let stop = INTERRUPTED.load(Ordering::SeqCst) || opts.stop_after.is_some_and(|s| state.global_step >= s);
-            if stop {
-                state.train_seconds = seconds_before + started.elapsed().as_secs_f64();
+            rows.push(run.step(opts, &mut state, epochs, &last, batch.pairs(), t0.elapsed().as_secs_f64()));
+            if INTERRUPTED.load(Ordering::SeqCst) || opts.stop_after.is_some_and(|s| state.global_step >= s) {
+                state.train_seconds = run.seconds();
                 save_checkpoint(&ckpt, &net, &optim, &state)?;
                 write_csv(&csv_path, &rows)?;
-                bar.abandon_with_message(format!("stopped at step {}; resume with --resume", state.global_step));
+                run.bar.abandon_with_message(format!("stopped at step {}; resume with --resume", state.global_step));
                 return Ok(Outcome::Interrupted { step: state.global_step, checkpoint: ckpt });
             }
         }
         state.epoch += 1;
         state.step_in_epoch = 0;
-        state.train_seconds = seconds_before + started.elapsed().as_secs_f64();
+        state.train_seconds = run.seconds();
         save_checkpoint(&ckpt, &net, &optim, &state)?;
         write_csv(&csv_path, &rows)?;
     }
-    bar.finish_with_message(format!("trained: loss {:.1}", last.total));
-    state.train_seconds = seconds_before + started.elapsed().as_secs_f64();
+    run.bar.finish_with_message(format!("trained: loss {:.1}", last.total));
+    state.train_seconds = run.seconds();
     write_csv(&csv_path, &rows)?;
     loss_plot(&csv_path, &with_suffix(&opts.out, ".loss.png"))?;
+    let finished = Finished { ds: &ds, train_frames: &train_frames, val_frames: &val_frames, epochs, rows: &rows };
+    export_and_report(opts, &net.valid(), &finished, &state, &last)
+}
 
+/// The training and held-out frames of a run (the profile's cap spread evenly over each).
+fn frames_of(opts: &TrainOptions, ds: &Dataset) -> (Vec<usize>, Vec<usize>) {
+    let (mut train_frames, mut val_frames) = ds.split(opts.seed);
+    if let Some(m) = opts.profile.max_frames {
+        // Evenly spaced, so a demo set's labelled starts and ends are both represented.
+        train_frames = spread(&train_frames, m);
+        val_frames = spread(&val_frames, (m / 2).max(8));
+    }
+    if opts.progress {
+        tracing::info!(
+            dataset = %ds.path.display(),
+            training = train_frames.len(),
+            held_out = val_frames.len(),
+            labels = ?ds.groups.iter().map(|g| g.word()).zip(ds.label_counts(&train_frames)).collect::<Vec<_>>(),
+            "frames"
+        );
+    }
+    (train_frames, val_frames)
+}
+
+/// A run's progress: the bar, its clock, and a plain line every 25 steps where the bar
+/// cannot draw.
+struct RunProgress {
+    bar: ProgressBar,
+    started: Instant,
+    first_step: u64,
+    seconds_before: f64,
+    total: u64,
+    stderr_is_terminal: bool,
+}
+
+impl RunProgress {
+    fn new(opts: &TrainOptions, total: u64, state: &State) -> RunProgress {
+        let bar = if opts.progress {
+            ProgressBar::new(total)
+        } else {
+            ProgressBar::with_draw_target(Some(total), ProgressDrawTarget::hidden())
+        };
+        bar.set_style(
+            ProgressStyle::with_template("{elapsed_precise} [{bar:28}] {pos}/{len} ETA {eta} {msg}")
+                .expect("template")
+                .progress_chars("=> "),
+        );
+        bar.set_position(state.global_step);
+        RunProgress {
+            bar,
+            started: Instant::now(),
+            first_step: state.global_step,
+            seconds_before: state.train_seconds,
+            total,
+            stderr_is_terminal: std::io::IsTerminal::is_terminal(&std::io::stderr()),
+        }
+    }
+
+    /// Seconds trained, the checkpoint's before this run included.
+    fn seconds(&self) -> f64 {
+        self.seconds_before + self.started.elapsed().as_secs_f64()
+    }
+
+    /// Counts a step of `dt` seconds over `pairs` pairs with terms `last`; returns its
+    /// metrics CSV row.
+    fn step(
+        &mut self,
+        opts: &TrainOptions,
+        state: &mut State,
+        epochs: u32,
+        last: &TermValues,
+        pairs: usize,
+        dt: f64,
+    ) -> String {
+        let pairs_s = pairs as f64 / dt;
+        let shares = last.shares(&opts.weights);
+        let row = format!(
+            "{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.1},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
+            state.global_step,
+            state.epoch,
+            last.total,
+            last.r,
+            last.kl_z,
+            last.kl_c,
+            last.q_obj,
+            last.q_rel,
+            pairs_s,
+            dt,
+            shares[0],
+            shares[1],
+            shares[2],
+            shares[3],
+            shares[4]
+        );
+        state.step_in_epoch += 1;
+        state.global_step += 1;
+        self.bar.set_position(state.global_step);
+        let msg = format!(
+            "ep {}/{epochs} R {:.1} KLz {:.2} KLc {:.2} Qobj {:.3} Qrel {:.3} {:.0} pairs/s; shares R/KLz/KLc/Qobj/Qrel {:.0}/{:.0}/{:.0}/{:.0}/{:.0} %",
+            state.epoch + 1,
+            last.r,
+            last.kl_z,
+            last.kl_c,
+            last.q_obj,
+            last.q_rel,
+            pairs_s,
+            100.0 * shares[0],
+            100.0 * shares[1],
+            100.0 * shares[2],
+            100.0 * shares[3],
+            100.0 * shares[4]
+        );
+        // indicatif draws nothing when stderr is not a terminal (a log file, CI):
+        // then a plain line every 25 steps keeps the run observable.
+        if opts.progress && !self.stderr_is_terminal && state.global_step.is_multiple_of(25) {
+            let done = (state.global_step - self.first_step) as f64;
+            let eta = self.started.elapsed().as_secs_f64() / done.max(1.0) * (self.total - state.global_step) as f64;
+            tracing::info!(step = state.global_step, total = self.total, eta_s = eta.round(), "{msg}");
+        }
+        self.bar.set_message(msg);
+        row
+    }
+}
+
+/// What the finished loop hands on to the export.
+struct Finished<'a> {
+    ds: &'a Dataset,
+    train_frames: &'a [usize],
+    val_frames: &'a [usize],
+    epochs: u32,
+    rows: &'a [String],
+}
+
+/// K from the held-out latents, the violin plots, the artifact and the summary.
+fn export_and_report(
+    opts: &TrainOptions,
+    valid: &Net,
+    f: &Finished<'_>,
+    state: &State,
+    last: &TermValues,
+) -> Result<Outcome, TrainError> {
+    let (p, ds, epochs) = (&opts.profile, f.ds, f.epochs);
     let plain = opts.device.device().map_err(TrainError::Device)?;
-    let valid = net.valid();
-    let lat = latents(&valid, &ds, &val_frames, &plain);
+    let lat = latents(valid, ds, f.val_frames, &plain);
     // K comes from the held-out pairs; only when a label is missing there (tiny smoke
     // runs) are the training pairs added to fit it. The accuracy is always held-out.
     let (k, quality, k_source) = match fit_k(&lat, &lat, &ds.groups) {
         Ok((k, q)) => (k, q, "held-out pairs"),
         Err(TrainError::Gaussians(_)) => {
-            let mut both = latents(&valid, &ds, &train_frames, &plain);
+            let mut both = latents(valid, ds, f.train_frames, &plain);
             both.c.extend_from_slice(&lat.c);
             both.pair_labels.extend_from_slice(&lat.pair_labels);
             both.pair_applies.extend_from_slice(&lat.pair_applies);
@@ -507,14 +582,14 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
         source_revision: shared::source_revision(),
         loss_weights: Some(opts.weights.into()),
     };
-    let art = export::export_artifact(&valid, p.side, &ds.groups, k, quality.clone(), meta);
+    let art = export::export_artifact(valid, p.side, &ds.groups, k, quality.clone(), meta);
     write_artifact(&art, &opts.out)?;
     let summary = TrainSummary {
         profile: p.name.into(),
         ablation: opts.ablation.name().into(),
         seed: opts.seed,
         loss_weights: weights_of(&opts.weights),
-        loss_shares: second_half_shares(&rows),
+        loss_shares: second_half_shares(f.rows),
         source_revision: shared::source_revision(),
         device: opts.device.name(),
         dataset: ds.id.clone(),
