@@ -210,6 +210,129 @@ pub fn status_json(status: Option<&shared::messages::RuntimeStatus>) -> serde_js
 }
 
 /// The explain and repeat stages on a runtime whose perception reads `source`.
+/// Ten of a demo's frames side by side (moving ones marked), as a PNG.
+fn save_strip(frames: &[shared::dataset::Frame], path: &std::path::Path) -> Result<(), SimError> {
+    let mut canvas = Canvas::new(64 * 10, 64, [0, 0, 0]);
+    for (k, t) in (0..frames.len()).step_by(frames.len().div_ceil(10)).enumerate() {
+        canvas.blit(&frames[t].image, k * 64, 0, frames[t].moving != 0);
+    }
+    Ok(canvas.save(path)?)
+}
+
+/// A demo's ground-truth plan as the lines the main job prints.
+fn truth_lines(info: &shared::dataset::DemoInfo) -> Vec<String> {
+    info.plan
+        .iter()
+        .map(|p| {
+            format!(
+                "t={:.1}s {}|{} {} -> {}",
+                p.frame as f64 / 10.0,
+                p.target,
+                p.referent,
+                p.from.map_or("?", |r| r.name()),
+                p.to.name()
+            )
+        })
+        .collect()
+}
+
+/// Streams robot test demo `index` of task `key` to the runtime through `hil` and reads
+/// back its live explanation: the plan steps beside the ground truth, whether they
+/// agree, when the object moves; printed unless `quiet`.
+fn explain_task(
+    o: &MainJobOptions,
+    hil: &mut Hil,
+    first: &crate::closed_loop::TrialSetup,
+    (key, index): (RobotTask, usize),
+    source: PerceptionSource,
+    quiet: bool,
+) -> Result<serde_json::Value, SimError> {
+    let text = world::robot_instruction(key);
+    let parsed = Instruction::parse(text).map_err(|e| SimError::Trial(format!("{text:?}: {e}")))?;
+    let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
+    // The shown demonstration streams as the live camera sees (exact masks until the
+    // robot segments its own frames, #26), as the repeats after it do.
+    let options = SetOptions::new(SetKind::Robot, 0, 64).with_noise(world::SensorNoise::LIVE);
+    let (frames, info) = record_one(&options, index)?;
+    let strip = o.out.join(format!("{key}-demo.png"));
+    save_strip(&frames, &strip)?;
+    // A new camera stream per demonstration (frame t has sequence t + 1), at rest.
+    let scene0 = Scene::of_records(Domain::Robot, &frames[0].objects);
+    hil.reset_world(scene0, first.q0)?;
+    hil.play(frames.iter().map(|f| (f.image.clone(), Scene::of_records(Domain::Robot, &f.objects))));
+    // The runtime names objects by its own ids: with its segmenter, the tracker's,
+    // read as the truth's through the same segmenter and tracker on these frames.
+    let truth_of = match source {
+        PerceptionSource::Given => None,
+        PerceptionSource::Segmenter => Some(crate::detection::truth_ids_of_tracks(&frames)),
+    };
+    let as_truth = |id: u8| truth_of.as_ref().map_or(Some(id), |m| m.get(&id).copied());
+    let is_task_pair = |t: u8, r: u8| as_truth(t) == Some(info.target) && as_truth(r) == Some(info.referent);
+    let mut moving_frames = Vec::new();
+    let mut seen = hil.explanations;
+    // Every queued frame, then one camera period more for the last one's explanation.
+    let mut tail = 34;
+    while hil.playing() > 0 || tail > 0 {
+        if hil.playing() == 0 {
+            tail -= 1;
+        }
+        hil.step()?;
+        if hil.explanations != seen {
+            seen = hil.explanations;
+            let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
+            if e.pairs().iter().any(|p| is_task_pair(p.target, p.referent) && p.moving == 1) {
+                moving_frames.push((e.frame_sequence - 1) as usize);
+            }
+        }
+    }
+    let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
+    let explained: Vec<String> = e
+        .plan()
+        .iter()
+        .filter(|s| is_task_pair(s.target, s.referent))
+        .map(|s| {
+            format!(
+                "t={:.1}s {}|{} {} -> {}",
+                (s.frame_sequence - 1) as f64 / 10.0,
+                info.target,
+                info.referent,
+                shared::Relation::from_code(s.from).map_or("?", |f| f.name()),
+                shared::Relation::from_code(s.to).map_or("?", |f| f.name())
+            )
+        })
+        .collect();
+    let truth = truth_lines(&info);
+    // Agreement is on the steps (who, relative to what, to which label), in order;
+    // the times differ by the symbols' commit delay.
+    let ours: Vec<(u8, u8, u8)> = e
+        .plan()
+        .iter()
+        .filter(|s| is_task_pair(s.target, s.referent))
+        .map(|s| (info.target, info.referent, s.to))
+        .collect();
+    let theirs: Vec<(u8, u8, u8)> = info.plan.iter().map(|p| (p.target, p.referent, p.to.code())).collect();
+    let agrees = ours == theirs;
+    let span = match (moving_frames.first(), moving_frames.last()) {
+        (Some(a), Some(b)) => {
+            format!("object {} moves from {:.1} s to {:.1} s", info.target, *a as f64 / 10.0, *b as f64 / 10.0)
+        }
+        _ => "no movement detected".into(),
+    };
+    if !quiet {
+        println!("  {key:<7} {text:?} -> {want:?}");
+        println!("          demo {} ({} frames, strip {}): {span}", info.name, info.frames, strip.display());
+        println!("          explained plan {explained:?}");
+        println!("          ground truth   {truth:?}");
+        println!(
+            "          the explained plan {} the ground truth",
+            if agrees { "agrees with" } else { "DIFFERS from" }
+        );
+    }
+    Ok(json!({"instruction": parsed.to_string(), "relations": want, "demo": info.name,
+               "explained_plan": explained, "ground_truth_plan": truth, "plan_agrees": agrees,
+               "movement": span}))
+}
+
 fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&PathBuf>) -> Result<SourceRun, SimError> {
     let mut config = lockstep_config(&format!("xnr-demo-{}-{}", std::process::id(), source.word()));
     config.perception.source = source;
@@ -230,111 +353,8 @@ fn run_source(o: &MainJobOptions, source: PerceptionSource, record: Option<&Path
         println!("\n[2/4] explain: one unseen demonstration per task, streamed to the runtime, explained live");
     }
     let mut tasks = serde_json::Map::new();
-    for (key, index) in ROBOT_TASKS {
-        let text = world::robot_instruction(key);
-        let parsed = Instruction::parse(text).map_err(|e| SimError::Trial(format!("{text:?}: {e}")))?;
-        let want: Vec<&str> = parsed.relations.iter().map(|r| r.name()).collect();
-        // The shown demonstration streams as the live camera sees (exact masks until the
-        // robot segments its own frames, #26), as the repeats after it do.
-        let options = SetOptions::new(SetKind::Robot, 0, 64).with_noise(world::SensorNoise::LIVE);
-        let (frames, info) = record_one(&options, index)?;
-        let strip = o.out.join(format!("{key}-demo.png"));
-        let mut canvas = Canvas::new(64 * 10, 64, [0, 0, 0]);
-        for (k, t) in (0..frames.len()).step_by(frames.len().div_ceil(10)).enumerate() {
-            canvas.blit(&frames[t].image, k * 64, 0, frames[t].moving != 0);
-        }
-        canvas.save(&strip)?;
-        // A new camera stream per demonstration (frame t has sequence t + 1), at rest.
-        let scene0 = Scene::of_records(Domain::Robot, &frames[0].objects);
-        hil.reset_world(scene0, first.q0)?;
-        hil.play(frames.iter().map(|f| (f.image.clone(), Scene::of_records(Domain::Robot, &f.objects))));
-        // The runtime names objects by its own ids: with its segmenter, the tracker's,
-        // read as the truth's through the same segmenter and tracker on these frames.
-        let truth_of = match source {
-            PerceptionSource::Given => None,
-            PerceptionSource::Segmenter => Some(crate::detection::truth_ids_of_tracks(&frames)),
-        };
-        let as_truth = |id: u8| truth_of.as_ref().map_or(Some(id), |m| m.get(&id).copied());
-        let is_task_pair = |t: u8, r: u8| as_truth(t) == Some(info.target) && as_truth(r) == Some(info.referent);
-        let mut moving_frames = Vec::new();
-        let mut seen = hil.explanations;
-        // Every queued frame, then one camera period more for the last one's explanation.
-        let mut tail = 34;
-        while hil.playing() > 0 || tail > 0 {
-            if hil.playing() == 0 {
-                tail -= 1;
-            }
-            hil.step()?;
-            if hil.explanations != seen {
-                seen = hil.explanations;
-                let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
-                if e.pairs().iter().any(|p| is_task_pair(p.target, p.referent) && p.moving == 1) {
-                    moving_frames.push((e.frame_sequence - 1) as usize);
-                }
-            }
-        }
-        let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
-        let explained: Vec<String> = e
-            .plan()
-            .iter()
-            .filter(|s| is_task_pair(s.target, s.referent))
-            .map(|s| {
-                format!(
-                    "t={:.1}s {}|{} {} -> {}",
-                    (s.frame_sequence - 1) as f64 / 10.0,
-                    info.target,
-                    info.referent,
-                    shared::Relation::from_code(s.from).map_or("?", |f| f.name()),
-                    shared::Relation::from_code(s.to).map_or("?", |f| f.name())
-                )
-            })
-            .collect();
-        let truth: Vec<String> = info
-            .plan
-            .iter()
-            .map(|p| {
-                format!(
-                    "t={:.1}s {}|{} {} -> {}",
-                    p.frame as f64 / 10.0,
-                    p.target,
-                    p.referent,
-                    p.from.map_or("?", |r| r.name()),
-                    p.to.name()
-                )
-            })
-            .collect();
-        // Agreement is on the steps (who, relative to what, to which label), in order;
-        // the times differ by the symbols' commit delay.
-        let ours: Vec<(u8, u8, u8)> = e
-            .plan()
-            .iter()
-            .filter(|s| is_task_pair(s.target, s.referent))
-            .map(|s| (info.target, info.referent, s.to))
-            .collect();
-        let theirs: Vec<(u8, u8, u8)> = info.plan.iter().map(|p| (p.target, p.referent, p.to.code())).collect();
-        let agrees = ours == theirs;
-        let span = match (moving_frames.first(), moving_frames.last()) {
-            (Some(a), Some(b)) => {
-                format!("object {} moves from {:.1} s to {:.1} s", info.target, *a as f64 / 10.0, *b as f64 / 10.0)
-            }
-            _ => "no movement detected".into(),
-        };
-        if !quiet {
-            println!("  {key:<7} {text:?} -> {want:?}");
-            println!("          demo {} ({} frames, strip {}): {span}", info.name, info.frames, strip.display());
-            println!("          explained plan {explained:?}");
-            println!("          ground truth   {truth:?}");
-            println!(
-                "          the explained plan {} the ground truth",
-                if agrees { "agrees with" } else { "DIFFERS from" }
-            );
-        }
-        tasks.insert(
-            key.word().into(),
-            json!({"instruction": parsed.to_string(), "relations": want, "demo": info.name,
-                   "explained_plan": explained, "ground_truth_plan": truth, "plan_agrees": agrees,
-                   "movement": span}),
-        );
+    for task in ROBOT_TASKS {
+        tasks.insert(task.0.word().into(), explain_task(o, &mut hil, &first, task, source, quiet)?);
     }
 
     if !quiet {

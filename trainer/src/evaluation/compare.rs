@@ -57,13 +57,30 @@ pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
          (`metrics.json`, `results.md`, plots), the training summary, loss curve and violin plot \
          of c, and `inspect.txt`.\n"
     );
+    let header: Vec<String> = models.iter().map(|(a, _, _)| a.name().to_string()).collect();
+    training_table(&mut s, &models, robot.as_ref());
+    latent_tables(&mut s, &models, robot.as_ref(), &header);
+    segmentation_tables(&mut s, &models, &header);
+    essence_and_plans_tables(&mut s, &models, &header);
+    seeds_table(&mut s, dir);
+    if let Some(p) = &pose {
+        pose_table(&mut s, p);
+    }
+    Ok(s)
+}
+
+/// The models found: each ablation's evaluation and training summary.
+type Models = [(Ablation, Value, Value)];
+
+/// Training time per model.
+fn training_table(s: &mut String, models: &Models, robot: Option<&Value>) {
     let _ = writeln!(
         s,
         "## Training\n\n| model | profile | epochs | steps | minutes | ms/step |\n|---|---|---|---|---|---|"
     );
     let mut rows: Vec<(String, &Value)> =
         models.iter().map(|(a, _, t)| (format!("blocksworld {}", a.name()), t)).collect();
-    if let Some(r) = &robot {
+    if let Some(r) = robot {
         rows.push(("robot full".into(), r));
     }
     for (name, t) in &rows {
@@ -77,14 +94,16 @@ pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
             t["ms_per_step"].as_f64().unwrap_or(f64::NAN)
         );
     }
+}
 
+/// K's accuracy on held-out pairs per group, and the object heads'.
+fn latent_tables(s: &mut String, models: &Models, robot: Option<&Value>, header: &[String]) {
     let _ = writeln!(
         s,
         "\n## Latent quality: K on labelled held-out pairs, per group\n\nAccuracy (unknown counts as \
          wrong) and, in brackets, the unknown rate; K refitted by `trainer refit-k` (half the held-out \
          scenes fit it, the other half measure it).\n"
     );
-    let header: Vec<String> = models.iter().map(|(a, _, _)| a.name().to_string()).collect();
     let _ = writeln!(s, "| group | {} |\n|---|{}", header.join(" | "), "---|".repeat(header.len()));
     let groups: Vec<String> =
         models[0].1["k_accuracy"].as_object().map(|o| o.keys().cloned().collect()).unwrap_or_default();
@@ -102,12 +121,15 @@ pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
             .collect();
         let _ = writeln!(s, "| object head: {h} | {} |", cells.join(" | "));
     }
-    if let Some(r) = &robot {
+    if let Some(r) = robot {
         let acc: Vec<String> =
             pairs(&r["group_accuracy"]).iter().map(|(g, a)| format!("{g} {}", cell(Some(*a)))).collect();
         let _ = writeln!(s, "\nRobot model (held-out demos): {}.", acc.join(", "));
     }
+}
 
+/// Table 2: Algorithm 1 and the project's segment rule.
+fn segmentation_tables(s: &mut String, models: &Models, header: &[String]) {
     for (metric, title) in [
         ("segmentation_alg1", "the paper's Algorithm 1 per frame (`segmentation_alg1`)"),
         ("segmentation", "the project's segment rule (`segmentation`)"),
@@ -127,7 +149,10 @@ pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
             }
         }
     }
+}
 
+/// Figure 5's essence distance, and the robot demos explained exactly.
+fn essence_and_plans_tables(s: &mut String, models: &Models, header: &[String]) {
     let _ = writeln!(
         s,
         "\n## Task essence distance after 1, 3 and all 8 demonstrations (figure 5 protocol)\n\nEq. 3 \
@@ -163,36 +188,34 @@ pub fn comparison_page(dir: &Path) -> Result<String, EvalError> {
         let cells: Vec<String> = models.iter().map(|(_, m, _)| cell(m["robot_plans"][t].as_f64())).collect();
         let _ = writeln!(s, "| {t} | {} |", cells.join(" | "));
     }
-    seeds_table(&mut s, dir);
+}
 
-    if let Some(p) = &pose {
-        let _ = writeln!(
-            s,
-            "\n## Pose regression on the unseen robot demos (figure 6)\n\nMAE per axis; in brackets, where \
-             the regressor's report has it, the mean-pose baseline's.\n"
-        );
-        let _ =
-            writeln!(s, "| task | x (m) | y (m) | z (m) | roll | pitch | yaw (rad) |\n|---|---|---|---|---|---|---|");
-        let axes = |v: &Value| -> Vec<f64> {
-            v.as_array().into_iter().flatten().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()
-        };
-        if let Some(obj) = p["test_mae"].as_object() {
-            for (task, v) in obj {
-                // In brackets: the mean-pose baseline (each task's mean training pose).
-                let base = axes(&p["baseline_mae"][task]);
-                let e: Vec<String> = axes(v)
-                    .iter()
-                    .enumerate()
-                    .map(|(a, x)| match base.get(a) {
-                        Some(b) => format!("{x:.3} ({b:.3})"),
-                        None => format!("{x:.3}"),
-                    })
-                    .collect();
-                let _ = writeln!(s, "| {task} | {} |", e.join(" | "));
-            }
+/// Figure 6: the pose regressor's error per axis beside the mean-pose baseline's.
+fn pose_table(s: &mut String, p: &Value) {
+    let _ = writeln!(
+        s,
+        "\n## Pose regression on the unseen robot demos (figure 6)\n\nMAE per axis; in brackets, where \
+         the regressor's report has it, the mean-pose baseline's.\n"
+    );
+    let _ = writeln!(s, "| task | x (m) | y (m) | z (m) | roll | pitch | yaw (rad) |\n|---|---|---|---|---|---|---|");
+    let axes = |v: &Value| -> Vec<f64> {
+        v.as_array().into_iter().flatten().map(|x| x.as_f64().unwrap_or(f64::NAN)).collect()
+    };
+    if let Some(obj) = p["test_mae"].as_object() {
+        for (task, v) in obj {
+            // In brackets: the mean-pose baseline (each task's mean training pose).
+            let base = axes(&p["baseline_mae"][task]);
+            let e: Vec<String> = axes(v)
+                .iter()
+                .enumerate()
+                .map(|(a, x)| match base.get(a) {
+                    Some(b) => format!("{x:.3} ({b:.3})"),
+                    None => format!("{x:.3}"),
+                })
+                .collect();
+            let _ = writeln!(s, "| {task} | {} |", e.join(" | "));
         }
     }
-    Ok(s)
 }
 
 /// The full model on other demo sets: `blocksworld-full/sets/<name>/metrics.json`.
