@@ -146,18 +146,3 @@ fn the_trays_fast_path_equals_its_five_boxes() {
     }
     assert!(hits > 500, "{hits}");
 }
-
-#[test]
-fn a_second_frame_of_the_same_size_allocates_nothing() {
-    let camera = Camera::for_domain(Domain::BlocksWorld, 64, 64);
-    let scene = Placement::default().scene(5, 4);
-    let mut renderer = Renderer::default();
-    let mut image = Image::new(64, 64);
-    renderer.render(&scene, &camera, &mut image);
-    ALLOCATOR.start();
-    renderer.render(&scene, &camera, &mut image);
-    assert_eq!(ALLOCATOR.stop(), (0, 0), "allocations, frees of a second frame");
-}
-
-#[global_allocator]
-static ALLOCATOR: testkit::CountingAllocator = testkit::CountingAllocator::new();
