@@ -40,40 +40,28 @@
 #![deny(unreachable_pub)]
 #![deny(unnameable_types)]
 
-mod depth_noise;
-mod essence;
-mod explain;
-mod input;
-mod kernels;
-mod locate;
-mod mask_cleanup;
-mod model;
-mod model_shapes;
-mod naming;
+mod explanation;
+mod inference;
+mod objects;
 mod perception;
-mod segmenter;
-mod self_filter;
-mod source;
-mod support_plane;
-mod tracker;
 
-pub use essence::{StepKey, essence};
-pub use explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
-pub use input::{Planes, fill_input, fill_input_from, masked_planes, max_depth};
-pub use kernels::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};
+pub use explanation::essence::{StepKey, essence};
+pub use explanation::explain::{CapacityError, Explainer, PairState, Rules, Segment, Step};
+pub use inference::input::{Planes, fill_input, fill_input_from, masked_planes, max_depth};
+pub use inference::kernels::{DENSE_BATCH, Isa, conv_out_side, conv3x3_s2_relu, dense, dense_batch};
 /// The bf16 convolution and its packing ([`Isa::Avx512Bf16`]).
 pub mod bf16 {
-    pub use crate::kernels::{
+    pub use crate::inference::kernels::{
         bf16_available, bf16_bits, bf16_value, conv3x3_s2_relu_bf16, pack_activations, pack_weights, pairs,
     };
 }
-pub use locate::CameraPose;
-pub use mask_cleanup::{clean_mask, object_mask};
-pub use model::{LoadError, Model};
-pub use naming::{GroundError, MAX_LABELS, Named, SURE, ground};
+pub use inference::model::{LoadError, Model};
+pub use inference::naming::{GroundError, MAX_LABELS, Named, SURE, ground};
+pub use objects::locate::CameraPose;
+pub use objects::mask_cleanup::{clean_mask, object_mask};
+pub use objects::segmenter::{DepthSegmenter, GivenMasks, Masks, SegmentFault, Segmenter, SegmenterConfig};
+pub use objects::self_filter::{BODY_CAPACITY, Jaw, RobotPixels, SelfFilter};
+pub use objects::source::{ObjectFinder, Source};
+pub use objects::support_plane::{NoPlane, PlaneFit, SupportPlane};
+pub use objects::tracker::{LONE_REACH, MAX_TRACKS, Tracker, TrackerConfig};
 pub use perception::{CycleError, GoalError, Perception};
-pub use segmenter::{DepthSegmenter, GivenMasks, Masks, SegmentFault, Segmenter, SegmenterConfig};
-pub use self_filter::{BODY_CAPACITY, Jaw, RobotPixels, SelfFilter};
-pub use source::{ObjectFinder, Source};
-pub use support_plane::{NoPlane, PlaneFit, SupportPlane};
-pub use tracker::{LONE_REACH, MAX_TRACKS, Tracker, TrackerConfig};

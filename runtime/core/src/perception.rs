@@ -9,9 +9,9 @@ use shared::messages::{CameraFrame, Message, MessageError, Stamp};
 use shared::spec::{POSE_OUT, Z_DIM};
 use shared::{Attributes, Relation, spec::group_dim};
 
-use crate::naming::Named;
-use crate::segmenter::SegmentFault;
-use crate::source::{ObjectFinder, Source};
+use crate::inference::naming::Named;
+use crate::objects::segmenter::SegmentFault;
+use crate::objects::source::{ObjectFinder, Source};
 use crate::{CapacityError, Explainer, PairState, Rules};
 use crate::{LoadError, Model};
 use crate::{fill_input_from, max_depth};

@@ -13,9 +13,9 @@ use core::fmt;
 
 use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
 
-use crate::depth_noise::depth_sigma;
-use crate::self_filter::RobotPixels;
-use crate::support_plane::{NoPlane, PlaneFit, SupportPlane};
+use crate::objects::depth_noise::depth_sigma;
+use crate::objects::self_filter::RobotPixels;
+use crate::objects::support_plane::{NoPlane, PlaneFit, SupportPlane};
 
 /// One frame's object masks.
 #[derive(Clone, Debug, PartialEq)]

@@ -22,7 +22,7 @@ use shared::messages::MAX_OBJECTS;
 use shared::spec::Z_DIM;
 use shared::{Attribute, Attributes, Colour, Material, Shape, Size};
 
-use crate::model::Model;
+use crate::inference::model::Model;
 
 /// Most labels an object head predicts.
 pub const MAX_LABELS: usize = 8;

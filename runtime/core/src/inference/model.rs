@@ -11,7 +11,9 @@ use shared::spec::{
 };
 use shared::{Attribute, ConceptGroup, Relation};
 
-use crate::kernels::{DENSE_BATCH, conv3x3_s2_relu_bf16, dense_batch, pack_activations, pack_weights, pairs};
+use crate::inference::kernels::{
+    DENSE_BATCH, conv3x3_s2_relu_bf16, dense_batch, pack_activations, pack_weights, pairs,
+};
 use crate::{Isa, conv3x3_s2_relu, dense};
 
 /// Why an artifact cannot run in this build.

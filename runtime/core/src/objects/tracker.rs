@@ -18,7 +18,7 @@
 use heapless::Vec as HVec;
 use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
 
-use crate::segmenter::Masks;
+use crate::objects::segmenter::Masks;
 
 /// Tracks held at once: the objects in view and as many out of view.
 pub const MAX_TRACKS: usize = 2 * MAX_OBJECTS;
@@ -347,7 +347,7 @@ fn centroid<const W: usize, const H: usize>(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::segmenter::{GivenMasks, Segmenter};
+    use crate::objects::segmenter::{GivenMasks, Segmenter};
     use shared::Attributes;
     use shared::messages::{Intrinsics, ObjectEntry};
 

@@ -18,7 +18,7 @@ use shared::Capsule;
 use shared::messages::CameraFrame;
 
 use crate::CameraPose;
-use crate::explain::CapacityError;
+use crate::explanation::explain::CapacityError;
 
 /// Most capsules a body may have.
 pub const BODY_CAPACITY: usize = 8;

@@ -12,10 +12,10 @@ use shared::messages::{BACKGROUND_ID, CameraFrame, MAX_OBJECTS};
 use shared::{Attributes, Capsule};
 
 use crate::CameraPose;
-use crate::explain::CapacityError;
-use crate::segmenter::{DepthSegmenter, Masks, SegmentFault, SegmenterConfig};
-use crate::self_filter::{Jaw, SelfFilter};
-use crate::tracker::{Tracker, TrackerConfig};
+use crate::explanation::explain::CapacityError;
+use crate::objects::segmenter::{DepthSegmenter, Masks, SegmentFault, SegmenterConfig};
+use crate::objects::self_filter::{Jaw, SelfFilter};
+use crate::objects::tracker::{Tracker, TrackerConfig};
 
 /// Which objects the cycle sees.
 #[derive(Clone, Copy, Debug, PartialEq)]

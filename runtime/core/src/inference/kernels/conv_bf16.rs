@@ -121,8 +121,8 @@ mod avx512bf16 {
 
     use super::Packed;
     // The accumulators are f32 vectors as in the f32 AVX-512 microkernel.
-    use crate::kernels::conv::avx512::{bias_rows, store_relu};
-    use crate::kernels::conv_out_side;
+    use crate::inference::kernels::conv::avx512::{bias_rows, store_relu};
+    use crate::inference::kernels::conv_out_side;
 
     const L: usize = 16;
 
@@ -189,10 +189,10 @@ mod avx512bf16 {
         unsafe { if ox == 0 { block::<V, N, true>(op, out, oy, ox) } else { block::<V, N, false>(op, out, oy, ox) } }
     }
 
-    /// The blocks of [`crate::kernels::conv::row_blocks`], as the f32 microkernel.
+    /// The blocks of [`crate::inference::kernels::conv::row_blocks`], as the f32 microkernel.
     #[target_feature(enable = "avx512f,avx512bf16")]
     fn body<const V: usize, const PX: usize>(op: Packed<'_>, out: &mut [f32]) {
-        crate::kernels::conv::row_blocks(op.side, PX, |oy, ox, n| match n {
+        crate::inference::kernels::conv::row_blocks(op.side, PX, |oy, ox, n| match n {
             4 if PX != 4 => pixels::<V, 4>(op, out, oy, ox),
             2 if PX != 2 => pixels::<V, 2>(op, out, oy, ox),
             1 if PX != 1 => pixels::<V, 1>(op, out, oy, ox),

@@ -132,7 +132,9 @@ macro_rules! microkernel {
             /// Every pixel's accumulators set to the bias (`L * V` floats).
             #[target_feature(enable = $inner)]
             #[inline]
-            pub(in crate::kernels) fn bias_rows<const V: usize, const PX: usize>(bias: &[f32]) -> [[$vec; V]; PX] {
+            pub(in crate::inference::kernels) fn bias_rows<const V: usize, const PX: usize>(
+                bias: &[f32],
+            ) -> [[$vec; V]; PX] {
                 let bias = &bias[..L * V];
                 let mut acc: [[$vec; V]; PX] = [[$zero(); V]; PX];
                 for row in acc.iter_mut() {
@@ -147,7 +149,7 @@ macro_rules! microkernel {
             /// `relu(acc)` into `out`, pixel after pixel (`PX * L * V` floats).
             #[target_feature(enable = $inner)]
             #[inline]
-            pub(in crate::kernels) fn store_relu<const V: usize, const PX: usize>(
+            pub(in crate::inference::kernels) fn store_relu<const V: usize, const PX: usize>(
                 acc: &[[$vec; V]; PX],
                 out: &mut [f32],
             ) {
