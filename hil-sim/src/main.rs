@@ -387,6 +387,26 @@ fn run_real_time(
     Ok(())
 }
 
+/// Flags that would do nothing in this run are refused, naming what they need.
+fn refuse_flags_without_use(
+    record: bool,
+    source: bool,
+    report: bool,
+    in_process: bool,
+    clock: ClockMode,
+) -> Result<(), Box<dyn Error>> {
+    if record && !in_process {
+        return Err("--record records the in-process runtime (--in-process MODEL); a runtime process records with its own --record".into());
+    }
+    if source && !in_process {
+        return Err("--perception-source sets the in-process runtime's (--in-process MODEL); a runtime process reads its configuration's perception.source".into());
+    }
+    if report && clock != ClockMode::Lockstep {
+        return Err("--report writes a lockstep run's results (--clock lockstep)".into());
+    }
+    Ok(())
+}
+
 fn run_lockstep_or_real_time(a: RunArgs) -> Result<(), Box<dyn Error>> {
     let RunArgs {
         prefix,
@@ -401,16 +421,8 @@ fn run_lockstep_or_real_time(a: RunArgs) -> Result<(), Box<dyn Error>> {
         miss_by,
         arm: arm_in_view,
     } = a;
-    if record.is_some() && in_process.is_none() {
-        return Err("--record records the in-process runtime (--in-process MODEL); a runtime process records with its own --record".into());
-    }
-    if perception_source.is_some() && in_process.is_none() {
-        return Err("--perception-source sets the in-process runtime's (--in-process MODEL); a runtime process reads its configuration's perception.source".into());
-    }
+    refuse_flags_without_use(record.is_some(), perception_source.is_some(), report.is_some(), in_process.is_some(), clock)?;
     let source = perception_source;
-    if report.is_some() && clock != ClockMode::Lockstep {
-        return Err("--report writes a lockstep run's results (--clock lockstep)".into());
-    }
     if clock == ClockMode::RealTime {
         return run_real_time(&prefix, seconds, in_process, record);
     }

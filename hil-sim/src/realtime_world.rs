@@ -10,7 +10,7 @@ use shared::messages::JOINTS;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
 use std::sync::{Arc, Mutex};
 
-use kinematics::JointVector;
+use kinematics::{Arm, JointVector};
 use runtime::Ticker;
 use runtime::config::Config;
 use runtime::ipc::{self, Inbox, send, send_frame};
@@ -116,6 +116,96 @@ pub fn run_realtime_world(config: &Config, seconds: f64, setups: &[TrialSetup]) 
     arm_side
 }
 
+/// The simulated arm's side of a real-time run: its motion, the checker of what it is
+/// sent, and what it saw.
+struct ArmSide {
+    sim: SimArm,
+    checker: LimitChecker,
+    last: Option<JointCommand>,
+    /// After a restart of the arm stream, commands still queued for the old arm are
+    /// ignored until the runtime's first command from the new arm's state, as a real
+    /// driver ignores set points far from where it stands.
+    synced: bool,
+    report: RealTimeReport,
+}
+
+impl ArmSide {
+    /// The arm at the first trial's start, its commands checked with the control
+    /// configuration's limits.
+    fn new(arm: &Arm<JOINTS>, cc: &runtime::ControlConfig, setups: &[TrialSetup]) -> ArmSide {
+        ArmSide {
+            sim: SimArm::new(arm, setups[0].q0, 0.01),
+            checker: LimitChecker::new(arm, cc.max_acceleration, cc.max_jerk, cc.dt),
+            last: None,
+            synced: false,
+            report: RealTimeReport { trials: setups.len(), ..RealTimeReport::default() },
+        }
+    }
+
+    /// A new world's arm at `q0`: one checker for the run, re-based because the
+    /// simulator moved the arm.
+    fn restart(&mut self, arm: &Arm<JOINTS>, q0: [f64; JOINTS]) {
+        self.sim = SimArm::new(arm, q0, 0.01);
+        self.checker.rebase(self.checker.time_ns(), q0);
+        self.last = None;
+        self.synced = false;
+    }
+
+    /// Takes every queued command, checking each across the periods it skipped.
+    fn receive(&mut self, commands: &mut Inbox<JointCommand>, window: usize) -> Result<(), SimError> {
+        while let Some((c, _)) = commands.receive()? {
+            if !self.synced {
+                let here = self.sim.position();
+                self.synced = (0..JOINTS).all(|d| (c.position[d] - here[d]).abs() < 1e-9);
+                if !self.synced {
+                    continue;
+                }
+            }
+            let periods = self.last.map_or(1, |l| c.stamp.sequence.saturating_sub(l.stamp.sequence).max(1));
+            self.report.dropped += periods - 1;
+            self.last = Some(*c);
+            self.report.commands += 1;
+            // By sequence, not stamp: the runtime's trajectory advances one period a cycle
+            // whatever its wake-up jitter puts in the stamps.
+            if let Err(v) = self.checker.check_after(periods, &c.position, &c.velocity, &c.acceleration) {
+                self.report.violations += 1;
+                self.report.first_violation.get_or_insert_with(|| format!("window {window}: {v}"));
+            }
+        }
+        Ok(())
+    }
+
+    /// The world follows the arm: what it holds is carried (or dropped by an opening
+    /// gripper), and the arm's body is placed for the camera.
+    fn place_world(&self, world: &Mutex<World>, arm: &Arm<JOINTS>) {
+        let mut wl = world.lock().unwrap_or_else(|p| p.into_inner());
+        // An opening gripper drops what it holds (regrasps are the lockstep loop's).
+        if self.last.is_some_and(|c| c.gripper() == Some(shared::messages::Gripper::Open))
+            && let Some(k) = wl.held.take()
+        {
+            world::settle(&mut wl.scene, k);
+        }
+        if let Some(k) = wl.held {
+            let q = JointVector::<JOINTS>::from_column_slice(&self.sim.position());
+            let tool = arm.fk(&q);
+            world::carry(&mut wl.scene.objects[k], &tool);
+        }
+        let gripper = self.last.and_then(|c| c.gripper()).unwrap_or(shared::messages::Gripper::Closed);
+        let held = wl.held.map(|k| wl.scene.objects[k].radius);
+        let World { body, .. } = &mut *wl;
+        world::robot_parts(arm, &self.sim.position(), world::finger_gap(gripper, held), body);
+    }
+}
+
+/// Sends the task `text` asks.
+fn request(tasks: &ipc::Pub<TaskRequest>, text: &str, stamp: Stamp) -> Result<(), SimError> {
+    let request = TaskRequest::new(stamp, text).map_err(|x| SimError::Trial(format!("task {text:?}: {x}")))?;
+    send(tasks, &request)?;
+    Ok(())
+}
+
+/// The arm: 1 kHz, newest command applied through the actuator lag, every command
+/// checked against the limits; a new world every 5 s and its task 0.3 s in.
 fn arm_loop(
     config: &Config,
     seconds: f64,
@@ -124,9 +214,6 @@ fn arm_loop(
     generation: &AtomicU64,
 ) -> Result<RealTimeReport, SimError> {
     let arm = config.arm().map_err(SimError::Config)?;
-
-    // The arm: 1 kHz, newest command applied through the actuator lag, every command
-    // checked against the limits.
     let node = ipc::node("sim-arm", &config.services)?;
     let s = &config.services;
     let joint_name = config.service_name(&s.joint_state);
@@ -134,22 +221,12 @@ fn arm_loop(
     let mut commands = Inbox::new(ipc::subscriber::<JointCommand>(&node, &config.service_name(&s.command))?);
     let tasks = ipc::publisher::<TaskRequest>(&node, &config.service_name(&s.task))?;
     let cc = config.control(&arm);
-    let mut violations = 0u64;
-    let mut commands_seen = 0u64;
-    let mut dropped = 0u64;
     let period = (1e9 / config.rates.control_hz).round() as u64;
     let t_start = monotonic_ns();
     let mut ticker = Ticker::new(period, t_start);
     let (mut seq, mut task_seq) = (0u64, 0u64);
     let mut window = usize::MAX;
-    let mut sim = SimArm::new(&arm, setups[0].q0, 0.01);
-    let mut checker = LimitChecker::new(&arm, cc.max_acceleration, cc.max_jerk, cc.dt);
-    let mut last: Option<JointCommand> = None;
-    // After a restart of the arm stream, commands still queued for the old arm are
-    // ignored until the runtime's first command from the new arm's state, as a real
-    // driver ignores set points far from where it stands.
-    let mut synced = false;
-    let mut first_violation: Option<String> = None;
+    let mut side = ArmSide::new(&arm, &cc, setups);
     let bar = logging::progress(seconds as u64, "seconds");
     loop {
         let now = ticker.wait().start_ns;
@@ -159,78 +236,31 @@ fn arm_loop(
         }
         bar.set_position(elapsed as u64);
         let w = (elapsed / 5.0) as usize;
+        let setup = &setups[w.min(setups.len() - 1)];
         if w != window {
             window = w;
-            let setup = &setups[w.min(setups.len() - 1)];
             *world.lock().unwrap_or_else(|p| p.into_inner()) =
                 World { scene: setup.scene.clone(), held: Some(setup.target), body: Vec::new() };
-            sim = SimArm::new(&arm, setup.q0, 0.01);
-            // One checker for the run: the simulator moved the arm, so it re-bases.
-            checker.rebase(checker.time_ns(), setup.q0);
+            side.restart(&arm, setup.q0);
             joints = ipc::publisher(&node, &joint_name)?;
             generation.fetch_add(1, Ordering::AcqRel);
             seq = 0;
-            last = None;
-            synced = false;
         }
         // The task 0.3 s into each window, once the runtime has the new world in view.
         if (elapsed - 5.0 * w as f64) >= 0.3 && task_seq <= w as u64 {
             task_seq = w as u64 + 1;
-            let text = &setups[w.min(setups.len() - 1)].instruction;
-            let request = TaskRequest::new(Stamp::new(task_seq, now), text)
-                .map_err(|x| SimError::Trial(format!("task {text:?}: {x}")))?;
-            send(&tasks, &request)?;
+            request(&tasks, &setup.instruction, Stamp::new(task_seq, now))?;
         }
-        while let Some((c, _)) = commands.receive()? {
-            if !synced {
-                let here = sim.position();
-                synced = (0..JOINTS).all(|d| (c.position[d] - here[d]).abs() < 1e-9);
-                if !synced {
-                    continue;
-                }
-            }
-            let periods = last.map_or(1, |l| c.stamp.sequence.saturating_sub(l.stamp.sequence).max(1));
-            dropped += periods - 1;
-            last = Some(*c);
-            commands_seen += 1;
-            // By sequence, not stamp: the runtime's trajectory advances one period a cycle
-            // whatever its wake-up jitter puts in the stamps.
-            if let Err(v) = checker.check_after(periods, &c.position, &c.velocity, &c.acceleration) {
-                violations += 1;
-                first_violation.get_or_insert_with(|| format!("window {w}: {v}"));
-            }
+        side.receive(&mut commands, w)?;
+        if let Some(c) = side.last {
+            side.sim.step(&c.position, period as f64 * 1e-9);
         }
-        if let Some(c) = last {
-            sim.step(&c.position, period as f64 * 1e-9);
-        }
-        {
-            let mut wl = world.lock().unwrap_or_else(|p| p.into_inner());
-            // An opening gripper drops what it holds (regrasps are the lockstep loop's).
-            if last.is_some_and(|c| c.gripper() == Some(shared::messages::Gripper::Open))
-                && let Some(k) = wl.held.take()
-            {
-                world::settle(&mut wl.scene, k);
-            }
-            if let Some(k) = wl.held {
-                let q = JointVector::<JOINTS>::from_column_slice(&sim.position());
-                let tool = arm.fk(&q);
-                world::carry(&mut wl.scene.objects[k], &tool);
-            }
-            let gripper = last.and_then(|c| c.gripper()).unwrap_or(shared::messages::Gripper::Closed);
-            let held = wl.held.map(|k| wl.scene.objects[k].radius);
-            let World { body, .. } = &mut *wl;
-            world::robot_parts(&arm, &sim.position(), world::finger_gap(gripper, held), body);
-        }
+        side.place_world(world, &arm);
         seq += 1;
-        let st = JointState {
-            stamp: Stamp::new(seq, now),
-            position: sim.position(),
-            velocity: sim.velocity(),
-            effort: [0.0; JOINTS],
-        };
-        send(&joints, &st)?;
+        let (position, velocity) = (side.sim.position(), side.sim.velocity());
+        send(&joints, &JointState { stamp: Stamp::new(seq, now), position, velocity, effort: [0.0; JOINTS] })?;
         ticker.end(monotonic_ns());
     }
     bar.finish_and_clear();
-    Ok(RealTimeReport { commands: commands_seen, dropped, violations, first_violation, trials: setups.len() })
+    Ok(side.report)
 }

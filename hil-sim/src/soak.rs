@@ -43,7 +43,7 @@ pub struct Minute {
 }
 
 /// What a soak saw.
-#[derive(Clone, Debug, Serialize)]
+#[derive(Clone, Debug, Default, Serialize)]
 pub struct SoakReport {
     /// Simulated seconds.
     pub simulated_s: f64,
@@ -95,6 +95,19 @@ fn rss_kib() -> u64 {
         .map_or(0, |pages| pages * 4)
 }
 
+/// The faults the soak cycles through, one a minute (the campaign's, less those that
+/// need a broken artifact or an unreachable target).
+type Fault = (&'static str, bool, crate::faults::Inject);
+
+/// The counters kept across minutes.
+#[derive(Default)]
+struct Tally {
+    calls_before: Option<u64>,
+    steady_calls: u64,
+    violations_before: u64,
+    fault_this_minute: Option<String>,
+}
+
 /// Runs the soak on the scenes of streams `stream`, `stream + 10`, ... (one a window);
 /// `pool` is the process's armed pool allocator, if any.
 pub fn run_soak(
@@ -116,28 +129,11 @@ pub fn run_soak(
     hil.reply_timeout = Duration::from_millis(500);
     let mut rig = Rig { config: config.clone(), hil, runtime: Some(runtime), inject, model: model.into() };
     let total = (minutes * 60_000.0).round() as u64;
-    let faults: Vec<_> =
-        FAULTS.iter().filter(|(n, _, _)| !matches!(*n, "artifact/corrupt" | "ik/target-out-of-reach")).collect();
-    let mut report = SoakReport {
-        simulated_s: 0.0,
-        periods: 0,
-        stamp_errors: 0,
-        violations: 0,
-        first_violation: None,
-        tasks: 0,
-        minutes: Vec::new(),
-        rss_growth_kib: 0,
-        carved_growth: None,
-        steady_system_calls: None,
-        steady_rss_growth_kib: 0,
-        steady_carved_growth: None,
-        restart_carved_growth: None,
-    };
+    let faults: Vec<Fault> =
+        FAULTS.iter().copied().filter(|(n, _, _)| !matches!(*n, "artifact/corrupt" | "ik/target-out-of-reach")).collect();
+    let mut report = SoakReport::default();
     let bar = logging::progress(total / 1000, "simulated seconds");
-    let mut calls_before = pool.map(|p| p.system_calls());
-    let mut steady_calls = 0u64;
-    let mut violations_before = 0u64;
-    let mut fault_this_minute: Option<String> = None;
+    let mut tally = Tally { calls_before: pool.map(|p| p.system_calls()), ..Tally::default() };
     let mut window = 0u64;
     while rig.hil.tick < total {
         // A new task window: a fresh scene at rest, the task requested.
@@ -152,27 +148,62 @@ pub fn run_soak(
         rig.hil.reset_world(setup.scene.clone(), setup.q0)?;
         rig.hil.held = Some(setup.target);
         let end = (rig.hil.tick + WINDOW).min(total);
+        let soak = Soak { faults: &faults, pool, bar: &bar };
+        soak.window(&mut rig, &mut report, &mut tally, &setup.instruction, end)?;
+        window += 1;
+    }
+    bar.finish_and_clear();
+    if let Some(mut rt) = rig.runtime.take() {
+        rt.request_stop();
+        crate::faults::step_until_silent(&mut rig.hil)?;
+        let _ = rt.join();
+    }
+    report.close(&rig, pool, tally.steady_calls, faults.len() as u64);
+    let path = out.join("soak.json");
+    let json = serde_json::to_string_pretty(&report).map_err(SimError::Json)?;
+    std::fs::write(&path, json).map_err(|source| SimError::Io { path: path.clone(), source })?;
+    Ok(report)
+}
+
+/// What every window of one soak shares.
+struct Soak<'a> {
+    faults: &'a [Fault],
+    pool: Option<&'a dyn PoolHealth>,
+    bar: &'a indicatif::ProgressBar,
+}
+
+impl Soak<'_> {
+    /// One task window up to period `end`: a fault at each minute's start, a sample at
+    /// each minute's end, the task requested 150 ms in, every command's stamp checked.
+    fn window(
+        &self,
+        rig: &mut Rig,
+        report: &mut SoakReport,
+        tally: &mut Tally,
+        instruction: &str,
+        end: u64,
+    ) -> Result<(), SimError> {
         let start_tick = rig.hil.tick;
         let mut requested = false;
         while rig.hil.tick < end {
             let t = rig.hil.tick;
-            if t.is_multiple_of(60_000) && t > 0 && fault_this_minute.is_none() {
-                let (name, _, inject) = faults[(t / 60_000 - 1) as usize % faults.len()];
-                fault_this_minute = Some(name.to_string());
-                inject(&mut rig).map_err(SimError::Hil)?;
+            if t.is_multiple_of(60_000) && t > 0 && tally.fault_this_minute.is_none() {
+                let (name, _, inject) = self.faults[(t / 60_000 - 1) as usize % self.faults.len()];
+                tally.fault_this_minute = Some(name.to_string());
+                inject(rig).map_err(SimError::Hil)?;
                 if rig.runtime.is_none() {
                     // A stop ends the runtime: start the next one, as an operator would.
-                    restart(&mut rig)?;
+                    restart(rig)?;
                 }
                 continue;
             }
             if t % 60_000 == 59_999 {
-                let f = fault_this_minute.take();
-                let counters = (&mut calls_before, &mut steady_calls, &mut violations_before);
-                minute_sample(&mut report, &mut rig, pool, counters, f);
+                let f = tally.fault_this_minute.take();
+                let counters = (&mut tally.calls_before, &mut tally.steady_calls, &mut tally.violations_before);
+                minute_sample(report, rig, self.pool, counters, f);
             }
             if !requested && t >= start_tick + 150 {
-                rig.hil.request(&setup.instruction)?;
+                rig.hil.request(instruction)?;
                 report.tasks += 1;
                 requested = true;
             }
@@ -182,40 +213,36 @@ pub fn run_soak(
                         report.stamp_errors += 1;
                     }
                 }
-                Err(HilError::RuntimeSilent { .. }) => restart(&mut rig)?,
+                Err(HilError::RuntimeSilent { .. }) => restart(rig)?,
                 Err(e) => return Err(e.into()),
             }
             if rig.hil.tick.is_multiple_of(1000) {
-                bar.set_position(rig.hil.tick / 1000);
+                self.bar.set_position(rig.hil.tick / 1000);
             }
         }
-        window += 1;
+        Ok(())
     }
-    bar.finish_and_clear();
-    if let Some(mut rt) = rig.runtime.take() {
-        rt.request_stop();
-        crate::faults::step_until_silent(&mut rig.hil)?;
-        let _ = rt.join();
+}
+
+impl SoakReport {
+    /// The whole run's figures, from the rig at its end and the minutes sampled;
+    /// `cycle` is the number of faults (each has run once after that many minutes).
+    fn close(&mut self, rig: &Rig, pool: Option<&dyn PoolHealth>, steady_calls: u64, cycle: u64) {
+        self.simulated_s = rig.hil.tick as f64 * 1e-3;
+        self.periods = rig.hil.tick;
+        self.violations = rig.hil.violations;
+        self.first_violation = rig.hil.first_violation.clone();
+        if let (Some(m1), Some(last)) = (self.minutes.get(1), self.minutes.last()) {
+            self.rss_growth_kib = last.rss_kib as i64 - m1.rss_kib as i64;
+            self.carved_growth = m1.carved.zip(last.carved).map(|(a, b)| b as i64 - a as i64);
+        }
+        self.steady_system_calls = pool.map(|_| steady_calls);
+        let steady = |m: &Minute| !restarts(m.fault.as_deref());
+        let carved = |m: &Minute| m.carved.unwrap_or(0) as i64;
+        self.steady_rss_growth_kib = growth(&self.minutes, cycle, steady, |m| m.rss_kib as i64);
+        self.steady_carved_growth = pool.map(|_| growth(&self.minutes, cycle, steady, carved));
+        self.restart_carved_growth = pool.map(|_| growth(&self.minutes, cycle, |m| !steady(m), carved));
     }
-    report.simulated_s = rig.hil.tick as f64 * 1e-3;
-    report.periods = rig.hil.tick;
-    report.violations = rig.hil.violations;
-    report.first_violation = rig.hil.first_violation.clone();
-    if let (Some(m1), Some(last)) = (report.minutes.get(1), report.minutes.last()) {
-        report.rss_growth_kib = last.rss_kib as i64 - m1.rss_kib as i64;
-        report.carved_growth = m1.carved.zip(last.carved).map(|(a, b)| b as i64 - a as i64);
-    }
-    report.steady_system_calls = pool.map(|_| steady_calls);
-    let cycle = faults.len() as u64;
-    let steady = |m: &Minute| !restarts(m.fault.as_deref());
-    let carved = |m: &Minute| m.carved.unwrap_or(0) as i64;
-    report.steady_rss_growth_kib = growth(&report.minutes, cycle, steady, |m| m.rss_kib as i64);
-    report.steady_carved_growth = pool.map(|_| growth(&report.minutes, cycle, steady, carved));
-    report.restart_carved_growth = pool.map(|_| growth(&report.minutes, cycle, |m| !steady(m), carved));
-    let path = out.join("soak.json");
-    let json = serde_json::to_string_pretty(&report).map_err(SimError::Json)?;
-    std::fs::write(&path, json).map_err(|source| SimError::Io { path: path.clone(), source })?;
-    Ok(report)
 }
 
 /// A runtime that ended (a stop fault) or went silent: a new one, reconnected.

@@ -61,23 +61,7 @@ impl SerialChain {
                 return Err(ChainError::MissingLink(link.to_string()));
             }
         }
-        let parent_joint: HashMap<&str, &urdf_rs::Joint> =
-            robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
-        // Walk up from the tip; reaching the root without meeting the base means the
-        // tip hangs off another branch.
-        let mut path = Vec::new();
-        let mut link = tip;
-        while link != base {
-            let Some(j) = parent_joint.get(link) else {
-                return Err(ChainError::NotBelow { base: base.to_string(), tip: tip.to_string() });
-            };
-            path.push(*j);
-            link = j.parent.link.as_str();
-            if path.len() > robot.joints.len() {
-                return Err(ChainError::Malformed("the joints form a cycle".into()));
-            }
-        }
-        path.reverse();
+        let path = joints_between(robot, base, tip)?;
 
         let links: HashMap<&str, &urdf_rs::Link> = robot.links.iter().map(|l| (l.name.as_str(), l)).collect();
         let mut joints = Vec::new();
@@ -105,28 +89,7 @@ impl SerialChain {
                     return Err(ChainError::UnsupportedJoint { joint: j.name.clone(), kind: format!("{other:?}") });
                 }
             };
-            let axis = Vector3::from(*j.axis.xyz);
-            let finite = axis.iter().all(|v| v.is_finite())
-                && [j.limit.lower, j.limit.upper, j.limit.velocity, j.limit.effort].iter().all(|v| v.is_finite());
-            // Inverted position limits (lower above upper) or a velocity limit that is not
-            // positive leave nothing a controller could command; clamping to them panics.
-            let ordered = kind == JointKind::Continuous || j.limit.lower <= j.limit.upper;
-            if !finite || axis.norm() < 1e-12 || !ordered || j.limit.velocity <= 0.0 {
-                return Err(ChainError::BadJoint(j.name.clone()));
-            }
-            let position = (kind != JointKind::Continuous).then_some((j.limit.lower, j.limit.upper));
-            let soft = j.safety_controller.as_ref().map(|s| SoftLimits {
-                position: (kind != JointKind::Continuous).then_some((s.soft_lower_limit, s.soft_upper_limit)),
-                k_position: s.k_position,
-                k_velocity: s.k_velocity,
-            });
-            joints.push(Joint {
-                name: j.name.clone(),
-                kind,
-                axis: Unit::new_normalize(axis),
-                origin,
-                limits: Limits { position, velocity: j.limit.velocity, effort: j.limit.effort, soft },
-            });
+            joints.push(movable(j, kind, origin)?);
             pending = Isometry3::identity();
             if let Some(l) = child {
                 let (c, n) = LinkCapsule::of_link(l, Some(joints.len() - 1), &pending)?;
@@ -182,4 +145,52 @@ impl SerialChain {
         let joints: [Joint; N] = self.joints.try_into().map_err(|_| ChainError::DofMismatch { expected: N, found })?;
         Ok(Arm::new(self.base, self.tip, joints, self.tip_offset).with_body(self.body))
     }
+}
+
+/// The joints from `base` down to `tip`, base first.
+fn joints_between<'r>(robot: &'r urdf_rs::Robot, base: &str, tip: &str) -> Result<Vec<&'r urdf_rs::Joint>, ChainError> {
+    let parent_joint: HashMap<&str, &urdf_rs::Joint> =
+        robot.joints.iter().map(|j| (j.child.link.as_str(), j)).collect();
+    // Walk up from the tip; reaching the root without meeting the base means the
+    // tip hangs off another branch.
+    let mut path = Vec::new();
+    let mut link = tip;
+    while link != base {
+        let Some(j) = parent_joint.get(link) else {
+            return Err(ChainError::NotBelow { base: base.to_string(), tip: tip.to_string() });
+        };
+        path.push(*j);
+        link = j.parent.link.as_str();
+        if path.len() > robot.joints.len() {
+            return Err(ChainError::Malformed("the joints form a cycle".into()));
+        }
+    }
+    path.reverse();
+    Ok(path)
+}
+
+/// A movable joint of the chain, its limits checked.
+fn movable(j: &urdf_rs::Joint, kind: JointKind, origin: Isometry3<f64>) -> Result<Joint, ChainError> {
+    let axis = Vector3::from(*j.axis.xyz);
+    let finite = axis.iter().all(|v| v.is_finite())
+        && [j.limit.lower, j.limit.upper, j.limit.velocity, j.limit.effort].iter().all(|v| v.is_finite());
+    // Inverted position limits (lower above upper) or a velocity limit that is not
+    // positive leave nothing a controller could command; clamping to them panics.
+    let ordered = kind == JointKind::Continuous || j.limit.lower <= j.limit.upper;
+    if !finite || axis.norm() < 1e-12 || !ordered || j.limit.velocity <= 0.0 {
+        return Err(ChainError::BadJoint(j.name.clone()));
+    }
+    let position = (kind != JointKind::Continuous).then_some((j.limit.lower, j.limit.upper));
+    let soft = j.safety_controller.as_ref().map(|s| SoftLimits {
+        position: (kind != JointKind::Continuous).then_some((s.soft_lower_limit, s.soft_upper_limit)),
+        k_position: s.k_position,
+        k_velocity: s.k_velocity,
+    });
+    Ok(Joint {
+        name: j.name.clone(),
+        kind,
+        axis: Unit::new_normalize(axis),
+        origin,
+        limits: Limits { position, velocity: j.limit.velocity, effort: j.limit.effort, soft },
+    })
 }

@@ -176,18 +176,33 @@ impl<const N: usize> IkSolver<N> {
         if !q.iter().all(|v| v.is_finite()) || !target_ok {
             return Step { dq: zero, status: StepStatus::InvalidInput, error: Vector6::zeros() };
         }
-        let s = self.settings;
         let (pose, jac) = arm.fk_jacobian(q);
         let error = pose_error(&pose, target);
-        let e = error * (s.gain * bounded_scale(&error, s.max_error));
-        let w = Vector6::new(
-            s.position_weight,
-            s.position_weight,
-            s.position_weight,
-            s.rotation_weight,
-            s.rotation_weight,
-            s.rotation_weight,
-        );
+        let (h, g) = self.objective(q, &jac, &error);
+        let (lb, ub) = self.bounds(arm, q);
+        let status = self.solve(&h, &g, &lb, &ub);
+        let x = &self.solver.solution.x;
+        if status == StepStatus::SolverFailed || x.len() != N || !x.iter().all(|v| v.is_finite()) {
+            return Step { dq: zero, status: StepStatus::SolverFailed, error };
+        }
+        // An interior-point solution meets the bounds only to its tolerance; clamping
+        // makes "never leaves the limits" exact.
+        let dq = JointVector::<N>::from_fn(|i, _| x[i].clamp(lb[i], ub[i]));
+        Step { dq, status, error }
+    }
+
+    /// The QP's cost `0.5 dq' H dq + g' dq`: the weighted, bounded pose error through
+    /// the Jacobian, damped (more the larger the error), with the posture pull.
+    fn objective(
+        &self,
+        q: &JointVector<N>,
+        jac: &SMatrix<f64, 6, N>,
+        error: &Vector6<f64>,
+    ) -> (SMatrix<f64, N, N>, JointVector<N>) {
+        let s = self.settings;
+        let e = error * (s.gain * bounded_scale(error, s.max_error));
+        let (pw, rw) = (s.position_weight, s.rotation_weight);
+        let w = Vector6::new(pw, pw, pw, rw, rw, rw);
         let we = e.component_mul(&w);
         let lambda = s.lambda_min + s.lambda_gain * 0.5 * e.dot(&we);
         let wj = SMatrix::<f64, 6, N>::from_fn(|r, c| w[r] * jac[(r, c)]);
@@ -204,6 +219,17 @@ impl<const N: usize> IkSolver<N> {
                 g[i] -= mu * s.gain * (rest[i] - q[i]);
             }
         }
+        (h, g)
+    }
+
+    /// Loads the cost and the step bounds into the solver's fixed pattern and solves.
+    fn solve(
+        &mut self,
+        h: &SMatrix<f64, N, N>,
+        g: &JointVector<N>,
+        lb: &JointVector<N>,
+        ub: &JointVector<N>,
+    ) -> StepStatus {
         let mut k = 0;
         for c in 0..N {
             for r in 0..=c {
@@ -211,7 +237,6 @@ impl<const N: usize> IkSolver<N> {
                 k += 1;
             }
         }
-        let (lb, ub) = self.bounds(arm, q);
         for i in 0..N {
             self.q_values[i] = g[i];
             self.b_values[i] = ub[i];
@@ -223,24 +248,16 @@ impl<const N: usize> IkSolver<N> {
             .and_then(|()| self.solver.update_q(&self.q_values))
             .and_then(|()| self.solver.update_b(&self.b_values));
         if updated.is_err() {
-            return Step { dq: zero, status: StepStatus::SolverFailed, error };
+            return StepStatus::SolverFailed;
         }
         self.solver.solve();
-        let status = match self.solver.solution.status {
+        match self.solver.solution.status {
             SolverStatus::Solved => StepStatus::Solved,
             SolverStatus::AlmostSolved | SolverStatus::MaxIterations | SolverStatus::InsufficientProgress => {
                 StepStatus::Inaccurate
             }
             _ => StepStatus::SolverFailed,
-        };
-        let x = &self.solver.solution.x;
-        if status == StepStatus::SolverFailed || x.len() != N || !x.iter().all(|v| v.is_finite()) {
-            return Step { dq: zero, status: StepStatus::SolverFailed, error };
         }
-        // An interior-point solution meets the bounds only to its tolerance; clamping
-        // makes "never leaves the limits" exact.
-        let dq = JointVector::<N>::from_fn(|i, _| x[i].clamp(lb[i], ub[i]));
-        Step { dq, status, error }
     }
 }
 

@@ -112,13 +112,6 @@ impl<const N: usize> IkSolver<N> {
         let mut descent_best = cost(best.1);
         let mut since_best = 0;
         let mut restarts = 0;
-        let finish = |status, steps, (q, (p, r)): (JointVector<N>, (f64, f64))| Reach {
-            q,
-            status,
-            steps,
-            position_error: p,
-            rotation_error: r,
-        };
         for steps in 0..settings.max_steps {
             let (p, r) = error_norms(&arm.fk(&q), target);
             if p <= settings.position_tolerance && r <= settings.rotation_tolerance {
@@ -160,6 +153,11 @@ impl<const N: usize> IkSolver<N> {
         }
         finish(ReachStatus::StepLimit, settings.max_steps, end)
     }
+}
+
+/// The outcome of a descent: where it ended and the pose error there.
+fn finish<const N: usize>(status: ReachStatus, steps: usize, (q, (p, r)): (JointVector<N>, (f64, f64))) -> Reach<N> {
+    Reach { q, status, steps, position_error: p, rotation_error: r }
 }
 
 /// A start drawn uniformly from the limits less the margin (continuous joints from

@@ -519,12 +519,22 @@ impl Config {
         toml::to_string_pretty(&Config::default()).expect("the default configuration serialises")
     }
 
-    /// Refuses values the cycles cannot run with.
+    /// Refuses values the cycles cannot run with, naming the key.
     pub fn check(&self) -> Result<(), ConfigError> {
+        self.model.isa()?;
+        self.check_motion()?;
+        self.check_timing()?;
+        self.check_explain()?;
+        self.robot.camera()?;
+        self.check_repeat()?;
+        self.check_services()
+    }
+
+    /// Rates and motion limits.
+    fn check_motion(&self) -> Result<(), ConfigError> {
         let positive = |key, v: f64| {
             if v.is_finite() && v > 0.0 { Ok(()) } else { Err(ConfigError::Invalid(key, format!("{v} is not > 0"))) }
         };
-        self.model.isa()?;
         positive("rates.perception_hz", self.rates.perception_hz)?;
         positive("rates.control_hz", self.rates.control_hz)?;
         positive("rates.status_hz", self.rates.status_hz)?;
@@ -548,6 +558,11 @@ impl Config {
                 format!("{} is not in (0, 1]", self.limits.velocity_scale),
             ));
         }
+        Ok(())
+    }
+
+    /// Timeouts and thread priorities.
+    fn check_timing(&self) -> Result<(), ConfigError> {
         for (key, ms) in
             [("timeouts.frame_ms", self.timeouts.frame_ms), ("timeouts.joint_state_ms", self.timeouts.joint_state_ms)]
         {
@@ -563,6 +578,11 @@ impl Config {
                 return Err(ConfigError::Invalid(key, format!("{p} is not in 0..=99")));
             }
         }
+        Ok(())
+    }
+
+    /// The explanation rule's parameters.
+    fn check_explain(&self) -> Result<(), ConfigError> {
         if !(self.explain.creep.is_finite() && self.explain.creep > 0.0) {
             return Err(ConfigError::Invalid(
                 "explain.creep",
@@ -582,7 +602,11 @@ impl Config {
                 format!("{} is below explain.dwell_frames ({})", self.explain.close_frames, self.explain.dwell_frames),
             ));
         }
-        self.robot.camera()?;
+        Ok(())
+    }
+
+    /// The repeat attempts' settings.
+    fn check_repeat(&self) -> Result<(), ConfigError> {
         if self.repeat.max_attempts == 0 {
             return Err(ConfigError::Invalid("repeat.max_attempts", "0 is not >= 1".into()));
         }
@@ -601,6 +625,11 @@ impl Config {
         if self.repeat.grasp_frames == 0 {
             return Err(ConfigError::Invalid("repeat.grasp_frames", "0 is not >= 1".into()));
         }
+        Ok(())
+    }
+
+    /// Service names and the domain.
+    fn check_services(&self) -> Result<(), ConfigError> {
         let s = &self.services;
         for (key, name) in [
             ("services.camera", &s.camera),

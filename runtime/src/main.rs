@@ -310,50 +310,58 @@ fn main() -> ExitCode {
             }
         };
     }
-    let live = match cli.live.as_deref().map(live_address).transpose() {
-        Ok(l) => l,
+    let (config, live) = match configured(&cli) {
+        Ok(c) => c,
         Err(e) => {
             tracing::error!("{e}");
             return ExitCode::from(2);
         }
     };
+    if cli.print_config {
+        return print_config(config);
+    }
+    serve(&cli, &config, live)
+}
+
+/// The configuration the command line resolves to (file or defaults, then the flags
+/// that override it), and the live view's address.
+fn configured(cli: &Cli) -> Result<(Config, Option<(String, u16)>), String> {
+    let live = cli.live.as_deref().map(live_address).transpose()?;
     let mut config = match &cli.config {
-        Some(p) => match Config::load(p) {
-            Ok(c) => c,
-            Err(e) => {
-                tracing::error!("{e}");
-                return ExitCode::from(2);
-            }
-        },
+        Some(p) => Config::load(p).map_err(|e| e.to_string())?,
         None => Config::default(),
     };
-    if let Some(a) = cli.artifact {
-        config.model.artifact = a;
+    if let Some(a) = &cli.artifact {
+        config.model.artifact = a.clone();
     }
-    if let Some(p) = cli.prefix {
-        config.services.prefix = p;
+    if let Some(p) = &cli.prefix {
+        config.services.prefix = p.clone();
     }
     if let Some(c) = cli.clock {
         config.clock = c;
     }
-    if cli.print_config {
-        return print_config(config);
-    }
+    Ok((config, live))
+}
+
+/// Runs the robot process until it is stopped: the model loaded, the cycles started
+/// at its shape, the timings reported at the end.
+fn serve(cli: &Cli, config: &Config, live: Option<(String, u16)>) -> ExitCode {
     if let Err(e) = ctrlc::set_handler(|| STOP.store(true, Ordering::Relaxed)) {
         tracing::warn!("no SIGINT/SIGTERM handler ({e}); stop the runtime with SIGKILL");
     }
     runtime::lock_memory(config.realtime.lock_memory).log("process");
+    let artifact = config.model.artifact.display();
     let bytes = match std::fs::read(&config.model.artifact) {
         Ok(b) => b,
         Err(e) => {
-            tracing::error!(artifact = %config.model.artifact.display(), "model artifact: {e}");
+            tracing::error!(artifact = %artifact, "model artifact: {e}");
             return ExitCode::from(2);
         }
     };
     let art = match Artifact::decode(&bytes) {
         Ok(a) => a,
         Err(e) => {
-            tracing::error!(artifact = %config.model.artifact.display(), "model artifact: {e}");
+            tracing::error!(artifact = %artifact, "model artifact: {e}");
             return ExitCode::from(2);
         }
     };
@@ -363,23 +371,17 @@ fn main() -> ExitCode {
     let r = runtime_core::with_model_shape!(
         side,
         groups,
-        |S, G| start::<S, G>(&config, &art, &rec),
+        |S, G| start::<S, G>(config, &art, &rec),
         Err(format!(
-            "{}: a {side}x{side} model with {groups} groups; the runtime is built for sides 32, 64 and 128 with 3 or 6 groups",
-            config.model.artifact.display()
+            "{artifact}: a {side}x{side} model with {groups} groups; the runtime is built for sides 32, 64 and 128 with 3 or 6 groups"
         ))
     );
-    match r {
-        Ok(t) => {
-            report(&t);
-            match cli.histograms.map(|p| write_histograms(&t, &p, started.elapsed())) {
-                Some(Err(e)) => {
-                    tracing::error!("{e}");
-                    ExitCode::FAILURE
-                }
-                _ => ExitCode::SUCCESS,
-            }
-        }
+    let written = r.and_then(|t| {
+        report(&t);
+        cli.histograms.as_ref().map_or(Ok(()), |p| write_histograms(&t, p, started.elapsed()))
+    });
+    match written {
+        Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             tracing::error!("{e}");
             ExitCode::FAILURE

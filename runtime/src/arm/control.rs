@@ -252,34 +252,7 @@ impl Controller {
     pub fn tick(&mut self) -> Command {
         let q: JointVector<JOINTS> = JointVector::from_fn(|d, _| self.input.current_position[d]);
         if let Some(goal) = self.goal {
-            // One forward kinematics per cycle: the IK step reports the pose error it
-            // started from, which is also what "reached" and "stalled" are judged on.
-            let step = self.ik.step(&self.arm, &q, &goal);
-            match step.status {
-                StepStatus::Solved | StepStatus::Inaccurate => {
-                    let (p, r) = (step.error.fixed_rows::<3>(0).norm(), step.error.fixed_rows::<3>(3).norm());
-                    let reached = p <= self.config.position_tolerance && r <= self.config.rotation_tolerance;
-                    self.status = if reached { ControlStatus::Reached } else { ControlStatus::Tracking };
-                    if p + r < self.best_error - self.config.progress_epsilon {
-                        self.best_error = p + r;
-                        self.stalled_for = 0.0;
-                    } else {
-                        self.stalled_for += self.config.dt;
-                    }
-                    if !reached && self.stalled_for >= self.config.stall_time {
-                        self.hold_here(ControlStatus::Unreachable);
-                    } else if !reached {
-                        for d in 0..JOINTS {
-                            let t = q[d] + step.dq[d];
-                            self.input.target_position[d] = t.clamp(self.lower[d], self.upper[d]);
-                        }
-                    }
-                    // Within tolerance the target stays where it is: refining further
-                    // kept the arm creeping (1e-2 rad/s for seconds), and a gripper
-                    // opens only on an arm at rest.
-                }
-                StepStatus::SolverFailed | StepStatus::InvalidInput => self.hold_here(ControlStatus::IkFailed),
-            }
+            self.track(&q, &goal);
         }
         if self.goal.is_none() {
             // Rest where the arm is now: Ruckig decelerates within the limits.
@@ -311,6 +284,37 @@ impl Controller {
             acceleration: std::array::from_fn(|d| self.input.current_acceleration[d]),
             status: self.status,
         }
+    }
+
+    /// One IK step toward the goal: the Ruckig target moves by the step, or the goal
+    /// is reached, stalled (unreachable) or the step failed (both hold).
+    fn track(&mut self, q: &JointVector<JOINTS>, goal: &Isometry3<f64>) {
+        // One forward kinematics per cycle: the IK step reports the pose error it
+        // started from, which is also what "reached" and "stalled" are judged on.
+        let step = self.ik.step(&self.arm, q, goal);
+        if matches!(step.status, StepStatus::SolverFailed | StepStatus::InvalidInput) {
+            self.hold_here(ControlStatus::IkFailed);
+            return;
+        }
+        let (p, r) = (step.error.fixed_rows::<3>(0).norm(), step.error.fixed_rows::<3>(3).norm());
+        let reached = p <= self.config.position_tolerance && r <= self.config.rotation_tolerance;
+        self.status = if reached { ControlStatus::Reached } else { ControlStatus::Tracking };
+        if p + r < self.best_error - self.config.progress_epsilon {
+            self.best_error = p + r;
+            self.stalled_for = 0.0;
+        } else {
+            self.stalled_for += self.config.dt;
+        }
+        if !reached && self.stalled_for >= self.config.stall_time {
+            self.hold_here(ControlStatus::Unreachable);
+        } else if !reached {
+            for d in 0..JOINTS {
+                let t = q[d] + step.dq[d];
+                self.input.target_position[d] = t.clamp(self.lower[d], self.upper[d]);
+            }
+        }
+        // Within tolerance the target stays where it is: refining further kept the arm
+        // creeping (1e-2 rad/s for seconds), and a gripper opens only on an arm at rest.
     }
 
     /// One Ruckig update toward the target; a refusal holds at the last command.

@@ -347,6 +347,27 @@ struct Gates {
     ended: Barrier,
 }
 
+impl Gates {
+    /// The caller's side of the gates, on a thread that is not real-time: `ready`
+    /// between the start gates, then what the control cycle reports is written until a
+    /// thread ends or the stop is asked, then `stopping` between the end gates.
+    fn supervise(&self, handoff: &Handoff, stop: &AtomicBool, hooks: &Hooks<'_>) {
+        self.started.wait();
+        (hooks.ready)();
+        self.started.wait();
+        let mut dropped = 0;
+        while !stop.load(Ordering::Relaxed) {
+            handoff.events.log_all(&mut dropped);
+            std::thread::sleep(std::time::Duration::from_millis(10));
+        }
+        // Both threads have left their loops (and hold their ports) between the two waits.
+        self.ended.wait();
+        handoff.events.log_all(&mut dropped);
+        (hooks.stopping)();
+        self.ended.wait();
+    }
+}
+
 /// What every real-time cycle thread shares.
 struct Thread<'a> {
     run: &'a Run<'a>,
@@ -487,21 +508,7 @@ fn real_time<const SIDE: usize, const G: usize>(run: &Run<'_>, h: Halves<SIDE, G
                 )
             })
             .map_err(|e| spawn_error("perception", e))?;
-        gates.started.wait();
-        (hooks.ready)();
-        gates.started.wait();
-        // This thread is not real-time: it writes what the control cycle reports until
-        // a thread ends or the stop is asked.
-        let mut dropped = 0;
-        while !stop.load(Ordering::Relaxed) {
-            handoff.events.log_all(&mut dropped);
-            std::thread::sleep(std::time::Duration::from_millis(10));
-        }
-        // Both threads have left their loops (and hold their ports) between the two waits.
-        gates.ended.wait();
-        handoff.events.log_all(&mut dropped);
-        (hooks.stopping)();
-        gates.ended.wait();
+        gates.supervise(handoff, stop, hooks);
         let c = joined(control_thread.join(), "control")?;
         let p = joined(perception_thread.join(), "perception")?;
         Ok(Timings {

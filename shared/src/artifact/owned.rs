@@ -241,21 +241,7 @@ impl OwnedArtifact {
             OwnedLayer::random(&mut rng, ENCODER_FC, Z_DIM, ENCODER_FC * Z_DIM, ENCODER_FC),
             OwnedLayer::random(&mut rng, ENCODER_FC, Z_DIM, ENCODER_FC * Z_DIM, ENCODER_FC),
         ];
-        let operators = (0..g)
-            .map(|_| {
-                [
-                    OwnedLayer::random(
-                        &mut rng,
-                        OPERATOR_IN,
-                        OPERATOR_HIDDEN,
-                        OPERATOR_IN * OPERATOR_HIDDEN,
-                        OPERATOR_IN,
-                    ),
-                    OwnedLayer::random(&mut rng, OPERATOR_HIDDEN, 1, OPERATOR_HIDDEN, OPERATOR_HIDDEN),
-                    OwnedLayer::random(&mut rng, OPERATOR_HIDDEN, 1, OPERATOR_HIDDEN, OPERATOR_HIDDEN),
-                ]
-            })
-            .collect();
+        let operators = (0..g).map(|_| random_operator(&mut rng)).collect();
         let group_heads = (0..g).map(|_| OwnedLayer::random(&mut rng, 1, 2, 2, 1)).collect();
         let attrs = [crate::Attribute::Colour, crate::Attribute::Shape, crate::Attribute::Size];
         let object_heads =
@@ -268,34 +254,20 @@ impl OwnedArtifact {
                 out_std: [0.1, 0.1, 0.1, 0.3, 0.3, 0.3],
             }
         });
-        let gaussians = (0..g)
-            .map(|_| GroupGaussians {
-                labels: [Normal { mean: -1.0, std: 0.3, weight: 0.45 }, Normal { mean: 1.0, std: 0.3, weight: 0.45 }],
-                unknown: [Normal { mean: 0.0, std: 0.3, weight: 0.1 }].into_iter().collect(),
-            })
-            .collect();
         OwnedArtifact {
             shape: ShapeSpec { side: side as u16, channels: CHANNELS as u8, z_dim: Z_DIM as u8, groups: g as u8 },
             vocabulary: Vocabulary {
                 groups: groups.iter().copied().collect(),
                 object_heads: attrs.into_iter().collect(),
             },
-            meta: OwnedMetadata {
-                dataset_id: String::from("random"),
-                seed,
-                ablation: Ablation::Full,
-                epochs: 0,
-                profile: String::from("random"),
-                source_revision: String::from("test"),
-                loss_weights: None,
-            },
+            meta: OwnedMetadata::random(seed),
             convs,
             encoder_dense,
             operators,
             group_heads,
             object_heads,
             pose,
-            gaussians,
+            gaussians: (0..g).map(|_| GroupGaussians::unit_spaced()).collect(),
             movement: MovementCovariances {
                 stationary: (0..g).map(|_| 0.1).collect(),
                 moving: (0..g).map(|_| 1.0).collect(),
@@ -306,6 +278,40 @@ impl OwnedArtifact {
                 object_accuracy: heapless::Vec::new(),
                 pairs: 0,
             },
+        }
+    }
+}
+
+/// One group's operator, its layers drawn in the artifact's order (hidden, mu, logvar).
+fn random_operator(rng: &mut SplitMix64) -> [OwnedLayer; 3] {
+    [
+        OwnedLayer::random(rng, OPERATOR_IN, OPERATOR_HIDDEN, OPERATOR_IN * OPERATOR_HIDDEN, OPERATOR_IN),
+        OwnedLayer::random(rng, OPERATOR_HIDDEN, 1, OPERATOR_HIDDEN, OPERATOR_HIDDEN),
+        OwnedLayer::random(rng, OPERATOR_HIDDEN, 1, OPERATOR_HIDDEN, OPERATOR_HIDDEN),
+    ]
+}
+
+impl OwnedMetadata {
+    /// The metadata of [`OwnedArtifact::random`]: says it is no trained model.
+    fn random(seed: u64) -> OwnedMetadata {
+        OwnedMetadata {
+            dataset_id: String::from("random"),
+            seed,
+            ablation: Ablation::Full,
+            epochs: 0,
+            profile: String::from("random"),
+            source_revision: String::from("test"),
+            loss_weights: None,
+        }
+    }
+}
+
+impl GroupGaussians {
+    /// Two labels at -1 and 1 and an unknown component between (for tests).
+    fn unit_spaced() -> GroupGaussians {
+        GroupGaussians {
+            labels: [Normal { mean: -1.0, std: 0.3, weight: 0.45 }, Normal { mean: 1.0, std: 0.3, weight: 0.45 }],
+            unknown: [Normal { mean: 0.0, std: 0.3, weight: 0.1 }].into_iter().collect(),
         }
     }
 }

@@ -82,43 +82,9 @@ fn normals(layer: Layer, ns: &[Normal]) -> Result<(), ArtifactError> {
 impl Artifact<'_> {
     /// Checks shapes, finiteness and scales; `decode` and `encode` both call it.
     pub fn validate(&self) -> Result<(), ArtifactError> {
-        let s = self.shape;
-        let side = usize::from(s.side);
-        let groups = usize::from(s.groups);
-        let spec_ok = usize::from(s.channels) == CHANNELS
-            && usize::from(s.z_dim) == Z_DIM
-            && (32..=512).contains(&side)
-            && side.is_multiple_of(32);
-        if !spec_ok {
-            return Err(ArtifactError::BadVocabulary { group: None });
-        }
+        self.validate_counts()?;
+        let (side, groups) = (usize::from(self.shape.side), usize::from(self.shape.groups));
         let v = &self.vocabulary;
-        if groups == 0 || v.groups.len() != groups {
-            return Err(ArtifactError::BadVocabulary { group: None });
-        }
-        for (i, g) in v.groups.iter().enumerate() {
-            if v.groups[..i].contains(g) {
-                return Err(ArtifactError::BadVocabulary { group: Some(*g) });
-            }
-        }
-        for (i, a) in v.object_heads.iter().enumerate() {
-            if v.object_heads[..i].contains(a) {
-                return Err(ArtifactError::BadVocabulary { group: None });
-            }
-        }
-        let counts_ok = self.operators.len() == groups
-            && self.group_heads.len() == groups
-            && self.gaussians.len() == groups
-            && self.movement.stationary.len() == groups
-            && self.movement.moving.len() == groups
-            && self.object_heads.len() == v.object_heads.len()
-            && (self.quality.group_accuracy.is_empty() || self.quality.group_accuracy.len() == groups)
-            && (self.quality.group_unknown.is_empty() || self.quality.group_unknown.len() == groups)
-            && (self.quality.object_accuracy.is_empty() || self.quality.object_accuracy.len() == v.object_heads.len());
-        if !counts_ok {
-            return Err(ArtifactError::BadVocabulary { group: None });
-        }
-
         let e = &self.encoder;
         for (i, c) in e.convs.iter().enumerate() {
             conv(Layer::EncoderConv(i as u8), c, ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1])?;
@@ -158,5 +124,47 @@ impl Artifact<'_> {
             normals(Layer::Gaussians(g as u8), &k.unknown)?;
         }
         scales(Layer::Movement, self.movement.stationary.iter().chain(self.movement.moving.iter()).copied())
+    }
+
+    /// The shape, the vocabulary (each group and attribute once) and the count of every
+    /// per-group and per-attribute part.
+    fn validate_counts(&self) -> Result<(), ArtifactError> {
+        let s = self.shape;
+        let side = usize::from(s.side);
+        let groups = usize::from(s.groups);
+        let spec_ok = usize::from(s.channels) == CHANNELS
+            && usize::from(s.z_dim) == Z_DIM
+            && (32..=512).contains(&side)
+            && side.is_multiple_of(32);
+        if !spec_ok {
+            return Err(ArtifactError::BadVocabulary { group: None });
+        }
+        let v = &self.vocabulary;
+        if groups == 0 || v.groups.len() != groups {
+            return Err(ArtifactError::BadVocabulary { group: None });
+        }
+        for (i, g) in v.groups.iter().enumerate() {
+            if v.groups[..i].contains(g) {
+                return Err(ArtifactError::BadVocabulary { group: Some(*g) });
+            }
+        }
+        for (i, a) in v.object_heads.iter().enumerate() {
+            if v.object_heads[..i].contains(a) {
+                return Err(ArtifactError::BadVocabulary { group: None });
+            }
+        }
+        let counts_ok = self.operators.len() == groups
+            && self.group_heads.len() == groups
+            && self.gaussians.len() == groups
+            && self.movement.stationary.len() == groups
+            && self.movement.moving.len() == groups
+            && self.object_heads.len() == v.object_heads.len()
+            && (self.quality.group_accuracy.is_empty() || self.quality.group_accuracy.len() == groups)
+            && (self.quality.group_unknown.is_empty() || self.quality.group_unknown.len() == groups)
+            && (self.quality.object_accuracy.is_empty() || self.quality.object_accuracy.len() == v.object_heads.len());
+        if !counts_ok {
+            return Err(ArtifactError::BadVocabulary { group: None });
+        }
+        Ok(())
     }
 }

@@ -132,7 +132,6 @@ fn repetitive(behaviour: Behaviour, k: usize, seed: u64) -> Script {
     let mut rng = Rng::new(seed, 1000 + k as u64);
     let move_frames = 12;
     let hold = 3;
-    let j = |rng: &mut Rng| rng.range(-0.15, 0.15);
     let referent = if behaviour == Behaviour::OutIn {
         bw(1, Shape::Tray, Colour::Gray, Size::Large, Material::Rubber, 0.0, 0.0)
     } else {
@@ -145,69 +144,85 @@ fn repetitive(behaviour: Behaviour, k: usize, seed: u64) -> Script {
     let mut objects = vec![referent];
     let mut steps = vec![Step::Hold(hold)];
     for m in 0..3u8 {
-        let id = m + 2;
-        let lane = [-1.4f32, 1.4, 2.6][usize::from(m)];
-        let (o, motion) = match behaviour {
-            Behaviour::LeftRight => {
-                let o = {
-                    let (x, y) = (-2.0 + j(&mut rng), lane + j(&mut rng));
-                    random_block(&mut rng, id, Size::Small, x, y)
-                };
-                let to = at(&o, 4.0, 0.0, 0.0);
-                (o, Motion::Line(to))
-            }
-            Behaviour::FrontBehind => {
-                let o = {
-                    let (x, y) = (lane - 1.0 + j(&mut rng), -3.0 + j(&mut rng));
-                    random_block(&mut rng, id, Size::Small, x, y)
-                };
-                // To y = 2.6: past the referent far enough to stay in view over it.
-                let to = at(&o, 0.0, 5.6, 0.0);
-                (o, Motion::Line(to))
-            }
-            Behaviour::BelowAbove => {
-                let a = [0.0f32, 2.1, 4.2][usize::from(m)];
-                let o = random_block(&mut rng, id, Size::Small, 1.3 * a.cos(), 1.3 * a.sin());
-                let to = at(&o, 0.0, 0.0, 2.0);
-                (o, Motion::Line(to))
-            }
-            Behaviour::FarClose => {
-                // Toward the referent from the front half, so no mover ends hidden behind it.
-                let a = [-0.3f32, 3.4, 4.4][usize::from(m)] + j(&mut rng);
-                let r0 = 3.2 + j(&mut rng).abs();
-                let o = random_block(&mut rng, id, Size::Small, r0 * a.cos(), r0 * a.sin());
-                // Next to the referent (0.9-0.98 apart, 1.0 at most between centres):
-                // close, clear of the close threshold (1.3) by 0.3.
-                let r1 = 0.9 + 0.5 * j(&mut rng).abs();
-                (o, Motion::Line(V3::new(r1 * a.cos(), r1 * a.sin(), 0.3)))
-            }
-            Behaviour::OffOn => {
-                // A tower: each mover lands on the previous top.
-                let a = [0.5f32, 2.6, 4.6][usize::from(m)];
-                let mut o = random_block(&mut rng, id, Size::Small, 2.0 * a.cos(), 2.0 * a.sin());
-                o.shape = if m < 2 { Shape::Cube } else { rng.pick(&[Shape::Cube, Shape::Sphere]) };
-                o.centre[2] = Domain::BlocksWorld.table_z() + o.below_centre(Domain::BlocksWorld);
-                let base = *objects.last().expect("referent first");
-                let base_top = if m == 0 { base } else { final_position(&objects, &steps, objects.len() - 1) };
-                let to = on_top(&o, &base_top, j(&mut rng) * 0.5, j(&mut rng) * 0.5);
-                (o, Motion::Arc(to, 1.0))
-            }
-            _ => {
-                // out-in: small objects into the tray at separate spots.
-                let a = [0.0f32, 2.1, 4.2][usize::from(m)];
-                let o = random_block(&mut rng, id, Size::Small, 2.4 * a.cos(), 2.4 * a.sin());
-                let spot = [(-0.35f32, -0.3f32), (0.35, -0.3), (0.0, 0.35)][usize::from(m)];
-                let tray = &objects[0];
-                let floor = tray.centre[2] + tray.top_above_centre(Domain::BlocksWorld);
-                let to = V3::new(spot.0, spot.1, floor + o.below_centre(Domain::BlocksWorld));
-                (o, Motion::Arc(to, 1.0))
-            }
-        };
+        let (o, motion) = repetitive_mover(behaviour, m, &mut rng, &objects, &steps);
         objects.push(o);
         steps.push(Step::Move(usize::from(m) + 1, motion, move_frames, Timing::MinJerk));
         steps.push(Step::Hold(hold));
     }
     Script::blocksworld(behaviour, objects, steps, false)
+}
+
+/// Mover `m` (0..3) of a repetitive demo and its move, given the objects and steps
+/// so far (a tower's next mover lands on the last one's end).
+fn repetitive_mover(
+    behaviour: Behaviour,
+    m: u8,
+    rng: &mut Rng,
+    objects: &[SceneObject],
+    steps: &[Step],
+) -> (SceneObject, Motion) {
+    let j = |rng: &mut Rng| rng.range(-0.15, 0.15);
+    let id = m + 2;
+    let lane = [-1.4f32, 1.4, 2.6][usize::from(m)];
+    match behaviour {
+        Behaviour::LeftRight => {
+            let o = {
+                let (x, y) = (-2.0 + j(rng), lane + j(rng));
+                random_block(rng, id, Size::Small, x, y)
+            };
+            let to = at(&o, 4.0, 0.0, 0.0);
+            (o, Motion::Line(to))
+        }
+        Behaviour::FrontBehind => {
+            let o = {
+                let (x, y) = (lane - 1.0 + j(rng), -3.0 + j(rng));
+                random_block(rng, id, Size::Small, x, y)
+            };
+            // To y = 2.6: past the referent far enough to stay in view over it.
+            let to = at(&o, 0.0, 5.6, 0.0);
+            (o, Motion::Line(to))
+        }
+        Behaviour::BelowAbove => {
+            let a = [0.0f32, 2.1, 4.2][usize::from(m)];
+            let o = random_block(rng, id, Size::Small, 1.3 * a.cos(), 1.3 * a.sin());
+            let to = at(&o, 0.0, 0.0, 2.0);
+            (o, Motion::Line(to))
+        }
+        Behaviour::FarClose => {
+            // Toward the referent from the front half, so no mover ends hidden behind it.
+            let a = [-0.3f32, 3.4, 4.4][usize::from(m)] + j(rng);
+            let r0 = 3.2 + j(rng).abs();
+            let o = random_block(rng, id, Size::Small, r0 * a.cos(), r0 * a.sin());
+            // Next to the referent (0.9-0.98 apart, 1.0 at most between centres):
+            // close, clear of the close threshold (1.3) by 0.3.
+            let r1 = 0.9 + 0.5 * j(rng).abs();
+            (o, Motion::Line(V3::new(r1 * a.cos(), r1 * a.sin(), 0.3)))
+        }
+        Behaviour::OffOn => tower_mover(m, rng, objects, steps),
+        _ => {
+            // out-in: small objects into the tray at separate spots.
+            let a = [0.0f32, 2.1, 4.2][usize::from(m)];
+            let o = random_block(rng, id, Size::Small, 2.4 * a.cos(), 2.4 * a.sin());
+            let spot = [(-0.35f32, -0.3f32), (0.35, -0.3), (0.0, 0.35)][usize::from(m)];
+            let tray = &objects[0];
+            let floor = tray.centre[2] + tray.top_above_centre(Domain::BlocksWorld);
+            let to = V3::new(spot.0, spot.1, floor + o.below_centre(Domain::BlocksWorld));
+            (o, Motion::Arc(to, 1.0))
+        }
+    }
+}
+
+/// Mover `m` of an off-on demo: a tower, each mover landing on the previous top.
+fn tower_mover(m: u8, rng: &mut Rng, objects: &[SceneObject], steps: &[Step]) -> (SceneObject, Motion) {
+    let j = |rng: &mut Rng| rng.range(-0.15, 0.15);
+    let a = [0.5f32, 2.6, 4.6][usize::from(m)];
+    let mut o = random_block(rng, m + 2, Size::Small, 2.0 * a.cos(), 2.0 * a.sin());
+    o.shape = if m < 2 { Shape::Cube } else { rng.pick(&[Shape::Cube, Shape::Sphere]) };
+    o.centre[2] = Domain::BlocksWorld.table_z() + o.below_centre(Domain::BlocksWorld);
+    let base = *objects.last().expect("referent first");
+    let base_top = if m == 0 { base } else { final_position(objects, steps, objects.len() - 1) };
+    let to = on_top(&o, &base_top, j(rng) * 0.5, j(rng) * 0.5);
+    (o, Motion::Arc(to, 1.0))
 }
 
 /// Where object `k` ends up after the steps so far (its last move's target).
@@ -228,23 +243,39 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
     let mut rng = Rng::new(seed, stream);
     let move_frames = 12;
     let hold = 5;
-    let j = |rng: &mut Rng| rng.range(-0.2, 0.2);
     // The referent is the mover's size, so that beside it the mover is neither below
     // nor above it (level, clear of the labeller's threshold): a small mover beside a
     // large block is "below" it by size alone, within a hair of the threshold, which
     // the model reads at some moments and not at others.
     let mut referent = random_block(&mut rng, 1, Size::Small, 0.0, 0.0);
     referent.shape = Shape::Cube;
-    let (mover, waypoints): (SceneObject, Vec<Motion>) = match behaviour {
+    let (mover, waypoints) = chained_path(behaviour, &mut rng, &referent);
+    let occluded = k >= 5;
+    let mut objects = vec![referent, mover];
+    if occluded {
+        occluders(behaviour, &mut rng, &mut objects, &waypoints);
+    }
+    let mut steps = vec![Step::Hold(hold)];
+    for w in waypoints {
+        steps.push(Step::Move(1, w, move_frames, Timing::MinJerk));
+        steps.push(Step::Hold(hold));
+    }
+    Script::blocksworld(behaviour, objects, steps, occluded)
+}
+
+/// A chained demo's mover and its waypoints around `referent`.
+fn chained_path(behaviour: Behaviour, rng: &mut Rng, referent: &SceneObject) -> (SceneObject, Vec<Motion>) {
+    let j = |rng: &mut Rng| rng.range(-0.2, 0.2);
+    match behaviour {
         Behaviour::CShape => {
             // Corners 2.2 +- 0.1 and 2.4 +- 0.1 from the referent: every corner is far
             // (3.1 or more, the far threshold is 2.7) and clear of left/right and
             // front/behind, so the plan is behind, right, front and nothing else.
-            let x = 2.2 + 0.5 * j(&mut rng);
-            let front = -2.4 + 0.5 * j(&mut rng);
-            let o = random_block(&mut rng, 2, Size::Small, -x, front);
+            let x = 2.2 + 0.5 * j(rng);
+            let front = -2.4 + 0.5 * j(rng);
+            let o = random_block(rng, 2, Size::Small, -x, front);
             let z = o.centre[2];
-            let back = 2.4 + 0.5 * j(&mut rng);
+            let back = 2.4 + 0.5 * j(rng);
             (
                 o,
                 vec![
@@ -259,12 +290,12 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
             // front, then right and behind, and 2.2-2.4 away (inside the far/close
             // unknown band, clear of both thresholds).
             let mut o = {
-                let (x, y) = (-1.8 + 0.5 * j(&mut rng), -1.3 + 0.5 * j(&mut rng));
-                random_block(&mut rng, 2, Size::Small, x, y)
+                let (x, y) = (-1.8 + 0.5 * j(rng), -1.3 + 0.5 * j(rng));
+                random_block(rng, 2, Size::Small, x, y)
             };
             o.shape = Shape::Cube;
-            let top = on_top(&o, &referent, j(&mut rng) * 0.5, j(&mut rng) * 0.5);
-            let away = V3::new(1.8 + 0.5 * j(&mut rng), 1.3 + 0.5 * j(&mut rng), o.centre[2]);
+            let top = on_top(&o, referent, j(rng) * 0.5, j(rng) * 0.5);
+            let away = V3::new(1.8 + 0.5 * j(rng), 1.3 + 0.5 * j(rng), o.centre[2]);
             (o, vec![Motion::Arc(top, 1.0), Motion::Arc(away, 1.0)])
         }
         _ => {
@@ -275,10 +306,10 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
             // spare: 1.5-1.7 at rest, 1.55-1.65 over the top, 2.4 at most at the high
             // corners (2.0 out and 1.9 up, as before, came within 0.2 of "far").
             let o = {
-                let (x, y) = (-1.6 + 0.5 * j(&mut rng), 0.5 * j(&mut rng));
-                random_block(&mut rng, 2, Size::Small, x, y)
+                let (x, y) = (-1.6 + 0.5 * j(rng), 0.5 * j(rng));
+                random_block(rng, 2, Size::Small, x, y)
             };
-            let h = 1.6 + 0.25 * j(&mut rng);
+            let h = 1.6 + 0.25 * j(rng);
             let across = -2.0 * o.centre[0];
             let path = vec![
                 Motion::Line(at(&o, 0.0, 0.0, h)),
@@ -287,51 +318,44 @@ fn chained(behaviour: Behaviour, k: usize, stream: u64, seed: u64) -> Script {
             ];
             (o, path)
         }
+    }
+}
+
+/// The occluders of an occluded chained demo, added to `objects` (referent, mover).
+fn occluders(behaviour: Behaviour, rng: &mut Rng, objects: &mut Vec<SceneObject>, waypoints: &[Motion]) {
+    // A block or two-block stack near the path. The camera is at -y looking down at
+    // about 35 degrees, so a block hides what is low behind it: c-shape, one large
+    // block in front of the move across (right of the referent) hides the mover for
+    // a few frames mid-move; off-on-off, one large block in front of the mover's
+    // start and to its right hides a third of it at rest and half of it as the
+    // first arc rises, and leaves the small referent in view (a taller stack there
+    // hides the referent, a small block, behind it). A jump-over mover
+    // crosses 1.6 units above its rests, too close beside the referent for a stack
+    // in front to hide the path without hiding the rests or the referent, so there
+    // the stack stands behind the referent as a distractor that the mover passes in
+    // front of. The visible fractions the ground truth uses are checked in
+    // hil-sim/tests/demos.rs.
+    let m = V3::from(objects[1].centre);
+    let back = match waypoints.first() {
+        Some(Motion::Line(p)) => p.y,
+        _ => m.y,
     };
-    let occluded = k >= 5;
-    let mut objects = vec![referent, mover];
-    if occluded {
-        // A block or two-block stack near the path. The camera is at -y looking down at
-        // about 35 degrees, so a block hides what is low behind it: c-shape, one large
-        // block in front of the move across (right of the referent) hides the mover for
-        // a few frames mid-move; off-on-off, one large block in front of the mover's
-        // start and to its right hides a third of it at rest and half of it as the
-        // first arc rises, and leaves the small referent in view (a taller stack there
-        // hides the referent, a small block, behind it). A jump-over mover
-        // crosses 1.6 units above its rests, too close beside the referent for a stack
-        // in front to hide the path without hiding the rests or the referent, so there
-        // the stack stands behind the referent as a distractor that the mover passes in
-        // front of. The visible fractions the ground truth uses are checked in
-        // hil-sim/tests/demos.rs.
-        let m = V3::from(objects[1].centre);
-        let back = match waypoints.first() {
-            Some(Motion::Line(p)) => p.y,
-            _ => m.y,
-        };
-        let (p, height) = match behaviour {
-            Behaviour::CShape => (V3::new(0.5, back - 0.9, 0.0), 1),
-            Behaviour::OffOnOff => (V3::new(m.x + 1.0, m.y - 0.35, 0.0), 1),
-            _ => (V3::new(0.0, 1.5, 0.0), 2),
-        };
-        let mut below: Option<SceneObject> = None;
-        for level in 0..height {
-            let shape = if level == 0 { Shape::Cube } else { Shape::Cylinder };
-            let colour = if level == 0 { Colour::Gray } else { rng.pick(&COLOURS) };
-            let mut o = bw(3 + level as u8, shape, colour, Size::Large, Material::Rubber, p.x, p.y);
-            if let Some(b) = &below {
-                o.centre[2] =
-                    b.centre[2] + b.top_above_centre(Domain::BlocksWorld) + o.below_centre(Domain::BlocksWorld);
-            }
-            below = Some(o);
-            objects.push(o);
+    let (p, height) = match behaviour {
+        Behaviour::CShape => (V3::new(0.5, back - 0.9, 0.0), 1),
+        Behaviour::OffOnOff => (V3::new(m.x + 1.0, m.y - 0.35, 0.0), 1),
+        _ => (V3::new(0.0, 1.5, 0.0), 2),
+    };
+    let mut below: Option<SceneObject> = None;
+    for level in 0..height {
+        let shape = if level == 0 { Shape::Cube } else { Shape::Cylinder };
+        let colour = if level == 0 { Colour::Gray } else { rng.pick(&COLOURS) };
+        let mut o = bw(3 + level as u8, shape, colour, Size::Large, Material::Rubber, p.x, p.y);
+        if let Some(b) = &below {
+            o.centre[2] = b.centre[2] + b.top_above_centre(Domain::BlocksWorld) + o.below_centre(Domain::BlocksWorld);
         }
+        below = Some(o);
+        objects.push(o);
     }
-    let mut steps = vec![Step::Hold(hold)];
-    for w in waypoints {
-        steps.push(Step::Move(1, w, move_frames, Timing::MinJerk));
-        steps.push(Step::Hold(hold));
-    }
-    Script::blocksworld(behaviour, objects, steps, occluded)
 }
 
 fn robot_object(id: u8, shape: Shape, colour: Colour, x: f32, y: f32) -> SceneObject {
@@ -404,18 +428,8 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64, near: bool) -> Scrip
             (vec![cube, cup], 0, Motion::Arc(to, 0.12), robot_instruction(RobotTask::On))
         }
         RobotTask::Facing => {
-            let other = V3::new(0.64 + j(&mut rng, 0.04), -0.28 + j(&mut rng, 0.04), 0.0);
-            let start = V3::new(0.52 + j(&mut rng, 0.04), -0.10 + j(&mut rng, 0.04), 0.0);
-            let toward = other - start;
-            // The held cup starts turned away (90 to 180 degrees off).
-            let off =
-                rng.range(std::f32::consts::FRAC_PI_2, std::f32::consts::PI) * if rng.chance(0.5) { 1.0 } else { -1.0 };
-            let (c, s) = (off.cos(), off.sin());
-            let away = V3::new(toward.x * c - toward.y * s, toward.x * s + toward.y * c, 0.0);
-            let blue = lying_cup(1, Colour::Blue, start.x, start.y, away);
-            let purple = lying_cup(2, Colour::Purple, other.x, other.y, -toward);
-            let to = V3::new(start.x + 0.3 * toward.x, start.y + 0.3 * toward.y, blue.centre[2]);
-            (vec![blue, purple], 0, Motion::Turn(to, toward.normalize()), robot_instruction(RobotTask::Facing))
+            let (cups, turn) = facing_cups(&mut rng);
+            (cups, 0, turn, robot_instruction(RobotTask::Facing))
         }
         _ => {
             let mut cube =
@@ -446,6 +460,23 @@ fn robot(task: RobotTask, k: usize, stream: u64, seed: u64, near: bool) -> Scrip
         held: Some(held),
         designed: None,
     }
+}
+
+/// The facing task's cups (the held one turned 90 to 180 degrees away from the other)
+/// and the held cup's turn toward the other.
+fn facing_cups(rng: &mut Rng) -> (Vec<SceneObject>, Motion) {
+    let j = |rng: &mut Rng, s: f32| rng.range(-s, s);
+    let other = V3::new(0.64 + j(rng, 0.04), -0.28 + j(rng, 0.04), 0.0);
+    let start = V3::new(0.52 + j(rng, 0.04), -0.10 + j(rng, 0.04), 0.0);
+    let toward = other - start;
+    // The held cup starts turned away (90 to 180 degrees off).
+    let off = rng.range(std::f32::consts::FRAC_PI_2, std::f32::consts::PI) * if rng.chance(0.5) { 1.0 } else { -1.0 };
+    let (c, s) = (off.cos(), off.sin());
+    let away = V3::new(toward.x * c - toward.y * s, toward.x * s + toward.y * c, 0.0);
+    let blue = lying_cup(1, Colour::Blue, start.x, start.y, away);
+    let purple = lying_cup(2, Colour::Purple, other.x, other.y, -toward);
+    let to = V3::new(start.x + 0.3 * toward.x, start.y + 0.3 * toward.y, blue.centre[2]);
+    (vec![blue, purple], Motion::Turn(to, toward.normalize()))
 }
 
 /// The natural chained demonstrations of a seed, as scripts (what a chained set of
@@ -730,6 +761,38 @@ impl Recorder {
     }
 
     /// Plays and renders script `n`; its `DemoInfo` has `start` 0 and the name given.
+    /// Frame `t` of demo `n`: rendered (the arm placed where it holds the mover), each
+    /// object's visible fraction, the camera's noise, the labels (cleared between the
+    /// labelled ends), the gripper pose.
+    fn frame(&mut self, n: usize, t: usize, scenes: &[Scene], s: &Script) -> (Frame, Vec<f32>) {
+        let scene = &scenes[t];
+        let mut image = Image::new(self.side, self.side);
+        if let (Some(a), Some(h)) = (self.arm.as_mut(), s.held) {
+            self.renderer.set_robot(a.place(&gripper_pose(&scene.objects[h]), &scene.objects[h]));
+        }
+        self.renderer.render(scene, &self.camera, &mut image);
+        // Each object alone, without the arm, is what it would show unoccluded.
+        self.renderer.set_robot(&[]);
+        let seen = visible_fractions(scene, &image, &self.camera, &mut self.renderer);
+        let stream = NOISE_STREAM + ((n as u64) << 16) + t as u64;
+        self.noise.apply(&mut image, Domain::of_set(self.kind), &mut Rng::new(self.seed, stream));
+        let mut f = frame_of(scene, &self.labeller, image);
+        f.moving = scenes.get(t + 1).map_or(0, |next| moving_mask(scene, next));
+        if let Some(ends) = s.labelled_ends {
+            f.labelled = t < ends || t + ends >= scenes.len();
+            if !f.labelled {
+                for p in f.pairs.iter_mut() {
+                    p.2 = shared::RelationSet::EMPTY;
+                }
+                f.descriptions.iter_mut().for_each(String::clear);
+            }
+        }
+        if let Some(h) = s.held {
+            f.pose = gripper_pose(&scene.objects[h]);
+        }
+        (f, seen)
+    }
+
     fn record(&mut self, n: usize, s: &Script, name: String) -> (Vec<Frame>, DemoInfo) {
         let mut rng = Rng::new(self.seed, 9000 + n as u64);
         let scenes = play(&s.scene, &s.steps, s.noise, &mut rng);
@@ -738,31 +801,9 @@ impl Recorder {
         if let Some(a) = self.arm.as_mut() {
             a.start();
         }
-        for (t, scene) in scenes.iter().enumerate() {
-            let mut image = Image::new(self.side, self.side);
-            if let (Some(a), Some(h)) = (self.arm.as_mut(), s.held) {
-                self.renderer.set_robot(a.place(&gripper_pose(&scene.objects[h]), &scene.objects[h]));
-            }
-            self.renderer.render(scene, &self.camera, &mut image);
-            // Each object alone, without the arm, is what it would show unoccluded.
-            self.renderer.set_robot(&[]);
-            visible.push(visible_fractions(scene, &image, &self.camera, &mut self.renderer));
-            let stream = NOISE_STREAM + ((n as u64) << 16) + t as u64;
-            self.noise.apply(&mut image, Domain::of_set(self.kind), &mut Rng::new(self.seed, stream));
-            let mut f = frame_of(scene, &self.labeller, image);
-            f.moving = scenes.get(t + 1).map_or(0, |next| moving_mask(scene, next));
-            if let Some(ends) = s.labelled_ends {
-                f.labelled = t < ends || t + ends >= scenes.len();
-                if !f.labelled {
-                    for p in f.pairs.iter_mut() {
-                        p.2 = shared::RelationSet::EMPTY;
-                    }
-                    f.descriptions.iter_mut().for_each(String::clear);
-                }
-            }
-            if let Some(h) = s.held {
-                f.pose = gripper_pose(&scene.objects[h]);
-            }
+        for t in 0..scenes.len() {
+            let (f, seen) = self.frame(n, t, &scenes, s);
+            visible.push(seen);
             frames.push(f);
         }
         // The plan is read from the labels of every frame, labelled or not, by the

@@ -94,45 +94,7 @@ fn draw(behaviour: Behaviour, rng: &mut Rng) -> DemoSpec {
     let mut mover = object(rng, 2, &[Shape::Cube, Shape::Cylinder, Shape::Sphere], size);
     // Nearest a rest may come to the referent along the axis that separates them.
     let gap = mover.radius + referent.radius + 0.2;
-    let out = |rng: &mut Rng, far: f32| rng.range(gap, far.max(gap + 0.1));
-    let (start, path) = match behaviour {
-        Behaviour::CShape => {
-            let (x0, y0) = (rx - out(rng, 2.6), ry - out(rng, 2.4));
-            let back = ry + out(rng, 2.4);
-            let right = rx + out(rng, 2.6);
-            let end = ry - out(rng, 2.4);
-            let z = rest(&mover, 0.0, 0.0).z;
-            let p = vec![
-                Motion::Line(V3::new(x0, back, z)),
-                Motion::Line(V3::new(right, back, z)),
-                Motion::Line(V3::new(right, end, z)),
-            ];
-            (rest(&mover, x0, y0), p)
-        }
-        Behaviour::OffOnOff => {
-            let start = away(rng, rx, ry, gap);
-            let top_z = referent.centre[2] + referent.top_above_centre(D) + mover.below_centre(D);
-            let r = 0.3 * referent.radius;
-            let top = V3::new(rx + rng.range(-r, r), ry + rng.range(-r, r), top_z);
-            let end = away(rng, rx, ry, gap);
-            let p = vec![
-                Motion::Arc(top, rng.range(0.6, 1.2)),
-                Motion::Arc(rest(&mover, end.0, end.1), rng.range(0.6, 1.2)),
-            ];
-            (rest(&mover, start.0, start.1), p)
-        }
-        _ => {
-            let (x0, y0) = (rx - out(rng, 2.6), ry + rng.range(-0.5, 0.5));
-            let h = referent.centre[2] + referent.top_above_centre(D) + mover.below_centre(D) + rng.range(0.1, 0.5);
-            let (x1, y1) = (rx + out(rng, 2.6), y0 + rng.range(-0.3, 0.3));
-            let p = vec![
-                Motion::Line(V3::new(x0, y0, h)),
-                Motion::Line(V3::new(x1, y1, h)),
-                Motion::Line(rest(&mover, x1, y1)),
-            ];
-            (rest(&mover, x0, y0), p)
-        }
-    };
+    let (start, path) = path_of(behaviour, rng, &referent, &mover, gap);
     mover.centre = [start.x, start.y, start.z];
     let timing = TimingJson::Constant { speed: rng.range(0.25, 0.4) };
     let frames = segment_frames(start, &path, timing);
@@ -147,6 +109,57 @@ fn draw(behaviour: Behaviour, rng: &mut Rng) -> DemoSpec {
         hold: 4 + rng.below(3),
         plan: designed_plan(behaviour),
         occluded: false,
+    }
+}
+
+/// The mover's start and its path around the referent, each rest at least `gap` off
+/// it along the axis that separates them.
+fn path_of(
+    behaviour: Behaviour,
+    rng: &mut Rng,
+    referent: &SceneObject,
+    mover: &SceneObject,
+    gap: f32,
+) -> (V3, Vec<Motion>) {
+    let (rx, ry) = (referent.centre[0], referent.centre[1]);
+    let out = |rng: &mut Rng, far: f32| rng.range(gap, far.max(gap + 0.1));
+    match behaviour {
+        Behaviour::CShape => {
+            let (x0, y0) = (rx - out(rng, 2.6), ry - out(rng, 2.4));
+            let back = ry + out(rng, 2.4);
+            let right = rx + out(rng, 2.6);
+            let end = ry - out(rng, 2.4);
+            let z = rest(mover, 0.0, 0.0).z;
+            let p = vec![
+                Motion::Line(V3::new(x0, back, z)),
+                Motion::Line(V3::new(right, back, z)),
+                Motion::Line(V3::new(right, end, z)),
+            ];
+            (rest(mover, x0, y0), p)
+        }
+        Behaviour::OffOnOff => {
+            let start = away(rng, rx, ry, gap);
+            let top_z = referent.centre[2] + referent.top_above_centre(D) + mover.below_centre(D);
+            let r = 0.3 * referent.radius;
+            let top = V3::new(rx + rng.range(-r, r), ry + rng.range(-r, r), top_z);
+            let end = away(rng, rx, ry, gap);
+            let p = vec![
+                Motion::Arc(top, rng.range(0.6, 1.2)),
+                Motion::Arc(rest(mover, end.0, end.1), rng.range(0.6, 1.2)),
+            ];
+            (rest(mover, start.0, start.1), p)
+        }
+        _ => {
+            let (x0, y0) = (rx - out(rng, 2.6), ry + rng.range(-0.5, 0.5));
+            let h = referent.centre[2] + referent.top_above_centre(D) + mover.below_centre(D) + rng.range(0.1, 0.5);
+            let (x1, y1) = (rx + out(rng, 2.6), y0 + rng.range(-0.3, 0.3));
+            let p = vec![
+                Motion::Line(V3::new(x0, y0, h)),
+                Motion::Line(V3::new(x1, y1, h)),
+                Motion::Line(rest(mover, x1, y1)),
+            ];
+            (rest(mover, x0, y0), p)
+        }
     }
 }
 

@@ -87,41 +87,7 @@ fn draw(behaviour: Behaviour, rng: &mut Rng) -> RepetitiveSpec {
     for m in 0..3u8 {
         let size = if small_only || rng.chance(0.5) { Size::Small } else { Size::Large };
         let mut mover = object(rng, m + 2, &[Shape::Cube, Shape::Cylinder, Shape::Sphere], size);
-        let gap = mover.radius + referent.radius + 0.2;
-        let out = |rng: &mut Rng, far: f32| rng.range(gap, far.max(gap + 0.1));
-        let table = rest(&mover, 0.0, 0.0).z;
-        let (start, motion) = match behaviour {
-            Behaviour::LeftRight => {
-                let y = ry + rng.range(-2.4, 2.4);
-                let start = V3::new(rx - out(rng, 2.8), y, table);
-                (start, Motion::Line(V3::new(rx + out(rng, 2.8), y + rng.range(-0.5, 0.5), table)))
-            }
-            Behaviour::FrontBehind => {
-                let x = rx + rng.range(-2.6, 2.6);
-                let start = V3::new(x, ry - out(rng, 2.6), table);
-                (start, Motion::Line(V3::new(x + rng.range(-0.5, 0.5), ry + out(rng, 2.6), table)))
-            }
-            Behaviour::BelowAbove => {
-                let (x, y) = away(rng, rx, ry, gap);
-                let top = referent.centre[2] + referent.top_above_centre(D) + mover.below_centre(D);
-                let to = V3::new(x + rng.range(-0.3, 0.3), y + rng.range(-0.3, 0.3), top + rng.range(0.1, 1.0));
-                (V3::new(x, y, table), Motion::Line(to))
-            }
-            Behaviour::FarClose => {
-                let a = rng.range(0.0, std::f32::consts::TAU);
-                let (r0, r1) = (rng.range(2.9, 3.6), rng.range(gap - 0.15, 1.25));
-                let start = V3::new(rx + r0 * a.cos(), ry + r0 * a.sin(), table);
-                (start, Motion::Line(V3::new(rx + r1 * a.cos(), ry + r1 * a.sin(), table)))
-            }
-            _ => {
-                let (x, y) = away(rng, rx, ry, gap);
-                let (qx, qy) = quadrants[usize::from(m)];
-                let (dx, dy) = (qx * rng.range(0.3, 0.42), qy * rng.range(0.3, 0.42));
-                let floor = referent.centre[2] + referent.top_above_centre(D);
-                let to = V3::new(rx + dx, ry + dy, floor + mover.below_centre(D));
-                (V3::new(x, y, table), Motion::Arc(to, rng.range(0.6, 1.2)))
-            }
-        };
+        let (start, motion) = move_of(behaviour, rng, &referent, &mover, quadrants[usize::from(m)]);
         mover.centre = [start.x, start.y, start.z];
         objects.push(mover);
         moves.push((usize::from(m) + 1, motion, 0));
@@ -133,6 +99,53 @@ fn draw(behaviour: Behaviour, rng: &mut Rng) -> RepetitiveSpec {
     let to = designed_label(behaviour);
     let plan = (2..5u8).map(|id| (id, vec![to])).collect();
     RepetitiveSpec { behaviour, objects, moves, hold: 4 + rng.below(3), plan }
+}
+
+/// A mover's start and its move relative to the referent; `quadrant` is where on the
+/// referent's top (or the tray's floor) it lands, for off-on and out-in.
+fn move_of(
+    behaviour: Behaviour,
+    rng: &mut Rng,
+    referent: &SceneObject,
+    mover: &SceneObject,
+    quadrant: (f32, f32),
+) -> (V3, Motion) {
+    let (rx, ry) = (referent.centre[0], referent.centre[1]);
+    let gap = mover.radius + referent.radius + 0.2;
+    let out = |rng: &mut Rng, far: f32| rng.range(gap, far.max(gap + 0.1));
+    let table = rest(mover, 0.0, 0.0).z;
+    match behaviour {
+        Behaviour::LeftRight => {
+            let y = ry + rng.range(-2.4, 2.4);
+            let start = V3::new(rx - out(rng, 2.8), y, table);
+            (start, Motion::Line(V3::new(rx + out(rng, 2.8), y + rng.range(-0.5, 0.5), table)))
+        }
+        Behaviour::FrontBehind => {
+            let x = rx + rng.range(-2.6, 2.6);
+            let start = V3::new(x, ry - out(rng, 2.6), table);
+            (start, Motion::Line(V3::new(x + rng.range(-0.5, 0.5), ry + out(rng, 2.6), table)))
+        }
+        Behaviour::BelowAbove => {
+            let (x, y) = away(rng, rx, ry, gap);
+            let top = referent.centre[2] + referent.top_above_centre(D) + mover.below_centre(D);
+            let to = V3::new(x + rng.range(-0.3, 0.3), y + rng.range(-0.3, 0.3), top + rng.range(0.1, 1.0));
+            (V3::new(x, y, table), Motion::Line(to))
+        }
+        Behaviour::FarClose => {
+            let a = rng.range(0.0, std::f32::consts::TAU);
+            let (r0, r1) = (rng.range(2.9, 3.6), rng.range(gap - 0.15, 1.25));
+            let start = V3::new(rx + r0 * a.cos(), ry + r0 * a.sin(), table);
+            (start, Motion::Line(V3::new(rx + r1 * a.cos(), ry + r1 * a.sin(), table)))
+        }
+        _ => {
+            let (x, y) = away(rng, rx, ry, gap);
+            let (qx, qy) = quadrant;
+            let (dx, dy) = (qx * rng.range(0.3, 0.42), qy * rng.range(0.3, 0.42));
+            let floor = referent.centre[2] + referent.top_above_centre(D);
+            let to = V3::new(rx + dx, ry + dy, floor + mover.below_centre(D));
+            (V3::new(x, y, table), Motion::Arc(to, rng.range(0.6, 1.2)))
+        }
+    }
 }
 
 /// Each object's centre while mover `k` moves: earlier movers at their ends, later

@@ -250,20 +250,7 @@ fn check(d: &DemoJson, field: &str) -> Result<DemoSpec, ScriptError> {
     let behaviour = Behaviour::from_word(&d.behaviour).filter(|b| b.set() == SetKind::Chained).ok_or_else(|| {
         refuse(f("behaviour"), format!("{:?} is not one of c-shape, off-on-off, jump-over", d.behaviour))
     })?;
-    if d.objects.len() < 2 || d.objects.len() > MAX_OBJECTS {
-        return Err(refuse(f("objects"), format!("{} objects: a demo has 2 to {MAX_OBJECTS}", d.objects.len())));
-    }
-    let objects = d
-        .objects
-        .iter()
-        .enumerate()
-        .map(|(i, o)| object(o, &f(&format!("objects[{i}]"))))
-        .collect::<Result<Vec<_>, _>>()?;
-    for (i, o) in objects.iter().enumerate() {
-        if objects[..i].iter().any(|p| p.id == o.id) {
-            return Err(refuse(f(&format!("objects[{i}].id")), format!("id {} is used twice", o.id)));
-        }
-    }
+    let objects = check_objects(d, field)?;
     let mover = objects
         .iter()
         .position(|o| o.id == d.mover)
@@ -279,32 +266,8 @@ fn check(d: &DemoJson, field: &str) -> Result<DemoSpec, ScriptError> {
         return Err(refuse(f("path"), format!("{} segments: a path has 1 to {MAX_SEGMENTS}", d.path.len())));
     }
     let m = &objects[mover];
-    let path = d
-        .path
-        .iter()
-        .enumerate()
-        .map(|(i, s)| {
-            let at = |to: &[f32]| point(&f(&format!("path[{i}].to")), to, Some(m));
-            match s {
-                SegmentJson::Line { to } => Ok(Motion::Line(at(to)?)),
-                SegmentJson::Arc { to, lift } if lift.is_finite() && (0.0..=10.0).contains(lift) => {
-                    Ok(Motion::Arc(at(to)?, *lift))
-                }
-                SegmentJson::Arc { lift, .. } => {
-                    Err(refuse(f(&format!("path[{i}].lift")), format!("{lift}: expected 0 to 10 units")))
-                }
-            }
-        })
-        .collect::<Result<Vec<_>, _>>()?;
-    match d.timing {
-        TimingJson::Constant { speed } if !(speed.is_finite() && (0.01..=2.0).contains(&speed)) => {
-            return Err(refuse(f("timing.speed"), format!("{speed}: expected 0.01 to 2 units per frame")));
-        }
-        TimingJson::MinJerk { frames } if !(2..=MAX_FRAMES).contains(&frames) => {
-            return Err(refuse(f("timing.frames"), format!("{frames}: expected 2 to {MAX_FRAMES}")));
-        }
-        _ => {}
-    }
+    let path = check_path(d, m, field)?;
+    check_timing(d.timing, field)?;
     let frames = segment_frames(V3::from(m.centre), &path, d.timing);
     if let Some(i) = frames.iter().position(|&n| n > MAX_FRAMES) {
         return Err(refuse(f(&format!("path[{i}]")), format!("takes {} frames, more than {MAX_FRAMES}", frames[i])));
@@ -312,23 +275,7 @@ fn check(d: &DemoJson, field: &str) -> Result<DemoSpec, ScriptError> {
     if d.hold > MAX_FRAMES {
         return Err(refuse(f("hold"), format!("{}: at most {MAX_FRAMES} frames", d.hold)));
     }
-    let plan = d
-        .plan
-        .iter()
-        .enumerate()
-        .map(|(i, w)| {
-            let field = f(&format!("plan[{i}]"));
-            let r =
-                Relation::ALL.iter().copied().find(|r| r.name() == w).ok_or_else(|| {
-                    refuse(&field, format!("{w:?} is not a relation (left, right, front, behind, ...)"))
-                })?;
-            let g: ConceptGroup = r.group();
-            if !shared::dataset::SetKind::Chained.groups().contains(&g) || !g.applies(m.shape, referent.shape) {
-                return Err(refuse(&field, format!("{w:?}: its group {g} says nothing of this mover and referent")));
-            }
-            Ok(r)
-        })
-        .collect::<Result<Vec<_>, _>>()?;
+    let plan = check_plan(d, m, referent, field)?;
     if plan.is_empty() {
         return Err(refuse(f("plan"), "a designed plan has at least one step"));
     }
@@ -344,6 +291,88 @@ fn check(d: &DemoJson, field: &str) -> Result<DemoSpec, ScriptError> {
         plan,
         occluded: d.occluded,
     })
+}
+
+/// The demo's objects, each checked, and no id twice.
+fn check_objects(d: &DemoJson, field: &str) -> Result<Vec<SceneObject>, ScriptError> {
+    let f = |name: &str| format!("{field}.{name}");
+    if d.objects.len() < 2 || d.objects.len() > MAX_OBJECTS {
+        return Err(refuse(f("objects"), format!("{} objects: a demo has 2 to {MAX_OBJECTS}", d.objects.len())));
+    }
+    let objects = d
+        .objects
+        .iter()
+        .enumerate()
+        .map(|(i, o)| object(o, &f(&format!("objects[{i}]"))))
+        .collect::<Result<Vec<_>, _>>()?;
+    for (i, o) in objects.iter().enumerate() {
+        if objects[..i].iter().any(|p| p.id == o.id) {
+            return Err(refuse(f(&format!("objects[{i}].id")), format!("id {} is used twice", o.id)));
+        }
+    }
+    Ok(objects)
+}
+
+/// The mover's path, each segment's end and lift checked.
+fn check_path(d: &DemoJson, m: &SceneObject, field: &str) -> Result<Vec<Motion>, ScriptError> {
+    let f = |name: &str| format!("{field}.{name}");
+    d.path
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let at = |to: &[f32]| point(&f(&format!("path[{i}].to")), to, Some(m));
+            match s {
+                SegmentJson::Line { to } => Ok(Motion::Line(at(to)?)),
+                SegmentJson::Arc { to, lift } if lift.is_finite() && (0.0..=10.0).contains(lift) => {
+                    Ok(Motion::Arc(at(to)?, *lift))
+                }
+                SegmentJson::Arc { lift, .. } => {
+                    Err(refuse(f(&format!("path[{i}].lift")), format!("{lift}: expected 0 to 10 units")))
+                }
+            }
+        })
+        .collect::<Result<Vec<_>, _>>()
+}
+
+/// The timing law's speed or frames within what a demonstration can take.
+fn check_timing(timing: TimingJson, field: &str) -> Result<(), ScriptError> {
+    let f = |name: &str| format!("{field}.{name}");
+    match timing {
+        TimingJson::Constant { speed } if !(speed.is_finite() && (0.01..=2.0).contains(&speed)) => {
+            return Err(refuse(f("timing.speed"), format!("{speed}: expected 0.01 to 2 units per frame")));
+        }
+        TimingJson::MinJerk { frames } if !(2..=MAX_FRAMES).contains(&frames) => {
+            return Err(refuse(f("timing.frames"), format!("{frames}: expected 2 to {MAX_FRAMES}")));
+        }
+        _ => {}
+    }
+    Ok(())
+}
+
+/// The designed plan: relations whose groups apply to this mover and referent.
+fn check_plan(
+    d: &DemoJson,
+    m: &SceneObject,
+    referent: &SceneObject,
+    field: &str,
+) -> Result<Vec<Relation>, ScriptError> {
+    let f = |name: &str| format!("{field}.{name}");
+    d.plan
+        .iter()
+        .enumerate()
+        .map(|(i, w)| {
+            let field = f(&format!("plan[{i}]"));
+            let r =
+                Relation::ALL.iter().copied().find(|r| r.name() == w).ok_or_else(|| {
+                    refuse(&field, format!("{w:?} is not a relation (left, right, front, behind, ...)"))
+                })?;
+            let g: ConceptGroup = r.group();
+            if !shared::dataset::SetKind::Chained.groups().contains(&g) || !g.applies(m.shape, referent.shape) {
+                return Err(refuse(&field, format!("{w:?}: its group {g} says nothing of this mover and referent")));
+            }
+            Ok(r)
+        })
+        .collect::<Result<Vec<_>, _>>()
 }
 
 impl TimingJson {

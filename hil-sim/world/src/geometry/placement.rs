@@ -100,21 +100,7 @@ impl Placement {
         for k in 0..self.objects {
             let id = k as u8 + 1;
             if k == 0 && with_tray {
-                // The tray must fit the grid's extent.
-                let lim = self.extent - dims.tray_half + self.step;
-                let (x, y) = self.grid_point(rng, lim);
-                let mut tray = crate::geometry::scene::placed(
-                    domain,
-                    id,
-                    Shape::Tray,
-                    Colour::Gray,
-                    Size::Large,
-                    Material::Rubber,
-                    x,
-                    y,
-                );
-                tray.yaw = 0.0;
-                objects.push(tray);
+                objects.push(self.tray(rng, id));
                 continue;
             }
             let mut o = crate::geometry::scene::placed(
@@ -144,24 +130,33 @@ impl Placement {
                 o.centre[2] = p.centre[2] + p.top_above_centre(domain) + o.below_centre(domain);
                 prev_lifted = self.maybe_lift(rng, &mut o);
             } else {
-                let mut placed = false;
-                for _ in 0..60 {
-                    let (x, y) = self.grid_point(rng, self.extent);
-                    if objects.iter().all(|q| self.clear_of(x, y, o.radius, q)) {
-                        o.centre[0] = x;
-                        o.centre[1] = y;
-                        placed = true;
-                        break;
-                    }
-                }
-                if !placed {
-                    return None;
-                }
+                let (x, y) = self.clear_spot(rng, o.radius, &objects)?;
+                o.centre[0] = x;
+                o.centre[1] = y;
                 prev_lifted = self.maybe_lift(rng, &mut o);
             }
             objects.push(o);
         }
         Some(Scene { domain, objects })
+    }
+
+    /// The tray, on a grid point where it fits the grid's extent, square to the camera.
+    fn tray(&self, rng: &mut Rng, id: u8) -> SceneObject {
+        let domain = Domain::BlocksWorld;
+        let lim = self.extent - domain.dims().tray_half + self.step;
+        let (x, y) = self.grid_point(rng, lim);
+        let mut tray =
+            crate::geometry::scene::placed(domain, id, Shape::Tray, Colour::Gray, Size::Large, Material::Rubber, x, y);
+        tray.yaw = 0.0;
+        tray
+    }
+
+    /// A grid point clear of every object so far for an object of `radius` (60 draws;
+    /// none: the scene is drawn again).
+    fn clear_spot(&self, rng: &mut Rng, radius: f32, objects: &[SceneObject]) -> Option<(f32, f32)> {
+        (0..60)
+            .map(|_| self.grid_point(rng, self.extent))
+            .find(|&(x, y)| objects.iter().all(|q| self.clear_of(x, y, radius, q)))
     }
 
     /// Raises `o` by a clearance from `lift_clearance` with probability

@@ -9,7 +9,7 @@
 use shared::{Colour, Material, Shape};
 
 use crate::geometry::hull::Hull;
-use crate::geometry::scene::Scene;
+use crate::geometry::scene::{Domain, Scene, SceneObject};
 use crate::geometry::shapes::{Hit, Origin, Prepared};
 use crate::sensing::camera::{Camera, V3};
 use crate::sensing::robot_body::BodyPart;
@@ -383,48 +383,58 @@ impl Renderer {
         self.shadow_hulls.clear();
         self.eye_origins.clear();
         for o in &scene.objects {
-            let p = Prepared::new(o, scene.domain);
-            self.eye_origins.push(p.origin(&camera.eye));
-            let full = [0, 0, camera.width as i32 - 1, camera.height as i32 - 1];
-            self.rects.push(if self.cull { screen_rect(camera, &p.corners()) } else { full });
-            let sr = shadow_rect(&p.corners(), &self.light.toward, scene.domain.table_z());
-            let tz = scene.domain.table_z();
-            let quad = [
-                V3::new(sr[0], sr[2], tz),
-                V3::new(sr[1], sr[2], tz),
-                V3::new(sr[0], sr[3], tz),
-                V3::new(sr[1], sr[3], tz),
-            ];
-            let all_finite = sr.iter().all(|v| v.is_finite());
-            self.shadow_screen.push(if self.cull && all_finite { screen_rect(camera, &quad) } else { full });
-            self.shadow_rects.push(sr);
-            let mut outline = [V3::zeros(); 16];
-            let n = p.outline(Some(&camera.eye), &self.light.toward, &mut outline);
-            self.hulls.push(image_hull(camera, &outline[..n]));
-            // Cast along the light onto the table, the box's corners bound its shadow
-            // (an affine projection of a convex box is the hull of its corners'); the
-            // camera maps that table region to a convex image region.
-            let l = self.light.toward;
-            let n = p.outline(None, &l, &mut outline);
-            let shadow = (l.z > 1e-6)
-                .then(|| {
-                    for c in outline[..n].iter_mut() {
-                        *c -= l * ((c.z - tz) / l.z);
-                    }
-                })
-                .and_then(|()| image_hull(camera, &outline[..n]));
-            self.shadow_hulls.push(shadow);
-            self.prepared.push(p);
-            let mut albedo = linear(base_rgb(o.colour));
-            let metal = o.material == Material::Metal;
-            if metal {
-                albedo *= 0.7;
-            }
-            if o.shape == Shape::Tray {
-                albedo = linear(base_rgb(Colour::Gray));
-            }
-            self.surfaces.push(Surface { albedo, metal });
+            self.prepare_object(o, scene.domain, camera);
         }
+        self.find_casters();
+    }
+
+    /// One object's per-frame geometry: its screen and shadow rectangles, its outline's
+    /// and its shadow's image hulls, its surface.
+    fn prepare_object(&mut self, o: &SceneObject, domain: Domain, camera: &Camera) {
+        let p = Prepared::new(o, domain);
+        self.eye_origins.push(p.origin(&camera.eye));
+        let full = [0, 0, camera.width as i32 - 1, camera.height as i32 - 1];
+        self.rects.push(if self.cull { screen_rect(camera, &p.corners()) } else { full });
+        let sr = shadow_rect(&p.corners(), &self.light.toward, domain.table_z());
+        let tz = domain.table_z();
+        let quad = [
+            V3::new(sr[0], sr[2], tz),
+            V3::new(sr[1], sr[2], tz),
+            V3::new(sr[0], sr[3], tz),
+            V3::new(sr[1], sr[3], tz),
+        ];
+        let all_finite = sr.iter().all(|v| v.is_finite());
+        self.shadow_screen.push(if self.cull && all_finite { screen_rect(camera, &quad) } else { full });
+        self.shadow_rects.push(sr);
+        let mut outline = [V3::zeros(); 16];
+        let n = p.outline(Some(&camera.eye), &self.light.toward, &mut outline);
+        self.hulls.push(image_hull(camera, &outline[..n]));
+        // Cast along the light onto the table, the box's corners bound its shadow
+        // (an affine projection of a convex box is the hull of its corners'); the
+        // camera maps that table region to a convex image region.
+        let l = self.light.toward;
+        let n = p.outline(None, &l, &mut outline);
+        let shadow = (l.z > 1e-6)
+            .then(|| {
+                for c in outline[..n].iter_mut() {
+                    *c -= l * ((c.z - tz) / l.z);
+                }
+            })
+            .and_then(|()| image_hull(camera, &outline[..n]));
+        self.shadow_hulls.push(shadow);
+        self.prepared.push(p);
+        let mut albedo = linear(base_rgb(o.colour));
+        let metal = o.material == Material::Metal;
+        if metal {
+            albedo *= 0.7;
+        }
+        if o.shape == Shape::Tray {
+            albedo = linear(base_rgb(Colour::Gray));
+        }
+        self.surfaces.push(Surface { albedo, metal });
+    }
+
+    fn find_casters(&mut self) {
         // Which objects can shadow which: j can shadow a point of k only if j's bounding
         // sphere meets the cylinder swept from k's bounding sphere toward the light, and
         // on the light's side of it; a convex object never shadows its own lit side.

@@ -4,7 +4,7 @@
 //! by the spec (reordered for the kernels); every forward call then works in those
 //! buffers and allocates nothing.
 
-use shared::artifact::{Artifact, ArtifactError, Dense, F32s, GroupGaussians};
+use shared::artifact::{Artifact, ArtifactError, Conv, Dense, F32s, GroupGaussians};
 use shared::spec::{
     ENCODER_CHANNELS, ENCODER_CONVS, ENCODER_FC, OPERATOR_HIDDEN, POSE_HIDDEN, POSE_OUT, Spec, Z_DIM, encoder_flat,
     side_after,
@@ -104,6 +104,38 @@ impl Bf16Convs {
     }
 }
 
+/// Encoder convolution `i` in the kernels' order: the artifact's `[co][ci][ky][kx]` as
+/// `[ky][kx][ci][co]`.
+fn hwc_conv(i: usize, c: &Conv<'_>) -> Layer {
+    let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
+    let mut w = vec![0.0f32; 9 * ci * co];
+    for o in 0..co {
+        for c_in in 0..ci {
+            for k in 0..9 {
+                w[(k * ci + c_in) * co + o] = c.weight.get((o * ci + c_in) * 9 + k).unwrap_or(0.0);
+            }
+        }
+    }
+    Layer { weight: w.into(), bias: owned(c.bias) }
+}
+
+/// The encoder's dense layer over the kernels' H, W, C order: the artifact flattens
+/// channel-major (C, H, W).
+fn hwc_fc<const SIDE: usize>(fc: &Dense<'_>) -> Layer {
+    let s = side_after(SIDE, ENCODER_CONVS);
+    let ch = ENCODER_CHANNELS[ENCODER_CONVS];
+    let flat = ch * s * s;
+    let mut fcw = vec![0.0f32; flat * ENCODER_FC];
+    for o in 0..ENCODER_FC {
+        for c in 0..ch {
+            for p in 0..s * s {
+                fcw[o * flat + p * ch + c] = fc.weight.get(o * flat + c * s * s + p).unwrap_or(0.0);
+            }
+        }
+    }
+    Layer { weight: fcw.into(), bias: owned(fc.bias) }
+}
+
 impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
     /// Floats of one object's input (HWC: R, G, B, depth, mask per pixel).
     pub const INPUT_LEN: usize = Spec::<SIDE, G>::INPUT_LEN;
@@ -113,37 +145,8 @@ impl<const SIDE: usize, const G: usize> Model<SIDE, G> {
         artifact.check_spec::<SIDE, G>()?;
         let groups = std::array::from_fn(|g| artifact.vocabulary.groups[g]);
         let e = &artifact.encoder;
-        let convs: Vec<Layer> = e
-            .convs
-            .iter()
-            .enumerate()
-            .map(|(i, c)| {
-                let (ci, co) = (ENCODER_CHANNELS[i], ENCODER_CHANNELS[i + 1]);
-                // [co][ci][ky][kx] -> [ky][kx][ci][co]
-                let mut w = vec![0.0f32; 9 * ci * co];
-                for o in 0..co {
-                    for c_in in 0..ci {
-                        for k in 0..9 {
-                            w[(k * ci + c_in) * co + o] = c.weight.get((o * ci + c_in) * 9 + k).unwrap_or(0.0);
-                        }
-                    }
-                }
-                Layer { weight: w.into(), bias: owned(c.bias) }
-            })
-            .collect();
-        // The artifact flattens channel-major (C, H, W); the kernels keep H, W, C.
-        let s = side_after(SIDE, ENCODER_CONVS);
-        let ch = ENCODER_CHANNELS[ENCODER_CONVS];
-        let flat = ch * s * s;
-        let mut fcw = vec![0.0f32; flat * ENCODER_FC];
-        for o in 0..ENCODER_FC {
-            for c in 0..ch {
-                for p in 0..s * s {
-                    fcw[o * flat + p * ch + c] = e.fc.weight.get(o * flat + c * s * s + p).unwrap_or(0.0);
-                }
-            }
-        }
-        let fc = Layer { weight: fcw.into(), bias: owned(e.fc.bias) };
+        let convs: Vec<Layer> = e.convs.iter().enumerate().map(|(i, c)| hwc_conv(i, c)).collect();
+        let fc = hwc_fc::<SIDE>(&e.fc);
         let ops = artifact.operators.iter().map(|o| (Layer::from(&o.hidden), Layer::from(&o.mu))).collect();
         let group_heads = artifact.group_heads.iter().map(Layer::from).collect();
         let object_heads = artifact
