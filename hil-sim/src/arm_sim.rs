@@ -223,6 +223,13 @@ impl LimitChecker {
     }
 
     fn judge(&self, n: u64, t: i128, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
+        self.judge_reported(n, p, v, a)?;
+        self.judge_differences(n, t, p, v, a)
+    }
+
+    /// The command's own values: finite, within the position limits, its reported
+    /// velocity and acceleration within theirs.
+    fn judge_reported(&self, n: u64, p: &[f64; JOINTS], v: &[f64; JOINTS], a: &[f64; JOINTS]) -> Result<(), Violation> {
         let s = self.slack;
         let bad = |joint, kind, value: f64, limit: f64| Err(Violation { command: n, joint, kind, value, limit });
         let over = |x: f64, limit: f64| x.abs() > limit * (1.0 + s) + s;
@@ -241,8 +248,12 @@ impl LimitChecker {
                 return bad(d, LimitKind::Acceleration, a[d], self.acceleration[d]);
             }
         }
-        // Divided differences over the last commands and this one: times x (s from the
-        // oldest, exact for any window under 2^53 ns), positions y.
+        Ok(())
+    }
+
+    /// The times `x` (s from the oldest, exact for any window under 2^53 ns) and
+    /// positions `y` of the last commands and this one, and how many there are.
+    fn samples(&self, t: i128, p: &[f64; JOINTS]) -> ([f64; 4], [[f64; JOINTS]; 4], usize) {
         let k = self.len;
         let t0 = if k == 0 { t } else { self.history[0].0 };
         let secs = |ti: i128| (ti - t0) as f64 * 1e-9;
@@ -254,7 +265,23 @@ impl LimitChecker {
         }
         x[k] = secs(t);
         y[k] = *p;
-        let m = k + 1;
+        (x, y, k + 1)
+    }
+
+    /// What the positions do (divided differences over the last commands and this
+    /// one: velocity, acceleration, jerk), then whether the reports agree with it.
+    fn judge_differences(
+        &self,
+        n: u64,
+        t: i128,
+        p: &[f64; JOINTS],
+        v: &[f64; JOINTS],
+        a: &[f64; JOINTS],
+    ) -> Result<(), Violation> {
+        let s = self.slack;
+        let bad = |joint, kind, value: f64, limit: f64| Err(Violation { command: n, joint, kind, value, limit });
+        let over = |x: f64, limit: f64| x.abs() > limit * (1.0 + s) + s;
+        let (x, y, m) = self.samples(t, p);
         for d in 0..JOINTS {
             let f1 = |i: usize| (y[i + 1][d] - y[i][d]) / (x[i + 1] - x[i]);
             let f2 = |i: usize| (f1(i + 1) - f1(i)) / (x[i + 2] - x[i]);

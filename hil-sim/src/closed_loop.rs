@@ -199,6 +199,37 @@ fn truth(hil: &Hil, setup: &TrialSetup, relation: Relation) -> Result<(bool, Opt
     Ok((label == Some(relation), label))
 }
 
+/// Steps until the arm has been at rest for 50 ms (at most 2 s).
+fn settle_arm(hil: &mut Hil) -> Result<(), HilError> {
+    let mut still = 0;
+    for _ in 0..2000 {
+        still = if hil.at_rest() { still + 1 } else { 0 };
+        if still >= 50 {
+            break;
+        }
+        hil.step()?;
+    }
+    Ok(())
+}
+
+impl Trial {
+    /// What the runtime's last status says of the trial that began at `start_tick`.
+    fn read_runtime(&mut self, hil: &Hil, start_tick: u64) {
+        let status = hil.status;
+        self.attempts = status.map_or(0, |s| s.task_attempts);
+        self.outcome = status.and_then(|s| s.task_outcome()).map_or("none", |o| o.word()).into();
+        self.self_judged = match status.and_then(|s| s.task_outcome()) {
+            Some(TaskOutcome::Holds) => Some(true),
+            Some(TaskOutcome::Failed) => Some(false),
+            _ => None,
+        };
+        self.seconds = (hil.tick - start_tick) as f64 / 1000.0;
+        self.commands = hil.checker.checked();
+        let fault = status.and_then(|s| s.last_fault()).unwrap_or(FaultCode::None);
+        self.control = format!("{}; last fault {}", runtime_mode(hil).map_or("?", |m| m.word()), fault.word());
+    }
+}
+
 /// Repeats `task` (its goal relation) from `setup` with the runtime on the other end of `hil`'s IPC,
 /// until the runtime says the task has ended (or `max_seconds` of simulated time after
 /// the request).
@@ -242,29 +273,11 @@ pub fn repeat_over_ipc(
         started |= outcome == Some(TaskOutcome::Running);
         if started && outcome.is_some_and(|o| o != TaskOutcome::Running) {
             // Ended: let the arm come to rest (at most 2 s) before the world is judged.
-            let mut still = 0;
-            for _ in 0..2000 {
-                still = if hil.at_rest() { still + 1 } else { 0 };
-                if still >= 50 {
-                    break;
-                }
-                hil.step()?;
-            }
+            settle_arm(hil)?;
             break;
         }
     }
-    let status = hil.status;
-    out.attempts = status.map_or(0, |s| s.task_attempts);
-    out.outcome = status.and_then(|s| s.task_outcome()).map_or("none", |o| o.word()).into();
-    out.self_judged = match status.and_then(|s| s.task_outcome()) {
-        Some(TaskOutcome::Holds) => Some(true),
-        Some(TaskOutcome::Failed) => Some(false),
-        _ => None,
-    };
-    out.seconds = (hil.tick - start_tick) as f64 / 1000.0;
-    out.commands = hil.checker.checked();
-    let fault = status.and_then(|s| s.last_fault()).unwrap_or(FaultCode::None);
-    out.control = format!("{}; last fault {}", runtime_mode(hil).map_or("?", |m| m.word()), fault.word());
+    out.read_runtime(hil, start_tick);
     if out.failure.is_some() {
         return Ok(out);
     }
@@ -272,21 +285,29 @@ pub fn repeat_over_ipc(
         out.failure = Some("the arm never started repeating".into());
         return Ok(out);
     }
-    // Whatever the arm still holds comes down where it is.
-    hil.release();
-    let (holds, label) = truth(hil, setup, relation)?;
-    out.success = holds;
-    out.first_try = out.truth_after_release.first().copied().unwrap_or(holds);
-    if !out.success {
-        out.failure = Some(format!(
-            "after {} attempt(s) the {} relation is {:?} (the runtime says {})",
-            out.attempts,
-            relation.group().word(),
-            label.map(Relation::name),
-            out.outcome
-        ));
-    }
+    out.judge_world(hil, setup, relation)?;
     Ok(out)
+}
+
+impl Trial {
+    /// The world's verdict at the end: whatever the arm still holds comes down where it
+    /// is, and the labeller says whether the relation holds.
+    fn judge_world(&mut self, hil: &mut Hil, setup: &TrialSetup, relation: Relation) -> Result<(), HilError> {
+        hil.release();
+        let (holds, label) = truth(hil, setup, relation)?;
+        self.success = holds;
+        self.first_try = self.truth_after_release.first().copied().unwrap_or(holds);
+        if !self.success {
+            self.failure = Some(format!(
+                "after {} attempt(s) the {} relation is {:?} (the runtime says {})",
+                self.attempts,
+                relation.group().word(),
+                label.map(Relation::name),
+                self.outcome
+            ));
+        }
+        Ok(())
+    }
 }
 
 /// Every trial, and the success rate per task.

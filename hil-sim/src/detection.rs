@@ -415,86 +415,115 @@ pub fn score_demos(
     tracking: TrackerConfig,
     model: Option<&mut Model<MODEL_SIDE, MODEL_GROUPS>>,
 ) -> Result<DetectionReport, DemosError> {
-    let mut naming =
-        model.map(|model| Naming { model, input: vec![0.0; Model::<MODEL_SIDE, MODEL_GROUPS>::INPUT_LEN] });
+    let naming = model.map(|model| Naming { model, input: vec![0.0; Model::<MODEL_SIDE, MODEL_GROUPS>::INPUT_LEN] });
     if o.side != MODEL_SIDE {
         return Err(DemosError::Options(format!("detection is scored at {MODEL_SIDE} x {MODEL_SIDE}, not {}", o.side)));
     }
     let clean = SetOptions { noise: SensorNoise::CLEAN, ..o.clone() };
-    let mut segmenter = DepthSegmenter::<MODEL_SIDE, MODEL_SIDE>::new(config);
-    let mut frame = Box::new(CameraFrame::<MODEL_SIDE, MODEL_SIDE>::zeroed());
-    let mut masks = Box::new(Masks::<MODEL_SIDE, MODEL_SIDE>::empty());
-    let (mut seg, mut given) = (Tally::default(), Tally::default());
-    let mut trackers = [Tracker::new(tracking), Tracker::new(tracking)];
-    // The runtime's self-filter, with its body where the set shows the arm.
-    let mut filter = SelfFilter::<MODEL_SIDE, MODEL_SIDE>::new(f64::from(config.robot_padding));
-    let mut body = match o.arm {
-        Some(_) => {
-            let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO)
-                .map_err(|e| DemosError::Options(format!("the shipped PR2 description: {e}")))?;
-            let camera = Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE).pose();
-            Some((runtime::BodyModel::new(arm), camera))
-        }
-        None => None,
+    let mut scoring = Scoring {
+        config,
+        segmenter: DepthSegmenter::new(config),
+        frame: Box::new(CameraFrame::zeroed()),
+        masks: Box::new(Masks::empty()),
+        tallies: [Tally::default(), Tally::default()],
+        trackers: [Tracker::new(tracking), Tracker::new(tracking)],
+        // The runtime's self-filter, with its body where the set shows the arm.
+        filter: SelfFilter::new(f64::from(config.robot_padding)),
+        body: demo_body(o)?,
+        ids: Box::new([[0u8; MODEL_SIDE]; MODEL_SIDE]),
+        intrinsics: Camera::for_domain(Domain::of_set(o.kind), MODEL_SIDE, MODEL_SIDE).intrinsics,
+        by: BTreeMap::new(),
+        naming,
     };
-    let mut ids = Box::new([[0u8; MODEL_SIDE]; MODEL_SIDE]);
-    let intrinsics = Camera::for_domain(Domain::of_set(o.kind), MODEL_SIDE, MODEL_SIDE).intrinsics;
-    let mut by: BTreeMap<String, Tally> = BTreeMap::new();
     for &index in demos {
         let (seen, info) = record_one(o, index)?;
         let (truth, _) = record_one(&clean, index)?;
-        for (tally, tracker) in [&mut seg, &mut given].into_iter().zip(trackers.iter_mut()) {
+        for (tally, tracker) in scoring.tallies.iter_mut().zip(scoring.trackers.iter_mut()) {
             tally.last.clear();
             tracker.reset();
         }
         let behaviour = info.behaviour.to_string();
-        let end = format!("{behaviour}, last {END_FRAMES} frames");
-        by.values_mut().for_each(|t| t.last.clear());
+        let keys = [behaviour.clone(), format!("{behaviour}, last {END_FRAMES} frames")];
+        scoring.by.values_mut().for_each(|t| t.last.clear());
         // The arm's joints each frame, as the recorder placed it (the runtime's reading).
         let joints = if o.arm.is_some() { crate::ik_arm::arm_joints(&seen) } else { Vec::new() };
         for (i, (f, t)) in seen.iter().zip(&truth).enumerate() {
-            fill_frame_from(&mut frame, f);
-            frame.intrinsics = intrinsics;
-            match (&mut body, joints.get(i)) {
-                (Some((b, camera)), Some(q)) => {
-                    let (capsules, jaw) = b.place(q, shared::messages::Gripper::Closed);
-                    // The runtime's own body is within the filter's capacity.
-                    let _ = filter.set_body(camera, capsules, jaw);
-                }
-                _ => filter.clear_body(),
-            }
-            filter.mark(&frame);
-            trackers[0].follow(filter.tool_in_camera());
-            for (k, (tally, tracker)) in [&mut seg, &mut given].into_iter().zip(trackers.iter_mut()).enumerate() {
-                let r = if k == 0 {
-                    let pixels = filter.pixels();
-                    objects_of(
-                        |m| segmenter.segment_around(&frame, Some(pixels), m),
-                        tracker,
-                        &frame,
-                        &mut masks,
-                        &mut ids,
-                    )
-                } else {
-                    objects_of(|m| GivenMasks.segment(&frame, m), tracker, &frame, &mut masks, &mut ids)
-                };
-                let ok = r.is_ok();
-                if k == 0 {
-                    by.entry(behaviour.clone()).or_default().add(&t.image.instance, r.clone(), config.min_pixels);
-                    if i + END_FRAMES >= seen.len() {
-                        by.entry(end.clone()).or_default().add(&t.image.instance, r.clone(), config.min_pixels);
-                    }
-                }
-                let matched = tally.add(&t.image.instance, r, config.min_pixels);
-                if let (true, Some(n)) = (ok, naming.as_mut()) {
-                    tally.name(n, &frame, &ids, &matched, &t.objects);
-                }
-            }
+            let keys = if i + END_FRAMES >= seen.len() { &keys[..] } else { &keys[..1] };
+            scoring.frame(f, t, joints.get(i), keys);
         }
     }
     let set = format!("{} seed {} at {} x {}, noise {}", o.kind, o.seed, o.side, o.side, o.noise.level);
-    let by_behaviour = by.iter().map(|(k, t)| (k.clone(), t.score())).collect();
+    let by_behaviour = scoring.by.iter().map(|(k, t)| (k.clone(), t.score())).collect();
+    let [seg, given] = &scoring.tallies;
     Ok(DetectionReport { set, segmenter: seg.score(), given: given.score(), by_behaviour })
+}
+
+/// The robot's body model and the camera's pose, where the set shows the arm.
+fn demo_body(o: &SetOptions) -> Result<Option<(runtime::BodyModel, CameraPose)>, DemosError> {
+    if o.arm.is_none() {
+        return Ok(None);
+    }
+    let arm = kinematics::pr2::right_arm(kinematics::pr2::DEFAULT_TORSO)
+        .map_err(|e| DemosError::Options(format!("the shipped PR2 description: {e}")))?;
+    let camera = Camera::for_domain(Domain::Robot, MODEL_SIDE, MODEL_SIDE).pose();
+    Ok(Some((runtime::BodyModel::new(arm), camera)))
+}
+
+/// One scoring run's state: the segmenter and the given masks side by side (tally and
+/// tracker 0 and 1), the self-filter, and the segmenter's tallies per behaviour.
+struct Scoring<'m> {
+    config: SegmenterConfig,
+    segmenter: DepthSegmenter<MODEL_SIDE, MODEL_SIDE>,
+    frame: Box<CameraFrame<MODEL_SIDE, MODEL_SIDE>>,
+    masks: Box<Masks<MODEL_SIDE, MODEL_SIDE>>,
+    tallies: [Tally; 2],
+    trackers: [Tracker<MODEL_SIDE, MODEL_SIDE>; 2],
+    filter: SelfFilter<MODEL_SIDE, MODEL_SIDE>,
+    body: Option<(runtime::BodyModel, CameraPose)>,
+    ids: Box<[[u8; MODEL_SIDE]; MODEL_SIDE]>,
+    intrinsics: shared::messages::Intrinsics,
+    by: BTreeMap<String, Tally>,
+    naming: Option<Naming<'m>>,
+}
+
+impl Scoring<'_> {
+    /// One frame `f` (its clean truth `t`, the arm at `joints`): the body filtered, then
+    /// each source segmented, tracked and scored (the segmenter's also under `keys`).
+    fn frame(&mut self, f: &Frame, t: &Frame, joints: Option<&[f64; shared::messages::JOINTS]>, keys: &[String]) {
+        fill_frame_from(&mut self.frame, f);
+        self.frame.intrinsics = self.intrinsics;
+        match (&mut self.body, joints) {
+            (Some((b, camera)), Some(q)) => {
+                let (capsules, jaw) = b.place(q, shared::messages::Gripper::Closed);
+                // The runtime's own body is within the filter's capacity.
+                let _ = self.filter.set_body(camera, capsules, jaw);
+            }
+            _ => self.filter.clear_body(),
+        }
+        self.filter.mark(&self.frame);
+        self.trackers[0].follow(self.filter.tool_in_camera());
+        let min_pixels = self.config.min_pixels;
+        for k in 0..2 {
+            let (frame, masks, ids) = (&*self.frame, &mut *self.masks, &mut *self.ids);
+            let tracker = &mut self.trackers[k];
+            let r = if k == 0 {
+                let pixels = self.filter.pixels();
+                objects_of(|m| self.segmenter.segment_around(frame, Some(pixels), m), tracker, frame, masks, ids)
+            } else {
+                objects_of(|m| GivenMasks.segment(frame, m), tracker, frame, masks, ids)
+            };
+            let ok = r.is_ok();
+            if k == 0 {
+                for key in keys {
+                    self.by.entry(key.clone()).or_default().add(&t.image.instance, r.clone(), min_pixels);
+                }
+            }
+            let matched = self.tallies[k].add(&t.image.instance, r, min_pixels);
+            if let (true, Some(n)) = (ok, self.naming.as_mut()) {
+                self.tallies[k].name(n, &self.frame, &self.ids, &matched, &t.objects);
+            }
+        }
+    }
 }
 
 #[cfg(test)]

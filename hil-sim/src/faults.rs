@@ -252,35 +252,25 @@ fn far_model(model: &Path) -> Result<runtime_core::Model<MODEL_SIDE, MODEL_GROUP
     runtime_core::Model::load(&view, runtime_core::Isa::detect()).map_err(|e| SimError::Trial(e.to_string()))
 }
 
-fn one_fault(config: &Config, model: &Path, name: &str, stops: bool, inject: Inject) -> Result<FaultOutcome, SimError> {
-    let m = if name == "ik/target-out-of-reach" { far_model(model)? } else { crate::robot_model::load_model(model)? };
-    let injection = Arc::new(FaultInjection::new());
-    let runtime = RuntimeThread::start_with(config, m, injection.clone())?;
-    let s = setup(config)?;
-    let mut hil = Hil::new(config, s.scene.clone(), s.q0)?;
-    hil.stop_on_violation = false;
-    hil.reply_timeout = Duration::from_millis(500);
-    let mut rig = Rig { config: config.clone(), hil, runtime: Some(runtime), inject: injection, model: model.into() };
-    let bound = config.safe_stop_bound(rig.hil.arm(), 0.05);
-    let r = &mut rig;
-    r.hil.reset_world(s.scene.clone(), s.q0)?;
-    r.hil.held = Some(s.target);
-    r.hil.run(150)?;
-    r.hil.request(&s.instruction)?;
-    // Under way: repeating, then 0.2 s into the motion.
+/// A task under way: the world reset, the task requested, the arm repeating and 0.2 s
+/// into its motion.
+fn under_way(hil: &mut Hil, s: &TrialSetup) -> Result<(), HilError> {
+    hil.reset_world(s.scene.clone(), s.q0)?;
+    hil.held = Some(s.target);
+    hil.run(150)?;
+    hil.request(&s.instruction)?;
     for _ in 0..400 {
-        r.hil.step()?;
-        if runtime_mode(&r.hil) == Some(RuntimeMode::Repeating) {
+        hil.step()?;
+        if runtime_mode(hil) == Some(RuntimeMode::Repeating) {
             break;
         }
     }
-    r.hil.run(200)?;
-    // Counted from the last valid frame before the fault (the safe-stop definition's
-    // origin; for a fault that is not about frames, slightly before the fault).
-    let origin = r.hil.frame_ticks.back().copied().unwrap_or(r.hil.tick);
-    inject(r)?;
-    // The first rest after the fault: a fault that stops the arm must reach it within
-    // the bound (the task may resume afterwards, as when frames return).
+    hil.run(200)
+}
+
+/// The first period at rest over the `AFTER` periods that follow (the arm coasting on
+/// its last command when no runtime is left).
+fn first_rest(r: &mut Rig) -> Result<Option<u64>, HilError> {
     let mut rest_at = r.hil.at_rest().then_some(r.hil.tick);
     let alive = r.runtime.is_some();
     for _ in 0..AFTER {
@@ -293,6 +283,28 @@ fn one_fault(config: &Config, model: &Path, name: &str, stops: bool, inject: Inj
             rest_at.get_or_insert(r.hil.tick);
         }
     }
+    Ok(rest_at)
+}
+
+fn one_fault(config: &Config, model: &Path, name: &str, stops: bool, inject: Inject) -> Result<FaultOutcome, SimError> {
+    let m = if name == "ik/target-out-of-reach" { far_model(model)? } else { crate::robot_model::load_model(model)? };
+    let injection = Arc::new(FaultInjection::new());
+    let runtime = RuntimeThread::start_with(config, m, injection.clone())?;
+    let s = setup(config)?;
+    let mut hil = Hil::new(config, s.scene.clone(), s.q0)?;
+    hil.stop_on_violation = false;
+    hil.reply_timeout = Duration::from_millis(500);
+    let mut rig = Rig { config: config.clone(), hil, runtime: Some(runtime), inject: injection, model: model.into() };
+    let bound = config.safe_stop_bound(rig.hil.arm(), 0.05);
+    let r = &mut rig;
+    under_way(&mut r.hil, &s)?;
+    // Counted from the last valid frame before the fault (the safe-stop definition's
+    // origin; for a fault that is not about frames, slightly before the fault).
+    let origin = r.hil.frame_ticks.back().copied().unwrap_or(r.hil.tick);
+    inject(r)?;
+    // The first rest after the fault: a fault that stops the arm must reach it within
+    // the bound (the task may resume afterwards, as when frames return).
+    let rest_at = first_rest(r)?;
     let st = r.hil.status;
     let at_rest = r.hil.at_rest();
     if let Some(mut rt) = r.runtime.take() {

@@ -421,7 +421,13 @@ fn run_lockstep_or_real_time(a: RunArgs) -> Result<(), Box<dyn Error>> {
         miss_by,
         arm: arm_in_view,
     } = a;
-    refuse_flags_without_use(record.is_some(), perception_source.is_some(), report.is_some(), in_process.is_some(), clock)?;
+    refuse_flags_without_use(
+        record.is_some(),
+        perception_source.is_some(),
+        report.is_some(),
+        in_process.is_some(),
+        clock,
+    )?;
     let source = perception_source;
     if clock == ClockMode::RealTime {
         return run_real_time(&prefix, seconds, in_process, record);

@@ -51,22 +51,7 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     std::fs::create_dir_all(&o.out).map_err(SimError::io(&o.out))?;
     let started = std::time::Instant::now();
     println!("explain-n-repeat in the simulator: runtime and simulator over iceoryx2, lockstep");
-    println!("\n[1/4] the robot model: {}", o.model.display());
-    // A bad artifact is refused before anything starts.
-    load_model(&o.model)?;
-    let bytes = std::fs::read(&o.model).map_err(SimError::io(&o.model))?;
-    let fault = |e| SimError::Model(ModelError { path: o.model.clone(), fault: ModelFault::Artifact(e) });
-    let art = shared::artifact::Artifact::decode(&bytes).map_err(fault)?;
-    println!(
-        "  profile {}, ablation {}, {} epochs, seed {}, source {}; groups {:?}; held-out accuracy {:?}",
-        art.meta.profile,
-        art.meta.ablation.name(),
-        art.meta.epochs,
-        art.meta.seed,
-        art.meta.source_revision,
-        art.vocabulary.groups.iter().map(|g| g.word()).collect::<Vec<_>>(),
-        art.quality.group_accuracy.as_slice()
-    );
+    describe_model(&o.model)?;
     // The default source's run is the report's top level (recorded, timed); the other
     // source's runs the same stages after it and is reported beside it.
     let default = runtime::config::PerceptionConfig::default().source;
@@ -74,47 +59,11 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     let mut by_source = serde_json::Map::new();
     by_source.insert(default.word().into(), run.summary_json());
     let (tasks, trials, rates, status, timings) = (run.tasks, run.trials, run.rates, run.status, run.timings);
-    let mut success = serde_json::Map::new();
     let summary = crate::trial::RepeatSummary::of(&trials);
-    for ((task, rate), r) in rates.iter().zip(&summary.tasks) {
-        let failures: Vec<String> =
-            trials.iter().filter(|t| t.task == *task && !t.success).filter_map(|t| t.failure.clone()).collect();
-        println!(
-            "  {task:<7} success {rate:.2} after retries, {:.2} first try, {:.2} attempts a trial{}",
-            r.first_try,
-            r.mean_attempts,
-            if failures.is_empty() { String::new() } else { format!("; failures: {failures:?}") }
-        );
-        success.insert(task.word().into(), json!(rate));
-    }
-    println!(
-        "  self-judgement: the runtime's own verdict after a release agreed with the simulator's on {} of {} releases ({:.2})",
-        summary.agreed,
-        summary.judgements,
-        summary.agreement()
-    );
-    let perception = timings.perception.summary();
-    let control = timings.control.summary();
-    println!("\n  timing (this machine, lockstep: run time of each cycle, wall clock):");
-    for (name, v) in
-        [("perception cycle (64x64, 2-3 objects)", perception), ("control cycle (IK + Ruckig + IPC)", control)]
-    {
-        println!(
-            "  {name:<38} median {:>8.1} us  p99 {:>8.1} us  p99.9 {:>8.1} us  max {:>8.1} us  ({} cycles)",
-            v.median as f64 / 1e3,
-            v.p99 as f64 / 1e3,
-            v.p999 as f64 / 1e3,
-            v.max as f64 / 1e3,
-            v.count
-        );
-    }
-    let hlog = o.out.join("timings.hlog");
-    let mut file = std::fs::File::create(&hlog).map_err(SimError::io(&hlog))?;
-    timings.write_log(&mut file, started.elapsed()).map_err(SimError::io(&hlog))?;
-    println!("  every cycle's run time as an HdrHistogram interval log: {}", hlog.display());
-    println!(
-        "  real-time figures (start jitter, overruns, frame-to-command latency): `cargo bench -p hil-sim --bench realtime`, docs/closed-loop.md"
-    );
+    let success = print_success(&trials, &rates, &summary);
+    let (perception, control) = (timings.perception.summary(), timings.control.summary());
+    print_timings(perception, control);
+    write_timing_log(&timings, &o.out.join("timings.hlog"), started.elapsed())?;
     let detection = detect_on_demos(o)?;
     let other = other_source(default);
     println!("\n[4/4] the explain and repeat stages again with perception.source = \"{}\"", other.word());
@@ -140,6 +89,86 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
     let text = serde_json::to_string_pretty(&report)?;
     std::fs::write(&path, text + "\n").map_err(SimError::io(&path))?;
     println!("wrote {}", path.display());
+    Ok(())
+}
+
+/// Stage 1: the robot model, refused before anything starts if it is bad, described.
+fn describe_model(model: &std::path::Path) -> Result<(), SimError> {
+    println!("\n[1/4] the robot model: {}", model.display());
+    // A bad artifact is refused before anything starts.
+    load_model(&model)?;
+    let bytes = std::fs::read(&model).map_err(SimError::io(&model))?;
+    let fault = |e| SimError::Model(ModelError { path: model.into(), fault: ModelFault::Artifact(e) });
+    let art = shared::artifact::Artifact::decode(&bytes).map_err(fault)?;
+    println!(
+        "  profile {}, ablation {}, {} epochs, seed {}, source {}; groups {:?}; held-out accuracy {:?}",
+        art.meta.profile,
+        art.meta.ablation.name(),
+        art.meta.epochs,
+        art.meta.seed,
+        art.meta.source_revision,
+        art.vocabulary.groups.iter().map(|g| g.word()).collect::<Vec<_>>(),
+        art.quality.group_accuracy.as_slice()
+    );
+    Ok(())
+}
+
+/// Each task's success after retries and first try, and the self-judgement agreement.
+fn print_success(
+    trials: &[crate::trial::Trial],
+    rates: &[(RobotTask, f64)],
+    summary: &crate::trial::RepeatSummary,
+) -> serde_json::Map<String, serde_json::Value> {
+    let mut success = serde_json::Map::new();
+    for ((task, rate), r) in rates.iter().zip(&summary.tasks) {
+        let failures: Vec<String> =
+            trials.iter().filter(|t| t.task == *task && !t.success).filter_map(|t| t.failure.clone()).collect();
+        println!(
+            "  {task:<7} success {rate:.2} after retries, {:.2} first try, {:.2} attempts a trial{}",
+            r.first_try,
+            r.mean_attempts,
+            if failures.is_empty() { String::new() } else { format!("; failures: {failures:?}") }
+        );
+        success.insert(task.word().into(), json!(rate));
+    }
+    println!(
+        "  self-judgement: the runtime's own verdict after a release agreed with the simulator's on {} of {} releases ({:.2})",
+        summary.agreed,
+        summary.judgements,
+        summary.agreement()
+    );
+    success
+}
+
+/// The cycles' run times as the report prints them.
+fn print_timings(perception: runtime::Summary, control: runtime::Summary) {
+    println!("\n  timing (this machine, lockstep: run time of each cycle, wall clock):");
+    for (name, v) in
+        [("perception cycle (64x64, 2-3 objects)", perception), ("control cycle (IK + Ruckig + IPC)", control)]
+    {
+        println!(
+            "  {name:<38} median {:>8.1} us  p99 {:>8.1} us  p99.9 {:>8.1} us  max {:>8.1} us  ({} cycles)",
+            v.median as f64 / 1e3,
+            v.p99 as f64 / 1e3,
+            v.p999 as f64 / 1e3,
+            v.max as f64 / 1e3,
+            v.count
+        );
+    }
+}
+
+/// Every cycle's run time as an HdrHistogram interval log.
+fn write_timing_log(
+    timings: &runtime::Timings,
+    hlog: &std::path::Path,
+    run: std::time::Duration,
+) -> Result<(), SimError> {
+    let mut file = std::fs::File::create(hlog).map_err(SimError::io(hlog))?;
+    timings.write_log(&mut file, run).map_err(SimError::io(hlog))?;
+    println!("  every cycle's run time as an HdrHistogram interval log: {}", hlog.display());
+    println!(
+        "  real-time figures (start jitter, overruns, frame-to-command latency): `cargo bench -p hil-sim --bench realtime`, docs/closed-loop.md"
+    );
     Ok(())
 }
 
@@ -236,6 +265,61 @@ fn truth_lines(info: &shared::dataset::DemoInfo) -> Vec<String> {
         .collect()
 }
 
+/// Plays the queued demo frames to the runtime (then one camera period more, for the
+/// last frame's explanation); the frames on which it saw the task's pair move.
+fn stream_demo(hil: &mut Hil, is_task_pair: &dyn Fn(u8, u8) -> bool) -> Result<Vec<usize>, SimError> {
+    let mut moving_frames = Vec::new();
+    let mut seen = hil.explanations;
+    // Every queued frame, then one camera period more for the last one's explanation.
+    let mut tail = 34;
+    while hil.playing() > 0 || tail > 0 {
+        if hil.playing() == 0 {
+            tail -= 1;
+        }
+        hil.step()?;
+        if hil.explanations != seen {
+            seen = hil.explanations;
+            let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
+            if e.pairs().iter().any(|p| is_task_pair(p.target, p.referent) && p.moving == 1) {
+                moving_frames.push((e.frame_sequence - 1) as usize);
+            }
+        }
+    }
+    Ok(moving_frames)
+}
+
+/// The explained plan's steps on the task's pair, as the report prints them.
+fn explained_lines(
+    e: &shared::messages::Explanation,
+    info: &shared::dataset::DemoInfo,
+    is_task_pair: &dyn Fn(u8, u8) -> bool,
+) -> Vec<String> {
+    e.plan()
+        .iter()
+        .filter(|s| is_task_pair(s.target, s.referent))
+        .map(|s| {
+            format!(
+                "t={:.1}s {}|{} {} -> {}",
+                (s.frame_sequence - 1) as f64 / 10.0,
+                info.target,
+                info.referent,
+                shared::Relation::from_code(s.from).map_or("?", |f| f.name()),
+                shared::Relation::from_code(s.to).map_or("?", |f| f.name())
+            )
+        })
+        .collect()
+}
+
+/// When the target moved, as the runtime saw it.
+fn movement_span(target: u8, moving_frames: &[usize]) -> String {
+    match (moving_frames.first(), moving_frames.last()) {
+        (Some(a), Some(b)) => {
+            format!("object {} moves from {:.1} s to {:.1} s", target, *a as f64 / 10.0, *b as f64 / 10.0)
+        }
+        _ => "no movement detected".into(),
+    }
+}
+
 /// Streams robot test demo `index` of task `key` to the runtime through `hil` and reads
 /// back its live explanation: the plan steps beside the ground truth, whether they
 /// agree, when the object moves; printed unless `quiet`.
@@ -268,39 +352,9 @@ fn explain_task(
     };
     let as_truth = |id: u8| truth_of.as_ref().map_or(Some(id), |m| m.get(&id).copied());
     let is_task_pair = |t: u8, r: u8| as_truth(t) == Some(info.target) && as_truth(r) == Some(info.referent);
-    let mut moving_frames = Vec::new();
-    let mut seen = hil.explanations;
-    // Every queued frame, then one camera period more for the last one's explanation.
-    let mut tail = 34;
-    while hil.playing() > 0 || tail > 0 {
-        if hil.playing() == 0 {
-            tail -= 1;
-        }
-        hil.step()?;
-        if hil.explanations != seen {
-            seen = hil.explanations;
-            let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
-            if e.pairs().iter().any(|p| is_task_pair(p.target, p.referent) && p.moving == 1) {
-                moving_frames.push((e.frame_sequence - 1) as usize);
-            }
-        }
-    }
+    let moving_frames = stream_demo(hil, &is_task_pair)?;
     let e = hil.explanation.ok_or(SimError::Runtime("the runtime sent no explanation".into()))?;
-    let explained: Vec<String> = e
-        .plan()
-        .iter()
-        .filter(|s| is_task_pair(s.target, s.referent))
-        .map(|s| {
-            format!(
-                "t={:.1}s {}|{} {} -> {}",
-                (s.frame_sequence - 1) as f64 / 10.0,
-                info.target,
-                info.referent,
-                shared::Relation::from_code(s.from).map_or("?", |f| f.name()),
-                shared::Relation::from_code(s.to).map_or("?", |f| f.name())
-            )
-        })
-        .collect();
+    let explained = explained_lines(&e, &info, &is_task_pair);
     let truth = truth_lines(&info);
     // Agreement is on the steps (who, relative to what, to which label), in order;
     // the times differ by the symbols' commit delay.
@@ -312,12 +366,7 @@ fn explain_task(
         .collect();
     let theirs: Vec<(u8, u8, u8)> = info.plan.iter().map(|p| (p.target, p.referent, p.to.code())).collect();
     let agrees = ours == theirs;
-    let span = match (moving_frames.first(), moving_frames.last()) {
-        (Some(a), Some(b)) => {
-            format!("object {} moves from {:.1} s to {:.1} s", info.target, *a as f64 / 10.0, *b as f64 / 10.0)
-        }
-        _ => "no movement detected".into(),
-    };
+    let span = movement_span(info.target, &moving_frames);
     if !quiet {
         println!("  {key:<7} {text:?} -> {want:?}");
         println!("          demo {} ({} frames, strip {}): {span}", info.name, info.frames, strip.display());

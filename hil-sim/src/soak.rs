@@ -129,8 +129,11 @@ pub fn run_soak(
     hil.reply_timeout = Duration::from_millis(500);
     let mut rig = Rig { config: config.clone(), hil, runtime: Some(runtime), inject, model: model.into() };
     let total = (minutes * 60_000.0).round() as u64;
-    let faults: Vec<Fault> =
-        FAULTS.iter().copied().filter(|(n, _, _)| !matches!(*n, "artifact/corrupt" | "ik/target-out-of-reach")).collect();
+    let faults: Vec<Fault> = FAULTS
+        .iter()
+        .copied()
+        .filter(|(n, _, _)| !matches!(*n, "artifact/corrupt" | "ik/target-out-of-reach"))
+        .collect();
     let mut report = SoakReport::default();
     let bar = logging::progress(total / 1000, "simulated seconds");
     let mut tally = Tally { calls_before: pool.map(|p| p.system_calls()), ..Tally::default() };
