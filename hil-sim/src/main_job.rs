@@ -96,8 +96,8 @@ pub fn run_main_job(o: &MainJobOptions) -> Result<(), SimError> {
 fn describe_model(model: &std::path::Path) -> Result<(), SimError> {
     println!("\n[1/4] the robot model: {}", model.display());
     // A bad artifact is refused before anything starts.
-    load_model(&model)?;
-    let bytes = std::fs::read(&model).map_err(SimError::io(&model))?;
+    load_model(model)?;
+    let bytes = std::fs::read(model).map_err(SimError::io(model))?;
     let fault = |e| SimError::Model(ModelError { path: model.into(), fault: ModelFault::Artifact(e) });
     let art = shared::artifact::Artifact::decode(&bytes).map_err(fault)?;
     println!(

@@ -19,56 +19,60 @@ struct Cli {
     verbosity: logging::Verbosity,
 }
 
+/// `trainer train`'s flags.
+#[derive(clap::Args)]
+struct TrainArgs {
+    /// Dataset directory (`hil-sim dataset ...`) or robot demo set (`hil-sim demos robot`).
+    #[arg(long)]
+    data: PathBuf,
+    /// The training profile.
+    #[arg(long, value_parser = one_of(&Profile::ALL, |p| p.name), default_value = "cpu")]
+    profile: Profile,
+    /// The loss terms trained with (the paper's four ablations).
+    #[arg(long, value_parser = one_of(&Ablation::ALL, |a| a.name()), default_value = "full")]
+    ablation: Ablation,
+    /// Artifact to write; checkpoint, metrics CSV, plots and summary go beside it.
+    #[arg(long)]
+    out: PathBuf,
+    /// Seed of the split, order, initialisation and noise.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+    /// Continue from the checkpoint beside `--out`.
+    #[arg(long)]
+    resume: bool,
+    /// Epochs (default: the profile's).
+    #[arg(long)]
+    epochs: Option<u32>,
+    /// Override alpha (reconstruction weight).
+    #[arg(long)]
+    alpha: Option<f32>,
+    /// Override beta (KL weight).
+    #[arg(long)]
+    beta: Option<f32>,
+    /// Override gamma_obj.
+    #[arg(long)]
+    gamma_obj: Option<f32>,
+    /// Where to train: cpu (default), cuda[:N] (built with --features cuda) or wgpu
+    /// (built with --features wgpu).
+    #[arg(long, default_value = "cpu")]
+    device: trainer::DeviceChoice,
+    /// Override gamma_rel.
+    #[arg(long)]
+    gamma_rel: Option<f32>,
+    /// What the object heads read while training: the sampled z (the paper's) or
+    /// its mean (what the runtime names objects from).
+    #[arg(long, value_enum, default_value = "sample")]
+    heads_read: trainer::HeadInput,
+    /// The form of the object heads: linear on their dimension of z (the paper's) or
+    /// quadratic (on the dimension and its square).
+    #[arg(long, value_enum, default_value = "linear")]
+    object_heads: trainer::HeadKind,
+}
+
 #[derive(Subcommand)]
 enum Command {
     /// Train a model on a dataset (or the robot demo set) and export its artifact.
-    Train {
-        /// Dataset directory (`hil-sim dataset ...`) or robot demo set (`hil-sim demos robot`).
-        #[arg(long)]
-        data: PathBuf,
-        /// The training profile.
-        #[arg(long, value_parser = one_of(&Profile::ALL, |p| p.name), default_value = "cpu")]
-        profile: Profile,
-        /// The loss terms trained with (the paper's four ablations).
-        #[arg(long, value_parser = one_of(&Ablation::ALL, |a| a.name()), default_value = "full")]
-        ablation: Ablation,
-        /// Artifact to write; checkpoint, metrics CSV, plots and summary go beside it.
-        #[arg(long)]
-        out: PathBuf,
-        /// Seed of the split, order, initialisation and noise.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
-        /// Continue from the checkpoint beside `--out`.
-        #[arg(long)]
-        resume: bool,
-        /// Epochs (default: the profile's).
-        #[arg(long)]
-        epochs: Option<u32>,
-        /// Override alpha (reconstruction weight).
-        #[arg(long)]
-        alpha: Option<f32>,
-        /// Override beta (KL weight).
-        #[arg(long)]
-        beta: Option<f32>,
-        /// Override gamma_obj.
-        #[arg(long)]
-        gamma_obj: Option<f32>,
-        /// Where to train: cpu (default), cuda[:N] (built with --features cuda) or wgpu
-        /// (built with --features wgpu).
-        #[arg(long, default_value = "cpu")]
-        device: trainer::DeviceChoice,
-        /// Override gamma_rel.
-        #[arg(long)]
-        gamma_rel: Option<f32>,
-        /// What the object heads read while training: the sampled z (the paper's) or
-        /// its mean (what the runtime names objects from).
-        #[arg(long, value_enum, default_value = "sample")]
-        heads_read: trainer::HeadInput,
-        /// The form of the object heads: linear on their dimension of z (the paper's) or
-        /// quadratic (on the dimension and its square).
-        #[arg(long, value_enum, default_value = "linear")]
-        object_heads: trainer::HeadKind,
-    },
+    Train(TrainArgs),
     /// Train the pose regressor on the robot demos (model frozen) and write it into the artifact.
     TrainPose {
         /// The robot model's artifact.
@@ -178,53 +182,7 @@ fn main() -> ExitCode {
 
 fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
     match cli.command {
-        Command::Train {
-            data,
-            profile,
-            ablation,
-            out,
-            seed,
-            resume,
-            epochs,
-            alpha,
-            beta,
-            gamma_obj,
-            gamma_rel,
-            device,
-            heads_read,
-            object_heads,
-        } => {
-            let mut weights = profile.weights.ablated(ablation);
-            weights.alpha = alpha.unwrap_or(weights.alpha);
-            weights.beta = beta.unwrap_or(weights.beta);
-            weights.gamma_obj = gamma_obj.unwrap_or(weights.gamma_obj);
-            weights.gamma_rel = gamma_rel.unwrap_or(weights.gamma_rel);
-            let opts = TrainOptions {
-                data,
-                profile,
-                ablation,
-                weights,
-                seed,
-                out,
-                resume,
-                progress: true,
-                stop_after: None,
-                epochs,
-                device,
-                heads: heads_read,
-                head_kind: object_heads,
-            };
-            match train(&opts)? {
-                Outcome::Finished(s) => {
-                    println!("{}", serde_json::to_string_pretty(&*s).expect("json"));
-                    Ok(ExitCode::SUCCESS)
-                }
-                Outcome::Interrupted { step, checkpoint } => {
-                    tracing::warn!(step, checkpoint = %checkpoint.display(), "interrupted; continue with --resume");
-                    Ok(ExitCode::from(130))
-                }
-            }
-        }
+        Command::Train(a) => train_command(a),
         Command::TrainPose { artifact, demos, out, seed, epochs, device } => {
             let report = trainer::train_pose(&artifact, &demos, out.as_deref(), seed, epochs, device)?;
             let json = serde_json::to_string_pretty(&report).expect("json");
@@ -239,18 +197,7 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
             Ok(ExitCode::SUCCESS)
         }
         Command::Precision { artifact, demos, sets, isa, baseline } => {
-            let bytes = std::fs::read(&artifact).map_err(|e| format!("{}: {e}", artifact.display()))?;
-            let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| format!("{}: {e}", artifact.display()))?;
-            let opened: Vec<shared::dataset::DemoSet> =
-                sets.iter().map(|s| shared::dataset::DemoSet::open(&demos.join(s))).collect::<Result<_, _>>()?;
-            let refs: Vec<&shared::dataset::DemoSet> = opened.iter().collect();
-            if !isa.available() {
-                eprintln!("note: this processor lacks {}; its portable emulation runs (slowly)", isa.name());
-            }
-            let r = trainer::compare_precision(&art, &refs, isa, baseline)?;
-            println!("{}", serde_json::to_string_pretty(&r).expect("json"));
-            eprintln!("agrees within 1e-2 with no plan changed: {}", if r.agrees(1e-2) { "yes" } else { "no" });
-            Ok(ExitCode::SUCCESS)
+            precision(&artifact, &demos, &sets, isa, baseline)
         }
         Command::EvalOracle { demos } => {
             let m = trainer::eval::oracle(&demos)?;
@@ -274,4 +221,76 @@ fn run(cli: Cli) -> Result<ExitCode, Box<dyn Error>> {
             Ok(ExitCode::SUCCESS)
         }
     }
+}
+
+/// `trainer train`: the profile's weights with the flags' overrides, trained.
+fn train_command(a: TrainArgs) -> Result<ExitCode, Box<dyn Error>> {
+    let TrainArgs {
+        data,
+        profile,
+        ablation,
+        out,
+        seed,
+        resume,
+        epochs,
+        alpha,
+        beta,
+        gamma_obj,
+        gamma_rel,
+        device,
+        heads_read,
+        object_heads,
+    } = a;
+    let mut weights = profile.weights.ablated(ablation);
+    weights.alpha = alpha.unwrap_or(weights.alpha);
+    weights.beta = beta.unwrap_or(weights.beta);
+    weights.gamma_obj = gamma_obj.unwrap_or(weights.gamma_obj);
+    weights.gamma_rel = gamma_rel.unwrap_or(weights.gamma_rel);
+    let opts = TrainOptions {
+        data,
+        profile,
+        ablation,
+        weights,
+        seed,
+        out,
+        resume,
+        progress: true,
+        stop_after: None,
+        epochs,
+        device,
+        heads: heads_read,
+        head_kind: object_heads,
+    };
+    match train(&opts)? {
+        Outcome::Finished(s) => {
+            println!("{}", serde_json::to_string_pretty(&*s).expect("json"));
+            Ok(ExitCode::SUCCESS)
+        }
+        Outcome::Interrupted { step, checkpoint } => {
+            tracing::warn!(step, checkpoint = %checkpoint.display(), "interrupted; continue with --resume");
+            Ok(ExitCode::from(130))
+        }
+    }
+}
+
+/// `trainer precision`: the reduced-precision kernels against f32 on demo sets.
+fn precision(
+    artifact: &std::path::Path,
+    demos: &std::path::Path,
+    sets: &[String],
+    isa: runtime_core::Isa,
+    baseline: runtime_core::Isa,
+) -> Result<ExitCode, Box<dyn Error>> {
+    let bytes = std::fs::read(artifact).map_err(|e| format!("{}: {e}", artifact.display()))?;
+    let art = shared::artifact::Artifact::decode(&bytes).map_err(|e| format!("{}: {e}", artifact.display()))?;
+    let opened: Vec<shared::dataset::DemoSet> =
+        sets.iter().map(|s| shared::dataset::DemoSet::open(&demos.join(s))).collect::<Result<_, _>>()?;
+    let refs: Vec<&shared::dataset::DemoSet> = opened.iter().collect();
+    if !isa.available() {
+        eprintln!("note: this processor lacks {}; its portable emulation runs (slowly)", isa.name());
+    }
+    let r = trainer::compare_precision(&art, &refs, isa, baseline)?;
+    println!("{}", serde_json::to_string_pretty(&r).expect("json"));
+    eprintln!("agrees within 1e-2 with no plan changed: {}", if r.agrees(1e-2) { "yes" } else { "no" });
+    Ok(ExitCode::SUCCESS)
 }

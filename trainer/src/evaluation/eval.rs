@@ -248,80 +248,47 @@ fn targets_of(set: &DemoSet, demo: &DemoInfo) -> (Vec<u8>, Vec<bool>) {
     (ids, moves)
 }
 
-// Frame indices address the records, the truth and the trace alike.
-#[allow(clippy::needless_range_loop)]
+/// One demonstration's trace as it is explained: per target (against the demo's
+/// referent) the closed segments, the true motion and Algorithm 1's S^ per frame, the
+/// last pair state; the rows of the trace file.
+struct DemoTrace<const G: usize> {
+    explainer: Explainer<12, PLAN_CAPACITY, G>,
+    targets: Vec<u8>,
+    segments: Vec<Vec<Segment>>,
+    truth_s: Vec<Vec<bool>>,
+    alg1_s: Vec<Vec<bool>>,
+    last: Vec<Option<PairState<G>>>,
+    rows: Vec<TraceRow>,
+}
+
 fn explain_demo<const G: usize>(
     p: &mut dyn Perceiver<G>,
     set: &DemoSet,
     demo: &DemoInfo,
 ) -> Result<DemoOutcome, EvalError> {
-    let groups = p.groups();
     let rules = Rules::DEFAULT;
-    let mut explainer: Explainer<12, PLAN_CAPACITY, G> = Explainer::new(rules);
-    let referent = demo.referent;
     let (targets, movers) = targets_of(set, demo);
-    let mut segments: Vec<Vec<Segment>> = vec![Vec::new(); targets.len()];
-    let mut truth_s: Vec<Vec<bool>> = vec![vec![false; demo.frames]; targets.len()];
-    let mut alg1_s: Vec<Vec<bool>> = vec![vec![false; demo.frames]; targets.len()];
-    let mut rows = Vec::new();
-    let mut last: Vec<Option<PairState<G>>> = vec![None; targets.len()];
+    let n = targets.len();
+    let mut tr = DemoTrace {
+        explainer: Explainer::new(rules),
+        segments: vec![Vec::new(); n],
+        truth_s: vec![vec![false; demo.frames]; n],
+        alg1_s: vec![vec![false; demo.frames]; n],
+        last: vec![None; n],
+        rows: Vec::new(),
+        targets,
+    };
     for t in 0..demo.frames {
-        let rec = demo.start + t;
-        let frame = set.frames.frame(rec);
-        for (k, &id) in targets.iter().enumerate() {
-            if let Some(pos) = frame.objects.iter().position(|o| o.id == id) {
-                truth_s[k][t] = frame.moving >> pos & 1 == 1;
-            }
-        }
-        let raw = set.frames.record(rec);
-        if !p.frame(&raw, demo, t) {
-            continue;
-        }
-        let shape = |id: u8| frame.objects.iter().find(|o| o.id == id).map(|o| o.shape);
-        for (k, &id) in targets.iter().enumerate() {
-            let prev = explainer.pairs().iter().find(|s| s.target == id && s.referent == referent).map(|s| s.c);
-            let Some((c, llr, decided)) = p.pair(&raw, &frame, id, prev.as_ref(), &rules) else { continue };
-            if let Some(prev) = &prev
-                && t > 0
-            {
-                // The test on (c_{t-1}, c_t) decides S^ at t - 1.
-                alg1_s[k][t - 1] = p.alg1(prev, &c, llr);
-            }
-            let applies = std::array::from_fn(|g| groups[g].applies_to(shape(id), shape(referent)));
-            let fired = prev.is_some() && llr > 0.0;
-            let state = explainer
-                .observe(t as u64, (id, referent), applies, c, fired, decided)
-                .map_err(|source| EvalError::Capacity { what: format!("demo {}", demo.name), source })?;
-            if state.closed {
-                segments[k].extend(state.segment);
-            }
-            last[k] = Some(state);
-            let visible_px = frame.image.instance.iter().filter(|&&i| i == id).count();
-            rows.push(TraceRow {
-                frame: t,
-                target: id,
-                referent,
-                c: c.to_vec(),
-                llr,
-                moving: state.moving,
-                // Known once the demonstration's segments are finished (below).
-                segment: false,
-                truth_moving: truth_s[k][t],
-                decided: state.decided.to_vec(),
-                committed: state.symbols.to_vec(),
-                visible_px,
-                explained: Vec::new(),
-                truth: Vec::new(),
-            });
-        }
+        tr.observe(p, set, demo, t, &rules)?;
     }
-    for (k, s) in last.iter().enumerate() {
+    for (k, s) in tr.last.iter().enumerate() {
         if let Some(s) = s
             && s.moving
         {
-            segments[k].extend(s.segment);
+            tr.segments[k].extend(s.segment);
         }
     }
+    let DemoTrace { explainer, targets, segments, truth_s, alg1_s, mut rows, .. } = tr;
     let mut out =
         DemoOutcome { behaviour: demo.behaviour.word().into(), name: demo.name.clone(), ..Default::default() };
     let scored = scored_segments(&segments, demo.frames, u64::from(rules.reach));
@@ -340,6 +307,71 @@ fn explain_demo<const G: usize>(
     mark_steps(&mut out, &mut rows, demo, &targets, &order, &segments, rules);
     out.rows = rows;
     Ok(out)
+}
+
+impl<const G: usize> DemoTrace<G> {
+    /// Frame `t`: the true motion, then each target's pair perceived, tested and
+    /// explained, and its trace row. Frame indices address the records, the truth and
+    /// the trace alike.
+    fn observe(
+        &mut self,
+        p: &mut dyn Perceiver<G>,
+        set: &DemoSet,
+        demo: &DemoInfo,
+        t: usize,
+        rules: &Rules,
+    ) -> Result<(), EvalError> {
+        let (groups, referent, rec) = (p.groups(), demo.referent, demo.start + t);
+        let frame = set.frames.frame(rec);
+        for (k, &id) in self.targets.iter().enumerate() {
+            if let Some(pos) = frame.objects.iter().position(|o| o.id == id) {
+                self.truth_s[k][t] = frame.moving >> pos & 1 == 1;
+            }
+        }
+        let raw = set.frames.record(rec);
+        if !p.frame(&raw, demo, t) {
+            return Ok(());
+        }
+        let shape = |id: u8| frame.objects.iter().find(|o| o.id == id).map(|o| o.shape);
+        for (k, &id) in self.targets.iter().enumerate() {
+            let prev = self.explainer.pairs().iter().find(|s| s.target == id && s.referent == referent).map(|s| s.c);
+            let Some((c, llr, decided)) = p.pair(&raw, &frame, id, prev.as_ref(), rules) else { continue };
+            if let Some(prev) = &prev
+                && t > 0
+            {
+                // The test on (c_{t-1}, c_t) decides S^ at t - 1.
+                self.alg1_s[k][t - 1] = p.alg1(prev, &c, llr);
+            }
+            let applies = std::array::from_fn(|g| groups[g].applies_to(shape(id), shape(referent)));
+            let fired = prev.is_some() && llr > 0.0;
+            let state = self
+                .explainer
+                .observe(t as u64, (id, referent), applies, c, fired, decided)
+                .map_err(|source| EvalError::Capacity { what: format!("demo {}", demo.name), source })?;
+            if state.closed {
+                self.segments[k].extend(state.segment);
+            }
+            self.last[k] = Some(state);
+            let visible_px = frame.image.instance.iter().filter(|&&i| i == id).count();
+            self.rows.push(TraceRow {
+                frame: t,
+                target: id,
+                referent,
+                c: c.to_vec(),
+                llr,
+                moving: state.moving,
+                // Known once the demonstration's segments are finished (below).
+                segment: false,
+                truth_moving: self.truth_s[k][t],
+                decided: state.decided.to_vec(),
+                committed: state.symbols.to_vec(),
+                visible_px,
+                explained: Vec::new(),
+                truth: Vec::new(),
+            });
+        }
+        Ok(())
+    }
 }
 
 /// S^ per target and frame t (`n` frames): a segment, reaching `reach` frames beyond
@@ -796,6 +828,16 @@ fn write_plots(m: &Metrics, out: &Path) -> Result<(), EvalError> {
     Ok(())
 }
 
+/// The pose MAE per task and axis, as a table.
+fn pose_table(s: &mut String, m: &Metrics) {
+    let _ = writeln!(s, "\n## Pose MAE on the unseen robot demos (figure 6)\n");
+    let _ = writeln!(s, "| task | x (m) | y (m) | z (m) | roll | pitch | yaw (rad) |\n|---|---|---|---|---|---|---|");
+    for (t, v) in &m.pose_mae {
+        let _ =
+            writeln!(s, "| {t} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |", v[0], v[1], v[2], v[3], v[4], v[5]);
+    }
+}
+
 fn markdown(m: &Metrics, art: &Artifact<'_>, path: &Path) -> String {
     let mut s = String::new();
     let _ = writeln!(s, "# Evaluation of `{}`\n", path.display());
@@ -839,16 +881,7 @@ fn markdown(m: &Metrics, art: &Artifact<'_>, path: &Path) -> String {
         let _ = writeln!(s, "- {b}: plan_exact {} ; ed {e}", row(v));
     }
     if !m.pose_mae.is_empty() {
-        let _ = writeln!(s, "\n## Pose MAE on the unseen robot demos (figure 6)\n");
-        let _ =
-            writeln!(s, "| task | x (m) | y (m) | z (m) | roll | pitch | yaw (rad) |\n|---|---|---|---|---|---|---|");
-        for (t, v) in &m.pose_mae {
-            let _ = writeln!(
-                s,
-                "| {t} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} | {:.3} |",
-                v[0], v[1], v[2], v[3], v[4], v[5]
-            );
-        }
+        pose_table(&mut s, m);
     }
     let _ = writeln!(
         s,

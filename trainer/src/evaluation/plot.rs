@@ -31,6 +31,25 @@ fn nice(v: f64) -> String {
     }
 }
 
+/// The plotted ranges (x0, x1, y0, y1) of the points: never empty, y padded by 5 %.
+fn extent(pts: &[(f64, f64)]) -> (f64, f64, f64, f64) {
+    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
+    for &(x, y) in pts {
+        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
+    }
+    if pts.is_empty() {
+        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    }
+    if x1 <= x0 {
+        x1 = x0 + 1.0;
+    }
+    if y1 <= y0 {
+        y1 = y0 + 1.0;
+    }
+    let pad = 0.05 * (y1 - y0);
+    (x0, x1, y0 - pad, y1 + pad)
+}
+
 /// A line chart; `log_y` plots log10 of positive values.
 pub(crate) fn line_chart(
     path: &Path,
@@ -50,21 +69,7 @@ pub(crate) fn line_chart(
         .filter(|p| p.0.is_finite() && p.1.is_finite() && (!log_y || p.1 > 0.0))
         .map(|(x, y)| (x, fy(y)))
         .collect();
-    let (mut x0, mut x1, mut y0, mut y1) = (f64::MAX, f64::MIN, f64::MAX, f64::MIN);
-    for &(x, y) in &pts {
-        (x0, x1, y0, y1) = (x0.min(x), x1.max(x), y0.min(y), y1.max(y));
-    }
-    if pts.is_empty() {
-        (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
-    }
-    if x1 <= x0 {
-        x1 = x0 + 1.0;
-    }
-    if y1 <= y0 {
-        y1 = y0 + 1.0;
-    }
-    let pad = 0.05 * (y1 - y0);
-    let (y0, y1) = (y0 - pad, y1 + pad);
+    let (x0, x1, y0, y1) = extent(&pts);
     let (pw, ph) = (w as f64 - l - r, h as f64 - t - b);
     let sx = |x: f64| l + (x - x0) / (x1 - x0) * pw;
     let sy = |y: f64| t + ph - (y - y0) / (y1 - y0) * ph;

@@ -239,6 +239,53 @@ fn baseline_mae(means: &BTreeMap<String, [f32; POSE_OUT]>, examples: &[Example])
     sums.into_iter().map(|(k, (s, n))| (k, std::array::from_fn(|a| (s[a] / n.max(1) as f64) as f32))).collect()
 }
 
+/// The training targets' per-axis mean and standard deviation (at least 1e-3).
+fn standardisation(train: &[Example]) -> ([f32; POSE_OUT], [f32; POSE_OUT]) {
+    let n = train.len() as f64;
+    let mean: [f32; POSE_OUT] =
+        std::array::from_fn(|a| (train.iter().map(|e| f64::from(e.y[a])).sum::<f64>() / n) as f32);
+    let std: [f32; POSE_OUT] = std::array::from_fn(|a| {
+        let v = train.iter().map(|e| (f64::from(e.y[a] - mean[a])).powi(2)).sum::<f64>() / n;
+        (v.sqrt() as f32).max(1e-3)
+    });
+
+    (mean, std)
+}
+
+/// The regressor fitted to the standardised targets with Adam, batches of 32; its
+/// last batch's loss.
+fn fit(
+    train: &[Example],
+    (mean, std): ([f32; POSE_OUT], [f32; POSE_OUT]),
+    device: crate::net::device::DeviceChoice,
+    seed: u64,
+    epochs: u32,
+) -> Result<(Mlp, f32), PoseError> {
+    let inputs = train[0].x.len();
+    let device = device.training_device().map_err(|e| PoseError::Model(e.to_string()))?;
+    let mut mlp = Mlp::new(inputs, &device, seed);
+    let mut optim = AdamConfig::new().init();
+    let mut order: Vec<usize> = (0..train.len()).collect();
+    let mut last = f32::NAN;
+    for epoch in 0..epochs {
+        shuffle(&mut order, seed ^ u64::from(epoch).wrapping_mul(0x9E37_79B9));
+        for chunk in order.chunks(32) {
+            let xs: Vec<f32> = chunk.iter().flat_map(|&i| train[i].x.iter().copied()).collect();
+            let mut ys = Vec::with_capacity(chunk.len() * POSE_OUT);
+            for &i in chunk {
+                ys.extend((0..POSE_OUT).map(|a| (train[i].y[a] - mean[a]) / std[a]));
+            }
+            let x: Tensor<2> = Tensor::from_data(TensorData::new(xs, [chunk.len(), inputs]), &device);
+            let y: Tensor<2> = Tensor::from_data(TensorData::new(ys, [chunk.len(), POSE_OUT]), &device);
+            let loss = (mlp.forward(x) - y).powi_scalar(2).mean();
+            last = loss.clone().into_scalar::<f32>();
+            let grads = GradientsParams::from_grads(loss.backward(), &mlp);
+            mlp = optim.step(1e-3, mlp, grads);
+        }
+    }
+    Ok((mlp, last))
+}
+
 /// Trains the regressor on the training demos of `demos`, writes it into the artifact
 /// (`out`, or in place), and measures it on the test demos with the runtime.
 pub fn train_pose(
@@ -265,36 +312,8 @@ pub fn train_pose(
     if train.is_empty() {
         return Err(PoseError::NoExamples);
     }
-    let inputs = train[0].x.len();
-    let n = train.len() as f64;
-    let mean: [f32; POSE_OUT] =
-        std::array::from_fn(|a| (train.iter().map(|e| f64::from(e.y[a])).sum::<f64>() / n) as f32);
-    let std: [f32; POSE_OUT] = std::array::from_fn(|a| {
-        let v = train.iter().map(|e| (f64::from(e.y[a] - mean[a])).powi(2)).sum::<f64>() / n;
-        (v.sqrt() as f32).max(1e-3)
-    });
-
-    let device = device.training_device().map_err(|e| PoseError::Model(e.to_string()))?;
-    let mut mlp = Mlp::new(inputs, &device, seed);
-    let mut optim = AdamConfig::new().init();
-    let mut order: Vec<usize> = (0..train.len()).collect();
-    let mut last = f32::NAN;
-    for epoch in 0..epochs {
-        shuffle(&mut order, seed ^ u64::from(epoch).wrapping_mul(0x9E37_79B9));
-        for chunk in order.chunks(32) {
-            let xs: Vec<f32> = chunk.iter().flat_map(|&i| train[i].x.iter().copied()).collect();
-            let mut ys = Vec::with_capacity(chunk.len() * POSE_OUT);
-            for &i in chunk {
-                ys.extend((0..POSE_OUT).map(|a| (train[i].y[a] - mean[a]) / std[a]));
-            }
-            let x: Tensor<2> = Tensor::from_data(TensorData::new(xs, [chunk.len(), inputs]), &device);
-            let y: Tensor<2> = Tensor::from_data(TensorData::new(ys, [chunk.len(), POSE_OUT]), &device);
-            let loss = (mlp.forward(x) - y).powi_scalar(2).mean();
-            last = loss.clone().into_scalar::<f32>();
-            let grads = GradientsParams::from_grads(loss.backward(), &mlp);
-            mlp = optim.step(1e-3, mlp, grads);
-        }
-    }
+    let (mean, std) = standardisation(&train);
+    let (mlp, last) = fit(&train, (mean, std), device, seed, epochs)?;
     let valid = mlp.valid();
     let layers: [OwnedLayer; 3] = std::array::from_fn(|i| {
         let (a, b, w, bias) = dense_host(&valid.layers[i]);

@@ -362,39 +362,20 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
     let mut state = State::fresh(opts, &ds);
     let mut rows: Vec<String> = Vec::new();
     if opts.resume {
-        let saved = State::saved(&ckpt, &state)?;
-        let mp = ckpt.join("model.bpk");
-        net = net.try_load_file(&mp).map_err(|e| TrainError::Io(format!("{}: {e:?}", mp.display())))?;
-        let op = ckpt.join("optim.bpk");
-        optim = optim.load(&op).map_err(|e| TrainError::Io(format!("{}: {e:?}", op.display())))?;
-        if let Ok(text) = std::fs::read_to_string(&csv_path) {
-            rows = text.lines().skip(1).take(saved.global_step as usize).map(String::from).collect();
-        }
-        state = saved;
+        (net, optim, state, rows) = resumed(&ckpt, &csv_path, &state, net, optim)?;
     }
 
     let per_epoch = epoch_items(&ds, &train_frames, p.batching, opts.seed, 0).len();
     let mut run = RunProgress::new(opts, per_epoch as u64 * u64::from(epochs), &state);
     let mut batch = Batch::default();
     let mut last = TermValues::default();
-    let decode = opts.weights.alpha != 0.0;
     while state.epoch < epochs {
         let items = epoch_items(&ds, &train_frames, p.batching, opts.seed, u64::from(state.epoch));
         let lr = p.lr_at(state.epoch);
         while state.step_in_epoch < items.len() {
             let t0 = Instant::now();
             batch.fill(&ds, &items[state.step_in_epoch], p.decoder_side);
-            let t = tensors(&batch, p.side, p.decoder_side, &device);
-            let noise = step_seed(opts.seed, state.global_step);
-            let f =
-                net.forward(t.images, t.target, t.referent, Some(noise), decode.then_some(p.decoder_side), opts.heads);
-            let terms = loss::loss_terms(&f, &batch, decode.then_some(t.targets), opts.weights);
-            last = terms.values();
-            if !last.total.is_finite() {
-                return Err(TrainError::Diverged { step: state.global_step });
-            }
-            let grads = GradientsParams::from_grads(terms.total.backward(), &net);
-            net = optim.step(lr, net, grads);
+            (net, last) = learn(net, &mut optim, opts, &batch, &device, (state.global_step, lr))?;
             rows.push(run.step(opts, &mut state, epochs, &last, batch.pairs(), t0.elapsed().as_secs_f64()));
             if INTERRUPTED.load(Ordering::SeqCst) || opts.stop_after.is_some_and(|s| state.global_step >= s) {
                 state.train_seconds = run.seconds();
@@ -416,6 +397,52 @@ pub fn train(opts: &TrainOptions) -> Result<Outcome, TrainError> {
     loss_plot(&csv_path, &with_suffix(&opts.out, ".loss.png"))?;
     let finished = Finished { ds: &ds, train_frames: &train_frames, val_frames: &val_frames, epochs, rows: &rows };
     export_and_report(opts, &net.valid(), &finished, &state, &last)
+}
+
+/// The model, optimiser, state and metrics rows saved in the checkpoint `ckpt` (the
+/// rows up to its step), refused if it is not this run's (`fresh`).
+fn resumed(
+    ckpt: &Path,
+    csv_path: &Path,
+    fresh: &State,
+    net: Net,
+    optim: burn::optim::ModuleOptimizer,
+) -> Result<(Net, burn::optim::ModuleOptimizer, State, Vec<String>), TrainError> {
+    let saved = State::saved(ckpt, fresh)?;
+    let mp = ckpt.join("model.bpk");
+    let net = net.try_load_file(&mp).map_err(|e| TrainError::Io(format!("{}: {e:?}", mp.display())))?;
+    let op = ckpt.join("optim.bpk");
+    let optim = optim.load(&op).map_err(|e| TrainError::Io(format!("{}: {e:?}", op.display())))?;
+    let mut rows = Vec::new();
+    if let Ok(text) = std::fs::read_to_string(csv_path) {
+        rows = text.lines().skip(1).take(saved.global_step as usize).map(String::from).collect();
+    }
+    Ok((net, optim, saved, rows))
+}
+
+/// One optimisation step on `batch` at (global step, learning rate): forward with
+/// the step's noise, the loss terms, backward, Adam. A loss that is not finite stops
+/// the run.
+fn learn(
+    net: Net,
+    optim: &mut burn::optim::ModuleOptimizer,
+    opts: &TrainOptions,
+    batch: &Batch,
+    device: &Device,
+    (step, lr): (u64, f64),
+) -> Result<(Net, TermValues), TrainError> {
+    let p = &opts.profile;
+    let decode = opts.weights.alpha != 0.0;
+    let t = tensors(batch, p.side, p.decoder_side, device);
+    let noise = step_seed(opts.seed, step);
+    let f = net.forward(t.images, t.target, t.referent, Some(noise), decode.then_some(p.decoder_side), opts.heads);
+    let terms = loss::loss_terms(&f, batch, decode.then_some(t.targets), opts.weights);
+    let last = terms.values();
+    if !last.total.is_finite() {
+        return Err(TrainError::Diverged { step });
+    }
+    let grads = GradientsParams::from_grads(terms.total.backward(), &net);
+    Ok((optim.step(lr, net, grads), last))
 }
 
 /// The training and held-out frames of a run (the profile's cap spread evenly over each).
@@ -547,6 +574,42 @@ struct Finished<'a> {
     rows: &'a [String],
 }
 
+/// What the artifact says of how it was trained.
+fn metadata(opts: &TrainOptions, ds: &Dataset, epochs: u32) -> OwnedMetadata {
+    OwnedMetadata {
+        dataset_id: ds.id.clone(),
+        seed: opts.seed,
+        ablation: opts.ablation,
+        epochs,
+        profile: opts.profile.name.into(),
+        source_revision: shared::source_revision(),
+        loss_weights: Some(opts.weights.into()),
+    }
+}
+
+/// K fitted on the held-out pairs; only when a label is missing there (tiny smoke
+/// runs) are the training pairs added to fit it. The accuracy is always held-out.
+/// Also says which pairs K was fitted on.
+fn fit_k_held_out(
+    valid: &Net,
+    f: &Finished<'_>,
+    lat: &Latents,
+    plain: &Device,
+) -> Result<(Vec<shared::artifact::GroupGaussians>, Quality, &'static str), TrainError> {
+    match fit_k(lat, lat, &f.ds.groups) {
+        Ok((k, q)) => Ok((k, q, "held-out pairs")),
+        Err(TrainError::Gaussians(_)) => {
+            let mut both = latents(valid, f.ds, f.train_frames, plain);
+            both.c.extend_from_slice(&lat.c);
+            both.pair_labels.extend_from_slice(&lat.pair_labels);
+            both.pair_applies.extend_from_slice(&lat.pair_applies);
+            let (k, q) = fit_k(&both, lat, &f.ds.groups)?;
+            Ok((k, q, "held-out and training pairs (a label was missing in the held-out ones)"))
+        }
+        Err(e) => Err(e),
+    }
+}
+
 /// K from the held-out latents, the violin plots, the artifact and the summary.
 fn export_and_report(
     opts: &TrainOptions,
@@ -558,31 +621,9 @@ fn export_and_report(
     let (p, ds, epochs) = (&opts.profile, f.ds, f.epochs);
     let plain = opts.device.device().map_err(TrainError::Device)?;
     let lat = latents(valid, ds, f.val_frames, &plain);
-    // K comes from the held-out pairs; only when a label is missing there (tiny smoke
-    // runs) are the training pairs added to fit it. The accuracy is always held-out.
-    let (k, quality, k_source) = match fit_k(&lat, &lat, &ds.groups) {
-        Ok((k, q)) => (k, q, "held-out pairs"),
-        Err(TrainError::Gaussians(_)) => {
-            let mut both = latents(valid, ds, f.train_frames, &plain);
-            both.c.extend_from_slice(&lat.c);
-            both.pair_labels.extend_from_slice(&lat.pair_labels);
-            both.pair_applies.extend_from_slice(&lat.pair_applies);
-            let (k, q) = fit_k(&both, &lat, &ds.groups)?;
-            (k, q, "held-out and training pairs (a label was missing in the held-out ones)")
-        }
-        Err(e) => return Err(e),
-    };
+    let (k, quality, k_source) = fit_k_held_out(valid, f, &lat, &plain)?;
     violin_plot(&lat, &ds.groups, &k, &with_suffix(&opts.out, ".violins.png"))?;
-    let meta = OwnedMetadata {
-        dataset_id: ds.id.clone(),
-        seed: opts.seed,
-        ablation: opts.ablation,
-        epochs,
-        profile: p.name.into(),
-        source_revision: shared::source_revision(),
-        loss_weights: Some(opts.weights.into()),
-    };
-    let art = export::export_artifact(valid, p.side, &ds.groups, k, quality.clone(), meta);
+    let art = export::export_artifact(valid, p.side, &ds.groups, k, quality.clone(), metadata(opts, ds, epochs));
     write_artifact(&art, &opts.out)?;
     let summary = TrainSummary {
         profile: p.name.into(),
