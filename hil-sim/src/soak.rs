@@ -137,6 +137,7 @@ pub fn run_soak(
     let mut report = SoakReport::default();
     let bar = logging::progress(total / 1000, "simulated seconds");
     let mut tally = Tally { calls_before: pool.map(|p| p.system_calls()), ..Tally::default() };
+    let soak = Soak { faults: &faults, pool, bar: &bar };
     let mut window = 0u64;
     while rig.hil.tick < total {
         // A new task window: a fresh scene at rest, the task requested.
@@ -151,7 +152,6 @@ pub fn run_soak(
         rig.hil.reset_world(setup.scene.clone(), setup.q0)?;
         rig.hil.held = Some(setup.target);
         let end = (rig.hil.tick + WINDOW).min(total);
-        let soak = Soak { faults: &faults, pool, bar: &bar };
         soak.window(&mut rig, &mut report, &mut tally, &setup.instruction, end)?;
         window += 1;
     }

@@ -6,6 +6,8 @@
 //! - [`TempDir`]: a fresh directory per test, removed when dropped.
 //! - [`reference_dir`]: `../shared/reference/...` beside the repository, with the skip
 //!   rule for a user's clone (CI turns the skip into a failure).
+//! - [`crate_sources`]: every crate's `src/` in the workspace, for the tests that read
+//!   the sources (import loops, function length).
 //! - [`conv3x3_s2_relu_f64`]: the encoder's convolution written plainly in f64, the
 //!   oracle the kernels and the model forward are checked against.
 //!
@@ -160,6 +162,27 @@ impl Drop for TempDir {
     fn drop(&mut self) {
         let _ = std::fs::remove_dir_all(&self.0);
     }
+}
+
+/// Every crate's `src/` under `root` (nested crates included; `target`, `fuzz` and
+/// hidden folders left out), sorted: what the source-reading tests walk.
+pub fn crate_sources(root: &Path) -> Vec<PathBuf> {
+    let mut out = Vec::new();
+    let mut stack = vec![root.to_path_buf()];
+    while let Some(dir) = stack.pop() {
+        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
+        for e in entries.flatten() {
+            let p = e.path();
+            let name = e.file_name().to_string_lossy().into_owned();
+            if p.is_dir() && !name.starts_with('.') && name != "target" && name != "fuzz" && name != "src" {
+                stack.push(p);
+            } else if name == "Cargo.toml" && dir.join("src").is_dir() {
+                out.push(dir.join("src"));
+            }
+        }
+    }
+    out.sort();
+    out
 }
 
 /// `shared/reference/<sub>` beside the repository when `probe` exists in it; `None`

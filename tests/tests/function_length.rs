@@ -1,8 +1,9 @@
 //! No function of the workspace's product code is longer than a screen (60 lines, its
 //! signature and closing brace included): not on the real-time paths, not in the
 //! offline tools. A function that needs more is two concepts. Every crate's `src/` is
-//! parsed (binaries too); tests (`#[test]` functions and `#[cfg(test)]` modules),
-//! benches and fuzz targets are not product code and are left out.
+//! parsed (binaries, the testkit and the fuzz checks too); tests (`#[test]` functions
+//! and `#[cfg(test)]` items), benches and fuzz targets are not product code and are
+//! left out.
 
 use std::path::{Path, PathBuf};
 
@@ -11,20 +12,16 @@ use syn::visit::Visit;
 /// A screen, in lines.
 const SCREEN: usize = 60;
 
-/// Every `.rs` file under a crate's `src/` in the workspace (nested crates included).
+/// Every `.rs` file under every crate's `src/` (the testkit's walk of the workspace).
 fn sources(root: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
+    let mut stack = tests::crate_sources(root);
     while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
-        for e in entries.flatten() {
+        for e in std::fs::read_dir(&dir).unwrap().flatten() {
             let p = e.path();
-            let name = e.file_name().to_string_lossy().into_owned();
             if p.is_dir() {
-                if !name.starts_with('.') && !matches!(name.as_str(), "target" | "fuzz" | "tests" | "benches") {
-                    stack.push(p);
-                }
-            } else if p.extension().is_some_and(|x| x == "rs") && p.components().any(|c| c.as_os_str() == "src") {
+                stack.push(p);
+            } else if p.extension().is_some_and(|x| x == "rs") {
                 out.push(p);
             }
         }
@@ -36,7 +33,7 @@ fn sources(root: &Path) -> Vec<PathBuf> {
 fn is_test(attrs: &[syn::Attribute]) -> bool {
     attrs.iter().any(|a| {
         a.path().is_ident("test")
-            || (a.path().is_ident("cfg") && a.meta.require_list().is_ok_and(|l| l.tokens.to_string().contains("test")))
+            || (a.path().is_ident("cfg") && a.meta.require_list().is_ok_and(|l| l.tokens.to_string() == "test"))
     })
 }
 
@@ -119,10 +116,11 @@ fn the_checker_finds_long_functions_and_skips_tests() {
     let text = format!(
         "fn free() {{\n{body}}}\nstruct S;\nimpl S {{ fn method(&self) {{\n{body}}} }}\n\
          trait T {{ fn default_one(&self) {{\n{body}}} }}\n#[test]\nfn a_test() {{\n{body}}}\n\
-         #[cfg(test)]\nmod tests {{ fn helper() {{\n{body}}} }}\nfn short() {{ }}\n"
+         #[cfg(test)]\nmod tests {{ fn helper() {{\n{body}}} }}\nfn short() {{ }}\n\
+         #[cfg(not(test))]\nfn gated() {{\n{body}}}\n"
     );
     let names: Vec<String> = long_functions(&text).unwrap().into_iter().map(|(_, n, _)| n).collect();
-    assert_eq!(names, ["free", "method", "default_one"]);
+    assert_eq!(names, ["free", "method", "default_one", "gated"]);
     let just = format!("fn fits() {{\n{}}}\n", "    let _ = 1;\n".repeat(SCREEN - 2));
     assert!(long_functions(&just).unwrap().is_empty(), "a function of exactly a screen fits");
 }

@@ -9,26 +9,6 @@ use std::path::{Path, PathBuf};
 
 type Module = Vec<String>;
 
-/// Every crate's `src/` in the workspace (nested crates included).
-fn crate_sources(root: &Path) -> Vec<PathBuf> {
-    let mut out = Vec::new();
-    let mut stack = vec![root.to_path_buf()];
-    while let Some(dir) = stack.pop() {
-        let Ok(entries) = std::fs::read_dir(&dir) else { continue };
-        for e in entries.flatten() {
-            let p = e.path();
-            let name = e.file_name().to_string_lossy().into_owned();
-            if p.is_dir() && !name.starts_with('.') && name != "target" && name != "fuzz" && name != "src" {
-                stack.push(p);
-            } else if name == "Cargo.toml" && dir.join("src").is_dir() {
-                out.push(dir.join("src"));
-            }
-        }
-    }
-    out.sort();
-    out
-}
-
 /// The modules of one crate's library (binaries' own files under `src/bin` left out),
 /// by path from the root: `a/b.rs` and `a/b/mod.rs` are `[a, b]`; `lib.rs` is `[]`.
 fn modules(src: &Path) -> BTreeMap<Module, PathBuf> {
@@ -271,7 +251,7 @@ fn import_graph(src: &Path) -> BTreeMap<Module, BTreeSet<Module>> {
 #[test]
 fn no_crate_has_a_loop_of_imports_between_its_files() {
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap();
-    let crates = crate_sources(root);
+    let crates = tests::crate_sources(root);
     assert!(crates.len() >= 10, "found only {} crates under {}", crates.len(), root.display());
     let mut loops = Vec::new();
     for src in &crates {

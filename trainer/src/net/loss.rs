@@ -113,17 +113,18 @@ impl Terms {
 pub(crate) const SHARE_NAMES: [&str; 5] = ["r", "kl_z", "kl_c", "q_obj", "q_rel"];
 
 impl TermValues {
+    /// The five terms, in the order of the metrics CSV and of [`TermValues::shares`]:
+    /// R, KL of z, KL of c, Q_obj, Q_rel.
+    pub fn terms(&self) -> [f32; 5] {
+        [self.r, self.kl_z, self.kl_c, self.q_obj, self.q_rel]
+    }
+
     /// Each weighted term's share of the total (R, KL z, KL c, Q_obj, Q_rel under
     /// `w`; R counts only when it was computed): the paper chose its weights so that
     /// these are of similar magnitude.
     pub fn shares(&self, w: &Weights) -> [f32; 5] {
-        let weighted = [
-            w.alpha * self.r,
-            w.beta * self.kl_z,
-            w.beta * self.kl_c,
-            w.gamma_obj * self.q_obj,
-            w.gamma_rel * self.q_rel,
-        ];
+        let [r, kl_z, kl_c, q_obj, q_rel] = self.terms();
+        let weighted = [w.alpha * r, w.beta * kl_z, w.beta * kl_c, w.gamma_obj * q_obj, w.gamma_rel * q_rel];
         let sum: f32 = weighted.iter().map(|x| x.max(0.0)).sum();
         if sum > 0.0 && sum.is_finite() { weighted.map(|x| x.max(0.0) / sum) } else { [0.0; 5] }
     }

@@ -517,23 +517,14 @@ impl RunProgress {
     ) -> String {
         let pairs_s = pairs as f64 / dt;
         let shares = last.shares(&opts.weights);
+        let joined = |v: [f32; 5], f: fn(&f32) -> String| v.iter().map(f).collect::<Vec<_>>().join(",");
         let row = format!(
-            "{},{},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.6e},{:.1},{:.4},{:.4},{:.4},{:.4},{:.4},{:.4}",
+            "{},{},{:.6e},{},{pairs_s:.1},{dt:.4},{}",
             state.global_step,
             state.epoch,
             last.total,
-            last.r,
-            last.kl_z,
-            last.kl_c,
-            last.q_obj,
-            last.q_rel,
-            pairs_s,
-            dt,
-            shares[0],
-            shares[1],
-            shares[2],
-            shares[3],
-            shares[4]
+            joined(last.terms(), |v| format!("{v:.6e}")),
+            joined(shares, |v| format!("{v:.4}")),
         );
         state.step_in_epoch += 1;
         state.global_step += 1;
